@@ -1,0 +1,80 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+cmake_minimum_required(VERSION 3.22)
+project(manhole VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Manhole detection and traversal for ballast-tank exploration with aerial robots")
+
+# The build type is the user's choice; scripts/ pass RelWithDebInfo. Nothing is forced here.
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(BUILD_SHARED_LIBS "Build the manhole libraries as shared libraries" ON)
+option(MANHOLE_BUILD_TESTS "Build unit and property tests" ON)
+option(MANHOLE_BUILD_BENCHMARKS "Build Google Benchmark programs" ON)
+option(MANHOLE_BUILD_APPS "Build the manhole command" ON)
+option(MANHOLE_SANITIZE "Build everything with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(MANHOLE_WARNINGS_AS_ERRORS "Treat warnings in our own code as errors" OFF)
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+include(cmake/ManholeModule.cmake)
+
+if(MANHOLE_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# Debian packages (see scripts/deps): every dependency is found once here.
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(CGAL 5.5 REQUIRED)
+
+if(MANHOLE_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+endif()
+
+# Modules, in dependency order: geometry -> detection, planning -> mission; sim, io, apps.
+add_subdirectory(geometry)
+
+if(MANHOLE_BUILD_APPS)
+  find_package(CLI11 REQUIRED)
+  find_package(nlohmann_json 3.10 REQUIRED)
+  add_subdirectory(apps)
+endif()
+
+if(MANHOLE_BUILD_TESTS)
+  find_package(rapidcheck REQUIRED)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/property_tests/CMakeLists.txt)  # TEMP while written
+    add_subdirectory(property_tests)
+  endif()
+endif()
+
+if(MANHOLE_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()
+
+# ---- package config: find_package(manhole 0.1 CONFIG REQUIRED COMPONENTS geometry) ----
+set(MANHOLE_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/manhole)
+get_property(MANHOLE_COMPONENTS GLOBAL PROPERTY MANHOLE_COMPONENTS)
+configure_package_config_file(cmake/manholeConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/manholeConfig.cmake
+  INSTALL_DESTINATION ${MANHOLE_INSTALL_CMAKEDIR})
+# 0.x: a minor version may break the API, so only the same minor version is compatible.
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/manholeConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/manholeConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/manholeConfigVersion.cmake
+        DESTINATION ${MANHOLE_INSTALL_CMAKEDIR})
+install(FILES LICENSE README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+
+if(MANHOLE_BUILD_TESTS)
+  # The installed package is checked by scripts/test (it builds examples/consumer against it).
+  # Here: asking for a component that does not exist must fail at configure time.
+  add_test(NAME package_unknown_component_fails
+    COMMAND ${CMAKE_COMMAND} -DMANHOLE_BUILD_DIR=${CMAKE_CURRENT_BINARY_DIR}
+            -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/check_unknown_component.cmake)
+endif()

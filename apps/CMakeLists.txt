@@ -1,0 +1,18 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+# The one `manhole` command. The point-text reader lives here until io/ (issue 3) takes it over.
+add_library(manhole_apps_core STATIC src/point_text.cpp src/fit_command.cpp)
+target_include_directories(manhole_apps_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(manhole_apps_core PUBLIC manhole::geometry nlohmann_json::nlohmann_json)
+manhole_warnings(manhole_apps_core)
+
+add_executable(manhole src/main.cpp)
+target_link_libraries(manhole PRIVATE manhole_apps_core CLI11::CLI11)
+target_compile_definitions(manhole PRIVATE MANHOLE_VERSION="${PROJECT_VERSION}")
+manhole_warnings(manhole)
+set_target_properties(manhole PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+install(TARGETS manhole RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+if(MANHOLE_BUILD_TESTS)
+  manhole_add_gtest(apps_tests SOURCES tests/point_text_test.cpp tests/fit_command_test.cpp LIBS manhole_apps_core)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/tests/cli_tests.cmake)
+endif()

@@ -1,0 +1,14 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+manhole_add_module(geometry
+  SOURCES src/status.cpp src/plane.cpp src/oriented_box.cpp src/pose.cpp src/clearance.cpp
+  PUBLIC_DEPS Eigen3::Eigen
+  PRIVATE_DEPS CGAL::CGAL)
+# CGAL's optimal bounding box needs its Eigen support switched on.
+target_compile_definitions(manhole_geometry PRIVATE CGAL_EIGEN3_ENABLED)
+
+if(MANHOLE_BUILD_TESTS)
+  manhole_add_gtest(geometry_tests
+    SOURCES tests/plane_test.cpp tests/oriented_box_test.cpp tests/pose_test.cpp tests/clearance_test.cpp
+            tests/degenerate_inputs_test.cpp
+    LIBS manhole::geometry)
+endif()

@@ -1,0 +1,91 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include <manhole/geometry/pose.hpp>
+
+#include <cmath>
+#include <limits>
+
+namespace manhole::geometry {
+
+namespace {
+constexpr double kCos45 = 0.70710678118654752440;
+}
+
+Result<Eigen::Isometry3d> make_pose(const Eigen::Vector3d& translation_m, const Eigen::Quaterniond& rotation) {
+  using R = Result<Eigen::Isometry3d>;
+  if (!translation_m.allFinite() || !rotation.coeffs().allFinite()) {
+    return R::failure(Status::non_finite_input, "pose: translation or quaternion has a NaN or infinite component");
+  }
+  const double n = rotation.norm();
+  if (!(n > 1e-12)) return R::failure(Status::invalid_argument, "pose: quaternion has zero length");
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.linear() = Eigen::Quaterniond(rotation.coeffs() / n).toRotationMatrix();
+  pose.translation() = translation_m;
+  return R::success(pose);
+}
+
+Result<Eigen::Isometry3d> make_pose(const Eigen::Vector3d& translation_m, const Eigen::Matrix3d& rotation, double tolerance) {
+  using R = Result<Eigen::Isometry3d>;
+  if (!translation_m.allFinite() || !rotation.allFinite()) {
+    return R::failure(Status::non_finite_input, "pose: translation or rotation has a NaN or infinite entry");
+  }
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.linear() = rotation;
+  pose.translation() = translation_m;
+  if (!is_rigid(pose, tolerance)) {
+    return R::failure(Status::invalid_argument, "pose: rotation matrix is not orthonormal with det +1");
+  }
+  return R::success(pose);
+}
+
+bool is_rigid(const Eigen::Isometry3d& pose, double tolerance) noexcept {
+  const Eigen::Matrix3d r = pose.linear();
+  if (!r.allFinite() || !pose.translation().allFinite()) return false;
+  return (r.transpose() * r - Eigen::Matrix3d::Identity()).norm() <= tolerance && r.determinant() > 0.0;
+}
+
+Result<Eigen::Quaterniond> orientation_from_normal(const Eigen::Vector3d& normal) {
+  using R = Result<Eigen::Quaterniond>;
+  if (!normal.allFinite()) return R::failure(Status::non_finite_input, "orientation: normal has a NaN or infinite component");
+  const double len = normal.norm();
+  if (!(len > 0.0) || !std::isfinite(len)) return R::failure(Status::invalid_argument, "orientation: normal has zero length");
+  const Eigen::Vector3d x = normal / len;
+  Eigen::Vector3d y;
+  if (std::abs(x.z()) <= kCos45) {
+    y = Eigen::Vector3d::UnitZ().cross(x).normalized();  // wall-like: y horizontal
+  } else {
+    y = x.cross(Eigen::Vector3d::UnitX()).normalized();  // deck-like
+  }
+  const Eigen::Vector3d z = x.cross(y);
+  Eigen::Matrix3d m;
+  m.col(0) = x;
+  m.col(1) = y;
+  m.col(2) = z;
+  Eigen::Quaterniond q(m);
+  q.normalize();
+  if (q.w() < 0.0) q.coeffs() = -q.coeffs();
+  return R::success(q);
+}
+
+Result<Eigen::Isometry3d> pose_from_normal(const Eigen::Vector3d& position_m, const Eigen::Vector3d& normal) {
+  auto q = orientation_from_normal(normal);
+  if (!q) return Result<Eigen::Isometry3d>::failure(q.status, q.message);
+  return make_pose(position_m, *q);
+}
+
+double angle_rad(const Eigen::Vector3d& a, const Eigen::Vector3d& b) noexcept {
+  if (!a.allFinite() || !b.allFinite() || a.norm() == 0.0 || b.norm() == 0.0) return std::numeric_limits<double>::quiet_NaN();
+  const Eigen::Vector3d ua = a.normalized(), ub = b.normalized();
+  return std::atan2(ua.cross(ub).norm(), ua.dot(ub));
+}
+
+double angle_mod_flip_rad(const Eigen::Vector3d& a, const Eigen::Vector3d& b) noexcept {
+  if (!a.allFinite() || !b.allFinite() || a.norm() == 0.0 || b.norm() == 0.0) return std::numeric_limits<double>::quiet_NaN();
+  const Eigen::Vector3d ua = a.normalized(), ub = b.normalized();
+  return std::atan2(ua.cross(ub).norm(), std::abs(ua.dot(ub)));
+}
+
+Eigen::Vector3d flip_into_half_space(const Eigen::Vector3d& normal, const Eigen::Vector3d& reference) noexcept {
+  return normal.dot(reference) < 0.0 ? Eigen::Vector3d(-normal) : normal;
+}
+
+}  // namespace manhole::geometry

@@ -1,0 +1,146 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The table of degenerate inputs: every geometry entry point returns a status, never NaN, never throws.
+#include <manhole/geometry/clearance.hpp>
+#include <manhole/geometry/oriented_box.hpp>
+#include <manhole/geometry/plane.hpp>
+
+#include "test_util.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <random>
+#include <string>
+
+namespace mg = manhole::geometry;
+using Eigen::Vector3d;
+
+namespace {
+
+struct Case {
+  std::string name;
+  mg::Points3 points;
+  mg::Status plane;  // expected from fit_plane / planar_min_box / pca_box / check_spans_plane
+  mg::Status obb;    // expected from oriented_box_3d
+};
+
+std::vector<Case> cases() {
+  const double inf = std::numeric_limits<double>::infinity();
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  std::vector<Case> c;
+  c.push_back({"empty", {}, mg::Status::empty_input, mg::Status::empty_input});
+  c.push_back({"one_point", {{1, 2, 3}}, mg::Status::too_few_points, mg::Status::too_few_points});
+  c.push_back({"two_points", {{0, 0, 0}, {1, 0, 0}}, mg::Status::too_few_points, mg::Status::too_few_points});
+  c.push_back({"duplicates_of_one", mg::Points3(50, Vector3d(0.5, 0.5, 0.5)), mg::Status::too_few_points,
+               mg::Status::too_few_points});
+  c.push_back({"duplicates_of_two", {{0, 0, 0}, {1, 1, 1}, {0, 0, 0}, {1, 1, 1}, {1, 1, 1}}, mg::Status::too_few_points,
+               mg::Status::too_few_points});
+  mg::Points3 line;
+  for (int i = 0; i < 20; ++i) line.emplace_back(0.1 * i, 0.2 * i, -0.3 * i);
+  c.push_back({"collinear", line, mg::Status::collinear, mg::Status::collinear});
+  mg::Points3 line_big = line;
+  for (auto& p : line_big) p += Vector3d(1e9, -1e9, 1e9);
+  c.push_back({"collinear_at_1e9", line_big, mg::Status::collinear, mg::Status::collinear});
+  c.push_back({"nan", {{0, 0, 0}, {1, 0, 0}, {0, nan, 0}, {0, 0, 1}}, mg::Status::non_finite_input,
+               mg::Status::non_finite_input});
+  c.push_back({"inf", {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, inf}}, mg::Status::non_finite_input,
+               mg::Status::non_finite_input});
+  c.push_back({"minus_inf", {{-inf, 0, 0}, {1, 0, 0}, {0, 1, 0}}, mg::Status::non_finite_input,
+               mg::Status::non_finite_input});
+  c.push_back({"triangle", {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}, mg::Status::ok, mg::Status::too_few_points});
+  c.push_back({"planar_rim", mg::test::rectangle_rim(0.6, 0.8, 40), mg::Status::ok, mg::Status::coplanar});
+  return c;
+}
+
+void expect_finite_plane(const mg::PlaneFit& f) {
+  EXPECT_TRUE(f.plane.normal.allFinite());
+  EXPECT_NEAR(f.plane.normal.norm(), 1.0, 1e-12);
+  EXPECT_TRUE(std::isfinite(f.plane.offset));
+  EXPECT_TRUE(std::isfinite(f.rms_m));
+}
+
+}  // namespace
+
+TEST(DegenerateInputs, EveryEntryPointReturnsTheExpectedStatus) {
+  for (const auto& c : cases()) {
+    SCOPED_TRACE(c.name);
+    auto spans = mg::check_spans_plane(c.points);
+    EXPECT_EQ(spans.status, c.plane) << spans.message;
+    auto fit = mg::fit_plane(c.points);
+    EXPECT_EQ(fit.status, c.plane) << fit.message;
+    if (fit.ok()) {
+      expect_finite_plane(*fit);
+    } else {
+      EXPECT_FALSE(fit.message.empty());
+    }
+    auto box = mg::planar_min_box(c.points);
+    EXPECT_EQ(box.status, c.plane) << box.message;
+    EXPECT_EQ(mg::pca_box(c.points).status, c.plane);
+    auto tls = mg::fit_plane_remove_outliers(c.points, 0.1);
+    EXPECT_EQ(tls.status, c.plane) << tls.message;
+    auto ransac = mg::fit_plane_ransac(c.points);
+    if (c.plane == mg::Status::ok) {
+      EXPECT_TRUE(ransac.ok()) << ransac.message;
+    } else {
+      EXPECT_FALSE(ransac.ok());
+      EXPECT_FALSE(ransac.message.empty());
+    }
+    auto obb = mg::oriented_box_3d(c.points);
+    EXPECT_EQ(obb.status, c.obb) << obb.message;
+    auto clr = mg::path_clearance(mg::Points3{{0, 0, 0}, {1, 1, 1}}, c.points);
+    if (c.points.empty()) {
+      EXPECT_EQ(clr.status, mg::Status::empty_input);
+    } else if (c.plane == mg::Status::non_finite_input) {
+      EXPECT_EQ(clr.status, mg::Status::non_finite_input);
+    } else {
+      EXPECT_TRUE(clr.ok() && std::isfinite(clr->distance_m));
+    }
+  }
+}
+
+TEST(DegenerateInputs, HugeCoordinatesKeepPrecision) {
+  // A 0.6 x 0.8 rim 1e9 m from the origin: the fit and box work relative to the set, not the origin.
+  auto pts = mg::test::rectangle_rim(0.6, 0.8, 80);
+  for (auto& p : pts) p += Vector3d(1e9, 1e9, -1e9);
+  auto box = mg::planar_min_box(pts);
+  ASSERT_TRUE(box.ok()) << box.message;
+  EXPECT_NEAR(std::abs(box->box.axis(0).x()), 1.0, 1e-9);
+  EXPECT_NEAR(box->box.extents_m[1], 0.8, 1e-6);
+  EXPECT_NEAR(box->box.extents_m[2], 0.6, 1e-6);
+  EXPECT_NEAR(box->fit.rms_m, 0.0, 1e-6);
+  auto obb_pts = pts;
+  obb_pts.push_back(Vector3d(1e9 + 0.1, 1e9, -1e9));
+  auto obb = mg::oriented_box_3d(obb_pts);
+  ASSERT_TRUE(obb.ok()) << obb.message;
+  EXPECT_NEAR(obb->extents_m[1], 0.8, 1e-3);
+}
+
+TEST(DegenerateInputs, TinyButValidTriangleAt1e9IsBelowRoundingAndCollinear) {
+  // At 1e9 m, a 1 micrometre wide set is below the coordinates' own rounding noise (1.2e-7 m per ulp).
+  mg::Points3 pts{{1e9, 0, 0}, {1e9 + 1, 0, 0}, {1e9 + 0.5, 1e-6, 0}};
+  EXPECT_EQ(mg::fit_plane(pts).status, mg::Status::collinear);
+  // Near the origin the same shape is a fine plane.
+  mg::Points3 near{{0, 0, 0}, {1, 0, 0}, {0.5, 1e-6, 0}};
+  EXPECT_TRUE(mg::fit_plane(near).ok());
+}
+
+TEST(DegenerateInputs, OneMillionPoints) {
+  std::mt19937_64 rng(42);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::normal_distribution<double> noise(0.0, 0.005);
+  mg::Points3 pts;
+  pts.reserve(1'000'000);
+  for (int i = 0; i < 1'000'000; ++i) pts.emplace_back(2.0 + noise(rng), 0.3 * u(rng), 0.4 * u(rng));
+  auto fit = mg::fit_plane(pts);
+  ASSERT_TRUE(fit.ok());
+  EXPECT_NEAR(fit->rms_m, 0.005, 2e-4);
+  EXPECT_EQ(fit->point_count, 1'000'000u);
+  auto box = mg::planar_min_box(pts);
+  ASSERT_TRUE(box.ok());
+  EXPECT_NEAR(box->box.extents_m[1], 0.8, 1e-3);
+  EXPECT_NEAR(box->box.extents_m[2], 0.6, 1e-3);
+  auto clr = mg::path_clearance(mg::Points3{{0, 0, 0}, {1, 0, 0}}, pts);
+  ASSERT_TRUE(clr.ok());
+  EXPECT_NEAR(clr->distance_m, 1.0, 0.05);
+}

@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 manhole_add_module(geometry
-  SOURCES src/status.cpp src/plane.cpp src/oriented_box.cpp src/pose.cpp src/clearance.cpp
+  SOURCES src/status.cpp src/plane.cpp src/oriented_box.cpp src/obb3.cpp src/pose.cpp src/clearance.cpp
   PUBLIC_DEPS Eigen3::Eigen
   PRIVATE_DEPS CGAL::CGAL)
 # CGAL's optimal bounding box needs its Eigen support switched on.

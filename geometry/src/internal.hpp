@@ -50,4 +50,8 @@ std::optional<Result<T>> check_input(PointSpan points, std::size_t min_points, c
 /// Makes the normal face `viewpoint` from `centroid`, with the documented tie rule.
 Eigen::Vector3d orient_normal(Eigen::Vector3d normal, const Eigen::Vector3d& centroid, const Eigen::Vector3d& viewpoint);
 
+/// Box frame: column 0 = axis0 (unit), column 1 = axis1 with its sign fixed by the convention of
+/// oriented_box.hpp (+y of orientation_from_normal(axis0), +z on a tie), column 2 = their cross product.
+Eigen::Matrix3d canonical_frame(const Eigen::Vector3d& axis0, Eigen::Vector3d axis1);
+
 }  // namespace manhole::geometry::internal

@@ -8,7 +8,6 @@
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/convex_hull_2.h>
 #include <CGAL/min_quadrilateral_2.h>
-#include <CGAL/optimal_bounding_box.h>
 
 #include <algorithm>
 #include <array>
@@ -21,21 +20,6 @@ namespace {
 using Epick = CGAL::Exact_predicates_inexact_constructions_kernel;
 using Epeck = CGAL::Exact_predicates_exact_constructions_kernel;
 
-// Makes `axis1` point along +y of orientation_from_normal(axis0) (or +z when perpendicular to y),
-// then completes a right-handed frame.
-Eigen::Matrix3d canonical_frame(const Eigen::Vector3d& axis0, Eigen::Vector3d axis1) {
-  Eigen::Matrix3d ref = Eigen::Matrix3d::Identity();
-  if (auto q = orientation_from_normal(axis0)) ref = q->toRotationMatrix();
-  const double dy = axis1.dot(ref.col(1));
-  const double dz = axis1.dot(ref.col(2));
-  if (dy < -1e-12 || (std::abs(dy) <= 1e-12 && dz < 0.0)) axis1 = -axis1;
-  Eigen::Matrix3d r;
-  r.col(0) = axis0.normalized();
-  r.col(1) = axis1.normalized();
-  r.col(2) = r.col(0).cross(r.col(1));
-  return r;
-}
-
 }  // namespace
 
 bool OrientedBox::contains(const Eigen::Vector3d& p, double epsilon_m) const {
@@ -45,8 +29,6 @@ bool OrientedBox::contains(const Eigen::Vector3d& p, double epsilon_m) const {
   }
   return true;
 }
-
-std::string Obb3Config::validate() const { return {}; }
 
 Result<PlanarBox> planar_min_box_in_plane(PointSpan points, const Plane& plane_in, const DegeneracyConfig& degeneracy) {
   using R = Result<PlanarBox>;
@@ -116,7 +98,7 @@ Result<PlanarBox> planar_min_box_in_plane(PointSpan points, const Plane& plane_i
   Eigen::Vector3d axis1 = (u * long_dir.x() + v * long_dir.y()).normalized();
 
   PlanarBox out;
-  out.box.rotation = canonical_frame(n, axis1);
+  out.box.rotation = internal::canonical_frame(n, axis1);
   out.box.center = origin + u * c2.x() + v * c2.y() + n * (0.5 * (tmin + tmax));
   out.box.extents_m = {tmax - tmin, long_len, short_len};
   out.hull_vertices = hull.size();
@@ -150,7 +132,7 @@ Result<OrientedBox> pca_box(PointSpan points, const PlaneFitConfig& config) {
   if (!fit) return R::failure(fit.status, fit.message);
   const internal::Moments m = internal::moments(points);
   const Eigen::Vector3d n = fit->plane.normal;
-  const Eigen::Matrix3d rot = canonical_frame(n, m.eigenvectors.col(2));
+  const Eigen::Matrix3d rot = internal::canonical_frame(n, m.eigenvectors.col(2));
   Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
   Eigen::Vector3d hi = -lo;
   for (const auto& p : points) {
@@ -162,64 +144,6 @@ Result<OrientedBox> pca_box(PointSpan points, const PlaneFitConfig& config) {
   box.rotation = rot;
   box.extents_m = hi - lo;
   box.center = m.mean + rot * (0.5 * (lo + hi));
-  return R::success(box);
-}
-
-Result<OrientedBox> oriented_box_3d(PointSpan points, const Obb3Config& config) {
-  using R = Result<OrientedBox>;
-  if (auto e = config.validate(); !e.empty()) return R::failure(Status::invalid_argument, "obb config: " + e);
-  if (auto bad = internal::check_input<OrientedBox>(points, 4, "3-D box")) return *bad;
-  DegeneracyConfig degeneracy;
-  if (auto spans = check_spans_plane(points, degeneracy); !spans) return R::failure(spans.status, spans.message);
-
-  // Coplanarity: d is the point farthest from the TLS plane; CGAL's exact orientation test on the
-  // extreme triangle of the set plus the same tolerance model as collinearity decides.
-  const internal::Moments m = internal::moments(points);
-  const Eigen::Vector3d n = m.eigenvectors.col(0);
-  double far = 0.0;
-  for (const auto& p : points) far = std::max(far, std::abs(n.dot(p - m.mean)));
-  double diameter = 0.0;
-  for (const auto& p : points) diameter = std::max(diameter, (p - m.mean).norm());
-  const double tol = internal::collinear_tolerance_m(degeneracy, 2.0 * diameter, internal::max_abs_coordinate(points));
-  if (far <= tol) {
-    return R::failure(Status::coplanar, "3-D box: all points lie within " + std::to_string(far) +
-                                            " m of one plane; use planar_min_box");
-  }
-
-  // CGAL works on coordinates relative to the centroid (precision for large coordinates).
-  std::vector<Epick::Point_3> pts;
-  pts.reserve(points.size());
-  for (const auto& p : points) {
-    const Eigen::Vector3d d = p - m.mean;
-    pts.emplace_back(d.x(), d.y(), d.z());
-  }
-  Epick::Aff_transformation_3 to_box_frame;
-  CGAL::oriented_bounding_box(pts, to_box_frame,
-                              CGAL::parameters::random_seed(config.seed).use_convex_hull(config.use_convex_hull));
-  Eigen::Matrix3d rot;  // rows map into the box frame
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) rot(i, j) = to_box_frame.m(i, j);
-  if (!rot.allFinite()) return R::failure(Status::non_finite_input, "3-D box: CGAL returned a non-finite rotation");
-  Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
-  Eigen::Vector3d hi = -lo;
-  for (const auto& p : points) {
-    const Eigen::Vector3d l = rot * (p - m.mean);
-    lo = lo.cwiseMin(l);
-    hi = hi.cwiseMax(l);
-  }
-  const Eigen::Vector3d ext = hi - lo;
-  // Order: thinnest first, then longest, then the middle one.
-  std::array<int, 3> order{0, 1, 2};
-  std::sort(order.begin(), order.end(), [&](int a, int b) { return ext[a] < ext[b]; });
-  const int thin = order[0], mid = order[1], lng = order[2];
-  OrientedBox box;
-  const Eigen::Vector3d center = m.mean + rot.transpose() * (0.5 * (lo + hi));
-  // Axis 0 follows the normal convention of PlaneFitConfig (faces the origin).
-  const Eigen::Vector3d a0 = internal::orient_normal(rot.row(thin).transpose(), center, Eigen::Vector3d::Zero());
-  const Eigen::Vector3d a1 = rot.row(lng).transpose();
-  box.rotation = canonical_frame(a0, a1);
-  box.extents_m = {ext[thin], ext[lng], ext[mid]};
-  box.center = center;
   return R::success(box);
 }
 

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include <manhole/geometry/pose.hpp>
 
+#include "internal.hpp"
+
 #include <cmath>
 #include <limits>
 
@@ -87,5 +89,25 @@ double angle_mod_flip_rad(const Eigen::Vector3d& a, const Eigen::Vector3d& b) no
 Eigen::Vector3d flip_into_half_space(const Eigen::Vector3d& normal, const Eigen::Vector3d& reference) noexcept {
   return normal.dot(reference) < 0.0 ? Eigen::Vector3d(-normal) : normal;
 }
+
+namespace internal {
+
+// Makes `axis1` point along +y of orientation_from_normal(axis0) (or +z when perpendicular to y),
+// then completes a right-handed frame.
+Eigen::Matrix3d canonical_frame(const Eigen::Vector3d& axis0, Eigen::Vector3d axis1) {
+  Eigen::Matrix3d ref = Eigen::Matrix3d::Identity();
+  if (auto q = orientation_from_normal(axis0)) ref = q->toRotationMatrix();
+  const double dy = axis1.dot(ref.col(1));
+  const double dz = axis1.dot(ref.col(2));
+  if (dy < -1e-12 || (std::abs(dy) <= 1e-12 && dz < 0.0)) axis1 = -axis1;
+  Eigen::Matrix3d r;
+  r.col(0) = axis0.normalized();
+  r.col(1) = axis1.normalized();
+  r.col(2) = r.col(0).cross(r.col(1));
+  return r;
+}
+
+
+}  // namespace internal
 
 }  // namespace manhole::geometry

@@ -11,7 +11,9 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <set>
 #include <string>
+#include <string_view>
 
 namespace mg = manhole::geometry;
 using Eigen::Vector3d;
@@ -143,4 +145,22 @@ TEST(DegenerateInputs, OneMillionPoints) {
   auto clr = mg::path_clearance(mg::Points3{{0, 0, 0}, {1, 0, 0}}, pts);
   ASSERT_TRUE(clr.ok());
   EXPECT_NEAR(clr->distance_m, 1.0, 0.05);
+}
+
+TEST(Status, NamesAreStableAndDistinct) {
+  const mg::Status all[] = {mg::Status::ok, mg::Status::empty_input, mg::Status::non_finite_input,
+                            mg::Status::too_few_points, mg::Status::collinear, mg::Status::coplanar,
+                            mg::Status::invalid_argument, mg::Status::no_consensus};
+  std::set<std::string_view> names;
+  for (auto s : all) names.insert(mg::to_string(s));
+  EXPECT_EQ(names.size(), std::size(all));
+  EXPECT_EQ(mg::to_string(mg::Status::too_few_points), "too_few_points");
+  EXPECT_EQ(mg::to_string(mg::Status::ok), "ok");
+}
+
+TEST(AllFinite, DetectsEachKindOfNonFinite) {
+  EXPECT_TRUE(mg::all_finite({}));
+  EXPECT_TRUE(mg::all_finite(mg::Points3{{1, 2, 3}, {-1e308, 0, 0}}));
+  EXPECT_FALSE(mg::all_finite(mg::Points3{{1, 2, 3}, {0, 0, std::numeric_limits<double>::quiet_NaN()}}));
+  EXPECT_FALSE(mg::all_finite(mg::Points3{{-std::numeric_limits<double>::infinity(), 0, 0}}));
 }

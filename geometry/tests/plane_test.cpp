@@ -137,6 +137,18 @@ TEST(FitPlaneRansac, RecoversRimPlaneWithManyOutliers) {
   EXPECT_LT(std::abs(naive->plane.normal.x()), 0.9);
 }
 
+TEST(FitPlane, FivePercentOfReturnsThroughTheOpeningAlreadyBreakTls) {
+  // Why the detector uses RANSAC (docs/degeneracy.md): 5 % of returns 2.5 m behind the plate add more
+  // variance along the normal than a 0.6 x 0.8 m rim has across its short side.
+  auto pts = rim_with_background(0.05, 11, 2.5);
+  auto tls = mg::fit_plane(pts);
+  ASSERT_TRUE(tls.ok());
+  EXPECT_LT(std::abs(tls->plane.normal.x()), 0.9);
+  auto ransac = mg::fit_plane_ransac(pts);
+  ASSERT_TRUE(ransac.ok());
+  EXPECT_GT(std::abs(ransac->fit.plane.normal.x()), 0.9999);
+}
+
 TEST(FitPlaneRansac, SameSeedSameResultDifferentSeedStillCorrect) {
   auto pts = rim_with_background(0.3, 9);
   mg::RansacConfig cfg;

@@ -47,9 +47,7 @@ endif()
 
 if(MANHOLE_BUILD_TESTS)
   find_package(rapidcheck REQUIRED)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/property_tests/CMakeLists.txt)  # TEMP while written
-    add_subdirectory(property_tests)
-  endif()
+  add_subdirectory(property_tests)
 endif()
 
 if(MANHOLE_BUILD_BENCHMARKS)

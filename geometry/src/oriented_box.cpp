@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <utility>
 #include <vector>
 
 namespace manhole::geometry {
@@ -141,9 +142,15 @@ Result<OrientedBox> pca_box(PointSpan points, const PlaneFitConfig& config) {
     hi = hi.cwiseMax(l);
   }
   OrientedBox box;
-  box.rotation = rot;
-  box.extents_m = hi - lo;
   box.center = m.mean + rot * (0.5 * (lo + hi));
+  box.extents_m = hi - lo;
+  box.rotation = rot;
+  // The principal eigenvector need not be the longer side of the box it spans: keep the convention
+  // extents = [thickness, long, short].
+  if (box.extents_m[2] > box.extents_m[1]) {
+    box.rotation = internal::canonical_frame(n, rot.col(2));
+    std::swap(box.extents_m[1], box.extents_m[2]);
+  }
   return R::success(box);
 }
 

@@ -10,6 +10,15 @@ namespace manhole::geometry {
 
 namespace {
 constexpr double kCos45 = 0.70710678118654752440;
+
+// Unit vector of a finite vector of any magnitude (dividing by the largest |component| first keeps the
+// norm from overflowing above ~1e154 or underflowing below ~1e-154). Zero vector in, zero vector out.
+Eigen::Vector3d unit(const Eigen::Vector3d& v) {
+  const double m = v.cwiseAbs().maxCoeff();
+  if (!(m > 0.0)) return Eigen::Vector3d::Zero();
+  const Eigen::Vector3d s = v / m;
+  return s / s.norm();
+}
 }
 
 Result<Eigen::Isometry3d> make_pose(const Eigen::Vector3d& translation_m, const Eigen::Quaterniond& rotation) {
@@ -17,10 +26,11 @@ Result<Eigen::Isometry3d> make_pose(const Eigen::Vector3d& translation_m, const 
   if (!translation_m.allFinite() || !rotation.coeffs().allFinite()) {
     return R::failure(Status::non_finite_input, "pose: translation or quaternion has a NaN or infinite component");
   }
-  const double n = rotation.norm();
-  if (!(n > 1e-12)) return R::failure(Status::invalid_argument, "pose: quaternion has zero length");
+  const double m = rotation.coeffs().cwiseAbs().maxCoeff();
+  if (!(m > 0.0)) return R::failure(Status::invalid_argument, "pose: quaternion has zero length");
+  const Eigen::Vector4d scaled = rotation.coeffs() / m;  // no overflow or underflow in the norm
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
-  pose.linear() = Eigen::Quaterniond(rotation.coeffs() / n).toRotationMatrix();
+  pose.linear() = Eigen::Quaterniond(scaled / scaled.norm()).toRotationMatrix();
   pose.translation() = translation_m;
   return R::success(pose);
 }
@@ -48,9 +58,8 @@ bool is_rigid(const Eigen::Isometry3d& pose, double tolerance) noexcept {
 Result<Eigen::Quaterniond> orientation_from_normal(const Eigen::Vector3d& normal) {
   using R = Result<Eigen::Quaterniond>;
   if (!normal.allFinite()) return R::failure(Status::non_finite_input, "orientation: normal has a NaN or infinite component");
-  const double len = normal.norm();
-  if (!(len > 0.0) || !std::isfinite(len)) return R::failure(Status::invalid_argument, "orientation: normal has zero length");
-  const Eigen::Vector3d x = normal / len;
+  const Eigen::Vector3d x = unit(normal);
+  if (x.isZero(0.0)) return R::failure(Status::invalid_argument, "orientation: normal has zero length");
   Eigen::Vector3d y;
   if (std::abs(x.z()) <= kCos45) {
     y = Eigen::Vector3d::UnitZ().cross(x).normalized();  // wall-like: y horizontal
@@ -75,14 +84,14 @@ Result<Eigen::Isometry3d> pose_from_normal(const Eigen::Vector3d& position_m, co
 }
 
 double angle_rad(const Eigen::Vector3d& a, const Eigen::Vector3d& b) noexcept {
-  if (!a.allFinite() || !b.allFinite() || a.norm() == 0.0 || b.norm() == 0.0) return std::numeric_limits<double>::quiet_NaN();
-  const Eigen::Vector3d ua = a.normalized(), ub = b.normalized();
+  if (!a.allFinite() || !b.allFinite() || a.isZero(0.0) || b.isZero(0.0)) return std::numeric_limits<double>::quiet_NaN();
+  const Eigen::Vector3d ua = unit(a), ub = unit(b);
   return std::atan2(ua.cross(ub).norm(), ua.dot(ub));
 }
 
 double angle_mod_flip_rad(const Eigen::Vector3d& a, const Eigen::Vector3d& b) noexcept {
-  if (!a.allFinite() || !b.allFinite() || a.norm() == 0.0 || b.norm() == 0.0) return std::numeric_limits<double>::quiet_NaN();
-  const Eigen::Vector3d ua = a.normalized(), ub = b.normalized();
+  if (!a.allFinite() || !b.allFinite() || a.isZero(0.0) || b.isZero(0.0)) return std::numeric_limits<double>::quiet_NaN();
+  const Eigen::Vector3d ua = unit(a), ub = unit(b);
   return std::atan2(ua.cross(ub).norm(), std::abs(ua.dot(ub)));
 }
 

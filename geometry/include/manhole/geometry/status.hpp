@@ -27,19 +27,20 @@ enum class Status {
 [[nodiscard]] std::string_view to_string(Status status) noexcept;
 
 /// A value or the reason there is none. `value` is default-constructed unless `ok()`.
-template <class T>
+/// Other modules use it with their own status enum (which must have an `ok` enumerator).
+template <class T, class StatusT = Status>
 struct Result {
-  Status status = Status::ok;  ///< Outcome.
+  StatusT status = StatusT::ok;  ///< Outcome.
   std::string message;         ///< Empty when ok; otherwise one line naming what failed and the value.
   T value{};                   ///< Meaningful only when `ok()`.
 
-  [[nodiscard]] bool ok() const noexcept { return status == Status::ok; }
+  [[nodiscard]] bool ok() const noexcept { return status == StatusT::ok; }
   explicit operator bool() const noexcept { return ok(); }
   const T& operator*() const noexcept { return value; }
   const T* operator->() const noexcept { return &value; }
 
   static Result success(T v) { return Result{Status::ok, {}, std::move(v)}; }
-  static Result failure(Status s, std::string msg) { return Result{s, std::move(msg), T{}}; }
+  static Result failure(StatusT s, std::string msg) { return Result{s, std::move(msg), T{}}; }
 };
 
 }  // namespace manhole::geometry

@@ -36,12 +36,13 @@ if(MANHOLE_BUILD_TESTS)
   include(GoogleTest)
 endif()
 
-# Modules, in dependency order: geometry -> detection, planning -> mission; sim, io, apps.
+# Modules, in dependency order: geometry -> sensor -> (sim, io, detection), planning -> mission; apps.
 add_subdirectory(geometry)
+find_package(nlohmann_json 3.10 REQUIRED)
+add_subdirectory(sensor)
 
 if(MANHOLE_BUILD_APPS)
   find_package(CLI11 REQUIRED)
-  find_package(nlohmann_json 3.10 REQUIRED)
   add_subdirectory(apps)
 endif()
 
@@ -58,6 +59,11 @@ endif()
 # ---- package config: find_package(manhole 0.1 CONFIG REQUIRED COMPONENTS geometry) ----
 set(MANHOLE_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/manhole)
 get_property(MANHOLE_COMPONENTS GLOBAL PROPERTY MANHOLE_COMPONENTS)
+set(MANHOLE_COMPONENT_DEP_LINES "")
+foreach(_c IN LISTS MANHOLE_COMPONENTS)
+  get_property(_deps GLOBAL PROPERTY MANHOLE_COMPONENT_DEPS_${_c})
+  string(APPEND MANHOLE_COMPONENT_DEP_LINES "set(_manhole_deps_${_c} \"${_deps}\")\n")
+endforeach()
 configure_package_config_file(cmake/manholeConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/manholeConfig.cmake
   INSTALL_DESTINATION ${MANHOLE_INSTALL_CMAKEDIR})

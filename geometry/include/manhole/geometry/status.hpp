@@ -39,7 +39,7 @@ struct Result {
   const T& operator*() const noexcept { return value; }
   const T* operator->() const noexcept { return &value; }
 
-  static Result success(T v) { return Result{Status::ok, {}, std::move(v)}; }
+  static Result success(T v) { return Result{StatusT::ok, {}, std::move(v)}; }
   static Result failure(StatusT s, std::string msg) { return Result{s, std::move(msg), T{}}; }
 };
 

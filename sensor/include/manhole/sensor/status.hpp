@@ -1,0 +1,28 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+/// \file
+/// Outcomes of the sensor module (metadata loading, frame checks) as values.
+
+#include <manhole/geometry/status.hpp>
+
+#include <string_view>
+
+namespace manhole::sensor {
+
+/// Why a sensor operation did or did not produce a value.
+enum class Status {
+  ok,                ///< `value` holds the result.
+  io_error,          ///< A file could not be opened or read.
+  parse_error,       ///< A file is not valid JSON (or not the format it claims).
+  missing_field,     ///< A required field is absent; the message names it.
+  invalid_field,     ///< A field has the wrong type, size or an out-of-range / non-finite value; named.
+  size_mismatch,     ///< Arrays or images whose sizes must agree do not.
+  invalid_argument,  ///< A parameter is out of range.
+};
+
+[[nodiscard]] std::string_view to_string(Status status) noexcept;
+
+template <class T>
+using Result = geometry::Result<T, Status>;
+
+}  // namespace manhole::sensor

@@ -1,0 +1,19 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include <manhole/sensor/status.hpp>
+
+namespace manhole::sensor {
+
+std::string_view to_string(Status status) noexcept {
+  switch (status) {
+    case Status::ok: return "ok";
+    case Status::io_error: return "io_error";
+    case Status::parse_error: return "parse_error";
+    case Status::missing_field: return "missing_field";
+    case Status::invalid_field: return "invalid_field";
+    case Status::size_mismatch: return "size_mismatch";
+    case Status::invalid_argument: return "invalid_argument";
+  }
+  return "unknown";
+}
+
+}  // namespace manhole::sensor

@@ -1,0 +1,15 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+# Point-cloud and range-image files: PCD v0.7, PLY, 16-bit range PNG. Every reader takes the bytes
+# (std::string_view) so that fuzz/ can call it; load_* and save_* are the file wrappers.
+# PCD binary_compressed is LZF, implemented in src/lzf.cpp (liblzf is not a dependency).
+manhole_add_module(io
+  SOURCES src/status.cpp src/file.cpp src/lzf.cpp src/frame_support.cpp src/pcd.cpp src/ply.cpp src/range_png.cpp
+  PUBLIC_DEPS manhole::sensor
+  PRIVATE_DEPS opencv_core opencv_imgcodecs opencv_imgproc
+  COMPONENT_DEPS sensor geometry)
+
+if(MANHOLE_BUILD_TESTS)
+  manhole_add_gtest(io_tests
+    SOURCES tests/lzf_test.cpp tests/pcd_test.cpp tests/ply_test.cpp tests/range_png_test.cpp tests/corpus_test.cpp
+    LIBS manhole::io opencv_core opencv_imgcodecs opencv_imgproc)  # the PNG tests decode with OpenCV too
+endif()

@@ -1,8 +1,9 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 /// \file
 /// Google Benchmark programs for manhole::geometry: plane fits (TLS, RANSAC, fit + removeOutliers),
-/// the three oriented boxes (planar minimum, CGAL 3-D OBB, PCA baseline) and corridor clearance,
-/// each at 100, 1 000 and 10 000 points. Run through scripts/bench; results in docs/benchmarks.md.
+/// the three oriented boxes (planar minimum, also in a given plane; CGAL 3-D OBB; PCA baseline) and
+/// corridor clearance, each at 100, 1 000 and 10 000 points.
+/// Run through scripts/bench; results in docs/benchmarks.md.
 ///
 /// Inputs are synthetic and deterministic (std::mt19937_64 with a fixed seed, generated once per size
 /// and outside the timed loop):
@@ -280,6 +281,27 @@ void BM_PlanarMinBox(benchmark::State& state) {
   state.counters["hull_vertices"] = static_cast<double>(check->hull_vertices);
 }
 
+// What the detector runs after RANSAC: the box in a plane it already has (no second TLS fit).
+void BM_PlanarMinBoxInPlane(benchmark::State& state) {
+  const RimScene& s = rim_scene(point_count(state));
+  const auto plane = geo::fit_plane(s.rim);
+  if (!plane) {
+    state.SkipWithError(plane.message.c_str());
+    return;
+  }
+  const auto check = geo::planar_min_box_in_plane(s.rim, plane->plane);
+  if (!check) {
+    state.SkipWithError(check.message.c_str());
+    return;
+  }
+  if (!set_box_counters(state, check->box.extents_m[0])) return;
+  for (auto _ : state) {
+    auto r = geo::planar_min_box_in_plane(s.rim, plane->plane);
+    benchmark::DoNotOptimize(r);
+  }
+  set_items(state);
+}
+
 void BM_OrientedBox3d(benchmark::State& state) {
   const RimScene& s = rim_scene(point_count(state));
   geo::Obb3Config config;
@@ -354,6 +376,7 @@ BENCHMARK(BM_FitPlane)->Apply(point_sizes);
 BENCHMARK(BM_FitPlaneRansac)->Apply(point_sizes);
 BENCHMARK(BM_FitPlaneRemoveOutliers)->Apply(point_sizes);
 BENCHMARK(BM_PlanarMinBox)->Apply(point_sizes);
+BENCHMARK(BM_PlanarMinBoxInPlane)->Apply(point_sizes);
 BENCHMARK(BM_OrientedBox3d)->Apply(point_sizes);
 BENCHMARK(BM_PcaBox)->Apply(point_sizes);
 BENCHMARK(BM_PathClearance)->Apply(point_sizes);

@@ -1,8 +1,8 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 # The one `manhole` command. The point-text reader lives here until io/ (issue 3) takes it over.
-add_library(manhole_apps_core STATIC src/point_text.cpp src/fit_command.cpp)
+add_library(manhole_apps_core STATIC src/point_text.cpp src/fit_command.cpp src/simulate_command.cpp)
 target_include_directories(manhole_apps_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(manhole_apps_core PUBLIC manhole::geometry nlohmann_json::nlohmann_json)
+target_link_libraries(manhole_apps_core PUBLIC manhole::geometry manhole::sim manhole::io nlohmann_json::nlohmann_json)
 manhole_warnings(manhole_apps_core)
 
 add_executable(manhole src/main.cpp)

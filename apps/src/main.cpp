@@ -2,6 +2,7 @@
 // The `manhole` command: one executable, one subcommand per capability.
 #include "fit_command.hpp"
 #include "point_text.hpp"
+#include "simulate_command.hpp"
 
 #include <CLI/CLI.hpp>
 
@@ -54,6 +55,32 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   fit->add_option("--seed", fit_options.seed, "RANSAC seed")->capture_default_str();
 
+  manhole::apps::SimulateOptions sim_options;
+  auto* simulate = app.add_subcommand(
+      "simulate", "Simulate one Ouster frame in a ballast-tank scenario and write it as an organized PCD");
+  simulate->add_option("--scenario", sim_options.scenario,
+                       "builtin:straight|right-angle|single-manhole|realistic, or a scenario YAML file")
+      ->required();
+  simulate->add_option("--pose", sim_options.pose,
+                       "Sensor pose x,y,z,roll,pitch,yaw: metres and degrees, roll-pitch-yaw about the fixed world "
+                       "x, y, z axes (default: the scenario's start, level, facing +x)");
+  simulate->add_option("--sensor", sim_options.sensor_path,
+                       "Ouster sensor metadata JSON (default: the built-in nominal OS0-64, 64 beams over +-45 deg)");
+  simulate->add_option("--columns", sim_options.columns, "Columns per frame: 512, 1024 or 2048 (default: the sensor's)")
+      ->check(CLI::IsMember({512, 1024, 2048}));
+  simulate->add_option("--seed", sim_options.seed, "Seed of the range noise and dropouts")->capture_default_str();
+  simulate->add_option("--noise-sigma-m", sim_options.noise_sigma_m, "Range noise sigma [m]")->capture_default_str();
+  simulate->add_option("--dropout", sim_options.dropout_probability, "Probability of a random dropout per pixel")
+      ->capture_default_str();
+  simulate->add_option("--mask", sim_options.mask_path, "Occlusion mask PNG, frame-sized, non-zero = occluded");
+  simulate->add_option("--backend", sim_options.backend, "Ray casting: automatic (Embree if built, else CGAL), cgal, embree")
+      ->check(CLI::IsMember({"automatic", "cgal", "embree"}))
+      ->capture_default_str();
+  simulate->add_option("--threads", sim_options.threads, "Ray-casting threads (0 = all cores)")->capture_default_str();
+  simulate->add_option("--out", sim_options.out_path, "Organized PCD to write (sensor-frame points, pose in VIEWPOINT)")
+      ->required();
+  simulate->add_option("--range-png", sim_options.range_png_path, "Also write the 16-bit range image [mm] as PNG");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -62,6 +89,15 @@ int main(int argc, char** argv) {
   if (fit->parsed()) {
     fit_options.robust = method == "ransac";
     return fit_main(in_path, json_path, fit_options);
+  }
+  if (simulate->parsed()) {
+    const auto outcome = manhole::apps::run_simulate(sim_options);
+    if (!outcome.ok) {
+      std::cerr << "manhole simulate: " << outcome.message << "\n";
+      return outcome.exit_code;
+    }
+    std::cout << outcome.summary << "\n";
+    return 0;
   }
   return 0;
 }

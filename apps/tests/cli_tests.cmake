@@ -28,3 +28,77 @@ foreach(case IN ITEMS "missing_file|/nonexistent/points.xyz|cannot open file"
     COMMAND ${CMAKE_COMMAND} -DMANHOLE=$<TARGET_FILE:manhole> -DIN=${input} -DEXPECT=${expect}
             -DOUT=${CMAKE_CURRENT_BINARY_DIR}/cli_inputs/${name}.json -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/check_fit_error.cmake)
 endforeach()
+
+# ---- manhole simulate: an organized 64 x W PCD with the pose in VIEWPOINT, the range PNG, one-line errors.
+# The check script is written here (into the build dir) so that it sits next to its outputs.
+set(_sim_out ${CMAKE_CURRENT_BINARY_DIR}/cli_simulate)
+file(MAKE_DIRECTORY ${_sim_out})
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/check_simulate.cmake [=[
+# SPDX-License-Identifier: GPL-3.0-or-later
+# Runs `manhole simulate ${ARGS}`; with EXPECT_ERROR it must fail with that text on one stderr line and
+# write nothing; otherwise OUT must be a PCD of HEIGHT 64, WIDTH ${WIDTH}, VIEWPOINT ${VIEWPOINT}.
+file(REMOVE ${OUT} ${PNG})
+separate_arguments(args UNIX_COMMAND "${ARGS}")
+execute_process(COMMAND ${MANHOLE} simulate ${args} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(DEFINED EXPECT_ERROR)
+  if(rc EQUAL 0)
+    message(FATAL_ERROR "manhole simulate ${ARGS} succeeded; expected '${EXPECT_ERROR}'")
+  endif()
+  string(STRIP "${err}" e)
+  string(FIND "${e}" "\n" nl)
+  string(FIND "${e}" "${EXPECT_ERROR}" found)
+  if(NOT nl EQUAL -1 OR found EQUAL -1)
+    message(FATAL_ERROR "stderr '${e}' is not one line saying '${EXPECT_ERROR}'")
+  endif()
+  if(EXISTS ${OUT})
+    message(FATAL_ERROR "an output file was written for bad input")
+  endif()
+  return()
+endif()
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "manhole simulate ${ARGS} failed (${rc}): ${err}")
+endif()
+file(STRINGS ${OUT} header LIMIT_COUNT 16)
+foreach(line "HEIGHT 64" "WIDTH ${WIDTH}" "POINTS ${POINTS}" "VIEWPOINT ${VIEWPOINT}" "FIELDS x y z range" "DATA binary")
+  list(FIND header "${line}" at)
+  if(at EQUAL -1)
+    message(FATAL_ERROR "${OUT}: no header line '${line}' in: ${header}")
+  endif()
+endforeach()
+file(SIZE ${OUT} bytes)
+math(EXPR min_bytes "${POINTS} * 16")
+if(bytes LESS min_bytes)
+  message(FATAL_ERROR "${OUT} has ${bytes} bytes, fewer than ${POINTS} points of 16 bytes")
+endif()
+if(DEFINED PNG AND NOT EXISTS ${PNG})
+  message(FATAL_ERROR "no range PNG ${PNG}")
+endif()
+message(STATUS "${out}")
+]=])
+set(_check_sim ${CMAKE_CURRENT_BINARY_DIR}/check_simulate.cmake)
+add_test(NAME cli_simulate_straight
+  COMMAND ${CMAKE_COMMAND} -DMANHOLE=$<TARGET_FILE:manhole> -DOUT=${_sim_out}/straight.pcd -DPNG=${_sim_out}/straight.png
+          "-DARGS=--scenario builtin:straight --pose 1,1.8,1.2,0,0,0 --seed 3 --out ${_sim_out}/straight.pcd --range-png ${_sim_out}/straight.png"
+          -DWIDTH=1024 -DPOINTS=65536 "-DVIEWPOINT=1 1.8 1.2 1 0 0 0" -P ${_check_sim})
+# The real calibration at 2048 columns, the pose defaulting to the scenario start (1.5 1.8 1.2 in realistic).
+add_test(NAME cli_simulate_real_sensor_default_pose
+  COMMAND ${CMAKE_COMMAND} -DMANHOLE=$<TARGET_FILE:manhole> -DOUT=${_sim_out}/realistic.pcd
+          "-DARGS=--scenario ${PROJECT_SOURCE_DIR}/sim/scenarios/realistic.yaml --sensor ${PROJECT_SOURCE_DIR}/../shared/sensors/os0-64-rmf-owl.json --columns 2048 --out ${_sim_out}/realistic.pcd"
+          -DWIDTH=2048 -DPOINTS=131072 "-DVIEWPOINT=1.5 1.8 1.2 1 0 0 0" -P ${_check_sim})
+add_test(NAME cli_simulate_help COMMAND manhole simulate --help)
+set_tests_properties(cli_simulate_help PROPERTIES PASS_REGULAR_EXPRESSION "default: the scenario's start")
+foreach(case IN ITEMS "unknown_builtin|--scenario builtin:curved|unknown built-in scenario 'curved'"
+                      "missing_scenario|--scenario /nonexistent/tank.yaml|/nonexistent/tank.yaml: cannot open file"
+                      "bad_pose|--scenario builtin:straight --pose 1,2,3|6 needed"
+                      "pose_not_a_number|--scenario builtin:straight --pose 1,2,x,0,0,0|'x' is not a finite number"
+                      "pose_outside|--scenario builtin:straight --pose 20,1,1,0,0,0|not inside a compartment"
+                      "missing_sensor|--scenario builtin:straight --sensor /nonexistent/meta.json|/nonexistent/meta.json"
+                      "missing_mask|--scenario builtin:straight --mask /nonexistent/mask.png|--mask: /nonexistent/mask.png")
+  string(REPLACE "|" ";" parts "${case}")
+  list(GET parts 0 name)
+  list(GET parts 1 args)
+  list(GET parts 2 expect)
+  add_test(NAME cli_simulate_error_${name}
+    COMMAND ${CMAKE_COMMAND} -DMANHOLE=$<TARGET_FILE:manhole> -DOUT=${_sim_out}/${name}.pcd
+            "-DARGS=${args} --out ${_sim_out}/${name}.pcd" "-DEXPECT_ERROR=${expect}" -P ${_check_sim})
+endforeach()

@@ -1,0 +1,153 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include <manhole/sim/simulator.hpp>
+
+#include <manhole/geometry/pose.hpp>
+
+#include "noise.hpp"
+#include "result_util.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <span>
+#include <sstream>
+#include <thread>
+#include <utility>
+
+namespace manhole::sim {
+
+Simulator::Simulator(std::shared_ptr<const World> world, RayCaster world_caster, RayCaster occluder_caster,
+                     OcclusionMask mask, int threads)
+    : world_(std::move(world)),
+      world_caster_(std::move(world_caster)),
+      occluder_caster_(std::move(occluder_caster)),
+      mask_(std::move(mask)),
+      threads_(threads) {}
+
+Result<Simulator> Simulator::create(std::shared_ptr<const World> world, RobotOcclusion occlusion,
+                                    SimulatorConfig config) {
+  if (!world) return detail::fail<Simulator>(Status::invalid_argument, "simulator: no world");
+  if (config.threads < 0)
+    return detail::fail<Simulator>(Status::invalid_argument,
+                                   "simulator: threads must be >= 0, not " + std::to_string(config.threads));
+  if (auto why = occlusion.frame_model.validate(); !why.empty())
+    return detail::fail<Simulator>(Status::invalid_argument, "simulator: frame model: " + why);
+  if (!occlusion.mask.empty() &&
+      occlusion.mask.occluded.size() != static_cast<std::size_t>(occlusion.mask.rows) * static_cast<std::size_t>(occlusion.mask.cols))
+    return detail::fail<Simulator>(Status::size_mismatch, "simulator: occlusion mask entries do not match rows x cols");
+  auto world_caster = RayCaster::create(world->mesh(), config.backend);
+  if (!world_caster) return detail::fail<Simulator>(world_caster.status, world_caster.message);
+  auto occluder_caster = RayCaster::create(occlusion.frame_model.triangulate(), world_caster.value.backend());
+  if (!occluder_caster) return detail::fail<Simulator>(occluder_caster.status, occluder_caster.message);
+  int threads = config.threads;
+  if (threads == 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  return detail::ok(Simulator(std::move(world), std::move(world_caster.value), std::move(occluder_caster.value),
+                              std::move(occlusion.mask), threads));
+}
+
+Result<sensor::Frame> Simulator::simulate(const std::shared_ptr<const sensor::SensorGeometry>& geometry,
+                                          const Eigen::Isometry3d& pose, const SensorConfig& config,
+                                          std::uint64_t frame_index, SimulatedPixels* pixels) const {
+  if (!geometry) return detail::fail<sensor::Frame>(Status::invalid_argument, "simulate: no sensor geometry");
+  // The sizes here (the loop below indexes by them); the rays themselves are checked by frame_from_ranges.
+  if (geometry->rows <= 0 || geometry->cols <= 0 ||
+      geometry->rays.size() != static_cast<std::size_t>(geometry->rows) * static_cast<std::size_t>(geometry->cols))
+    return detail::fail<sensor::Frame>(Status::invalid_argument,
+                                       "simulate: sensor geometry \"" + geometry->name + "\": rays do not match rows x cols");
+  if (auto why = config.validate(); !why.empty())
+    return detail::fail<sensor::Frame>(Status::invalid_argument, "simulate: sensor config: " + why);
+  if (!pose.matrix().allFinite() || !geometry::is_rigid(pose, 1e-6))
+    return detail::fail<sensor::Frame>(Status::invalid_argument, "simulate: the sensor pose is not a finite rigid transform");
+  if (!mask_.empty() && (mask_.rows != geometry->rows || mask_.cols != geometry->cols)) {
+    std::ostringstream os;
+    os << "simulate: the occlusion mask is " << mask_.rows << " x " << mask_.cols << " but the frame is "
+       << geometry->rows << " x " << geometry->cols;
+    return detail::fail<sensor::Frame>(Status::size_mismatch, os.str());
+  }
+
+  const std::size_t n = geometry->rays.size();
+  std::vector<float> range(n, 0.0f);
+  std::vector<double> true_range;
+  std::vector<std::uint32_t> surface;
+  if (pixels) {
+    true_range.assign(n, std::numeric_limits<double>::infinity());
+    surface.assign(n, std::numeric_limits<std::uint32_t>::max());
+  }
+  const Eigen::Matrix3d rotation = pose.linear();
+  const bool has_occluders = !occluder_caster_.mesh().triangles.empty();
+  const auto occluder_surface_base = static_cast<std::uint32_t>(world_->mesh().surfaces.size());
+  const double max_range = config.max_range_m;
+  const std::uint64_t key = detail::frame_key(config.seed, frame_index);
+
+  const auto work = [&](std::size_t first, std::size_t last) {
+    // In chunks: the world rays of a chunk are cast together (Embree: packets of coherent rays).
+    constexpr std::size_t chunk = 256;
+    std::vector<Eigen::Vector3d> origins(chunk), directions(chunk);
+    std::vector<RayHit> hits(chunk);
+    for (std::size_t begin = first; begin < last; begin += chunk) {
+      const std::size_t n_chunk = std::min(chunk, last - begin);
+      for (std::size_t k = 0; k < n_chunk; ++k) {
+        const sensor::Ray& ray = geometry->rays[begin + k];
+        origins[k] = pose * ray.origin;
+        directions[k] = rotation * ray.direction;
+      }
+      world_caster_.cast(std::span<const Eigen::Vector3d>(origins.data(), n_chunk),
+                         std::span<const Eigen::Vector3d>(directions.data(), n_chunk), max_range,
+                         std::span<RayHit>(hits.data(), n_chunk));
+      for (std::size_t k = 0; k < n_chunk; ++k) {
+        const std::size_t i = begin + k;
+        if (!mask_.empty() && mask_.occluded[i]) {
+          if (pixels) surface[i] = std::numeric_limits<std::uint32_t>::max();
+          continue;
+        }
+        RayHit hit = hits[k];
+        if (has_occluders) {
+          // The robot's parts are fixed in the sensor frame: cast the sensor-frame ray against them.
+          const sensor::Ray& ray = geometry->rays[i];
+          RayHit occ = occluder_caster_.cast(ray.origin, ray.direction, std::min(max_range, hit.distance_m));
+          if (occ.hit() && occ.distance_m < hit.distance_m) {
+            occ.surface += occluder_surface_base;
+            hit = occ;
+          }
+        }
+        if (pixels) {
+          true_range[i] = hit.distance_m;
+          surface[i] = hit.surface;
+        }
+        if (!hit.hit() || hit.distance_m < config.min_range_m || hit.distance_m > max_range) continue;
+        double measured = hit.distance_m;
+        if (config.range_noise_sigma_m > 0.0 || config.dropout_probability > 0.0) {
+          const PixelRandom rnd = detail::pixel_random_keyed(key, i);
+          if (rnd.uniform < config.dropout_probability) continue;
+          measured += config.range_noise_sigma_m * rnd.normal;
+        }
+        if (measured > 0.0) range[i] = static_cast<float>(measured);
+      }
+    }
+  };
+
+  // Rows in contiguous blocks, one per thread; the per-pixel random stream makes the result the same
+  // for any split.
+  const int rows = geometry->rows;
+  const int workers = std::clamp(threads_, 1, std::max(rows, 1));
+  const std::size_t cols = static_cast<std::size_t>(geometry->cols);
+  const auto block = [&](int k) {
+    return static_cast<std::size_t>(static_cast<long long>(rows) * k / workers) * cols;
+  };
+  std::vector<std::thread> pool;
+  pool.reserve(static_cast<std::size_t>(workers - 1));
+  for (int k = 1; k < workers; ++k) pool.emplace_back(work, block(k), block(k + 1));
+  work(block(0), block(1));
+  for (auto& th : pool) th.join();
+
+  if (pixels) {
+    pixels->true_range_m = std::move(true_range);
+    pixels->surface = std::move(surface);
+  }
+  const auto timestamp = static_cast<std::int64_t>(frame_index) * config.frame_period_ns;
+  auto frame = sensor::frame_from_ranges(geometry, std::move(range), pose, timestamp);
+  if (!frame) return detail::fail<sensor::Frame>(Status::invalid_argument, "simulate: " + frame.message);
+  return detail::ok(std::move(frame.value));
+}
+
+}  // namespace manhole::sim

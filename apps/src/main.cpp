@@ -73,6 +73,13 @@ int main(int argc, char** argv) {
   simulate->add_option("--dropout", sim_options.dropout_probability, "Probability of a random dropout per pixel")
       ->capture_default_str();
   simulate->add_option("--mask", sim_options.mask_path, "Occlusion mask PNG, frame-sized, non-zero = occluded");
+  simulate->add_option("--cage", sim_options.cage_struts,
+                       "Ray-cast the robot's cage: N vertical struts around the sensor (0 = none)")
+      ->capture_default_str();
+  simulate->add_option("--cage-radius-m", sim_options.cage_radius_m, "Radius of the cage's strut circle [m]")
+      ->capture_default_str();
+  simulate->add_option("--cage-strut-radius-m", sim_options.cage_strut_radius_m, "Radius of one cage strut [m]")
+      ->capture_default_str();
   simulate->add_option("--backend", sim_options.backend, "Ray casting: automatic (Embree if built, else CGAL), cgal, embree")
       ->check(CLI::IsMember({"automatic", "cgal", "embree"}))
       ->capture_default_str();

@@ -108,6 +108,12 @@ SimulateOutcome run_simulate(const SimulateOptions& o) {
     if (!mask) return failure(mask.status == sim::Status::io_error ? 2 : 1, "--mask: " + mask.message);
     occlusion.mask = std::move(mask.value);
   }
+  if (o.cage_struts < 0) return failure(1, "--cage: the strut count must be >= 0");
+  if (o.cage_struts > 0) {
+    occlusion.frame_model = sim::cage_frame_model(o.cage_struts, o.cage_radius_m, o.cage_strut_radius_m);
+    const auto problem = occlusion.frame_model.validate();
+    if (!problem.empty()) return failure(1, "--cage: " + problem);
+  }
   auto simulator = sim::Simulator::create(shared_world, std::move(occlusion), sim_config);
   if (!simulator) return failure(1, simulator.message);
 

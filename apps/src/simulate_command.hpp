@@ -23,6 +23,9 @@ struct SimulateOptions {
   double noise_sigma_m = 0.015;     ///< Range noise σ [m].
   double dropout_probability = 0.0; ///< Random dropouts, in [0, 1].
   std::string mask_path;            ///< Occlusion mask PNG (H x W, non-zero = occluded); empty = none.
+  int cage_struts = 0;              ///< Ray-cast a cage of this many vertical struts (sim::cage_frame_model); 0 = none.
+  double cage_radius_m = 0.25;      ///< Radius of the circle the cage struts stand on, around the sensor [m].
+  double cage_strut_radius_m = 0.006;  ///< Radius of one strut [m].
   std::string backend = "automatic";///< automatic, cgal or embree.
   int threads = 0;                  ///< Ray-casting threads; 0 = all cores.
   std::string out_path;             ///< Organized PCD to write (binary).

@@ -85,6 +85,11 @@ add_test(NAME cli_simulate_real_sensor_default_pose
   COMMAND ${CMAKE_COMMAND} -DMANHOLE=$<TARGET_FILE:manhole> -DOUT=${_sim_out}/realistic.pcd
           "-DARGS=--scenario ${PROJECT_SOURCE_DIR}/sim/scenarios/realistic.yaml --sensor ${PROJECT_SOURCE_DIR}/../shared/sensors/os0-64-rmf-owl.json --columns 2048 --out ${_sim_out}/realistic.pcd"
           -DWIDTH=2048 -DPOINTS=131072 "-DVIEWPOINT=1.5 1.8 1.2 1 0 0 0" -P ${_check_sim})
+# The cage frame model: 4 struts ray-cast around the sensor (their returns are real points, the frame keeps its size).
+add_test(NAME cli_simulate_cage
+  COMMAND ${CMAKE_COMMAND} -DMANHOLE=$<TARGET_FILE:manhole> -DOUT=${_sim_out}/cage.pcd
+          "-DARGS=--scenario builtin:single-manhole --cage 4 --cage-radius-m 0.3 --out ${_sim_out}/cage.pcd"
+          -DWIDTH=1024 -DPOINTS=65536 "-DVIEWPOINT=2 2 1.2 1 0 0 0" -P ${_check_sim})
 add_test(NAME cli_simulate_help COMMAND manhole simulate --help)
 set_tests_properties(cli_simulate_help PROPERTIES PASS_REGULAR_EXPRESSION "default: the scenario's start")
 foreach(case IN ITEMS "unknown_builtin|--scenario builtin:curved|unknown built-in scenario 'curved'"
@@ -93,7 +98,9 @@ foreach(case IN ITEMS "unknown_builtin|--scenario builtin:curved|unknown built-i
                       "pose_not_a_number|--scenario builtin:straight --pose 1,2,x,0,0,0|'x' is not a finite number"
                       "pose_outside|--scenario builtin:straight --pose 20,1,1,0,0,0|not inside a compartment"
                       "missing_sensor|--scenario builtin:straight --sensor /nonexistent/meta.json|/nonexistent/meta.json"
-                      "missing_mask|--scenario builtin:straight --mask /nonexistent/mask.png|--mask: /nonexistent/mask.png")
+                      "missing_mask|--scenario builtin:straight --mask /nonexistent/mask.png|--mask: /nonexistent/mask.png"
+                      "negative_cage|--scenario builtin:straight --cage -1|--cage: the strut count must be >= 0"
+                      "cage_zero_radius|--scenario builtin:straight --cage 4 --cage-strut-radius-m 0|--cage: ")
   string(REPLACE "|" ";" parts "${case}")
   list(GET parts 0 name)
   list(GET parts 1 args)

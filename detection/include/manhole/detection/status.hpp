@@ -1,0 +1,29 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+/// \file
+/// Outcomes of the detection module as values (OMPL-style status results; nothing throws per frame).
+
+#include <manhole/geometry/status.hpp>
+
+#include <string_view>
+
+namespace manhole::detection {
+
+/// Why a detection-module call did or did not produce a value.
+enum class Status {
+  ok,                ///< `value` holds the result.
+  invalid_frame,     ///< The frame is malformed (zero size, array sizes disagree, non-finite values, ...).
+  invalid_config,    ///< A config member is out of range; the message names it.
+  size_mismatch,     ///< An image (e.g. the occlusion mask) does not have the frame's size.
+  parse_error,       ///< A config file is not valid YAML, or has a value of the wrong type.
+  unknown_key,       ///< A config file has a key that does not exist; the message names it.
+  io_error,          ///< A file could not be read or written.
+  not_found,         ///< A queried set or item does not exist.
+};
+
+[[nodiscard]] std::string_view to_string(Status status) noexcept;
+
+template <class T>
+using Result = geometry::Result<T, Status>;
+
+}  // namespace manhole::detection

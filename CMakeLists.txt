@@ -44,6 +44,10 @@ find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 add_subdirectory(io)
 find_package(yaml-cpp REQUIRED)
 add_subdirectory(sim)
+# FLANN (the tracker's kd-tree) is header-only in use: flann::flann_cpp_s is an empty archive that carries
+# the include path and lz4 (FLANN's index serialisation calls it). Not pkg-config flann: that adds HDF5 and MPI.
+find_package(flann 1.9 REQUIRED CONFIG)
+add_subdirectory(detection)
 if(MANHOLE_BUILD_TESTS OR MANHOLE_FUZZ)  # replay tests with the tests; libFuzzer targets with MANHOLE_FUZZ (clang)
   add_subdirectory(fuzz)
 endif()

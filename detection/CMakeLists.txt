@@ -3,13 +3,13 @@
 # (the paper's set H). OpenCV does the image work (Canny, contours), geometry/ the exact planes and boxes,
 # FLANN the nearest-set search of the tracker. Heavy headers stay in the .cpp files.
 manhole_add_module(detection
-  SOURCES src/status.cpp src/detector.cpp src/config_yaml.cpp src/overlay.cpp
+  SOURCES src/status.cpp src/detector.cpp src/config_yaml.cpp src/overlay.cpp src/tracker.cpp
   PUBLIC_DEPS manhole::sensor manhole::geometry
-  PRIVATE_DEPS opencv_core opencv_imgproc yaml-cpp
+  PRIVATE_DEPS opencv_core opencv_imgproc opencv_imgcodecs yaml-cpp flann::flann_cpp_s
   COMPONENT_DEPS sensor geometry)
 
 if(MANHOLE_BUILD_TESTS)
   manhole_add_gtest(detection_tests
-    SOURCES tests/detector_test.cpp tests/config_test.cpp
+    SOURCES tests/detector_test.cpp tests/config_test.cpp tests/tracker_test.cpp
     LIBS manhole::detection manhole::sim)
 endif()

@@ -1,5 +1,6 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-# Property-based tests of manhole::geometry (RapidCheck properties run as GoogleTest tests).
+# Property-based tests of manhole::geometry and manhole::detection (RapidCheck properties run as
+# GoogleTest tests).
 #
 # Case count and seed. RapidCheck reads RC_PARAMS from the environment ("key=value key=value", a
 # later key wins). Every property test gets MANHOLE_PROPERTY_RC_PARAMS *prepended* to RC_PARAMS
@@ -33,6 +34,21 @@ manhole_warnings(geometry_property_tests)
 
 # The trailing space separates the defaults from a user's RC_PARAMS (RapidCheck splits on spaces).
 gtest_discover_tests(geometry_property_tests
+  TEST_PREFIX "property."
+  DISCOVERY_TIMEOUT 60
+  PROPERTIES
+    ENVIRONMENT_MODIFICATION "RC_PARAMS=string_prepend:${MANHOLE_PROPERTY_RC_PARAMS} "
+    LABELS property
+    TIMEOUT 300)
+
+# The association step (detection::Tracker): arrival order, flipped normals, means. ~0.2 s.
+add_executable(detection_property_tests
+  tracker_property_test.cpp)
+target_link_libraries(detection_property_tests PRIVATE manhole::detection rapidcheck_gtest rapidcheck
+                      GTest::gtest GTest::gtest_main)
+manhole_warnings(detection_property_tests)
+
+gtest_discover_tests(detection_property_tests
   TEST_PREFIX "property."
   DISCOVERY_TIMEOUT 60
   PROPERTIES

@@ -13,6 +13,7 @@ std::string_view to_string(Status status) noexcept {
     case Status::unknown_key: return "unknown_key";
     case Status::io_error: return "io_error";
     case Status::not_found: return "not_found";
+    case Status::capacity_exceeded: return "capacity_exceeded";
   }
   return "unknown";
 }

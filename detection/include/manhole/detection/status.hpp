@@ -19,6 +19,7 @@ enum class Status {
   unknown_key,       ///< A config file has a key that does not exist; the message names it.
   io_error,          ///< A file could not be read or written.
   not_found,         ///< A queried set or item does not exist.
+  capacity_exceeded, ///< A bounded container is full (e.g. TrackerConfig::max_sets); the input was refused.
 };
 
 [[nodiscard]] std::string_view to_string(Status status) noexcept;

@@ -1,0 +1,171 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+/// \file
+/// The single-frame manhole detector: Algorithm 1 of the paper (Section IV-A), step by step, with the
+/// additions the paper lacks (360° seam, deck manholes, several sizes, through-opening check, edge
+/// refinement of the size and centre). Every candidate contour is reported with the reason it was
+/// accepted or rejected. Nothing on the per-frame path throws; defaults and their reasons are in
+/// docs/detector.md.
+
+#include <manhole/detection/detection.hpp>
+#include <manhole/detection/status.hpp>
+#include <manhole/sensor/frame.hpp>
+
+#include <Eigen/Core>
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace manhole::detection {
+
+/// One accepted manhole size (the opening, not the rim). Order of the two sides does not matter: a
+/// rim matches when its shorter side matches the shorter of the two and its longer the longer.
+struct ManholeSize {
+  double width_m = 0.6;    ///< One side [m].
+  double height_m = 0.8;   ///< The other side [m].
+};
+
+/// Whether the image's last column is adjacent to its first (a 360° LiDAR).
+enum class WrapMode {
+  automatic,   ///< From the frame's geometry (SensorGeometry::wraps); without one, from the points' azimuths.
+  wrap,        ///< Always treat column W-1 as adjacent to column 0.
+  no_wrap,     ///< Never (a camera, a cropped field of view).
+};
+
+/// Every parameter of the detector. Units in the names; defaults and why: docs/detector.md.
+struct DetectorConfig {
+  // Step 1: robot-frame occlusion.
+  std::vector<std::uint8_t> occlusion_mask;  ///< rows · cols entries (frame layout), non-zero = the robot; empty = none.
+
+  // Step 2: range image → 8-bit → Canny → closed contours.
+  double image_min_range_m = 0.3;    ///< Range mapped to 8-bit 0 [m] (the log mapping starts here).
+  double image_max_range_m = 20.0;   ///< Range mapped to 254 [m]; farther returns are 254, no return is 255.
+  double canny_low = 20.0;           ///< Canny hysteresis low threshold (Sobel 3x3 L1 magnitude of the 8-bit image).
+  double canny_high = 60.0;          ///< Canny high threshold (3 x low as the published detector).
+  bool close_edge_gaps = true;       ///< 3x3 morphological closing of the Canny edges (bridges 1-pixel gaps).
+  WrapMode wrap = WrapMode::automatic;  ///< The 360° seam.
+  int min_contour_pixels = 16;       ///< Closed contours with fewer pixels are too small to be a rim.
+  int max_contour_pixels = 20000;    ///< And with more, too large (bounds the per-contour work).
+
+  // Step 3-4: contour pixels → 3-D (closest return in the 3x3 window) → plane, outliers beyond d_thp.
+  int min_rim_points = 20;           ///< Fewer distinct 3-D rim points than this: too_few_points.
+  double plane_distance_m = 0.10;    ///< d_thp: rim points farther from the plane are outliers [m].
+  double min_inlier_fraction = 0.6;  ///< Fewer inliers than this share of the rim points: not_planar.
+  double max_plane_rms_m = 0.04;     ///< Larger RMS of the inliers: not_planar [m].
+  bool refit_plane_to_windows = true;  ///< Refit the plane to every return of the rim's 3x3 windows near
+                                       ///< it (removes the closest-return bias towards the sensor).
+  int ransac_max_iterations = 200;   ///< RANSAC bound per contour (it stops earlier at 99.9 % confidence).
+  std::uint64_t seed = 1;            ///< RANSAC seed (the same frame gives the same result).
+
+  // Step 5: minimal box and sizes.
+  std::vector<ManholeSize> sizes{{0.6, 0.8}, {0.5, 0.7}, {0.6, 1.2}, {0.6, 1.3}};  ///< Accepted openings [m].
+  double size_tolerance_m = 0.10;    ///< |measured side − nominal side| allowed on each side [m].
+  double max_thickness_m = 0.25;     ///< Largest extent of the rim inliers along the normal [m].
+  bool refine_edges = true;          ///< Estimate the edge between the last plate return and the first
+                                     ///< return through the opening (else: the raw box of the rim).
+
+  // Step 6: through-opening check.
+  bool require_open_behind = true;   ///< Reject rims with no free space behind (blind recess, flat patch).
+  double min_depth_behind_m = 0.4;   ///< A return at least this far behind the rim plane looks through it [m].
+  double min_open_fraction = 0.6;    ///< Share of inside returns that must look through (missing ones excluded).
+  int min_open_pixels = 3;           ///< And at least this many inside returns must look through.
+
+  // Step 7: one detection per manhole.
+  double duplicate_radius_m = 0.3;   ///< Accepted rims closer than this (and parallel within 30°) are one [m].
+  bool keep_contour_pixels = true;   ///< Keep each candidate's contour pixels (for the overlay).
+
+  /// Empty when every member is in range; otherwise "member: why (value)".
+  [[nodiscard]] std::string validate() const;
+};
+
+/// Why a candidate contour is not a detection (or `accepted`).
+enum class Reason {
+  accepted,            ///< A detection.
+  too_few_points,      ///< Fewer distinct 3-D rim points than min_rim_points.
+  extent_mismatch,     ///< The rim's 3-D extent cannot be any configured size (checked before the plane).
+  not_planar,          ///< No plane, too few inliers, or RMS too large.
+  degenerate,          ///< The inliers are collinear or the box failed.
+  too_thick,           ///< The inliers' extent along the normal exceeds max_thickness_m.
+  size_mismatch,       ///< The measured opening matches no configured size.
+  not_open_behind,     ///< Returns inside the rim lie on or just behind the plate (blind recess, flat patch).
+  duplicate,           ///< Another accepted contour is the same manhole (kept: the more confident).
+};
+
+[[nodiscard]] std::string_view to_string(Reason reason) noexcept;
+
+/// One closed contour considered by the detector, whatever became of it.
+struct Candidate {
+  Reason reason = Reason::accepted;  ///< Outcome.
+  std::string detail;                ///< Measured values behind the outcome, e.g. "0.83 x 0.41 m".
+  bool hole = false;                 ///< The contour is a hole of an edge component (else its outer border).
+  int contour_pixels = 0;            ///< Pixels of the contour.
+  int rim_points = 0;                ///< Distinct 3-D rim points (closest return in each 3x3 window).
+  int inliers = 0;                   ///< Rim points within d_thp of the plane.
+  double plane_rms_m = 0.0;          ///< RMS of the inliers [m].
+  Eigen::Vector2d raw_size_m = Eigen::Vector2d::Zero();   ///< Minimal box of the rim inliers: long, short [m].
+  Eigen::Vector2d size_m = Eigen::Vector2d::Zero();       ///< Estimated opening: long, short [m].
+  int edge_pairs = 0;                ///< Plate/through pixel pairs used by the edge refinement.
+  double open_fraction = 0.0;        ///< Share of the returns inside the rim that look through.
+  int inside_pixels = 0;             ///< Pixels whose rays cross the estimated opening (less a 4 cm margin).
+  int row_min = 0, row_max = 0;      ///< Pixel bounds of the contour (rows).
+  int col_min = 0, col_max = 0;      ///< Columns, unwrapped: col_max may exceed W-1 across the seam.
+  Eigen::Vector3d center_sensor_m = Eigen::Vector3d::Zero();  ///< Opening centre in the sensor frame [m] (once boxed).
+  std::vector<std::uint32_t> pixels; ///< Contour pixel indices (row · W + col), if keep_contour_pixels.
+  bool accepted() const noexcept { return reason == Reason::accepted; }
+};
+
+/// Wall-clock time of each step of one detect() call [ms].
+struct StageTimings {
+  double prepare_ms = 0.0;     ///< Frame check, mask, range → 8-bit image (with the seam padding).
+  double canny_ms = 0.0;       ///< cv::Canny.
+  double contours_ms = 0.0;    ///< cv::findContours and the seam de-duplication.
+  double candidates_ms = 0.0;  ///< 3-D points, planes, boxes, size and through checks of every contour.
+  double total_ms = 0.0;       ///< The whole call.
+};
+
+/// What one frame gave.
+struct DetectionResult {
+  std::vector<Detection> detections;   ///< Accepted manholes, world frame, most confident first.
+  std::vector<Candidate> candidates;   ///< Every closed contour, in image order.
+  StageTimings timings;                ///< Where the time went.
+  bool wrapped = false;                ///< Whether the seam was treated as adjacent columns.
+  int valid_pixels = 0;                ///< Returns used (after the mask).
+};
+
+/// A detector with its buffers: reuse one across frames (no allocation after the first frame of a size,
+/// apart from the result). Not thread-safe; use one per thread.
+class Detector {
+ public:
+  /// invalid_config (the message names the member) unless config.validate() is empty.
+  [[nodiscard]] static Result<Detector> create(DetectorConfig config = {});
+
+  /// Algorithm 1 on one frame. Errors: invalid_frame (zero size, arrays of the wrong size, a valid pixel
+  /// with a non-finite or non-positive range or point, a non-rigid or non-finite pose, no valid return
+  /// at all), size_mismatch (an occlusion mask of another size than the frame).
+  [[nodiscard]] Result<DetectionResult> detect(const sensor::Frame& frame);
+
+  [[nodiscard]] const DetectorConfig& config() const noexcept { return config_; }
+
+  Detector();
+  ~Detector();
+  Detector(Detector&&) noexcept;
+  Detector& operator=(Detector&&) noexcept;
+
+ private:
+  struct Scratch;
+  DetectorConfig config_;
+  std::unique_ptr<Scratch> scratch_;
+};
+
+/// One-shot convenience: Detector::create(config) then detect(frame).
+[[nodiscard]] Result<DetectionResult> detect(const sensor::Frame& frame, const DetectorConfig& config = {});
+
+/// The documented range → 8-bit mapping of step 2 (fixed, so one far return changes nothing):
+/// 255 for no return; otherwise round(254 · ln(r / r_min) / ln(r_max / r_min)) clamped to [0, 254].
+[[nodiscard]] std::uint8_t range_to_u8(float range_m, double min_range_m, double max_range_m) noexcept;
+
+}  // namespace manhole::detection

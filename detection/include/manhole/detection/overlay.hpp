@@ -1,0 +1,35 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+/// \file
+/// A picture of what the detector did on one frame (like the paper's Fig. 3 and Fig. 6): the 8-bit range
+/// image Canny saw, in grey, every closed contour coloured by its outcome, accepted rims outlined, and a
+/// legend. For people; nothing reads it back.
+
+#include <manhole/detection/detector.hpp>
+#include <manhole/detection/status.hpp>
+#include <manhole/sensor/frame.hpp>
+
+#include <array>
+#include <cstdint>
+#include <string>
+
+namespace manhole::detection {
+
+struct OverlayOptions {
+  int row_scale = 4;        ///< Each frame row becomes this many image rows (64 beams are flat otherwise), 1-16.
+  int col_scale = 1;        ///< Each column becomes this many image columns, 1-16.
+  bool legend = true;       ///< A strip at the bottom naming the colours.
+
+  [[nodiscard]] std::string validate() const;
+};
+
+/// RGB colour used for a candidate outcome.
+[[nodiscard]] std::array<std::uint8_t, 3> reason_colour(Reason reason) noexcept;
+
+/// PNG bytes of the overlay. `config` must be the one that produced `result` (its range mapping and
+/// mask). Errors: invalid_config (options), invalid_frame (sizes disagree with the frame), io_error
+/// (the encoder failed). Candidates without kept pixels are drawn as their pixel bounds.
+[[nodiscard]] Result<std::string> encode_overlay_png(const sensor::Frame& frame, const DetectionResult& result,
+                                                     const DetectorConfig& config, const OverlayOptions& options = {});
+
+}  // namespace manhole::detection

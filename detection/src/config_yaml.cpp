@@ -1,0 +1,202 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// yaml-cpp throws; everything that can throw is inside one try block and becomes a status.
+
+#include <manhole/detection/config_yaml.hpp>
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <cstdint>
+#include <fstream>
+#include <iomanip>
+#include <limits>
+#include <sstream>
+
+namespace manhole::detection {
+namespace {
+
+using R = Result<DetectorConfig>;
+
+struct Failure {
+  Status status;
+  std::string message;
+};
+
+std::string where(const YAML::Node& node) {
+  const auto m = node.Mark();
+  if (m.line < 0) return "";
+  return " (line " + std::to_string(m.line + 1) + ", column " + std::to_string(m.column + 1) + ")";
+}
+
+double number(const YAML::Node& node, const std::string& key) {
+  double v = 0.0;
+  if (!node.IsScalar() || !YAML::convert<double>::decode(node, v) || !std::isfinite(v))
+    throw Failure{Status::parse_error, key + ": not a finite number" + where(node)};
+  return v;
+}
+
+std::int64_t integer(const YAML::Node& node, const std::string& key, std::int64_t lo, std::int64_t hi) {
+  const double v = number(node, key);
+  if (v != std::floor(v) || v < static_cast<double>(lo) || v > static_cast<double>(hi))
+    throw Failure{Status::invalid_config, key + ": must be an integer in [" + std::to_string(lo) + ", " +
+                                              std::to_string(hi) + "]" + where(node)};
+  return static_cast<std::int64_t>(v);
+}
+
+bool boolean(const YAML::Node& node, const std::string& key) {
+  bool v = false;
+  if (!node.IsScalar() || !YAML::convert<bool>::decode(node, v))
+    throw Failure{Status::parse_error, key + ": not true or false" + where(node)};
+  return v;
+}
+
+std::size_t max_flow_depth(std::string_view text) {
+  std::size_t depth = 0, deepest = 0;
+  for (char ch : text) {
+    if (ch == '[' || ch == '{') deepest = std::max(deepest, ++depth);
+    else if ((ch == ']' || ch == '}') && depth > 0) --depth;
+  }
+  return deepest;
+}
+
+void apply(const YAML::Node& root, DetectorConfig& c) {
+  if (root.IsNull()) return;  // an empty file: the defaults
+  if (!root.IsMap()) throw Failure{Status::parse_error, "the file must be a mapping of key: value" + where(root)};
+  for (const auto& kv : root) {
+    if (!kv.first.IsScalar()) throw Failure{Status::parse_error, "a key must be a plain name" + where(kv.first)};
+    const std::string key = kv.first.as<std::string>();
+    const YAML::Node& v = kv.second;
+    if (key == "image_min_range_m") c.image_min_range_m = number(v, key);
+    else if (key == "image_max_range_m") c.image_max_range_m = number(v, key);
+    else if (key == "canny_low") c.canny_low = number(v, key);
+    else if (key == "canny_high") c.canny_high = number(v, key);
+    else if (key == "refit_plane_to_windows") c.refit_plane_to_windows = boolean(v, key);
+    else if (key == "close_edge_gaps") c.close_edge_gaps = boolean(v, key);
+    else if (key == "wrap") {
+      const std::string s = v.IsScalar() ? v.as<std::string>() : std::string();
+      if (s == "automatic") c.wrap = WrapMode::automatic;
+      else if (s == "wrap") c.wrap = WrapMode::wrap;
+      else if (s == "no_wrap") c.wrap = WrapMode::no_wrap;
+      else throw Failure{Status::invalid_config, "wrap: must be automatic, wrap or no_wrap" + where(v)};
+    } else if (key == "min_contour_pixels") c.min_contour_pixels = static_cast<int>(integer(v, key, 0, 1 << 26));
+    else if (key == "max_contour_pixels") c.max_contour_pixels = static_cast<int>(integer(v, key, 0, 1 << 26));
+    else if (key == "min_rim_points") c.min_rim_points = static_cast<int>(integer(v, key, 0, 1 << 26));
+    else if (key == "plane_distance_m") c.plane_distance_m = number(v, key);
+    else if (key == "min_inlier_fraction") c.min_inlier_fraction = number(v, key);
+    else if (key == "max_plane_rms_m") c.max_plane_rms_m = number(v, key);
+    else if (key == "ransac_max_iterations") c.ransac_max_iterations = static_cast<int>(integer(v, key, 1, 100000));
+    else if (key == "seed") c.seed = static_cast<std::uint64_t>(integer(v, key, 0, std::int64_t{1} << 53));
+    else if (key == "sizes") {
+      if (!v.IsSequence()) throw Failure{Status::parse_error, "sizes: must be a list of [width_m, height_m]" + where(v)};
+      std::vector<ManholeSize> sizes;
+      std::size_t i = 0;
+      for (const auto& e : v) {
+        const std::string k = "sizes[" + std::to_string(i++) + "]";
+        ManholeSize sz;
+        if (e.IsSequence() && e.size() == 2) {
+          sz.width_m = number(e[0], k + "[0]");
+          sz.height_m = number(e[1], k + "[1]");
+        } else if (e.IsMap()) {
+          bool w = false, h = false;
+          for (const auto& f : e) {
+            const std::string fk = f.first.IsScalar() ? f.first.as<std::string>() : std::string("?");
+            if (fk == "width_m") { sz.width_m = number(f.second, k + ".width_m"); w = true; }
+            else if (fk == "height_m") { sz.height_m = number(f.second, k + ".height_m"); h = true; }
+            else throw Failure{Status::unknown_key, k + "." + fk + ": unknown key (width_m, height_m)" + where(f.first)};
+          }
+          if (!w || !h) throw Failure{Status::parse_error, k + ": needs width_m and height_m" + where(e)};
+        } else {
+          throw Failure{Status::parse_error, k + ": must be [width_m, height_m]" + where(e)};
+        }
+        sizes.push_back(sz);
+      }
+      c.sizes = std::move(sizes);
+    } else if (key == "size_tolerance_m") c.size_tolerance_m = number(v, key);
+    else if (key == "max_thickness_m") c.max_thickness_m = number(v, key);
+    else if (key == "refine_edges") c.refine_edges = boolean(v, key);
+    else if (key == "require_open_behind") c.require_open_behind = boolean(v, key);
+    else if (key == "min_depth_behind_m") c.min_depth_behind_m = number(v, key);
+    else if (key == "min_open_fraction") c.min_open_fraction = number(v, key);
+    else if (key == "min_open_pixels") c.min_open_pixels = static_cast<int>(integer(v, key, 0, 1 << 26));
+    else if (key == "duplicate_radius_m") c.duplicate_radius_m = number(v, key);
+    else if (key == "keep_contour_pixels") c.keep_contour_pixels = boolean(v, key);
+    else throw Failure{Status::unknown_key, key + ": unknown key" + where(kv.first)};
+  }
+}
+
+}  // namespace
+
+std::string_view to_string(WrapMode mode) noexcept {
+  switch (mode) {
+    case WrapMode::automatic: return "automatic";
+    case WrapMode::wrap: return "wrap";
+    case WrapMode::no_wrap: return "no_wrap";
+  }
+  return "unknown";
+}
+
+Result<DetectorConfig> parse_detector_config(std::string_view yaml_text, const std::string& source,
+                                             const DetectorConfig& base) {
+  if (yaml_text.size() > (std::size_t{1} << 20)) return R::failure(Status::parse_error, source + ": larger than 1 MiB");
+  if (max_flow_depth(yaml_text) > 64) return R::failure(Status::parse_error, source + ": nested deeper than 64 levels");
+  DetectorConfig c = base;
+  try {
+    const YAML::Node root = YAML::Load(std::string(yaml_text));
+    apply(root, c);
+  } catch (const Failure& f) {
+    return R::failure(f.status, source + ": " + f.message);
+  } catch (const YAML::Exception& e) {
+    return R::failure(Status::parse_error, source + ": " + e.what());
+  } catch (const std::exception& e) {
+    return R::failure(Status::parse_error, source + ": " + e.what());
+  }
+  if (auto why = c.validate(); !why.empty()) return R::failure(Status::invalid_config, source + ": " + why);
+  return R::success(std::move(c));
+}
+
+Result<DetectorConfig> load_detector_config(const std::string& path, const DetectorConfig& base) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return R::failure(Status::io_error, path + ": cannot open file");
+  std::string text;
+  char buf[65536];
+  while (in.read(buf, sizeof buf) || in.gcount() > 0) {
+    text.append(buf, static_cast<std::size_t>(in.gcount()));
+    if (text.size() > (std::size_t{1} << 20)) return R::failure(Status::parse_error, path + ": larger than 1 MiB");
+  }
+  if (in.bad()) return R::failure(Status::io_error, path + ": read error");
+  return parse_detector_config(text, path, base);
+}
+
+std::string to_yaml(const DetectorConfig& c) {
+  std::ostringstream os;
+  os << std::setprecision(17);
+  os << "image_min_range_m: " << c.image_min_range_m << "\n"
+     << "image_max_range_m: " << c.image_max_range_m << "\n"
+     << "canny_low: " << c.canny_low << "\n"
+     << "canny_high: " << c.canny_high << "\n"
+     << "close_edge_gaps: " << (c.close_edge_gaps ? "true" : "false") << "\n"
+     << "wrap: " << to_string(c.wrap) << "\n"
+     << "min_contour_pixels: " << c.min_contour_pixels << "\n"
+     << "max_contour_pixels: " << c.max_contour_pixels << "\n"
+     << "min_rim_points: " << c.min_rim_points << "\n"
+     << "plane_distance_m: " << c.plane_distance_m << "\n"
+     << "min_inlier_fraction: " << c.min_inlier_fraction << "\n"
+     << "max_plane_rms_m: " << c.max_plane_rms_m << "\n"
+     << "refit_plane_to_windows: " << (c.refit_plane_to_windows ? "true" : "false") << "\n"
+     << "ransac_max_iterations: " << c.ransac_max_iterations << "\n"
+     << "seed: " << c.seed << "\n"
+     << "sizes:\n";
+  for (const auto& s : c.sizes) os << "  - [" << s.width_m << ", " << s.height_m << "]\n";
+  os << "size_tolerance_m: " << c.size_tolerance_m << "\n"
+     << "max_thickness_m: " << c.max_thickness_m << "\n"
+     << "refine_edges: " << (c.refine_edges ? "true" : "false") << "\n"
+     << "require_open_behind: " << (c.require_open_behind ? "true" : "false") << "\n"
+     << "min_depth_behind_m: " << c.min_depth_behind_m << "\n"
+     << "min_open_fraction: " << c.min_open_fraction << "\n"
+     << "min_open_pixels: " << c.min_open_pixels << "\n"
+     << "duplicate_radius_m: " << c.duplicate_radius_m << "\n"
+     << "keep_contour_pixels: " << (c.keep_contour_pixels ? "true" : "false") << "\n";
+  return os.str();
+}
+
+}  // namespace manhole::detection

@@ -1,0 +1,705 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Algorithm 1 on one frame. The steps are numbered as in detector.hpp and docs/detector.md.
+
+#include <manhole/detection/detector.hpp>
+
+#include <manhole/geometry/oriented_box.hpp>
+#include <manhole/geometry/plane.hpp>
+#include <manhole/geometry/pose.hpp>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <numbers>
+#include <sstream>
+#include <utility>
+
+namespace manhole::detection {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using R = Result<DetectionResult>;
+
+double ms_since(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+bool finite(double v) { return std::isfinite(v); }
+
+std::string fmt(const char* format, double a, double b = 0.0, double c = 0.0, double d = 0.0) {
+  char buf[160];
+  std::snprintf(buf, sizeof buf, format, a, b, c, d);
+  return buf;
+}
+
+/// Wrap decision for a frame without a sensor model: the columns cover 360° of azimuth and the seam
+/// step is like any other step.
+bool points_wrap(const sensor::Frame& f) {
+  if (f.cols < 8) return false;
+  std::vector<double> steps;
+  std::vector<double> seams;
+  auto az = [&](int r, int c) -> double {
+    const auto& p = f.xyz[f.index(r, c)];
+    return std::atan2(static_cast<double>(p.y()), static_cast<double>(p.x()));
+  };
+  auto ok = [&](int r, int c) { return f.valid[f.index(r, c)] != 0; };
+  auto diff = [](double a, double b) {
+    double d = a - b;
+    while (d > std::numbers::pi) d -= 2 * std::numbers::pi;
+    while (d < -std::numbers::pi) d += 2 * std::numbers::pi;
+    return std::abs(d);
+  };
+  const int mid = f.cols / 2;
+  for (int r = 0; r < f.rows; ++r) {
+    if (ok(r, mid) && ok(r, mid + 1)) steps.push_back(diff(az(r, mid + 1), az(r, mid)));
+    if (ok(r, 0) && ok(r, f.cols - 1)) seams.push_back(diff(az(r, 0), az(r, f.cols - 1)));
+  }
+  if (steps.empty() || seams.empty()) return false;
+  std::nth_element(steps.begin(), steps.begin() + static_cast<std::ptrdiff_t>(steps.size() / 2), steps.end());
+  std::nth_element(seams.begin(), seams.begin() + static_cast<std::ptrdiff_t>(seams.size() / 2), seams.end());
+  const double step = steps[steps.size() / 2];
+  const double seam = seams[seams.size() / 2];
+  const double span = step * f.cols;
+  return std::abs(span - 2 * std::numbers::pi) < 0.2 * 2 * std::numbers::pi && seam < 3.0 * step;
+}
+
+double median_of(std::vector<double>& v) {
+  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+  std::nth_element(v.begin(), mid, v.end());
+  return *mid;
+}
+
+}  // namespace
+
+std::string_view to_string(Reason reason) noexcept {
+  switch (reason) {
+    case Reason::accepted: return "accepted";
+    case Reason::too_few_points: return "too_few_points";
+    case Reason::extent_mismatch: return "extent_mismatch";
+    case Reason::not_planar: return "not_planar";
+    case Reason::degenerate: return "degenerate";
+    case Reason::too_thick: return "too_thick";
+    case Reason::size_mismatch: return "size_mismatch";
+    case Reason::not_open_behind: return "not_open_behind";
+    case Reason::duplicate: return "duplicate";
+  }
+  return "unknown";
+}
+
+std::uint8_t range_to_u8(float range_m, double min_range_m, double max_range_m) noexcept {
+  if (!(range_m > 0.0f) || !std::isfinite(range_m)) return 255;
+  const double r = std::clamp(static_cast<double>(range_m), min_range_m, max_range_m);
+  const double v = 254.0 * std::log(r / min_range_m) / std::log(max_range_m / min_range_m);
+  return static_cast<std::uint8_t>(std::clamp(std::lround(v), 0L, 254L));
+}
+
+std::string DetectorConfig::validate() const {
+  std::ostringstream os;
+  auto bad = [&](const char* name, double v, const char* why) {
+    os << name << ": " << why << " (" << v << ")";
+    return os.str();
+  };
+  if (!(finite(image_min_range_m) && image_min_range_m > 0.0)) return bad("image_min_range_m", image_min_range_m, "must be > 0");
+  if (!(finite(image_max_range_m) && image_max_range_m > image_min_range_m && image_max_range_m <= 1000.0))
+    return bad("image_max_range_m", image_max_range_m, "must be > image_min_range_m and <= 1000");
+  if (!(finite(canny_low) && canny_low > 0.0)) return bad("canny_low", canny_low, "must be > 0");
+  if (!(finite(canny_high) && canny_high >= canny_low && canny_high <= 4.0 * 255 * 2))
+    return bad("canny_high", canny_high, "must be >= canny_low and <= 2040");
+  if (wrap != WrapMode::automatic && wrap != WrapMode::wrap && wrap != WrapMode::no_wrap)
+    return bad("wrap", static_cast<double>(wrap), "unknown mode");
+  if (min_contour_pixels < 3) return bad("min_contour_pixels", min_contour_pixels, "must be >= 3");
+  if (max_contour_pixels < min_contour_pixels)
+    return bad("max_contour_pixels", max_contour_pixels, "must be >= min_contour_pixels");
+  if (min_rim_points < 3) return bad("min_rim_points", min_rim_points, "must be >= 3");
+  if (!(finite(plane_distance_m) && plane_distance_m > 0.0 && plane_distance_m <= 1.0))
+    return bad("plane_distance_m", plane_distance_m, "must be in (0, 1]");
+  if (!(finite(min_inlier_fraction) && min_inlier_fraction > 0.0 && min_inlier_fraction <= 1.0))
+    return bad("min_inlier_fraction", min_inlier_fraction, "must be in (0, 1]");
+  if (!(finite(max_plane_rms_m) && max_plane_rms_m > 0.0)) return bad("max_plane_rms_m", max_plane_rms_m, "must be > 0");
+  if (ransac_max_iterations < 1 || ransac_max_iterations > 100000)
+    return bad("ransac_max_iterations", ransac_max_iterations, "must be in [1, 100000]");
+  if (sizes.empty()) {
+    os << "sizes: at least one manhole size is needed";
+    return os.str();
+  }
+  for (std::size_t i = 0; i < sizes.size(); ++i) {
+    const auto& s = sizes[i];
+    if (!(finite(s.width_m) && s.width_m > 0.0 && s.width_m <= 10.0 && finite(s.height_m) && s.height_m > 0.0 &&
+          s.height_m <= 10.0)) {
+      os << "sizes[" << i << "]: width_m and height_m must be in (0, 10] (" << s.width_m << " x " << s.height_m << ")";
+      return os.str();
+    }
+  }
+  if (!(finite(size_tolerance_m) && size_tolerance_m > 0.0 && size_tolerance_m < 1.0))
+    return bad("size_tolerance_m", size_tolerance_m, "must be in (0, 1)");
+  if (!(finite(max_thickness_m) && max_thickness_m > 0.0)) return bad("max_thickness_m", max_thickness_m, "must be > 0");
+  if (!(finite(min_depth_behind_m) && min_depth_behind_m > 0.0))
+    return bad("min_depth_behind_m", min_depth_behind_m, "must be > 0");
+  if (!(finite(min_open_fraction) && min_open_fraction >= 0.0 && min_open_fraction <= 1.0))
+    return bad("min_open_fraction", min_open_fraction, "must be in [0, 1]");
+  if (min_open_pixels < 0) return bad("min_open_pixels", min_open_pixels, "must be >= 0");
+  if (!(finite(duplicate_radius_m) && duplicate_radius_m >= 0.0))
+    return bad("duplicate_radius_m", duplicate_radius_m, "must be >= 0");
+  return {};
+}
+
+// ---- buffers reused across frames ----
+struct Detector::Scratch {
+  std::vector<std::uint8_t> lut;      // range in mm → 8-bit
+  double lut_scale = 1000.0;          // entries per metre
+  cv::Mat image;                      // H x (W + pad), 8-bit
+  cv::Mat edges;                      // Canny output, same size
+  cv::Mat kernel = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3));
+  std::vector<std::vector<cv::Point>> contours;
+  std::vector<cv::Vec4i> hierarchy;
+  std::vector<std::uint8_t> usable;   // H x W: a return not masked
+  std::vector<std::uint8_t> masked;   // H x W: the robot
+  std::vector<std::uint32_t> stamp;   // H x W: candidate generation that took the pixel as a rim point
+  std::uint32_t generation = 0;
+  geometry::Points3 rim;              // rim points of one contour (sensor frame)
+  std::vector<std::uint32_t> rim_pixel;
+  geometry::Points3 inliers;
+  geometry::Points3 support;          // every return of the rim's 3x3 windows near the plane
+  std::vector<std::uint32_t> inlier_pixel;
+  std::vector<Eigen::Vector2d> edge_uv;
+};
+
+Detector::Detector() = default;
+Detector::~Detector() = default;
+Detector::Detector(Detector&&) noexcept = default;
+Detector& Detector::operator=(Detector&&) noexcept = default;
+
+Result<Detector> Detector::create(DetectorConfig config) {
+  if (auto why = config.validate(); !why.empty()) return Result<Detector>::failure(Status::invalid_config, why);
+  Detector d;
+  d.config_ = std::move(config);
+  d.scratch_ = std::make_unique<Scratch>();
+  auto& s = *d.scratch_;
+  // 1 mm bins up to image_max_range_m (20 000 entries at the default: 20 kB, stays in cache).
+  s.lut_scale = std::min(1000.0, 1.0e6 / d.config_.image_max_range_m);
+  const auto n = static_cast<std::size_t>(std::ceil(d.config_.image_max_range_m * s.lut_scale)) + 2;
+  s.lut.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double r = std::max(static_cast<double>(i) / s.lut_scale, 1e-9);
+    s.lut[i] = range_to_u8(static_cast<float>(r), d.config_.image_min_range_m, d.config_.image_max_range_m);
+  }
+  // OpenCV initialises its dispatch tables on the first Canny call (measured: 30+ ms once); do it here,
+  // not on the first frame.
+  cv::Mat warm(8, 8, CV_8UC1, cv::Scalar(0)), warm_edges;
+  warm(cv::Rect(2, 2, 4, 4)).setTo(200);
+  cv::Canny(warm, warm_edges, 20.0, 60.0, 3, false);
+  std::vector<std::vector<cv::Point>> warm_contours;
+  cv::findContours(warm_edges, warm_contours, cv::RETR_CCOMP, cv::CHAIN_APPROX_NONE);
+  return Result<Detector>::success(std::move(d));
+}
+
+Result<DetectionResult> detect(const sensor::Frame& frame, const DetectorConfig& config) {
+  auto d = Detector::create(config);
+  if (!d) return R::failure(d.status, d.message);
+  return d.value.detect(frame);
+}
+
+Result<DetectionResult> Detector::detect(const sensor::Frame& f) {
+  const auto t_start = Clock::now();
+  if (!scratch_) return R::failure(Status::invalid_config, "detector: not created (use Detector::create)");
+  const DetectorConfig& c = config_;
+  Scratch& s = *scratch_;
+
+  // ---- frame check (cheap: sizes, pose; per-pixel values while building the image) ----
+  if (f.rows <= 0 || f.cols <= 0) {
+    std::ostringstream os;
+    os << "frame: size " << f.rows << " x " << f.cols << " is empty";
+    return R::failure(Status::invalid_frame, os.str());
+  }
+  if (f.rows > 65536 || f.cols > 65536 || f.size() > (std::size_t{1} << 26))
+    return R::failure(Status::invalid_frame, "frame: more than 2^26 pixels or 65536 rows/columns");
+  const std::size_t n = f.size();
+  if (f.range_m.size() != n || f.xyz.size() != n || f.valid.size() != n) {
+    std::ostringstream os;
+    os << "frame: " << f.rows << " x " << f.cols << " needs " << n << " entries; range_m has " << f.range_m.size()
+       << ", xyz " << f.xyz.size() << ", valid " << f.valid.size();
+    return R::failure(Status::invalid_frame, os.str());
+  }
+  if (f.geometry && (f.geometry->rows != f.rows || f.geometry->cols != f.cols || f.geometry->rays.size() != n)) {
+    std::ostringstream os;
+    os << "frame: geometry is " << f.geometry->rows << " x " << f.geometry->cols << " (" << f.geometry->rays.size()
+       << " rays), the frame " << f.rows << " x " << f.cols;
+    return R::failure(Status::invalid_frame, os.str());
+  }
+  if (!geometry::is_rigid(f.pose, 1e-6) || f.pose.matrix().row(3) != Eigen::RowVector4d(0, 0, 0, 1))
+    return R::failure(Status::invalid_frame, "frame: pose is not a finite rigid transform");
+  if (!c.occlusion_mask.empty() && c.occlusion_mask.size() != n) {
+    std::ostringstream os;
+    os << "occlusion_mask: " << c.occlusion_mask.size() << " entries, the frame has " << n << " pixels";
+    return R::failure(Status::size_mismatch, os.str());
+  }
+
+  DetectionResult out;
+  const int H = f.rows;
+  const int W = f.cols;
+  bool wraps = false;
+  switch (c.wrap) {
+    case WrapMode::wrap: wraps = true; break;
+    case WrapMode::no_wrap: wraps = false; break;
+    case WrapMode::automatic: wraps = f.geometry ? f.geometry->wraps_horizontally : points_wrap(f); break;
+  }
+  out.wrapped = wraps;
+  // The seam: columns 0 .. pad-1 are repeated after column W-1, so that a rim across the seam is one
+  // closed contour. A quarter turn covers a 0.8 m rim from 0.4 m away.
+  const int pad = wraps ? std::max(1, W / 4) : 0;
+  const int WE = W + pad;
+
+  // ---- steps 1-2: mask, range → 8-bit (fixed log mapping via a table), seam padding ----
+  s.usable.assign(n, 0);
+  s.masked.assign(n, 0);
+  s.stamp.assign(n, 0);
+  s.generation = 0;
+  s.image.create(H, WE, CV_8UC1);
+  const auto lut_n = s.lut.size();
+  int valid_count = 0;
+  for (int r = 0; r < H; ++r) {
+    auto* row = s.image.ptr<std::uint8_t>(r);
+    for (int col = 0; col < W; ++col) {
+      const std::size_t i = f.index(r, col);
+      std::uint8_t v = 255;
+      if (f.valid[i] > 1) {
+        return R::failure(Status::invalid_frame, "frame: valid[" + std::to_string(i) + "] is neither 0 nor 1");
+      }
+      const bool is_masked = !c.occlusion_mask.empty() && c.occlusion_mask[i] != 0;
+      if (is_masked) s.masked[i] = 1;
+      if (f.valid[i] != 0) {
+        const float range = f.range_m[i];
+        const auto& p = f.xyz[i];
+        if (!(std::isfinite(range) && range > 0.0f && std::isfinite(p.x()) && std::isfinite(p.y()) && std::isfinite(p.z()))) {
+          std::ostringstream os;
+          os << "frame: pixel (" << r << ", " << col << ") is valid but its range or point is not finite and positive";
+          return R::failure(Status::invalid_frame, os.str());
+        }
+        if (!is_masked) {
+          s.usable[i] = 1;
+          ++valid_count;
+          const double q = static_cast<double>(range) * s.lut_scale;
+          v = q >= static_cast<double>(lut_n - 1) ? std::uint8_t{254} : s.lut[static_cast<std::size_t>(q)];
+        }
+      }
+      row[col] = v;
+    }
+    for (int col = 0; col < pad; ++col) row[W + col] = row[col];
+  }
+  out.valid_pixels = valid_count;
+  if (valid_count == 0) {
+    return R::failure(Status::invalid_frame, "frame: no valid return (every pixel is empty, NaN or masked)");
+  }
+  out.timings.prepare_ms = ms_since(t_start);
+
+  // ---- step 2: Canny, closed contours (holes of the edge map: one per closed loop) ----
+  auto t = Clock::now();
+  cv::Canny(s.image, s.edges, c.canny_low, c.canny_high, 3, false);
+  // Non-maximum suppression leaves one-pixel gaps where a rim edge jogs by a column; a 3x3 closing
+  // bridges them, so that the rim is one closed loop (measured: without it 1 frontal frame in ~5 loses
+  // its rim loop).
+  if (c.close_edge_gaps) cv::morphologyEx(s.edges, s.edges, cv::MORPH_CLOSE, s.kernel);
+  out.timings.canny_ms = ms_since(t);
+  t = Clock::now();
+  s.contours.clear();
+  s.hierarchy.clear();
+  cv::findContours(s.edges, s.contours, s.hierarchy, cv::RETR_CCOMP, cv::CHAIN_APPROX_NONE);
+  out.timings.contours_ms = ms_since(t);
+  t = Clock::now();
+
+  const Eigen::Matrix3d R_ws = f.pose.linear();
+  auto wrap_col = [&](int x) -> int {
+    if (wraps) return ((x % W) + W) % W;
+    return std::clamp(x, 0, W - 1);
+  };
+  auto pixel = [&](int y, int x) -> std::uint32_t {
+    return static_cast<std::uint32_t>(static_cast<std::size_t>(y) * static_cast<std::size_t>(W) +
+                                      static_cast<std::size_t>(wrap_col(x)));
+  };
+  auto ray_of = [&](std::uint32_t i, Eigen::Vector3d& o, Eigen::Vector3d& d) -> bool {
+    if (f.geometry) {
+      o = f.geometry->rays[i].origin;
+      d = f.geometry->rays[i].direction;
+      return true;
+    }
+    if (f.valid[i] == 0) return false;
+    o.setZero();
+    d = f.xyz[i].cast<double>();
+    const double len = d.norm();
+    if (!(len > 0.0)) return false;
+    d /= len;
+    return true;
+  };
+
+  // Bounds of the rim diameter for the early extent check (see docs/detector.md).
+  double diag_min = std::numeric_limits<double>::infinity();
+  double diag_max = 0.0;
+  for (const auto& sz : c.sizes) {
+    const double dg = std::hypot(sz.width_m, sz.height_m);
+    diag_min = std::min(diag_min, std::max(0.0, dg - 2.0 * c.size_tolerance_m));
+    diag_max = std::max(diag_max, dg + 2.0 * c.size_tolerance_m);
+  }
+
+  struct Accepted {
+    int candidate = 0;
+    Detection det;
+  };
+  std::vector<Accepted> accepted;
+
+  for (std::size_t ci = 0; ci < s.contours.size(); ++ci) {
+    // Both kinds of contour are candidates: the outer border of an edge component (the plate side of a
+    // rim, whole even when a gap leaves the loop open or an edge seen through the opening joins it) and
+    // each hole of a component (the inside of a closed loop). One manhole may so give two accepted
+    // candidates; the duplicate step keeps one.
+    const bool is_hole = s.hierarchy[ci][3] >= 0;
+    const auto& contour = s.contours[ci];
+    if (static_cast<int>(contour.size()) < c.min_contour_pixels) continue;
+    int x0 = WE, x1 = -1, y0 = H, y1 = -1;
+    for (const auto& p : contour) {
+      x0 = std::min(x0, p.x);
+      x1 = std::max(x1, p.x);
+      y0 = std::min(y0, p.y);
+      y1 = std::max(y1, p.y);
+    }
+    if (wraps) {
+      if (x0 >= W) continue;             // a copy of a contour that lies wholly in columns 0 .. pad-1
+      if (x0 == 0 || x1 >= WE - 1) continue;  // cut by the padded image's ends: seen whole elsewhere
+    }
+    Candidate cand;
+    cand.contour_pixels = static_cast<int>(contour.size());
+    cand.hole = is_hole;
+    cand.row_min = y0;
+    cand.row_max = y1;
+    cand.col_min = x0;
+    cand.col_max = x1;
+    if (c.keep_contour_pixels) {
+      cand.pixels.reserve(contour.size());
+      for (const auto& p : contour) cand.pixels.push_back(pixel(p.y, p.x));
+    }
+    auto finish = [&](Reason reason, std::string detail) {
+      cand.reason = reason;
+      cand.detail = std::move(detail);
+      out.candidates.push_back(std::move(cand));
+    };
+    if (static_cast<int>(contour.size()) > c.max_contour_pixels) {
+      finish(Reason::extent_mismatch, "contour of " + std::to_string(contour.size()) + " pixels > max_contour_pixels");
+      continue;
+    }
+
+    // ---- step 3: contour pixels → 3-D, the closest return in each 3x3 window ----
+    ++s.generation;
+    const std::uint32_t gen = s.generation;
+    s.rim.clear();
+    s.rim_pixel.clear();
+    for (const auto& p : contour) {
+      std::uint32_t best = 0;
+      float best_range = std::numeric_limits<float>::infinity();
+      for (int dy = -1; dy <= 1; ++dy) {
+        const int y = p.y + dy;
+        if (y < 0 || y >= H) continue;
+        for (int dx = -1; dx <= 1; ++dx) {
+          const std::uint32_t i = pixel(y, p.x + dx);
+          if (s.usable[i] && f.range_m[i] < best_range) {
+            best_range = f.range_m[i];
+            best = i;
+          }
+        }
+      }
+      if (!std::isfinite(best_range) || s.stamp[best] == gen) continue;
+      s.stamp[best] = gen;
+      s.rim.push_back(f.xyz[best].cast<double>());
+      s.rim_pixel.push_back(best);
+    }
+    cand.rim_points = static_cast<int>(s.rim.size());
+    if (cand.rim_points < c.min_rim_points) {
+      finish(Reason::too_few_points, std::to_string(cand.rim_points) + " rim points < min_rim_points " +
+                                         std::to_string(c.min_rim_points));
+      continue;
+    }
+
+    // Early extent check: twice the largest distance from the centroid is between the diameter and two
+    // diameters of any rim; outside generous bounds of every configured size it cannot match.
+    {
+      Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+      for (const auto& p : s.rim) centroid += p;
+      centroid /= static_cast<double>(s.rim.size());
+      double far2 = 0.0;
+      for (const auto& p : s.rim) far2 = std::max(far2, (p - centroid).squaredNorm());
+      const double extent = 2.0 * std::sqrt(far2);
+      if (extent < 0.7 * diag_min || extent > 2.5 * diag_max) {
+        finish(Reason::extent_mismatch,
+               fmt("rim extent %.3f m outside [%.3f, %.3f] m", extent, 0.7 * diag_min, 2.5 * diag_max));
+        continue;
+      }
+    }
+
+    // ---- step 4: plane (seeded RANSAC, TLS refit), outliers beyond d_thp ----
+    geometry::RansacConfig rc;
+    rc.inlier_distance_m = c.plane_distance_m;
+    rc.seed = c.seed + 0x9E3779B97F4A7C15ull * (static_cast<std::uint64_t>(ci) + 1);
+    rc.max_iterations = c.ransac_max_iterations;
+    rc.confidence = 0.999;
+    rc.min_inliers = 3;
+    auto plane = geometry::fit_plane_ransac(s.rim, rc);
+    if (!plane) {
+      finish(plane.status == geometry::Status::collinear ? Reason::degenerate : Reason::not_planar,
+             "plane: " + plane.message);
+      continue;
+    }
+    geometry::Plane pl = plane.value.fit.plane;
+    s.inliers.clear();
+    s.inlier_pixel.clear();
+    for (std::size_t k : plane.value.inliers) {
+      s.inliers.push_back(s.rim[k]);
+      s.inlier_pixel.push_back(s.rim_pixel[k]);
+    }
+    cand.inliers = static_cast<int>(s.inliers.size());
+    cand.plane_rms_m = plane.value.fit.rms_m;
+    const double inlier_fraction = static_cast<double>(cand.inliers) / static_cast<double>(cand.rim_points);
+    if (inlier_fraction < c.min_inlier_fraction || cand.inliers < c.min_rim_points) {
+      finish(Reason::not_planar, fmt("%.0f of %.0f rim points within d_thp (%.2f < min_inlier_fraction %.2f)",
+                                     cand.inliers, cand.rim_points, inlier_fraction, c.min_inlier_fraction));
+      continue;
+    }
+    if (cand.plane_rms_m > c.max_plane_rms_m) {
+      finish(Reason::not_planar, fmt("plane RMS %.4f m > max_plane_rms_m %.4f m", cand.plane_rms_m, c.max_plane_rms_m));
+      continue;
+    }
+    // The closest return of each 3x3 window is biased towards the sensor (the minimum of up to nine
+    // noisy ranges: about -1.5 sigma). The plane is refitted (TLS) to every return of those windows
+    // within d_thp of the RANSAC plane, which carries no such bias and four to nine times the points.
+    if (c.refit_plane_to_windows) {
+      ++s.generation;
+      const std::uint32_t sup = s.generation;
+      s.support.clear();
+      for (std::uint32_t pi : s.inlier_pixel) {
+        const int py = static_cast<int>(pi / static_cast<std::uint32_t>(W));
+        const int px = static_cast<int>(pi % static_cast<std::uint32_t>(W));
+        for (int dy = -1; dy <= 1; ++dy) {
+          const int y = py + dy;
+          if (y < 0 || y >= H) continue;
+          for (int dx = -1; dx <= 1; ++dx) {
+            if (!wraps && (px + dx < 0 || px + dx >= W)) continue;
+            const std::uint32_t i = pixel(y, px + dx);
+            if (!s.usable[i] || s.stamp[i] == sup) continue;
+            s.stamp[i] = sup;
+            const Eigen::Vector3d q = f.xyz[i].cast<double>();
+            if (std::abs(pl.signed_distance(q)) <= c.plane_distance_m) s.support.push_back(q);
+          }
+        }
+      }
+      auto refit = geometry::fit_plane(s.support);
+      if (refit && refit.value.plane.normal.dot(pl.normal) > 0.9) {
+        pl = refit.value.plane;
+        cand.plane_rms_m = refit.value.rms_m;
+      }
+    }
+
+    // ---- step 5: planar minimal box of the inliers in the RANSAC plane ----
+    auto box = geometry::planar_min_box_in_plane(s.inliers, pl);
+    if (!box) {
+      finish(Reason::degenerate, "box: " + box.message);
+      continue;
+    }
+    const auto& b = box.value.box;
+    cand.raw_size_m = Eigen::Vector2d(b.extents_m[1], b.extents_m[2]);
+    if (b.extents_m[0] > c.max_thickness_m) {
+      finish(Reason::too_thick, fmt("rim thickness %.3f m > max_thickness_m %.3f m", b.extents_m[0], c.max_thickness_m));
+      continue;
+    }
+    const Eigen::Vector3d u = b.axis(1);
+    const Eigen::Vector3d v = b.axis(2);
+    const Eigen::Vector3d nrm = pl.normal;  // faces the sensor (viewpoint = origin)
+    double a_lo = -0.5 * b.extents_m[1], a_hi = 0.5 * b.extents_m[1];
+    double b_lo = -0.5 * b.extents_m[2], b_hi = 0.5 * b.extents_m[2];
+
+    // Edge refinement: each plate return next to a return through the opening (or no return) brackets
+    // the true edge; the midpoint of the two, in the plane, is its estimate. Each side of the box is the
+    // median of the midpoints closest to it.
+    if (c.refine_edges) {
+      s.edge_uv.clear();
+      static constexpr std::array<std::array<int, 2>, 4> nb{{{-1, 0}, {1, 0}, {0, -1}, {0, 1}}};
+      for (std::size_t k = 0; k < s.inlier_pixel.size(); ++k) {
+        const std::uint32_t pi = s.inlier_pixel[k];
+        const int py = static_cast<int>(pi / static_cast<std::uint32_t>(W));
+        const int px = static_cast<int>(pi % static_cast<std::uint32_t>(W));
+        const Eigen::Vector3d pp = s.inliers[k] - pl.signed_distance(s.inliers[k]) * nrm;
+        for (const auto& o : nb) {
+          const int qy = py + o[0];
+          if (qy < 0 || qy >= H) continue;
+          const int qx_raw = px + o[1];
+          if (!wraps && (qx_raw < 0 || qx_raw >= W)) continue;
+          const std::uint32_t qi = pixel(qy, qx_raw);
+          if (s.masked[qi]) continue;
+          const bool through = !s.usable[qi] || pl.signed_distance(f.xyz[qi].cast<double>()) < -c.plane_distance_m;
+          if (!through) continue;
+          Eigen::Vector3d ro, rd;
+          if (!ray_of(qi, ro, rd)) continue;
+          const double den = nrm.dot(rd);
+          if (std::abs(den) < 1e-6) continue;
+          const double tq = -pl.signed_distance(ro) / den;
+          if (!(tq > 0.0) || !finite(tq)) continue;
+          const Eigen::Vector3d qq = ro + tq * rd;
+          if ((qq - pp).norm() > 0.3) continue;  // grazing ray: no bracket
+          const Eigen::Vector3d e = 0.5 * (pp + qq) - b.center;
+          s.edge_uv.emplace_back(e.dot(u), e.dot(v));
+        }
+      }
+      cand.edge_pairs = static_cast<int>(s.edge_uv.size());
+      std::vector<double> sides[4];  // a-, a+, b-, b+
+      for (const auto& e : s.edge_uv) {
+        const double da = 0.5 * b.extents_m[1] - std::abs(e.x());
+        const double db = 0.5 * b.extents_m[2] - std::abs(e.y());
+        if (da < db) sides[e.x() < 0 ? 0 : 1].push_back(e.x());
+        else sides[e.y() < 0 ? 2 : 3].push_back(e.y());
+      }
+      if (sides[0].size() >= 2 && sides[1].size() >= 2) {
+        a_lo = median_of(sides[0]);
+        a_hi = median_of(sides[1]);
+      }
+      if (sides[2].size() >= 2 && sides[3].size() >= 2) {
+        b_lo = median_of(sides[2]);
+        b_hi = median_of(sides[3]);
+      }
+    }
+    const double len_a = a_hi - a_lo;
+    const double len_b = b_hi - b_lo;
+    Eigen::Vector3d center = b.center + 0.5 * (a_lo + a_hi) * u + 0.5 * (b_lo + b_hi) * v;
+    center -= pl.signed_distance(center) * nrm;  // on the plate surface, not mid-way through the rim's noise
+    const double long_m = std::max(len_a, len_b);
+    const double short_m = std::min(len_a, len_b);
+    cand.size_m = Eigen::Vector2d(long_m, short_m);
+    cand.center_sensor_m = center;
+
+    double best_dev = std::numeric_limits<double>::infinity();
+    for (const auto& sz : c.sizes) {
+      const double L = std::max(sz.width_m, sz.height_m);
+      const double S = std::min(sz.width_m, sz.height_m);
+      best_dev = std::min(best_dev, std::max(std::abs(long_m - L), std::abs(short_m - S)));
+    }
+    if (!(best_dev <= c.size_tolerance_m)) {
+      finish(Reason::size_mismatch, fmt("opening %.3f x %.3f m (rim box %.3f x %.3f m) matches no configured size",
+                                        long_m, short_m, cand.raw_size_m.x(), cand.raw_size_m.y()));
+      continue;
+    }
+
+    // ---- step 6: through-opening check: the pixels whose rays cross the plane inside the estimated
+    // opening (shrunk by a margin) must see far behind it, or nothing ----
+    {
+      const double margin = 0.04;
+      const double ha = 0.5 * len_a - margin, hb = 0.5 * len_b - margin;
+      const int pad_cols = 2, pad_rows = 1;
+      int behind = 0, closed = 0, missing = 0, inside = 0;
+      for (int y = std::max(0, y0 - pad_rows); y <= std::min(H - 1, y1 + pad_rows); ++y) {
+        for (int x = x0 - pad_cols; x <= x1 + pad_cols; ++x) {
+          if (!wraps && (x < 0 || x >= W)) continue;
+          const std::uint32_t i = pixel(y, x);
+          Eigen::Vector3d ro, rd;
+          if (!ray_of(i, ro, rd)) continue;
+          const double den = nrm.dot(rd);
+          if (std::abs(den) < 1e-6) continue;
+          const double tq = -pl.signed_distance(ro) / den;
+          if (!(tq > 0.0)) continue;
+          const Eigen::Vector3d e = ro + tq * rd - center;
+          if (std::abs(e.dot(u)) > ha || std::abs(e.dot(v)) > hb) continue;
+          ++inside;
+          if (s.masked[i]) continue;
+          if (!s.usable[i]) {
+            ++missing;
+            continue;
+          }
+          const double dist = pl.signed_distance(f.xyz[i].cast<double>());
+          if (dist < -c.min_depth_behind_m) ++behind;
+          else if (dist <= c.plane_distance_m) ++closed;  // on the plate, or a shallow pocket behind it
+          // else: something in front of the plate (a strut of the cage): says nothing
+        }
+      }
+      cand.inside_pixels = inside;
+      const int counted = behind + closed;
+      cand.open_fraction = counted > 0 ? static_cast<double>(behind) / counted : 0.0;
+      if (c.require_open_behind && (behind < c.min_open_pixels || cand.open_fraction < c.min_open_fraction)) {
+        finish(Reason::not_open_behind,
+               fmt("%.0f of %.0f returns inside the rim are >= min_depth_behind_m behind it (%.0f missing)", behind,
+                   counted, missing));
+        continue;
+      }
+    }
+
+    // ---- step 7: pose in the world ----
+    Detection det;
+    const Eigen::Vector3d n_w = R_ws * nrm;
+    det.position_m = f.pose * center;
+    det.normal = n_w.normalized();
+    const auto q0 = geometry::orientation_from_normal(det.normal);
+    if (!q0) {
+      finish(Reason::degenerate, "orientation: " + q0.message);
+      continue;
+    }
+    const Eigen::Vector3d z0 = q0.value.toRotationMatrix().col(2);
+    Eigen::Vector3d uw = R_ws * u;
+    Eigen::Vector3d vw = R_ws * v;
+    double ext_u = len_a, ext_v = len_b;
+    Eigen::Vector3d zw = uw;
+    double height = ext_u, width = ext_v;
+    if (std::abs(vw.dot(z0)) > std::abs(uw.dot(z0))) {
+      zw = vw;
+      height = ext_v;
+      width = ext_u;
+    }
+    if (zw.dot(z0) < 0.0) zw = -zw;
+    zw = (zw - zw.dot(det.normal) * det.normal).normalized();
+    const Eigen::Vector3d yw = zw.cross(det.normal);
+    Eigen::Matrix3d rot;
+    rot.col(0) = det.normal;
+    rot.col(1) = yw;
+    rot.col(2) = zw;
+    Eigen::Quaterniond q(rot);
+    q.normalize();
+    if (q.w() < 0.0) q.coeffs() *= -1.0;
+    det.orientation = q;
+    det.width_m = width;
+    det.height_m = height;
+    det.inliers = static_cast<std::size_t>(cand.inliers);
+    det.plane_rms_m = cand.plane_rms_m;
+    det.open_fraction = cand.open_fraction;
+    det.range_m = center.norm();
+    det.timestamp_ns = f.timestamp_ns;
+    const double size_score = 1.0 - 0.5 * best_dev / c.size_tolerance_m;
+    det.confidence = std::clamp(inlier_fraction * std::max(cand.open_fraction, 0.0) * size_score, 0.0, 1.0);
+    det.candidate_index = static_cast<int>(out.candidates.size());
+    cand.detail = fmt("opening %.3f x %.3f m at %.2f m, %.0f%% open", long_m, short_m, det.range_m, 100.0 * cand.open_fraction);
+    cand.reason = Reason::accepted;
+    accepted.push_back({static_cast<int>(out.candidates.size()), det});
+    out.candidates.push_back(std::move(cand));
+  }
+
+  // One manhole, one detection: the more confident of two parallel rims closer than duplicate_radius_m wins.
+  std::stable_sort(accepted.begin(), accepted.end(),
+                   [](const Accepted& a, const Accepted& b) { return a.det.confidence > b.det.confidence; });
+  const double cos30 = std::cos(30.0 * std::numbers::pi / 180.0);
+  for (const auto& a : accepted) {
+    bool dup = false;
+    for (const auto& kept : out.detections) {
+      if ((kept.position_m - a.det.position_m).norm() < c.duplicate_radius_m &&
+          std::abs(kept.normal.dot(a.det.normal)) > cos30) {
+        auto& cand = out.candidates[static_cast<std::size_t>(a.candidate)];
+        cand.reason = Reason::duplicate;
+        cand.detail = "same manhole as candidate " + std::to_string(kept.candidate_index);
+        dup = true;
+        break;
+      }
+    }
+    if (!dup) out.detections.push_back(a.det);
+  }
+  out.timings.candidates_ms = ms_since(t);
+  out.timings.total_ms = ms_since(t_start);
+  return R::success(std::move(out));
+}
+
+}  // namespace manhole::detection

@@ -1,0 +1,104 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include <manhole/detection/config_yaml.hpp>
+
+#include <gtest/gtest.h>
+
+#include <string>
+
+using namespace manhole::detection;
+
+TEST(DetectorConfig, DefaultsValidate) { EXPECT_EQ(DetectorConfig{}.validate(), ""); }
+
+TEST(DetectorConfig, ValidateNamesTheMember) {
+  DetectorConfig c;
+  c.plane_distance_m = -1;
+  EXPECT_NE(c.validate().find("plane_distance_m"), std::string::npos);
+  c = {};
+  c.sizes.clear();
+  EXPECT_NE(c.validate().find("sizes"), std::string::npos);
+  c = {};
+  c.sizes[2].height_m = std::nan("");
+  EXPECT_NE(c.validate().find("sizes[2]"), std::string::npos);
+  c = {};
+  c.canny_high = c.canny_low / 2;
+  EXPECT_NE(c.validate().find("canny_high"), std::string::npos);
+  c = {};
+  c.min_open_fraction = 1.5;
+  EXPECT_NE(c.validate().find("min_open_fraction"), std::string::npos);
+  EXPECT_FALSE(Detector::create(c));
+  EXPECT_EQ(Detector::create(c).status, Status::invalid_config);
+}
+
+TEST(DetectorConfigYaml, EmptyTextGivesTheDefaults) {
+  auto c = parse_detector_config("");
+  ASSERT_TRUE(c) << c.message;
+  EXPECT_EQ(to_yaml(c.value), to_yaml(DetectorConfig{}));
+}
+
+TEST(DetectorConfigYaml, RoundTripsEveryKey) {
+  DetectorConfig c;
+  c.canny_low = 12.5;
+  c.canny_high = 40;
+  c.wrap = WrapMode::no_wrap;
+  c.sizes = {{0.55, 0.75}, {0.6, 1.0}};
+  c.refine_edges = false;
+  c.seed = 99;
+  c.min_depth_behind_m = 0.25;
+  const auto text = to_yaml(c);
+  auto back = parse_detector_config(text);
+  ASSERT_TRUE(back) << back.message;
+  EXPECT_EQ(to_yaml(back.value), text);
+  EXPECT_EQ(back.value.wrap, WrapMode::no_wrap);
+  ASSERT_EQ(back.value.sizes.size(), 2u);
+  EXPECT_DOUBLE_EQ(back.value.sizes[1].height_m, 1.0);
+}
+
+TEST(DetectorConfigYaml, SizesAsMaps) {
+  auto c = parse_detector_config("sizes:\n  - {width_m: 0.6, height_m: 0.9}\n");
+  ASSERT_TRUE(c) << c.message;
+  ASSERT_EQ(c.value.sizes.size(), 1u);
+  EXPECT_DOUBLE_EQ(c.value.sizes[0].height_m, 0.9);
+}
+
+struct BadCase {
+  const char* yaml;
+  Status status;
+  const char* names;
+};
+
+TEST(DetectorConfigYaml, BadFilesNameTheKey) {
+  const BadCase cases[] = {
+      {"canny_lo: 20\n", Status::unknown_key, "canny_lo"},
+      {"plane_distance_m: abc\n", Status::parse_error, "plane_distance_m"},
+      {"plane_distance_m: .nan\n", Status::parse_error, "plane_distance_m"},
+      {"plane_distance_m: -0.1\n", Status::invalid_config, "plane_distance_m"},
+      {"min_rim_points: 2.5\n", Status::invalid_config, "min_rim_points"},
+      {"wrap: sometimes\n", Status::invalid_config, "wrap"},
+      {"refine_edges: maybe\n", Status::parse_error, "refine_edges"},
+      {"sizes: 3\n", Status::parse_error, "sizes"},
+      {"sizes: [[0.6]]\n", Status::parse_error, "sizes[0]"},
+      {"sizes: [{width_m: 0.6, depth_m: 1}]\n", Status::unknown_key, "depth_m"},
+      {"sizes: []\n", Status::invalid_config, "sizes"},
+      {"- a\n- b\n", Status::parse_error, "mapping"},
+      {"canny_low: [1, 2\n", Status::parse_error, "<string>"},
+  };
+  for (const auto& c : cases) {
+    auto r = parse_detector_config(c.yaml);
+    EXPECT_FALSE(r) << c.yaml;
+    EXPECT_EQ(r.status, c.status) << c.yaml << " -> " << r.message;
+    EXPECT_NE(r.message.find(c.names), std::string::npos) << c.yaml << " -> " << r.message;
+  }
+}
+
+TEST(DetectorConfigYaml, DeepNestingIsRefusedNotRecursed) {
+  const std::string deep = "sizes: " + std::string(100000, '[');
+  auto r = parse_detector_config(deep);
+  EXPECT_FALSE(r);
+  EXPECT_EQ(r.status, Status::parse_error);
+}
+
+TEST(DetectorConfigYaml, MissingFileIsAnIoError) {
+  auto r = load_detector_config("/nonexistent/detector.yaml");
+  EXPECT_EQ(r.status, Status::io_error);
+  EXPECT_NE(r.message.find("/nonexistent/detector.yaml"), std::string::npos);
+}

@@ -1,0 +1,407 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The detector on simulated frames of the real OS0-64 calibration (../shared/sensors/), and on bad input.
+// Bounds here are looser than the measured quality in docs/detector.md, so that the tests are not flaky.
+
+#include "sim_frames.hpp"
+
+#include <manhole/detection/detector.hpp>
+#include <manhole/detection/overlay.hpp>
+#include <manhole/geometry/pose.hpp>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+using namespace manhole;
+using detection::Reason;
+using test::SimWorld;
+
+namespace {
+
+constexpr double kDeg = 180.0 / std::numbers::pi;
+
+const SimWorld& single() {
+  static const SimWorld w = SimWorld::from("builtin:single-manhole");
+  return w;
+}
+
+const std::shared_ptr<const sensor::SensorGeometry>& real1024() {
+  static const auto g = test::real_geometry(1024);
+  return g;
+}
+
+detection::DetectionResult run(const sensor::Frame& f, const detection::DetectorConfig& c = {}) {
+  auto r = detection::detect(f, c);
+  EXPECT_TRUE(r) << r.message;
+  return r.value;
+}
+
+std::string describe(const detection::DetectionResult& r) {
+  std::string s;
+  for (const auto& c : r.candidates)
+    s += std::string(detection::to_string(c.reason)) + " (" + std::to_string(c.contour_pixels) + " px): " + c.detail + "\n";
+  return s;
+}
+
+// A manhole-free compartment: stiffeners on every wall and two blind recesses.
+const char* kNoManholeYaml = R"(version: 1
+name: no-manhole
+plate_thickness_m: 0.01
+compartments:
+  - {id: c1, min: [0.0, 0.0, 0.0], max: [3.0, 3.6, 2.5]}
+obstacles:
+  - {min: [0.0, 0.0, 1.80], max: [3.0, 0.10, 1.86]}
+  - {min: [0.0, 3.50, 1.20], max: [3.0, 3.6, 1.26]}
+  - {min: [0.0, 0.60, 0.0], max: [0.10, 0.66, 2.5]}
+  - {min: [2.90, 0.60, 0.0], max: [3.0, 0.66, 2.5]}
+  - {min: [2.90, 2.60, 0.0], max: [3.0, 2.66, 2.5]}
+recesses:
+  - {id: r1, compartment: c1, center: [3.0, 1.6, 1.0], normal: [-1, 0, 0], width_m: 0.6, height_m: 0.8, depth_m: 0.15}
+  - {id: r2, compartment: c1, center: [1.5, 0.0, 1.0], normal: [0, 1, 0], width_m: 0.6, height_m: 0.8, depth_m: 0.38}
+start: [1.5, 1.8, 1.2]
+)";
+
+}  // namespace
+
+TEST(RangeToU8, FixedLogMappingIndependentOfTheFrame) {
+  EXPECT_EQ(detection::range_to_u8(0.0f, 0.3, 20.0), 255);
+  EXPECT_EQ(detection::range_to_u8(std::numeric_limits<float>::quiet_NaN(), 0.3, 20.0), 255);
+  EXPECT_EQ(detection::range_to_u8(0.1f, 0.3, 20.0), 0);
+  EXPECT_EQ(detection::range_to_u8(20.0f, 0.3, 20.0), 254);
+  EXPECT_EQ(detection::range_to_u8(500.0f, 0.3, 20.0), 254);
+  int last = -1;
+  for (float r = 0.3f; r < 20.0f; r += 0.01f) {
+    const int v = detection::range_to_u8(r, 0.3, 20.0);
+    EXPECT_GE(v, last);
+    last = v;
+  }
+  // Equal range ratios give equal steps: 1 → 2 m and 5 → 10 m differ by the same number of levels (±1).
+  const int a = detection::range_to_u8(2.0f, 0.3, 20.0) - detection::range_to_u8(1.0f, 0.3, 20.0);
+  const int b = detection::range_to_u8(10.0f, 0.3, 20.0) - detection::range_to_u8(5.0f, 0.3, 20.0);
+  EXPECT_NEAR(a, b, 1);
+}
+
+TEST(Detector, FrontalManholeAt1p5mRealCalibration) {
+  const auto& o = single().opening("m1");
+  const auto pose = test::in_front_of(o, "c1", 1.5);
+  const auto r = run(single().frame(real1024(), pose, 7));
+  ASSERT_EQ(r.detections.size(), 1u) << describe(r);
+  const auto& d = r.detections[0];
+  const Eigen::Vector3d truth = o.rim_center_seen_from("c1");
+  EXPECT_LT((d.position_m - truth).norm(), 0.04) << d.position_m.transpose();
+  EXPECT_LT(geometry::angle_rad(d.normal, -o.normal) * kDeg, 4.0) << d.normal.transpose();  // faces the sensor
+  EXPECT_NEAR(d.width_m, 0.6, 0.05);
+  EXPECT_NEAR(d.height_m, 0.8, 0.05);
+  EXPECT_GT(d.confidence, 0.3);
+  EXPECT_LE(d.confidence, 1.0);
+  EXPECT_GT(d.open_fraction, 0.8);
+  EXPECT_TRUE(r.wrapped);
+  // The orientation's x axis is the normal, its z axis the vertical (height) edge.
+  const Eigen::Matrix3d rot = d.orientation.toRotationMatrix();
+  EXPECT_LT((rot.col(0) - d.normal).norm(), 1e-9);
+  EXPECT_GT(rot.col(2).z(), 0.99);
+  EXPECT_GE(d.orientation.w(), 0.0);
+  // The accepted candidate is reported, with the numbers behind it.
+  ASSERT_GE(d.candidate_index, 0);
+  EXPECT_TRUE(r.candidates[static_cast<std::size_t>(d.candidate_index)].accepted());
+}
+
+TEST(Detector, EdgeRefinementRemovesTheRimOverstatement) {
+  const auto& o = single().opening("m1");
+  const auto f = single().frame(real1024(), test::in_front_of(o, "c1", 1.5), 3);
+  detection::DetectorConfig raw;
+  raw.refine_edges = false;
+  raw.size_tolerance_m = 0.25;  // the raw box is far off: let it through to compare
+  const auto a = run(f);
+  const auto b = run(f, raw);
+  ASSERT_EQ(a.detections.size(), 1u) << describe(a);
+  ASSERT_EQ(b.detections.size(), 1u) << describe(b);
+  const double err_refined = std::abs(a.detections[0].height_m - 0.8) + std::abs(a.detections[0].width_m - 0.6);
+  const double err_raw = std::abs(b.detections[0].height_m - 0.8) + std::abs(b.detections[0].width_m - 0.6);
+  EXPECT_LT(err_refined, err_raw);
+  EXPECT_GT(b.detections[0].height_m, 0.8);  // the raw rim box lies outside the opening
+}
+
+TEST(Detector, SameFrameSameResult) {
+  const auto& o = single().opening("m1");
+  const auto f = single().frame(real1024(), test::in_front_of(o, "c1", 2.0, -20.0, 10.0), 11);
+  const auto a = run(f);
+  const auto b = run(f);
+  ASSERT_EQ(a.detections.size(), b.detections.size());
+  ASSERT_EQ(a.candidates.size(), b.candidates.size());
+  for (std::size_t i = 0; i < a.detections.size(); ++i) {
+    EXPECT_EQ(a.detections[i].position_m, b.detections[i].position_m);
+    EXPECT_EQ(a.detections[i].width_m, b.detections[i].width_m);
+  }
+}
+
+TEST(Detector, ManholeAcrossThe360Seam) {
+  const auto& o = single().opening("m1");
+  const auto& g = real1024();
+  // The seam's azimuth in the sensor frame: between column W-1 and column 0 of the middle row.
+  const int mid = g->rows / 2;
+  const Eigen::Vector3d seam = g->ray(mid, 0).direction + g->ray(mid, g->cols - 1).direction;
+  const double seam_az = std::atan2(seam.y(), seam.x());
+  const Eigen::Vector3d c = o.rim_center_seen_from("c1");
+  const Eigen::Vector3d p = c - 1.5 * o.normal;
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.translation() = p;
+  pose.linear() = Eigen::AngleAxisd(std::atan2(c.y() - p.y(), c.x() - p.x()) - seam_az, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const auto f = single().frame(g, pose, 5);
+  // The rim really is split: returns from the plate at both ends of the image.
+  const auto r = run(f);
+  ASSERT_EQ(r.detections.size(), 1u) << describe(r);
+  EXPECT_LT((r.detections[0].position_m - c).norm(), 0.05);
+  const auto& cand = r.candidates[static_cast<std::size_t>(r.detections[0].candidate_index)];
+  EXPECT_LT(cand.col_min, g->cols);
+  EXPECT_GE(cand.col_max, g->cols);  // the contour runs past column W-1 into the repeated columns
+  // Without the seam handling (as the published detector) it is missed.
+  detection::DetectorConfig nowrap;
+  nowrap.wrap = detection::WrapMode::no_wrap;
+  EXPECT_EQ(run(f, nowrap).detections.size(), 0u);
+}
+
+TEST(Detector, OrganizedCloudWithoutSensorModelGivesTheSameManhole) {
+  const auto& o = single().opening("m1");
+  const auto f = single().frame(real1024(), test::in_front_of(o, "c1", 1.8, 15.0, 0.0), 2);
+  auto cloud = sensor::frame_from_organized_points(f.rows, f.cols, f.xyz, f.pose, f.timestamp_ns);
+  ASSERT_TRUE(cloud) << cloud.message;
+  const auto a = run(f);
+  const auto b = run(cloud.value);
+  ASSERT_EQ(a.detections.size(), 1u) << describe(a);
+  ASSERT_EQ(b.detections.size(), 1u) << describe(b);
+  EXPECT_TRUE(b.wrapped);  // decided from the points' azimuths
+  EXPECT_LT((a.detections[0].position_m - b.detections[0].position_m).norm(), 0.02);
+}
+
+TEST(Detector, TallManholeAndSeveralSizes) {
+  const SimWorld w = SimWorld::from(R"(version: 1
+name: tall
+compartments:
+  - {id: c1, min: [0.0, 0.0, 0.0], max: [4.0, 4.0, 3.0]}
+  - {id: c2, min: [4.0, 0.0, 0.0], max: [8.0, 4.0, 3.0]}
+manholes:
+  - {id: m1, between: [c1, c2], center: [4.0, 2.0, 1.3], width_m: 0.6, height_m: 1.2, corner_radius_m: 0.1}
+start: [2.0, 2.0, 1.2]
+)");
+  const auto& o = w.opening("m1");
+  const auto f = w.frame(real1024(), test::in_front_of(o, "c1", 1.8), 4);
+  const auto r = run(f);
+  ASSERT_EQ(r.detections.size(), 1u) << describe(r);
+  EXPECT_NEAR(r.detections[0].height_m, 1.2, 0.06);
+  EXPECT_NEAR(r.detections[0].width_m, 0.6, 0.06);
+  // With only the 0.6 x 0.8 size configured, it is rejected as a size mismatch.
+  detection::DetectorConfig only;
+  only.sizes = {{0.6, 0.8}};
+  const auto s = run(f, only);
+  EXPECT_EQ(s.detections.size(), 0u);
+  bool size_rejected = false;
+  for (const auto& c : s.candidates) size_rejected |= c.reason == Reason::size_mismatch;
+  EXPECT_TRUE(size_rejected) << describe(s);
+}
+
+TEST(Detector, DeckManholeSeenFromBelow) {
+  const auto& w = []() -> const SimWorld& {
+    static const SimWorld s = SimWorld::from("builtin:realistic");
+    return s;
+  }();
+  const auto& o = w.opening("m3");  // in the deck of c2, 0.6 x 0.8
+  const Eigen::Vector3d c = o.rim_center_seen_from("c2");
+  // The robot 1.3 m below the deck, 1.2 m to the side, the sensor pitched up 40° towards the manhole.
+  const Eigen::Vector3d p = c + Eigen::Vector3d(0.0, -1.2, -1.3);
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.translation() = p;
+  pose.linear() = (Eigen::AngleAxisd(std::numbers::pi / 2, Eigen::Vector3d::UnitZ()) *
+                   Eigen::AngleAxisd(-40.0 / kDeg, Eigen::Vector3d::UnitY()))
+                      .toRotationMatrix();
+  const auto r = run(w.frame(real1024(), pose, 9));
+  const detection::Detection* deck = nullptr;
+  for (const auto& d : r.detections)
+    if (std::abs(d.normal.z()) > 0.9) deck = &d;
+  ASSERT_NE(deck, nullptr) << describe(r);
+  EXPECT_LT((deck->position_m - c).norm(), 0.06);
+  EXPECT_LT(deck->normal.z(), -0.98);  // faces down, towards the robot
+  EXPECT_NEAR(std::max(deck->width_m, deck->height_m), 0.8, 0.07);
+  EXPECT_NEAR(std::min(deck->width_m, deck->height_m), 0.6, 0.07);
+}
+
+TEST(Detector, NoFalsePositiveInAManholeFreeCompartment) {
+  const SimWorld w = SimWorld::from(kNoManholeYaml);
+  int frames = 0;
+  for (double x : {0.8, 1.5, 2.2}) {
+    for (double yaw : {0.0, 90.0, 200.0}) {
+      Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+      pose.translation() = Eigen::Vector3d(x, 1.2, 1.1);
+      pose.linear() = Eigen::AngleAxisd(yaw / kDeg, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+      const auto r = run(w.frame(real1024(), pose, static_cast<std::uint64_t>(frames + 1)));
+      EXPECT_EQ(r.detections.size(), 0u) << "x " << x << " yaw " << yaw << "\n" << describe(r);
+      for (const auto& c : r.candidates) EXPECT_FALSE(c.detail.empty());
+      ++frames;
+    }
+  }
+}
+
+// A manhole-sized panel standing 0.35 m proud of a wall: its outline is a rim of the right size in a plane,
+// but the returns inside it lie on that plane. Only the through-opening check can reject it. (A blind
+// recess seen frontally has no range discontinuity at all: its side walls ramp; see docs/detector.md.)
+TEST(Detector, SolidRectangleIsRejectedByTheThroughOpeningCheck) {
+  const SimWorld w = SimWorld::from(R"(version: 1
+name: panel
+compartments:
+  - {id: c1, min: [0.0, 0.0, 0.0], max: [3.0, 3.6, 2.5]}
+obstacles:
+  - {id: panel, min: [2.60, 1.5, 0.6], max: [2.65, 2.1, 1.4]}
+start: [1.5, 1.8, 1.0]
+)");
+  const auto f = w.frame(real1024(), test::looking_at({1.6, 1.8, 1.0}, {2.6, 1.8, 1.0}), 6);
+  const auto r = run(f);
+  EXPECT_EQ(r.detections.size(), 0u) << describe(r);
+  bool rejected = false;
+  for (const auto& c : r.candidates) rejected |= c.reason == Reason::not_open_behind;
+  EXPECT_TRUE(rejected) << describe(r);
+  // Without the check, the panel passes every other step of Algorithm 1.
+  detection::DetectorConfig off;
+  off.require_open_behind = false;
+  const auto solid = run(f, off);
+  ASSERT_EQ(solid.detections.size(), 1u) << describe(solid);
+  EXPECT_LT((solid.detections[0].position_m - Eigen::Vector3d(2.6, 1.8, 1.0)).norm(), 0.06);
+}
+
+TEST(Detector, OcclusionMaskOverTheManholeHidesIt) {
+  const auto& o = single().opening("m1");
+  const auto f = single().frame(real1024(), test::in_front_of(o, "c1", 1.5), 8);
+  ASSERT_EQ(run(f).detections.size(), 1u);
+  detection::DetectorConfig c;
+  c.occlusion_mask.assign(f.size(), 0);
+  // Mask the sector in front of the sensor (the manhole).
+  for (int r = 0; r < f.rows; ++r)
+    for (int col = 0; col < f.cols; ++col) {
+      const auto& d = f.geometry->ray(r, col).direction;
+      if (d.x() > 0.5) c.occlusion_mask[f.index(r, col)] = 1;
+    }
+  EXPECT_EQ(run(f, c).detections.size(), 0u);
+  c.occlusion_mask.resize(10);
+  auto bad = detection::detect(f, c);
+  EXPECT_EQ(bad.status, detection::Status::size_mismatch);
+}
+
+TEST(Detector, TwoManholesInOneFrameGiveTwoDetections) {
+  const SimWorld w = SimWorld::from("builtin:realistic");
+  // In c2, between m1 (west wall) and m2 (east wall, 1.2 x 0.6).
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.translation() = Eigen::Vector3d(4.5, 1.8, 1.1);
+  const auto r = run(w.frame(real1024(), pose, 12));
+  int west = 0, east = 0;
+  for (const auto& d : r.detections) {
+    if ((d.position_m - w.opening("m1").rim_center_seen_from("c2")).norm() < 0.1) ++west;
+    if ((d.position_m - w.opening("m2").rim_center_seen_from("c2")).norm() < 0.1) ++east;
+  }
+  EXPECT_EQ(west, 1) << describe(r);
+  EXPECT_EQ(east, 1) << describe(r);
+}
+
+TEST(Detector, InvalidFramesAreErrorsNotCrashes) {
+  const auto& o = single().opening("m1");
+  const auto good = single().frame(real1024(), test::in_front_of(o, "c1", 1.5), 1);
+  using detection::Status;
+  {
+    sensor::Frame f;
+    EXPECT_EQ(detection::detect(f).status, Status::invalid_frame);
+  }
+  {
+    auto f = good;
+    f.range_m.pop_back();
+    EXPECT_EQ(detection::detect(f).status, Status::invalid_frame);
+  }
+  {
+    auto f = good;
+    f.rows = 32;  // the geometry says 64
+    f.range_m.resize(f.size());
+    f.xyz.resize(f.size());
+    f.valid.resize(f.size());
+    EXPECT_EQ(detection::detect(f).status, Status::invalid_frame);
+  }
+  {
+    auto f = good;
+    const auto i = f.index(30, 500);
+    f.valid[i] = 1;
+    f.xyz[i].x() = std::numeric_limits<float>::quiet_NaN();
+    auto r = detection::detect(f);
+    EXPECT_EQ(r.status, Status::invalid_frame);
+    EXPECT_NE(r.message.find("(30, 500)"), std::string::npos) << r.message;
+  }
+  {
+    auto f = good;
+    f.range_m[f.index(3, 3)] = -1.0f;
+    f.valid[f.index(3, 3)] = 1;
+    EXPECT_EQ(detection::detect(f).status, Status::invalid_frame);
+  }
+  {
+    auto f = good;
+    std::fill(f.valid.begin(), f.valid.end(), std::uint8_t{0});
+    auto r = detection::detect(f);
+    EXPECT_EQ(r.status, Status::invalid_frame);
+    EXPECT_NE(r.message.find("no valid return"), std::string::npos);
+  }
+  {
+    auto f = good;
+    f.pose.matrix()(0, 0) = std::numeric_limits<double>::infinity();
+    EXPECT_EQ(detection::detect(f).status, Status::invalid_frame);
+  }
+  {
+    auto f = good;
+    f.pose.linear() *= 2.0;
+    EXPECT_EQ(detection::detect(f).status, Status::invalid_frame);
+  }
+  {
+    auto f = good;
+    f.valid[0] = 7;
+    EXPECT_EQ(detection::detect(f).status, Status::invalid_frame);
+  }
+  // Tiny frames of any content do not crash.
+  for (int rows : {1, 2, 3}) {
+    for (int cols : {1, 2, 5}) {
+      std::vector<Eigen::Vector3f> pts(static_cast<std::size_t>(rows * cols), Eigen::Vector3f(1, 0, 0));
+      auto f = sensor::frame_from_organized_points(rows, cols, pts);
+      ASSERT_TRUE(f);
+      auto r = detection::detect(f.value);
+      EXPECT_TRUE(r) << r.message;
+    }
+  }
+}
+
+TEST(Detector, EveryRejectedCandidateHasAReasonAndDetail) {
+  const SimWorld w = SimWorld::from("builtin:realistic");
+  const auto r = run(w.frame(real1024(), w.world->start_pose(), 1));
+  ASSERT_FALSE(r.candidates.empty());
+  int rejected = 0;
+  for (const auto& c : r.candidates) {
+    EXPECT_FALSE(c.detail.empty());
+    EXPECT_NE(detection::to_string(c.reason), "unknown");
+    rejected += c.accepted() ? 0 : 1;
+  }
+  EXPECT_GT(rejected, 0);
+  for (const auto& d : r.detections) EXPECT_TRUE(r.candidates[static_cast<std::size_t>(d.candidate_index)].accepted());
+}
+
+TEST(Overlay, PngOfTheExpectedSize) {
+  const auto& o = single().opening("m1");
+  const auto f = single().frame(real1024(), test::in_front_of(o, "c1", 1.5), 1);
+  const auto r = run(f);
+  auto png = detection::encode_overlay_png(f, r, {});
+  ASSERT_TRUE(png) << png.message;
+  ASSERT_GT(png.value.size(), 24u);
+  EXPECT_EQ(png.value.substr(1, 3), "PNG");
+  // IHDR: width and height, big endian, at bytes 16 and 20.
+  auto be32 = [&](std::size_t at) {
+    const auto* b = reinterpret_cast<const unsigned char*>(png.value.data() + at);
+    return (b[0] << 24) | (b[1] << 16) | (b[2] << 8) | b[3];
+  };
+  EXPECT_EQ(be32(16), 1024);
+  EXPECT_EQ(be32(20), 64 * 4 + 22);
+  detection::OverlayOptions bad;
+  bad.row_scale = 0;
+  EXPECT_EQ(detection::encode_overlay_png(f, r, {}, bad).status, detection::Status::invalid_config);
+}

@@ -10,3 +10,15 @@ add_executable(sim_bench sim_bench.cpp)
 target_link_libraries(sim_bench PRIVATE manhole::sim benchmark::benchmark)
 target_compile_definitions(sim_bench PRIVATE MANHOLE_BENCH_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
 manhole_warnings(sim_bench)
+
+# detect() and its stages on simulated frames of the real calibration, and the memory floor (docs/detector.md).
+add_executable(detection_bench detection_bench.cpp)
+target_link_libraries(detection_bench PRIVATE manhole::detection manhole::sim benchmark::benchmark)
+target_compile_definitions(detection_bench PRIVATE MANHOLE_BENCH_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+manhole_warnings(detection_bench)
+
+# Measured detection quality (not timed; writes JSON + CSV and prints the table of docs/detector.md).
+add_executable(detection_quality detection_quality.cpp)
+target_link_libraries(detection_quality PRIVATE manhole::detection manhole::sim nlohmann_json::nlohmann_json)
+target_compile_definitions(detection_quality PRIVATE MANHOLE_BENCH_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+manhole_warnings(detection_quality)

@@ -159,7 +159,6 @@ struct Detector::Scratch {
   std::vector<std::vector<cv::Point>> contours;
   std::vector<cv::Vec4i> hierarchy;
   std::vector<std::uint8_t> usable;   // H x W: a return not masked
-  std::vector<std::uint8_t> masked;   // H x W: the robot
   std::vector<std::uint32_t> stamp;   // H x W: candidate generation that took the pixel as a rim point
   std::uint32_t generation = 0;
   geometry::Points3 rim;              // rim points of one contour (sensor frame)
@@ -256,10 +255,13 @@ Result<DetectionResult> Detector::detect(const sensor::Frame& f) {
   const int WE = W + pad;
 
   // ---- steps 1-2: mask, range → 8-bit (fixed log mapping via a table), seam padding ----
-  s.usable.assign(n, 0);
-  s.masked.assign(n, 0);
-  s.stamp.assign(n, 0);
-  s.generation = 0;
+  s.usable.resize(n);  // every entry is written below
+  if (s.stamp.size() != n || s.generation > 0xFFFF0000u) {
+    s.stamp.assign(n, 0);
+    s.generation = 0;
+  }
+  const bool have_mask = !c.occlusion_mask.empty();
+  const std::uint8_t* mask = have_mask ? c.occlusion_mask.data() : nullptr;
   s.image.create(H, WE, CV_8UC1);
   const auto lut_n = s.lut.size();
   int valid_count = 0;
@@ -271,8 +273,8 @@ Result<DetectionResult> Detector::detect(const sensor::Frame& f) {
       if (f.valid[i] > 1) {
         return R::failure(Status::invalid_frame, "frame: valid[" + std::to_string(i) + "] is neither 0 nor 1");
       }
-      const bool is_masked = !c.occlusion_mask.empty() && c.occlusion_mask[i] != 0;
-      if (is_masked) s.masked[i] = 1;
+      const bool is_masked = have_mask && mask[i] != 0;
+      s.usable[i] = 0;
       if (f.valid[i] != 0) {
         const float range = f.range_m[i];
         const auto& p = f.xyz[i];
@@ -536,7 +538,7 @@ Result<DetectionResult> Detector::detect(const sensor::Frame& f) {
           const int qx_raw = px + o[1];
           if (!wraps && (qx_raw < 0 || qx_raw >= W)) continue;
           const std::uint32_t qi = pixel(qy, qx_raw);
-          if (s.masked[qi]) continue;
+          if (have_mask && mask[qi]) continue;
           const bool through = !s.usable[qi] || pl.signed_distance(f.xyz[qi].cast<double>()) < -c.plane_distance_m;
           if (!through) continue;
           Eigen::Vector3d ro, rd;
@@ -609,7 +611,7 @@ Result<DetectionResult> Detector::detect(const sensor::Frame& f) {
           const Eigen::Vector3d e = ro + tq * rd - center;
           if (std::abs(e.dot(u)) > ha || std::abs(e.dot(v)) > hb) continue;
           ++inside;
-          if (s.masked[i]) continue;
+          if (have_mask && mask[i]) continue;
           if (!s.usable[i]) {
             ++missing;
             continue;

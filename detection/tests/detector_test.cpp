@@ -13,6 +13,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <random>
 
 using namespace manhole;
 using detection::Reason;
@@ -404,4 +405,27 @@ TEST(Overlay, PngOfTheExpectedSize) {
   detection::OverlayOptions bad;
   bad.row_scale = 0;
   EXPECT_EQ(detection::encode_overlay_png(f, r, {}, bad).status, detection::Status::invalid_config);
+}
+
+// The rate of docs/detector.md's table on fewer frames, with a looser bound (measured: 99 of 100).
+TEST(DetectorQuality, DetectionRateOverSeededViewsWithin30DegreesAnd1To3m) {
+  const auto& o = single().opening("m1");
+  std::mt19937_64 rng(20241214);
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  int found = 0;
+  const int frames = 30;
+  for (int i = 0; i < frames; ++i) {
+    Eigen::Isometry3d pose;
+    do {
+      pose = test::in_front_of(o, "c1", 1.0 + 2.0 * U(rng), -30.0 + 60.0 * U(rng), -30.0 + 60.0 * U(rng));
+    } while (!single().world->compartment_at(pose.translation()) || pose.translation().z() < 0.2 ||
+             pose.translation().z() > 2.8);
+    const auto r = run(single().frame(real1024(), pose, 100 + static_cast<std::uint64_t>(i)));
+    for (const auto& d : r.detections)
+      if ((d.position_m - o.rim_center_seen_from("c1")).norm() < 0.1) {
+        ++found;
+        break;
+      }
+  }
+  EXPECT_GE(found, 27);
 }

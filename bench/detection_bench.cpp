@@ -1,0 +1,115 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Latency of detect() (whole call and each stage) on 512/1024/2048 x 64 frames of the real OS0-64
+// calibration, with a manhole in view (single-manhole, 2 m, frontal) and without (a manhole-free
+// compartment with stiffeners), one thread. The floor: one streaming pass over the frame's ranges.
+// Stage times are the detector's own StageTimings, averaged over the iterations (counters *_ms).
+
+#include <manhole/detection/detector.hpp>
+#include <manhole/sensor/ouster.hpp>
+#include <manhole/sim/scenario.hpp>
+#include <manhole/sim/simulator.hpp>
+#include <manhole/sim/world.hpp>
+
+#include <benchmark/benchmark.h>
+
+#include <cstdlib>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <string>
+
+using namespace manhole;
+
+namespace {
+
+const char* kNoManhole = R"(version: 1
+name: no-manhole
+plate_thickness_m: 0.012
+compartments:
+  - {id: c1, min: [0.0, 0.0, 0.0], max: [3.0, 3.6, 2.5]}
+obstacles:
+  - {min: [0.0, 0.0, 1.80], max: [3.0, 0.10, 1.86]}
+  - {min: [0.0, 3.50, 1.80], max: [3.0, 3.6, 1.86]}
+  - {min: [0.0, 0.60, 0.0], max: [0.10, 0.66, 2.5]}
+  - {min: [2.90, 0.60, 0.0], max: [3.0, 0.66, 2.5]}
+recesses:
+  - {id: r1, compartment: c1, center: [3.0, 1.7, 1.0], normal: [-1, 0, 0], width_m: 0.6, height_m: 0.8, depth_m: 0.15}
+start: [1.5, 1.8, 1.2]
+)";
+
+[[noreturn]] void die(const std::string& m) {
+  std::cerr << "detection_bench: " << m << "\n";
+  std::exit(1);
+}
+
+/// The frame for (columns, with manhole), simulated once.
+const sensor::Frame& frame(int columns, bool manhole) {
+  static std::map<std::pair<int, bool>, sensor::Frame> cache;
+  auto key = std::make_pair(columns, manhole);
+  if (auto it = cache.find(key); it != cache.end()) return it->second;
+  const std::string shared = std::getenv("MANHOLE_SHARED_DIR") ? std::getenv("MANHOLE_SHARED_DIR") : MANHOLE_BENCH_SHARED_DIR;
+  auto meta = sensor::load_ouster_metadata(shared + "/sensors/os0-64-rmf-owl.json");
+  if (!meta) die(meta.message);
+  auto m = sensor::with_columns(meta.value, columns);
+  if (!m) die(m.message);
+  auto g = sensor::make_geometry(m.value);
+  if (!g) die(g.message);
+  auto sc = manhole ? sim::load_scenario("builtin:single-manhole") : sim::parse_scenario(kNoManhole);
+  if (!sc) die(sc.message);
+  auto w = sim::World::make(sc.value);
+  if (!w) die(w.message);
+  auto world = std::make_shared<const sim::World>(std::move(w.value));
+  auto s = sim::Simulator::create(world);
+  if (!s) die(s.message);
+  auto f = s.value.simulate(g.value, world->start_pose(), sim::SensorConfig{}, 0);
+  if (!f) die(f.message);
+  return cache.emplace(key, std::move(f.value)).first->second;
+}
+
+void BM_Detect(benchmark::State& state) {
+  const int columns = static_cast<int>(state.range(0));
+  const bool manhole = state.range(1) != 0;
+  const auto& f = frame(columns, manhole);
+  auto d = detection::Detector::create();
+  if (!d) die(d.message);
+  double prepare = 0, canny = 0, contours = 0, candidates = 0;
+  std::size_t detections = 0, cands = 0;
+  for (auto _ : state) {
+    auto r = d.value.detect(f);
+    benchmark::DoNotOptimize(r);
+    prepare += r.value.timings.prepare_ms;
+    canny += r.value.timings.canny_ms;
+    contours += r.value.timings.contours_ms;
+    candidates += r.value.timings.candidates_ms;
+    detections = r.value.detections.size();
+    cands = r.value.candidates.size();
+  }
+  const double n = static_cast<double>(state.iterations());
+  state.counters["prepare_ms"] = prepare / n;
+  state.counters["canny_ms"] = canny / n;
+  state.counters["contours_ms"] = contours / n;
+  state.counters["candidates_ms"] = candidates / n;
+  state.counters["detections"] = static_cast<double>(detections);
+  state.counters["candidates"] = static_cast<double>(cands);
+  state.SetLabel(std::to_string(f.rows) + "x" + std::to_string(columns) + (manhole ? " manhole" : " no manhole"));
+}
+BENCHMARK(BM_Detect)
+    ->ArgsProduct({{512, 1024, 2048}, {1, 0}})
+    ->ArgNames({"cols", "manhole"})
+    ->Unit(benchmark::kMillisecond);
+
+// The floor: read every range once (the least any detector must do with the frame).
+void BM_FloorSumRanges(benchmark::State& state) {
+  const auto& f = frame(static_cast<int>(state.range(0)), true);
+  for (auto _ : state) {
+    float sum = 0.0f;
+    for (float r : f.range_m) sum += r;
+    benchmark::DoNotOptimize(sum);
+  }
+  state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations()) * static_cast<std::int64_t>(f.range_m.size() * sizeof(float)));
+}
+BENCHMARK(BM_FloorSumRanges)->Arg(512)->Arg(1024)->Arg(2048)->ArgName("cols")->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -1,0 +1,258 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Measured detection quality on simulated frames (real OS0-64 calibration, sigma 1.5 cm): the table of
+// docs/detector.md. Not a test and not timed: it writes JSON and CSV for people and prints the table.
+//
+//   build/bench/bench/detection_quality [--out DIR] [--frames-rate 100] [--frames-fp 500] [--seed 1]
+//
+// 1. frontal manhole at 1.5 m, 50 seeds: position, normal and size errors;
+// 2. detection rate over N frames at 1-3 m, |azimuth| and |elevation| <= 30 deg (uniform, seeded);
+// 3. false positives over M frames in manhole-free compartments with stiffeners and blind recesses
+//    (random positions and yaw, seeded).
+// Progress on stderr.
+
+#include <manhole/detection/detector.hpp>
+#include <manhole/geometry/pose.hpp>
+#include <manhole/sensor/ouster.hpp>
+#include <manhole/sim/scenario.hpp>
+#include <manhole/sim/simulator.hpp>
+#include <manhole/sim/world.hpp>
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <numbers>
+#include <random>
+#include <string>
+#include <vector>
+
+using namespace manhole;
+
+namespace {
+
+constexpr double kDeg = 180.0 / std::numbers::pi;
+
+[[noreturn]] void die(const std::string& m) {
+  std::cerr << "detection_quality: " << m << "\n";
+  std::exit(1);
+}
+
+struct Sim {
+  std::shared_ptr<const sim::World> world;
+  sim::Simulator simulator;
+};
+
+Sim make_sim(const std::string& yaml_or_builtin) {
+  auto sc = yaml_or_builtin.rfind("builtin:", 0) == 0 ? sim::load_scenario(yaml_or_builtin)
+                                                       : sim::parse_scenario(yaml_or_builtin, "<quality>");
+  if (!sc) die(sc.message);
+  auto w = sim::World::make(sc.value);
+  if (!w) die(w.message);
+  Sim s;
+  s.world = std::make_shared<const sim::World>(std::move(w.value));
+  auto simr = sim::Simulator::create(s.world);
+  if (!simr) die(simr.message);
+  s.simulator = std::move(simr.value);
+  return s;
+}
+
+Eigen::Isometry3d looking_at(const Eigen::Vector3d& p, const Eigen::Vector3d& target) {
+  const Eigen::Vector3d d = target - p;
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.linear() = Eigen::AngleAxisd(std::atan2(d.y(), d.x()), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  pose.translation() = p;
+  return pose;
+}
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return std::nan("");
+  std::sort(v.begin(), v.end());
+  const auto k = static_cast<std::size_t>(std::ceil(q * static_cast<double>(v.size()))) - 1;
+  return v[std::min(k, v.size() - 1)];
+}
+double mean(const std::vector<double>& v) {
+  double s = 0;
+  for (double x : v) s += x;
+  return v.empty() ? std::nan("") : s / static_cast<double>(v.size());
+}
+
+const char* kFreeCompartments = R"(version: 1
+name: manhole-free
+plate_thickness_m: 0.012
+compartments:
+  - {id: c1, min: [0.0, 0.0, 0.0], max: [3.0, 3.6, 2.5]}
+obstacles:
+  - {min: [0.0, 0.0, 1.80], max: [3.0, 0.10, 1.86]}
+  - {min: [0.0, 3.50, 1.80], max: [3.0, 3.6, 1.86]}
+  - {min: [0.0, 3.50, 0.90], max: [3.0, 3.6, 0.96]}
+  - {min: [0.0, 0.60, 0.0], max: [0.10, 0.66, 2.5]}
+  - {min: [0.0, 2.94, 0.0], max: [0.10, 3.0, 2.5]}
+  - {min: [2.90, 0.60, 0.0], max: [3.0, 0.66, 2.5]}
+  - {min: [2.90, 2.80, 0.0], max: [3.0, 2.86, 2.5]}
+  - {min: [0.0, 0.0, 2.38], max: [3.0, 0.2, 2.5]}
+recesses:
+  - {id: r1, compartment: c1, center: [3.0, 1.7, 1.0], normal: [-1, 0, 0], width_m: 0.6, height_m: 0.8, depth_m: 0.15}
+  - {id: r2, compartment: c1, center: [1.5, 0.0, 1.0], normal: [0, 1, 0], width_m: 0.6, height_m: 0.8, depth_m: 0.30, corner_radius_m: 0.1}
+  - {id: r3, compartment: c1, center: [0.0, 1.8, 1.1], normal: [1, 0, 0], width_m: 0.6, height_m: 1.2, depth_m: 0.2}
+  - {id: r4, compartment: c1, center: [1.5, 1.8, 0.0], normal: [0, 0, 1], width_m: 0.6, height_m: 0.8, depth_m: 0.1}
+start: [1.5, 1.8, 1.2]
+)";
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string out_dir = "build/quality";
+  int frames_rate = 100, frames_fp = 500;
+  std::uint64_t seed = 1;
+  std::string shared = std::getenv("MANHOLE_SHARED_DIR") ? std::getenv("MANHOLE_SHARED_DIR") : MANHOLE_BENCH_SHARED_DIR;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    const std::string k = argv[i];
+    if (k == "--out") out_dir = argv[i + 1];
+    else if (k == "--frames-rate") frames_rate = std::atoi(argv[i + 1]);
+    else if (k == "--frames-fp") frames_fp = std::atoi(argv[i + 1]);
+    else if (k == "--seed") seed = std::strtoull(argv[i + 1], nullptr, 10);
+    else die("unknown option " + k);
+  }
+  std::filesystem::create_directories(out_dir);
+  auto meta = sensor::load_ouster_metadata(shared + "/sensors/os0-64-rmf-owl.json");
+  if (!meta) die(meta.message);
+  auto m1024 = sensor::with_columns(meta.value, 1024);
+  if (!m1024) die(m1024.message);
+  auto geom = sensor::make_geometry(m1024.value);
+  if (!geom) die(geom.message);
+  const auto g = geom.value;
+  auto det = detection::Detector::create();
+  if (!det) die(det.message);
+  auto& detector = det.value;
+  sim::SensorConfig sc;  // sigma 1.5 cm, the defaults
+  std::ofstream csv(out_dir + "/detection_quality.csv");
+  csv << "experiment,frame,distance_m,azimuth_deg,elevation_deg,detected,position_error_m,normal_error_deg,width_error_m,height_error_m,false_positives\n";
+
+  // ---- 1 and 2: single-manhole ----
+  Sim single = make_sim("builtin:single-manhole");
+  const auto& o = single.world->openings().front();
+  const Eigen::Vector3d c = o.rim_center_seen_from(o.from_compartment);
+  auto evaluate = [&](const Eigen::Isometry3d& pose, std::uint64_t frame_seed, double& pos_err, double& n_err,
+                      double& w_err, double& h_err) -> bool {
+    sc.seed = frame_seed;
+    auto f = single.simulator.simulate(g, pose, sc, 0);
+    if (!f) die(f.message);
+    auto r = detector.detect(f.value);
+    if (!r) die(r.message);
+    const detection::Detection* best = nullptr;
+    for (const auto& d : r.value.detections)
+      if (!best || (d.position_m - c).norm() < (best->position_m - c).norm()) best = &d;
+    if (!best || (best->position_m - c).norm() > 0.3) return false;
+    pos_err = (best->position_m - c).norm();
+    n_err = geometry::angle_rad(best->normal, -o.normal) * kDeg;
+    w_err = best->width_m - o.width_m;
+    h_err = best->height_m - o.height_m;
+    return true;
+  };
+
+  std::vector<double> fpos, fnorm, fw, fh;
+  int frontal_found = 0;
+  const int frontal_frames = 50;
+  for (int i = 0; i < frontal_frames; ++i) {
+    double pe, ne, we, he;
+    const auto pose = looking_at(c - 1.5 * o.normal, c);
+    const bool ok = evaluate(pose, seed * 1000 + static_cast<std::uint64_t>(i), pe, ne, we, he);
+    if (ok) {
+      ++frontal_found;
+      fpos.push_back(pe);
+      fnorm.push_back(ne);
+      fw.push_back(std::abs(we));
+      fh.push_back(std::abs(he));
+    }
+    csv << "frontal_1.5m," << i << ",1.5,0,0," << ok << "," << (ok ? pe : NAN) << "," << (ok ? ne : NAN) << ","
+        << (ok ? we : NAN) << "," << (ok ? he : NAN) << ",\n";
+  }
+  std::cerr << "frontal 1.5 m: " << frontal_found << "/" << frontal_frames << " detected\n";
+
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  int rate_found = 0;
+  std::vector<double> rpos, rnorm, rsize;
+  for (int i = 0; i < frames_rate; ++i) {
+    // Viewpoints outside the compartment (low elevations far away reach below the floor) are drawn again.
+    double dist = 0, az = 0, el = 0;
+    Eigen::Vector3d p;
+    do {
+      dist = 1.0 + 2.0 * U(rng);
+      az = (-30.0 + 60.0 * U(rng)) / kDeg;
+      el = (-30.0 + 60.0 * U(rng)) / kDeg;
+      const Eigen::Vector3d dir =
+          std::cos(el) * (std::cos(az) * -o.normal + std::sin(az) * o.width_axis) + std::sin(el) * o.height_axis;
+      p = c + dist * dir;
+    } while (!single.world->compartment_at(p) || p.z() < 0.2 || p.z() > 2.8);
+    double pe = NAN, ne = NAN, we = NAN, he = NAN;
+    const bool ok = evaluate(looking_at(p, c), seed * 7919 + static_cast<std::uint64_t>(i), pe, ne, we, he);
+    if (ok) {
+      ++rate_found;
+      rpos.push_back(pe);
+      rnorm.push_back(ne);
+      rsize.push_back(std::max(std::abs(we), std::abs(he)));
+    }
+    csv << "rate_1-3m_30deg," << i << "," << dist << "," << az * kDeg << "," << el * kDeg << "," << ok << "," << pe << ","
+        << ne << "," << we << "," << he << ",\n";
+    if ((i + 1) % 20 == 0) std::cerr << "rate: " << (i + 1) << "/" << frames_rate << " frames, " << rate_found << " detected\n";
+  }
+
+  // ---- 3: manhole-free compartments ----
+  Sim free = make_sim(kFreeCompartments);
+  int fp_frames_with = 0, fp_total = 0;
+  for (int i = 0; i < frames_fp; ++i) {
+    const Eigen::Vector3d p(0.5 + 2.0 * U(rng), 0.5 + 2.6 * U(rng), 0.4 + 1.7 * U(rng));
+    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+    pose.translation() = p;
+    pose.linear() = (Eigen::AngleAxisd(2 * std::numbers::pi * U(rng), Eigen::Vector3d::UnitZ()) *
+                     Eigen::AngleAxisd((-20.0 + 40.0 * U(rng)) / kDeg, Eigen::Vector3d::UnitY()))
+                        .toRotationMatrix();
+    sc.seed = seed * 104729 + static_cast<std::uint64_t>(i);
+    auto f = free.simulator.simulate(g, pose, sc, 0);
+    if (!f) die(f.message);
+    auto r = detector.detect(f.value);
+    if (!r) die(r.message);
+    const int n = static_cast<int>(r.value.detections.size());
+    fp_total += n;
+    fp_frames_with += n > 0;
+    csv << "manhole_free," << i << ",,,," << (n > 0) << ",,,,," << n << "\n";
+    if ((i + 1) % 100 == 0) std::cerr << "false positives: " << (i + 1) << "/" << frames_fp << " frames, " << fp_total << " so far\n";
+  }
+
+  nlohmann::json j;
+  j["sensor"] = "os0-64-rmf-owl.json at 1024 columns, range noise sigma 0.015 m";
+  j["frontal_1p5m"] = {{"frames", frontal_frames}, {"detected", frontal_found},
+                       {"position_error_m", {{"mean", mean(fpos)}, {"p95", percentile(fpos, 0.95)}, {"max", percentile(fpos, 1.0)}}},
+                       {"normal_error_deg", {{"mean", mean(fnorm)}, {"p95", percentile(fnorm, 0.95)}, {"max", percentile(fnorm, 1.0)}}},
+                       {"width_error_m", {{"mean", mean(fw)}, {"p95", percentile(fw, 0.95)}, {"max", percentile(fw, 1.0)}}},
+                       {"height_error_m", {{"mean", mean(fh)}, {"p95", percentile(fh, 0.95)}, {"max", percentile(fh, 1.0)}}}};
+  j["rate_1_3m_30deg"] = {{"frames", frames_rate}, {"detected", rate_found},
+                          {"rate", static_cast<double>(rate_found) / frames_rate},
+                          {"position_error_m_mean", mean(rpos)}, {"normal_error_deg_mean", mean(rnorm)},
+                          {"size_error_m_p95", percentile(rsize, 0.95)}};
+  j["manhole_free"] = {{"frames", frames_fp}, {"false_positives", fp_total}, {"frames_with_false_positive", fp_frames_with}};
+  std::ofstream(out_dir + "/detection_quality.json") << j.dump(2) << "\n";
+
+  std::printf("| measure | target | measured |\n|---|---|---|\n");
+  std::printf("| frontal 1.5 m: detected | - | %d / %d |\n", frontal_found, frontal_frames);
+  std::printf("| frontal 1.5 m: position error (mean / p95 / max) | <= 2 cm | %.1f / %.1f / %.1f cm |\n", 100 * mean(fpos),
+              100 * percentile(fpos, 0.95), 100 * percentile(fpos, 1.0));
+  std::printf("| frontal 1.5 m: normal error (mean / p95 / max) | <= 2 deg | %.2f / %.2f / %.2f deg |\n", mean(fnorm),
+              percentile(fnorm, 0.95), percentile(fnorm, 1.0));
+  std::printf("| frontal 1.5 m: width error (mean / p95 / max) | <= 3 cm | %.1f / %.1f / %.1f cm |\n", 100 * mean(fw),
+              100 * percentile(fw, 0.95), 100 * percentile(fw, 1.0));
+  std::printf("| frontal 1.5 m: height error (mean / p95 / max) | <= 3 cm | %.1f / %.1f / %.1f cm |\n", 100 * mean(fh),
+              100 * percentile(fh, 0.95), 100 * percentile(fh, 1.0));
+  std::printf("| detection rate, 1-3 m, az/el within 30 deg | >= 95 %% | %.1f %% (%d / %d) |\n",
+              100.0 * rate_found / frames_rate, rate_found, frames_rate);
+  std::printf("| false positives, manhole-free compartments | 0 | %d in %d frames |\n", fp_total, frames_fp);
+  std::cerr << "written: " << out_dir << "/detection_quality.json, " << out_dir << "/detection_quality.csv\n";
+  return 0;
+}

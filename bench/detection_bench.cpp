@@ -4,6 +4,7 @@
 // compartment with stiffeners), one thread. The floor: one streaming pass over the frame's ranges.
 // Stage times are the detector's own StageTimings, averaged over the iterations (counters *_ms).
 
+#include <manhole/detection/allocator.hpp>
 #include <manhole/detection/detector.hpp>
 #include <manhole/sensor/ouster.hpp>
 #include <manhole/sim/scenario.hpp>
@@ -12,7 +13,10 @@
 
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cstdlib>
+#include <vector>
 #include <iostream>
 #include <map>
 #include <memory>
@@ -66,6 +70,49 @@ const sensor::Frame& frame(int columns, bool manhole) {
   return cache.emplace(key, std::move(f.value)).first->second;
 }
 
+// The per-call distribution the target is stated in (median <= 1 ms, p99 <= 2 ms at 1024 x 64): each
+// iteration is 1000 detect() calls timed one by one; counters are the median, p99 and max of the calls
+// of the last iteration, in ms of wall-clock time. First with glibc's default allocator settings, then
+// (the process stays so: every later benchmark too) with keep_heap_for_realtime() (allocator.hpp).
+void latency_distribution(benchmark::State& state, bool keep_heap) {
+  if (keep_heap && !detection::keep_heap_for_realtime()) state.SkipWithError("not glibc");
+  const int columns = static_cast<int>(state.range(0));
+  const auto& f = frame(columns, true);
+  auto d = detection::Detector::create();
+  if (!d) die(d.message);
+  std::vector<double> ms(1000);
+  for (auto _ : state) {
+    for (auto& m : ms) {
+      const auto t0 = std::chrono::steady_clock::now();
+      auto r = d.value.detect(f);
+      benchmark::DoNotOptimize(r);
+      m = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    }
+  }
+  std::sort(ms.begin(), ms.end());
+  state.counters["median_ms"] = ms[ms.size() / 2];
+  state.counters["p99_ms"] = ms[static_cast<std::size_t>(0.99 * static_cast<double>(ms.size())) - 1];
+  state.counters["max_ms"] = ms.back();
+  state.SetLabel("1000 calls per iteration, 64x" + std::to_string(columns) + " manhole");
+}
+void BM_DetectLatencyGlibcDefaults(benchmark::State& state) { latency_distribution(state, false); }
+void BM_DetectLatencyKeepHeap(benchmark::State& state) { latency_distribution(state, true); }
+BENCHMARK(BM_DetectLatencyGlibcDefaults)->Arg(512)->Arg(1024)->Arg(2048)->ArgName("cols")->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DetectLatencyKeepHeap)->Arg(512)->Arg(1024)->Arg(2048)->ArgName("cols")->Iterations(1)->Unit(benchmark::kMillisecond);
+
+// The floor: read every range once (the least any detector must do with the frame).
+void BM_FloorSumRanges(benchmark::State& state) {
+  const auto& f = frame(static_cast<int>(state.range(0)), true);
+  for (auto _ : state) {
+    float sum = 0.0f;
+    for (float r : f.range_m) sum += r;
+    benchmark::DoNotOptimize(sum);
+  }
+  state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations()) * static_cast<std::int64_t>(f.range_m.size() * sizeof(float)));
+}
+BENCHMARK(BM_FloorSumRanges)->Arg(512)->Arg(1024)->Arg(2048)->ArgName("cols")->Unit(benchmark::kMillisecond);
+
+// Stage times (after the latency benchmarks: with the heap kept).
 void BM_Detect(benchmark::State& state) {
   const int columns = static_cast<int>(state.range(0));
   const bool manhole = state.range(1) != 0;
@@ -97,18 +144,6 @@ BENCHMARK(BM_Detect)
     ->ArgsProduct({{512, 1024, 2048}, {1, 0}})
     ->ArgNames({"cols", "manhole"})
     ->Unit(benchmark::kMillisecond);
-
-// The floor: read every range once (the least any detector must do with the frame).
-void BM_FloorSumRanges(benchmark::State& state) {
-  const auto& f = frame(static_cast<int>(state.range(0)), true);
-  for (auto _ : state) {
-    float sum = 0.0f;
-    for (float r : f.range_m) sum += r;
-    benchmark::DoNotOptimize(sum);
-  }
-  state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations()) * static_cast<std::int64_t>(f.range_m.size() * sizeof(float)));
-}
-BENCHMARK(BM_FloorSumRanges)->Arg(512)->Arg(1024)->Arg(2048)->ArgName("cols")->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

@@ -138,11 +138,29 @@ int main(int argc, char** argv) {
   Sim single = make_sim("builtin:single-manhole");
   const auto& o = single.world->openings().front();
   const Eigen::Vector3d c = o.rim_center_seen_from(o.from_compartment);
+  auto raw_det = detection::Detector::create([] {
+    detection::DetectorConfig c;
+    c.refine_edges = false;
+    c.size_tolerance_m = 0.25;
+    return c;
+  }());
+  if (!raw_det) die(raw_det.message);
+  double centroid_err = 0.0, raw_w = 0.0, raw_h = 0.0;  // of the last evaluate() that found it
+  bool raw_ok = false;
   auto evaluate = [&](const Eigen::Isometry3d& pose, std::uint64_t frame_seed, double& pos_err, double& n_err,
                       double& w_err, double& h_err) -> bool {
     sc.seed = frame_seed;
     auto f = single.simulator.simulate(g, pose, sc, 0);
     if (!f) die(f.message);
+    raw_ok = false;
+    if (auto raw = raw_det.value.detect(f.value); raw) {
+      for (const auto& d : raw.value.detections)
+        if ((d.position_m - c).norm() < 0.3) {
+          raw_ok = true;
+          raw_w = d.width_m - o.width_m;
+          raw_h = d.height_m - o.height_m;
+        }
+    }
     auto r = detector.detect(f.value);
     if (!r) die(r.message);
     const detection::Detection* best = nullptr;
@@ -150,13 +168,15 @@ int main(int argc, char** argv) {
       if (!best || (d.position_m - c).norm() < (best->position_m - c).norm()) best = &d;
     if (!best || (best->position_m - c).norm() > 0.3) return false;
     pos_err = (best->position_m - c).norm();
+    const auto& cand = r.value.candidates[static_cast<std::size_t>(best->candidate_index)];
+    centroid_err = (f.value.pose * cand.inlier_centroid_sensor_m - c).norm();
     n_err = geometry::angle_rad(best->normal, -o.normal) * kDeg;
     w_err = best->width_m - o.width_m;
     h_err = best->height_m - o.height_m;
     return true;
   };
 
-  std::vector<double> fpos, fnorm, fw, fh;
+  std::vector<double> fpos, fnorm, fw, fh, fcentroid, fraw_w, fraw_h, rcentroid;
   int frontal_found = 0;
   const int frontal_frames = 50;
   for (int i = 0; i < frontal_frames; ++i) {
@@ -169,6 +189,11 @@ int main(int argc, char** argv) {
       fnorm.push_back(ne);
       fw.push_back(std::abs(we));
       fh.push_back(std::abs(he));
+      fcentroid.push_back(centroid_err);
+      if (raw_ok) {
+        fraw_w.push_back(std::abs(raw_w));
+        fraw_h.push_back(std::abs(raw_h));
+      }
     }
     csv << "frontal_1.5m," << i << ",1.5,0,0," << ok << "," << (ok ? pe : NAN) << "," << (ok ? ne : NAN) << ","
         << (ok ? we : NAN) << "," << (ok ? he : NAN) << ",\n";
@@ -198,6 +223,7 @@ int main(int argc, char** argv) {
       rpos.push_back(pe);
       rnorm.push_back(ne);
       rsize.push_back(std::max(std::abs(we), std::abs(he)));
+      rcentroid.push_back(centroid_err);
     }
     csv << "rate_1-3m_30deg," << i << "," << dist << "," << az * kDeg << "," << el * kDeg << "," << ok << "," << pe << ","
         << ne << "," << we << "," << he << ",\n";
@@ -233,7 +259,12 @@ int main(int argc, char** argv) {
                        {"normal_error_deg", {{"mean", mean(fnorm)}, {"p95", percentile(fnorm, 0.95)}, {"max", percentile(fnorm, 1.0)}}},
                        {"width_error_m", {{"mean", mean(fw)}, {"p95", percentile(fw, 0.95)}, {"max", percentile(fw, 1.0)}}},
                        {"height_error_m", {{"mean", mean(fh)}, {"p95", percentile(fh, 0.95)}, {"max", percentile(fh, 1.0)}}}};
-  j["rate_1_3m_30deg"] = {{"frames", frames_rate}, {"detected", rate_found},
+  j["frontal_1p5m"]["paper_centroid_position_error_m_mean"] = mean(fcentroid);
+  j["frontal_1p5m"]["raw_box_width_error_m_mean"] = mean(fraw_w);
+  j["frontal_1p5m"]["raw_box_height_error_m_mean"] = mean(fraw_h);
+  j["rate_1_3m_30deg"] = {{"frames", frames_rate}, {"detected", rate_found}, {"paper_centroid_position_error_m_mean", mean(rcentroid)},
+                          {"paper_centroid_position_error_m_p95", percentile(rcentroid, 0.95)},
+                          {"position_error_m_p95", percentile(rpos, 0.95)},
                           {"rate", static_cast<double>(rate_found) / frames_rate},
                           {"position_error_m_mean", mean(rpos)}, {"normal_error_deg_mean", mean(rnorm)},
                           {"size_error_m_p95", percentile(rsize, 0.95)}};
@@ -252,6 +283,15 @@ int main(int argc, char** argv) {
               100 * percentile(fh, 0.95), 100 * percentile(fh, 1.0));
   std::printf("| detection rate, 1-3 m, az/el within 30 deg | >= 95 %% | %.1f %% (%d / %d) |\n",
               100.0 * rate_found / frames_rate, rate_found, frames_rate);
+  std::printf("| 1-3 m, within 30 deg: position error, box centre (mean / p95) | - | %.1f / %.1f cm |\n", 100 * mean(rpos),
+              100 * percentile(rpos, 0.95));
+  std::printf("| 1-3 m, within 30 deg: position error, paper's inlier centroid (mean / p95) | - | %.1f / %.1f cm |\n",
+              100 * mean(rcentroid), 100 * percentile(rcentroid, 0.95));
+  std::printf("| frontal 1.5 m: position error, paper's inlier centroid (mean) | - | %.1f cm |\n", 100 * mean(fcentroid));
+  std::printf("| frontal 1.5 m: raw rim box width / height error (mean, no edge refinement) | - | %.1f / %.1f cm |\n",
+              100 * mean(fraw_w), 100 * mean(fraw_h));
+  std::printf("| 1-3 m, within 30 deg: normal error (mean) / size error (p95) | - | %.2f deg / %.1f cm |\n", mean(rnorm),
+              100 * percentile(rsize, 0.95));
   std::printf("| false positives, manhole-free compartments | 0 | %d in %d frames |\n", fp_total, frames_fp);
   std::cerr << "written: " << out_dir << "/detection_quality.json, " << out_dir << "/detection_quality.csv\n";
   return 0;

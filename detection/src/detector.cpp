@@ -155,6 +155,8 @@ struct Detector::Scratch {
   double lut_scale = 1000.0;          // entries per metre
   cv::Mat image;                      // H x (W + pad), 8-bit
   cv::Mat edges;                      // Canny output, same size
+  cv::Mat dx, dy;                     // Sobel derivatives (CV_16S), same size
+  cv::Mat closing;                    // dilated edges, same size
   cv::Mat kernel = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3));
   std::vector<std::vector<cv::Point>> contours;
   std::vector<cv::Vec4i> hierarchy;
@@ -265,31 +267,41 @@ Result<DetectionResult> Detector::detect(const sensor::Frame& f) {
   s.image.create(H, WE, CV_8UC1);
   const auto lut_n = s.lut.size();
   int valid_count = 0;
+  // Raw pointers in locals: the 8-bit stores below may alias anything, so the compiler would otherwise
+  // reload every vector's data pointer per pixel.
+  const std::uint8_t* const valid = f.valid.data();
+  const float* const ranges = f.range_m.data();
+  const Eigen::Vector3f* const points = f.xyz.data();
+  const std::uint8_t* const lut = s.lut.data();
+  std::uint8_t* const usable = s.usable.data();
+  const float lut_last = static_cast<float>(lut_n - 1);
+  const float lut_scale = static_cast<float>(s.lut_scale);
   for (int r = 0; r < H; ++r) {
-    auto* row = s.image.ptr<std::uint8_t>(r);
+    auto* const row = s.image.ptr<std::uint8_t>(r);
+    const std::size_t base = f.index(r, 0);
     for (int col = 0; col < W; ++col) {
-      const std::size_t i = f.index(r, col);
+      const std::size_t i = base + static_cast<std::size_t>(col);
+      const std::uint8_t vld = valid[i];
       std::uint8_t v = 255;
-      if (f.valid[i] > 1) {
-        return R::failure(Status::invalid_frame, "frame: valid[" + std::to_string(i) + "] is neither 0 nor 1");
-      }
-      const bool is_masked = have_mask && mask[i] != 0;
-      s.usable[i] = 0;
-      if (f.valid[i] != 0) {
-        const float range = f.range_m[i];
-        const auto& p = f.xyz[i];
-        if (!(std::isfinite(range) && range > 0.0f && std::isfinite(p.x()) && std::isfinite(p.y()) && std::isfinite(p.z()))) {
+      std::uint8_t use = 0;
+      if (vld != 0) {
+        const float range = ranges[i];
+        const Eigen::Vector3f& p = points[i];
+        // One test for all four values: a NaN or inf in any makes the sum non-finite.
+        if (vld != 1 || !(range > 0.0f) || !std::isfinite(range + p.x() + p.y() + p.z())) {
           std::ostringstream os;
-          os << "frame: pixel (" << r << ", " << col << ") is valid but its range or point is not finite and positive";
+          if (vld != 1) os << "frame: valid[" << i << "] is neither 0 nor 1";
+          else os << "frame: pixel (" << r << ", " << col << ") is valid but its range or point is not finite and positive";
           return R::failure(Status::invalid_frame, os.str());
         }
-        if (!is_masked) {
-          s.usable[i] = 1;
-          ++valid_count;
-          const double q = static_cast<double>(range) * s.lut_scale;
-          v = q >= static_cast<double>(lut_n - 1) ? std::uint8_t{254} : s.lut[static_cast<std::size_t>(q)];
+        if (!(have_mask && mask[i] != 0)) {
+          use = 1;
+          const float q = range * lut_scale;
+          v = q >= lut_last ? std::uint8_t{254} : lut[static_cast<std::size_t>(q)];
         }
       }
+      usable[i] = use;
+      valid_count += use;
       row[col] = v;
     }
     for (int col = 0; col < pad; ++col) row[W + col] = row[col];
@@ -302,11 +314,19 @@ Result<DetectionResult> Detector::detect(const sensor::Frame& f) {
 
   // ---- step 2: Canny, closed contours (holes of the edge map: one per closed loop) ----
   auto t = Clock::now();
-  cv::Canny(s.image, s.edges, c.canny_low, c.canny_high, 3, false);
+  // The derivatives go into buffers kept across frames, and Canny takes them (the same result as
+  // Canny on the image: 3x3 Sobel, replicated border); that way OpenCV's largest per-call temporaries
+  // are not allocated and freed on every frame (see allocator.hpp for what that costs).
+  cv::Sobel(s.image, s.dx, CV_16S, 1, 0, 3, 1.0, 0.0, cv::BORDER_REPLICATE);
+  cv::Sobel(s.image, s.dy, CV_16S, 0, 1, 3, 1.0, 0.0, cv::BORDER_REPLICATE);
+  cv::Canny(s.dx, s.dy, s.edges, c.canny_low, c.canny_high, false);
   // Non-maximum suppression leaves one-pixel gaps where a rim edge jogs by a column; a 3x3 closing
   // bridges them, so that the rim is one closed loop (measured: without it 1 frontal frame in ~5 loses
   // its rim loop).
-  if (c.close_edge_gaps) cv::morphologyEx(s.edges, s.edges, cv::MORPH_CLOSE, s.kernel);
+  if (c.close_edge_gaps) {
+    cv::dilate(s.edges, s.closing, s.kernel);
+    cv::erode(s.closing, s.edges, s.kernel);
+  }
   out.timings.canny_ms = ms_since(t);
   t = Clock::now();
   s.contours.clear();
@@ -463,6 +483,7 @@ Result<DetectionResult> Detector::detect(const sensor::Frame& f) {
     }
     cand.inliers = static_cast<int>(s.inliers.size());
     cand.plane_rms_m = plane.value.fit.rms_m;
+    cand.inlier_centroid_sensor_m = plane.value.fit.centroid;
     const double inlier_fraction = static_cast<double>(cand.inliers) / static_cast<double>(cand.rim_points);
     if (inlier_fraction < c.min_inlier_fraction || cand.inliers < c.min_rim_points) {
       finish(Reason::not_planar, fmt("%.0f of %.0f rim points within d_thp (%.2f < min_inlier_fraction %.2f)",

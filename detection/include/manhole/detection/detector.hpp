@@ -114,6 +114,8 @@ struct Candidate {
   int row_min = 0, row_max = 0;      ///< Pixel bounds of the contour (rows).
   int col_min = 0, col_max = 0;      ///< Columns, unwrapped: col_max may exceed W-1 across the seam.
   Eigen::Vector3d center_sensor_m = Eigen::Vector3d::Zero();  ///< Opening centre in the sensor frame [m] (once boxed).
+  Eigen::Vector3d inlier_centroid_sensor_m = Eigen::Vector3d::Zero();  ///< The paper's position: mean of the rim
+                                                                        ///< inliers, sensor frame [m] (for comparison).
   std::vector<std::uint32_t> pixels; ///< Contour pixel indices (row · W + col), if keep_contour_pixels.
   bool accepted() const noexcept { return reason == Reason::accepted; }
 };

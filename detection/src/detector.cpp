@@ -321,8 +321,7 @@ Result<DetectionResult> Detector::detect(const sensor::Frame& f) {
   cv::Sobel(s.image, s.dy, CV_16S, 0, 1, 3, 1.0, 0.0, cv::BORDER_REPLICATE);
   cv::Canny(s.dx, s.dy, s.edges, c.canny_low, c.canny_high, false);
   // Non-maximum suppression leaves one-pixel gaps where a rim edge jogs by a column; a 3x3 closing
-  // bridges them, so that the rim is one closed loop (measured: without it 1 frontal frame in ~5 loses
-  // its rim loop).
+  // bridges them, so that the rim is one closed loop with a hole (docs/detector.md).
   if (c.close_edge_gaps) {
     cv::dilate(s.edges, s.closing, s.kernel);
     cv::erode(s.closing, s.edges, s.kernel);

@@ -1,5 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // Fits the rim of a 0.6 x 0.8 m manhole with the installed library and prints its box.
+#include <manhole/detection/allocator.hpp>
+#include <manhole/detection/detector.hpp>
 #include <manhole/geometry/oriented_box.hpp>
 #include <manhole/geometry/pose.hpp>
 #include <manhole/io/pcd.hpp>
@@ -7,7 +9,33 @@
 
 #include <cmath>
 #include <cstdio>
+#include <numbers>
 #include <vector>
+
+namespace {
+
+// An organized 64 x 1024 cloud, as a 360-degree LiDAR driver publishes it, of a wall 2 m ahead (x = 2)
+// with a 0.6 x 0.8 m opening and another wall 3 m behind it; 1 m everywhere else.
+std::vector<Eigen::Vector3f> wall_with_opening(int rows, int cols) {
+  std::vector<Eigen::Vector3f> xyz;
+  for (int r = 0; r < rows; ++r) {
+    const double el = (45.0 - 90.0 * r / (rows - 1)) * std::numbers::pi / 180.0;
+    for (int c = 0; c < cols; ++c) {
+      const double az = std::numbers::pi - 2.0 * std::numbers::pi * (c + 0.5) / cols;
+      const Eigen::Vector3d d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
+      double t = 1.0;
+      if (d.x() > 0.1) {
+        t = 2.0 / d.x();
+        const Eigen::Vector3d p = t * d;
+        if (std::abs(p.y()) < 0.3 && std::abs(p.z()) < 0.4) t = 5.0 / d.x();
+      }
+      xyz.push_back((t * d).cast<float>());
+    }
+  }
+  return xyz;
+}
+
+}  // namespace
 
 int main() {
   manhole::geometry::Points3 rim;
@@ -43,5 +71,25 @@ int main() {
     return 1;
   }
   std::printf("PCD round trip: %zu points\n", back->frame.size());
-  return right && back->frame.size() == rim.size() ? 0 : 1;
+
+  // Detection on an organized cloud alone (no sensor model), with the heap kept between frames.
+  manhole::detection::keep_heap_for_realtime();
+  auto cloud = manhole::sensor::frame_from_organized_points(64, 1024, wall_with_opening(64, 1024));
+  auto detector = manhole::detection::Detector::create();
+  if (!cloud || !detector) {
+    std::fprintf(stderr, "consumer: %s%s\n", cloud.message.c_str(), detector.message.c_str());
+    return 1;
+  }
+  auto result = detector.value.detect(cloud.value);
+  if (!result || result->detections.size() != 1) {
+    std::fprintf(stderr, "consumer: detection failed: %s (%zu detections)\n", result.message.c_str(),
+                 result ? result->detections.size() : 0);
+    return 1;
+  }
+  const auto& d = result->detections[0];
+  std::printf("manhole detected %.3f x %.3f m at (%.3f, %.3f, %.3f) in %.3f ms\n", d.width_m, d.height_m,
+              d.position_m.x(), d.position_m.y(), d.position_m.z(), result->timings.total_ms);
+  const bool found = std::abs(d.position_m.x() - 2.0) < 0.02 && std::abs(d.position_m.y()) < 0.03 &&
+                     std::abs(d.position_m.z()) < 0.04;
+  return right && back->frame.size() == rim.size() && found ? 0 : 1;
 }

@@ -21,7 +21,11 @@ namespace manhole::test {
 
 inline std::string shared_dir() {
   if (const char* d = std::getenv("MANHOLE_SHARED_DIR")) return d;
+#ifdef MANHOLE_DETECTION_TEST_SHARED_DIR
+  return MANHOLE_DETECTION_TEST_SHARED_DIR;
+#else
   return "../shared";
+#endif
 }
 
 /// The real calibration file, resampled to `columns`.

@@ -25,7 +25,7 @@
 /// returns a superset of the passing sets; each candidate is then verified exactly against its
 /// current mean. Correctness therefore never depends on the tree being fresh, only its cost does:
 ///   - a new set is appended with addPoints at its own position (drift 0; FLANN 1.9's single kd-tree
-///     rebuilds itself on addPoints, so a new set costs O(S log S), e.g. ~35 µs at 1000 sets);
+///     rebuilds itself on addPoints, so a new set costs O(S log S) for S sets);
 ///   - when δ exceeds TrackerConfig::rebuild_drift_m, every q_S is reset to μ_S, the tree is rebuilt
 ///     and δ = 0, so the search radius never exceeds λ_th + rebuild_drift_m.
 /// Same detections in the same order → same sets, bit for bit (the tree only proposes candidates).

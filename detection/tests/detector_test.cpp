@@ -6,6 +6,7 @@
 
 #include <manhole/detection/detector.hpp>
 #include <manhole/detection/overlay.hpp>
+#include <manhole/detection/tracker.hpp>
 #include <manhole/geometry/pose.hpp>
 
 #include <gtest/gtest.h>
@@ -428,4 +429,40 @@ TEST(DetectorQuality, DetectionRateOverSeededViewsWithin30DegreesAnd1To3m) {
       }
   }
   EXPECT_GE(found, 27);
+}
+
+// Detector and tracker together: ten frames flown along the straight tank's first compartment confirm the
+// first manhole once, and every confirmed set is a real opening.
+TEST(DetectorAndTracker, AFlightConfirmsTheManholeAheadOnce) {
+  static const SimWorld w = SimWorld::from("builtin:straight");
+  auto tracker = detection::Tracker::create();
+  ASSERT_TRUE(tracker) << tracker.message;
+  auto detector = detection::Detector::create();
+  ASSERT_TRUE(detector) << detector.message;
+  for (int i = 0; i < 10; ++i) {
+    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+    pose.translation() = Eigen::Vector3d(0.8 + 0.15 * i, 1.6 + 0.04 * i, 1.1);
+    pose.linear() = Eigen::AngleAxisd((10.0 - 2.0 * i) / kDeg, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    const auto f = w.frame(real1024(), pose, 40 + static_cast<std::uint64_t>(i), 0.015, static_cast<std::uint64_t>(i));
+    auto r = detector.value.detect(f);
+    ASSERT_TRUE(r) << r.message;
+    for (const auto& d : r.value.detections) ASSERT_TRUE(tracker.value.add(d));
+  }
+  const Eigen::Vector3d m1 = w.opening("m1").rim_center_seen_from("c1");
+  int at_m1 = 0;
+  for (const auto& s : tracker.value.confirmed()) {
+    bool real = false;
+    for (const auto& o : w.world->openings())
+      for (const auto& side : {o.from_compartment, o.to_compartment})
+        real |= (s.position_m - o.rim_center_seen_from(side)).norm() < 0.1;
+    EXPECT_TRUE(real) << s.position_m.transpose();
+    if ((s.position_m - m1).norm() < 0.05) {
+      ++at_m1;
+      EXPECT_GE(s.count, 8u);
+      auto in_window = tracker.value.count_in_window(s.id, 0, 1'000'000'000);
+      ASSERT_TRUE(in_window);
+      EXPECT_EQ(in_window.value, s.count);  // all ten frames lie within the first second
+    }
+  }
+  EXPECT_EQ(at_m1, 1);
 }

@@ -1,8 +1,8 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-# The one `manhole` command. The point-text reader lives here until io/ (issue 3) takes it over.
-add_library(manhole_apps_core STATIC src/point_text.cpp src/fit_command.cpp src/simulate_command.cpp)
+# The one `manhole` command (fit, simulate, detect). The point-text reader lives here until io/ takes it over.
+add_library(manhole_apps_core STATIC src/point_text.cpp src/fit_command.cpp src/simulate_command.cpp src/detect_command.cpp)
 target_include_directories(manhole_apps_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(manhole_apps_core PUBLIC manhole::geometry manhole::sim manhole::io nlohmann_json::nlohmann_json)
+target_link_libraries(manhole_apps_core PUBLIC manhole::geometry manhole::sim manhole::io manhole::detection nlohmann_json::nlohmann_json)
 manhole_warnings(manhole_apps_core)
 
 add_executable(manhole src/main.cpp)
@@ -13,6 +13,6 @@ set_target_properties(manhole PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTA
 install(TARGETS manhole RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 if(MANHOLE_BUILD_TESTS)
-  manhole_add_gtest(apps_tests SOURCES tests/point_text_test.cpp tests/fit_command_test.cpp LIBS manhole_apps_core)
+  manhole_add_gtest(apps_tests SOURCES tests/point_text_test.cpp tests/fit_command_test.cpp tests/detect_command_test.cpp LIBS manhole_apps_core)
   include(${CMAKE_CURRENT_SOURCE_DIR}/tests/cli_tests.cmake)
 endif()

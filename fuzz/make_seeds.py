@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""Writes the seed corpora fuzz/corpus/{pcd,ply,range_png}/ (python3 standard library only).
+"""Writes the seed corpora fuzz/corpus/{pcd,ply,range_png,detect_range_image}/ (python3 standard library only).
 
 Seeds are small. `ok-*` files are valid and `bad-*` files malformed: io/tests/corpus_test.cpp checks
 that the readers agree with the names, so these files are also an independent writer of the formats
@@ -225,7 +225,54 @@ def png_seeds():
     write(t, "bad-not-png.png", b"P5\n2 2\n65535\n" + b"\x00" * 8)
 
 
+# ---------------------------------------------------------------- detect_range_image
+def room_ranges(rows, cols, manhole_at_seam=False):
+    """Ranges [m] of the target's uniform rays (row r at 45 - 90 r/(rows-1) deg, column c at azimuth
+    180 - 360 c/cols deg) in a box room x in [-3, 2], y in [-2, 2], z in [-1.2, 1.5] with a 0.6 x 0.8 m
+    opening in the wall at x = 2 (or at x = -3, across the image seam) into a second room 3 m deep."""
+    out = []
+    wall, far = (2.0, 5.0) if not manhole_at_seam else (-3.0, -6.0)
+    for r in range(rows):
+        el = math.radians(45.0 - 90.0 * r / (rows - 1) if rows > 1 else 0.0)
+        for c in range(cols):
+            az = math.pi - 2.0 * math.pi * c / cols
+            d = (math.cos(el) * math.cos(az), math.cos(el) * math.sin(az), math.sin(el))
+            t = float("inf")
+            for axis, lo, hi in ((0, -3.0, 2.0), (1, -2.0, 2.0), (2, -1.2, 1.5)):
+                if abs(d[axis]) > 1e-12:
+                    t = min(t, (hi if d[axis] > 0 else lo) / d[axis])
+            p = [t * k for k in d]
+            hit_wall = abs(p[0] - wall) < 1e-6
+            if hit_wall and abs(p[1]) < 0.3 and abs(p[2]) < 0.4:
+                t = far / d[0]
+            out.append(t)
+    return out
+
+
+def detect_input(rows, cols, flags, ranges, mm):
+    head = struct.pack("<HHB", rows - 1, cols - 1, flags | (8 if mm else 0))
+    if mm:
+        return head + b"".join(struct.pack("<H", min(65535, max(0, round(v * 1000)))) for v in ranges)
+    return head + b"".join(struct.pack("<f", v) for v in ranges)
+
+
+def detect_seeds():
+    t = "detect_range_image"
+    nan, inf = float("nan"), float("inf")
+    write(t, "ok-room-manhole-64x512-mm", detect_input(64, 512, 0, room_ranges(64, 512), True))
+    write(t, "ok-room-manhole-64x512-points-masked", detect_input(64, 512, 4 | 32, room_ranges(64, 512), True))
+    write(t, "ok-room-manhole-seam-64x512-wrap", detect_input(64, 512, 1, room_ranges(64, 512, True), True))
+    write(t, "ok-room-manhole-32x256-float-no-wrap", detect_input(32, 256, 2 | 64, room_ranges(32, 256), False))
+    write(t, "ok-odd-values-8x8-float", detect_input(8, 8, 0, [nan, inf, -inf, -1.0, 0.0, 1e-30, 3e38, 2.0] * 8, False))
+    write(t, "ok-tiled-stripes-128x4096", detect_input(128, 4096, 16, [2.0] * 7 + [5.0] * 3, True))
+    write(t, "ok-1x1", detect_input(1, 1, 0, [1.5], False))
+    write(t, "ok-half-turn-16x64", detect_input(16, 64, 128 | 16, [1.0, 1.0, 3.0, 3.0, 1.0], False))
+    write(t, "bad-no-return-4x4", detect_input(4, 4, 0, [0.0] * 16, False))
+    write(t, "bad-short-header", b"\x01\x00\x01")
+
+
 if __name__ == "__main__":
+    detect_seeds()
     pcd_seeds()
     ply_seeds()
     png_seeds()

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // The `manhole` command: one executable, one subcommand per capability.
+#include "detect_command.hpp"
 #include "fit_command.hpp"
 #include "point_text.hpp"
 #include "simulate_command.hpp"
@@ -88,6 +89,24 @@ int main(int argc, char** argv) {
       ->required();
   simulate->add_option("--range-png", sim_options.range_png_path, "Also write the 16-bit range image [mm] as PNG");
 
+  manhole::apps::DetectOptions detect_options;
+  auto* detect = app.add_subcommand(
+      "detect", "Detect manholes in one organized PCD frame (Algorithm 1); detections and every candidate as JSON");
+  // --cloud and --json are checked by run_detect, not CLI11: --print-config needs neither.
+  detect->add_option("--cloud", detect_options.cloud_path,
+                     "Organized PCD (HEIGHT > 1): sensor-frame points, the sensor pose in VIEWPOINT (required)");
+  detect->add_option("--sensor", detect_options.sensor_path,
+                     "Ouster metadata JSON giving the pixels' rays (resampled to the cloud's width); default: the "
+                     "cloud alone, range = |xyz|");
+  detect->add_option("--config", detect_options.config_path, "Detector YAML (keys: docs/detector.md; default: built-in)");
+  detect->add_option("--mask", detect_options.mask_path, "Occlusion mask PNG, frame-sized, non-zero = the robot");
+  detect->add_option("--json", detect_options.json_path, "Output JSON: detections, candidates, latency (required)");
+  detect->add_option("--overlay", detect_options.overlay_path, "Also write the overlay PNG (range image, contours by outcome)");
+  detect->add_option("--repeat", detect_options.repeat, "Run the detector N times on the frame: latency min/median/p99/max")
+      ->capture_default_str();
+  detect->add_flag("--print-config", detect_options.print_config,
+                   "Write the effective configuration (defaults + --config) as YAML to stdout and exit");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -104,6 +123,15 @@ int main(int argc, char** argv) {
       return outcome.exit_code;
     }
     std::cout << outcome.summary << "\n";
+    return 0;
+  }
+  if (detect->parsed()) {
+    const auto outcome = manhole::apps::run_detect(detect_options);
+    if (!outcome.ok) {
+      std::cerr << "manhole detect: " << outcome.message << "\n";
+      return outcome.exit_code;
+    }
+    std::cout << outcome.output;
     return 0;
   }
   return 0;

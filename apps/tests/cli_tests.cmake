@@ -109,3 +109,76 @@ foreach(case IN ITEMS "unknown_builtin|--scenario builtin:curved|unknown built-i
     COMMAND ${CMAKE_COMMAND} -DMANHOLE=$<TARGET_FILE:manhole> -DOUT=${_sim_out}/${name}.pcd
             "-DARGS=${args} --out ${_sim_out}/${name}.pcd" "-DEXPECT_ERROR=${expect}" -P ${_check_sim})
 endforeach()
+
+# ---- manhole detect: a simulated frame (fixture), the manhole found where the scenario has it, the files
+# written, one-line errors with exit 1 (bad input) or 2 (unreadable or unwritable file).
+set(_det ${CMAKE_CURRENT_BINARY_DIR}/cli_detect)
+file(MAKE_DIRECTORY ${_det})
+set(_check_det ${CMAKE_CURRENT_SOURCE_DIR}/tests/check_detect.cmake)
+set(_owl ${PROJECT_SOURCE_DIR}/../shared/sensors/os0-64-rmf-owl.json)
+# builtin:single-manhole from its start pose, 2 m in front of the 0.6 x 0.8 m manhole centred at (3.995, 2, 1.2).
+add_test(NAME cli_detect_setup_single_manhole
+  COMMAND ${CMAKE_COMMAND} -DMANHOLE=$<TARGET_FILE:manhole> -DOUT=${_det}/single.pcd -DPNG=${_det}/single.png
+          "-DARGS=--scenario builtin:single-manhole --sensor ${_owl} --columns 1024 --out ${_det}/single.pcd --range-png ${_det}/single.png"
+          -DWIDTH=1024 -DPOINTS=65536 "-DVIEWPOINT=2 2 1.2 1 0 0 0" -P ${_check_sim})
+set_tests_properties(cli_detect_setup_single_manhole PROPERTIES FIXTURES_SETUP detect_single_manhole)
+# The nominal sensor at 512 columns: its range PNG is a mask of the wrong size, its rays are not the real sensor's.
+add_test(NAME cli_detect_setup_nominal_512
+  COMMAND ${CMAKE_COMMAND} -DMANHOLE=$<TARGET_FILE:manhole> -DOUT=${_det}/nominal512.pcd -DPNG=${_det}/nominal512.png
+          "-DARGS=--scenario builtin:single-manhole --columns 512 --out ${_det}/nominal512.pcd --range-png ${_det}/nominal512.png"
+          -DWIDTH=512 -DPOINTS=32768 "-DVIEWPOINT=2 2 1.2 1 0 0 0" -P ${_check_sim})
+set_tests_properties(cli_detect_setup_nominal_512 PROPERTIES FIXTURES_SETUP detect_nominal_512)
+
+add_test(NAME cli_detect_single_manhole
+  COMMAND ${CMAKE_COMMAND} -DMANHOLE=$<TARGET_FILE:manhole> -DOUT=${_det}/single.json -DOVERLAY=${_det}/single_overlay.png
+          "-DARGS=--cloud ${_det}/single.pcd --overlay ${_det}/single_overlay.png" -DDETECTIONS=1
+          "-DPOSITION=3.995;2.0;1.2" -P ${_check_det})
+add_test(NAME cli_detect_single_manhole_with_sensor
+  COMMAND ${CMAKE_COMMAND} -DMANHOLE=$<TARGET_FILE:manhole> -DOUT=${_det}/single_sensor.json
+          "-DARGS=--cloud ${_det}/single.pcd --sensor ${_owl}" -DDETECTIONS=1 "-DPOSITION=3.995;2.0;1.2" -P ${_check_det})
+add_test(NAME cli_detect_repeat
+  COMMAND ${CMAKE_COMMAND} -DMANHOLE=$<TARGET_FILE:manhole> -DOUT=${_det}/repeat.json
+          "-DARGS=--cloud ${_det}/single.pcd --repeat 5" -DRUNS=5 "-DPOSITION=3.995;2.0;1.2" -P ${_check_det})
+file(WRITE ${_det}/plane_distance.yaml "plane_distance_m: 0.12\nwrap: wrap\n")
+add_test(NAME cli_detect_config
+  COMMAND ${CMAKE_COMMAND} -DMANHOLE=$<TARGET_FILE:manhole> -DOUT=${_det}/config.json
+          "-DARGS=--cloud ${_det}/single.pcd --config ${_det}/plane_distance.yaml"
+          "-DCONFIG=plane_distance_m=0.12;wrap=wrap;occlusion_mask_pixels=0" -P ${_check_det})
+set_tests_properties(cli_detect_single_manhole cli_detect_single_manhole_with_sensor cli_detect_repeat cli_detect_config
+  PROPERTIES FIXTURES_REQUIRED detect_single_manhole)
+add_test(NAME cli_detect_print_config COMMAND manhole detect --print-config --config ${_det}/plane_distance.yaml)
+set_tests_properties(cli_detect_print_config PROPERTIES PASS_REGULAR_EXPRESSION "plane_distance_m: 0.12[0-9]*\nmin_inlier_fraction: ")
+add_test(NAME cli_detect_help COMMAND manhole detect --help)
+set_tests_properties(cli_detect_help PROPERTIES PASS_REGULAR_EXPRESSION "--repeat")
+
+file(WRITE ${_det}/unorganized.pcd "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 3\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 3\nDATA ascii\n1 0 0\n0 1 0\n0 0 1\n")
+file(WRITE ${_det}/bad_key.yaml "canny_low: 20\ncanny_lo: 3\n")
+foreach(case IN ITEMS "missing_cloud|--cloud /nonexistent/frame.pcd|2|/nonexistent/frame.pcd: cannot open"
+                      "unorganized|--cloud ${_det}/unorganized.pcd|1|the detector needs an organized cloud (HEIGHT > 1)"
+                      "bad_config_key|--cloud ${_det}/single.pcd --config ${_det}/bad_key.yaml|1|canny_lo: unknown key"
+                      "missing_config|--cloud ${_det}/single.pcd --config /nonexistent/detector.yaml|2|/nonexistent/detector.yaml"
+                      "mask_wrong_size|--cloud ${_det}/single.pcd --mask ${_det}/nominal512.png|1|64 x 512 pixels but the frame is 64 x 1024"
+                      "missing_mask|--cloud ${_det}/single.pcd --mask /nonexistent/mask.png|2|--mask: /nonexistent/mask.png"
+                      "repeat_zero|--cloud ${_det}/single.pcd --repeat 0|1|--repeat: must be >= 1, not 0"
+                      "sensor_mismatch|--cloud ${_det}/nominal512.pcd --sensor ${_owl}|1|does not match the sensor metadata"
+                      "missing_sensor|--cloud ${_det}/single.pcd --sensor /nonexistent/meta.json|2|/nonexistent/meta.json"
+                      "unwritable_overlay|--cloud ${_det}/single.pcd --overlay /nonexistent/overlay.png|2|/nonexistent/overlay.png: cannot write")
+  string(REPLACE "|" ";" parts "${case}")
+  list(GET parts 0 name)
+  list(GET parts 1 args)
+  list(GET parts 2 code)
+  list(GET parts 3 expect)
+  add_test(NAME cli_detect_error_${name}
+    COMMAND ${CMAKE_COMMAND} -DMANHOLE=$<TARGET_FILE:manhole> -DOUT=${_det}/${name}.json
+            "-DARGS=${args}" "-DEXPECT_ERROR=${expect}" -DEXPECT_EXIT=${code} -P ${_check_det})
+  set_tests_properties(cli_detect_error_${name} PROPERTIES FIXTURES_REQUIRED "detect_single_manhole;detect_nominal_512")
+endforeach()
+# --json missing (checked by run_detect, so that --print-config needs no files), and unwritable.
+add_test(NAME cli_detect_error_no_json
+  COMMAND ${CMAKE_COMMAND} -DMANHOLE=$<TARGET_FILE:manhole> -DOUT=${_det}/no_json.json -DNO_JSON_ARG=1
+          "-DARGS=--cloud ${_det}/single.pcd" "-DEXPECT_ERROR=--json is required" -P ${_check_det})
+add_test(NAME cli_detect_error_unwritable_json
+  COMMAND ${CMAKE_COMMAND} -DMANHOLE=$<TARGET_FILE:manhole> -DOUT=/nonexistent/out.json
+          "-DARGS=--cloud ${_det}/single.pcd" "-DEXPECT_ERROR=/nonexistent/out.json: cannot write" -DEXPECT_EXIT=2
+          -P ${_check_det})
+set_tests_properties(cli_detect_error_no_json cli_detect_error_unwritable_json PROPERTIES FIXTURES_REQUIRED detect_single_manhole)

@@ -1,0 +1,354 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "detect_command.hpp"
+
+#include <manhole/detection/config_yaml.hpp>
+#include <manhole/detection/overlay.hpp>
+#include <manhole/sensor/ouster.hpp>
+#include <manhole/sim/occlusion.hpp>
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstddef>
+#include <fstream>
+#include <iomanip>
+#include <sstream>
+#include <string_view>
+#include <utility>
+
+namespace manhole::apps {
+namespace {
+
+using nlohmann::json;
+
+DetectOutcome failure(int exit_code, std::string message) {
+  DetectOutcome out;
+  out.exit_code = exit_code;
+  out.message = std::move(message);
+  return out;
+}
+
+/// JSON has no NaN or infinity: write null rather than an invalid document.
+json num(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+
+json vec3(const Eigen::Vector3d& v) { return json::array({num(v.x()), num(v.y()), num(v.z())}); }
+
+json quat_wxyz(const Eigen::Quaterniond& q) { return json::array({num(q.w()), num(q.x()), num(q.y()), num(q.z())}); }
+
+std::string size_text(int rows, int cols) { return std::to_string(rows) + " x " + std::to_string(cols); }
+
+bool write_bytes(const std::string& path, std::string_view bytes) {
+  std::ofstream f(path, std::ios::binary);
+  if (!f) return false;
+  f.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  f.close();
+  return static_cast<bool>(f);
+}
+
+json stages_json(const detection::StageTimings& t) {
+  return {{"prepare", num(t.prepare_ms)},
+          {"canny", num(t.canny_ms)},
+          {"contours", num(t.contours_ms)},
+          {"candidates", num(t.candidates_ms)},
+          {"total", num(t.total_ms)}};
+}
+
+double median_of(std::vector<double> v) { return summarize_latency(std::move(v)).median_ms; }
+
+}  // namespace
+
+double nearest_rank_percentile(std::vector<double> samples, double p) {
+  if (samples.empty()) return 0.0;
+  std::sort(samples.begin(), samples.end());
+  const double n = static_cast<double>(samples.size());
+  // Rank ceil(p/100 · N), clamped to [1, N]; the small epsilon keeps 0.99 · 100 = 99 from rounding up to 100.
+  auto rank = static_cast<std::size_t>(std::ceil(p / 100.0 * n - 1e-9));
+  rank = std::clamp<std::size_t>(rank, 1, samples.size());
+  return samples[rank - 1];
+}
+
+LatencySummary summarize_latency(std::vector<double> samples_ms) {
+  LatencySummary s;
+  if (samples_ms.empty()) return s;
+  std::sort(samples_ms.begin(), samples_ms.end());
+  const std::size_t n = samples_ms.size();
+  s.min_ms = samples_ms.front();
+  s.max_ms = samples_ms.back();
+  s.median_ms = n % 2 == 1 ? samples_ms[n / 2] : 0.5 * (samples_ms[n / 2 - 1] + samples_ms[n / 2]);
+  s.p99_ms = nearest_rank_percentile(std::move(samples_ms), 99.0);
+  return s;
+}
+
+bool pcd_has_field(const std::string& path, const std::string& field) {
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  // The header is a few short lines before DATA; stop there (or after 64 lines of anything else).
+  for (int i = 0; i < 64 && std::getline(in, line); ++i) {
+    std::istringstream words(line);
+    std::string key;
+    words >> key;
+    if (key == "DATA") return false;
+    if (key != "FIELDS") continue;
+    for (std::string name; words >> name;)
+      if (name == field) return true;
+    return false;
+  }
+  return false;
+}
+
+sensor::Result<sensor::Frame> frame_for_detection(const io::PcdCloud& cloud, bool cloud_has_range,
+                                                  std::shared_ptr<const sensor::SensorGeometry> geometry) {
+  using R = sensor::Result<sensor::Frame>;
+  const sensor::Frame& f = cloud.frame;
+  if (f.rows <= 1)
+    return R::failure(sensor::Status::invalid_argument,
+                      "the detector needs an organized cloud (HEIGHT > 1); this one is HEIGHT " + std::to_string(f.rows) +
+                          ", WIDTH " + std::to_string(f.cols));
+  if (!geometry) return sensor::frame_from_organized_points(f.rows, f.cols, f.xyz, f.pose, f.timestamp_ns);
+  if (geometry->rows != f.rows || geometry->cols != f.cols)
+    return R::failure(sensor::Status::size_mismatch, "the sensor is " + size_text(geometry->rows, geometry->cols) +
+                                                         " pixels but the cloud is " + size_text(f.rows, f.cols));
+  const std::size_t n = f.size();
+  if (f.xyz.size() != n || f.valid.size() != n || f.range_m.size() != n || geometry->rays.size() != n)
+    return R::failure(sensor::Status::size_mismatch, "the cloud's arrays do not have rows x cols entries");
+  std::vector<float> ranges(n, 0.0f);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (f.valid[i] == 0) continue;
+    ranges[i] = cloud_has_range ? f.range_m[i]
+                                : static_cast<float>((f.xyz[i].cast<double>() - geometry->rays[i].origin).norm());
+  }
+  auto built = sensor::frame_from_ranges(geometry, std::move(ranges), f.pose, f.timestamp_ns);
+  if (!built) return built;
+  // The cloud's own points must lie on the rays at those ranges, or the metadata is another sensor's
+  // (or another column count, or the cloud is not destaggered).
+  sensor::Frame as_read = built.value;
+  for (std::size_t i = 0; i < n; ++i)
+    if (as_read.valid[i] != 0) as_read.xyz[i] = f.xyz[i];
+  const auto agrees = sensor::check_frame(as_read);
+  if (!agrees)
+    return R::failure(sensor::Status::invalid_field,
+                      "the cloud does not match the sensor metadata (" + agrees.message + ")");
+  return built;
+}
+
+json config_to_json(const detection::DetectorConfig& c) {
+  json sizes = json::array();
+  for (const auto& s : c.sizes) sizes.push_back(json::array({num(s.width_m), num(s.height_m)}));
+  const auto masked = std::count_if(c.occlusion_mask.begin(), c.occlusion_mask.end(), [](auto v) { return v != 0; });
+  // Member by member in to_yaml's order and names (apps_tests checks that the keys agree).
+  json j = json::object();
+  j["image_min_range_m"] = num(c.image_min_range_m);
+  j["image_max_range_m"] = num(c.image_max_range_m);
+  j["canny_low"] = num(c.canny_low);
+  j["canny_high"] = num(c.canny_high);
+  j["close_edge_gaps"] = c.close_edge_gaps;
+  j["wrap"] = std::string(detection::to_string(c.wrap));
+  j["min_contour_pixels"] = c.min_contour_pixels;
+  j["max_contour_pixels"] = c.max_contour_pixels;
+  j["min_rim_points"] = c.min_rim_points;
+  j["plane_distance_m"] = num(c.plane_distance_m);
+  j["min_inlier_fraction"] = num(c.min_inlier_fraction);
+  j["max_plane_rms_m"] = num(c.max_plane_rms_m);
+  j["refit_plane_to_windows"] = c.refit_plane_to_windows;
+  j["ransac_max_iterations"] = c.ransac_max_iterations;
+  j["seed"] = c.seed;
+  j["sizes"] = std::move(sizes);
+  j["size_tolerance_m"] = num(c.size_tolerance_m);
+  j["max_thickness_m"] = num(c.max_thickness_m);
+  j["refine_edges"] = c.refine_edges;
+  j["require_open_behind"] = c.require_open_behind;
+  j["min_depth_behind_m"] = num(c.min_depth_behind_m);
+  j["min_open_fraction"] = num(c.min_open_fraction);
+  j["min_open_pixels"] = c.min_open_pixels;
+  j["duplicate_radius_m"] = num(c.duplicate_radius_m);
+  j["keep_contour_pixels"] = c.keep_contour_pixels;
+  j["occlusion_mask_pixels"] = masked;
+  return j;
+}
+
+json detection_json(const sensor::Frame& frame, const detection::DetectionResult& result,
+                    const detection::DetectorConfig& config, const std::vector<double>& latencies_ms,
+                    const std::vector<detection::StageTimings>& timings) {
+  json detections = json::array();
+  for (const auto& d : result.detections) {
+    detections.push_back({{"position", vec3(d.position_m)},
+                          {"normal", vec3(d.normal)},
+                          {"orientation", quat_wxyz(d.orientation)},
+                          {"width_m", num(d.width_m)},
+                          {"height_m", num(d.height_m)},
+                          {"inliers", d.inliers},
+                          {"plane_rms_m", num(d.plane_rms_m)},
+                          {"confidence", num(d.confidence)},
+                          {"open_fraction", num(d.open_fraction)},
+                          {"range_m", num(d.range_m)},
+                          {"candidate", d.candidate_index}});
+  }
+  json candidates = json::array();
+  for (const auto& c : result.candidates) {
+    candidates.push_back({{"accepted", c.accepted()},
+                          {"reason", std::string(detection::to_string(c.reason))},
+                          {"detail", c.detail},
+                          {"hole", c.hole},
+                          {"contour_pixels", c.contour_pixels},
+                          {"rim_points", c.rim_points},
+                          {"inliers", c.inliers},
+                          {"plane_rms_m", num(c.plane_rms_m)},
+                          {"size_m", json::array({num(c.size_m.x()), num(c.size_m.y())})},
+                          {"raw_size_m", json::array({num(c.raw_size_m.x()), num(c.raw_size_m.y())})},
+                          {"edge_pairs", c.edge_pairs},
+                          {"open_fraction", num(c.open_fraction)},
+                          {"inside_pixels", c.inside_pixels},
+                          {"rows", json::array({c.row_min, c.row_max})},
+                          {"cols", json::array({c.col_min, c.col_max})}});
+  }
+  json doc = json::object();
+  doc["detections"] = std::move(detections);
+  doc["candidates"] = std::move(candidates);
+  doc["runs"] = latencies_ms.size();
+  if (latencies_ms.size() == 1) {
+    doc["latency_ms"] = num(latencies_ms.front());
+    doc["stages_ms"] = stages_json(timings.back());
+  } else {
+    const auto s = summarize_latency(latencies_ms);
+    doc["latency_ms"] = {{"min", num(s.min_ms)}, {"median", num(s.median_ms)}, {"p99", num(s.p99_ms)}, {"max", num(s.max_ms)}};
+    std::vector<double> prepare, canny, contours, cands, total;
+    for (const auto& t : timings) {
+      prepare.push_back(t.prepare_ms);
+      canny.push_back(t.canny_ms);
+      contours.push_back(t.contours_ms);
+      cands.push_back(t.candidates_ms);
+      total.push_back(t.total_ms);
+    }
+    detection::StageTimings med;
+    med.prepare_ms = median_of(prepare);
+    med.canny_ms = median_of(canny);
+    med.contours_ms = median_of(contours);
+    med.candidates_ms = median_of(cands);
+    med.total_ms = median_of(total);
+    doc["stages_ms"] = stages_json(med);
+  }
+  const auto returns = std::count_if(frame.valid.begin(), frame.valid.end(), [](auto v) { return v != 0; });
+  Eigen::Quaterniond q(frame.pose.linear());
+  q.normalize();
+  if (q.w() < 0.0) q.coeffs() *= -1.0;
+  doc["frame"] = {{"rows", frame.rows},
+                  {"cols", frame.cols},
+                  {"returns", returns},
+                  {"valid_pixels", result.valid_pixels},
+                  {"wrapped", result.wrapped},
+                  {"timestamp_ns", frame.timestamp_ns},
+                  {"geometry", frame.geometry ? json(frame.geometry->name) : json(nullptr)},
+                  {"pose", {{"position", vec3(frame.pose.translation())}, {"orientation", quat_wxyz(q)}}}};
+  doc["config"] = config_to_json(config);
+  return doc;
+}
+
+DetectOutcome run_detect(const DetectOptions& o) {
+  detection::DetectorConfig config;
+  if (!o.config_path.empty()) {
+    auto loaded = detection::load_detector_config(o.config_path);
+    if (!loaded) return failure(loaded.status == detection::Status::io_error ? 2 : 1, "--config: " + loaded.message);
+    config = std::move(loaded.value);
+  }
+  if (o.print_config) {
+    DetectOutcome out;
+    out.ok = true;
+    out.exit_code = 0;
+    out.output = detection::to_yaml(config);
+    return out;
+  }
+  if (o.cloud_path.empty()) return failure(1, "--cloud is required (or --print-config)");
+  if (o.json_path.empty()) return failure(1, "--json is required");
+  if (o.repeat < 1) return failure(1, "--repeat: must be >= 1, not " + std::to_string(o.repeat));
+
+  auto cloud = io::load_pcd(o.cloud_path);
+  if (!cloud) return failure(cloud.status == io::Status::io_error ? 2 : 1, cloud.message);
+  const int rows = cloud.value.frame.rows;
+  const int cols = cloud.value.frame.cols;
+  if (rows <= 1)
+    return failure(1, o.cloud_path + ": the detector needs an organized cloud (HEIGHT > 1); this one is HEIGHT " +
+                          std::to_string(rows) + ", WIDTH " + std::to_string(cols));
+
+  std::shared_ptr<const sensor::SensorGeometry> geometry;
+  if (!o.sensor_path.empty()) {
+    auto meta = sensor::load_ouster_metadata(o.sensor_path);
+    if (!meta) return failure(meta.status == sensor::Status::io_error ? 2 : 1, "--sensor: " + meta.message);
+    if (meta.value.pixels_per_column != rows)
+      return failure(1, "--sensor " + o.sensor_path + ": the sensor has " + std::to_string(meta.value.pixels_per_column) +
+                            " rows (beams) but the cloud " + o.cloud_path + " is " + size_text(rows, cols));
+    if (meta.value.columns_per_frame != cols) {
+      auto resampled = sensor::with_columns(meta.value, cols);
+      if (!resampled)
+        return failure(1, "--sensor " + o.sensor_path + ": cannot resample its " +
+                              std::to_string(meta.value.columns_per_frame) + " columns to the cloud's " +
+                              std::to_string(cols) + ": " + resampled.message);
+      meta = std::move(resampled);
+    }
+    auto made = sensor::make_geometry(meta.value);
+    if (!made) return failure(1, "--sensor " + o.sensor_path + ": " + made.message);
+    geometry = std::move(made.value);
+  }
+  const bool has_range = geometry && pcd_has_field(o.cloud_path, "range");
+  auto frame = frame_for_detection(cloud.value, has_range, geometry);
+  if (!frame)
+    return failure(1, o.cloud_path + (geometry ? " with --sensor " + o.sensor_path : std::string()) + ": " + frame.message);
+
+  if (!o.mask_path.empty()) {
+    // The same reader as `manhole simulate --mask`, so one mask file serves both (8- or 16-bit grey, non-zero = occluded).
+    auto mask = sim::load_occlusion_mask(o.mask_path, rows, cols);
+    if (!mask) return failure(mask.status == sim::Status::io_error ? 2 : 1, "--mask: " + mask.message);
+    config.occlusion_mask = std::move(mask.value.occluded);
+  }
+
+  auto created = detection::Detector::create(config);
+  if (!created) return failure(1, "--config: " + created.message);
+  detection::Detector detector = std::move(created.value);
+
+  std::vector<double> latencies_ms;
+  std::vector<detection::StageTimings> timings;
+  detection::DetectionResult result;
+  for (int run = 0; run < o.repeat; ++run) {
+    const auto t0 = std::chrono::steady_clock::now();
+    auto r = detector.detect(frame.value);
+    const auto t1 = std::chrono::steady_clock::now();
+    if (!r) return failure(1, o.cloud_path + ": " + r.message);
+    latencies_ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+    timings.push_back(r.value.timings);
+    result = std::move(r.value);
+  }
+
+  // Overlay first, JSON last: a JSON file on disk means every requested output was written.
+  if (!o.overlay_path.empty()) {
+    auto png = detection::encode_overlay_png(frame.value, result, detector.config());
+    if (!png) return failure(png.status == detection::Status::io_error ? 2 : 1, "--overlay: " + png.message);
+    if (!write_bytes(o.overlay_path, png.value)) return failure(2, o.overlay_path + ": cannot write");
+  }
+  const json doc = detection_json(frame.value, result, detector.config(), latencies_ms, timings);
+  if (!write_bytes(o.json_path, doc.dump(2) + "\n")) return failure(2, o.json_path + ": cannot write");
+
+  std::ostringstream os;
+  os << std::fixed << std::setprecision(2) << "detect: " << result.detections.size()
+     << (result.detections.size() == 1 ? " manhole" : " manholes");
+  if (!result.detections.empty()) {
+    os << " (";
+    for (std::size_t i = 0; i < result.detections.size(); ++i) {
+      const auto& d = result.detections[i];
+      os << (i > 0 ? "; " : "") << d.width_m << " x " << d.height_m << " m at " << d.range_m << " m";
+    }
+    os << ")";
+  }
+  os << ", " << result.candidates.size() << (result.candidates.size() == 1 ? " candidate, " : " candidates, ");
+  if (o.repeat == 1) os << latencies_ms.front() << " ms";
+  else os << summarize_latency(latencies_ms).median_ms << " ms median of " << o.repeat << " runs";
+  os << " -> " << o.json_path;
+  if (!o.overlay_path.empty()) os << " and " << o.overlay_path;
+  DetectOutcome out;
+  out.ok = true;
+  out.exit_code = 0;
+  out.output = os.str() + "\n";
+  return out;
+}
+
+}  // namespace manhole::apps

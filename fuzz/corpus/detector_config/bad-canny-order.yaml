@@ -1,0 +1,2 @@
+canny_low: 100
+canny_high: 10

@@ -1,0 +1,1 @@
+min_contour_pixels: 1.5

@@ -1,0 +1,1 @@
+occlusion_mask: [1, 0]

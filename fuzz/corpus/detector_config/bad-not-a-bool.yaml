@@ -1,0 +1,1 @@
+close_edge_gaps: maybe

@@ -1,0 +1,1 @@
+- canny_low: 1

@@ -1,0 +1,3 @@
+wrap: no_wrap
+canny_low: 10
+canny_high: 30

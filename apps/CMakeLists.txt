@@ -1,8 +1,12 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 # The one `manhole` command (fit, simulate, detect). The point-text reader lives here until io/ takes it over.
-add_library(manhole_apps_core STATIC src/point_text.cpp src/fit_command.cpp src/simulate_command.cpp src/detect_command.cpp)
+find_package(Threads REQUIRED)
+add_library(manhole_apps_core STATIC src/point_text.cpp src/fit_command.cpp src/simulate_command.cpp src/detect_command.cpp src/ablation.cpp)
 target_include_directories(manhole_apps_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(manhole_apps_core PUBLIC manhole::geometry manhole::sim manhole::io manhole::detection nlohmann_json::nlohmann_json)
+target_link_libraries(manhole_apps_core PUBLIC manhole::geometry manhole::sim manhole::io manhole::detection nlohmann_json::nlohmann_json
+                      PRIVATE opencv_core opencv_imgproc opencv_imgcodecs Threads::Threads)
+# The ablation studies default to the real calibration beside the source tree (../shared/sensors/).
+target_compile_definitions(manhole_apps_core PRIVATE MANHOLE_SOURCE_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
 manhole_warnings(manhole_apps_core)
 
 add_executable(manhole src/main.cpp)
@@ -13,6 +17,6 @@ set_target_properties(manhole PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTA
 install(TARGETS manhole RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 if(MANHOLE_BUILD_TESTS)
-  manhole_add_gtest(apps_tests SOURCES tests/point_text_test.cpp tests/fit_command_test.cpp tests/detect_command_test.cpp LIBS manhole_apps_core)
+  manhole_add_gtest(apps_tests SOURCES tests/point_text_test.cpp tests/fit_command_test.cpp tests/detect_command_test.cpp tests/ablation_test.cpp LIBS manhole_apps_core)
   include(${CMAKE_CURRENT_SOURCE_DIR}/tests/cli_tests.cmake)
 endif()

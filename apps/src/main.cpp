@@ -1,12 +1,16 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // The `manhole` command: one executable, one subcommand per capability.
+#include "ablation.hpp"
 #include "detect_command.hpp"
 #include "fit_command.hpp"
 #include "point_text.hpp"
 #include "simulate_command.hpp"
 
+#include <manhole/detection/allocator.hpp>
+
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <fstream>
 #include <iostream>
 
@@ -107,6 +111,51 @@ int main(int argc, char** argv) {
   detect->add_flag("--print-config", detect_options.print_config,
                    "Write the effective configuration (defaults + --config) as YAML to stdout and exit");
 
+  manhole::apps::AblationSetup ab;
+  manhole::apps::ViewingAngleOptions va;
+  manhole::apps::OcclusionOptions oc;
+  std::string study, ab_out = "ablation";
+  bool quick = false, wide = false;
+  auto* ablation = app.add_subcommand(
+      "ablation", "The paper's ablation studies on simulated frames: detection rate over viewing angle, or over robot "
+                  "pose and yaw with the cage occluding");
+  ablation->add_option("--study", study, "viewing-angle or occlusion")->required()->check(CLI::IsMember({"viewing-angle", "occlusion"}));
+  ablation->add_option("--scenario", ab.scenario, "builtin:NAME or a scenario YAML file")->capture_default_str();
+  ablation->add_option("--manhole", ab.manhole_id, "Manhole id in the scenario (default: the first)");
+  ablation->add_option("--sensor", ab.sensor_path,
+                       "Ouster metadata JSON (default: ../shared/sensors/os0-64-rmf-owl.json if present, else the nominal OS0-64)");
+  ablation->add_option("--columns", ab.columns, "512, 1024 or 2048")->check(CLI::IsMember({512, 1024, 2048}))->capture_default_str();
+  ablation->add_option("--config", ab.detector_config_path, "Detector YAML (default: built-in)");
+  ablation->add_option("--frames", ab.frames, "Seeded noisy frames per cell or pose")->capture_default_str();
+  ablation->add_option("--seed", ab.seed, "Base seed")->capture_default_str();
+  ablation->add_option("--noise-sigma-m", ab.noise_sigma_m, "Range noise sigma [m]")->capture_default_str();
+  ablation->add_option("--jobs", ab.jobs, "Worker threads (0 = every core); the results do not depend on it")->capture_default_str();
+  ablation->add_option("--out", ab_out, "Output directory")->capture_default_str();
+  ablation->add_flag("--quick", quick, "A coarse grid with few frames (well under a minute; for tests)");
+  bool level = false;
+  ablation->add_flag("--level", level, "viewing-angle: keep the sensor level (as on the robot) instead of aiming it at the manhole");
+  ablation->add_flag("--wide", wide, "viewing-angle: azimuth and elevation over the full -90..90 deg");
+  ablation->add_option("--azimuth", [&](const CLI::results_t& r) {
+        if (r.size() != 3) return false;
+        va.azimuth_min_deg = std::stod(r[0]); va.azimuth_max_deg = std::stod(r[1]); va.azimuth_step_deg = std::stod(r[2]);
+        return true; }, "viewing-angle: MIN MAX STEP [deg] (default -70 0 10)")->expected(3);
+  ablation->add_option("--elevation", [&](const CLI::results_t& r) {
+        if (r.size() != 3) return false;
+        va.elevation_min_deg = std::stod(r[0]); va.elevation_max_deg = std::stod(r[1]); va.elevation_step_deg = std::stod(r[2]);
+        return true; }, "viewing-angle: MIN MAX STEP [deg] (default 0 40 10)")->expected(3);
+  ablation->add_option("--distance", [&](const CLI::results_t& r) {
+        if (r.size() != 3) return false;
+        va.distance_min_m = oc.distance_min_m = std::stod(r[0]); va.distance_max_m = oc.distance_max_m = std::stod(r[1]);
+        va.distance_step_m = oc.distance_step_m = std::stod(r[2]);
+        return true; }, "MIN MAX STEP [m] (viewing-angle default 0.5 5 0.5; occlusion 0.5 3 0.5)")->expected(3);
+  ablation->add_option("--yaw-step-deg", oc.yaw_step_deg, "occlusion: yaw step [deg]")->capture_default_str();
+  ablation->add_option("--lateral-max-m", oc.lateral_max_m, "occlusion: largest sideways offset [m]")->capture_default_str();
+  ablation->add_option("--lateral-step-m", oc.lateral_step_m, "occlusion: sideways step [m]")->capture_default_str();
+  ablation->add_option("--cage", oc.cage_struts, "occlusion: cage struts around the sensor (0 = none)")->capture_default_str();
+  ablation->add_option("--cage-radius-m", oc.cage_radius_m, "occlusion: radius of the strut circle [m]")->capture_default_str();
+  ablation->add_option("--cage-strut-radius-m", oc.cage_strut_radius_m, "occlusion: strut radius [m]")->capture_default_str();
+  ablation->add_option("--mask", oc.mask_path, "occlusion: a frame-sized mask PNG instead of (or with) the cage");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -125,7 +174,32 @@ int main(int argc, char** argv) {
     std::cout << outcome.summary << "\n";
     return 0;
   }
+  if (ablation->parsed()) {
+    manhole::detection::keep_heap_for_realtime();
+    va.aim_sensor = !level;
+    if (wide) {
+      va.azimuth_min_deg = -90; va.azimuth_max_deg = 90; va.elevation_min_deg = -90; va.elevation_max_deg = 90;
+    }
+    if (quick) {
+      ab.frames = std::min(ab.frames, 4);
+      va.azimuth_min_deg = -60; va.azimuth_max_deg = 0; va.azimuth_step_deg = 30;
+      va.elevation_min_deg = 0; va.elevation_max_deg = 40; va.elevation_step_deg = 20;
+      va.distance_min_m = 1.0; va.distance_max_m = 4.0; va.distance_step_m = 1.5;
+      oc.distance_min_m = 1.0; oc.distance_max_m = 2.0; oc.distance_step_m = 1.0;
+      oc.lateral_max_m = 0.5; oc.yaw_step_deg = 45.0;
+    }
+    const auto outcome = study == "viewing-angle" ? manhole::apps::run_viewing_angle_study(ab, va, ab_out)
+                                                  : manhole::apps::run_occlusion_study(ab, oc, ab_out);
+    if (!outcome.ok) {
+      std::cerr << "manhole ablation: " << outcome.message << "\n";
+      return outcome.exit_code;
+    }
+    std::cout << outcome.summary << "\n";
+    for (const auto& f : outcome.files) std::cout << f << "\n";
+    return 0;
+  }
   if (detect->parsed()) {
+    manhole::detection::keep_heap_for_realtime();  // docs/detector.md: the same buffers every --repeat run
     const auto outcome = manhole::apps::run_detect(detect_options);
     if (!outcome.ok) {
       std::cerr << "manhole detect: " << outcome.message << "\n";

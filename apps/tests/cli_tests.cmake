@@ -182,3 +182,19 @@ add_test(NAME cli_detect_error_unwritable_json
           "-DARGS=--cloud ${_det}/single.pcd" "-DEXPECT_ERROR=/nonexistent/out.json: cannot write" -DEXPECT_EXIT=2
           -P ${_check_det})
 set_tests_properties(cli_detect_error_no_json cli_detect_error_unwritable_json PROPERTIES FIXTURES_REQUIRED detect_single_manhole)
+
+# ---- manhole ablation: the quick grids write their files; bad input is one line on stderr.
+add_test(NAME cli_ablation_viewing_angle_quick
+  COMMAND manhole ablation --study viewing-angle --quick --jobs 2 --out ${CMAKE_CURRENT_BINARY_DIR}/cli_ablation/va)
+set_tests_properties(cli_ablation_viewing_angle_quick PROPERTIES
+  PASS_REGULAR_EXPRESSION "viewing_angle_heatmap.png" ENVIRONMENT "MANHOLE_SHARED_DIR=${PROJECT_SOURCE_DIR}/../shared")
+add_test(NAME cli_ablation_occlusion_quick
+  COMMAND manhole ablation --study occlusion --quick --frames 2 --out ${CMAKE_CURRENT_BINARY_DIR}/cli_ablation/oc)
+set_tests_properties(cli_ablation_occlusion_quick PROPERTIES
+  PASS_REGULAR_EXPRESSION "occlusion_topdown.png" ENVIRONMENT "MANHOLE_SHARED_DIR=${PROJECT_SOURCE_DIR}/../shared")
+add_test(NAME cli_ablation_error_unknown_manhole
+  COMMAND manhole ablation --study viewing-angle --quick --manhole m7 --out ${CMAKE_CURRENT_BINARY_DIR}/cli_ablation/bad)
+set_tests_properties(cli_ablation_error_unknown_manhole PROPERTIES WILL_FAIL TRUE)
+add_test(NAME cli_ablation_error_message
+  COMMAND ${CMAKE_COMMAND} -E env sh -c "$<TARGET_FILE:manhole> ablation --study viewing-angle --quick --manhole m7 --out ${CMAKE_CURRENT_BINARY_DIR}/cli_ablation/bad 2>&1 || true")
+set_tests_properties(cli_ablation_error_message PROPERTIES PASS_REGULAR_EXPRESSION "no manhole 'm7'")

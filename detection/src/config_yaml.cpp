@@ -5,6 +5,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <fstream>
@@ -124,6 +125,13 @@ void apply(const YAML::Node& root, DetectorConfig& c) {
   }
 }
 
+/// Shortest text that reads back as the same double (0.3, not 0.29999999999999999).
+std::string shortest(double v) {
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
+}
+
 }  // namespace
 
 std::string_view to_string(WrapMode mode) noexcept {
@@ -169,32 +177,31 @@ Result<DetectorConfig> load_detector_config(const std::string& path, const Detec
 
 std::string to_yaml(const DetectorConfig& c) {
   std::ostringstream os;
-  os << std::setprecision(17);
-  os << "image_min_range_m: " << c.image_min_range_m << "\n"
-     << "image_max_range_m: " << c.image_max_range_m << "\n"
-     << "canny_low: " << c.canny_low << "\n"
-     << "canny_high: " << c.canny_high << "\n"
+  os << "image_min_range_m: " << shortest(c.image_min_range_m) << "\n"
+     << "image_max_range_m: " << shortest(c.image_max_range_m) << "\n"
+     << "canny_low: " << shortest(c.canny_low) << "\n"
+     << "canny_high: " << shortest(c.canny_high) << "\n"
      << "close_edge_gaps: " << (c.close_edge_gaps ? "true" : "false") << "\n"
      << "wrap: " << to_string(c.wrap) << "\n"
      << "min_contour_pixels: " << c.min_contour_pixels << "\n"
      << "max_contour_pixels: " << c.max_contour_pixels << "\n"
      << "min_rim_points: " << c.min_rim_points << "\n"
-     << "plane_distance_m: " << c.plane_distance_m << "\n"
-     << "min_inlier_fraction: " << c.min_inlier_fraction << "\n"
-     << "max_plane_rms_m: " << c.max_plane_rms_m << "\n"
+     << "plane_distance_m: " << shortest(c.plane_distance_m) << "\n"
+     << "min_inlier_fraction: " << shortest(c.min_inlier_fraction) << "\n"
+     << "max_plane_rms_m: " << shortest(c.max_plane_rms_m) << "\n"
      << "refit_plane_to_windows: " << (c.refit_plane_to_windows ? "true" : "false") << "\n"
      << "ransac_max_iterations: " << c.ransac_max_iterations << "\n"
      << "seed: " << c.seed << "\n"
      << "sizes:\n";
-  for (const auto& s : c.sizes) os << "  - [" << s.width_m << ", " << s.height_m << "]\n";
-  os << "size_tolerance_m: " << c.size_tolerance_m << "\n"
-     << "max_thickness_m: " << c.max_thickness_m << "\n"
+  for (const auto& s : c.sizes) os << "  - [" << shortest(s.width_m) << ", " << shortest(s.height_m) << "]\n";
+  os << "size_tolerance_m: " << shortest(c.size_tolerance_m) << "\n"
+     << "max_thickness_m: " << shortest(c.max_thickness_m) << "\n"
      << "refine_edges: " << (c.refine_edges ? "true" : "false") << "\n"
      << "require_open_behind: " << (c.require_open_behind ? "true" : "false") << "\n"
-     << "min_depth_behind_m: " << c.min_depth_behind_m << "\n"
-     << "min_open_fraction: " << c.min_open_fraction << "\n"
+     << "min_depth_behind_m: " << shortest(c.min_depth_behind_m) << "\n"
+     << "min_open_fraction: " << shortest(c.min_open_fraction) << "\n"
      << "min_open_pixels: " << c.min_open_pixels << "\n"
-     << "duplicate_radius_m: " << c.duplicate_radius_m << "\n"
+     << "duplicate_radius_m: " << shortest(c.duplicate_radius_m) << "\n"
      << "keep_contour_pixels: " << (c.keep_contour_pixels ? "true" : "false") << "\n";
   return os.str();
 }

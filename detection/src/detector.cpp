@@ -167,6 +167,7 @@ struct Detector::Scratch {
   std::vector<std::uint32_t> rim_pixel;
   geometry::Points3 inliers;
   geometry::Points3 support;          // every return of the rim's 3x3 windows near the plane
+  std::vector<std::uint32_t> support_pixel;
   std::vector<std::uint32_t> inlier_pixel;
   std::vector<Eigen::Vector2d> edge_uv;
 };
@@ -500,6 +501,7 @@ Result<DetectionResult> Detector::detect(const sensor::Frame& f) {
       ++s.generation;
       const std::uint32_t sup = s.generation;
       s.support.clear();
+      s.support_pixel.clear();
       for (std::uint32_t pi : s.inlier_pixel) {
         const int py = static_cast<int>(pi / static_cast<std::uint32_t>(W));
         const int px = static_cast<int>(pi % static_cast<std::uint32_t>(W));
@@ -512,7 +514,10 @@ Result<DetectionResult> Detector::detect(const sensor::Frame& f) {
             if (!s.usable[i] || s.stamp[i] == sup) continue;
             s.stamp[i] = sup;
             const Eigen::Vector3d q = f.xyz[i].cast<double>();
-            if (std::abs(pl.signed_distance(q)) <= c.plane_distance_m) s.support.push_back(q);
+            if (std::abs(pl.signed_distance(q)) <= c.plane_distance_m) {
+              s.support.push_back(q);
+              s.support_pixel.push_back(i);
+            }
           }
         }
       }
@@ -547,11 +552,16 @@ Result<DetectionResult> Detector::detect(const sensor::Frame& f) {
     if (c.refine_edges) {
       s.edge_uv.clear();
       static constexpr std::array<std::array<int, 2>, 4> nb{{{-1, 0}, {1, 0}, {0, -1}, {0, 1}}};
-      for (std::size_t k = 0; k < s.inlier_pixel.size(); ++k) {
-        const std::uint32_t pi = s.inlier_pixel[k];
+      // The plate returns of the rim's 3x3 windows, not only the closest one of each: seen from above or
+      // below, the closest return of a window is often a row away from the opening.
+      const bool use_support = c.refit_plane_to_windows && !s.support_pixel.empty();
+      const auto& plate_pixels = use_support ? s.support_pixel : s.inlier_pixel;
+      const auto& plate_points = use_support ? s.support : s.inliers;
+      for (std::size_t k = 0; k < plate_pixels.size(); ++k) {
+        const std::uint32_t pi = plate_pixels[k];
         const int py = static_cast<int>(pi / static_cast<std::uint32_t>(W));
         const int px = static_cast<int>(pi % static_cast<std::uint32_t>(W));
-        const Eigen::Vector3d pp = s.inliers[k] - pl.signed_distance(s.inliers[k]) * nrm;
+        const Eigen::Vector3d pp = plate_points[k] - pl.signed_distance(plate_points[k]) * nrm;
         for (const auto& o : nb) {
           const int qy = py + o[0];
           if (qy < 0 || qy >= H) continue;
@@ -581,14 +591,11 @@ Result<DetectionResult> Detector::detect(const sensor::Frame& f) {
         if (da < db) sides[e.x() < 0 ? 0 : 1].push_back(e.x());
         else sides[e.y() < 0 ? 2 : 3].push_back(e.y());
       }
-      if (sides[0].size() >= 2 && sides[1].size() >= 2) {
-        a_lo = median_of(sides[0]);
-        a_hi = median_of(sides[1]);
-      }
-      if (sides[2].size() >= 2 && sides[3].size() >= 2) {
-        b_lo = median_of(sides[2]);
-        b_hi = median_of(sides[3]);
-      }
+      // Each side on its own: a side without two brackets keeps the rim box's edge.
+      if (sides[0].size() >= 2) a_lo = median_of(sides[0]);
+      if (sides[1].size() >= 2) a_hi = median_of(sides[1]);
+      if (sides[2].size() >= 2) b_lo = median_of(sides[2]);
+      if (sides[3].size() >= 2) b_hi = median_of(sides[3]);
     }
     const double len_a = a_hi - a_lo;
     const double len_b = b_hi - b_lo;

@@ -1,0 +1,125 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The ablation studies on tiny grids: the CSV's shape, a frontal close cell detects, an edge-on cell does
+// not, and the job count does not change a byte of the output.
+#include "ablation.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+using namespace manhole::apps;
+
+namespace {
+
+std::string slurp(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  std::ostringstream os;
+  os << f.rdbuf();
+  return os.str();
+}
+
+std::string out_dir(const std::string& name) {
+  const auto d = std::filesystem::temp_directory_path() / ("manhole_ablation_test_" + name);
+  std::filesystem::remove_all(d);
+  return d.string();
+}
+
+AblationSetup setup(int jobs) {
+  AblationSetup s;
+  s.frames = 3;
+  s.jobs = jobs;
+  s.progress = false;
+  return s;  // the real calibration when ../shared is there (MANHOLE_SHARED_DIR under ctest)
+}
+
+}  // namespace
+
+TEST(ViewingAngleStudy, OneRowPerCellFrontalDetectsEdgeOnDoesNot) {
+  ViewingAngleOptions o;
+  o.azimuth_min_deg = 0;
+  o.azimuth_max_deg = 90;
+  o.azimuth_step_deg = 90;  // 0 and 90
+  o.elevation_min_deg = 0;
+  o.elevation_max_deg = 0;
+  o.distance_min_m = 1.0;
+  o.distance_max_m = 1.5;
+  o.distance_step_m = 0.5;  // 1.0 and 1.5
+  std::vector<ViewingCell> cells;
+  const auto dir = out_dir("cells");
+  const auto r = run_viewing_angle_study(setup(2), o, dir, &cells);
+  ASSERT_TRUE(r.ok) << r.message;
+  ASSERT_EQ(cells.size(), 4u);
+  const auto csv = slurp(dir + "/viewing_angle.csv");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 5);  // header + one row per cell
+  EXPECT_EQ(csv.rfind("azimuth_deg,elevation_deg,distance_m,frames,detected,rate,mean_position_error_m,mean_normal_error_deg", 0), 0u);
+  for (const auto& c : cells) {
+    ASSERT_EQ(c.frames, 3) << c.azimuth_deg << " " << c.distance_m;
+    if (c.azimuth_deg == 0.0) EXPECT_EQ(c.detected, 3) << "frontal at " << c.distance_m << " m";
+    if (c.azimuth_deg == 90.0) EXPECT_EQ(c.detected, 0) << "edge-on at " << c.distance_m << " m";
+  }
+  EXPECT_TRUE(std::filesystem::file_size(dir + "/viewing_angle_heatmap.png") > 1000);
+  EXPECT_NE(slurp(dir + "/summary.json").find("rate_within_30deg_and_3m"), std::string::npos);
+}
+
+TEST(ViewingAngleStudy, JobCountDoesNotChangeTheCsv) {
+  ViewingAngleOptions o;
+  o.azimuth_min_deg = -60;
+  o.azimuth_max_deg = 0;
+  o.azimuth_step_deg = 30;
+  o.elevation_min_deg = 0;
+  o.elevation_max_deg = 30;
+  o.elevation_step_deg = 30;
+  o.distance_min_m = 1.0;
+  o.distance_max_m = 3.0;
+  o.distance_step_m = 2.0;
+  const auto a = out_dir("jobs1"), b = out_dir("jobs3");
+  ASSERT_TRUE(run_viewing_angle_study(setup(1), o, a).ok);
+  ASSERT_TRUE(run_viewing_angle_study(setup(3), o, b).ok);
+  EXPECT_EQ(slurp(a + "/viewing_angle.csv"), slurp(b + "/viewing_angle.csv"));
+  EXPECT_EQ(slurp(a + "/summary.json"), slurp(b + "/summary.json"));
+}
+
+TEST(ViewingAngleStudy, BadGridsAreErrors) {
+  ViewingAngleOptions o;
+  o.azimuth_step_deg = 0;
+  EXPECT_FALSE(run_viewing_angle_study(setup(1), o, out_dir("bad")).ok);
+  o = {};
+  o.azimuth_min_deg = -120;
+  const auto r = run_viewing_angle_study(setup(1), o, out_dir("bad"));
+  EXPECT_FALSE(r.ok);
+  EXPECT_NE(r.message.find("azimuth"), std::string::npos);
+  AblationSetup s = setup(1);
+  s.manhole_id = "m9";
+  const auto m = run_viewing_angle_study(s, ViewingAngleOptions{}, out_dir("bad"));
+  EXPECT_FALSE(m.ok);
+  EXPECT_NE(m.message.find("m9"), std::string::npos);
+}
+
+TEST(OcclusionStudy, CageCostsYawSectorsAndOutputsAreWritten) {
+  OcclusionOptions o;
+  o.distance_min_m = 1.0;
+  o.distance_max_m = 2.0;
+  o.distance_step_m = 1.0;
+  o.lateral_max_m = 0.0;
+  o.lateral_step_m = 1.0;
+  o.yaw_step_deg = 45.0;
+  std::vector<OcclusionPose> poses;
+  const auto dir = out_dir("occlusion");
+  AblationSetup s = setup(2);
+  s.frames = 2;
+  const auto r = run_occlusion_study(s, o, dir, &poses);
+  ASSERT_TRUE(r.ok) << r.message;
+  ASSERT_EQ(poses.size(), 2u * 1u * 8u);
+  int detected = 0;
+  for (const auto& p : poses) detected += p.detected;
+  EXPECT_GT(detected, 0);
+  const auto csv = slurp(dir + "/occlusion.csv");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 17);
+  EXPECT_TRUE(std::filesystem::file_size(dir + "/occlusion_topdown.png") > 1000);
+  const auto summary = slurp(dir + "/summary.json");
+  EXPECT_NE(summary.find("recommended_alignment_distance_m"), std::string::npos);
+  EXPECT_NE(summary.find("yaw_sectors_lost"), std::string::npos);
+}

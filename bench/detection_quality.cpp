@@ -139,10 +139,10 @@ int main(int argc, char** argv) {
   const auto& o = single.world->openings().front();
   const Eigen::Vector3d c = o.rim_center_seen_from(o.from_compartment);
   auto raw_det = detection::Detector::create([] {
-    detection::DetectorConfig c;
-    c.refine_edges = false;
-    c.size_tolerance_m = 0.25;
-    return c;
+    detection::DetectorConfig raw;
+    raw.refine_edges = false;
+    raw.size_tolerance_m = 0.25;
+    return raw;
   }());
   if (!raw_det) die(raw_det.message);
   double centroid_err = 0.0, raw_w = 0.0, raw_h = 0.0;  // of the last evaluate() that found it

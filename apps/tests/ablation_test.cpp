@@ -57,8 +57,12 @@ TEST(ViewingAngleStudy, OneRowPerCellFrontalDetectsEdgeOnDoesNot) {
   EXPECT_EQ(csv.rfind("azimuth_deg,elevation_deg,distance_m,frames,detected,rate,mean_position_error_m,mean_normal_error_deg", 0), 0u);
   for (const auto& c : cells) {
     ASSERT_EQ(c.frames, 3) << c.azimuth_deg << " " << c.distance_m;
-    if (c.azimuth_deg == 0.0) EXPECT_EQ(c.detected, 3) << "frontal at " << c.distance_m << " m";
-    if (c.azimuth_deg == 90.0) EXPECT_EQ(c.detected, 0) << "edge-on at " << c.distance_m << " m";
+    if (c.azimuth_deg == 0.0) {
+      EXPECT_EQ(c.detected, 3) << "frontal at " << c.distance_m << " m";
+    }
+    if (c.azimuth_deg == 90.0) {
+      EXPECT_EQ(c.detected, 0) << "edge-on at " << c.distance_m << " m";
+    }
   }
   EXPECT_TRUE(std::filesystem::file_size(dir + "/viewing_angle_heatmap.png") > 1000);
   EXPECT_NE(slurp(dir + "/summary.json").find("rate_within_30deg_and_3m"), std::string::npos);

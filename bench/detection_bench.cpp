@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // Latency of detect() (whole call and each stage) on 512/1024/2048 x 64 frames of the real OS0-64
 // calibration, with a manhole in view (single-manhole, 2 m, frontal) and without (a manhole-free
-// compartment with stiffeners), one thread. The floor: one streaming pass over the frame's ranges.
+// compartment with stiffeners: builtin:manhole-free), one thread. The floor: one streaming pass over the frame's ranges.
 // Stage times are the detector's own StageTimings, averaged over the iterations (counters *_ms).
 
 #include <manhole/detection/allocator.hpp>
@@ -26,20 +26,7 @@ using namespace manhole;
 
 namespace {
 
-const char* kNoManhole = R"(version: 1
-name: no-manhole
-plate_thickness_m: 0.012
-compartments:
-  - {id: c1, min: [0.0, 0.0, 0.0], max: [3.0, 3.6, 2.5]}
-obstacles:
-  - {min: [0.0, 0.0, 1.80], max: [3.0, 0.10, 1.86]}
-  - {min: [0.0, 3.50, 1.80], max: [3.0, 3.6, 1.86]}
-  - {min: [0.0, 0.60, 0.0], max: [0.10, 0.66, 2.5]}
-  - {min: [2.90, 0.60, 0.0], max: [3.0, 0.66, 2.5]}
-recesses:
-  - {id: r1, compartment: c1, center: [3.0, 1.7, 1.0], normal: [-1, 0, 0], width_m: 0.6, height_m: 0.8, depth_m: 0.15}
-start: [1.5, 1.8, 1.2]
-)";
+
 
 [[noreturn]] void die(const std::string& m) {
   std::cerr << "detection_bench: " << m << "\n";
@@ -58,7 +45,7 @@ const sensor::Frame& frame(int columns, bool manhole) {
   if (!m) die(m.message);
   auto g = sensor::make_geometry(m.value);
   if (!g) die(g.message);
-  auto sc = manhole ? sim::load_scenario("builtin:single-manhole") : sim::parse_scenario(kNoManhole);
+  auto sc = manhole ? sim::load_scenario("builtin:single-manhole") : sim::load_scenario("builtin:manhole-free");
   if (!sc) die(sc.message);
   auto w = sim::World::make(sc.value);
   if (!w) die(w.message);

@@ -82,27 +82,7 @@ double mean(const std::vector<double>& v) {
   return v.empty() ? std::nan("") : s / static_cast<double>(v.size());
 }
 
-const char* kFreeCompartments = R"(version: 1
-name: manhole-free
-plate_thickness_m: 0.012
-compartments:
-  - {id: c1, min: [0.0, 0.0, 0.0], max: [3.0, 3.6, 2.5]}
-obstacles:
-  - {min: [0.0, 0.0, 1.80], max: [3.0, 0.10, 1.86]}
-  - {min: [0.0, 3.50, 1.80], max: [3.0, 3.6, 1.86]}
-  - {min: [0.0, 3.50, 0.90], max: [3.0, 3.6, 0.96]}
-  - {min: [0.0, 0.60, 0.0], max: [0.10, 0.66, 2.5]}
-  - {min: [0.0, 2.94, 0.0], max: [0.10, 3.0, 2.5]}
-  - {min: [2.90, 0.60, 0.0], max: [3.0, 0.66, 2.5]}
-  - {min: [2.90, 2.80, 0.0], max: [3.0, 2.86, 2.5]}
-  - {min: [0.0, 0.0, 2.38], max: [3.0, 0.2, 2.5]}
-recesses:
-  - {id: r1, compartment: c1, center: [3.0, 1.7, 1.0], normal: [-1, 0, 0], width_m: 0.6, height_m: 0.8, depth_m: 0.15}
-  - {id: r2, compartment: c1, center: [1.5, 0.0, 1.0], normal: [0, 1, 0], width_m: 0.6, height_m: 0.8, depth_m: 0.30, corner_radius_m: 0.1}
-  - {id: r3, compartment: c1, center: [0.0, 1.8, 1.1], normal: [1, 0, 0], width_m: 0.6, height_m: 1.2, depth_m: 0.2}
-  - {id: r4, compartment: c1, center: [1.5, 1.8, 0.0], normal: [0, 0, 1], width_m: 0.6, height_m: 0.8, depth_m: 0.1}
-start: [1.5, 1.8, 1.2]
-)";
+
 
 }  // namespace
 
@@ -231,7 +211,7 @@ int main(int argc, char** argv) {
   }
 
   // ---- 3: manhole-free compartments ----
-  Sim free = make_sim(kFreeCompartments);
+  Sim free = make_sim("builtin:manhole-free");
   int fp_frames_with = 0, fp_total = 0;
   for (int i = 0; i < frames_fp; ++i) {
     const Eigen::Vector3d p(0.5 + 2.0 * U(rng), 0.5 + 2.6 * U(rng), 0.4 + 1.7 * U(rng));

@@ -47,23 +47,7 @@ std::string describe(const detection::DetectionResult& r) {
   return s;
 }
 
-// A manhole-free compartment: stiffeners on every wall and two blind recesses.
-const char* kNoManholeYaml = R"(version: 1
-name: no-manhole
-plate_thickness_m: 0.01
-compartments:
-  - {id: c1, min: [0.0, 0.0, 0.0], max: [3.0, 3.6, 2.5]}
-obstacles:
-  - {min: [0.0, 0.0, 1.80], max: [3.0, 0.10, 1.86]}
-  - {min: [0.0, 3.50, 1.20], max: [3.0, 3.6, 1.26]}
-  - {min: [0.0, 0.60, 0.0], max: [0.10, 0.66, 2.5]}
-  - {min: [2.90, 0.60, 0.0], max: [3.0, 0.66, 2.5]}
-  - {min: [2.90, 2.60, 0.0], max: [3.0, 2.66, 2.5]}
-recesses:
-  - {id: r1, compartment: c1, center: [3.0, 1.6, 1.0], normal: [-1, 0, 0], width_m: 0.6, height_m: 0.8, depth_m: 0.15}
-  - {id: r2, compartment: c1, center: [1.5, 0.0, 1.0], normal: [0, 1, 0], width_m: 0.6, height_m: 0.8, depth_m: 0.38}
-start: [1.5, 1.8, 1.2]
-)";
+
 
 }  // namespace
 
@@ -230,7 +214,7 @@ TEST(Detector, DeckManholeSeenFromBelow) {
 }
 
 TEST(Detector, NoFalsePositiveInAManholeFreeCompartment) {
-  const SimWorld w = SimWorld::from(kNoManholeYaml);
+  const SimWorld w = SimWorld::from("builtin:manhole-free");
   int frames = 0;
   for (double x : {0.8, 1.5, 2.2}) {
     for (double yaw : {0.0, 90.0, 200.0}) {

@@ -86,7 +86,7 @@ struct Scenario {
 /// "builtin:NAME" gives a built-in scenario, anything else is a file path.
 [[nodiscard]] Result<Scenario> load_scenario(const std::string& spec);
 
-/// Names of the built-in scenarios: straight, right-angle, single-manhole, realistic.
+/// Names of the built-in scenarios: straight, right-angle, single-manhole, realistic, manhole-free.
 [[nodiscard]] std::vector<std::string> builtin_scenario_names();
 
 /// The YAML text of a built-in scenario (the same bytes as sim/scenarios/NAME.yaml, compiled in), or

@@ -5,6 +5,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <exception>
 #include <vector>
@@ -93,20 +94,33 @@ Result<std::string> encode_overlay_png(const sensor::Frame& f, const DetectionRe
       cv::imencode(".png", big, png);
       return R::success(std::string(png.begin(), png.end()));
     }
-    const int strip = 22;
-    cv::Mat canvas(big.rows + strip, std::max(big.cols, 900), CV_8UC3, cv::Scalar(30, 30, 30));
-    big.copyTo(canvas(cv::Rect(0, 0, big.cols, big.rows)));
-    int x = 6;
-    for (Reason r : {Reason::accepted, Reason::duplicate, Reason::size_mismatch, Reason::not_open_behind,
-                     Reason::not_planar, Reason::extent_mismatch, Reason::too_few_points, Reason::degenerate,
-                     Reason::too_thick}) {
-      const auto rgb = reason_colour(r);
-      const cv::Scalar bgr(rgb[2], rgb[1], rgb[0]);
-      cv::rectangle(canvas, cv::Point(x, big.rows + 6), cv::Point(x + 10, big.rows + 16), bgr, cv::FILLED);
-      const std::string label(to_string(r));
-      cv::putText(canvas, label, cv::Point(x + 14, big.rows + 16), cv::FONT_HERSHEY_PLAIN, 0.9, cv::Scalar(230, 230, 230), 1);
+    // The legend wraps onto as many 22-pixel lines as the image width needs (at least 480 px wide).
+    const std::array<Reason, 9> reasons{Reason::accepted,        Reason::duplicate,       Reason::size_mismatch,
+                                        Reason::not_open_behind, Reason::not_planar,      Reason::extent_mismatch,
+                                        Reason::too_few_points,  Reason::degenerate,      Reason::too_thick};
+    const int width = std::max(big.cols, 480);
+    std::vector<cv::Point> at;
+    int x = 6, line = 0;
+    for (Reason r : reasons) {
       int base = 0;
-      x += 22 + cv::getTextSize(label, cv::FONT_HERSHEY_PLAIN, 0.9, 1, &base).width;
+      const int w = 22 + cv::getTextSize(std::string(to_string(r)), cv::FONT_HERSHEY_PLAIN, 0.9, 1, &base).width;
+      if (x + w > width && x > 6) {
+        x = 6;
+        ++line;
+      }
+      at.emplace_back(x, line);
+      x += w;
+    }
+    const int strip = 22 * (line + 1);
+    cv::Mat canvas(big.rows + strip, width, CV_8UC3, cv::Scalar(30, 30, 30));
+    big.copyTo(canvas(cv::Rect(0, 0, big.cols, big.rows)));
+    for (std::size_t k = 0; k < reasons.size(); ++k) {
+      const auto rgb = reason_colour(reasons[k]);
+      const cv::Scalar bgr(rgb[2], rgb[1], rgb[0]);
+      const int y = big.rows + 22 * at[k].y;
+      cv::rectangle(canvas, cv::Point(at[k].x, y + 6), cv::Point(at[k].x + 10, y + 16), bgr, cv::FILLED);
+      cv::putText(canvas, std::string(to_string(reasons[k])), cv::Point(at[k].x + 14, y + 16), cv::FONT_HERSHEY_PLAIN, 0.9,
+                  cv::Scalar(230, 230, 230), 1);
     }
     std::vector<std::uint8_t> png;
     if (!cv::imencode(".png", canvas, png)) return R::failure(Status::io_error, "overlay: PNG encoding failed");

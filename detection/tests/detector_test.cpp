@@ -386,7 +386,16 @@ TEST(Overlay, PngOfTheExpectedSize) {
     return (b[0] << 24) | (b[1] << 16) | (b[2] << 8) | b[3];
   };
   EXPECT_EQ(be32(16), 1024);
-  EXPECT_EQ(be32(20), 64 * 4 + 22);
+  const int legend = be32(20) - 64 * 4;  // whole 22-pixel lines of legend below the image
+  EXPECT_GE(legend, 22);
+  EXPECT_EQ(legend % 22, 0);
+  // A 512-column frame: the legend wraps onto more lines instead of running off the picture.
+  const auto f512 = single().frame(test::real_geometry(512), test::in_front_of(o, "c1", 1.5), 1);
+  auto png512 = detection::encode_overlay_png(f512, run(f512), {});
+  ASSERT_TRUE(png512) << png512.message;
+  const auto* b512 = reinterpret_cast<const unsigned char*>(png512.value.data());
+  EXPECT_EQ((b512[16] << 24) | (b512[17] << 16) | (b512[18] << 8) | b512[19], 512);
+  EXPECT_GE(((b512[20] << 24) | (b512[21] << 16) | (b512[22] << 8) | b512[23]) - 64 * 4, 44);
   detection::OverlayOptions bad;
   bad.row_scale = 0;
   EXPECT_EQ(detection::encode_overlay_png(f, r, {}, bad).status, detection::Status::invalid_config);

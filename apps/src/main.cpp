@@ -64,7 +64,7 @@ int main(int argc, char** argv) {
   auto* simulate = app.add_subcommand(
       "simulate", "Simulate one Ouster frame in a ballast-tank scenario and write it as an organized PCD");
   simulate->add_option("--scenario", sim_options.scenario,
-                       "builtin:straight|right-angle|single-manhole|realistic, or a scenario YAML file")
+                       "builtin:straight|right-angle|single-manhole|realistic|manhole-free, or a scenario YAML file")
       ->required();
   simulate->add_option("--pose", sim_options.pose,
                        "Sensor pose x,y,z,roll,pitch,yaw: metres and degrees, roll-pitch-yaw about the fixed world "

@@ -344,18 +344,26 @@ Result<DetectionResult> Detector::detect(const sensor::Frame& f) {
     return static_cast<std::uint32_t>(static_cast<std::size_t>(y) * static_cast<std::size_t>(W) +
                                       static_cast<std::size_t>(wrap_col(x)));
   };
-  auto ray_of = [&](std::uint32_t i, Eigen::Vector3d& o, Eigen::Vector3d& d) -> bool {
+  // Where pixel i's ray meets `plane` in front of the sensor. The ray comes from the sensor model, or
+  // without one from the pixel's own return (origin at 0); false for a pixel with neither, or a ray
+  // (nearly) parallel to the plane.
+  auto plane_hit = [&](std::uint32_t i, const geometry::Plane& plane, Eigen::Vector3d& hit) -> bool {
+    Eigen::Vector3d o = Eigen::Vector3d::Zero(), d;
     if (f.geometry) {
       o = f.geometry->rays[i].origin;
       d = f.geometry->rays[i].direction;
-      return true;
+    } else {
+      if (f.valid[i] == 0) return false;
+      d = f.xyz[i].cast<double>();
+      const double len = d.norm();
+      if (!(len > 0.0)) return false;
+      d /= len;
     }
-    if (f.valid[i] == 0) return false;
-    o.setZero();
-    d = f.xyz[i].cast<double>();
-    const double len = d.norm();
-    if (!(len > 0.0)) return false;
-    d /= len;
+    const double den = plane.normal.dot(d);
+    if (std::abs(den) < 1e-6) return false;
+    const double along = -plane.signed_distance(o) / den;
+    if (!(along > 0.0) || !finite(along)) return false;
+    hit = o + along * d;
     return true;
   };
 
@@ -571,13 +579,8 @@ Result<DetectionResult> Detector::detect(const sensor::Frame& f) {
           if (have_mask && mask[qi]) continue;
           const bool through = !s.usable[qi] || pl.signed_distance(f.xyz[qi].cast<double>()) < -c.plane_distance_m;
           if (!through) continue;
-          Eigen::Vector3d ro, rd;
-          if (!ray_of(qi, ro, rd)) continue;
-          const double den = nrm.dot(rd);
-          if (std::abs(den) < 1e-6) continue;
-          const double tq = -pl.signed_distance(ro) / den;
-          if (!(tq > 0.0) || !finite(tq)) continue;
-          const Eigen::Vector3d qq = ro + tq * rd;
+          Eigen::Vector3d qq;
+          if (!plane_hit(qi, pl, qq)) continue;
           if ((qq - pp).norm() > 0.3) continue;  // grazing ray: no bracket
           const Eigen::Vector3d e = 0.5 * (pp + qq) - b.center;
           s.edge_uv.emplace_back(e.dot(u), e.dot(v));
@@ -629,13 +632,9 @@ Result<DetectionResult> Detector::detect(const sensor::Frame& f) {
         for (int x = x0 - pad_cols; x <= x1 + pad_cols; ++x) {
           if (!wraps && (x < 0 || x >= W)) continue;
           const std::uint32_t i = pixel(y, x);
-          Eigen::Vector3d ro, rd;
-          if (!ray_of(i, ro, rd)) continue;
-          const double den = nrm.dot(rd);
-          if (std::abs(den) < 1e-6) continue;
-          const double tq = -pl.signed_distance(ro) / den;
-          if (!(tq > 0.0)) continue;
-          const Eigen::Vector3d e = ro + tq * rd - center;
+          Eigen::Vector3d hit;
+          if (!plane_hit(i, pl, hit)) continue;
+          const Eigen::Vector3d e = hit - center;
           if (std::abs(e.dot(u)) > ha || std::abs(e.dot(v)) > hb) continue;
           ++inside;
           if (have_mask && mask[i]) continue;

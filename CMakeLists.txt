@@ -36,7 +36,7 @@ if(MANHOLE_BUILD_TESTS)
   include(GoogleTest)
 endif()
 
-# Modules, in dependency order: geometry -> sensor -> (sim, io, detection), planning -> mission; apps.
+# Modules, in dependency order: geometry -> sensor -> (sim, io, detection, planning) -> closedloop; apps.
 add_subdirectory(geometry)
 find_package(nlohmann_json 3.10 REQUIRED)
 add_subdirectory(sensor)
@@ -48,6 +48,11 @@ add_subdirectory(sim)
 # the include path and lz4 (FLANN's index serialisation calls it). Not pkg-config flann: that adds HDF5 and MPI.
 find_package(flann 1.9 REQUIRED CONFIG)
 add_subdirectory(detection)
+# The volumetric map (Debian liboctomap-dev: imported targets octomap, octomath) and the planner's
+# Dijkstra (Boost.Graph, header-only in use).
+find_package(octomap 1.9 REQUIRED CONFIG)
+find_package(Boost 1.74 REQUIRED)
+add_subdirectory(planning)
 if(MANHOLE_BUILD_TESTS OR MANHOLE_FUZZ)  # replay tests with the tests; libFuzzer targets with MANHOLE_FUZZ (clang)
   add_subdirectory(fuzz)
 endif()

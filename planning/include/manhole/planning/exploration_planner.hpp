@@ -1,0 +1,153 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+/// \file
+/// The graph-based local exploration planner (the paper's GBPlanner, local mode; Section IV-C): a random
+/// geometric graph of robot positions that are free in the map, shortest paths from the robot
+/// (Boost.Graph's Dijkstra), the volumetric gain of every vertex (unknown voxels its sensor would see),
+/// and the path of highest accumulated, distance-discounted gain. When every vertex's gain is below
+/// Γ_L,th the compartment is explored. docs/planning.md gives every default and its reason.
+
+#include <manhole/planning/status.hpp>
+#include <manhole/planning/volumetric_map.hpp>
+
+#include <Eigen/Core>
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace manhole::planning {
+
+/// The planner's parameters; defaults from the published ballast-tank configuration where it has one.
+struct PlannerConfig {
+  /// Half extents of the local sampling box around the robot [m] (published: ±7.5 x ±7.5 x ±7); it is
+  /// clipped to the map's bounds.
+  Eigen::Vector3d local_box_half_m = Eigen::Vector3d(7.5, 7.5, 7.0);
+  double edge_min_m = 0.2;          ///< Shortest edge [m] (published 0.2).
+  double edge_max_m = 3.0;          ///< Longest edge; a farther sample is pulled in to this [m] (published 3.0).
+  double rrg_radius_m = 2.0;        ///< RRG: extra edges to vertices within this [m] (published 2).
+  int max_vertices = 400;           ///< Vertex limit, the robot's included (published 400).
+  int max_samples = 6000;           ///< Sampling attempts per iteration (bounds the time in cluttered maps).
+  /// Robot radius [m]: 0.19 m as RMF-Owl. Every vertex and edge keeps this sphere in free voxels.
+  double robot_radius_m = 0.19;
+  /// Added to the robot radius in the free-space checks [m]: path-following error and the voxels'
+  /// coarseness; it also keeps the robot off a 0.6 m manhole's voxels.
+  double safety_margin_m = 0.10;
+  double gain_range_m = 3.5;        ///< Gain rays' length [m] (published 3.5).
+  double gain_azimuth_step_deg = 7.0;     ///< Gain ray grid over azimuth [deg] (published 7°, 360°).
+  double gain_elevation_step_deg = 7.0;   ///< Over elevation [deg] (published 7°).
+  double gain_elevation_half_fov_deg = 45.0;  ///< Elevations in ±this [deg] (the OS0's 90°).
+  /// λ of the path gain Σ Γ · exp(−λ · distance) [1/m] (published 0.04).
+  double distance_decay_per_m = 0.04;
+  /// Γ_L,th as a share: a vertex whose unknown ray-voxels are at least this fraction of the voxels its
+  /// rays pass is a frontier (published 0.005). No frontier vertex = explored.
+  double frontier_unknown_fraction = 0.005;
+  /// Most unknown voxels a vertex may see and still count as explored, whatever the fraction: with a
+  /// 676-ray grid, 0.005 of ~8000 ray-voxels is ~40; this floor says the same in voxels.
+  int frontier_min_unknown = 40;
+  /// The commanded path is cut at this length [m] (the robot re-plans at its end).
+  double max_path_length_m = 2.5;
+  /// Openings (manholes) may not be passed while exploring: no vertex or edge comes within
+  /// robot radius + this of a keep-out opening's rectangle (grown by the same) [m].
+  double keep_out_margin_m = 0.3;
+  std::uint64_t seed = 1;           ///< Seed of the vertex sampler.
+
+  /// Empty when valid; otherwise "member = value: why" for the first bad member.
+  [[nodiscard]] std::string validate() const;
+};
+
+/// A rectangle the exploration must not pass (a detected manhole): centre, unit normal, unit width axis
+/// (the height axis is normal × width axis), full width and height.
+struct KeepOut {
+  Eigen::Vector3d center_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitX();
+  Eigen::Vector3d width_axis = Eigen::Vector3d::UnitY();
+  double width_m = 0.6;
+  double height_m = 0.8;
+};
+
+/// Where the robot is, in the map's (SLAM) frame.
+struct RobotState {
+  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();
+  double yaw_rad = 0.0;
+};
+
+/// One waypoint of a commanded path.
+struct Waypoint {
+  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();
+  double yaw_rad = 0.0;  ///< Heading to keep on arrival (along the path's last segment).
+};
+
+/// A vertex of the last graph, for inspection and pictures.
+struct GraphVertex {
+  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();
+  double gain = 0.0;              ///< Γ_L: unknown ray-voxels x voxel volume [m³].
+  int unknown = 0;                ///< Unknown ray-voxels.
+  double unknown_fraction = 0.0;  ///< unknown / (unknown + free) over all its rays.
+  bool frontier = false;          ///< unknown_fraction ≥ frontier_unknown_fraction and unknown ≥ frontier_min_unknown.
+  double distance_m = 0.0;        ///< Shortest path length from the robot (∞ unreachable).
+  double path_gain = 0.0;         ///< Σ over the path to it of Γ · exp(−λ · distance).
+};
+
+/// What one planning iteration decided, and the numbers behind it.
+struct PlanResult {
+  bool explored = false;         ///< No frontier vertex: the local volume is explored (path empty).
+  std::string reason;            ///< E.g. "exploration complete: max unknown fraction 0.0031 < 0.005".
+  std::vector<Waypoint> path;    ///< From the robot's position to the chosen vertex, cut at max_path_length_m.
+  double path_length_m = 0.0;
+  double best_path_gain = 0.0;
+  double max_unknown_fraction = 0.0;  ///< Over all vertices.
+  std::size_t frontier_vertices = 0;
+  std::size_t vertices = 0;
+  std::size_t edges = 0;
+  std::size_t samples = 0;            ///< Sampling attempts.
+  std::size_t rejected_keep_out = 0;  ///< Vertices or edges refused by a keep-out opening.
+  double time_ms = 0.0;               ///< Wall time of the iteration (reported, never used to decide).
+  double snapshot_ms = 0.0, graph_ms = 0.0, gain_ms = 0.0, search_ms = 0.0;  ///< Its parts.
+  std::vector<GraphVertex> graph;     ///< Every vertex (0 = the robot).
+  std::vector<std::pair<std::size_t, std::size_t>> graph_edges;
+};
+
+/// Built once from a validated config; plan() is called once per iteration. Deterministic: the same
+/// config (seed), the same sequence of maps, states and keep-outs give the same paths.
+class ExplorationPlanner {
+ public:
+  /// invalid_config (the message names the member) unless config.validate() is empty.
+  [[nodiscard]] static Result<ExplorationPlanner> create(PlannerConfig config = {});
+
+  ExplorationPlanner();
+  ~ExplorationPlanner();
+  ExplorationPlanner(ExplorationPlanner&&) noexcept;
+  ExplorationPlanner& operator=(ExplorationPlanner&&) noexcept;
+
+  /// One iteration. Errors: invalid_argument (non-finite state), start_not_free (the robot's checked
+  /// sphere is not all free voxels), no_vertex (nothing sampled survived), no_path (frontiers exist but
+  /// none is reachable with positive gain). `explored` is a success with an empty path.
+  [[nodiscard]] Result<PlanResult> plan(const VolumetricMap& map, const RobotState& state,
+                                        std::span<const KeepOut> keep_out = {});
+
+  /// The volumetric gain of one position (the same rays and counting as plan()) on the map.
+  [[nodiscard]] GraphVertex gain_at(const VolumetricMap& map, const Eigen::Vector3d& position_m) const;
+  /// The same on a snapshot.
+  [[nodiscard]] GraphVertex gain_at(const OccupancyGrid& grid, const Eigen::Vector3d& position_m) const;
+
+  /// True when a sphere of radius robot + safety margin swept a→b stays clear of every keep-out
+  /// rectangle grown by keep_out_margin_m.
+  [[nodiscard]] bool clear_of_keep_out(const Eigen::Vector3d& a_m, const Eigen::Vector3d& b_m,
+                                       std::span<const KeepOut> keep_out) const noexcept;
+
+  [[nodiscard]] const PlannerConfig& config() const noexcept;
+  /// The radius every vertex and edge is checked with: robot_radius_m + safety_margin_m.
+  [[nodiscard]] double check_radius_m() const noexcept;
+
+  struct Impl;
+
+ private:
+  explicit ExplorationPlanner(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace manhole::planning

@@ -1,0 +1,147 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+/// \file
+/// The volumetric map: an OctoMap occupancy octree fed with LiDAR frames (returns in the world by the
+/// frame's pose, free space along each ray), queried for the robot's safety (unknown is never free)
+/// and for exploration gain, and written as .bt (octovis), PLY and a top-down PNG. OctoMap's headers
+/// stay in the .cpp (pimpl).
+
+#include <manhole/planning/occupancy_grid.hpp>
+#include <manhole/planning/status.hpp>
+#include <manhole/planning/voxel.hpp>
+#include <manhole/sensor/frame.hpp>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include <cstddef>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace manhole::planning {
+
+/// How a frame's rays become voxel updates (measured in docs/planning.md; the default is the fastest).
+enum class Insertion {
+  batched,              ///< Ours over OctoMap's key rays: returns de-duplicated per voxel, one ray per end voxel,
+                        ///< free-only rays for returns past max_range_m or outside the bounds.
+  point_cloud,          ///< octomap::OcTree::insertPointCloud(..., discretize = false), BBX limit on.
+  point_cloud_discrete, ///< octomap::OcTree::insertPointCloud(..., discretize = true), BBX limit on.
+};
+
+/// "batched", "point_cloud", "point_cloud_discrete".
+[[nodiscard]] std::string_view to_string(Insertion insertion) noexcept;
+
+/// The map's parameters. Probabilities are OctoMap's defaults, which its authors tuned for LiDAR.
+struct MapConfig {
+  /// Voxel edge [m]. 0.2 as the paper's Voxblox map: at it a 0.6 x 0.8 m manhole is mostly not free
+  /// space (the paper's premise for detecting it explicitly). 0.05 ≤ res ≤ 1.
+  double resolution_m = 0.2;
+  /// Returns farther than this are not integrated as occupied; the ray up to it is free [m]. 5 m as the
+  /// published detector's range image: compartments are 2.4-3.6 m across.
+  double max_range_m = 5.0;
+  /// Returns closer than this are the robot itself (its cage struts at 0.25 m) and are skipped [m].
+  double min_range_m = 0.35;
+  /// The mapped volume [m]: nothing outside is stored; rays stop at its faces. Set it to the tank's
+  /// envelope; the default is a 40 x 40 x 15 m box around the origin.
+  Eigen::Vector3d bounds_min_m = Eigen::Vector3d(-20.0, -20.0, -5.0);
+  Eigen::Vector3d bounds_max_m = Eigen::Vector3d(20.0, 20.0, 10.0);
+  double probability_hit = 0.7;       ///< Occupancy probability of a return's voxel (OctoMap default).
+  double probability_miss = 0.4;      ///< Of a voxel a ray passes (OctoMap default).
+  double clamping_min = 0.1192;       ///< Lower clamp (OctoMap default).
+  double clamping_max = 0.971;        ///< Upper clamp (OctoMap default).
+  double occupied_threshold = 0.5;    ///< Probability at or above which a voxel is occupied.
+  Insertion insertion = Insertion::batched;  ///< How rays are inserted.
+
+  /// Empty when valid; otherwise "member = value: why" for the first bad member.
+  [[nodiscard]] std::string validate() const;
+};
+
+/// What one integrate() call did.
+struct IntegrationStats {
+  std::size_t returns = 0;          ///< Valid returns in the frame.
+  std::size_t too_close = 0;        ///< Skipped: closer than min_range_m (the robot itself).
+  std::size_t beyond_range = 0;     ///< Past max_range_m or leaving the bounds: free up to there only.
+  std::size_t end_voxels = 0;       ///< Distinct voxels holding returns (rays cast in `batched` mode).
+  std::size_t occupied_updates = 0; ///< Voxel hit updates.
+  std::size_t free_updates = 0;     ///< Voxel miss updates.
+};
+
+/// Counts over the bounded volume.
+struct MapStatistics {
+  std::size_t free_voxels = 0;       ///< Leaf voxels at full resolution (pruned nodes counted by volume).
+  std::size_t occupied_voxels = 0;
+  double free_volume_m3 = 0.0;
+  double occupied_volume_m3 = 0.0;
+  double known_volume_m3 = 0.0;      ///< Free + occupied: the explored volume [m³].
+  std::size_t memory_bytes = 0;      ///< OctoMap's own estimate.
+};
+
+/// Not thread-safe for writes; const queries may run concurrently with each other.
+class VolumetricMap {
+ public:
+  /// invalid_config (message names the member) unless config.validate() is empty.
+  [[nodiscard]] static Result<VolumetricMap> create(MapConfig config = {});
+
+  VolumetricMap();  ///< Default configuration.
+  ~VolumetricMap();
+  VolumetricMap(VolumetricMap&&) noexcept;
+  VolumetricMap& operator=(VolumetricMap&&) noexcept;
+  VolumetricMap(const VolumetricMap&) = delete;
+  VolumetricMap& operator=(const VolumetricMap&) = delete;
+
+  /// Integrates a frame: each valid return, moved into the world by frame.pose, with the sensor origin
+  /// (pose translation) as every ray's origin. invalid_frame for a frame sensor::check_frame refuses.
+  [[nodiscard]] Result<IntegrationStats> integrate(const sensor::Frame& frame);
+  /// The same for world-frame returns seen from `origin_m` (invalid_argument for a non-finite origin;
+  /// non-finite points are skipped and not counted as returns).
+  [[nodiscard]] Result<IntegrationStats> integrate_points(const Eigen::Vector3d& origin_m,
+                                                          std::span<const Eigen::Vector3d> points_m);
+  /// Marks every voxel within `radius_m` of `center_m` free (inside the bounds): the space the robot
+  /// stands in at take-off, which its sensor's minimum range cannot see. invalid_argument for a
+  /// non-finite centre or a negative radius.
+  [[nodiscard]] Result<std::size_t> set_free_sphere(const Eigen::Vector3d& center_m, double radius_m);
+  /// Empties the map.
+  void clear();
+
+  [[nodiscard]] const MapConfig& config() const noexcept;
+  [[nodiscard]] double resolution_m() const noexcept;
+  /// Bounds as a box [m].
+  [[nodiscard]] Eigen::AlignedBox3d bounds() const noexcept;
+
+  /// State of the voxel containing p (unknown outside the bounds or for a non-finite p).
+  [[nodiscard]] VoxelState state(const Eigen::Vector3d& p_m) const noexcept;
+  /// See OccupancyGrid: the same queries on the octree.
+  [[nodiscard]] bool sphere_free(const Eigen::Vector3d& center_m, double radius_m) const noexcept;
+  [[nodiscard]] bool box_free(const Eigen::Vector3d& center_m, const Eigen::Vector3d& half_extents_m) const noexcept;
+  [[nodiscard]] bool segment_free(const Eigen::Vector3d& a_m, const Eigen::Vector3d& b_m, double radius_m) const noexcept;
+  [[nodiscard]] RayCount cast(const Eigen::Vector3d& origin_m, const Eigen::Vector3d& direction, double range_m) const noexcept;
+
+  /// Dense copy of the voxels meeting `region` ∩ bounds (empty grid when they do not meet).
+  [[nodiscard]] OccupancyGrid snapshot(const Eigen::AlignedBox3d& region) const;
+
+  [[nodiscard]] MapStatistics statistics() const;
+  /// Centres of the occupied voxels at full resolution, in key order [m].
+  [[nodiscard]] std::vector<Eigen::Vector3d> occupied_centers() const;
+
+  /// OctoMap binary .bt (opens in octovis). io_error when it cannot be written.
+  [[nodiscard]] Result<bool> write_bt(const std::string& path) const;
+  /// Occupied voxel centres as an ASCII PLY (x y z float). io_error when it cannot be written.
+  [[nodiscard]] Result<bool> write_occupied_ply(const std::string& path) const;
+  /// Top-down PNG over the bounds, one pixel per voxel column (x right, y up), for the slab
+  /// z ∈ [z_min_m, z_max_m]: occupied anywhere in the column = dark grey, else free anywhere = white,
+  /// else unknown = mid grey. `path_xy` (world, optional) is drawn in red, `marks_xy` as blue dots.
+  /// `scale` pixels per voxel (1..16). io_error / invalid_argument.
+  [[nodiscard]] Result<bool> write_top_down_png(const std::string& path, double z_min_m, double z_max_m,
+                                                std::span<const Eigen::Vector3d> path_xy = {},
+                                                std::span<const Eigen::Vector3d> marks_xy = {}, int scale = 4) const;
+
+  struct Impl;
+
+ private:
+  explicit VolumetricMap(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace manhole::planning

@@ -1,0 +1,48 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+/// \file
+/// Voxel states and the answers of the map queries shared by VolumetricMap (the OctoMap octree) and
+/// OccupancyGrid (a dense snapshot of it for the planner's inner loops).
+///
+/// Voxel i along an axis covers [i · res, (i + 1) · res) in world metres (OctoMap's key layout), so
+/// both views agree voxel for voxel.
+
+#include <Eigen/Core>
+
+#include <cmath>
+#include <cstdint>
+#include <string_view>
+
+namespace manhole::planning {
+
+/// What the map knows about a voxel. Unknown is never free.
+enum class VoxelState : std::uint8_t {
+  unknown = 0,   ///< Never observed (or outside the map's bounds).
+  free = 1,      ///< Occupancy probability below the threshold.
+  occupied = 2,  ///< Occupancy probability at or above the threshold.
+};
+
+/// "unknown", "free", "occupied".
+[[nodiscard]] std::string_view to_string(VoxelState state) noexcept;
+
+/// One ray walked voxel by voxel (exact traversal) from its origin to its range or to the first
+/// occupied voxel, whichever comes first.
+struct RayCount {
+  int unknown = 0;        ///< Unknown voxels passed before the first occupied one.
+  int free = 0;           ///< Free voxels passed.
+  bool hit = false;       ///< The ray ended on an occupied voxel.
+  bool left_bounds = false;  ///< The ray left the map's (or the grid's) bounds before its range.
+};
+
+/// Integer voxel index of a world point: floor(p / res) per axis.
+[[nodiscard]] inline Eigen::Vector3i voxel_index(const Eigen::Vector3d& p_m, double resolution_m) noexcept {
+  return {static_cast<int>(std::floor(p_m.x() / resolution_m)), static_cast<int>(std::floor(p_m.y() / resolution_m)),
+          static_cast<int>(std::floor(p_m.z() / resolution_m))};
+}
+
+/// Centre of voxel `index` [m].
+[[nodiscard]] inline Eigen::Vector3d voxel_center(const Eigen::Vector3i& index, double resolution_m) noexcept {
+  return (index.cast<double>() + Eigen::Vector3d::Constant(0.5)) * resolution_m;
+}
+
+}  // namespace manhole::planning

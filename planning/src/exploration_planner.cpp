@@ -1,0 +1,416 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// FLANN (vertex neighbourhoods) and Boost.Graph (Dijkstra) stay in this file.
+#include <manhole/planning/exploration_planner.hpp>
+
+#include <boost/graph/adjacency_list.hpp>
+#include <boost/graph/dijkstra_shortest_paths.hpp>
+#include <flann/algorithms/dist.h>
+#include <flann/algorithms/kdtree_single_index.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <random>
+#include <sstream>
+
+namespace manhole::planning {
+
+namespace {
+
+std::string bad(const char* member, double value, const char* why) {
+  std::ostringstream s;
+  s << member << " = " << value << ": " << why;
+  return s.str();
+}
+
+bool positive(double v) { return std::isfinite(v) && v > 0.0; }
+
+double ms_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// Uniform in [0, 1) from the top 53 bits: the same numbers on every standard library (unlike
+// std::uniform_real_distribution, whose mapping is implementation-defined).
+double unit(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
+
+// Exact nearest and radius queries over the vertices: a FLANN kd-tree over the first `built_` ones,
+// rebuilt every `batch` additions, plus a linear scan of the few added since (FLANN 1.9's
+// KDTreeSingleIndex rebuilds on every addPoints).
+class VertexIndex {
+ public:
+  explicit VertexIndex(std::size_t capacity) { coords_.reserve(3 * capacity); }
+  void add(const Eigen::Vector3d& p) {
+    coords_.insert(coords_.end(), {p.x(), p.y(), p.z()});
+    if (size() - built_ >= batch) rebuild();
+  }
+  [[nodiscard]] std::size_t size() const noexcept { return coords_.size() / 3; }
+  [[nodiscard]] Eigen::Vector3d at(std::size_t i) const { return {coords_[3 * i], coords_[3 * i + 1], coords_[3 * i + 2]}; }
+
+  // Nearest vertex and its squared distance.
+  std::pair<std::size_t, double> nearest(const Eigen::Vector3d& q) {
+    std::size_t best = 0;
+    double best_d2 = std::numeric_limits<double>::infinity();
+    if (tree_) {
+      std::vector<std::vector<std::size_t>> idx;
+      std::vector<std::vector<double>> d2;
+      flann::Matrix<double> qm(const_cast<double*>(q.data()), 1, 3);
+      tree_->knnSearch(qm, idx, d2, 1, flann::SearchParams(-1, 0.0f, false));
+      if (!idx.empty() && !idx[0].empty()) {
+        best = idx[0][0];
+        best_d2 = d2[0][0];
+      }
+    }
+    for (std::size_t i = built_; i < size(); ++i) {
+      const double d = (at(i) - q).squaredNorm();
+      if (d < best_d2 || (d == best_d2 && i < best)) {
+        best = i;
+        best_d2 = d;
+      }
+    }
+    return {best, best_d2};
+  }
+  // Every vertex within r, ascending index.
+  std::vector<std::size_t> within(const Eigen::Vector3d& q, double r) {
+    std::vector<std::size_t> out;
+    if (tree_) {
+      std::vector<std::vector<std::size_t>> idx;
+      std::vector<std::vector<double>> d2;
+      flann::Matrix<double> qm(const_cast<double*>(q.data()), 1, 3);
+      tree_->radiusSearch(qm, idx, d2, static_cast<float>(r * r), flann::SearchParams(-1, 0.0f, false));
+      if (!idx.empty()) out = idx[0];
+    }
+    for (std::size_t i = built_; i < size(); ++i)
+      if ((at(i) - q).squaredNorm() <= r * r) out.push_back(i);
+    std::sort(out.begin(), out.end());
+    return out;
+  }
+
+ private:
+  static constexpr std::size_t batch = 32;
+  void rebuild() {
+    built_ = size();
+    flann::Matrix<double> data(coords_.data(), built_, 3);
+    tree_ = std::make_unique<flann::KDTreeSingleIndex<flann::L2_Simple<double>>>(
+        data, flann::KDTreeSingleIndexParams(/*leaf_max_size=*/8, /*reorder=*/true));
+    tree_->buildIndex();
+  }
+  std::vector<double> coords_;
+  std::size_t built_ = 0;
+  std::unique_ptr<flann::KDTreeSingleIndex<flann::L2_Simple<double>>> tree_;
+};
+
+// Liang-Barsky in 2-D: does the segment p→q meet the rectangle |u| ≤ hu, |v| ≤ hv?
+bool segment_meets_rect(const Eigen::Vector2d& p, const Eigen::Vector2d& q, double hu, double hv) {
+  double t0 = 0.0, t1 = 1.0;
+  const Eigen::Vector2d d = q - p;
+  const double lo[2] = {-hu, -hv}, hi[2] = {hu, hv};
+  for (int a = 0; a < 2; ++a) {
+    if (d[a] == 0.0) {
+      if (p[a] < lo[a] || p[a] > hi[a]) return false;
+      continue;
+    }
+    double ta = (lo[a] - p[a]) / d[a], tb = (hi[a] - p[a]) / d[a];
+    if (ta > tb) std::swap(ta, tb);
+    t0 = std::max(t0, ta);
+    t1 = std::min(t1, tb);
+    if (t0 > t1) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+std::string PlannerConfig::validate() const {
+  if (!local_box_half_m.allFinite() || (local_box_half_m.array() <= 0.0).any())
+    return "local_box_half_m: every half extent must be finite and > 0";
+  if (!std::isfinite(edge_min_m) || edge_min_m < 0.0) return bad("edge_min_m", edge_min_m, "must be finite and >= 0");
+  if (!positive(edge_max_m) || edge_max_m <= edge_min_m) return bad("edge_max_m", edge_max_m, "must be > edge_min_m");
+  if (!std::isfinite(rrg_radius_m) || rrg_radius_m < 0.0) return bad("rrg_radius_m", rrg_radius_m, "must be finite and >= 0");
+  if (max_vertices < 2 || max_vertices > 100000) return bad("max_vertices", max_vertices, "must be in [2, 100000]");
+  if (max_samples < 1 || max_samples > 10000000) return bad("max_samples", max_samples, "must be in [1, 1e7]");
+  if (!positive(robot_radius_m)) return bad("robot_radius_m", robot_radius_m, "must be finite and > 0");
+  if (!std::isfinite(safety_margin_m) || safety_margin_m < 0.0) return bad("safety_margin_m", safety_margin_m, "must be finite and >= 0");
+  if (!positive(gain_range_m)) return bad("gain_range_m", gain_range_m, "must be finite and > 0");
+  if (!positive(gain_azimuth_step_deg) || gain_azimuth_step_deg > 360.0)
+    return bad("gain_azimuth_step_deg", gain_azimuth_step_deg, "must be in (0, 360]");
+  if (!positive(gain_elevation_step_deg) || gain_elevation_step_deg > 180.0)
+    return bad("gain_elevation_step_deg", gain_elevation_step_deg, "must be in (0, 180]");
+  if (!std::isfinite(gain_elevation_half_fov_deg) || gain_elevation_half_fov_deg < 0.0 || gain_elevation_half_fov_deg > 90.0)
+    return bad("gain_elevation_half_fov_deg", gain_elevation_half_fov_deg, "must be in [0, 90]");
+  if (!std::isfinite(distance_decay_per_m) || distance_decay_per_m < 0.0)
+    return bad("distance_decay_per_m", distance_decay_per_m, "must be finite and >= 0");
+  if (!std::isfinite(frontier_unknown_fraction) || frontier_unknown_fraction <= 0.0 || frontier_unknown_fraction >= 1.0)
+    return bad("frontier_unknown_fraction", frontier_unknown_fraction, "must be in (0, 1)");
+  if (frontier_min_unknown < 0) return bad("frontier_min_unknown", frontier_min_unknown, "must be >= 0");
+  if (!positive(max_path_length_m)) return bad("max_path_length_m", max_path_length_m, "must be finite and > 0");
+  if (!std::isfinite(keep_out_margin_m) || keep_out_margin_m < 0.0)
+    return bad("keep_out_margin_m", keep_out_margin_m, "must be finite and >= 0");
+  return {};
+}
+
+struct ExplorationPlanner::Impl {
+  PlannerConfig config;
+  std::mt19937_64 rng;
+  std::vector<Eigen::Vector3d> rays;  // unit gain-ray directions
+
+  explicit Impl(const PlannerConfig& c) : config(c), rng(c.seed) {
+    const double deg = std::numbers::pi / 180.0;
+    const int n_az = std::max(1, static_cast<int>(std::floor(360.0 / c.gain_azimuth_step_deg + 1e-9)));
+    const int n_el = std::max(1, static_cast<int>(std::floor(2.0 * c.gain_elevation_half_fov_deg / c.gain_elevation_step_deg + 1e-9)) + 1);
+    for (int e = 0; e < n_el; ++e) {
+      const double el = n_el == 1 ? 0.0 : (-c.gain_elevation_half_fov_deg + 2.0 * c.gain_elevation_half_fov_deg * e / (n_el - 1)) * deg;
+      for (int a = 0; a < n_az; ++a) {
+        const double az = (360.0 * a / n_az) * deg;
+        rays.emplace_back(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
+      }
+    }
+  }
+  [[nodiscard]] double check_radius() const noexcept { return config.robot_radius_m + config.safety_margin_m; }
+
+  template <class View>
+  GraphVertex gain(const View& view, const Eigen::Vector3d& p, double voxel_volume) const {
+    GraphVertex v;
+    v.position_m = p;
+    int free = 0;
+    for (const auto& d : rays) {
+      const RayCount c = view.cast(p, d, config.gain_range_m);
+      v.unknown += c.unknown;
+      free += c.free;
+    }
+    const int seen = v.unknown + free;
+    v.unknown_fraction = seen > 0 ? static_cast<double>(v.unknown) / seen : 0.0;
+    v.gain = v.unknown * voxel_volume;
+    v.frontier = v.unknown_fraction >= config.frontier_unknown_fraction && v.unknown >= config.frontier_min_unknown;
+    return v;
+  }
+
+  bool keep_out_ok(const Eigen::Vector3d& a, const Eigen::Vector3d& b, std::span<const KeepOut> keep_out) const noexcept {
+    const double R = check_radius() + config.keep_out_margin_m;
+    for (const auto& k : keep_out) {
+      const Eigen::Vector3d n = k.normal.normalized();
+      const Eigen::Vector3d w = (k.width_axis - k.width_axis.dot(n) * n).normalized();
+      const Eigen::Vector3d h = n.cross(w);
+      if (!n.allFinite() || !w.allFinite()) continue;
+      const double sa = n.dot(a - k.center_m), sb = n.dot(b - k.center_m);
+      // The part of a→b within the slab |s| ≤ R.
+      double t0 = 0.0, t1 = 1.0;
+      if (sa == sb) {
+        if (std::abs(sa) > R) continue;
+      } else {
+        double ta = (-R - sa) / (sb - sa), tb = (R - sa) / (sb - sa);
+        if (ta > tb) std::swap(ta, tb);
+        t0 = std::max(0.0, ta);
+        t1 = std::min(1.0, tb);
+        if (t0 > t1) continue;
+      }
+      const Eigen::Vector3d p = a + (b - a) * t0 - k.center_m, q = a + (b - a) * t1 - k.center_m;
+      if (segment_meets_rect({p.dot(w), p.dot(h)}, {q.dot(w), q.dot(h)}, 0.5 * k.width_m + R, 0.5 * k.height_m + R))
+        return false;
+    }
+    return true;
+  }
+};
+
+ExplorationPlanner::ExplorationPlanner() : impl_(std::make_unique<Impl>(PlannerConfig{})) {}
+ExplorationPlanner::ExplorationPlanner(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+ExplorationPlanner::~ExplorationPlanner() = default;
+ExplorationPlanner::ExplorationPlanner(ExplorationPlanner&&) noexcept = default;
+ExplorationPlanner& ExplorationPlanner::operator=(ExplorationPlanner&&) noexcept = default;
+
+Result<ExplorationPlanner> ExplorationPlanner::create(PlannerConfig config) {
+  if (auto why = config.validate(); !why.empty())
+    return Result<ExplorationPlanner>::failure(Status::invalid_config, "planner: " + why);
+  return Result<ExplorationPlanner>::success(ExplorationPlanner(std::make_unique<Impl>(config)));
+}
+
+const PlannerConfig& ExplorationPlanner::config() const noexcept { return impl_->config; }
+double ExplorationPlanner::check_radius_m() const noexcept { return impl_->check_radius(); }
+
+GraphVertex ExplorationPlanner::gain_at(const VolumetricMap& map, const Eigen::Vector3d& p) const {
+  const double r = map.resolution_m();
+  return impl_->gain(map, p, r * r * r);
+}
+GraphVertex ExplorationPlanner::gain_at(const OccupancyGrid& grid, const Eigen::Vector3d& p) const {
+  const double r = grid.resolution_m();
+  return impl_->gain(grid, p, r * r * r);
+}
+
+bool ExplorationPlanner::clear_of_keep_out(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                                           std::span<const KeepOut> keep_out) const noexcept {
+  return impl_->keep_out_ok(a, b, keep_out);
+}
+
+Result<PlanResult> ExplorationPlanner::plan(const VolumetricMap& map, const RobotState& state,
+                                            std::span<const KeepOut> keep_out) {
+  using R = Result<PlanResult>;
+  const auto t_start = std::chrono::steady_clock::now();
+  Impl& m = *impl_;
+  const PlannerConfig& c = m.config;
+  if (!state.position_m.allFinite() || !std::isfinite(state.yaw_rad))
+    return R::failure(Status::invalid_argument, "planner: the robot state is not finite");
+  const Eigen::Vector3d start = state.position_m;
+  PlanResult out;
+
+  // 1. Dense snapshot of the local box (plus what the gain rays and spheres reach), clipped to the bounds.
+  const Eigen::AlignedBox3d bounds = map.bounds();
+  Eigen::AlignedBox3d sample_box(start - c.local_box_half_m, start + c.local_box_half_m);
+  sample_box = sample_box.intersection(bounds);
+  const double reach = c.gain_range_m + check_radius_m() + map.resolution_m();
+  Eigen::AlignedBox3d region(sample_box.min() - Eigen::Vector3d::Constant(reach), sample_box.max() + Eigen::Vector3d::Constant(reach));
+  auto t0 = std::chrono::steady_clock::now();
+  const OccupancyGrid grid = map.snapshot(region);
+  out.snapshot_ms = ms_since(t0);
+
+  // 2. The robot's vertex. If its checked sphere (radius + margin) is not free — it was pushed near a
+  // wall, or drift moved the map — the bare robot sphere is accepted for it and its first edges, so the
+  // robot can back away.
+  const double rc = check_radius_m();
+  double root_radius = rc;
+  if (!grid.sphere_free(start, rc)) {
+    if (!grid.sphere_free(start, c.robot_radius_m)) {
+      std::ostringstream s;
+      s << "planner: start not free: the robot sphere (r = " << c.robot_radius_m << " m) at (" << start.x() << ", "
+        << start.y() << ", " << start.z() << ") meets a voxel that is not free (centre voxel: "
+        << to_string(grid.state(start)) << ")";
+      return R::failure(Status::start_not_free, s.str());
+    }
+    root_radius = c.robot_radius_m;
+  }
+
+  // 3. Random geometric graph.
+  t0 = std::chrono::steady_clock::now();
+  using Graph = boost::adjacency_list<boost::vecS, boost::vecS, boost::undirectedS, boost::no_property,
+                                      boost::property<boost::edge_weight_t, double>>;
+  Graph g(1);
+  VertexIndex index(static_cast<std::size_t>(c.max_vertices));
+  index.add(start);
+  auto edge_ok = [&](std::size_t from, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+    const double r = from == 0 ? root_radius : rc;
+    return grid.segment_free(a, b, r);
+  };
+  const Eigen::Vector3d lo = sample_box.min(), span = sample_box.sizes();
+  for (int s = 0; s < c.max_samples && static_cast<int>(index.size()) < c.max_vertices; ++s) {
+    ++out.samples;
+    Eigen::Vector3d p(lo.x() + span.x() * unit(m.rng), lo.y() + span.y() * unit(m.rng), lo.z() + span.z() * unit(m.rng));
+    if (!grid.sphere_free(p, rc)) continue;
+    auto [near, d2] = index.nearest(p);
+    const Eigen::Vector3d q = index.at(near);
+    double d = std::sqrt(d2);
+    if (d > c.edge_max_m) {
+      p = q + (p - q) * (c.edge_max_m / d);
+      d = c.edge_max_m;
+      if (!grid.sphere_free(p, rc)) continue;
+    }
+    if (d < c.edge_min_m) continue;
+    if (!m.keep_out_ok(q, p, keep_out)) {
+      ++out.rejected_keep_out;
+      continue;
+    }
+    if (!edge_ok(near, q, p)) continue;
+    const std::size_t v = boost::add_vertex(g);
+    boost::add_edge(near, v, d, g);
+    // RRG: more edges to neighbours (not the one just joined).
+    for (std::size_t u : index.within(p, c.rrg_radius_m)) {
+      if (u == near) continue;
+      const Eigen::Vector3d w = index.at(u);
+      const double du = (w - p).norm();
+      if (du < c.edge_min_m || du > c.edge_max_m) continue;
+      if (!m.keep_out_ok(w, p, keep_out)) {
+        ++out.rejected_keep_out;
+        continue;
+      }
+      if (edge_ok(u, w, p)) boost::add_edge(u, v, du, g);
+    }
+    index.add(p);
+  }
+  out.graph_ms = ms_since(t0);
+  out.vertices = index.size();
+  out.edges = boost::num_edges(g);
+
+  // 4. Gains.
+  t0 = std::chrono::steady_clock::now();
+  const double res = map.resolution_m();
+  out.graph.reserve(index.size());
+  for (std::size_t i = 0; i < index.size(); ++i) out.graph.push_back(m.gain(grid, index.at(i), res * res * res));
+  out.gain_ms = ms_since(t0);
+  for (const auto& v : out.graph) {
+    out.max_unknown_fraction = std::max(out.max_unknown_fraction, v.unknown_fraction);
+    if (v.frontier) ++out.frontier_vertices;
+  }
+  auto edges = boost::edges(g);
+  for (auto it = edges.first; it != edges.second; ++it)
+    out.graph_edges.emplace_back(boost::source(*it, g), boost::target(*it, g));
+
+  // 5. Shortest paths and path gains.
+  t0 = std::chrono::steady_clock::now();
+  const std::size_t n = index.size();
+  std::vector<std::size_t> pred(n);
+  std::vector<double> dist(n, std::numeric_limits<double>::infinity());
+  boost::dijkstra_shortest_paths(g, 0, boost::predecessor_map(pred.data()).distance_map(dist.data()));
+  std::vector<std::size_t> order(n);
+  for (std::size_t i = 0; i < n; ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return dist[a] < dist[b]; });
+  for (std::size_t i : order) {
+    auto& v = out.graph[i];
+    v.distance_m = dist[i];
+    if (!std::isfinite(dist[i])) continue;
+    const double own = v.gain * std::exp(-c.distance_decay_per_m * dist[i]);
+    v.path_gain = (i == 0 ? 0.0 : out.graph[pred[i]].path_gain) + own;
+  }
+  out.search_ms = ms_since(t0);
+
+  std::ostringstream why;
+  if (out.frontier_vertices == 0) {
+    out.explored = true;
+    why << "exploration complete: no frontier among " << n << " vertices (max unknown fraction "
+        << out.max_unknown_fraction << " < " << c.frontier_unknown_fraction << " or fewer than " << c.frontier_min_unknown
+        << " unknown voxels)";
+    out.reason = why.str();
+    out.time_ms = ms_since(t_start);
+    return R::success(std::move(out));
+  }
+  if (n < 2) {
+    why << "planner: no vertex: none of " << out.samples << " samples in the local box was free and reachable";
+    return R::failure(Status::no_vertex, why.str());
+  }
+  std::size_t best = 0;
+  for (std::size_t i = 1; i < n; ++i)
+    if (std::isfinite(dist[i]) && out.graph[i].path_gain > out.graph[best].path_gain) best = i;
+  if (best == 0 || !(out.graph[best].path_gain > 0.0)) {
+    why << "planner: no path: " << out.frontier_vertices << " frontier vertices but no reachable vertex with positive gain";
+    return R::failure(Status::no_path, why.str());
+  }
+  out.best_path_gain = out.graph[best].path_gain;
+
+  // 6. The path to the best vertex, cut at max_path_length_m.
+  std::vector<Eigen::Vector3d> pts;
+  for (std::size_t v = best; v != 0; v = pred[v]) pts.push_back(index.at(v));
+  pts.push_back(start);
+  std::reverse(pts.begin(), pts.end());
+  double yaw = state.yaw_rad, length = 0.0;
+  out.path.push_back({start, yaw});
+  for (std::size_t i = 1; i < pts.size(); ++i) {
+    Eigen::Vector3d a = pts[i - 1], b = pts[i];
+    double seg = (b - a).norm();
+    bool cut = false;
+    if (length + seg > c.max_path_length_m) {
+      b = a + (b - a) * ((c.max_path_length_m - length) / seg);
+      seg = c.max_path_length_m - length;
+      cut = true;
+    }
+    if (std::hypot(b.x() - a.x(), b.y() - a.y()) > 1e-6) yaw = std::atan2(b.y() - a.y(), b.x() - a.x());
+    out.path.push_back({b, yaw});
+    length += seg;
+    if (cut) break;
+  }
+  out.path_length_m = length;
+  why << "best path gain " << out.best_path_gain << " to vertex " << best << " (" << out.frontier_vertices
+      << " frontier vertices of " << n << ", max unknown fraction " << out.max_unknown_fraction << ")";
+  out.reason = why.str();
+  out.time_ms = ms_since(t_start);
+  return R::success(std::move(out));
+}
+
+}  // namespace manhole::planning

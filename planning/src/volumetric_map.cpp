@@ -1,0 +1,469 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// OctoMap lives only here.
+#include <manhole/planning/volumetric_map.hpp>
+
+#include "voxel_queries.hpp"
+
+#include <octomap/OcTree.h>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <fstream>
+#include <sstream>
+
+namespace manhole::planning {
+
+std::string_view to_string(VoxelState state) noexcept {
+  switch (state) {
+    case VoxelState::unknown: return "unknown";
+    case VoxelState::free: return "free";
+    case VoxelState::occupied: return "occupied";
+  }
+  return "unknown";
+}
+
+std::string_view to_string(Insertion insertion) noexcept {
+  switch (insertion) {
+    case Insertion::batched: return "batched";
+    case Insertion::point_cloud: return "point_cloud";
+    case Insertion::point_cloud_discrete: return "point_cloud_discrete";
+  }
+  return "unknown";
+}
+
+namespace {
+
+std::string bad(const char* member, double value, const char* why) {
+  std::ostringstream s;
+  s << member << " = " << value << ": " << why;
+  return s.str();
+}
+
+}  // namespace
+
+std::string MapConfig::validate() const {
+  if (!std::isfinite(resolution_m) || resolution_m < 0.05 || resolution_m > 1.0)
+    return bad("resolution_m", resolution_m, "must be in [0.05, 1] m");
+  if (!std::isfinite(max_range_m) || max_range_m <= 0.0) return bad("max_range_m", max_range_m, "must be finite and > 0");
+  if (!std::isfinite(min_range_m) || min_range_m < 0.0 || min_range_m >= max_range_m)
+    return bad("min_range_m", min_range_m, "must be finite, >= 0 and < max_range_m");
+  if (!bounds_min_m.allFinite() || !bounds_max_m.allFinite()) return "bounds_min_m / bounds_max_m: must be finite";
+  for (int a = 0; a < 3; ++a)
+    if (!(bounds_max_m[a] - bounds_min_m[a] >= resolution_m))
+      return "bounds_max_m - bounds_min_m: every side must be at least one voxel";
+  // OctoMap's 16-bit keys reach ±32768 voxels from the origin.
+  if ((bounds_min_m.array().abs() > 30000.0 * resolution_m).any() ||
+      (bounds_max_m.array().abs() > 30000.0 * resolution_m).any())
+    return "bounds_min_m / bounds_max_m: beyond OctoMap's key range (30000 voxels from the origin)";
+  auto prob = [](double p) { return std::isfinite(p) && p > 0.0 && p < 1.0; };
+  if (!prob(probability_hit) || probability_hit <= 0.5) return bad("probability_hit", probability_hit, "must be in (0.5, 1)");
+  if (!prob(probability_miss) || probability_miss >= 0.5) return bad("probability_miss", probability_miss, "must be in (0, 0.5)");
+  if (!prob(clamping_min)) return bad("clamping_min", clamping_min, "must be in (0, 1)");
+  if (!prob(clamping_max) || clamping_max <= clamping_min) return bad("clamping_max", clamping_max, "must be in (clamping_min, 1)");
+  if (!prob(occupied_threshold) || occupied_threshold <= clamping_min || occupied_threshold >= clamping_max)
+    return bad("occupied_threshold", occupied_threshold, "must be in (clamping_min, clamping_max)");
+  if (insertion != Insertion::batched && insertion != Insertion::point_cloud && insertion != Insertion::point_cloud_discrete)
+    return "insertion: unknown value";
+  return {};
+}
+
+struct VolumetricMap::Impl {
+  MapConfig config;
+  octomap::OcTree tree;
+  Eigen::Vector3i lo, hi;  // inclusive voxel index range of the bounds
+  static constexpr int key_offset = 32768;  // OctoMap's tree_max_val for 16 levels
+
+  explicit Impl(const MapConfig& c) : config(c), tree(c.resolution_m) {
+    tree.setProbHit(c.probability_hit);
+    tree.setProbMiss(c.probability_miss);
+    tree.setClampingThresMin(c.clamping_min);
+    tree.setClampingThresMax(c.clamping_max);
+    tree.setOccupancyThres(c.occupied_threshold);
+    lo = voxel_index(c.bounds_min_m, c.resolution_m);
+    // The upper face belongs to the voxel below it.
+    hi = (c.bounds_max_m / c.resolution_m).array().ceil().cast<int>() - 1;
+    octomap::point3d bmin(static_cast<float>(c.bounds_min_m.x()), static_cast<float>(c.bounds_min_m.y()),
+                          static_cast<float>(c.bounds_min_m.z()));
+    octomap::point3d bmax(static_cast<float>(c.bounds_max_m.x()), static_cast<float>(c.bounds_max_m.y()),
+                          static_cast<float>(c.bounds_max_m.z()));
+    tree.setBBXMin(bmin);
+    tree.setBBXMax(bmax);
+  }
+
+  [[nodiscard]] bool in_bounds(const Eigen::Vector3i& i) const noexcept {
+    return (i.array() >= lo.array()).all() && (i.array() <= hi.array()).all();
+  }
+  static octomap::OcTreeKey key(const Eigen::Vector3i& i) noexcept {
+    return octomap::OcTreeKey(static_cast<octomap::key_type>(i.x() + key_offset),
+                              static_cast<octomap::key_type>(i.y() + key_offset),
+                              static_cast<octomap::key_type>(i.z() + key_offset));
+  }
+  static Eigen::Vector3i index(const octomap::OcTreeKey& k) noexcept {
+    return {static_cast<int>(k[0]) - key_offset, static_cast<int>(k[1]) - key_offset, static_cast<int>(k[2]) - key_offset};
+  }
+  [[nodiscard]] VoxelState lookup(const Eigen::Vector3i& i) const noexcept {
+    if (!in_bounds(i)) return VoxelState::unknown;
+    const octomap::OcTreeNode* n = tree.search(key(i));
+    if (n == nullptr) return VoxelState::unknown;
+    return tree.isNodeOccupied(n) ? VoxelState::occupied : VoxelState::free;
+  }
+  auto lookup_fn() const noexcept {
+    return [this](const Eigen::Vector3i& i) { return lookup(i); };
+  }
+};
+
+VolumetricMap::VolumetricMap() : impl_(std::make_unique<Impl>(MapConfig{})) {}
+VolumetricMap::VolumetricMap(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+VolumetricMap::~VolumetricMap() = default;
+VolumetricMap::VolumetricMap(VolumetricMap&&) noexcept = default;
+VolumetricMap& VolumetricMap::operator=(VolumetricMap&&) noexcept = default;
+
+Result<VolumetricMap> VolumetricMap::create(MapConfig config) {
+  if (auto why = config.validate(); !why.empty()) return Result<VolumetricMap>::failure(Status::invalid_config, "map: " + why);
+  return Result<VolumetricMap>::success(VolumetricMap(std::make_unique<Impl>(config)));
+}
+
+const MapConfig& VolumetricMap::config() const noexcept { return impl_->config; }
+double VolumetricMap::resolution_m() const noexcept { return impl_->config.resolution_m; }
+Eigen::AlignedBox3d VolumetricMap::bounds() const noexcept {
+  return {impl_->config.bounds_min_m, impl_->config.bounds_max_m};
+}
+void VolumetricMap::clear() { impl_->tree.clear(); }
+
+namespace {
+
+// Liang-Barsky: clips o→e to the box; false when the segment misses it. t0/t1 are the kept parameters.
+bool clip_to_box(const Eigen::Vector3d& o, const Eigen::Vector3d& e, const Eigen::Vector3d& bmin,
+                 const Eigen::Vector3d& bmax, double& t0, double& t1) {
+  t0 = 0.0;
+  t1 = 1.0;
+  const Eigen::Vector3d d = e - o;
+  for (int a = 0; a < 3; ++a) {
+    if (d[a] == 0.0) {
+      if (o[a] < bmin[a] || o[a] > bmax[a]) return false;
+      continue;
+    }
+    double ta = (bmin[a] - o[a]) / d[a];
+    double tb = (bmax[a] - o[a]) / d[a];
+    if (ta > tb) std::swap(ta, tb);
+    t0 = std::max(t0, ta);
+    t1 = std::min(t1, tb);
+    if (t0 > t1) return false;
+  }
+  return true;
+}
+
+std::uint64_t pack(const octomap::OcTreeKey& k) noexcept {
+  return static_cast<std::uint64_t>(k[0]) | (static_cast<std::uint64_t>(k[1]) << 16) | (static_cast<std::uint64_t>(k[2]) << 32);
+}
+octomap::OcTreeKey unpack(std::uint64_t v) noexcept {
+  return octomap::OcTreeKey(static_cast<octomap::key_type>(v & 0xffffu), static_cast<octomap::key_type>((v >> 16) & 0xffffu),
+                            static_cast<octomap::key_type>((v >> 32) & 0xffffu));
+}
+void sort_unique(std::vector<std::uint64_t>& v) {
+  std::sort(v.begin(), v.end());
+  v.erase(std::unique(v.begin(), v.end()), v.end());
+}
+
+}  // namespace
+
+Result<IntegrationStats> VolumetricMap::integrate_points(const Eigen::Vector3d& origin, std::span<const Eigen::Vector3d> points) {
+  using R = Result<IntegrationStats>;
+  if (!origin.allFinite()) return R::failure(Status::invalid_argument, "map: the ray origin is not finite");
+  Impl& m = *impl_;
+  const MapConfig& c = m.config;
+  IntegrationStats stats;
+  // Slightly inside the bounds so that a clipped end lands in a boundary voxel, not past it.
+  const Eigen::Vector3d eps = Eigen::Vector3d::Constant(1e-6 * c.resolution_m);
+  const Eigen::Vector3d bmin = c.bounds_min_m + eps, bmax = c.bounds_max_m - eps;
+
+  if (c.insertion != Insertion::batched) {
+    octomap::Pointcloud cloud;
+    cloud.reserve(points.size());
+    for (const auto& p : points) {
+      if (!p.allFinite()) continue;
+      ++stats.returns;
+      const double d = (p - origin).norm();
+      if (d < c.min_range_m) {
+        ++stats.too_close;
+        continue;
+      }
+      if (d > c.max_range_m || !m.in_bounds(voxel_index(p, c.resolution_m))) ++stats.beyond_range;
+      cloud.push_back(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()));
+    }
+    m.tree.useBBXLimit(true);
+    const octomap::point3d o(static_cast<float>(origin.x()), static_cast<float>(origin.y()), static_cast<float>(origin.z()));
+    m.tree.insertPointCloud(cloud, o, c.max_range_m, /*lazy_eval=*/false, c.insertion == Insertion::point_cloud_discrete);
+    m.tree.useBBXLimit(false);
+    stats.end_voxels = cloud.size();
+    return R::success(stats);
+  }
+
+  // batched: end voxels de-duplicated, then one key ray per distinct end voxel.
+  std::vector<std::uint64_t> occupied, free_ends, free_cells;
+  occupied.reserve(points.size());
+  const double res = c.resolution_m;
+  for (const auto& p : points) {
+    if (!p.allFinite()) continue;
+    ++stats.returns;
+    const double d = (p - origin).norm();
+    if (d < c.min_range_m) {
+      ++stats.too_close;
+      continue;
+    }
+    Eigen::Vector3d end = p;
+    bool free_only = false;
+    if (d > c.max_range_m) {
+      end = origin + (p - origin) * (c.max_range_m / d);
+      free_only = true;
+    }
+    double t0 = 0.0, t1 = 1.0;
+    if (!clip_to_box(origin, end, bmin, bmax, t0, t1)) {
+      ++stats.beyond_range;
+      continue;
+    }
+    if (t1 < 1.0) {
+      end = origin + (end - origin) * t1;
+      free_only = true;
+    }
+    const Eigen::Vector3i i = voxel_index(end, res);
+    if (!m.in_bounds(i)) continue;
+    if (free_only) {
+      ++stats.beyond_range;
+      free_ends.push_back(pack(Impl::key(i)));
+    } else {
+      occupied.push_back(pack(Impl::key(i)));
+    }
+  }
+  sort_unique(occupied);
+  sort_unique(free_ends);
+  stats.end_voxels = occupied.size() + free_ends.size();
+
+  const octomap::point3d o(static_cast<float>(origin.x()), static_cast<float>(origin.y()), static_cast<float>(origin.z()));
+  octomap::KeyRay ray;
+  auto trace = [&](std::uint64_t packed, bool include_end) {
+    const octomap::point3d e = m.tree.keyToCoord(unpack(packed));
+    if (m.tree.computeRayKeys(o, e, ray))
+      for (const auto& k : ray)
+        if (m.in_bounds(Impl::index(k))) free_cells.push_back(pack(k));
+    if (include_end) free_cells.push_back(packed);
+  };
+  free_cells.reserve(occupied.size() * 16);
+  for (auto k : occupied) trace(k, false);
+  for (auto k : free_ends) trace(k, true);
+  sort_unique(free_cells);
+  // Occupied wins over free within one frame (as OctoMap's computeUpdate): a grazing ray must not clear
+  // the wall voxel another ray ended in.
+  std::vector<std::uint64_t> free_only_cells;
+  free_only_cells.reserve(free_cells.size());
+  std::set_difference(free_cells.begin(), free_cells.end(), occupied.begin(), occupied.end(),
+                      std::back_inserter(free_only_cells));
+  for (auto k : free_only_cells) m.tree.updateNode(unpack(k), false, /*lazy_eval=*/true);
+  for (auto k : occupied) m.tree.updateNode(unpack(k), true, /*lazy_eval=*/true);
+  m.tree.updateInnerOccupancy();
+  stats.free_updates = free_only_cells.size();
+  stats.occupied_updates = occupied.size();
+  return R::success(stats);
+}
+
+Result<IntegrationStats> VolumetricMap::integrate(const sensor::Frame& frame) {
+  using R = Result<IntegrationStats>;
+  if (auto ok = sensor::check_frame(frame); !ok) return R::failure(Status::invalid_frame, "map: " + ok.message);
+  std::vector<Eigen::Vector3d> world;
+  world.reserve(frame.size());
+  for (std::size_t i = 0; i < frame.size(); ++i)
+    if (frame.valid[i] != 0) world.push_back(frame.pose * frame.xyz[i].cast<double>());
+  return integrate_points(frame.pose.translation(), world);
+}
+
+Result<std::size_t> VolumetricMap::set_free_sphere(const Eigen::Vector3d& c, double r) {
+  using R = Result<std::size_t>;
+  if (!c.allFinite() || !std::isfinite(r) || r < 0.0)
+    return R::failure(Status::invalid_argument, "map: set_free_sphere needs a finite centre and a radius >= 0");
+  Impl& m = *impl_;
+  const double res = m.config.resolution_m;
+  const Eigen::Vector3i lo = voxel_index(c - Eigen::Vector3d::Constant(r), res);
+  const Eigen::Vector3i hi = voxel_index(c + Eigen::Vector3d::Constant(r), res);
+  const float free_log = octomap::logodds(m.config.clamping_min);
+  std::size_t n = 0;
+  Eigen::Vector3i i;
+  for (i.z() = lo.z(); i.z() <= hi.z(); ++i.z())
+    for (i.y() = lo.y(); i.y() <= hi.y(); ++i.y())
+      for (i.x() = lo.x(); i.x() <= hi.x(); ++i.x())
+        if (m.in_bounds(i) && detail::distance2_to_voxel(c, i, res) <= r * r) {
+          m.tree.setNodeValue(Impl::key(i), free_log, /*lazy_eval=*/true);
+          ++n;
+        }
+  m.tree.updateInnerOccupancy();
+  return R::success(n);
+}
+
+VoxelState VolumetricMap::state(const Eigen::Vector3d& p) const noexcept {
+  if (!p.allFinite()) return VoxelState::unknown;
+  return impl_->lookup(voxel_index(p, impl_->config.resolution_m));
+}
+bool VolumetricMap::sphere_free(const Eigen::Vector3d& c, double r) const noexcept {
+  return detail::sphere_free(impl_->lookup_fn(), c, r, impl_->config.resolution_m);
+}
+bool VolumetricMap::box_free(const Eigen::Vector3d& c, const Eigen::Vector3d& h) const noexcept {
+  return detail::box_free(impl_->lookup_fn(), c, h, impl_->config.resolution_m);
+}
+bool VolumetricMap::segment_free(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double r) const noexcept {
+  return detail::segment_free(impl_->lookup_fn(), a, b, r, impl_->config.resolution_m);
+}
+RayCount VolumetricMap::cast(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double range) const noexcept {
+  return detail::cast(impl_->lookup_fn(), impl_->lo, impl_->hi, o, d, range, impl_->config.resolution_m);
+}
+
+namespace {
+
+// Visits every leaf meeting the index box [lo, hi] with its index range (pruned leaves cover several voxels).
+template <class F>
+void for_each_leaf(const octomap::OcTree& tree, const Eigen::Vector3i& lo, const Eigen::Vector3i& hi, double res, F&& f) {
+  if ((lo.array() > hi.array()).any()) return;
+  const octomap::OcTreeKey kmin(static_cast<octomap::key_type>(lo.x() + 32768), static_cast<octomap::key_type>(lo.y() + 32768),
+                                static_cast<octomap::key_type>(lo.z() + 32768));
+  const octomap::OcTreeKey kmax(static_cast<octomap::key_type>(hi.x() + 32768), static_cast<octomap::key_type>(hi.y() + 32768),
+                                static_cast<octomap::key_type>(hi.z() + 32768));
+  for (auto it = tree.begin_leafs_bbx(kmin, kmax), end = tree.end_leafs_bbx(); it != end; ++it) {
+    const double size = it.getSize();
+    const octomap::point3d c = it.getCoordinate();
+    const int n = std::max(1, static_cast<int>(std::lround(size / res)));
+    const Eigen::Vector3i first(static_cast<int>(std::lround((c.x() - 0.5 * size) / res)),
+                                static_cast<int>(std::lround((c.y() - 0.5 * size) / res)),
+                                static_cast<int>(std::lround((c.z() - 0.5 * size) / res)));
+    const Eigen::Vector3i a = first.cwiseMax(lo);
+    const Eigen::Vector3i b = (first + Eigen::Vector3i::Constant(n - 1)).cwiseMin(hi);
+    if ((a.array() > b.array()).any()) continue;
+    f(a, b, tree.isNodeOccupied(*it) ? VoxelState::occupied : VoxelState::free);
+  }
+}
+
+}  // namespace
+
+OccupancyGrid VolumetricMap::snapshot(const Eigen::AlignedBox3d& region) const {
+  const Impl& m = *impl_;
+  const double res = m.config.resolution_m;
+  if (region.isEmpty() || !region.min().allFinite() || !region.max().allFinite()) return {};
+  const Eigen::Vector3i lo = voxel_index(region.min(), res).cwiseMax(m.lo);
+  const Eigen::Vector3i hi = voxel_index(region.max(), res).cwiseMin(m.hi);
+  if ((lo.array() > hi.array()).any()) return {};
+  const Eigen::Vector3i dims = hi - lo + Eigen::Vector3i::Ones();
+  std::vector<VoxelState> states(static_cast<std::size_t>(dims.x()) * static_cast<std::size_t>(dims.y()) *
+                                     static_cast<std::size_t>(dims.z()),
+                                 VoxelState::unknown);
+  for_each_leaf(m.tree, lo, hi, res, [&](const Eigen::Vector3i& a, const Eigen::Vector3i& b, VoxelState s) {
+    for (int z = a.z(); z <= b.z(); ++z)
+      for (int y = a.y(); y <= b.y(); ++y)
+        for (int x = a.x(); x <= b.x(); ++x)
+          states[static_cast<std::size_t>(x - lo.x()) +
+                 static_cast<std::size_t>(dims.x()) *
+                     (static_cast<std::size_t>(y - lo.y()) + static_cast<std::size_t>(dims.y()) * static_cast<std::size_t>(z - lo.z()))] = s;
+  });
+  return OccupancyGrid(lo, dims, res, std::move(states));
+}
+
+MapStatistics VolumetricMap::statistics() const {
+  const Impl& m = *impl_;
+  const double res = m.config.resolution_m;
+  MapStatistics s;
+  for_each_leaf(m.tree, m.lo, m.hi, res, [&](const Eigen::Vector3i& a, const Eigen::Vector3i& b, VoxelState st) {
+    const Eigen::Vector3i n = b - a + Eigen::Vector3i::Ones();
+    const auto count = static_cast<std::size_t>(n.x()) * static_cast<std::size_t>(n.y()) * static_cast<std::size_t>(n.z());
+    (st == VoxelState::occupied ? s.occupied_voxels : s.free_voxels) += count;
+  });
+  const double v = res * res * res;
+  s.free_volume_m3 = static_cast<double>(s.free_voxels) * v;
+  s.occupied_volume_m3 = static_cast<double>(s.occupied_voxels) * v;
+  s.known_volume_m3 = s.free_volume_m3 + s.occupied_volume_m3;
+  s.memory_bytes = m.tree.memoryUsage();
+  return s;
+}
+
+std::vector<Eigen::Vector3d> VolumetricMap::occupied_centers() const {
+  const Impl& m = *impl_;
+  const double res = m.config.resolution_m;
+  std::vector<Eigen::Vector3i> idx;
+  for_each_leaf(m.tree, m.lo, m.hi, res, [&](const Eigen::Vector3i& a, const Eigen::Vector3i& b, VoxelState st) {
+    if (st != VoxelState::occupied) return;
+    for (int z = a.z(); z <= b.z(); ++z)
+      for (int y = a.y(); y <= b.y(); ++y)
+        for (int x = a.x(); x <= b.x(); ++x) idx.emplace_back(x, y, z);
+  });
+  std::sort(idx.begin(), idx.end(), [](const Eigen::Vector3i& p, const Eigen::Vector3i& q) {
+    return std::tie(p.z(), p.y(), p.x()) < std::tie(q.z(), q.y(), q.x());
+  });
+  std::vector<Eigen::Vector3d> out;
+  out.reserve(idx.size());
+  for (const auto& i : idx) out.push_back(voxel_center(i, res));
+  return out;
+}
+
+Result<bool> VolumetricMap::write_bt(const std::string& path) const {
+  std::ofstream f(path, std::ios::binary);
+  if (!f || !impl_->tree.writeBinaryConst(f) || !f.flush())
+    return Result<bool>::failure(Status::io_error, "map: cannot write " + path);
+  return Result<bool>::success(true);
+}
+
+Result<bool> VolumetricMap::write_occupied_ply(const std::string& path) const {
+  const auto pts = occupied_centers();
+  std::ofstream f(path);
+  if (!f) return Result<bool>::failure(Status::io_error, "map: cannot write " + path);
+  f << "ply\nformat ascii 1.0\ncomment manhole occupied voxel centres, resolution " << resolution_m()
+    << " m\nelement vertex " << pts.size() << "\nproperty float x\nproperty float y\nproperty float z\nend_header\n";
+  for (const auto& p : pts) f << static_cast<float>(p.x()) << ' ' << static_cast<float>(p.y()) << ' ' << static_cast<float>(p.z()) << '\n';
+  if (!f.flush()) return Result<bool>::failure(Status::io_error, "map: error writing " + path);
+  return Result<bool>::success(true);
+}
+
+Result<bool> VolumetricMap::write_top_down_png(const std::string& path, double z_min, double z_max,
+                                               std::span<const Eigen::Vector3d> path_xy,
+                                               std::span<const Eigen::Vector3d> marks_xy, int scale) const {
+  if (!std::isfinite(z_min) || !std::isfinite(z_max) || z_max < z_min || scale < 1 || scale > 16)
+    return Result<bool>::failure(Status::invalid_argument, "map: top-down PNG needs z_min <= z_max and scale in 1..16");
+  const Impl& m = *impl_;
+  const double res = m.config.resolution_m;
+  Eigen::Vector3d lo = m.config.bounds_min_m, hi = m.config.bounds_max_m;
+  lo.z() = std::max(lo.z(), z_min);
+  hi.z() = std::min(hi.z(), z_max);
+  if (hi.z() < lo.z()) return Result<bool>::failure(Status::invalid_argument, "map: the z slab misses the bounds");
+  const OccupancyGrid g = snapshot(Eigen::AlignedBox3d(lo, hi));
+  const int nx = g.dims().x(), ny = g.dims().y();
+  if (nx * scale > 16384 || ny * scale > 16384)
+    return Result<bool>::failure(Status::invalid_argument, "map: top-down PNG larger than 16384 pixels; lower scale");
+  cv::Mat img(ny * scale, nx * scale, CV_8UC3, cv::Scalar(128, 128, 128));
+  for (int y = 0; y < ny; ++y)
+    for (int x = 0; x < nx; ++x) {
+      bool occ = false, fr = false;
+      for (int z = 0; z < g.dims().z(); ++z) {
+        const VoxelState s = g.state_at(g.first() + Eigen::Vector3i(x, y, z));
+        occ = occ || s == VoxelState::occupied;
+        fr = fr || s == VoxelState::free;
+      }
+      const cv::Scalar colour = occ ? cv::Scalar(40, 40, 40) : (fr ? cv::Scalar(255, 255, 255) : cv::Scalar(128, 128, 128));
+      cv::rectangle(img, cv::Rect(x * scale, (ny - 1 - y) * scale, scale, scale), colour, cv::FILLED);
+    }
+  const double x0 = g.first().x() * res, y0 = g.first().y() * res;
+  auto px = [&](const Eigen::Vector3d& p) {
+    return cv::Point(static_cast<int>(std::lround((p.x() - x0) / res * scale)),
+                     static_cast<int>(std::lround(ny * scale - (p.y() - y0) / res * scale)));
+  };
+  for (std::size_t i = 1; i < path_xy.size(); ++i)
+    if (path_xy[i - 1].allFinite() && path_xy[i].allFinite())
+      cv::line(img, px(path_xy[i - 1]), px(path_xy[i]), cv::Scalar(0, 0, 220), std::max(1, scale / 3), cv::LINE_AA);
+  for (const auto& p : marks_xy)
+    if (p.allFinite()) cv::circle(img, px(p), std::max(2, scale), cv::Scalar(220, 80, 0), cv::FILLED, cv::LINE_AA);
+  try {
+    if (!cv::imwrite(path, img)) return Result<bool>::failure(Status::io_error, "map: cannot write " + path);
+  } catch (const cv::Exception& e) {
+    return Result<bool>::failure(Status::io_error, "map: cannot write " + path + ": " + e.what());
+  }
+  return Result<bool>::success(true);
+}
+
+}  // namespace manhole::planning

@@ -1,0 +1,127 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+// The map queries, written once for both views (octree and dense grid): `Lookup` maps a world voxel
+// index to its VoxelState; [lo, hi] (inclusive) is the index range outside which nothing is mapped.
+#include <manhole/planning/voxel.hpp>
+
+#include <Eigen/Core>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace manhole::planning::detail {
+
+inline bool finite(const Eigen::Vector3d& v) noexcept { return v.allFinite(); }
+
+/// Squared distance from p to the cube of voxel `index`.
+inline double distance2_to_voxel(const Eigen::Vector3d& p, const Eigen::Vector3i& index, double res) noexcept {
+  double d2 = 0.0;
+  for (int a = 0; a < 3; ++a) {
+    const double lo = index[a] * res;
+    const double hi = lo + res;
+    const double e = p[a] < lo ? lo - p[a] : (p[a] > hi ? p[a] - hi : 0.0);
+    d2 += e * e;
+  }
+  return d2;
+}
+
+template <class Lookup>
+bool sphere_free(const Lookup& lookup, const Eigen::Vector3d& c, double r, double res) noexcept {
+  if (!finite(c) || !std::isfinite(r) || r < 0.0) return false;
+  const Eigen::Vector3i lo = voxel_index(c - Eigen::Vector3d::Constant(r), res);
+  const Eigen::Vector3i hi = voxel_index(c + Eigen::Vector3d::Constant(r), res);
+  const double r2 = r * r;
+  Eigen::Vector3i i;
+  for (i.z() = lo.z(); i.z() <= hi.z(); ++i.z())
+    for (i.y() = lo.y(); i.y() <= hi.y(); ++i.y())
+      for (i.x() = lo.x(); i.x() <= hi.x(); ++i.x())
+        if (distance2_to_voxel(c, i, res) <= r2 && lookup(i) != VoxelState::free) return false;
+  return true;
+}
+
+template <class Lookup>
+bool box_free(const Lookup& lookup, const Eigen::Vector3d& c, const Eigen::Vector3d& half, double res) noexcept {
+  if (!finite(c) || !finite(half) || (half.array() < 0.0).any()) return false;
+  const Eigen::Vector3i lo = voxel_index(c - half, res);
+  const Eigen::Vector3i hi = voxel_index(c + half, res);
+  Eigen::Vector3i i;
+  for (i.z() = lo.z(); i.z() <= hi.z(); ++i.z())
+    for (i.y() = lo.y(); i.y() <= hi.y(); ++i.y())
+      for (i.x() = lo.x(); i.x() <= hi.x(); ++i.x())
+        if (lookup(i) != VoxelState::free) return false;
+  return true;
+}
+
+// Spheres every s = res/2 along a→b with radius sqrt(r² + (s/2)²): any point within r of the segment
+// is within that radius of its nearest sample, so the union of the spheres covers the swept capsule.
+template <class Lookup>
+bool segment_free(const Lookup& lookup, const Eigen::Vector3d& a, const Eigen::Vector3d& b, double r,
+                  double res) noexcept {
+  if (!finite(a) || !finite(b) || !std::isfinite(r) || r < 0.0) return false;
+  const double length = (b - a).norm();
+  const double step = 0.5 * res;
+  const int n = std::max(1, static_cast<int>(std::ceil(length / step)));
+  const double s = length / n;
+  const double r_cover = std::sqrt(r * r + 0.25 * s * s);
+  // Ends first: most refused edges fail there or near.
+  if (!sphere_free(lookup, a, r, res) || !sphere_free(lookup, b, r, res)) return false;
+  for (int k = 1; k <= n; ++k) {
+    // Sample at the middle of each step: together with the ends every point of the segment is within
+    // s/2 of a sample.
+    const Eigen::Vector3d p = a + (b - a) * ((k - 0.5) / n);
+    if (!sphere_free(lookup, p, r_cover, res)) return false;
+  }
+  return true;
+}
+
+// Exact voxel traversal (Amanatides & Woo) of origin + t·dir, t ∈ [0, range] with dir normalised.
+template <class Lookup>
+RayCount cast(const Lookup& lookup, const Eigen::Vector3i& lo, const Eigen::Vector3i& hi, const Eigen::Vector3d& origin,
+              const Eigen::Vector3d& direction, double range, double res) noexcept {
+  RayCount out;
+  const double norm = direction.norm();
+  if (!finite(origin) || !finite(direction) || !(norm > 0.0) || !std::isfinite(range) || range < 0.0) return out;
+  const Eigen::Vector3d d = direction / norm;
+  Eigen::Vector3i i = voxel_index(origin, res);
+  Eigen::Vector3i step;
+  Eigen::Vector3d t_max, t_delta;
+  const double inf = std::numeric_limits<double>::infinity();
+  for (int a = 0; a < 3; ++a) {
+    if (d[a] > 0.0) {
+      step[a] = 1;
+      t_max[a] = ((i[a] + 1) * res - origin[a]) / d[a];
+      t_delta[a] = res / d[a];
+    } else if (d[a] < 0.0) {
+      step[a] = -1;
+      t_max[a] = (i[a] * res - origin[a]) / d[a];
+      t_delta[a] = -res / d[a];
+    } else {
+      step[a] = 0;
+      t_max[a] = inf;
+      t_delta[a] = inf;
+    }
+  }
+  double t = 0.0;
+  while (t <= range) {
+    if ((i.array() < lo.array()).any() || (i.array() > hi.array()).any()) {
+      out.left_bounds = true;
+      return out;
+    }
+    const VoxelState s = lookup(i);
+    if (s == VoxelState::occupied) {
+      out.hit = true;
+      return out;
+    }
+    if (s == VoxelState::free) ++out.free; else ++out.unknown;
+    int a = 0;
+    if (t_max[1] < t_max[a]) a = 1;
+    if (t_max[2] < t_max[a]) a = 2;
+    t = t_max[a];
+    t_max[a] += t_delta[a];
+    i[a] += step[a];
+  }
+  return out;
+}
+
+}  // namespace manhole::planning::detail

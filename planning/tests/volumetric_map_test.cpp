@@ -1,0 +1,295 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include <manhole/planning/exploration_planner.hpp>
+#include <manhole/planning/volumetric_map.hpp>
+#include <manhole/sensor/ouster.hpp>
+#include <manhole/sim/simulator.hpp>
+
+#include "test_scenes.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <set>
+
+namespace mp = manhole::planning;
+using manhole::planning::test::box_scan;
+using Eigen::Vector3d;
+
+namespace {
+
+mp::VolumetricMap make_map(mp::MapConfig c = {}) {
+  auto m = mp::VolumetricMap::create(c);
+  EXPECT_TRUE(m.ok()) << m.message;
+  return std::move(m.value);
+}
+
+std::string shared_dir() {
+  const char* env = std::getenv("MANHOLE_SHARED_DIR");
+  return env != nullptr ? env : "../shared";
+}
+
+std::filesystem::path temp_dir() {
+  auto p = std::filesystem::temp_directory_path() / ("manhole_planning_test_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(p);
+  return p;
+}
+
+}  // namespace
+
+TEST(MapConfig, ValidateNamesTheMember) {
+  mp::MapConfig c;
+  EXPECT_EQ(c.validate(), "");
+  c.resolution_m = 0.01;
+  EXPECT_NE(c.validate().find("resolution_m"), std::string::npos);
+  c = {};
+  c.max_range_m = std::nan("");
+  EXPECT_NE(c.validate().find("max_range_m"), std::string::npos);
+  c = {};
+  c.bounds_max_m.x() = c.bounds_min_m.x();
+  EXPECT_NE(c.validate().find("bounds"), std::string::npos);
+  c = {};
+  c.probability_miss = 0.6;
+  EXPECT_NE(c.validate().find("probability_miss"), std::string::npos);
+  auto m = mp::VolumetricMap::create(c);
+  EXPECT_EQ(m.status, mp::Status::invalid_config);
+  EXPECT_NE(m.message.find("probability_miss"), std::string::npos);
+  c = {};
+  c.resolution_m = 0.05;
+  EXPECT_EQ(c.validate(), "");  // the finest resolution
+}
+
+TEST(VolumetricMap, StatesAfterOneWall) {
+  for (auto mode : {mp::Insertion::batched, mp::Insertion::point_cloud, mp::Insertion::point_cloud_discrete}) {
+    SCOPED_TRACE(std::string(mp::to_string(mode)));
+    mp::MapConfig c;
+    c.insertion = mode;
+    auto map = make_map(c);
+    const Vector3d o(0.1, 0.1, 0.1);
+    std::vector<Vector3d> wall;
+    for (double y = -1.0; y <= 1.0; y += 0.02)
+      for (double z = -1.0; z <= 1.0; z += 0.02) wall.emplace_back(2.05, y, z);
+    auto st = map.integrate_points(o, wall);
+    ASSERT_TRUE(st.ok()) << st.message;
+    EXPECT_EQ(st.value.returns, wall.size());
+    EXPECT_EQ(map.state({2.05, 0.1, 0.1}), mp::VoxelState::occupied);
+    EXPECT_EQ(map.state({1.0, 0.1, 0.1}), mp::VoxelState::free);
+    EXPECT_EQ(map.state({0.5, 0.3, 0.1}), mp::VoxelState::free);
+    EXPECT_EQ(map.state({2.5, 0.1, 0.1}), mp::VoxelState::unknown);  // behind the wall
+    EXPECT_EQ(map.state({-1.0, 0.1, 0.1}), mp::VoxelState::unknown);  // never looked at
+    const auto s = map.statistics();
+    EXPECT_GT(s.occupied_voxels, 90u);
+    EXPECT_GT(s.free_voxels, s.occupied_voxels);
+    EXPECT_NEAR(s.known_volume_m3, static_cast<double>(s.free_voxels + s.occupied_voxels) * 0.008, 1e-9);
+  }
+}
+
+TEST(VolumetricMap, RangeLimits) {
+  auto map = make_map();
+  const Vector3d o(0.1, 0.1, 0.1);
+  std::vector<Vector3d> pts = {{8.1, 0.1, 0.1}, {0.1, 0.3, 0.1}};  // past max range; closer than min range
+  auto st = map.integrate_points(o, pts);
+  ASSERT_TRUE(st.ok());
+  EXPECT_EQ(st.value.too_close, 1u);
+  EXPECT_EQ(st.value.beyond_range, 1u);
+  EXPECT_EQ(st.value.occupied_updates, 0u);
+  EXPECT_EQ(map.state({4.5, 0.1, 0.1}), mp::VoxelState::free);     // free up to 5 m
+  EXPECT_EQ(map.state({6.0, 0.1, 0.1}), mp::VoxelState::unknown);  // past it
+  EXPECT_EQ(map.state({8.1, 0.1, 0.1}), mp::VoxelState::unknown);
+  EXPECT_EQ(map.state({0.1, 0.3, 0.1}), mp::VoxelState::unknown);  // the robot's own return
+}
+
+TEST(VolumetricMap, BoundsClipRays) {
+  mp::MapConfig c;
+  c.bounds_min_m = {-1, -1, -1};
+  c.bounds_max_m = {1, 1, 1};
+  auto map = make_map(c);
+  std::vector<Vector3d> pts = {{3.0, 0.1, 0.1}};
+  auto st = map.integrate_points({0.1, 0.1, 0.1}, pts);
+  ASSERT_TRUE(st.ok());
+  EXPECT_EQ(st.value.occupied_updates, 0u);
+  EXPECT_EQ(map.state({0.9, 0.1, 0.1}), mp::VoxelState::free);
+  EXPECT_EQ(map.state({1.1, 0.1, 0.1}), mp::VoxelState::unknown);
+  EXPECT_EQ(map.state({3.0, 0.1, 0.1}), mp::VoxelState::unknown);
+  EXPECT_EQ(map.statistics().occupied_voxels, 0u);
+}
+
+TEST(VolumetricMap, UnknownIsNotFree) {
+  auto map = make_map();
+  const Vector3d p(1.0, 1.0, 1.0);
+  EXPECT_FALSE(map.sphere_free(p, 0.19));
+  EXPECT_FALSE(map.box_free(p, Vector3d::Constant(0.1)));
+  EXPECT_FALSE(map.segment_free(p, p + Vector3d::UnitX(), 0.19));
+  auto n = map.set_free_sphere(p, 0.6);
+  ASSERT_TRUE(n.ok());
+  EXPECT_GT(n.value, 27u);
+  EXPECT_TRUE(map.sphere_free(p, 0.19));
+  EXPECT_TRUE(map.box_free(p, Vector3d::Constant(0.1)));
+  EXPECT_FALSE(map.sphere_free(p, 0.7));  // reaches unknown voxels
+  EXPECT_FALSE(map.sphere_free(p, -1.0));
+  EXPECT_FALSE(map.sphere_free({std::nan(""), 0, 0}, 0.1));
+  EXPECT_EQ(map.set_free_sphere({std::nan(""), 0, 0}, 0.1).status, mp::Status::invalid_argument);
+}
+
+TEST(VolumetricMap, SegmentThroughAnOccupiedVoxelIsRefused) {
+  auto map = make_map();
+  const Eigen::AlignedBox3d room(Vector3d(0, 0, 0), Vector3d(3, 3, 2.5));
+  ASSERT_TRUE(map.integrate_points({1.5, 1.5, 1.25}, box_scan({1.5, 1.5, 1.25}, room)).ok());
+  EXPECT_TRUE(map.segment_free({1.0, 1.0, 1.0}, {2.0, 2.0, 1.5}, 0.19));
+  // An obstacle return in the middle of the room.
+  std::vector<Vector3d> pt = {{1.5, 1.1, 1.25}};
+  ASSERT_TRUE(map.integrate_points({1.5, 0.5, 1.25}, pt).ok());
+  ASSERT_EQ(map.state({1.5, 1.1, 1.25}), mp::VoxelState::occupied);
+  EXPECT_FALSE(map.segment_free({1.0, 1.1, 1.25}, {2.0, 1.1, 1.25}, 0.0));
+  EXPECT_FALSE(map.segment_free({1.0, 1.35, 1.25}, {2.0, 1.35, 1.25}, 0.19));  // 0.15 m from its voxel
+  EXPECT_TRUE(map.segment_free({1.0, 1.45, 1.25}, {2.0, 1.45, 1.25}, 0.19));   // 0.25 m from it
+  EXPECT_TRUE(map.segment_free({1.0, 1.9, 1.25}, {2.0, 1.9, 1.25}, 0.19));     // 0.5 m away
+}
+
+TEST(VolumetricMap, RayCastCountsUnknownUntilTheFirstOccupiedVoxel) {
+  auto map = make_map();
+  std::vector<Vector3d> wall;
+  for (double y = -0.5; y <= 0.5; y += 0.05)
+    for (double z = -0.5; z <= 0.5; z += 0.05) wall.emplace_back(1.05, y, z);
+  ASSERT_TRUE(map.integrate_points({0.1, 0.1, 0.1}, wall).ok());
+  const auto along = map.cast({0.1, 0.1, 0.1}, Vector3d::UnitX(), 3.0);
+  EXPECT_TRUE(along.hit);
+  EXPECT_EQ(along.unknown, 0);
+  EXPECT_GE(along.free, 4);
+  const auto away = map.cast({0.1, 0.1, 0.1}, -Vector3d::UnitX(), 1.0);
+  EXPECT_FALSE(away.hit);
+  EXPECT_GE(away.unknown, 5);
+  EXPECT_LE(away.unknown, 6);
+}
+
+TEST(VolumetricMap, SnapshotAgreesWithTheOctree) {
+  auto map = make_map();
+  const Eigen::AlignedBox3d room(Vector3d(0, 0, 0), Vector3d(3, 3.6, 2.5));
+  ASSERT_TRUE(map.integrate_points({1.0, 1.8, 1.2}, box_scan({1.0, 1.8, 1.2}, room)).ok());
+  const Eigen::AlignedBox3d region(Vector3d(-0.5, -0.5, -0.5), Vector3d(3.5, 4.0, 3.0));
+  const auto grid = map.snapshot(region);
+  ASSERT_GT(grid.dims().prod(), 0);
+  int differ = 0, occupied = 0;
+  for (int z = 0; z < grid.dims().z(); ++z)
+    for (int y = 0; y < grid.dims().y(); ++y)
+      for (int x = 0; x < grid.dims().x(); ++x) {
+        const Eigen::Vector3i i = grid.first() + Eigen::Vector3i(x, y, z);
+        const Vector3d c = mp::voxel_center(i, grid.resolution_m());
+        differ += grid.state_at(i) != map.state(c);
+        occupied += grid.state_at(i) == mp::VoxelState::occupied;
+      }
+  EXPECT_EQ(differ, 0);
+  EXPECT_GT(occupied, 500);
+  for (const Vector3d& p : {Vector3d(1.0, 1.8, 1.2), Vector3d(2.5, 0.4, 2.1)}) {
+    EXPECT_EQ(grid.sphere_free(p, 0.19), map.sphere_free(p, 0.19));
+    EXPECT_EQ(grid.segment_free(p, Vector3d(1.5, 2.0, 1.0), 0.19), map.segment_free(p, Vector3d(1.5, 2.0, 1.0), 0.19));
+  }
+  const auto a = grid.cast({1.0, 1.8, 1.2}, Vector3d(1, 0.3, 0.1), 3.5), b = map.cast({1.0, 1.8, 1.2}, Vector3d(1, 0.3, 0.1), 3.5);
+  EXPECT_EQ(a.unknown, b.unknown);
+  EXPECT_EQ(a.free, b.free);
+  EXPECT_EQ(a.hit, b.hit);
+}
+
+TEST(VolumetricMap, IntegratesARealCalibrationFrame) {
+  auto scenario = manhole::sim::load_scenario("builtin:single-manhole");
+  ASSERT_TRUE(scenario.ok()) << scenario.message;
+  auto world = manhole::sim::World::make(scenario.value);
+  ASSERT_TRUE(world.ok());
+  auto sim = manhole::sim::Simulator::create(std::make_shared<const manhole::sim::World>(std::move(world.value)));
+  ASSERT_TRUE(sim.ok()) << sim.message;
+  auto meta = manhole::sensor::load_ouster_metadata(shared_dir() + "/sensors/os0-64-rmf-owl.json");
+  ASSERT_TRUE(meta.ok()) << meta.message;
+  auto geometry = manhole::sensor::make_geometry(meta.value);
+  ASSERT_TRUE(geometry.ok()) << geometry.message;
+  const Eigen::Isometry3d pose = sim.value.world().start_pose();
+  auto frame = sim.value.simulate(geometry.value, pose, {});
+  ASSERT_TRUE(frame.ok()) << frame.message;
+  std::set<std::tuple<int, int, int>> occupied[3];
+  int k = 0;
+  for (auto mode : {mp::Insertion::batched, mp::Insertion::point_cloud, mp::Insertion::point_cloud_discrete}) {
+    mp::MapConfig c;
+    c.insertion = mode;
+    auto map = make_map(c);
+    auto st = map.integrate(frame.value);
+    ASSERT_TRUE(st.ok()) << st.message;
+    EXPECT_GT(st.value.returns, 20000u);
+    // The wall with the manhole 2 m ahead (x = 4, inner surface 3.995) is occupied, the air between free.
+    EXPECT_EQ(map.state({3.99, 1.0, 1.2}), mp::VoxelState::occupied);
+    EXPECT_EQ(map.state({3.0, 1.0, 1.2}), mp::VoxelState::free);
+    for (const auto& p : map.occupied_centers()) {
+      const Eigen::Vector3i i = mp::voxel_index(p, 0.2);
+      occupied[k].insert({i.x(), i.y(), i.z()});
+    }
+    ++k;
+  }
+  // The three insertions agree on what is occupied (the batched one traces to voxel centres).
+  for (int j = 1; j < 3; ++j) {
+    std::size_t common = 0;
+    for (const auto& v : occupied[0]) common += occupied[j].count(v);
+    EXPECT_GT(static_cast<double>(common), 0.97 * static_cast<double>(occupied[0].size())) << j;
+  }
+}
+
+TEST(VolumetricMap, RefusesABadFrame) {
+  auto map = make_map();
+  manhole::sensor::Frame f;
+  f.rows = 2;
+  f.cols = 2;
+  f.range_m.assign(3, 1.0f);  // wrong size
+  auto st = map.integrate(f);
+  EXPECT_EQ(st.status, mp::Status::invalid_frame);
+  EXPECT_FALSE(st.message.empty());
+  EXPECT_EQ(map.integrate_points({std::nan(""), 0, 0}, {}).status, mp::Status::invalid_argument);
+  // Non-finite returns are skipped, not integrated.
+  std::vector<Vector3d> pts = {{std::nan(""), 0, 0}, {1.05, 0.05, 0.05}};
+  auto ok = map.integrate_points({0.05, 0.05, 0.05}, pts);
+  ASSERT_TRUE(ok.ok());
+  EXPECT_EQ(ok.value.returns, 1u);
+}
+
+TEST(VolumetricMap, WritesBtPlyAndPng) {
+  auto map = make_map();
+  const Eigen::AlignedBox3d room(Vector3d(0, 0, 0), Vector3d(3, 3, 2.5));
+  ASSERT_TRUE(map.integrate_points({1.5, 1.5, 1.2}, box_scan({1.5, 1.5, 1.2}, room)).ok());
+  const auto dir = temp_dir();
+  ASSERT_TRUE(map.write_bt((dir / "m.bt").string()).ok());
+  ASSERT_TRUE(map.write_occupied_ply((dir / "m.ply").string()).ok());
+  std::vector<Vector3d> path = {{1.5, 1.5, 1.2}, {2.0, 1.0, 1.2}};
+  ASSERT_TRUE(map.write_top_down_png((dir / "m.png").string(), 0.0, 2.5, path, path).ok());
+  std::ifstream bt(dir / "m.bt", std::ios::binary);
+  std::string head(30, '\0');
+  bt.read(head.data(), 30);
+  EXPECT_EQ(head.rfind("# Octomap OcTree binary file", 0), 0u);
+  std::ifstream ply(dir / "m.ply");
+  std::string line;
+  std::getline(ply, line);
+  EXPECT_EQ(line, "ply");
+  std::size_t vertices = 0;
+  while (std::getline(ply, line))
+    if (line.rfind("element vertex ", 0) == 0) vertices = std::stoul(line.substr(15));
+  EXPECT_EQ(vertices, map.occupied_centers().size());
+  EXPECT_GT(std::filesystem::file_size(dir / "m.png"), 100u);
+  EXPECT_EQ(map.write_bt("/nonexistent-dir/m.bt").status, mp::Status::io_error);
+  EXPECT_EQ(map.write_occupied_ply("/nonexistent-dir/m.ply").status, mp::Status::io_error);
+  EXPECT_EQ(map.write_top_down_png("/nonexistent-dir/m.png", 0, 1).status, mp::Status::io_error);
+  EXPECT_EQ(map.write_top_down_png((dir / "x.png").string(), 2, 1).status, mp::Status::invalid_argument);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(VolumetricMap, GainFallsAsTheMapFills) {
+  auto map = make_map();
+  auto planner = mp::ExplorationPlanner::create();
+  ASSERT_TRUE(planner.ok());
+  const Eigen::AlignedBox3d room(Vector3d(0, 0, 0), Vector3d(3, 3.6, 2.5));
+  const Vector3d p(1.5, 1.8, 1.2);
+  const auto g0 = planner.value.gain_at(map, p);
+  ASSERT_TRUE(map.integrate_points({0.8, 0.8, 1.0}, box_scan({0.8, 0.8, 1.0}, room, 90, 30, 45)).ok());
+  const auto g1 = planner.value.gain_at(map, p);
+  ASSERT_TRUE(map.integrate_points({2.2, 2.8, 1.4}, box_scan({2.2, 2.8, 1.4}, room, 360, 90, 45)).ok());
+  const auto g2 = planner.value.gain_at(map, p);
+  EXPECT_GT(g0.gain, g1.gain);
+  EXPECT_GT(g1.gain, g2.gain);
+  EXPECT_NEAR(g0.unknown_fraction, 1.0, 1e-12);
+  EXPECT_LT(g2.unknown_fraction, g1.unknown_fraction);
+}

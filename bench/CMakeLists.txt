@@ -22,3 +22,10 @@ add_executable(detection_quality detection_quality.cpp)
 target_link_libraries(detection_quality PRIVATE manhole::detection manhole::sim nlohmann_json::nlohmann_json)
 target_compile_definitions(detection_quality PRIVATE MANHOLE_BENCH_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
 manhole_warnings(detection_quality)
+
+# The volumetric map (integration per insertion mode and resolution, sphere queries, gain) and one
+# exploration-planner iteration (docs/planning.md).
+add_executable(planning_bench planning_bench.cpp)
+target_link_libraries(planning_bench PRIVATE manhole::planning manhole::sim benchmark::benchmark)
+target_compile_definitions(planning_bench PRIVATE MANHOLE_BENCH_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+manhole_warnings(planning_bench)

@@ -34,7 +34,7 @@ configure_file(src/builtin_scenarios.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/builtin_
 
 set(_sim_sources
   src/status.cpp src/mesh.cpp src/world_geometry.cpp src/scenario_yaml.cpp src/scenario_validate.cpp src/world.cpp
-  src/ray_caster.cpp src/ray_caster_cgal.cpp src/sensor_config.cpp src/occlusion.cpp src/simulator.cpp
+  src/ray_caster.cpp src/ray_caster_cgal.cpp src/surface_distance.cpp src/sensor_config.cpp src/occlusion.cpp src/simulator.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/builtin_scenarios.cpp)
 set(_sim_private CGAL::CGAL yaml-cpp opencv_core opencv_imgcodecs opencv_imgproc)
 if(_sim_embree)

@@ -2,6 +2,7 @@
 // The `manhole` command: one executable, one subcommand per capability.
 #include "ablation.hpp"
 #include "detect_command.hpp"
+#include "explore_command.hpp"
 #include "fit_command.hpp"
 #include "point_text.hpp"
 #include "simulate_command.hpp"
@@ -156,6 +157,26 @@ int main(int argc, char** argv) {
   ablation->add_option("--cage-strut-radius-m", oc.cage_strut_radius_m, "occlusion: strut radius [m]")->capture_default_str();
   ablation->add_option("--mask", oc.mask_path, "occlusion: a frame-sized mask PNG instead of (or with) the cage");
 
+  manhole::apps::ExploreOptions ex;
+  bool ex_quiet = false;
+  auto* explore = app.add_subcommand(
+      "explore", "Explore the start compartment in closed loop (simulated LiDAR -> map -> GBPlanner-style planner -> "
+                 "vehicle) until the planner declares it explored");
+  explore->add_option("--scenario", ex.scenario, "builtin:straight|right-angle|single-manhole|realistic|manhole-free, or a scenario YAML file")
+      ->capture_default_str();
+  explore->add_option("--seed", ex.seed, "Seed of the planner, the range noise and the drift")->capture_default_str();
+  explore->add_option("--sensor", ex.sensor_path,
+                      "Ouster metadata JSON (default: ../shared/sensors/os0-64-rmf-owl.json if present, else the nominal OS0-64)");
+  explore->add_option("--drift", ex.drift, "SLAM drift as a fraction of the distance flown (0.01 = 1 %; default off)")
+      ->capture_default_str();
+  explore->add_option("--time-limit-s", ex.time_limit_s, "Simulated time limit [s]")->capture_default_str();
+  explore->add_option("--report", ex.report_path, "Report JSON (result, times, path length, clearance, coverage, timings)")->required();
+  explore->add_option("--trajectory", ex.trajectory_path, "True trajectory CSV: t,x,y,z,yaw,phase, one row per control step");
+  explore->add_option("--map-out", ex.map_bt_path, "The map as OctoMap .bt (octovis)");
+  explore->add_option("--map-points", ex.map_ply_path, "Occupied voxel centres as PLY");
+  explore->add_option("--map-png", ex.map_png_path, "Top-down PNG of the map (occupied dark, free white, unknown grey; path red)");
+  explore->add_flag("--quiet", ex_quiet, "No progress line on stderr");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -196,6 +217,17 @@ int main(int argc, char** argv) {
     }
     std::cout << outcome.summary << "\n";
     for (const auto& f : outcome.files) std::cout << f << "\n";
+    return 0;
+  }
+  if (explore->parsed()) {
+    manhole::detection::keep_heap_for_realtime();
+    ex.progress = !ex_quiet;
+    const auto outcome = manhole::apps::run_explore(ex);
+    if (outcome.exit_code != 0) {
+      std::cerr << "manhole explore: " << outcome.message << "\n";
+      return outcome.exit_code;
+    }
+    std::cout << outcome.summary << "\n";
     return 0;
   }
   if (detect->parsed()) {

@@ -128,6 +128,7 @@ std::string PlannerConfig::validate() const {
   if (!std::isfinite(edge_min_m) || edge_min_m < 0.0) return bad("edge_min_m", edge_min_m, "must be finite and >= 0");
   if (!positive(edge_max_m) || edge_max_m <= edge_min_m) return bad("edge_max_m", edge_max_m, "must be > edge_min_m");
   if (!std::isfinite(rrg_radius_m) || rrg_radius_m < 0.0) return bad("rrg_radius_m", rrg_radius_m, "must be finite and >= 0");
+  if (max_rrg_neighbours < 0) return bad("max_rrg_neighbours", max_rrg_neighbours, "must be >= 0");
   if (max_vertices < 2 || max_vertices > 100000) return bad("max_vertices", max_vertices, "must be in [2, 100000]");
   if (max_samples < 1 || max_samples > 10000000) return bad("max_samples", max_samples, "must be in [1, 1e7]");
   if (!positive(robot_radius_m)) return bad("robot_radius_m", robot_radius_m, "must be finite and > 0");
@@ -312,8 +313,15 @@ Result<PlanResult> ExplorationPlanner::plan(const VolumetricMap& map, const Robo
     const std::size_t v = boost::add_vertex(g);
     boost::add_edge(near, v, d, g);
     // RRG: more edges to neighbours (not the one just joined).
-    for (std::size_t u : index.within(p, c.rrg_radius_m)) {
+    auto neighbours = index.within(p, c.rrg_radius_m);
+    std::stable_sort(neighbours.begin(), neighbours.end(), [&](std::size_t x, std::size_t y) {
+      return (index.at(x) - p).squaredNorm() < (index.at(y) - p).squaredNorm();
+    });
+    int linked = 0;
+    for (std::size_t u : neighbours) {
       if (u == near) continue;
+      if (linked >= c.max_rrg_neighbours) break;
+      ++linked;
       const Eigen::Vector3d w = index.at(u);
       const double du = (w - p).norm();
       if (du < c.edge_min_m || du > c.edge_max_m) continue;

@@ -75,6 +75,7 @@ struct VolumetricMap::Impl {
   MapConfig config;
   octomap::OcTree tree;
   Eigen::Vector3i lo, hi;  // inclusive voxel index range of the bounds
+  std::vector<std::uint8_t> marks;  // integrate_points' per-frame scratch (kept to avoid reallocating)
   static constexpr int key_offset = 32768;  // OctoMap's tree_max_val for 16 levels
 
   explicit Impl(const MapConfig& c) : config(c), tree(c.resolution_m) {
@@ -157,18 +158,6 @@ bool clip_to_box(const Eigen::Vector3d& o, const Eigen::Vector3d& e, const Eigen
   return true;
 }
 
-std::uint64_t pack(const octomap::OcTreeKey& k) noexcept {
-  return static_cast<std::uint64_t>(k[0]) | (static_cast<std::uint64_t>(k[1]) << 16) | (static_cast<std::uint64_t>(k[2]) << 32);
-}
-octomap::OcTreeKey unpack(std::uint64_t v) noexcept {
-  return octomap::OcTreeKey(static_cast<octomap::key_type>(v & 0xffffu), static_cast<octomap::key_type>((v >> 16) & 0xffffu),
-                            static_cast<octomap::key_type>((v >> 32) & 0xffffu));
-}
-void sort_unique(std::vector<std::uint64_t>& v) {
-  std::sort(v.begin(), v.end());
-  v.erase(std::unique(v.begin(), v.end()), v.end());
-}
-
 }  // namespace
 
 Result<IntegrationStats> VolumetricMap::integrate_points(const Eigen::Vector3d& origin, std::span<const Eigen::Vector3d> points) {
@@ -203,10 +192,29 @@ Result<IntegrationStats> VolumetricMap::integrate_points(const Eigen::Vector3d& 
     return R::success(stats);
   }
 
-  // batched: end voxels de-duplicated, then one key ray per distinct end voxel.
-  std::vector<std::uint64_t> occupied, free_ends, free_cells;
-  occupied.reserve(points.size());
+  // batched: a byte per voxel of the frame's reach (origin ± max range, inside the bounds) marks what
+  // this frame does to it (1 free, 2 occupied), so end voxels and ray voxels are de-duplicated without
+  // sorting or hashing, and occupied wins over free within the frame (as OctoMap's computeUpdate): a
+  // grazing ray must not clear the wall voxel another ray ended in.
   const double res = c.resolution_m;
+  const int reach = static_cast<int>(std::ceil(c.max_range_m / res)) + 2;
+  const Eigen::Vector3i o_idx = voxel_index(origin, res);
+  const Eigen::Vector3i glo = (o_idx - Eigen::Vector3i::Constant(reach)).cwiseMax(m.lo);
+  const Eigen::Vector3i ghi = (o_idx + Eigen::Vector3i::Constant(reach)).cwiseMin(m.hi);
+  if ((glo.array() > ghi.array()).any()) {
+    for (const auto& p : points)
+      if (p.allFinite()) ++stats.returns, ++stats.beyond_range;
+    return R::success(stats);
+  }
+  const Eigen::Vector3i gdim = ghi - glo + Eigen::Vector3i::Ones();
+  m.marks.assign(static_cast<std::size_t>(gdim.x()) * static_cast<std::size_t>(gdim.y()) * static_cast<std::size_t>(gdim.z()), 0);
+  auto slot = [&](const Eigen::Vector3i& i) -> std::uint8_t* {
+    const Eigen::Vector3i l = i - glo;
+    if ((l.array() < 0).any() || (l.array() >= gdim.array()).any()) return nullptr;
+    return &m.marks[static_cast<std::size_t>(l.x()) +
+                    static_cast<std::size_t>(gdim.x()) * (static_cast<std::size_t>(l.y()) + static_cast<std::size_t>(gdim.y()) * static_cast<std::size_t>(l.z()))];
+  };
+  std::vector<Eigen::Vector3i> occupied, free_ends, free_cells;
   for (const auto& p : points) {
     if (!p.allFinite()) continue;
     ++stats.returns;
@@ -230,42 +238,45 @@ Result<IntegrationStats> VolumetricMap::integrate_points(const Eigen::Vector3d& 
       end = origin + (end - origin) * t1;
       free_only = true;
     }
+    if (free_only) ++stats.beyond_range;
     const Eigen::Vector3i i = voxel_index(end, res);
-    if (!m.in_bounds(i)) continue;
+    std::uint8_t* mk = slot(i);
+    if (mk == nullptr) continue;
     if (free_only) {
-      ++stats.beyond_range;
-      free_ends.push_back(pack(Impl::key(i)));
-    } else {
-      occupied.push_back(pack(Impl::key(i)));
+      if (*mk == 0) {
+        *mk = 1;
+        free_ends.push_back(i);
+      }
+    } else if (*mk != 2) {
+      if (*mk == 1) std::erase(free_ends, i);  // a free-only end that is also a return: occupied wins
+      *mk = 2;
+      occupied.push_back(i);
     }
   }
-  sort_unique(occupied);
-  sort_unique(free_ends);
   stats.end_voxels = occupied.size() + free_ends.size();
 
   const octomap::point3d o(static_cast<float>(origin.x()), static_cast<float>(origin.y()), static_cast<float>(origin.z()));
   octomap::KeyRay ray;
-  auto trace = [&](std::uint64_t packed, bool include_end) {
-    const octomap::point3d e = m.tree.keyToCoord(unpack(packed));
-    if (m.tree.computeRayKeys(o, e, ray))
-      for (const auto& k : ray)
-        if (m.in_bounds(Impl::index(k))) free_cells.push_back(pack(k));
-    if (include_end) free_cells.push_back(packed);
+  auto trace = [&](const Eigen::Vector3i& end) {
+    const octomap::point3d e = m.tree.keyToCoord(Impl::key(end));
+    if (!m.tree.computeRayKeys(o, e, ray)) return;
+    for (const auto& k : ray) {
+      const Eigen::Vector3i i = Impl::index(k);
+      std::uint8_t* mk = slot(i);
+      if (mk != nullptr && *mk == 0) {
+        *mk = 1;
+        free_cells.push_back(i);
+      }
+    }
   };
-  free_cells.reserve(occupied.size() * 16);
-  for (auto k : occupied) trace(k, false);
-  for (auto k : free_ends) trace(k, true);
-  sort_unique(free_cells);
-  // Occupied wins over free within one frame (as OctoMap's computeUpdate): a grazing ray must not clear
-  // the wall voxel another ray ended in.
-  std::vector<std::uint64_t> free_only_cells;
-  free_only_cells.reserve(free_cells.size());
-  std::set_difference(free_cells.begin(), free_cells.end(), occupied.begin(), occupied.end(),
-                      std::back_inserter(free_only_cells));
-  for (auto k : free_only_cells) m.tree.updateNode(unpack(k), false, /*lazy_eval=*/true);
-  for (auto k : occupied) m.tree.updateNode(unpack(k), true, /*lazy_eval=*/true);
+  free_cells.reserve(occupied.size() * 4);
+  for (const auto& i : occupied) trace(i);
+  for (const auto& i : free_ends) trace(i);
+  for (const auto& i : free_ends) free_cells.push_back(i);
+  for (const auto& i : free_cells) m.tree.updateNode(Impl::key(i), false, /*lazy_eval=*/true);
+  for (const auto& i : occupied) m.tree.updateNode(Impl::key(i), true, /*lazy_eval=*/true);
   m.tree.updateInnerOccupancy();
-  stats.free_updates = free_only_cells.size();
+  stats.free_updates = free_cells.size();
   stats.occupied_updates = occupied.size();
   return R::success(stats);
 }

@@ -53,14 +53,15 @@ bool box_free(const Lookup& lookup, const Eigen::Vector3d& c, const Eigen::Vecto
   return true;
 }
 
-// Spheres every s = res/2 along a→b with radius sqrt(r² + (s/2)²): any point within r of the segment
-// is within that radius of its nearest sample, so the union of the spheres covers the swept capsule.
+// Spheres every s ≤ res along a→b with radius sqrt(r² + (s/2)²): any point within r of the segment is
+// within that radius of its nearest sample, so the union of the spheres covers the swept capsule. At
+// s = res = 0.2 m and r = 0.29 m the enlargement is 1.7 cm.
 template <class Lookup>
 bool segment_free(const Lookup& lookup, const Eigen::Vector3d& a, const Eigen::Vector3d& b, double r,
                   double res) noexcept {
   if (!finite(a) || !finite(b) || !std::isfinite(r) || r < 0.0) return false;
   const double length = (b - a).norm();
-  const double step = 0.5 * res;
+  const double step = res;
   const int n = std::max(1, static_cast<int>(std::ceil(length / step)));
   const double s = length / n;
   const double r_cover = std::sqrt(r * r + 0.25 * s * s);

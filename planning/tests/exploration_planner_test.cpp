@@ -23,6 +23,10 @@ mp::VolumetricMap room_map(const std::vector<Vector3d>& views, int n_az = 180, i
   auto m = mp::VolumetricMap::create(c);
   EXPECT_TRUE(m.ok());
   for (const auto& v : views) EXPECT_TRUE(m.value.integrate_points(v, box_scan(v, room, n_az, n_el, el_deg)).ok());
+  // The robot stands in free space (its sensor's minimum range cannot see it), as the closed loop says at take-off.
+  if (!views.empty()) {
+    EXPECT_TRUE(m.value.set_free_sphere(views.front(), 0.5).ok());
+  }
   return std::move(m.value);
 }
 
@@ -72,7 +76,7 @@ TEST(ExplorationPlanner, StartInUnknownSpaceIsAStatus) {
 
 TEST(ExplorationPlanner, PlansIntoTheUnknownAndNeverThroughOccupiedVoxels) {
   // Seen from one corner only: the rest of the room is partly unknown.
-  auto map = room_map({Vector3d(0.8, 0.8, 1.2)}, 90, 20, 30.0);
+  auto map = room_map({Vector3d(0.8, 0.8, 1.2)}, 90, 24, 40.0);
   auto p = planner();
   const Vector3d start(0.8, 0.8, 1.2);
   auto r = p.plan(map, {start, 0.0});
@@ -102,7 +106,7 @@ TEST(ExplorationPlanner, PlansIntoTheUnknownAndNeverThroughOccupiedVoxels) {
 }
 
 TEST(ExplorationPlanner, SameSeedSamePath) {
-  auto map = room_map({Vector3d(0.8, 0.8, 1.2)}, 90, 20, 30.0);
+  auto map = room_map({Vector3d(0.8, 0.8, 1.2)}, 90, 24, 40.0);
   mp::PlannerConfig c;
   auto a = planner(c), b = planner(c);
   c.seed = 2;

@@ -29,6 +29,10 @@ struct PlannerConfig {
   double edge_min_m = 0.2;          ///< Shortest edge [m] (published 0.2).
   double edge_max_m = 3.0;          ///< Longest edge; a farther sample is pulled in to this [m] (published 3.0).
   double rrg_radius_m = 2.0;        ///< RRG: extra edges to vertices within this [m] (published 2).
+  /// RRG: at most this many of them, nearest first. In a 3 x 3.6 m compartment nearly all 400 vertices
+  /// are within 2 m of each other: unlimited, one iteration checked ~20 000 edges (240 ms); 10 keeps
+  /// the shortest paths within a few % of the dense graph's (docs/planning.md).
+  int max_rrg_neighbours = 10;
   int max_vertices = 400;           ///< Vertex limit, the robot's included (published 400).
   int max_samples = 6000;           ///< Sampling attempts per iteration (bounds the time in cluttered maps).
   /// Robot radius [m]: 0.19 m as RMF-Owl. Every vertex and edge keeps this sphere in free voxels.

@@ -1,0 +1,159 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "explore_command.hpp"
+
+#include "ablation.hpp"         // default_sensor_path
+#include "detect_command.hpp"   // summarize_latency
+
+#include <manhole/sensor/ouster.hpp>
+#include <manhole/sim/scenario.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+
+namespace manhole::apps {
+
+namespace {
+
+nlohmann::json vec(const Eigen::Vector3d& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); }
+
+nlohmann::json timing(const std::vector<double>& samples) {
+  const auto s = summarize_latency(samples);
+  return {{"count", samples.size()}, {"median", s.median_ms}, {"p99", s.p99_ms}, {"max", s.max_ms}};
+}
+
+}  // namespace
+
+nlohmann::json explore_report_json(const closedloop::ExploreReport& r, const std::string& scenario, const std::string& sensor,
+                                   std::uint64_t seed, double drift) {
+  nlohmann::json manholes = nlohmann::json::array();
+  for (const auto& m : r.manholes)
+    manholes.push_back({{"position", vec(m.position_m)}, {"normal", vec(m.normal)}, {"detections", m.detections},
+                        {"truth", m.truth_id}, {"error_m", m.error_m}});
+  return {
+      {"scenario", scenario},
+      {"sensor", sensor},
+      {"seed", seed},
+      {"drift", drift},
+      {"result", r.result},
+      {"reason", r.reason},
+      {"start_compartment", r.start_compartment},
+      {"sim_time_s", r.sim_time_s},
+      {"wall_time_s", r.wall_time_s},
+      {"path_length_m", r.path_length_m},
+      {"planner_iterations", r.planner_iterations},
+      {"planner_failures", r.planner_failures},
+      {"frames", r.frames},
+      {"explored_volume_m3", r.explored_volume_m3},
+      {"compartment_known_fraction", r.compartment_known_fraction},
+      {"wall_coverage", {{"fraction", r.wall_coverage.fraction}, {"samples", r.wall_coverage.samples}, {"covered", r.wall_coverage.covered}}},
+      {"min_clearance_m", r.min_clearance_m},
+      {"collisions", r.collisions},
+      {"left_start_compartment", r.left_start_compartment},
+      {"final_drift_m", vec(r.final_drift_m)},
+      {"timings_ms",
+       {{"integrate", timing(r.integrate_ms)}, {"plan", timing(r.plan_ms)}, {"simulate", timing(r.simulate_ms)}, {"detect", timing(r.detect_ms)}}},
+      {"confirmed_manholes", manholes},
+      {"decisions", r.decisions},
+  };
+}
+
+ExploreOutcome run_explore(const ExploreOptions& o) {
+  ExploreOutcome out;
+  if (o.report_path.empty()) {
+    out.message = "--report is required";
+    return out;
+  }
+  if (!std::isfinite(o.drift) || o.drift < 0.0 || o.drift > 0.5) {
+    out.message = "--drift must be in [0, 0.5] (a fraction of the distance flown)";
+    return out;
+  }
+  auto scenario = sim::load_scenario(o.scenario);
+  if (!scenario) {
+    out.exit_code = scenario.status == sim::Status::io_error ? 2 : 1;
+    out.message = "--scenario: " + scenario.message;
+    return out;
+  }
+  auto world = sim::World::make(scenario.value);
+  if (!world) {
+    out.message = "--scenario: " + world.message;
+    return out;
+  }
+  const std::string sensor_path = o.sensor_path.empty() ? default_sensor_path() : o.sensor_path;
+  auto meta = sensor_path.empty() ? sensor::nominal_os0_64(1024) : sensor::load_ouster_metadata(sensor_path);
+  if (!meta) {
+    out.exit_code = meta.status == sensor::Status::io_error ? 2 : 1;
+    out.message = "--sensor: " + meta.message;
+    return out;
+  }
+  auto geometry = sensor::make_geometry(meta.value);
+  if (!geometry) {
+    out.message = "--sensor: " + geometry.message;
+    return out;
+  }
+  closedloop::ExploreConfig cfg;
+  cfg.seed = o.seed;
+  cfg.drift_fraction = o.drift;
+  cfg.time_limit_s = o.time_limit_s;
+  closedloop::Progress progress;
+  if (o.progress)
+    progress = [](double t, int it, double known) {
+      std::fprintf(stderr, "\rexplore: t = %6.1f s  iterations %3d  known %6.2f m^3", t, it, known);
+    };
+  auto run = closedloop::run_exploration(std::make_shared<const sim::World>(std::move(world.value)), geometry.value, cfg, progress);
+  if (o.progress) std::fprintf(stderr, "\n");
+  if (!run) {
+    out.message = run.message;
+    return out;
+  }
+  const auto& r = run.value.report;
+  out.report = explore_report_json(r, o.scenario, sensor_path.empty() ? "builtin:nominal-os0-64" : sensor_path, o.seed, o.drift);
+  {
+    std::ofstream f(o.report_path);
+    if (!(f << out.report.dump(2) << "\n")) {
+      out.exit_code = 2;
+      out.message = "cannot write " + o.report_path;
+      return out;
+    }
+  }
+  if (!o.trajectory_path.empty()) {
+    std::ofstream f(o.trajectory_path);
+    f << "t,x,y,z,yaw,phase\n" << std::setprecision(9);
+    for (const auto& row : run.value.trajectory)
+      f << row.t_s << ',' << row.position_m.x() << ',' << row.position_m.y() << ',' << row.position_m.z() << ',' << row.yaw_rad
+        << ',' << row.phase << '\n';
+    if (!f.flush()) {
+      out.exit_code = 2;
+      out.message = "cannot write " + o.trajectory_path;
+      return out;
+    }
+  }
+  const auto& map = run.value.map;
+  auto wrote = [&](const planning::Result<bool>& w) {
+    if (w) return true;
+    out.exit_code = w.status == planning::Status::io_error ? 2 : 1;
+    out.message = w.message;
+    return false;
+  };
+  if (!o.map_bt_path.empty() && !wrote(map.write_bt(o.map_bt_path))) return out;
+  if (!o.map_ply_path.empty() && !wrote(map.write_occupied_ply(o.map_ply_path))) return out;
+  if (!o.map_png_path.empty()) {
+    std::vector<Eigen::Vector3d> path, marks;
+    for (std::size_t i = 0; i < run.value.trajectory.size(); i += 5) path.push_back(run.value.trajectory[i].position_m);
+    for (const auto& m : r.manholes) marks.push_back(m.position_m);
+    const auto b = map.bounds();
+    if (!wrote(map.write_top_down_png(o.map_png_path, b.min().z(), b.max().z(), path, marks, 8))) return out;
+  }
+  std::ostringstream s;
+  s << "explore: " << r.result << " after " << r.sim_time_s << " s simulated (" << r.wall_time_s << " s wall), "
+    << r.planner_iterations << " iterations, " << r.path_length_m << " m flown, wall coverage " << r.wall_coverage.fraction
+    << ", collisions " << r.collisions << ", min clearance " << r.min_clearance_m << " m";
+  out.summary = s.str();
+  out.exit_code = 0;
+  return out;
+}
+
+}  // namespace manhole::apps

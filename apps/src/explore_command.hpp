@@ -1,0 +1,39 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+// `manhole explore`: the closed-loop exploration of a scenario's start compartment (closedloop/), with
+// its report (JSON), true trajectory (CSV) and the map (.bt, PLY, top-down PNG).
+#include <manhole/closedloop/explore.hpp>
+
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <string>
+
+namespace manhole::apps {
+
+struct ExploreOptions {
+  std::string scenario = "builtin:single-manhole";  ///< builtin:NAME or a scenario YAML file.
+  std::uint64_t seed = 1;                            ///< Planner, range noise and drift seed.
+  std::string sensor_path;   ///< Ouster metadata; empty = ../shared/sensors/os0-64-rmf-owl.json if found, else nominal OS0-64.
+  double drift = 0.0;        ///< SLAM drift as a fraction of the distance flown (0.01 = 1 %).
+  double time_limit_s = 900.0;  ///< Simulated seconds.
+  std::string report_path;   ///< r.json (required).
+  std::string trajectory_path;  ///< t.csv.
+  std::string map_bt_path, map_ply_path, map_png_path;
+  bool progress = true;      ///< A progress line on stderr.
+};
+
+struct ExploreOutcome {
+  int exit_code = 1;        ///< 0 run finished (whatever its result), 1 bad input, 2 unreadable/unwritable file.
+  std::string message;      ///< Why not, one line.
+  std::string summary;      ///< One line for stdout.
+  nlohmann::json report;    ///< What was written to the report.
+};
+
+/// The report JSON of a run (docs/planning.md lists the fields).
+[[nodiscard]] nlohmann::json explore_report_json(const closedloop::ExploreReport& report, const std::string& scenario,
+                                                 const std::string& sensor, std::uint64_t seed, double drift);
+
+[[nodiscard]] ExploreOutcome run_explore(const ExploreOptions& options);
+
+}  // namespace manhole::apps

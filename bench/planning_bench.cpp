@@ -1,0 +1,190 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+/// \file
+/// Google Benchmark programs for manhole::planning (docs/planning.md, docs/benchmarks.md):
+///  - integrate/RES/MODE: one 1024 x 64 frame of the real OS0-64 calibration
+///    (../shared/sensors/os0-64-rmf-owl.json rescaled to 1024 columns), simulated at the start of the
+///    built-in `straight` tank (σ 1.5 cm), into a fresh map at 0.2 m and 0.1 m, with each insertion mode.
+///    Budget: ≤ 15 ms at 0.2 m on one core.
+///  - sphere_queries/{octree,grid}: 10 000 robot-sphere checks (r = 0.29 m) at seeded positions in the
+///    compartment of a map built from 5 frames.
+///  - gain/{octree,grid}: one vertex's volumetric gain (676 rays to 3.5 m).
+///  - plan_iteration: one ExplorationPlanner iteration in the half-explored first 3.0 x 3.6 x 2.5 m
+///    compartment (3 frames from its first half). Budget: ≤ 50 ms on one core. Counters: its parts.
+
+#include <manhole/planning/exploration_planner.hpp>
+#include <manhole/planning/volumetric_map.hpp>
+#include <manhole/sensor/ouster.hpp>
+#include <manhole/sim/scenario.hpp>
+#include <manhole/sim/simulator.hpp>
+
+#include <benchmark/benchmark.h>
+
+#include <cstdlib>
+#include <iostream>
+#include <random>
+
+namespace {
+
+namespace mp = manhole::planning;
+namespace sim = manhole::sim;
+namespace sensor = manhole::sensor;
+
+struct Scene {
+  std::shared_ptr<const sim::World> world;
+  sim::Simulator simulator;
+  std::shared_ptr<const sensor::SensorGeometry> geometry;
+};
+
+const Scene& scene() {
+  static Scene s = [] {
+    const char* shared = std::getenv("MANHOLE_SHARED_DIR");
+    auto meta = sensor::load_ouster_metadata(std::string(shared ? shared : MANHOLE_BENCH_SHARED_DIR) + "/sensors/os0-64-rmf-owl.json");
+    if (!meta) {
+      std::cerr << "planning_bench: " << meta.message << " (set MANHOLE_SHARED_DIR)\n";
+      std::exit(2);
+    }
+    auto scaled = sensor::with_columns(meta.value, 1024);
+    auto g = sensor::make_geometry(scaled.value);
+    auto sc = sim::load_scenario("builtin:straight");
+    auto w = sim::World::make(sc.value);
+    if (!g || !w) std::exit(2);
+    auto world = std::make_shared<const sim::World>(std::move(w.value));
+    auto simr = sim::Simulator::create(world);
+    if (!simr) std::exit(2);
+    return Scene{world, std::move(simr.value), g.value};
+  }();
+  return s;
+}
+
+sensor::Frame frame_at(const Eigen::Vector3d& p, double yaw, std::uint64_t index) {
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  pose.translation() = p;
+  auto f = scene().simulator.simulate(scene().geometry, pose, {}, index);
+  if (!f) std::exit(2);
+  return std::move(f.value);
+}
+
+mp::MapConfig tank_config(double res = 0.2) {
+  mp::MapConfig c;
+  c.resolution_m = res;
+  c.bounds_min_m = {-0.5, -0.5, -0.5};
+  c.bounds_max_m = {12.5, 4.1, 3.0};
+  return c;
+}
+
+// The first compartment about half known: two frames integrated with the range cut at 1.6 m (counter
+// known_share in plan_iteration says how much of the compartment's voxels are known).
+mp::VolumetricMap half_explored() {
+  auto c = tank_config();
+  c.max_range_m = 1.6;
+  auto m = mp::VolumetricMap::create(c);
+  (void)m.value.set_free_sphere({1.0, 1.8, 1.2}, 0.5);
+  const Eigen::Vector3d views[] = {{1.0, 1.8, 1.2}, {1.2, 1.2, 1.0}};
+  std::uint64_t i = 0;
+  for (const auto& v : views) (void)m.value.integrate(frame_at(v, 0.3 * static_cast<double>(i), i)), ++i;
+  return std::move(m.value);
+}
+
+void integrate(benchmark::State& state, double res, mp::Insertion mode) {
+  const auto frame = frame_at(scene().world->start_pose().translation(), 0.0, 0);
+  auto c = tank_config(res);
+  c.insertion = mode;
+  std::size_t end_voxels = 0, free_updates = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    auto map = mp::VolumetricMap::create(c);
+    state.ResumeTiming();
+    auto st = map.value.integrate(frame);
+    benchmark::DoNotOptimize(st.value.returns);
+    end_voxels = st.value.end_voxels;
+    free_updates = st.value.free_updates;
+  }
+  state.counters["end_voxels"] = static_cast<double>(end_voxels);
+  state.counters["free_updates"] = static_cast<double>(free_updates);
+  state.counters["returns"] = static_cast<double>(frame.size());
+}
+
+void sphere_queries(benchmark::State& state, bool grid) {
+  const auto map = half_explored();
+  const auto snap = map.snapshot(map.bounds());
+  std::mt19937_64 rng(7);
+  std::vector<Eigen::Vector3d> pts;
+  for (int i = 0; i < 10000; ++i)
+    pts.emplace_back(0.3 + 2.4 * static_cast<double>(rng() >> 11) * 0x1.0p-53, 0.3 + 3.0 * static_cast<double>(rng() >> 11) * 0x1.0p-53,
+                     0.3 + 1.9 * static_cast<double>(rng() >> 11) * 0x1.0p-53);
+  int free = 0;
+  for (auto _ : state) {
+    free = 0;
+    for (const auto& p : pts) free += grid ? snap.sphere_free(p, 0.29) : map.sphere_free(p, 0.29);
+    benchmark::DoNotOptimize(free);
+  }
+  state.counters["free_share"] = free / 10000.0;
+}
+
+void gain(benchmark::State& state, bool grid) {
+  const auto map = half_explored();
+  const auto snap = map.snapshot(map.bounds());
+  auto planner = mp::ExplorationPlanner::create();
+  mp::GraphVertex g;
+  for (auto _ : state) {
+    g = grid ? planner.value.gain_at(snap, {1.5, 1.8, 1.2}) : planner.value.gain_at(map, {1.5, 1.8, 1.2});
+    benchmark::DoNotOptimize(g.unknown);  // (an int: libbenchmark 1.7's "+r,m" asm can corrupt a double lvalue)
+  }
+  state.counters["gain_m3"] = g.gain;
+  state.counters["unknown"] = g.unknown;
+  state.counters["unknown_fraction"] = g.unknown_fraction;
+}
+
+void plan_iteration(benchmark::State& state) {
+  const auto map = half_explored();
+  auto planner = mp::ExplorationPlanner::create();
+  mp::PlanResult last;
+  double snapshot = 0, graph = 0, gain_ms = 0, search = 0;
+  int n = 0;
+  for (auto _ : state) {
+    auto r = planner.value.plan(map, {{1.0, 1.8, 1.2}, 0.0});
+    if (!r) {
+      state.SkipWithError(r.message.c_str());
+      return;
+    }
+    snapshot += r.value.snapshot_ms;
+    graph += r.value.graph_ms;
+    gain_ms += r.value.gain_ms;
+    search += r.value.search_ms;
+    ++n;
+    last = std::move(r.value);
+  }
+  const Eigen::AlignedBox3d c1(Eigen::Vector3d(0.005, 0.005, 0.005), Eigen::Vector3d(2.995, 3.595, 2.495));
+  const auto g = map.snapshot(c1);
+  double known = 0;
+  for (int z = 0; z < g.dims().z(); ++z)
+    for (int y = 0; y < g.dims().y(); ++y)
+      for (int x = 0; x < g.dims().x(); ++x) known += g.state_at(g.first() + Eigen::Vector3i(x, y, z)) != mp::VoxelState::unknown;
+  state.counters["known_share"] = known / static_cast<double>(g.dims().prod());
+  state.counters["frontiers"] = static_cast<double>(last.frontier_vertices);
+  state.counters["vertices"] = static_cast<double>(last.vertices);
+  state.counters["edges"] = static_cast<double>(last.edges);
+  state.counters["snapshot_ms"] = snapshot / n;
+  state.counters["graph_ms"] = graph / n;
+  state.counters["gain_ms"] = gain_ms / n;
+  state.counters["search_ms"] = search / n;
+}
+
+const bool registered = [] {
+  for (double res : {0.2, 0.1})
+    for (auto mode : {mp::Insertion::batched, mp::Insertion::point_cloud, mp::Insertion::point_cloud_discrete})
+      benchmark::RegisterBenchmark(("integrate/" + std::to_string(res).substr(0, 3) + "m/" + std::string(mp::to_string(mode))).c_str(),
+                                   integrate, res, mode)
+          ->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("sphere_queries_10000/octree", sphere_queries, false)->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("sphere_queries_10000/grid", sphere_queries, true)->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("gain/octree", gain, false)->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("gain/grid", gain, true)->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("plan_iteration/half_explored_compartment", plan_iteration)->Unit(benchmark::kMillisecond);
+  return true;
+}();
+
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-# Property-based tests of manhole::geometry and manhole::detection (RapidCheck properties run as
+# Property-based tests of manhole::geometry, manhole::detection and manhole::planning (RapidCheck properties run as
 # GoogleTest tests).
 #
 # Case count and seed. RapidCheck reads RC_PARAMS from the environment ("key=value key=value", a
@@ -49,6 +49,21 @@ target_link_libraries(detection_property_tests PRIVATE manhole::detection rapidc
 manhole_warnings(detection_property_tests)
 
 gtest_discover_tests(detection_property_tests
+  TEST_PREFIX "property."
+  DISCOVERY_TIMEOUT 60
+  PROPERTIES
+    ENVIRONMENT_MODIFICATION "RC_PARAMS=string_prepend:${MANHOLE_PROPERTY_RC_PARAMS} "
+    LABELS property
+    TIMEOUT 300)
+
+# The map's collision checks and the planner's keep-out test (planning/). ~1 s.
+add_executable(planning_property_tests
+  planning_property_test.cpp)
+target_link_libraries(planning_property_tests PRIVATE manhole::planning rapidcheck_gtest rapidcheck
+                      GTest::gtest GTest::gtest_main)
+manhole_warnings(planning_property_tests)
+
+gtest_discover_tests(planning_property_tests
   TEST_PREFIX "property."
   DISCOVERY_TIMEOUT 60
   PROPERTIES

@@ -99,12 +99,15 @@ ExploreOutcome run_explore(const ExploreOptions& o) {
   cfg.drift_fraction = o.drift;
   cfg.time_limit_s = o.time_limit_s;
   closedloop::Progress progress;
+  bool printed = false;
   if (o.progress)
-    progress = [](double t, int it, double known) {
+    progress = [&printed](double t, int it, double known) {
       std::fprintf(stderr, "\rexplore: t = %6.1f s  iterations %3d  known %6.2f m^3", t, it, known);
+      printed = true;
     };
-  auto run = closedloop::run_exploration(std::make_shared<const sim::World>(std::move(world.value)), geometry.value, cfg, progress);
-  if (o.progress) std::fprintf(stderr, "\n");
+  const auto world_ptr = std::make_shared<const sim::World>(std::move(world.value));
+  auto run = closedloop::run_exploration(world_ptr, geometry.value, cfg, progress);
+  if (printed) std::fprintf(stderr, "\n");
   if (!run) {
     out.message = run.message;
     return out;
@@ -144,8 +147,16 @@ ExploreOutcome run_explore(const ExploreOptions& o) {
     std::vector<Eigen::Vector3d> path, marks;
     for (std::size_t i = 0; i < run.value.trajectory.size(); i += 5) path.push_back(run.value.trajectory[i].position_m);
     for (const auto& m : r.manholes) marks.push_back(m.position_m);
+    // The slab between the start compartment's floor and ceiling voxels (0.3 m off each): a column is
+    // dark where a wall, obstacle or rim stands, not because every column has a floor.
     const auto b = map.bounds();
-    if (!wrote(map.write_top_down_png(o.map_png_path, b.min().z(), b.max().z(), path, marks, 8))) return out;
+    double z0 = b.min().z(), z1 = b.max().z();
+    for (const auto& c : world_ptr->scenario().compartments)
+      if (c.id == r.start_compartment) {
+        z0 = c.min_m.z() + 0.3;
+        z1 = c.max_m.z() - 0.3;
+      }
+    if (!wrote(map.write_top_down_png(o.map_png_path, z0, z1, path, marks, 8))) return out;
   }
   std::ostringstream s;
   s << "explore: " << r.result << " after " << r.sim_time_s << " s simulated (" << r.wall_time_s << " s wall), "

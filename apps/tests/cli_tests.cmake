@@ -198,3 +198,96 @@ set_tests_properties(cli_ablation_error_unknown_manhole PROPERTIES WILL_FAIL TRU
 add_test(NAME cli_ablation_error_message
   COMMAND ${CMAKE_COMMAND} -E env sh -c "$<TARGET_FILE:manhole> ablation --study viewing-angle --quick --manhole m7 --out ${CMAKE_CURRENT_BINARY_DIR}/cli_ablation/bad 2>&1 || true")
 set_tests_properties(cli_ablation_error_message PROPERTIES PASS_REGULAR_EXPRESSION "no manhole 'm7'")
+
+# ---- manhole explore: the closed loop as a person runs it. One run to completion with every output
+# (report fields, trajectory header, .bt, PLY, PNG), then bad inputs: one line on stderr, no report.
+set(_ex_out ${CMAKE_CURRENT_BINARY_DIR}/cli_explore)
+file(MAKE_DIRECTORY ${_ex_out})
+file(WRITE ${_ex_out}/start_in_wall.yaml [=[
+version: 1
+name: start-in-wall
+compartments:
+  - {id: c1, min: [0.0, 0.0, 0.0], max: [3.0, 3.0, 2.5]}
+start: [0.1, 1.5, 1.2]
+]=])
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/check_explore.cmake [=[
+# SPDX-License-Identifier: GPL-3.0-or-later
+# Runs `manhole explore ${ARGS} --report ${OUT}/r.json`; with EXPECT_ERROR it must fail with that text on
+# one stderr line and write no report; otherwise the report, trajectory and map files must be there.
+file(REMOVE ${OUT}/r.json ${OUT}/t.csv ${OUT}/m.bt ${OUT}/occ.ply ${OUT}/top.png)
+separate_arguments(args UNIX_COMMAND "${ARGS}")
+if(DEFINED EXPECT_ERROR)
+  execute_process(COMMAND ${MANHOLE} explore ${args} --report ${OUT}/r.json RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(rc EQUAL 0)
+    message(FATAL_ERROR "manhole explore ${ARGS} succeeded; expected '${EXPECT_ERROR}'")
+  endif()
+  if(DEFINED EXPECT_CODE AND NOT rc EQUAL EXPECT_CODE)
+    message(FATAL_ERROR "exit code ${rc}, expected ${EXPECT_CODE}")
+  endif()
+  string(STRIP "${err}" e)
+  string(FIND "${e}" "\n" nl)
+  string(FIND "${e}" "${EXPECT_ERROR}" found)
+  if(NOT nl EQUAL -1 OR found EQUAL -1)
+    message(FATAL_ERROR "stderr '${e}' is not one line saying '${EXPECT_ERROR}'")
+  endif()
+  if(EXISTS ${OUT}/r.json)
+    message(FATAL_ERROR "a report was written for bad input")
+  endif()
+  return()
+endif()
+execute_process(COMMAND ${MANHOLE} explore ${args} --report ${OUT}/r.json --trajectory ${OUT}/t.csv --map-out ${OUT}/m.bt
+                        --map-points ${OUT}/occ.ply --map-png ${OUT}/top.png
+                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "manhole explore ${ARGS} failed (${rc}): ${err}")
+endif()
+if(NOT err MATCHES "explore: t = ")
+  message(FATAL_ERROR "no progress line on stderr: ${err}")
+endif()
+file(READ ${OUT}/r.json report)
+foreach(key result sim_time_s wall_time_s path_length_m planner_iterations explored_volume_m3 min_clearance_m collisions)
+  string(JSON v ERROR_VARIABLE e GET "${report}" ${key})
+  if(e)
+    message(FATAL_ERROR "report has no '${key}'")
+  endif()
+endforeach()
+string(JSON result GET "${report}" result)
+string(JSON collisions GET "${report}" collisions)
+string(JSON median GET "${report}" timings_ms integrate median)
+string(JSON p99 GET "${report}" timings_ms plan p99)
+if(NOT result STREQUAL "explored" OR NOT collisions EQUAL 0)
+  message(FATAL_ERROR "result '${result}', collisions ${collisions}")
+endif()
+file(STRINGS ${OUT}/t.csv rows)
+list(GET rows 0 header)
+list(GET rows 1 first)
+if(NOT header STREQUAL "t,x,y,z,yaw,phase" OR NOT first MATCHES "^0,.*,explore$")
+  message(FATAL_ERROR "trajectory CSV: '${header}' / '${first}'")
+endif()
+file(READ ${OUT}/m.bt bt LIMIT 40)
+if(NOT bt MATCHES "^# Octomap OcTree binary file")
+  message(FATAL_ERROR "m.bt is not an OctoMap binary tree: '${bt}'")
+endif()
+file(STRINGS ${OUT}/occ.ply ply LIMIT_COUNT 1)
+file(READ ${OUT}/top.png png LIMIT 4 HEX)
+if(NOT ply STREQUAL "ply" OR NOT png STREQUAL "89504e47")
+  message(FATAL_ERROR "PLY or PNG not written")
+endif()
+]=])
+add_test(NAME cli_explore_single_manhole
+  COMMAND ${CMAKE_COMMAND} -DMANHOLE=$<TARGET_FILE:manhole> -DOUT=${_ex_out}
+          "-DARGS=--scenario builtin:single-manhole --seed 2" -P ${CMAKE_CURRENT_BINARY_DIR}/check_explore.cmake)
+set_tests_properties(cli_explore_single_manhole PROPERTIES ENVIRONMENT "MANHOLE_SHARED_DIR=${PROJECT_SOURCE_DIR}/../shared")
+foreach(case IN ITEMS "unknown_scenario|--scenario builtin:nope|unknown built-in scenario|1"
+                      "start_in_wall|--scenario ${_ex_out}/start_in_wall.yaml|does not fit|1"
+                      "unreadable_sensor|--sensor /nonexistent/os0.json|--sensor:|2"
+                      "bad_drift|--drift -1|--drift|1")
+  string(REPLACE "|" ";" parts "${case}")
+  list(GET parts 0 name)
+  list(GET parts 1 args)
+  list(GET parts 2 expect)
+  list(GET parts 3 code)
+  add_test(NAME cli_explore_error_${name}
+    COMMAND ${CMAKE_COMMAND} -DMANHOLE=$<TARGET_FILE:manhole> -DOUT=${_ex_out}/${name} "-DARGS=${args}"
+            "-DEXPECT_ERROR=${expect}" -DEXPECT_CODE=${code} -P ${CMAKE_CURRENT_BINARY_DIR}/check_explore.cmake)
+endforeach()

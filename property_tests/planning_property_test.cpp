@@ -1,0 +1,112 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Properties of the map's collision checks (planning::VolumetricMap and its dense OccupancyGrid view):
+//  - a segment whose swept robot sphere stays inside a region known to be free is never reported
+//    blocked (no false alarm that would stall the planner);
+//  - a segment through an occupied voxel is always refused, at any robot radius (no miss that would
+//    plan through a wall);
+//  - a segment crossing a keep-out opening is always refused by the planner's keep-out test.
+#include <manhole/planning/exploration_planner.hpp>
+#include <manhole/planning/volumetric_map.hpp>
+
+#include <gtest/gtest.h>
+
+#include <rapidcheck/gtest.h>
+
+#include <Eigen/Core>
+
+#include <cmath>
+#include <random>
+
+namespace {
+
+namespace mp = manhole::planning;
+using Eigen::Vector3d;
+
+double unit(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
+Vector3d in_ball(std::mt19937_64& rng, double radius) {
+  for (;;) {
+    const Vector3d p(2 * unit(rng) - 1, 2 * unit(rng) - 1, 2 * unit(rng) - 1);
+    if (p.squaredNorm() <= 1.0) return p * radius;
+  }
+}
+Vector3d direction(std::mt19937_64& rng) {
+  for (;;) {
+    const Vector3d p = in_ball(rng, 1.0);
+    if (p.norm() > 0.1) return p.normalized();
+  }
+}
+
+mp::VolumetricMap make_map(double res) {
+  mp::MapConfig c;
+  c.resolution_m = res;
+  auto m = mp::VolumetricMap::create(c);
+  RC_ASSERT(m.ok());
+  return std::move(m.value);
+}
+
+}  // namespace
+
+RC_GTEST_PROP(PlanningProperty, a_segment_inside_free_space_is_never_blocked, ()) {
+  const double res = *rc::gen::inRange(50, 301) / 1000.0;      // 0.05-0.30 m
+  const double r = *rc::gen::inRange(0, 401) / 1000.0;         // robot radius 0-0.40 m
+  const double big = *rc::gen::inRange(1200, 3001) / 1000.0;   // free ball radius
+  std::mt19937_64 rng(*rc::gen::arbitrary<std::uint64_t>());
+  auto map = make_map(res);
+  const Vector3d c = in_ball(rng, 1.5);  // the ball stays inside the default bounds (z from -5 m)
+  RC_ASSERT(map.set_free_sphere(c, big).ok());
+  // Both ends within big − r_cover of the centre: every voxel the check can touch was marked free
+  // (a voxel counts as free when its cube is within `big` of c).
+  const double r_cover = std::sqrt(r * r + 0.25 * res * res);
+  const double room = big - r_cover - 1e-9;
+  RC_PRE(room > 0.0);
+  const Vector3d a = c + in_ball(rng, room), b = c + in_ball(rng, room);
+  RC_ASSERT(map.segment_free(a, b, r));
+  RC_ASSERT(map.sphere_free(a, r));
+  const auto grid = map.snapshot(Eigen::AlignedBox3d(c - Vector3d::Constant(big + 1), c + Vector3d::Constant(big + 1)));
+  RC_ASSERT(grid.segment_free(a, b, r));
+}
+
+RC_GTEST_PROP(PlanningProperty, a_segment_through_an_occupied_voxel_is_always_refused, ()) {
+  const double res = *rc::gen::inRange(50, 301) / 1000.0;
+  const double r = *rc::gen::inRange(0, 401) / 1000.0;
+  std::mt19937_64 rng(*rc::gen::arbitrary<std::uint64_t>());
+  auto map = make_map(res);
+  const Vector3d c = in_ball(rng, 1.5);  // inside the default bounds, whatever follows
+  RC_ASSERT(map.set_free_sphere(c, 1.0).ok());
+  // One return 0.5-1.5 m from a sensor inside the free ball, seen in 4 frames (one hit does not outweigh
+  // the clamped free value): its voxel becomes occupied.
+  const Vector3d o = c + in_ball(rng, 0.5);
+  const Vector3d hit = o + direction(rng) * (0.5 + unit(rng));
+  const Vector3d pts[] = {hit};
+  for (int i = 0; i < 4; ++i) RC_ASSERT(map.integrate_points(o, pts).ok());
+  RC_ASSERT(map.state(hit) == mp::VoxelState::occupied);
+  // A segment through a random point of that voxel's cube, in a random direction.
+  const Eigen::Vector3i v = mp::voxel_index(hit, res);
+  const Vector3d q = (v.cast<double>() + Vector3d(unit(rng), unit(rng), unit(rng))) * res;
+  const Vector3d d = direction(rng);
+  const Vector3d a = q - d * (0.05 + unit(rng)), b = q + d * (0.05 + unit(rng));
+  RC_ASSERT(!map.segment_free(a, b, r));
+  const auto grid = map.snapshot(Eigen::AlignedBox3d(c - Vector3d::Constant(4), c + Vector3d::Constant(4)));
+  RC_ASSERT(!grid.segment_free(a, b, r));
+}
+
+RC_GTEST_PROP(PlanningProperty, a_segment_through_a_keep_out_opening_is_always_refused, ()) {
+  auto planner = mp::ExplorationPlanner::create();
+  RC_ASSERT(planner.ok());
+  std::mt19937_64 rng(*rc::gen::arbitrary<std::uint64_t>());
+  mp::KeepOut k;
+  k.center_m = in_ball(rng, 5.0);
+  k.normal = direction(rng);
+  k.width_axis = k.normal.unitOrthogonal();
+  k.width_m = 0.4 + unit(rng);
+  k.height_m = 0.4 + unit(rng);
+  const Vector3d h = k.normal.cross(k.width_axis);
+  // A point of the opening, and a segment through it that starts on one side and ends on the other.
+  const Vector3d q = k.center_m + k.width_axis * ((unit(rng) - 0.5) * k.width_m) + h * ((unit(rng) - 0.5) * k.height_m);
+  Vector3d d = direction(rng);
+  if (std::abs(d.dot(k.normal)) < 0.1) d = (d + k.normal).normalized();
+  const Vector3d a = q - d * (0.01 + 2 * unit(rng)), b = q + d * (0.01 + 2 * unit(rng));
+  const mp::KeepOut keep[] = {k};
+  RC_ASSERT(!planner.value.clear_of_keep_out(a, b, keep));
+  RC_ASSERT(planner.value.clear_of_keep_out(a, b, {}));
+}

@@ -56,6 +56,7 @@ Coverage wall_coverage(const planning::VolumetricMap& map, const sim::World& wor
   const auto& mesh = world.mesh();
   const double res = map.resolution_m();
   double total = 0.0, covered = 0.0;
+  std::array<double, 6> face_total{}, face_covered{};
   for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
     const auto& s = mesh.surfaces[mesh.surface_of_triangle[t]];
     if (s.kind != sim::SurfaceKind::wall || s.owner != id) continue;
@@ -65,6 +66,9 @@ Coverage wall_coverage(const planning::VolumetricMap& map, const sim::World& wor
     const double area = 0.5 * cross.norm();
     if (!(area > 0.0)) continue;
     const Eigen::Vector3d n = cross.normalized();
+    int axis = 0;
+    n.cwiseAbs().maxCoeff(&axis);
+    const auto face = static_cast<std::size_t>(2 * axis + (n[axis] > 0.0 ? 0 : 1));
     const int k = std::max(1, static_cast<int>(std::ceil(std::max({(b - a).norm(), (c - a).norm(), (c - b).norm()}) / spacing)));
     // Centres of the k² sub-triangles of a regular subdivision: equal areas, so equal weights.
     std::vector<Eigen::Vector3d> pts;
@@ -80,13 +84,16 @@ Coverage wall_coverage(const planning::VolumetricMap& map, const sim::World& wor
         hit = map.state(p + n * (0.5 * res * side)) == planning::VoxelState::occupied;
       ++out.samples;
       total += w;
+      face_total[face] += w;
       if (hit) {
         ++out.covered;
         covered += w;
+        face_covered[face] += w;
       }
     }
   }
   out.fraction = total > 0.0 ? covered / total : 0.0;
+  for (std::size_t f = 0; f < 6; ++f) out.face_fraction[f] = face_total[f] > 0.0 ? face_covered[f] / face_total[f] : 0.0;
   return out;
 }
 

@@ -101,25 +101,6 @@ class VertexIndex {
   std::unique_ptr<flann::KDTreeSingleIndex<flann::L2_Simple<double>>> tree_;
 };
 
-// Liang-Barsky in 2-D: does the segment p→q meet the rectangle |u| ≤ hu, |v| ≤ hv?
-bool segment_meets_rect(const Eigen::Vector2d& p, const Eigen::Vector2d& q, double hu, double hv) {
-  double t0 = 0.0, t1 = 1.0;
-  const Eigen::Vector2d d = q - p;
-  const double lo[2] = {-hu, -hv}, hi[2] = {hu, hv};
-  for (int a = 0; a < 2; ++a) {
-    if (d[a] == 0.0) {
-      if (p[a] < lo[a] || p[a] > hi[a]) return false;
-      continue;
-    }
-    double ta = (lo[a] - p[a]) / d[a], tb = (hi[a] - p[a]) / d[a];
-    if (ta > tb) std::swap(ta, tb);
-    t0 = std::max(t0, ta);
-    t1 = std::min(t1, tb);
-    if (t0 > t1) return false;
-  }
-  return true;
-}
-
 }  // namespace
 
 std::string PlannerConfig::validate() const {
@@ -187,28 +168,27 @@ struct ExplorationPlanner::Impl {
     return v;
   }
 
+  // An edge a→b is refused when it crosses a keep-out opening's plane inside the rectangle grown by R,
+  // or ends within R of the (grown) rectangle's slab. Starting inside is allowed: a robot that came near
+  // an opening before it was detected can back away.
   bool keep_out_ok(const Eigen::Vector3d& a, const Eigen::Vector3d& b, std::span<const KeepOut> keep_out) const noexcept {
     const double R = check_radius() + config.keep_out_margin_m;
     for (const auto& k : keep_out) {
       const Eigen::Vector3d n = k.normal.normalized();
       const Eigen::Vector3d w = (k.width_axis - k.width_axis.dot(n) * n).normalized();
-      const Eigen::Vector3d h = n.cross(w);
       if (!n.allFinite() || !w.allFinite()) continue;
+      const Eigen::Vector3d h = n.cross(w);
+      const double hu = 0.5 * k.width_m + R, hv = 0.5 * k.height_m + R;
+      auto in_rect = [&](const Eigen::Vector3d& x) {
+        const Eigen::Vector3d d = x - k.center_m;
+        return std::abs(d.dot(w)) <= hu && std::abs(d.dot(h)) <= hv;
+      };
       const double sa = n.dot(a - k.center_m), sb = n.dot(b - k.center_m);
-      // The part of a→b within the slab |s| ≤ R.
-      double t0 = 0.0, t1 = 1.0;
-      if (sa == sb) {
-        if (std::abs(sa) > R) continue;
-      } else {
-        double ta = (-R - sa) / (sb - sa), tb = (R - sa) / (sb - sa);
-        if (ta > tb) std::swap(ta, tb);
-        t0 = std::max(0.0, ta);
-        t1 = std::min(1.0, tb);
-        if (t0 > t1) continue;
+      if (std::abs(sb) <= R && in_rect(b)) return false;
+      if ((sa < 0.0 && sb > 0.0) || (sa > 0.0 && sb < 0.0) || (sa == 0.0 && sb != 0.0)) {
+        const Eigen::Vector3d x = a + (b - a) * (sa / (sa - sb));
+        if (in_rect(x)) return false;
       }
-      const Eigen::Vector3d p = a + (b - a) * t0 - k.center_m, q = a + (b - a) * t1 - k.center_m;
-      if (segment_meets_rect({p.dot(w), p.dot(h)}, {q.dot(w), q.dot(h)}, 0.5 * k.width_m + R, 0.5 * k.height_m + R))
-        return false;
     }
     return true;
   }
@@ -295,21 +275,30 @@ Result<PlanResult> ExplorationPlanner::plan(const VolumetricMap& map, const Robo
   for (int s = 0; s < c.max_samples && static_cast<int>(index.size()) < c.max_vertices; ++s) {
     ++out.samples;
     Eigen::Vector3d p(lo.x() + span.x() * unit(m.rng), lo.y() + span.y() * unit(m.rng), lo.z() + span.z() * unit(m.rng));
-    if (!grid.sphere_free(p, rc)) continue;
+    if (!grid.sphere_free(p, rc)) {
+      ++out.rejected_not_free;
+      continue;
+    }
     auto [near, d2] = index.nearest(p);
     const Eigen::Vector3d q = index.at(near);
     double d = std::sqrt(d2);
     if (d > c.edge_max_m) {
       p = q + (p - q) * (c.edge_max_m / d);
       d = c.edge_max_m;
-      if (!grid.sphere_free(p, rc)) continue;
+      if (!grid.sphere_free(p, rc)) {
+        ++out.rejected_not_free;
+        continue;
+      }
     }
     if (d < c.edge_min_m) continue;
     if (!m.keep_out_ok(q, p, keep_out)) {
       ++out.rejected_keep_out;
       continue;
     }
-    if (!edge_ok(near, q, p)) continue;
+    if (!edge_ok(near, q, p)) {
+      ++out.rejected_edge;
+      continue;
+    }
     const std::size_t v = boost::add_vertex(g);
     boost::add_edge(near, v, d, g);
     // RRG: more edges to neighbours (not the one just joined).
@@ -370,6 +359,13 @@ Result<PlanResult> ExplorationPlanner::plan(const VolumetricMap& map, const Robo
   out.search_ms = ms_since(t0);
 
   std::ostringstream why;
+  if (n < 2) {
+    // A graph of the robot alone says nothing about the rest of the volume: not "explored".
+    why << "planner: no vertex: none of " << out.samples << " samples joined the robot's vertex (" << out.rejected_not_free
+        << " not free, " << out.rejected_edge << " with a blocked edge, " << out.rejected_keep_out << " by a keep-out; robot sphere "
+        << (root_radius < rc ? "free only without the safety margin" : "free") << ")";
+    return R::failure(Status::no_vertex, why.str());
+  }
   if (out.frontier_vertices == 0) {
     out.explored = true;
     why << "exploration complete: no frontier among " << n << " vertices (max unknown fraction "
@@ -378,10 +374,6 @@ Result<PlanResult> ExplorationPlanner::plan(const VolumetricMap& map, const Robo
     out.reason = why.str();
     out.time_ms = ms_since(t_start);
     return R::success(std::move(out));
-  }
-  if (n < 2) {
-    why << "planner: no vertex: none of " << out.samples << " samples in the local box was free and reachable";
-    return R::failure(Status::no_vertex, why.str());
   }
   std::size_t best = 0;
   for (std::size_t i = 1; i < n; ++i)

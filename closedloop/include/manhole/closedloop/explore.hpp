@@ -19,6 +19,7 @@
 
 #include <Eigen/Core>
 
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -88,6 +89,8 @@ struct Coverage {
   std::size_t samples = 0;     ///< Points on the compartment's inner wall surfaces (5 cm grid).
   std::size_t covered = 0;     ///< Those with an occupied voxel at or just either side of them.
   double fraction = 0.0;
+  /// Per face, by the inward normal: walls facing +x, −x, +y, −y, the floor (facing +z), the ceiling.
+  std::array<double, 6> face_fraction{};
 };
 
 struct ExploreReport {

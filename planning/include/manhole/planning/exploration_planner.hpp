@@ -54,8 +54,8 @@ struct PlannerConfig {
   int frontier_min_unknown = 40;
   /// The commanded path is cut at this length [m] (the robot re-plans at its end).
   double max_path_length_m = 2.5;
-  /// Openings (manholes) may not be passed while exploring: no vertex or edge comes within
-  /// robot radius + this of a keep-out opening's rectangle (grown by the same) [m].
+  /// Openings (manholes) may not be passed while exploring: no edge crosses a keep-out opening's
+  /// rectangle grown by R = robot radius + safety margin + this, and no vertex lies within R of it [m].
   double keep_out_margin_m = 0.3;
   std::uint64_t seed = 1;           ///< Seed of the vertex sampler.
 
@@ -109,6 +109,8 @@ struct PlanResult {
   std::size_t edges = 0;
   std::size_t samples = 0;            ///< Sampling attempts.
   std::size_t rejected_keep_out = 0;  ///< Vertices or edges refused by a keep-out opening.
+  std::size_t rejected_not_free = 0;  ///< Samples whose robot sphere was not all free voxels.
+  std::size_t rejected_edge = 0;      ///< Samples whose edge to the nearest vertex was not free.
   double time_ms = 0.0;               ///< Wall time of the iteration (reported, never used to decide).
   double snapshot_ms = 0.0, graph_ms = 0.0, gain_ms = 0.0, search_ms = 0.0;  ///< Its parts.
   std::vector<GraphVertex> graph;     ///< Every vertex (0 = the robot).
@@ -138,8 +140,10 @@ class ExplorationPlanner {
   /// The same on a snapshot.
   [[nodiscard]] GraphVertex gain_at(const OccupancyGrid& grid, const Eigen::Vector3d& position_m) const;
 
-  /// True when a sphere of radius robot + safety margin swept a→b stays clear of every keep-out
-  /// rectangle grown by keep_out_margin_m.
+  /// With R = robot radius + safety margin + keep_out_margin_m: false when a→b crosses a keep-out
+  /// opening's plane inside its rectangle grown by R, or ends within R of that grown rectangle's plane
+  /// (inside its outline). A start inside is allowed, so that a robot that came near an opening before
+  /// it was detected can back away.
   [[nodiscard]] bool clear_of_keep_out(const Eigen::Vector3d& a_m, const Eigen::Vector3d& b_m,
                                        std::span<const KeepOut> keep_out) const noexcept;
 

@@ -5,7 +5,7 @@
 ///    (../shared/sensors/os0-64-rmf-owl.json rescaled to 1024 columns), simulated at the start of the
 ///    built-in `straight` tank (σ 1.5 cm), into a fresh map at 0.2 m and 0.1 m, with each insertion mode.
 ///    Budget: ≤ 15 ms at 0.2 m on one core.
-///  - sphere_queries/{octree,grid}: 10 000 robot-sphere checks (r = 0.29 m) at seeded positions in the
+///  - sphere_queries/{octree,grid,grid_with_clearance}: 10 000 robot-sphere checks (r = 0.29 m) at seeded positions in the
 ///    compartment of a map built from 5 frames.
 ///  - gain/{octree,grid}: one vertex's volumetric gain (676 rays to 3.5 m).
 ///  - plan_iteration: one ExplorationPlanner iteration in the half-explored first 3.0 x 3.6 x 2.5 m
@@ -105,9 +105,10 @@ void integrate(benchmark::State& state, double res, mp::Insertion mode) {
   state.counters["returns"] = static_cast<double>(frame.size());
 }
 
-void sphere_queries(benchmark::State& state, bool grid) {
+void sphere_queries(benchmark::State& state, bool grid, bool prepared) {
   const auto map = half_explored();
-  const auto snap = map.snapshot(map.bounds());
+  auto snap = map.snapshot(map.bounds());
+  if (prepared) snap.prepare_clearance(0.31);
   std::mt19937_64 rng(7);
   std::vector<Eigen::Vector3d> pts;
   for (int i = 0; i < 10000; ++i)
@@ -177,8 +178,9 @@ const bool registered = [] {
       benchmark::RegisterBenchmark(("integrate/" + std::to_string(res).substr(0, 3) + "m/" + std::string(mp::to_string(mode))).c_str(),
                                    integrate, res, mode)
           ->Unit(benchmark::kMillisecond);
-  benchmark::RegisterBenchmark("sphere_queries_10000/octree", sphere_queries, false)->Unit(benchmark::kMillisecond);
-  benchmark::RegisterBenchmark("sphere_queries_10000/grid", sphere_queries, true)->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("sphere_queries_10000/octree", sphere_queries, false, false)->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("sphere_queries_10000/grid", sphere_queries, true, false)->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("sphere_queries_10000/grid_with_clearance", sphere_queries, true, true)->Unit(benchmark::kMillisecond);
   benchmark::RegisterBenchmark("gain/octree", gain, false)->Unit(benchmark::kMillisecond);
   benchmark::RegisterBenchmark("gain/grid", gain, true)->Unit(benchmark::kMillisecond);
   benchmark::RegisterBenchmark("plan_iteration/half_explored_compartment", plan_iteration)->Unit(benchmark::kMillisecond);

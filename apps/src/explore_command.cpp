@@ -58,7 +58,9 @@ nlohmann::json explore_report_json(const closedloop::ExploreReport& r, const std
       {"left_start_compartment", r.left_start_compartment},
       {"final_drift_m", vec(r.final_drift_m)},
       {"timings_ms",
-       {{"integrate", timing(r.integrate_ms)}, {"plan", timing(r.plan_ms)}, {"simulate", timing(r.simulate_ms)}, {"detect", timing(r.detect_ms)}}},
+       {{"integrate", timing(r.integrate_ms)}, {"plan", timing(r.plan_ms)}, {"simulate", timing(r.simulate_ms)}, {"detect", timing(r.detect_ms)},
+        {"plan_graph", timing(r.plan_graph_ms)}, {"plan_gain", timing(r.plan_gain_ms)}}},
+      {"plan_vertices", timing(r.plan_vertices)},
       {"confirmed_manholes", manholes},
       {"decisions", r.decisions},
   };

@@ -226,6 +226,11 @@ Result<ExploreOutput> run_exploration(std::shared_ptr<const sim::World> world, s
       auto plan = planner.value.plan(map.value, {estimate, s.yaw_rad}, keep_out);
       rep.plan_ms.push_back(ms_since(t0));
       ++rep.planner_iterations;
+      if (plan.ok()) {
+        rep.plan_graph_ms.push_back(plan.value.graph_ms);
+        rep.plan_gain_ms.push_back(plan.value.gain_ms);
+        rep.plan_vertices.push_back(static_cast<double>(plan.value.vertices));
+      }
       if (plan.ok() && plan.value.explored) {
         ++rounds;
         rep.decisions.push_back(fmt_t(t) + plan.value.reason + " (round " + std::to_string(rounds) + " of " +

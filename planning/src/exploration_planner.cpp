@@ -151,19 +151,86 @@ struct ExplorationPlanner::Impl {
   }
   [[nodiscard]] double check_radius() const noexcept { return config.robot_radius_m + config.safety_margin_m; }
 
-  template <class View>
-  GraphVertex gain(const View& view, const Eigen::Vector3d& p, double voxel_volume) const {
+  // Gain rays start at the centre of the vertex's voxel, so every vertex walks the same voxel offsets:
+  // they are traced once (exact traversal, as OccupancyGrid::cast) and replayed per vertex as linear
+  // index offsets into the snapshot. The volumetric gain is an estimate of what the sensor would see;
+  // moving its origin by at most half a voxel diagonal changes it no more than the sensor's own pose
+  // error would.
+  std::vector<std::vector<Eigen::Vector3i>> templates;
+  double template_res = -1.0;
+  int template_extent = 0;  // largest |offset| per axis
+
+  void build_templates(double res) {
+    if (res == template_res) return;
+    templates.clear();
+    template_extent = 0;
+    const Eigen::Vector3d o = Eigen::Vector3d::Constant(0.5 * res);
+    for (const auto& d : rays) {
+      std::vector<Eigen::Vector3i> cells;
+      Eigen::Vector3i i = Eigen::Vector3i::Zero();
+      int step[3];
+      double t_max[3], t_delta[3];
+      for (int a = 0; a < 3; ++a) {
+        if (d[a] > 0.0) {
+          step[a] = 1;
+          t_max[a] = (res - o[a]) / d[a];
+          t_delta[a] = res / d[a];
+        } else if (d[a] < 0.0) {
+          step[a] = -1;
+          t_max[a] = (0.0 - o[a]) / d[a];
+          t_delta[a] = -res / d[a];
+        } else {
+          step[a] = 0;
+          t_max[a] = t_delta[a] = std::numeric_limits<double>::infinity();
+        }
+      }
+      double t = 0.0;
+      while (t <= config.gain_range_m) {
+        cells.push_back(i);
+        template_extent = std::max(template_extent, i.cwiseAbs().maxCoeff());
+        int a = t_max[1] < t_max[0] ? 1 : 0;
+        if (t_max[2] < t_max[a]) a = 2;
+        t = t_max[a];
+        t_max[a] += t_delta[a];
+        i[a] += step[a];
+      }
+      templates.push_back(std::move(cells));
+    }
+    template_res = res;
+  }
+
+  GraphVertex gain(const OccupancyGrid& grid, const Eigen::Vector3d& p) {
+    const double res = grid.resolution_m();
+    build_templates(res);
     GraphVertex v;
     v.position_m = p;
+    const Eigen::Vector3i base = voxel_index(p, res);
+    const Eigen::Vector3i lo = base - Eigen::Vector3i::Constant(template_extent), hi = base + Eigen::Vector3i::Constant(template_extent);
+    const bool inside = grid.linear(lo) >= 0 && grid.linear(hi) >= 0;
     int free = 0;
-    for (const auto& d : rays) {
-      const RayCount c = view.cast(p, d, config.gain_range_m);
-      v.unknown += c.unknown;
-      free += c.free;
+    if (inside) {
+      // Every offset stays in the grid: no bounds tests.
+      const VoxelState* s = grid.states().data() + grid.linear(base);
+      const std::ptrdiff_t sy = grid.dims().x(), sz = static_cast<std::ptrdiff_t>(grid.dims().x()) * grid.dims().y();
+      for (const auto& cells : templates)
+        for (const auto& c : cells) {
+          const VoxelState st = s[c.x() + sy * c.y() + sz * c.z()];
+          if (st == VoxelState::occupied) break;
+          if (st == VoxelState::free) ++free; else ++v.unknown;
+        }
+    } else {
+      for (const auto& cells : templates)
+        for (const auto& c : cells) {
+          const std::ptrdiff_t i = grid.linear(base + c);
+          if (i < 0) break;  // left the grid (and so the map's bounds or the local region)
+          const VoxelState st = grid.states()[static_cast<std::size_t>(i)];
+          if (st == VoxelState::occupied) break;
+          if (st == VoxelState::free) ++free; else ++v.unknown;
+        }
     }
     const int seen = v.unknown + free;
     v.unknown_fraction = seen > 0 ? static_cast<double>(v.unknown) / seen : 0.0;
-    v.gain = v.unknown * voxel_volume;
+    v.gain = v.unknown * res * res * res;
     v.frontier = v.unknown_fraction >= config.frontier_unknown_fraction && v.unknown >= config.frontier_min_unknown;
     return v;
   }
@@ -210,12 +277,11 @@ const PlannerConfig& ExplorationPlanner::config() const noexcept { return impl_-
 double ExplorationPlanner::check_radius_m() const noexcept { return impl_->check_radius(); }
 
 GraphVertex ExplorationPlanner::gain_at(const VolumetricMap& map, const Eigen::Vector3d& p) const {
-  const double r = map.resolution_m();
-  return impl_->gain(map, p, r * r * r);
+  const Eigen::Vector3d reach = Eigen::Vector3d::Constant(impl_->config.gain_range_m + 2.0 * map.resolution_m());
+  return impl_->gain(map.snapshot(Eigen::AlignedBox3d(p - reach, p + reach)), p);
 }
 GraphVertex ExplorationPlanner::gain_at(const OccupancyGrid& grid, const Eigen::Vector3d& p) const {
-  const double r = grid.resolution_m();
-  return impl_->gain(grid, p, r * r * r);
+  return impl_->gain(grid, p);
 }
 
 bool ExplorationPlanner::clear_of_keep_out(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
@@ -241,7 +307,9 @@ Result<PlanResult> ExplorationPlanner::plan(const VolumetricMap& map, const Robo
   const double reach = c.gain_range_m + check_radius_m() + map.resolution_m();
   Eigen::AlignedBox3d region(sample_box.min() - Eigen::Vector3d::Constant(reach), sample_box.max() + Eigen::Vector3d::Constant(reach));
   auto t0 = std::chrono::steady_clock::now();
-  const OccupancyGrid grid = map.snapshot(region);
+  OccupancyGrid grid = map.snapshot(region);
+  // Every sphere this iteration checks has at most the segment check's covering radius at step = res.
+  grid.prepare_clearance(std::sqrt(check_radius_m() * check_radius_m() + 0.25 * map.resolution_m() * map.resolution_m()));
   out.snapshot_ms = ms_since(t0);
 
   // 2. The robot's vertex. If its checked sphere (radius + margin) is not free — it was pushed near a
@@ -328,9 +396,8 @@ Result<PlanResult> ExplorationPlanner::plan(const VolumetricMap& map, const Robo
 
   // 4. Gains.
   t0 = std::chrono::steady_clock::now();
-  const double res = map.resolution_m();
   out.graph.reserve(index.size());
-  for (std::size_t i = 0; i < index.size(); ++i) out.graph.push_back(m.gain(grid, index.at(i), res * res * res));
+  for (std::size_t i = 0; i < index.size(); ++i) out.graph.push_back(m.gain(grid, index.at(i)));
   out.gain_ms = ms_since(t0);
   for (const auto& v : out.graph) {
     out.max_unknown_fraction = std::max(out.max_unknown_fraction, v.unknown_fraction);

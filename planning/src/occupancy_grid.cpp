@@ -3,6 +3,7 @@
 
 #include "voxel_queries.hpp"
 
+#include <cmath>
 #include <cstddef>
 #include <limits>
 
@@ -26,14 +27,58 @@ VoxelState OccupancyGrid::state(const Eigen::Vector3d& p) const noexcept {
   return state_at(voxel_index(p, resolution_m_));
 }
 
+void OccupancyGrid::prepare_clearance(double radius_m) {
+  clear_.clear();
+  clear_radius_m_ = -1.0;
+  if (!std::isfinite(radius_m) || radius_m < 0.0 || states_.empty()) return;
+  const int k = static_cast<int>(std::floor(radius_m / resolution_m_)) + 1;
+  // Separable minimum filter of (state == free) over a (2k+1)³ cube; outside the grid counts as not free.
+  std::vector<std::uint8_t> a(states_.size()), b(states_.size());
+  for (std::size_t i = 0; i < states_.size(); ++i) a[i] = states_[i] == VoxelState::free ? 1 : 0;
+  const int n[3] = {dims_.x(), dims_.y(), dims_.z()};
+  const std::ptrdiff_t stride[3] = {1, n[0], static_cast<std::ptrdiff_t>(n[0]) * n[1]};
+  std::vector<std::uint8_t>* src = &a;
+  std::vector<std::uint8_t>* dst = &b;
+  for (int axis = 0; axis < 3; ++axis) {
+    const int len = n[axis];
+    const std::ptrdiff_t st = stride[axis];
+    for (std::size_t base = 0; base < states_.size(); ++base) {
+      // Visit each line once, from its first element.
+      const auto coord = static_cast<int>((static_cast<std::ptrdiff_t>(base) / st) % len);
+      if (coord != 0) continue;
+      // Running count of non-free voxels in the window [i-k, i+k] (outside the line: non-free).
+      int bad = 0;
+      for (int j = -k; j <= k; ++j) bad += (j < 0 || j >= len) ? 1 : ((*src)[base + static_cast<std::size_t>(j * st)] == 0);
+      for (int i = 0; i < len; ++i) {
+        (*dst)[base + static_cast<std::size_t>(i * st)] = bad == 0 ? 1 : 0;
+        const int out = i - k, in = i + k + 1;
+        bad -= (out < 0 || out >= len) ? 1 : ((*src)[base + static_cast<std::size_t>(out * st)] == 0);
+        bad += (in < 0 || in >= len) ? 1 : ((*src)[base + static_cast<std::size_t>(in * st)] == 0);
+      }
+    }
+    std::swap(src, dst);
+  }
+  clear_ = std::move(*src);
+  clear_radius_m_ = radius_m;
+}
+
+bool OccupancyGrid::clear_at(const Eigen::Vector3d& p, double r) const noexcept {
+  if (clear_radius_m_ < 0.0 || !(r <= clear_radius_m_)) return false;
+  const std::ptrdiff_t i = linear(voxel_index(p, resolution_m_));
+  return i >= 0 && clear_[static_cast<std::size_t>(i)] != 0;
+}
+
 bool OccupancyGrid::sphere_free(const Eigen::Vector3d& c, double r) const noexcept {
+  if (c.allFinite() && clear_at(c, r)) return true;
   return detail::sphere_free([this](const Eigen::Vector3i& i) { return state_at(i); }, c, r, resolution_m_);
 }
 bool OccupancyGrid::box_free(const Eigen::Vector3d& c, const Eigen::Vector3d& h) const noexcept {
   return detail::box_free([this](const Eigen::Vector3i& i) { return state_at(i); }, c, h, resolution_m_);
 }
 bool OccupancyGrid::segment_free(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double r) const noexcept {
-  return detail::segment_free([this](const Eigen::Vector3i& i) { return state_at(i); }, a, b, r, resolution_m_);
+  return detail::segment_free(
+      [this](const Eigen::Vector3i& i) { return state_at(i); }, a, b, r, resolution_m_,
+      [this](const Eigen::Vector3d& p, double radius) { return clear_at(p, radius); });
 }
 // The same traversal as detail::cast (and the same counts: a test compares them), specialised for the
 // dense array: a linear index stepped by strides and one bounds test per step on the axis that moved.

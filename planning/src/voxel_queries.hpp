@@ -56,9 +56,12 @@ bool box_free(const Lookup& lookup, const Eigen::Vector3d& c, const Eigen::Vecto
 // Spheres every s ≤ res along a→b with radius sqrt(r² + (s/2)²): any point within r of the segment is
 // within that radius of its nearest sample, so the union of the spheres covers the swept capsule. At
 // s = res = 0.2 m and r = 0.29 m the enlargement is 1.7 cm.
-template <class Lookup>
+inline bool never_known_clear(const Eigen::Vector3d&, double) noexcept { return false; }
+
+// `known_clear(p, radius)` may answer true for a sphere it knows to be free (an accelerator).
+template <class Lookup, class KnownClear = decltype(&never_known_clear)>
 bool segment_free(const Lookup& lookup, const Eigen::Vector3d& a, const Eigen::Vector3d& b, double r,
-                  double res) noexcept {
+                  double res, KnownClear known_clear = &never_known_clear) noexcept {
   if (!finite(a) || !finite(b) || !std::isfinite(r) || r < 0.0) return false;
   const double length = (b - a).norm();
   const double step = res;
@@ -66,12 +69,15 @@ bool segment_free(const Lookup& lookup, const Eigen::Vector3d& a, const Eigen::V
   const double s = length / n;
   const double r_cover = std::sqrt(r * r + 0.25 * s * s);
   // Ends first: most refused edges fail there or near.
-  if (!sphere_free(lookup, a, r, res) || !sphere_free(lookup, b, r, res)) return false;
+  auto free = [&](const Eigen::Vector3d& p, double radius) {
+    return known_clear(p, radius) || sphere_free(lookup, p, radius, res);
+  };
+  if (!free(a, r) || !free(b, r)) return false;
   for (int k = 1; k <= n; ++k) {
     // Sample at the middle of each step: together with the ends every point of the segment is within
     // s/2 of a sample.
     const Eigen::Vector3d p = a + (b - a) * ((k - 0.5) / n);
-    if (!sphere_free(lookup, p, r_cover, res)) return false;
+    if (!free(p, r_cover)) return false;
   }
   return true;
 }

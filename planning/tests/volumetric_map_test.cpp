@@ -11,6 +11,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <random>
 #include <set>
 
 namespace mp = manhole::planning;
@@ -292,4 +293,29 @@ TEST(VolumetricMap, GainFallsAsTheMapFills) {
   EXPECT_GT(g1.gain, g2.gain);
   EXPECT_NEAR(g0.unknown_fraction, 1.0, 1e-12);
   EXPECT_LT(g2.unknown_fraction, g1.unknown_fraction);
+}
+
+TEST(OccupancyGrid, ClearanceAcceleratorGivesTheSameAnswers) {
+  auto map = make_map();
+  const Eigen::AlignedBox3d room(Vector3d(0, 0, 0), Vector3d(3, 3.6, 2.5));
+  ASSERT_TRUE(map.integrate_points({1.0, 1.8, 1.2}, box_scan({1.0, 1.8, 1.2}, room)).ok());
+  ASSERT_TRUE(map.integrate_points({2.2, 1.0, 1.0}, box_scan({2.2, 1.0, 1.0}, room, 120, 30, 40)).ok());
+  const Eigen::AlignedBox3d region(Vector3d(-0.5, -0.5, -0.5), Vector3d(3.5, 4.0, 3.0));
+  auto plain = map.snapshot(region);
+  auto fast = map.snapshot(region);
+  fast.prepare_clearance(0.31);
+  std::mt19937_64 rng(3);
+  auto u = [&] { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
+  int free_count = 0;
+  for (int i = 0; i < 20000; ++i) {
+    const Vector3d p(-0.2 + 3.4 * u(), -0.2 + 4.0 * u(), -0.2 + 2.9 * u()), q(-0.2 + 3.4 * u(), -0.2 + 4.0 * u(), -0.2 + 2.9 * u());
+    const double r = 0.31 * u();
+    ASSERT_EQ(fast.sphere_free(p, r), plain.sphere_free(p, r)) << p.transpose() << " r " << r;
+    ASSERT_EQ(fast.sphere_free(p, 0.4), plain.sphere_free(p, 0.4));  // above the prepared radius: exact path
+    if (i % 10 == 0) {
+      ASSERT_EQ(fast.segment_free(p, q, 0.29), plain.segment_free(p, q, 0.29));
+    }
+    free_count += plain.sphere_free(p, r);
+  }
+  EXPECT_GT(free_count, 5000);  // the test sees both answers
 }

@@ -111,6 +111,8 @@ struct ExploreReport {
   Eigen::Vector3d final_drift_m = Eigen::Vector3d::Zero();
   Coverage wall_coverage;
   std::vector<double> integrate_ms, plan_ms, simulate_ms, detect_ms;  ///< Per frame / per iteration.
+  std::vector<double> plan_graph_ms, plan_gain_ms;  ///< The planner's graph building and gain evaluation, per iteration.
+  std::vector<double> plan_vertices;                ///< Graph size per iteration.
   std::vector<std::string> decisions;  ///< Every planner outcome and phase change, timestamped.
   std::vector<ConfirmedManhole> manholes;
 };

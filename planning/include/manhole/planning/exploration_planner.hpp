@@ -117,7 +117,8 @@ struct PlanResult {
   std::vector<std::pair<std::size_t, std::size_t>> graph_edges;
 };
 
-/// Built once from a validated config; plan() is called once per iteration. Deterministic: the same
+/// Built once from a validated config; plan() is called once per iteration. Not thread-safe (it keeps
+/// its sampler and gain-ray tables); use one per thread. Deterministic: the same
 /// config (seed), the same sequence of maps, states and keep-outs give the same paths.
 class ExplorationPlanner {
  public:
@@ -135,7 +136,9 @@ class ExplorationPlanner {
   [[nodiscard]] Result<PlanResult> plan(const VolumetricMap& map, const RobotState& state,
                                         std::span<const KeepOut> keep_out = {});
 
-  /// The volumetric gain of one position (the same rays and counting as plan()) on the map.
+  /// The volumetric gain of one position (the same rays and counting as plan(): from the centre of the
+  /// voxel holding it, voxel by voxel to gain_range_m, unknown voxels counted until the first occupied
+  /// one or the map's bounds) on the map.
   [[nodiscard]] GraphVertex gain_at(const VolumetricMap& map, const Eigen::Vector3d& position_m) const;
   /// The same on a snapshot.
   [[nodiscard]] GraphVertex gain_at(const OccupancyGrid& grid, const Eigen::Vector3d& position_m) const;

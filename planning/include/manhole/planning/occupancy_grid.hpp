@@ -52,11 +52,29 @@ class OccupancyGrid {
   [[nodiscard]] RayCount cast(const Eigen::Vector3d& origin_m, const Eigen::Vector3d& direction,
                               double range_m) const noexcept;
 
+  /// Precomputes an accelerator for sphere_free / segment_free with radii ≤ radius_m: for every voxel,
+  /// whether all voxels within ±(⌊radius/res⌋ + 1) of it (a cube holding every voxel a sphere of that
+  /// radius centred anywhere in it can meet) are free. A query whose centre lies in such a voxel is
+  /// answered free at once; the others run the exact test. Answers are the same with or without it.
+  void prepare_clearance(double radius_m);
+
+  /// The voxel states, x fastest (dims.x · dims.y · dims.z).
+  [[nodiscard]] const std::vector<VoxelState>& states() const noexcept { return states_; }
+  /// Linear index of world voxel `index`, or -1 outside the grid.
+  [[nodiscard]] std::ptrdiff_t linear(const Eigen::Vector3i& index) const noexcept {
+    const Eigen::Vector3i l = index - first_;
+    if ((l.array() < 0).any() || (l.array() >= dims_.array()).any()) return -1;
+    return l.x() + static_cast<std::ptrdiff_t>(dims_.x()) * (l.y() + static_cast<std::ptrdiff_t>(dims_.y()) * l.z());
+  }
+
  private:
   Eigen::Vector3i first_ = Eigen::Vector3i::Zero();
   Eigen::Vector3i dims_ = Eigen::Vector3i::Zero();
   double resolution_m_ = 0.2;
   std::vector<VoxelState> states_;
+  std::vector<std::uint8_t> clear_;   // prepare_clearance(): 1 = every voxel of the cube around it is free
+  double clear_radius_m_ = -1.0;      // the radius clear_ was built for (< 0: none)
+  [[nodiscard]] bool clear_at(const Eigen::Vector3d& p, double radius_m) const noexcept;
 };
 
 }  // namespace manhole::planning

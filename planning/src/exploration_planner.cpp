@@ -312,20 +312,25 @@ Result<PlanResult> ExplorationPlanner::plan(const VolumetricMap& map, const Robo
   grid.prepare_clearance(std::sqrt(check_radius_m() * check_radius_m() + 0.25 * map.resolution_m() * map.resolution_m()));
   out.snapshot_ms = ms_since(t0);
 
-  // 2. The robot's vertex. If its checked sphere (radius + margin) is not free — it was pushed near a
-  // wall, or drift moved the map — the bare robot sphere is accepted for it and its first edges, so the
-  // robot can back away.
+  // 2. The robot's vertex. If its checked sphere (radius + margin) is not free — the robot was pushed
+  // near a wall, the map changed under it (a wall voxel that grazing rays had cleared is occupied
+  // again), or drift moved the map — the largest of robot radius, 0.75, 0.5, 0.25 of it and 0 at which
+  // it is free is used for it and its first edges, so the robot can back away to vertices that pass
+  // the full check. Only a centre in a voxel that is not free is start_not_free.
   const double rc = check_radius_m();
-  double root_radius = rc;
-  if (!grid.sphere_free(start, rc)) {
-    if (!grid.sphere_free(start, c.robot_radius_m)) {
-      std::ostringstream s;
-      s << "planner: start not free: the robot sphere (r = " << c.robot_radius_m << " m) at (" << start.x() << ", "
-        << start.y() << ", " << start.z() << ") meets a voxel that is not free (centre voxel: "
-        << to_string(grid.state(start)) << ")";
-      return R::failure(Status::start_not_free, s.str());
+  double root_radius = -1.0;
+  for (double f : {-1.0, 1.0, 0.75, 0.5, 0.25, 0.0}) {
+    const double r = f < 0.0 ? rc : f * c.robot_radius_m;
+    if (grid.sphere_free(start, r)) {
+      root_radius = r;
+      break;
     }
-    root_radius = c.robot_radius_m;
+  }
+  if (root_radius < 0.0) {
+    std::ostringstream s;
+    s << "planner: start not free: the robot's centre (" << start.x() << ", " << start.y() << ", " << start.z()
+      << ") is in a voxel that is " << to_string(grid.state(start));
+    return R::failure(Status::start_not_free, s.str());
   }
 
   // 3. Random geometric graph.
@@ -430,7 +435,7 @@ Result<PlanResult> ExplorationPlanner::plan(const VolumetricMap& map, const Robo
     // A graph of the robot alone says nothing about the rest of the volume: not "explored".
     why << "planner: no vertex: none of " << out.samples << " samples joined the robot's vertex (" << out.rejected_not_free
         << " not free, " << out.rejected_edge << " with a blocked edge, " << out.rejected_keep_out << " by a keep-out; robot sphere "
-        << (root_radius < rc ? "free only without the safety margin" : "free") << ")";
+        << (root_radius < rc ? "free only at radius " + std::to_string(root_radius) + " m" : std::string("free")) << ")";
     return R::failure(Status::no_vertex, why.str());
   }
   if (out.frontier_vertices == 0) {

@@ -90,7 +90,7 @@ TEST(ExplorationPlanner, PlansIntoTheUnknownAndNeverThroughOccupiedVoxels) {
   const double rc = p.check_radius_m();
   for (const auto& [a, b] : r.value.graph_edges) {
     const Vector3d pa = r.value.graph[a].position_m, pb = r.value.graph[b].position_m;
-    EXPECT_TRUE(map.segment_free(pa, pb, a == 0 || b == 0 ? p.config().robot_radius_m : rc));
+    EXPECT_TRUE(map.segment_free(pa, pb, a == 0 || b == 0 ? 0.0 : rc));  // the robot's own edges: its radius ladder
     // Against the true room: the robot sphere never touches a wall.
     EXPECT_GE(segment_wall_distance(pa, pb), p.config().robot_radius_m) << pa.transpose() << " -> " << pb.transpose();
     const double len = (pa - pb).norm();
@@ -103,6 +103,21 @@ TEST(ExplorationPlanner, PlansIntoTheUnknownAndNeverThroughOccupiedVoxels) {
     EXPECT_GE(v.unknown_fraction, 0.0);
     EXPECT_LE(v.unknown_fraction, 1.0);
   }
+}
+
+TEST(ExplorationPlanner, ARobotPushedNearAWallBacksAway) {
+  auto map = room_map({Vector3d(1.5, 1.8, 1.2), Vector3d(0.6, 1.8, 1.2)}, 180, 46, 45.0);
+  auto p = planner();
+  const Vector3d start(0.32, 1.8, 1.2);  // 0.12 m from the wall voxel [0, 0.2]: the robot sphere meets it
+  ASSERT_FALSE(map.sphere_free(start, p.config().robot_radius_m));
+  auto r = p.plan(map, {start, 0.0});
+  ASSERT_TRUE(r.ok()) << r.message;
+  ASSERT_FALSE(r.value.path.empty());
+  EXPECT_GT(r.value.path.back().position_m.x(), start.x() + 0.1);
+  for (std::size_t i = 2; i < r.value.path.size(); ++i)
+    EXPECT_TRUE(map.segment_free(r.value.path[i - 1].position_m, r.value.path[i].position_m, p.check_radius_m()));
+  // A centre in an occupied voxel is a status.
+  EXPECT_EQ(p.plan(map, {Vector3d(0.1, 1.8, 1.2), 0.0}).status, mp::Status::start_not_free);
 }
 
 TEST(ExplorationPlanner, SameSeedSamePath) {

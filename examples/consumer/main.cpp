@@ -5,6 +5,8 @@
 #include <manhole/geometry/oriented_box.hpp>
 #include <manhole/geometry/pose.hpp>
 #include <manhole/io/pcd.hpp>
+#include <manhole/planning/exploration_planner.hpp>
+#include <manhole/planning/volumetric_map.hpp>
 #include <manhole/sensor/frame.hpp>
 
 #include <cmath>
@@ -91,5 +93,18 @@ int main() {
               d.position_m.x(), d.position_m.y(), d.position_m.z(), result->timings.total_ms);
   const bool found = std::abs(d.position_m.x() - 2.0) < 0.02 && std::abs(d.position_m.y()) < 0.03 &&
                      std::abs(d.position_m.z()) < 0.04;
-  return right && back->frame.size() == rim.size() && found ? 0 : 1;
+  // The same frame into the volumetric map, and one exploration-planner iteration from the sensor.
+  auto map = manhole::planning::VolumetricMap::create();
+  auto planner = manhole::planning::ExplorationPlanner::create();
+  if (!map || !planner) return 1;
+  auto integrated = map.value.integrate(cloud.value);
+  (void)map.value.set_free_sphere(Eigen::Vector3d::Zero(), 0.4);  // where the robot stands
+  auto plan = planner.value.plan(map.value, {Eigen::Vector3d::Zero(), 0.0});
+  if (!integrated || !plan) {
+    std::fprintf(stderr, "consumer: planning failed: %s%s\n", integrated.message.c_str(), plan.message.c_str());
+    return 1;
+  }
+  std::printf("map: %zu occupied voxels; plan: %zu vertices, %s, path %.2f m\n", map->statistics().occupied_voxels,
+              plan->vertices, plan->explored ? "explored" : "exploring", plan->path_length_m);
+  return right && back->frame.size() == rim.size() && found && plan->vertices > 1 ? 0 : 1;
 }

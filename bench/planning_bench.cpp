@@ -7,7 +7,7 @@
 ///    Budget: ≤ 15 ms at 0.2 m on one core.
 ///  - sphere_queries/{octree,grid,grid_with_clearance}: 10 000 robot-sphere checks (r = 0.29 m) at seeded positions in the
 ///    compartment of a map built from 5 frames.
-///  - gain/{octree,grid}: one vertex's volumetric gain (676 rays to 3.5 m).
+///  - gain/{octree,grid}: one vertex's volumetric gain (663 rays to 3.5 m).
 ///  - plan_iteration: one ExplorationPlanner iteration in the half-explored first 3.0 x 3.6 x 2.5 m
 ///    compartment (3 frames from its first half). Budget: ≤ 50 ms on one core. Counters: its parts.
 

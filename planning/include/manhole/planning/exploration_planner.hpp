@@ -49,8 +49,9 @@ struct PlannerConfig {
   /// Γ_L,th as a share: a vertex whose unknown ray-voxels are at least this fraction of the voxels its
   /// rays pass is a frontier (published 0.005). No frontier vertex = explored.
   double frontier_unknown_fraction = 0.005;
-  /// Most unknown voxels a vertex may see and still count as explored, whatever the fraction: with a
-  /// 676-ray grid, 0.005 of ~8000 ray-voxels is ~40; this floor says the same in voxels.
+  /// A frontier also needs at least this many unknown voxels, whatever its fraction (a vertex whose rays
+  /// mostly end on near walls passes few voxels): with the 663-ray grid, 0.005 of the ~8000 voxels an
+  /// open vertex's rays pass is 40.
   int frontier_min_unknown = 40;
   /// The commanded path is cut at this length [m] (the robot re-plans at its end).
   double max_path_length_m = 2.5;

@@ -23,50 +23,27 @@
 set(MANHOLE_PROPERTY_RC_PARAMS "max_success=1000 seed=20240611"
     CACHE STRING "RapidCheck parameters of the property tests (RC_PARAMS given to ctest override them key by key)")
 
-add_executable(geometry_property_tests
-  plane_property_test.cpp
-  oriented_box_property_test.cpp
-  pose_property_test.cpp
-  clearance_property_test.cpp)
-target_link_libraries(geometry_property_tests PRIVATE manhole::geometry rapidcheck_gtest rapidcheck
-                      GTest::gtest GTest::gtest_main)
-manhole_warnings(geometry_property_tests)
+# manhole_add_property_test(NAME LIB SOURCES...): one RapidCheck program, its properties as ctest tests
+# "property.Suite.name" labelled `property`, with the default RC_PARAMS prepended. The trailing space
+# separates the defaults from a user's RC_PARAMS (RapidCheck splits on spaces).
+function(manhole_add_property_test name lib)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE ${lib} rapidcheck_gtest rapidcheck GTest::gtest GTest::gtest_main)
+  manhole_warnings(${name})
+  gtest_discover_tests(${name}
+    TEST_PREFIX "property."
+    DISCOVERY_TIMEOUT 60
+    PROPERTIES
+      ENVIRONMENT_MODIFICATION "RC_PARAMS=string_prepend:${MANHOLE_PROPERTY_RC_PARAMS} "
+      LABELS property
+      TIMEOUT 300)
+endfunction()
 
-# The trailing space separates the defaults from a user's RC_PARAMS (RapidCheck splits on spaces).
-gtest_discover_tests(geometry_property_tests
-  TEST_PREFIX "property."
-  DISCOVERY_TIMEOUT 60
-  PROPERTIES
-    ENVIRONMENT_MODIFICATION "RC_PARAMS=string_prepend:${MANHOLE_PROPERTY_RC_PARAMS} "
-    LABELS property
-    TIMEOUT 300)
+manhole_add_property_test(geometry_property_tests manhole::geometry
+  plane_property_test.cpp oriented_box_property_test.cpp pose_property_test.cpp clearance_property_test.cpp)
 
 # The association step (detection::Tracker): arrival order, flipped normals, means. ~0.2 s.
-add_executable(detection_property_tests
-  tracker_property_test.cpp)
-target_link_libraries(detection_property_tests PRIVATE manhole::detection rapidcheck_gtest rapidcheck
-                      GTest::gtest GTest::gtest_main)
-manhole_warnings(detection_property_tests)
+manhole_add_property_test(detection_property_tests manhole::detection tracker_property_test.cpp)
 
-gtest_discover_tests(detection_property_tests
-  TEST_PREFIX "property."
-  DISCOVERY_TIMEOUT 60
-  PROPERTIES
-    ENVIRONMENT_MODIFICATION "RC_PARAMS=string_prepend:${MANHOLE_PROPERTY_RC_PARAMS} "
-    LABELS property
-    TIMEOUT 300)
-
-# The map's collision checks and the planner's keep-out test (planning/). ~1 s.
-add_executable(planning_property_tests
-  planning_property_test.cpp)
-target_link_libraries(planning_property_tests PRIVATE manhole::planning rapidcheck_gtest rapidcheck
-                      GTest::gtest GTest::gtest_main)
-manhole_warnings(planning_property_tests)
-
-gtest_discover_tests(planning_property_tests
-  TEST_PREFIX "property."
-  DISCOVERY_TIMEOUT 60
-  PROPERTIES
-    ENVIRONMENT_MODIFICATION "RC_PARAMS=string_prepend:${MANHOLE_PROPERTY_RC_PARAMS} "
-    LABELS property
-    TIMEOUT 300)
+# The map's collision checks and the planner's keep-out test (planning/). ~14 s at 1000 cases.
+manhole_add_property_test(planning_property_tests manhole::planning planning_property_test.cpp)

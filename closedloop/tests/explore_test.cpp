@@ -5,6 +5,8 @@
 #include <manhole/sensor/ouster.hpp>
 #include <manhole/sim/scenario.hpp>
 
+#include "real_sensor.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -21,14 +23,7 @@ std::shared_ptr<const manhole::sim::World> world(const std::string& spec) {
   return std::make_shared<const manhole::sim::World>(std::move(w.value));
 }
 
-std::shared_ptr<const manhole::sensor::SensorGeometry> real_sensor() {
-  const char* env = std::getenv("MANHOLE_SHARED_DIR");
-  auto meta = manhole::sensor::load_ouster_metadata(std::string(env != nullptr ? env : "../shared") + "/sensors/os0-64-rmf-owl.json");
-  EXPECT_TRUE(meta.ok()) << meta.message;
-  auto g = manhole::sensor::make_geometry(meta.value);
-  EXPECT_TRUE(g.ok()) << g.message;
-  return g.value;
-}
+using manhole::closedloop::test::real_sensor;
 
 }  // namespace
 

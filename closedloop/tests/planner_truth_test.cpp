@@ -8,6 +8,8 @@
 #include <manhole/sim/simulator.hpp>
 #include <manhole/sim/surface_distance.hpp>
 
+#include "real_sensor.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -18,14 +20,7 @@ using Eigen::Vector3d;
 
 namespace {
 
-std::shared_ptr<const manhole::sensor::SensorGeometry> real_sensor() {
-  const char* env = std::getenv("MANHOLE_SHARED_DIR");
-  auto meta = manhole::sensor::load_ouster_metadata(std::string(env != nullptr ? env : "../shared") + "/sensors/os0-64-rmf-owl.json");
-  EXPECT_TRUE(meta.ok()) << meta.message;
-  auto g = manhole::sensor::make_geometry(meta.value);
-  EXPECT_TRUE(g.ok()) << g.message;
-  return g.value;
-}
+using manhole::closedloop::test::real_sensor;
 
 void check_edges_against_truth(const std::string& scenario, const std::vector<Vector3d>& views) {
   SCOPED_TRACE(scenario);

@@ -46,6 +46,9 @@ function(manhole_add_gtest name)
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
   manhole_warnings(${name})
+  # One value per property: gtest_discover_tests splits a ';' list into separate property arguments,
+  # which left MANHOLE_SHARED_DIR unset (tests fell back to compiled-in paths).
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
-    PROPERTIES ENVIRONMENT "MANHOLE_SOURCE_DIR=${PROJECT_SOURCE_DIR};MANHOLE_SHARED_DIR=${PROJECT_SOURCE_DIR}/../shared")
+    PROPERTIES ENVIRONMENT "MANHOLE_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+               ENVIRONMENT_MODIFICATION "MANHOLE_SHARED_DIR=set:${PROJECT_SOURCE_DIR}/../shared")
 endfunction()

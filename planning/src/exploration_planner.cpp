@@ -311,6 +311,12 @@ Result<PlanResult> ExplorationPlanner::plan(const VolumetricMap& map, const Robo
   // Every sphere this iteration checks has at most the segment check's covering radius at step = res.
   grid.prepare_clearance(std::sqrt(check_radius_m() * check_radius_m() + 0.25 * map.resolution_m() * map.resolution_m()));
   out.snapshot_ms = ms_since(t0);
+  {
+    std::size_t known = 0;
+    for (const auto st : grid.states()) known += st != VoxelState::unknown;
+    const double res3 = map.resolution_m() * map.resolution_m() * map.resolution_m();
+    out.explored_volume_m3 = static_cast<double>(known) * res3;
+  }
 
   // 2. The robot's vertex. If its checked sphere (radius + margin) is not free — the robot was pushed
   // near a wall, the map changed under it (a wall voxel that grazing rays had cleared is occupied
@@ -442,7 +448,7 @@ Result<PlanResult> ExplorationPlanner::plan(const VolumetricMap& map, const Robo
     out.explored = true;
     why << "exploration complete: no frontier among " << n << " vertices (max unknown fraction "
         << out.max_unknown_fraction << " < " << c.frontier_unknown_fraction << " or fewer than " << c.frontier_min_unknown
-        << " unknown voxels)";
+        << " unknown voxels); explored volume " << out.explored_volume_m3 << " m3";
     out.reason = why.str();
     out.time_ms = ms_since(t_start);
     return R::success(std::move(out));

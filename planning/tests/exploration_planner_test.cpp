@@ -157,6 +157,9 @@ TEST(ExplorationPlanner, AClosedEmptyRoomReachesCompletion) {
   EXPECT_TRUE(r.value.path.empty());
   EXPECT_EQ(r.value.frontier_vertices, 0u);
   EXPECT_NE(r.value.reason.find("exploration complete"), std::string::npos);
+  // The room's 3.0 x 3.6 x 2.5 m = 27 m³ is known, and some of its walls' voxels outside it.
+  EXPECT_GT(r.value.explored_volume_m3, 27.0);
+  EXPECT_LT(r.value.explored_volume_m3, 45.0);
   EXPECT_GT(r.value.vertices, 100u);
 }
 

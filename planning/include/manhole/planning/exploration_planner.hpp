@@ -105,6 +105,7 @@ struct PlanResult {
   double path_length_m = 0.0;
   double best_path_gain = 0.0;
   double max_unknown_fraction = 0.0;  ///< Over all vertices.
+  double explored_volume_m3 = 0.0;    ///< Known (free + occupied) volume of the local region the iteration saw [m³].
   std::size_t frontier_vertices = 0;
   std::size_t vertices = 0;
   std::size_t edges = 0;

@@ -52,6 +52,7 @@ add_subdirectory(detection)
 # Dijkstra (Boost.Graph, header-only in use).
 find_package(octomap 1.9 REQUIRED CONFIG)
 find_package(Boost 1.74 REQUIRED)
+find_package(ompl 1.5 REQUIRED)  # planning: alignment paths (variables OMPL_INCLUDE_DIRS, OMPL_LIBRARIES)
 add_subdirectory(planning)
 add_subdirectory(closedloop)
 if(MANHOLE_BUILD_TESTS OR MANHOLE_FUZZ)  # replay tests with the tests; libFuzzer targets with MANHOLE_FUZZ (clang)

@@ -1,14 +1,16 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 # Flight code: the volumetric map (OctoMap), the exploration planner (FLANN neighbourhoods, Boost.Graph
-# Dijkstra). Links geometry and sensor, never sim/. OctoMap, FLANN and Boost stay in the .cpp files.
+# Dijkstra), alignment and traversal (OMPL, the geometry core's corridor clearance). Links geometry and sensor, never sim/. OctoMap, FLANN and Boost stay in the .cpp files.
 manhole_add_module(planning
-  SOURCES src/status.cpp src/volumetric_map.cpp src/occupancy_grid.cpp src/exploration_planner.cpp
+  SOURCES src/status.cpp src/volumetric_map.cpp src/occupancy_grid.cpp src/exploration_planner.cpp src/traversal.cpp
   PUBLIC_DEPS manhole::sensor manhole::geometry
-  PRIVATE_DEPS octomap octomath opencv_core opencv_imgproc opencv_imgcodecs flann::flann_cpp_s Boost::boost
+  PRIVATE_DEPS octomap octomath opencv_core opencv_imgproc opencv_imgcodecs flann::flann_cpp_s Boost::boost ${OMPL_LIBRARIES}
   COMPONENT_DEPS sensor geometry)
+# OMPL 1.5's CMake config gives variables, not targets.
+target_include_directories(manhole_planning SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
 
 if(MANHOLE_BUILD_TESTS)
   manhole_add_gtest(planning_tests
-    SOURCES tests/volumetric_map_test.cpp tests/exploration_planner_test.cpp
+    SOURCES tests/volumetric_map_test.cpp tests/exploration_planner_test.cpp tests/traversal_test.cpp
     LIBS manhole::planning manhole::sim)
 endif()

@@ -1,0 +1,287 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// OMPL stays in this file.
+#include <manhole/planning/traversal.hpp>
+
+#include <ompl/base/MotionValidator.h>
+#include <ompl/base/PlannerTerminationCondition.h>
+#include <ompl/base/StateSampler.h>
+#include <ompl/base/spaces/RealVectorStateSpace.h>
+#include <ompl/geometric/PathSimplifier.h>
+#include <ompl/geometric/SimpleSetup.h>
+#include <ompl/geometric/planners/rrt/RRTConnect.h>
+#include <ompl/util/Console.h>
+
+#include <chrono>
+#include <cmath>
+#include <random>
+#include <sstream>
+
+namespace manhole::planning {
+
+namespace ob = ompl::base;
+namespace og = ompl::geometric;
+
+Result<AlignmentPoints> alignment_points(const Opening& o, double standoff_m) {
+  using R = Result<AlignmentPoints>;
+  const double n = o.normal.norm();
+  if (!o.center_m.allFinite() || !o.normal.allFinite() || !(n > 1e-9))
+    return R::failure(Status::invalid_argument, "alignment: the opening needs a finite centre and a non-zero normal");
+  if (!std::isfinite(standoff_m) || standoff_m <= 0.0)
+    return R::failure(Status::invalid_argument, "alignment: the standoff distance l must be finite and > 0");
+  const Eigen::Vector3d u = o.normal / n;
+  return R::success({o.center_m - standoff_m * u, o.center_m + standoff_m * u});
+}
+
+std::string PointPlannerConfig::validate() const {
+  auto bad = [](const char* m, double v, const char* why) {
+    std::ostringstream s;
+    s << m << " = " << v << ": " << why;
+    return s.str();
+  };
+  auto pos = [](double v) { return std::isfinite(v) && v > 0.0; };
+  if (!pos(robot_radius_m)) return bad("robot_radius_m", robot_radius_m, "must be finite and > 0");
+  if (!std::isfinite(safety_margin_m) || safety_margin_m < 0.0) return bad("safety_margin_m", safety_margin_m, "must be finite and >= 0");
+  if (!pos(time_budget_s) || time_budget_s > 60.0) return bad("time_budget_s", time_budget_s, "must be in (0, 60]");
+  if (!pos(range_m)) return bad("range_m", range_m, "must be finite and > 0");
+  if (!std::isfinite(region_margin_m) || region_margin_m < 0.0) return bad("region_margin_m", region_margin_m, "must be finite and >= 0");
+  if (shortcut_rounds < 0 || shortcut_rounds > 100) return bad("shortcut_rounds", shortcut_rounds, "must be in [0, 100]");
+  return {};
+}
+
+namespace {
+
+Eigen::Vector3d to_eigen(const ob::State* s) {
+  const auto* v = s->as<ob::RealVectorStateSpace::StateType>();
+  return {v->values[0], v->values[1], v->values[2]};
+}
+
+// Uniform samples from a seeded generator with the 53-bit mapping (OMPL's own samplers draw from a
+// process-wide seed sequence, which does not repeat per planner).
+class SeededSampler final : public ob::StateSampler {
+ public:
+  SeededSampler(const ob::StateSpace* space, std::uint64_t seed) : ob::StateSampler(space), gen_(seed) {}
+  void sampleUniform(ob::State* state) override {
+    const auto& b = space_->as<ob::RealVectorStateSpace>()->getBounds();
+    auto* v = state->as<ob::RealVectorStateSpace::StateType>();
+    for (int a = 0; a < 3; ++a) v->values[a] = b.low[a] + (b.high[a] - b.low[a]) * unit();
+  }
+  void sampleUniformNear(ob::State* state, const ob::State* near, double distance) override {
+    const auto& b = space_->as<ob::RealVectorStateSpace>()->getBounds();
+    auto* v = state->as<ob::RealVectorStateSpace::StateType>();
+    const auto* c = near->as<ob::RealVectorStateSpace::StateType>();
+    for (int a = 0; a < 3; ++a)
+      v->values[a] = std::clamp(c->values[a] + distance * (2.0 * unit() - 1.0), b.low[a], b.high[a]);
+  }
+  void sampleGaussian(ob::State* state, const ob::State* mean, double sigma) override {
+    sampleUniformNear(state, mean, 2.0 * sigma);
+  }
+
+ private:
+  double unit() { return static_cast<double>(gen_() >> 11) * 0x1.0p-53; }
+  std::mt19937_64 gen_;
+};
+
+// Motions are the map's swept-sphere check (the union of spheres covers the capsule exactly as the
+// exploration planner's edges).
+class GridMotionValidator final : public ob::MotionValidator {
+ public:
+  GridMotionValidator(const ob::SpaceInformationPtr& si, const OccupancyGrid& grid, double radius)
+      : ob::MotionValidator(si), grid_(grid), radius_(radius) {}
+  bool checkMotion(const ob::State* s1, const ob::State* s2) const override {
+    const bool ok = grid_.segment_free(to_eigen(s1), to_eigen(s2), radius_);
+    (ok ? valid_ : invalid_)++;
+    return ok;
+  }
+  bool checkMotion(const ob::State* s1, const ob::State* s2, std::pair<ob::State*, double>& last) const override {
+    if (checkMotion(s1, s2)) return true;
+    // The last valid point at 1/16 steps (RRTConnect's extension uses it).
+    const Eigen::Vector3d a = to_eigen(s1), b = to_eigen(s2);
+    double t_ok = 0.0;
+    for (int k = 1; k <= 16; ++k) {
+      const double t = k / 16.0;
+      if (!grid_.segment_free(a, a + (b - a) * t, radius_)) break;
+      t_ok = t;
+    }
+    if (last.first != nullptr) si_->getStateSpace()->interpolate(s1, s2, t_ok, last.first);
+    last.second = t_ok;
+    return false;
+  }
+
+ private:
+  const OccupancyGrid& grid_;
+  double radius_;
+};
+
+double polyline_length(const std::vector<Eigen::Vector3d>& p) {
+  double l = 0.0;
+  for (std::size_t i = 1; i < p.size(); ++i) l += (p[i] - p[i - 1]).norm();
+  return l;
+}
+
+}  // namespace
+
+struct PointToPointPlanner::Impl {
+  PointPlannerConfig config;
+  std::mt19937_64 seeds;
+  explicit Impl(const PointPlannerConfig& c) : config(c), seeds(c.seed) {}
+};
+
+PointToPointPlanner::PointToPointPlanner() : impl_(std::make_unique<Impl>(PointPlannerConfig{})) {}
+PointToPointPlanner::PointToPointPlanner(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+PointToPointPlanner::~PointToPointPlanner() = default;
+PointToPointPlanner::PointToPointPlanner(PointToPointPlanner&&) noexcept = default;
+PointToPointPlanner& PointToPointPlanner::operator=(PointToPointPlanner&&) noexcept = default;
+const PointPlannerConfig& PointToPointPlanner::config() const noexcept { return impl_->config; }
+
+Result<PointToPointPlanner> PointToPointPlanner::create(PointPlannerConfig config) {
+  if (auto why = config.validate(); !why.empty())
+    return Result<PointToPointPlanner>::failure(Status::invalid_config, "point planner: " + why);
+  return Result<PointToPointPlanner>::success(PointToPointPlanner(std::make_unique<Impl>(config)));
+}
+
+Result<PointPath> PointToPointPlanner::plan(const VolumetricMap& map, const Eigen::Vector3d& start, const Eigen::Vector3d& goal) {
+  using R = Result<PointPath>;
+  const PointPlannerConfig& c = impl_->config;
+  if (!start.allFinite() || !goal.allFinite()) return R::failure(Status::invalid_argument, "point planner: non-finite start or goal");
+  const double r = c.robot_radius_m + c.safety_margin_m;
+  Eigen::AlignedBox3d region(start.cwiseMin(goal), start.cwiseMax(goal));
+  region.min() -= Eigen::Vector3d::Constant(c.region_margin_m);
+  region.max() += Eigen::Vector3d::Constant(c.region_margin_m);
+  region = region.intersection(map.bounds());
+  OccupancyGrid grid = map.snapshot(region);
+  grid.prepare_clearance(std::sqrt(r * r + 0.25 * map.resolution_m() * map.resolution_m()));
+  auto where = [](const Eigen::Vector3d& p) {
+    std::ostringstream s;
+    s << "(" << p.x() << ", " << p.y() << ", " << p.z() << ")";
+    return s.str();
+  };
+  if (!grid.sphere_free(start, r))
+    return R::failure(Status::start_not_free, "point planner: the robot sphere (r = " + std::to_string(r) + " m) at the start " +
+                                                  where(start) + " is not all free voxels");
+  if (!grid.sphere_free(goal, r))
+    return R::failure(Status::no_path, "point planner: the goal " + where(goal) + " is not free (its sphere meets occupied or unknown voxels)");
+  PointPath out;
+  if (grid.segment_free(start, goal, r)) {  // the straight line is the shortest path
+    out.waypoints = {start, goal};
+    out.raw_waypoints = 2;
+    out.length_m = (goal - start).norm();
+    return R::success(std::move(out));
+  }
+
+  ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
+  auto space = std::make_shared<ob::RealVectorStateSpace>(3);
+  ob::RealVectorBounds bounds(3);
+  for (int a = 0; a < 3; ++a) {
+    bounds.setLow(static_cast<unsigned>(a), region.min()[a]);
+    bounds.setHigh(static_cast<unsigned>(a), region.max()[a]);
+  }
+  space->setBounds(bounds);
+  const std::uint64_t seed = impl_->seeds();
+  space->setStateSamplerAllocator([seed](const ob::StateSpace* s) { return std::make_shared<SeededSampler>(s, seed); });
+  og::SimpleSetup ss(space);
+  const auto si = ss.getSpaceInformation();
+  ss.setStateValidityChecker([&grid, r](const ob::State* s) { return grid.sphere_free(to_eigen(s), r); });
+  si->setMotionValidator(std::make_shared<GridMotionValidator>(si, grid, r));
+  ob::ScopedState<> s0(space), s1(space);
+  for (int a = 0; a < 3; ++a) {
+    s0[static_cast<unsigned>(a)] = start[a];
+    s1[static_cast<unsigned>(a)] = goal[a];
+  }
+  ss.setStartAndGoalStates(s0, s1);
+  auto rrt = std::make_shared<og::RRTConnect>(si);
+  rrt->setRange(c.range_m);
+  ss.setPlanner(rrt);
+  ss.setup();
+  const auto t0 = std::chrono::steady_clock::now();
+  // First exact solution (deterministic for the seed) or the time budget (a cap, not the usual end).
+  const auto ptc = ob::plannerOrTerminationCondition(ob::timedPlannerTerminationCondition(c.time_budget_s),
+                                                     ob::exactSolnPlannerTerminationCondition(ss.getProblemDefinition()));
+  const ob::PlannerStatus solved = ss.solve(ptc);
+  out.plan_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  if (solved != ob::PlannerStatus::EXACT_SOLUTION) {
+    std::ostringstream s;
+    s << "point planner: no path from " << where(start) << " to " << where(goal) << " within " << c.time_budget_s << " s ("
+      << solved.asString() << ")";
+    return R::failure(Status::no_path, s.str());
+  }
+  og::PathGeometric& path = ss.getSolutionPath();
+  out.raw_waypoints = path.getStateCount();
+  // OMPL's collapseCloseVertices is deterministic; its other simplifiers draw from OMPL's process-wide
+  // seed sequence, so the shortcutting that follows is ours and deterministic: from each kept vertex,
+  // jump to the farthest later vertex the robot sphere can reach in a straight line.
+  og::PathSimplifier simplifier(si);
+  simplifier.collapseCloseVertices(path);
+  std::vector<Eigen::Vector3d> pts;
+  for (unsigned i = 0; i < static_cast<unsigned>(path.getStateCount()); ++i) pts.push_back(to_eigen(path.getState(i)));
+  for (int round = 0; round < c.shortcut_rounds; ++round) {
+    std::vector<Eigen::Vector3d> kept = {pts.front()};
+    std::size_t i = 0;
+    while (i + 1 < pts.size()) {
+      std::size_t j = pts.size() - 1;
+      while (j > i + 1 && !grid.segment_free(pts[i], pts[j], r)) --j;
+      kept.push_back(pts[j]);
+      i = j;
+    }
+    if (kept.size() == pts.size()) break;
+    pts = std::move(kept);
+  }
+  pts.front() = start;
+  pts.back() = goal;
+  out.waypoints = std::move(pts);
+  out.length_m = polyline_length(out.waypoints);
+  return R::success(std::move(out));
+}
+
+Result<AlignmentPlan> plan_alignment(PointToPointPlanner& planner, const VolumetricMap& map, const Eigen::Vector3d& start,
+                                     const Opening& opening, double standoff_m) {
+  using R = Result<AlignmentPlan>;
+  auto pts = alignment_points(opening, standoff_m);
+  if (!pts) return R::failure(pts.status, pts.message);
+  if (!start.allFinite()) return R::failure(Status::invalid_argument, "alignment: non-finite start");
+  AlignmentPlan out;
+  out.points = pts.value;
+  const Eigen::Vector3d goals[2] = {pts.value.p0, pts.value.p1};
+  const int first = (goals[0] - start).squaredNorm() <= (goals[1] - start).squaredNorm() ? 0 : 1;
+  std::string why;
+  for (int k : {first, 1 - first}) {
+    auto p = planner.plan(map, start, goals[k]);
+    if (p.status == Status::start_not_free) return R::failure(p.status, p.message);
+    if (p) {
+      out.reachable = true;
+      out.target = k;
+      out.path = std::move(p.value);
+      out.reason = "align at p" + std::to_string(k) + (k == first ? " (the nearer)" : " (the nearer was not reachable: " + why + ")");
+      return R::success(std::move(out));
+    }
+    why += (why.empty() ? "" : "; ") + std::string("p") + std::to_string(k) + ": " + p.message;
+  }
+  out.reason = "unreachable: " + why;
+  return R::success(std::move(out));
+}
+
+Result<TraversalCheck> check_traversal(const Eigen::Vector3d& start, const Opening& opening, double standoff_m,
+                                       std::span<const Eigen::Vector3d> points, double robot_radius_m, double margin_m) {
+  using R = Result<TraversalCheck>;
+  auto pts = alignment_points(opening, standoff_m);
+  if (!pts) return R::failure(pts.status, "traversal: " + pts.message);
+  if (!start.allFinite()) return R::failure(Status::invalid_argument, "traversal: non-finite start");
+  const Eigen::Vector3d n = opening.normal.normalized();
+  const double side = n.dot(start - opening.center_m);
+  if (std::abs(side) < 1e-6) return R::failure(Status::invalid_argument, "traversal: the start lies on the opening's plane");
+  TraversalCheck out;
+  const Eigen::Vector3d beyond = side < 0.0 ? pts.value.p1 : pts.value.p0;
+  out.path = {start, opening.center_m, beyond};
+  auto sweep = geometry::sphere_sweep_clear(out.path, points, robot_radius_m, margin_m);
+  if (!sweep) return R::failure(Status::invalid_argument, "traversal: " + sweep.message);
+  out.sweep = sweep.value;
+  out.clear = sweep.value.clear;
+  std::ostringstream s;
+  const auto& cl = sweep.value.clearance;
+  s << (out.clear ? "clear" : "blocked") << ": clearance " << cl.distance_m << " m " << (out.clear ? ">=" : "<") << " "
+    << robot_radius_m << " + " << margin_m << " m, closest point (" << cl.closest_point.x() << ", " << cl.closest_point.y()
+    << ", " << cl.closest_point.z() << ")";
+  out.reason = s.str();
+  return R::success(std::move(out));
+}
+
+}  // namespace manhole::planning

@@ -1,0 +1,138 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include <manhole/planning/traversal.hpp>
+
+#include "test_scenes.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace mp = manhole::planning;
+using manhole::planning::test::box_scan;
+using Eigen::Vector3d;
+
+namespace {
+
+// A 3 x 3 x 2.5 m room seen from two points, free around the robot.
+mp::VolumetricMap room(const Eigen::AlignedBox3d& box, const std::vector<Vector3d>& views) {
+  mp::MapConfig c;
+  c.bounds_min_m = box.min() - Vector3d::Constant(0.5);
+  c.bounds_max_m = box.max() + Vector3d::Constant(0.5);
+  auto m = mp::VolumetricMap::create(c);
+  EXPECT_TRUE(m.ok());
+  for (const auto& v : views) EXPECT_TRUE(m.value.integrate_points(v, box_scan(v, box, 360, 91, 45.0)).ok());
+  return std::move(m.value);
+}
+
+// The rim of a w x h opening in the plane x = x0, sampled every 2 cm (what the LiDAR returns there).
+std::vector<Vector3d> rim(double x0, const Vector3d& c, double w, double h) {
+  std::vector<Vector3d> p;
+  for (double t = -0.5; t <= 0.5; t += 0.02 / std::max(w, h)) {
+    p.emplace_back(x0, c.y() + t * w, c.z() - 0.5 * h);
+    p.emplace_back(x0, c.y() + t * w, c.z() + 0.5 * h);
+    p.emplace_back(x0, c.y() - 0.5 * w, c.z() + t * h);
+    p.emplace_back(x0, c.y() + 0.5 * w, c.z() + t * h);
+  }
+  return p;
+}
+
+}  // namespace
+
+TEST(Alignment, PointsOnTheNormalLine) {
+  mp::Opening o;
+  o.center_m = {3.0, 1.8, 1.0};
+  o.normal = {-2.0, 0.0, 0.0};  // not unit, either sign
+  auto p = mp::alignment_points(o, 1.0);
+  ASSERT_TRUE(p.ok());
+  EXPECT_TRUE(p.value.p0.isApprox(Vector3d(4.0, 1.8, 1.0)));
+  EXPECT_TRUE(p.value.p1.isApprox(Vector3d(2.0, 1.8, 1.0)));
+  o.normal = Vector3d::Zero();
+  EXPECT_EQ(mp::alignment_points(o, 1.0).status, mp::Status::invalid_argument);
+  o.normal = Vector3d::UnitX();
+  EXPECT_EQ(mp::alignment_points(o, 0.0).status, mp::Status::invalid_argument);
+  EXPECT_EQ(mp::alignment_points(o, std::nan("")).status, mp::Status::invalid_argument);
+}
+
+TEST(Alignment, PlansToTheNearerReachablePointAroundAnObstacle) {
+  const Eigen::AlignedBox3d box(Vector3d(0, 0, 0), Vector3d(3.0, 3.6, 2.5));
+  auto map = room(box, {Vector3d(0.8, 0.8, 1.2), Vector3d(1.5, 2.8, 1.2), Vector3d(2.2, 1.8, 1.2)});
+  auto planner = mp::PointToPointPlanner::create();
+  ASSERT_TRUE(planner.ok());
+  mp::Opening o;  // a manhole in the x = 3 wall: p1 would be in the next (unknown) compartment
+  o.center_m = {3.0, 1.8, 1.0};
+  o.normal = Vector3d::UnitX();
+  auto a = mp::plan_alignment(planner.value, map, {0.8, 0.8, 1.2}, o, 1.0);
+  ASSERT_TRUE(a.ok()) << a.message;
+  ASSERT_TRUE(a.value.reachable) << a.value.reason;
+  EXPECT_EQ(a.value.target, 0);
+  EXPECT_TRUE(a.value.path.waypoints.back().isApprox(Vector3d(2.0, 1.8, 1.0)));
+  const double r = planner.value.config().robot_radius_m + planner.value.config().safety_margin_m;
+  for (std::size_t i = 1; i < a.value.path.waypoints.size(); ++i)
+    EXPECT_TRUE(map.segment_free(a.value.path.waypoints[i - 1], a.value.path.waypoints[i], r));
+  // Around an obstacle between start and goal: an occupied pillar in the middle of the room.
+  std::vector<Vector3d> pillar;
+  for (double z = 0.1; z < 2.4; z += 0.05)
+    for (double y = 1.3; y <= 2.3; y += 0.05) pillar.emplace_back(1.4, y, z);
+  for (int k = 0; k < 4; ++k) ASSERT_TRUE(map.integrate_points({0.5, 1.8, 1.2}, pillar).ok());
+  auto b = mp::plan_alignment(planner.value, map, {0.6, 1.8, 1.0}, o, 1.0);
+  ASSERT_TRUE(b.ok()) << b.message;
+  ASSERT_TRUE(b.value.reachable) << b.value.reason;
+  EXPECT_GE(b.value.path.waypoints.size(), 3u);  // not the straight line
+  for (std::size_t i = 1; i < b.value.path.waypoints.size(); ++i)
+    EXPECT_TRUE(map.segment_free(b.value.path.waypoints[i - 1], b.value.path.waypoints[i], r));
+  // The same seed gives the same path.
+  auto again = mp::PointToPointPlanner::create();
+  auto c = mp::plan_alignment(again.value, map, {0.6, 1.8, 1.0}, o, 1.0);
+  ASSERT_TRUE(c.ok() && c.value.reachable);
+  ASSERT_EQ(c.value.path.waypoints.size(), b.value.path.waypoints.size());
+  for (std::size_t i = 0; i < c.value.path.waypoints.size(); ++i) EXPECT_EQ(c.value.path.waypoints[i], b.value.path.waypoints[i]);
+}
+
+TEST(Alignment, NeitherPointReachableIsUnreachable) {
+  const Eigen::AlignedBox3d box(Vector3d(0, 0, 0), Vector3d(3.0, 3.6, 2.5));
+  auto map = room(box, {Vector3d(1.0, 1.8, 1.2)});
+  auto planner = mp::PointToPointPlanner::create();
+  mp::Opening o;  // both alignment points outside the known room
+  o.center_m = {8.0, 1.8, 1.0};
+  o.normal = Vector3d::UnitX();
+  auto a = mp::plan_alignment(planner.value, map, {1.0, 1.8, 1.2}, o, 1.0);
+  ASSERT_TRUE(a.ok()) << a.message;
+  EXPECT_FALSE(a.value.reachable);
+  EXPECT_NE(a.value.reason.find("unreachable"), std::string::npos);
+  EXPECT_NE(a.value.reason.find("not free"), std::string::npos);
+}
+
+TEST(Traversal, AManholeWideEnoughIsClearANarrowOneIsBlocked) {
+  mp::Opening o;
+  o.center_m = {3.0, 1.8, 1.0};
+  o.normal = Vector3d::UnitX();
+  const Vector3d start(2.0, 1.8, 1.0);
+  auto wide = mp::check_traversal(start, o, 1.0, rim(3.0, o.center_m, 0.6, 0.8));
+  ASSERT_TRUE(wide.ok()) << wide.message;
+  EXPECT_TRUE(wide.value.clear) << wide.value.reason;
+  EXPECT_NEAR(wide.value.sweep.clearance.distance_m, 0.3, 0.011);
+  ASSERT_EQ(wide.value.path.size(), 3u);
+  EXPECT_TRUE(wide.value.path.back().isApprox(Vector3d(4.0, 1.8, 1.0)));  // beyond, on the far side
+  // 0.4 m wide: 0.2 m from the centre line < 0.19 + 0.03.
+  auto narrow = mp::check_traversal(start, o, 1.0, rim(3.0, o.center_m, 0.4, 0.8));
+  ASSERT_TRUE(narrow.ok());
+  EXPECT_FALSE(narrow.value.clear);
+  EXPECT_NEAR(narrow.value.sweep.clearance.distance_m, 0.2, 0.011);
+  EXPECT_NE(narrow.value.reason.find("blocked: clearance 0.2"), std::string::npos) << narrow.value.reason;
+  // From the far side the path goes the other way.
+  auto back = mp::check_traversal({4.0, 1.8, 1.0}, o, 1.0, rim(3.0, o.center_m, 0.6, 0.8));
+  ASSERT_TRUE(back.ok());
+  EXPECT_TRUE(back.value.path.back().isApprox(Vector3d(2.0, 1.8, 1.0)));
+  // Bad input is a status.
+  EXPECT_EQ(mp::check_traversal({3.0, 1.0, 1.0}, o, 1.0, rim(3.0, o.center_m, 0.6, 0.8)).status, mp::Status::invalid_argument);
+  EXPECT_EQ(mp::check_traversal(start, o, 1.0, {}).status, mp::Status::invalid_argument);
+  EXPECT_EQ(mp::check_traversal(start, o, 1.0, rim(3.0, o.center_m, 0.6, 0.8), -1.0).status, mp::Status::invalid_argument);
+}
+
+TEST(PointPlannerConfig, ValidateNamesTheMember) {
+  mp::PointPlannerConfig c;
+  EXPECT_EQ(c.validate(), "");
+  c.time_budget_s = 0;
+  EXPECT_NE(c.validate().find("time_budget_s"), std::string::npos);
+  EXPECT_EQ(mp::PointToPointPlanner::create(c).status, mp::Status::invalid_config);
+}

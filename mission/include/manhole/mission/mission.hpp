@@ -1,0 +1,130 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+/// \file
+/// The mission of Fig. 2 as an explicit state machine: explore → (exploration complete) → select the
+/// closest not-yet-traversed confirmed manhole → align → re-detect for t_v → traverse → explore the next
+/// compartment → … → land when no untraversed confirmed manhole remains. Flight code: an integrator
+/// drives it with real frames (or detections) and SLAM poses; time is an input, never read from a clock.
+/// Every transition is recorded with its reason; nothing throws; a bad frame is a status and the mission
+/// keeps its state.
+
+#include <manhole/detection/detection.hpp>
+#include <manhole/detection/detector.hpp>
+#include <manhole/detection/tracker.hpp>
+#include <manhole/planning/exploration_planner.hpp>
+#include <manhole/planning/traversal.hpp>
+#include <manhole/planning/volumetric_map.hpp>
+#include <manhole/sensor/frame.hpp>
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace manhole::mission {
+
+enum class Status {
+  ok,
+  invalid_config,    ///< A member is out of range (named).
+  invalid_input,     ///< A bad frame, pose or time (the mission kept its state).
+};
+[[nodiscard]] std::string_view to_string(Status status) noexcept;
+template <class T>
+using Result = geometry::Result<T, Status>;
+
+/// The states of Fig. 2.
+enum class Phase { explore, align, verify, traverse, land };
+[[nodiscard]] std::string_view to_string(Phase phase) noexcept;
+
+/// What became of a confirmed manhole.
+enum class ManholeStatus { candidate, traversed, false_manhole, blocked, unreachable };
+[[nodiscard]] std::string_view to_string(ManholeStatus status) noexcept;
+
+struct MissionConfig {
+  planning::MapConfig map;                 ///< Set its bounds to the tank's envelope.
+  planning::PlannerConfig explorer;        ///< Exploration (robot radius shared with `aligner`).
+  planning::PointPlannerConfig aligner;    ///< Paths to the alignment points.
+  detection::DetectorConfig detector;
+  detection::TrackerConfig tracker;        ///< Its n_min confirms a manhole and its re-detection.
+  double standoff_m = 1.0;                 ///< ℓ: alignment points and the end of the traversal [m].
+  double verify_time_s = 3.0;              ///< t_v: re-detection window after aligning [s] (30 frames at 10 Hz).
+  double traverse_margin_m = 0.03;         ///< The robot sphere must clear every raw point by this [m].
+  int clearance_frames = 5;                ///< Raw points of this many latest frames are checked.
+  int completion_rounds = 2;               ///< Consecutive `explored` answers that end an exploration.
+  double retry_after_s = 0.5;              ///< Hover this long after a planner failure [s].
+  int max_consecutive_failures = 40;       ///< Then the exploration of that compartment is given up.
+  int keep_out_min_detections = 2;         ///< Tracker sets this large are keep-outs while exploring.
+  double start_free_radius_m = 0.5;        ///< Marked free at take-off [m].
+  /// Empty when valid; otherwise names the member (the sub-configs' own messages included).
+  [[nodiscard]] std::string validate() const;
+};
+
+/// One step's input: the time, the SLAM pose and, when a frame arrived, either the frame (the mission
+/// runs the detector) or its detections and world points (an integrator with its own detector, or a
+/// test). `path_done`: the vehicle finished the last commanded path.
+struct StepInput {
+  std::int64_t time_ns = 0;
+  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();
+  double yaw_rad = 0.0;
+  bool path_done = true;
+  const sensor::Frame* frame = nullptr;                    ///< Integrated and detected when set.
+  std::span<const detection::Detection> detections = {};   ///< Used when frame is null.
+  std::span<const Eigen::Vector3d> points_m = {};          ///< World returns, with `detections`.
+  Eigen::Vector3d points_origin_m = Eigen::Vector3d::Zero();  ///< Where `points_m` were seen from.
+};
+
+/// What the vehicle should do now.
+struct Command {
+  enum class Kind { hover, follow, land } kind = Kind::hover;
+  std::vector<planning::Waypoint> path;   ///< For follow.
+  bool new_path = false;                  ///< This step commanded a new path.
+};
+
+struct Transition {
+  double t_s = 0.0;
+  Phase from = Phase::explore;
+  Phase to = Phase::explore;
+  std::string reason;
+};
+
+struct MissionManhole {
+  std::uint64_t tracker_id = 0;
+  planning::Opening opening;              ///< Re-estimated from the re-detection when verified.
+  ManholeStatus status = ManholeStatus::candidate;
+  std::size_t verify_detections = 0;      ///< Fresh detections within t_v.
+  double clearance_m = 0.0;               ///< Measured before traversal (0 when not checked).
+  std::string reason;
+};
+
+class Mission {
+ public:
+  [[nodiscard]] static Result<Mission> create(MissionConfig config);
+  Mission();
+  ~Mission();
+  Mission(Mission&&) noexcept;
+  Mission& operator=(Mission&&) noexcept;
+
+  /// One step. invalid_input for a non-finite pose, time going backwards, or a frame the map or the
+  /// detector refuses (the state is kept).
+  [[nodiscard]] Result<Command> step(const StepInput& input);
+
+  [[nodiscard]] Phase phase() const noexcept;
+  [[nodiscard]] bool landed() const noexcept;
+  [[nodiscard]] const std::vector<Transition>& transitions() const noexcept;
+  [[nodiscard]] const std::vector<MissionManhole>& manholes() const noexcept;
+  [[nodiscard]] const planning::VolumetricMap& map() const noexcept;
+  [[nodiscard]] const detection::Tracker& tracker() const noexcept;
+  [[nodiscard]] const MissionConfig& config() const noexcept;
+
+  struct Impl;
+
+ private:
+  explicit Mission(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace manhole::mission

@@ -1,0 +1,335 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include <manhole/mission/mission.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+#include <numbers>
+#include <sstream>
+
+namespace manhole::mission {
+
+std::string_view to_string(Status s) noexcept {
+  switch (s) {
+    case Status::ok: return "ok";
+    case Status::invalid_config: return "invalid_config";
+    case Status::invalid_input: return "invalid_input";
+  }
+  return "unknown";
+}
+std::string_view to_string(Phase p) noexcept {
+  switch (p) {
+    case Phase::explore: return "explore";
+    case Phase::align: return "align";
+    case Phase::verify: return "verify";
+    case Phase::traverse: return "traverse";
+    case Phase::land: return "land";
+  }
+  return "unknown";
+}
+std::string_view to_string(ManholeStatus s) noexcept {
+  switch (s) {
+    case ManholeStatus::candidate: return "candidate";
+    case ManholeStatus::traversed: return "traversed";
+    case ManholeStatus::false_manhole: return "false_manhole";
+    case ManholeStatus::blocked: return "blocked";
+    case ManholeStatus::unreachable: return "unreachable";
+  }
+  return "unknown";
+}
+
+std::string MissionConfig::validate() const {
+  auto bad = [](const char* m, double v, const char* why) {
+    std::ostringstream s;
+    s << m << " = " << v << ": " << why;
+    return s.str();
+  };
+  if (auto w = map.validate(); !w.empty()) return "map." + w;
+  if (auto w = explorer.validate(); !w.empty()) return "explorer." + w;
+  if (auto w = aligner.validate(); !w.empty()) return "aligner." + w;
+  if (auto w = detector.validate(); !w.empty()) return "detector." + w;
+  if (auto w = tracker.validate(); !w.empty()) return "tracker." + w;
+  if (!std::isfinite(standoff_m) || standoff_m <= 0.0) return bad("standoff_m", standoff_m, "must be finite and > 0");
+  if (!std::isfinite(verify_time_s) || verify_time_s <= 0.0) return bad("verify_time_s", verify_time_s, "must be finite and > 0");
+  if (!std::isfinite(traverse_margin_m) || traverse_margin_m < 0.0) return bad("traverse_margin_m", traverse_margin_m, "must be finite and >= 0");
+  if (clearance_frames < 1) return bad("clearance_frames", clearance_frames, "must be >= 1");
+  if (completion_rounds < 1) return bad("completion_rounds", completion_rounds, "must be >= 1");
+  if (!std::isfinite(retry_after_s) || retry_after_s < 0.0) return bad("retry_after_s", retry_after_s, "must be finite and >= 0");
+  if (max_consecutive_failures < 1) return bad("max_consecutive_failures", max_consecutive_failures, "must be >= 1");
+  if (keep_out_min_detections < 1) return bad("keep_out_min_detections", keep_out_min_detections, "must be >= 1");
+  if (!std::isfinite(start_free_radius_m) || start_free_radius_m < 0.0) return bad("start_free_radius_m", start_free_radius_m, "must be finite and >= 0");
+  return {};
+}
+
+struct Mission::Impl {
+  MissionConfig config;
+  planning::VolumetricMap map;
+  planning::ExplorationPlanner explorer;
+  planning::PointToPointPlanner aligner;
+  detection::Detector detector;
+  detection::Tracker tracker;
+  Phase phase = Phase::explore;
+  bool started = false, landed = false;
+  std::int64_t last_ns = 0;
+  std::vector<Transition> transitions;
+  std::vector<MissionManhole> manholes;
+  std::deque<std::vector<Eigen::Vector3d>> recent_points;
+  std::vector<planning::Waypoint> path;
+  int rounds = 0, failures = 0;
+  std::int64_t retry_until_ns = 0, verify_start_ns = 0;
+  int target = -1;  // index into manholes
+  std::vector<detection::Detection> fresh;  // re-detections of the target
+
+  [[nodiscard]] double t_s(std::int64_t ns) const { return static_cast<double>(ns) * 1e-9; }
+  void go(Phase to, std::int64_t ns, std::string reason) {
+    transitions.push_back({t_s(ns), phase, to, std::move(reason)});
+    phase = to;
+  }
+  Command follow(bool is_new) const { return {Command::Kind::follow, path, is_new}; }
+
+  static std::vector<planning::Waypoint> with_yaw(const std::vector<Eigen::Vector3d>& pts, double yaw0, const Eigen::Vector3d* face) {
+    std::vector<planning::Waypoint> out;
+    double yaw = yaw0;
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      if (i > 0 && std::hypot(pts[i].x() - pts[i - 1].x(), pts[i].y() - pts[i - 1].y()) > 1e-6)
+        yaw = std::atan2(pts[i].y() - pts[i - 1].y(), pts[i].x() - pts[i - 1].x());
+      out.push_back({pts[i], yaw});
+    }
+    if (face != nullptr && !out.empty()) {
+      const Eigen::Vector3d d = *face - out.back().position_m;
+      if (std::hypot(d.x(), d.y()) > 1e-6) out.back().yaw_rad = std::atan2(d.y(), d.x());
+    }
+    return out;
+  }
+
+  // Exploration complete (or given up): the closest candidate, or land.
+  Command select_next(const StepInput& in, const std::string& why) {
+    std::vector<int> order;
+    for (int i = 0; i < static_cast<int>(manholes.size()); ++i)
+      if (manholes[static_cast<std::size_t>(i)].status == ManholeStatus::candidate) order.push_back(i);
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+      return (manholes[static_cast<std::size_t>(a)].opening.center_m - in.position_m).squaredNorm() <
+             (manholes[static_cast<std::size_t>(b)].opening.center_m - in.position_m).squaredNorm();
+    });
+    for (int i : order) {
+      auto& m = manholes[static_cast<std::size_t>(i)];
+      auto plan = planning::plan_alignment(aligner, map, in.position_m, m.opening, config.standoff_m);
+      if (plan && plan.value.reachable) {
+        target = i;
+        path = with_yaw(plan.value.path.waypoints, in.yaw_rad, &m.opening.center_m);
+        std::ostringstream s;
+        s << why << "; manhole " << m.tracker_id << " is the closest candidate: " << plan.value.reason << ", "
+          << plan.value.path.length_m << " m";
+        go(Phase::align, in.time_ns, s.str());
+        return follow(true);
+      }
+      m.status = ManholeStatus::unreachable;
+      m.reason = plan ? plan.value.reason : plan.message;
+    }
+    path.clear();
+    go(Phase::land, in.time_ns, why + "; no untraversed confirmed manhole left: land");
+    landed = true;
+    return {Command::Kind::land, {}, false};
+  }
+
+  Command explore(const StepInput& in) {
+    if (!in.path_done && !path.empty()) return follow(false);
+    if (in.time_ns < retry_until_ns) return {};
+    std::vector<planning::KeepOut> keep;
+    for (const auto& set : tracker.sets()) {
+      if (set.count < static_cast<std::size_t>(config.keep_out_min_detections)) continue;
+      planning::KeepOut k;
+      k.center_m = set.position_m;
+      k.normal = set.normal;
+      k.width_axis = set.normal.unitOrthogonal();
+      k.width_m = k.height_m = std::max(set.width_m, set.height_m);
+      keep.push_back(k);
+    }
+    auto plan = explorer.plan(map, {in.position_m, in.yaw_rad}, keep);
+    if (plan && plan.value.explored) {
+      failures = 0;
+      if (++rounds >= config.completion_rounds) {
+        rounds = 0;
+        return select_next(in, plan.value.reason);
+      }
+      retry_until_ns = in.time_ns + static_cast<std::int64_t>(0.2e9);  // new frames before asking again
+      return {};
+    }
+    rounds = 0;
+    if (plan) {
+      failures = 0;
+      path = plan.value.path;
+      return follow(true);
+    }
+    retry_until_ns = in.time_ns + static_cast<std::int64_t>(config.retry_after_s * 1e9);
+    if (++failures >= config.max_consecutive_failures) {
+      failures = 0;
+      return select_next(in, "exploration given up after " + std::to_string(config.max_consecutive_failures) +
+                                 " planner failures in a row (last: " + plan.message + ")");
+    }
+    return {};
+  }
+
+  Command verify(const StepInput& in) {
+    const auto t_v_ns = static_cast<std::int64_t>(config.verify_time_s * 1e9);
+    if (in.time_ns < verify_start_ns + t_v_ns) return {};
+    auto& m = manholes[static_cast<std::size_t>(target)];
+    m.verify_detections = fresh.size();
+    std::ostringstream s;
+    if (fresh.size() < config.tracker.n_min) {
+      m.status = ManholeStatus::false_manhole;
+      s << "manhole " << m.tracker_id << ": " << fresh.size() << " detections in " << config.verify_time_s << " s < n_min "
+        << config.tracker.n_min << ": a false manhole";
+      m.reason = s.str();
+      return select_next(in, m.reason);
+    }
+    // Re-estimate from the fresh detections alone: the first sighting's SLAM drift is gone.
+    Eigen::Vector3d c = Eigen::Vector3d::Zero(), n = Eigen::Vector3d::Zero();
+    double w = 0.0, h = 0.0;
+    for (const auto& d : fresh) {
+      c += d.position_m;
+      n += d.normal.dot(fresh.front().normal) < 0.0 ? -d.normal : d.normal;
+      w += d.width_m;
+      h += d.height_m;
+    }
+    const double k = static_cast<double>(fresh.size());
+    m.opening = {c / k, n.normalized(), w / k, h / k};
+    std::vector<Eigen::Vector3d> points;
+    for (const auto& f : recent_points) points.insert(points.end(), f.begin(), f.end());
+    auto check = planning::check_traversal(in.position_m, m.opening, config.standoff_m, points, config.explorer.robot_radius_m,
+                                           config.traverse_margin_m);
+    if (!check || !check.value.clear) {
+      m.status = ManholeStatus::blocked;
+      m.clearance_m = check ? check.value.sweep.clearance.distance_m : 0.0;
+      s << "manhole " << m.tracker_id << " " << (check ? check.value.reason : "blocked: " + check.message);
+      m.reason = s.str();
+      return select_next(in, m.reason);
+    }
+    m.clearance_m = check.value.sweep.clearance.distance_m;
+    path = with_yaw(check.value.path, in.yaw_rad, nullptr);
+    s << "manhole " << m.tracker_id << " confirmed by " << fresh.size() << " detections in " << config.verify_time_s
+      << " s; traversal " << check.value.reason;
+    m.reason = s.str();
+    go(Phase::traverse, in.time_ns, m.reason);
+    return follow(true);
+  }
+};
+
+Mission::Mission() : impl_(std::make_unique<Impl>()) {}
+Mission::Mission(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Mission::~Mission() = default;
+Mission::Mission(Mission&&) noexcept = default;
+Mission& Mission::operator=(Mission&&) noexcept = default;
+
+Result<Mission> Mission::create(MissionConfig config) {
+  using R = Result<Mission>;
+  config.aligner.robot_radius_m = config.explorer.robot_radius_m;
+  if (auto why = config.validate(); !why.empty()) return R::failure(Status::invalid_config, "mission: " + why);
+  auto impl = std::make_unique<Impl>();
+  auto map = planning::VolumetricMap::create(config.map);
+  auto explorer = planning::ExplorationPlanner::create(config.explorer);
+  auto aligner = planning::PointToPointPlanner::create(config.aligner);
+  auto detector = detection::Detector::create(config.detector);
+  auto tracker = detection::Tracker::create(config.tracker);
+  if (!map || !explorer || !aligner || !detector || !tracker)
+    return R::failure(Status::invalid_config, "mission: " + map.message + explorer.message + aligner.message + detector.message + tracker.message);
+  impl->config = config;
+  impl->map = std::move(map.value);
+  impl->explorer = std::move(explorer.value);
+  impl->aligner = std::move(aligner.value);
+  impl->detector = std::move(detector.value);
+  impl->tracker = std::move(tracker.value);
+  return R::success(Mission(std::move(impl)));
+}
+
+Result<Command> Mission::step(const StepInput& in) {
+  using R = Result<Command>;
+  Impl& m = *impl_;
+  if (!in.position_m.allFinite() || !std::isfinite(in.yaw_rad)) return R::failure(Status::invalid_input, "mission: non-finite pose");
+  if (m.started && in.time_ns < m.last_ns) return R::failure(Status::invalid_input, "mission: time went backwards");
+  if (m.landed) return R::success({Command::Kind::land, {}, false});
+
+  // Sense: the frame (or the given detections and points) into the map and the tracker.
+  std::vector<detection::Detection> detections;
+  std::vector<Eigen::Vector3d> points;
+  if (in.frame != nullptr) {
+    auto found = m.detector.detect(*in.frame);
+    if (!found) return R::failure(Status::invalid_input, "mission: " + found.message);
+    auto integrated = m.map.integrate(*in.frame);
+    if (!integrated) return R::failure(Status::invalid_input, "mission: " + integrated.message);
+    detections = std::move(found.value.detections);
+    // The robot's own returns (its cage, closer than the map's minimum range) are not obstacles to the
+    // traversal: they move with it.
+    const double min_range = m.config.map.min_range_m;
+    for (std::size_t i = 0; i < in.frame->size(); ++i)
+      if (in.frame->valid[i] != 0 && in.frame->range_m[i] >= min_range)
+        points.push_back(in.frame->pose * in.frame->xyz[i].cast<double>());
+  } else {
+    detections.assign(in.detections.begin(), in.detections.end());
+    points.assign(in.points_m.begin(), in.points_m.end());
+    if (!points.empty()) {
+      auto integrated = m.map.integrate_points(in.points_origin_m, points);
+      if (!integrated) return R::failure(Status::invalid_input, "mission: " + integrated.message);
+    }
+  }
+  if (!m.started) {
+    (void)m.map.set_free_sphere(in.position_m, m.config.start_free_radius_m);
+    m.started = true;
+  }
+  m.last_ns = in.time_ns;
+  if (!points.empty()) {
+    m.recent_points.push_back(std::move(points));
+    while (static_cast<int>(m.recent_points.size()) > m.config.clearance_frames) m.recent_points.pop_front();
+  }
+  for (const auto& d : detections) {
+    auto added = m.tracker.add(d);
+    if (added && m.phase == Phase::verify && m.target >= 0 &&
+        added.value.id == m.manholes[static_cast<std::size_t>(m.target)].tracker_id)
+      m.fresh.push_back(d);
+  }
+  for (const auto& set : m.tracker.confirmed()) {
+    const bool known = std::any_of(m.manholes.begin(), m.manholes.end(), [&](const MissionManhole& x) { return x.tracker_id == set.id; });
+    if (!known) m.manholes.push_back({set.id, {set.position_m, set.normal, set.width_m, set.height_m}, ManholeStatus::candidate, 0, 0.0, {}});
+  }
+  // Candidates follow the tracker's means until they are re-detected.
+  for (auto& x : m.manholes)
+    if (x.status == ManholeStatus::candidate && (m.phase != Phase::verify || &x != &m.manholes[static_cast<std::size_t>(m.target)]))
+      if (const auto* set = m.tracker.find(x.tracker_id))
+        x.opening = {set->position_m, set->normal, set->width_m, set->height_m};
+
+  // Decide.
+  switch (m.phase) {
+    case Phase::explore: return R::success(m.explore(in));
+    case Phase::align:
+      if (!in.path_done) return R::success(m.follow(false));
+      m.verify_start_ns = in.time_ns;
+      m.fresh.clear();
+      m.path.clear();
+      m.go(Phase::verify, in.time_ns, "aligned in front of manhole " + std::to_string(m.manholes[static_cast<std::size_t>(m.target)].tracker_id) +
+                                          ": re-detect for " + std::to_string(m.config.verify_time_s) + " s");
+      return R::success(Command{});
+    case Phase::verify: return R::success(m.verify(in));
+    case Phase::traverse:
+      if (!in.path_done) return R::success(m.follow(false));
+      m.manholes[static_cast<std::size_t>(m.target)].status = ManholeStatus::traversed;
+      m.path.clear();
+      m.rounds = 0;
+      m.failures = 0;
+      m.go(Phase::explore, in.time_ns, "manhole " + std::to_string(m.manholes[static_cast<std::size_t>(m.target)].tracker_id) +
+                                           " traversed: explore the next compartment");
+      m.target = -1;
+      return R::success(Command{});
+    case Phase::land: return R::success({Command::Kind::land, {}, false});
+  }
+  return R::success(Command{});
+}
+
+Phase Mission::phase() const noexcept { return impl_->phase; }
+bool Mission::landed() const noexcept { return impl_->landed; }
+const std::vector<Transition>& Mission::transitions() const noexcept { return impl_->transitions; }
+const std::vector<MissionManhole>& Mission::manholes() const noexcept { return impl_->manholes; }
+const planning::VolumetricMap& Mission::map() const noexcept { return impl_->map; }
+const detection::Tracker& Mission::tracker() const noexcept { return impl_->tracker; }
+const MissionConfig& Mission::config() const noexcept { return impl_->config; }
+
+}  // namespace manhole::mission

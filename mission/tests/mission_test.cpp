@@ -1,0 +1,222 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The state machine with scripted inputs: a room scanned from the robot (world points), detections
+// injected where a manhole is (or is not), and a vehicle that arrives wherever it is sent.
+#include <manhole/mission/mission.hpp>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+namespace mm = manhole::mission;
+using Eigen::Vector3d;
+
+namespace {
+
+// Three 3.0 x 3.6 x 2.5 m compartments in a row along x; the robot starts in the middle one.
+const Eigen::AlignedBox3d rooms[3] = {{Vector3d(-3, 0, 0), Vector3d(0, 3.6, 2.5)},
+                                      {Vector3d(0, 0, 0), Vector3d(3.0, 3.6, 2.5)},
+                                      {Vector3d(3, 0, 0), Vector3d(6.0, 3.6, 2.5)}};
+const Eigen::AlignedBox3d room = rooms[1];
+
+// Returns of a full scan of the room's walls from o; rays through an opening (centre on the x = 3 or
+// x = 0 wall, width along y, height along z) return from 20 m, past the map's range: free space beyond.
+std::vector<Vector3d> scan(const Vector3d& o, const std::vector<std::pair<Vector3d, Vector3d>>& holes) {
+  std::vector<Vector3d> pts;
+  const Eigen::AlignedBox3d* box = nullptr;
+  for (const auto& r : rooms)
+    if (r.contains(o)) box = &r;
+  if (box == nullptr) return pts;
+  const Eigen::AlignedBox3d& here = *box;
+  for (int e = 0; e < 46; ++e) {
+    const double el = (-45.0 + 2 * e) * std::numbers::pi / 180.0;
+    for (int a = 0; a < 180; ++a) {
+      const double az = 2 * a * std::numbers::pi / 180.0;
+      const Vector3d d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
+      double t = 1e9;
+      for (int k = 0; k < 3; ++k) {
+        if (d[k] > 0) t = std::min(t, (here.max()[k] - o[k]) / d[k]);
+        if (d[k] < 0) t = std::min(t, (here.min()[k] - o[k]) / d[k]);
+      }
+      const Vector3d p = o + t * d;
+      bool hole = false;
+      for (const auto& [c, size] : holes)
+        hole = hole || (std::abs(p.x() - c.x()) < 1e-6 && std::abs(p.y() - c.y()) < 0.5 * size.y() && std::abs(p.z() - c.z()) < 0.5 * size.z());
+      pts.push_back(hole ? Vector3d(o + 20.0 * d) : p);
+    }
+  }
+  return pts;
+}
+
+manhole::detection::Detection seen(const Vector3d& c, const Vector3d& n, std::int64_t t_ns) {
+  manhole::detection::Detection d;
+  d.position_m = c;
+  d.normal = n;
+  d.width_m = 0.6;
+  d.height_m = 0.8;
+  d.timestamp_ns = t_ns;
+  return d;
+}
+
+struct Script {
+  mm::Mission mission;
+  Vector3d position{1.5, 1.8, 1.2};
+  std::int64_t t_ns = 0;
+  std::vector<std::pair<Vector3d, Vector3d>> holes;
+  // Manholes the "detector" reports while exploring, and whether they are seen again when verifying.
+  std::vector<std::pair<Vector3d, Vector3d>> detectable;  // centre, normal
+  std::vector<bool> redetectable;
+  bool first_verification_fails = false;  // nothing is re-detected until one manhole was found false
+
+  explicit Script(mm::MissionConfig c = config()) {
+    auto m = mm::Mission::create(c);
+    EXPECT_TRUE(m.ok()) << m.message;
+    mission = std::move(m.value);
+  }
+  static mm::MissionConfig config() {
+    mm::MissionConfig c;
+    c.map.bounds_min_m = {-3.5, -0.5, -0.5};
+    c.map.bounds_max_m = {6.5, 4.1, 3.0};
+    return c;
+  }
+  // Steps at 10 Hz until landed or `max` steps; the vehicle arrives at the end of each path at once.
+  void run(int max = 3000) {
+    for (int i = 0; i < max && !mission.landed(); ++i) {
+      std::vector<manhole::detection::Detection> dets;
+      const bool verifying = mission.phase() == mm::Phase::verify;
+      bool one_false = false;
+      for (const auto& m : mission.manholes()) one_false = one_false || m.status == mm::ManholeStatus::false_manhole;
+      for (std::size_t k = 0; k < detectable.size(); ++k)
+        if (!verifying || (redetectable[k] && (!first_verification_fails || one_false)))
+        {
+          // As the detector reports it: the normal faces the sensor and the rim is the plate face on the
+          // sensor's side (1 cm plates), so from the far side it is flipped and 1 cm away.
+          const Vector3d n = detectable[k].second.dot(position - detectable[k].first) >= 0.0 ? detectable[k].second
+                                                                                              : Vector3d(-detectable[k].second);
+          dets.push_back(seen(detectable[k].first + 0.005 * n, n, t_ns));
+        }
+      const auto pts = scan(position, holes);
+      mm::StepInput in;
+      in.time_ns = t_ns;
+      in.position_m = position;
+      in.detections = dets;
+      in.points_m = pts;
+      in.points_origin_m = position;
+      auto cmd = mission.step(in);
+      ASSERT_TRUE(cmd.ok()) << cmd.message;
+      if (cmd.value.kind == mm::Command::Kind::follow && cmd.value.new_path) position = cmd.value.path.back().position_m;
+      t_ns += 100'000'000;
+    }
+  }
+  [[nodiscard]] std::string log() const {
+    std::string s;
+    for (const auto& t : mission.transitions())
+      s += std::to_string(t.t_s) + " " + std::string(mm::to_string(t.from)) + " -> " + std::string(mm::to_string(t.to)) + ": " + t.reason + "\n";
+    return s;
+  }
+};
+
+}  // namespace
+
+TEST(Mission, ConfirmedManholeIsAlignedVerifiedTraversedThenLands) {
+  Script s;
+  const Vector3d c(3.0, 1.8, 1.0);
+  s.holes = {{c, Vector3d(0, 0.6, 0.8)}};
+  s.detectable = {{c, -Vector3d::UnitX()}};
+  s.redetectable = {true};
+  s.run();
+  ASSERT_TRUE(s.mission.landed()) << s.log();
+  // Seen from the far side after the traversal (normal flipped, the other plate face) it is the same
+  // manhole, not a new one to go back through.
+  ASSERT_EQ(s.mission.manholes().size(), 1u);
+  ASSERT_EQ(s.mission.tracker().sets().size(), 1u);
+  const auto& m = s.mission.manholes()[0];
+  EXPECT_EQ(m.status, mm::ManholeStatus::traversed) << m.reason << "\n" << s.log();
+  EXPECT_GE(m.verify_detections, 4u);
+  EXPECT_GE(m.clearance_m, 0.29);  // the rim is 0.3 m from the centre line (sampled by 2° rays)
+  EXPECT_LT(m.clearance_m, 0.34);
+  // The phases in Fig. 2's order.
+  std::vector<mm::Phase> seq;
+  for (const auto& t : s.mission.transitions()) seq.push_back(t.to);
+  const std::vector<mm::Phase> want = {mm::Phase::align, mm::Phase::verify, mm::Phase::traverse, mm::Phase::explore, mm::Phase::land};
+  EXPECT_EQ(seq, want) << s.log();
+  EXPECT_GT(s.position.x(), 3.5);  // on the far side
+}
+
+TEST(Mission, FailedRedetectionIsAFalseManholeAndTheNextIsTried) {
+  Script s;
+  // Two openings in the x = 3 wall; whichever is tried first is not seen again (a false detection).
+  const Vector3d a(3.0, 0.9, 1.0), b(3.0, 2.7, 1.0);
+  s.holes = {{a, Vector3d(0, 0.6, 0.8)}, {b, Vector3d(0, 0.6, 0.8)}};
+  s.detectable = {{a, -Vector3d::UnitX()}, {b, -Vector3d::UnitX()}};
+  s.redetectable = {true, true};
+  s.first_verification_fails = true;
+  s.run();
+  ASSERT_TRUE(s.mission.landed()) << s.log();
+  ASSERT_EQ(s.mission.manholes().size(), 2u);
+  int false_manholes = 0, traversed = 0;
+  for (const auto& m : s.mission.manholes()) {
+    false_manholes += m.status == mm::ManholeStatus::false_manhole;
+    traversed += m.status == mm::ManholeStatus::traversed;
+    if (m.status == mm::ManholeStatus::false_manhole) {
+      EXPECT_NE(m.reason.find("false manhole"), std::string::npos);
+    }
+  }
+  EXPECT_EQ(false_manholes, 1) << s.log();
+  EXPECT_EQ(traversed, 1) << s.log();
+  EXPECT_GT(s.position.x(), 3.5);  // went through the other one, into the next compartment
+}
+
+TEST(Mission, ANarrowManholeIsBlockedWithItsClearance) {
+  Script s;
+  const Vector3d c(3.0, 1.8, 1.0);
+  s.holes = {{c, Vector3d(0, 0.36, 0.8)}};    // 0.36 m wide: 0.18 m from the centre line < 0.19 + 0.03
+  s.detectable = {{c, -Vector3d::UnitX()}};
+  s.redetectable = {true};
+  s.run();
+  ASSERT_TRUE(s.mission.landed()) << s.log();
+  ASSERT_EQ(s.mission.manholes().size(), 1u);
+  const auto& m = s.mission.manholes()[0];
+  EXPECT_EQ(m.status, mm::ManholeStatus::blocked) << s.log();
+  EXPECT_GE(m.clearance_m, 0.17);  // 0.18 m, sampled by 2° rays: below 0.19 + 0.03
+  EXPECT_LT(m.clearance_m, 0.22);
+  EXPECT_NE(m.reason.find("blocked: clearance"), std::string::npos) << m.reason;
+  EXPECT_LT(s.position.x(), 3.0);  // never flew into the plate
+}
+
+TEST(Mission, AManholeWithNoReachableAlignmentPointIsUnreachable) {
+  Script s;
+  s.detectable = {{Vector3d(6.0, 1.8, 1.0), Vector3d::UnitX()}};  // the far wall of the next room: both points unknown
+  s.redetectable = {true};
+  s.run();
+  ASSERT_TRUE(s.mission.landed()) << s.log();
+  ASSERT_EQ(s.mission.manholes().size(), 1u);
+  EXPECT_EQ(s.mission.manholes()[0].status, mm::ManholeStatus::unreachable) << s.log();
+  EXPECT_NE(s.mission.manholes()[0].reason.find("unreachable"), std::string::npos);
+}
+
+TEST(Mission, BadInputIsAStatusAndTheStateIsKept) {
+  Script s;
+  mm::StepInput in;
+  in.position_m = {std::nan(""), 0, 0};
+  auto r = s.mission.step(in);
+  EXPECT_EQ(r.status, mm::Status::invalid_input);
+  EXPECT_EQ(s.mission.phase(), mm::Phase::explore);
+  in.position_m = {1.5, 1.8, 1.2};
+  in.time_ns = 1'000'000'000;
+  ASSERT_TRUE(s.mission.step(in).ok());
+  in.time_ns = 0;
+  EXPECT_EQ(s.mission.step(in).status, mm::Status::invalid_input);  // time went backwards
+  manhole::sensor::Frame bad;
+  bad.rows = 1;
+  bad.cols = 2;
+  in.time_ns = 2'000'000'000;
+  in.frame = &bad;
+  EXPECT_EQ(s.mission.step(in).status, mm::Status::invalid_input);
+  EXPECT_EQ(s.mission.phase(), mm::Phase::explore);
+  mm::MissionConfig c;
+  c.verify_time_s = 0;
+  auto m = mm::Mission::create(c);
+  EXPECT_EQ(m.status, mm::Status::invalid_config);
+  EXPECT_NE(m.message.find("verify_time_s"), std::string::npos);
+}

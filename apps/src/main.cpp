@@ -3,6 +3,7 @@
 #include "ablation.hpp"
 #include "detect_command.hpp"
 #include "explore_command.hpp"
+#include "mission_command.hpp"
 #include "fit_command.hpp"
 #include "point_text.hpp"
 #include "simulate_command.hpp"
@@ -177,6 +178,21 @@ int main(int argc, char** argv) {
   explore->add_option("--map-png", ex.map_png_path, "Top-down PNG of the map (occupied dark, free white, unknown grey; path red)");
   explore->add_flag("--quiet", ex_quiet, "No progress line on stderr");
 
+  manhole::apps::MissionOptions mo;
+  bool mo_quiet = false;
+  auto* mission = app.add_subcommand(
+      "mission", "The whole mission in closed loop: explore each compartment, align, re-detect and traverse the manholes, land");
+  mission->add_option("--scenario", mo.scenario, "builtin:straight|right-angle|... or a scenario YAML file")->capture_default_str();
+  mission->add_option("--seed", mo.seed, "Seed of the planners, the range noise and the drift")->capture_default_str();
+  mission->add_option("--sensor", mo.sensor_path, "Ouster metadata JSON (default: the real calibration if present)");
+  mission->add_option("--drift", mo.drift, "SLAM drift as a fraction of the distance flown")->capture_default_str();
+  mission->add_option("--max-sim-time-s", mo.max_sim_time_s, "Simulated time limit [s]")->capture_default_str();
+  mission->add_option("--report", mo.report_path, "Report JSON")->required();
+  mission->add_option("--trajectory", mo.trajectory_path, "Trajectory CSV: t,x,y,z,yaw,phase");
+  mission->add_option("--map-png", mo.map_png_path, "Top-down PNG of the map with the path and the manholes");
+  mission->add_option("--map-out", mo.map_bt_path, "The map as OctoMap .bt");
+  mission->add_flag("--quiet", mo_quiet, "No progress line on stderr");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -217,6 +233,17 @@ int main(int argc, char** argv) {
     }
     std::cout << outcome.summary << "\n";
     for (const auto& f : outcome.files) std::cout << f << "\n";
+    return 0;
+  }
+  if (mission->parsed()) {
+    manhole::detection::keep_heap_for_realtime();
+    mo.progress = !mo_quiet;
+    const auto outcome = manhole::apps::run_mission_command(mo);
+    if (outcome.exit_code != 0) {
+      std::cerr << "manhole mission: " << outcome.message << "\n";
+      return outcome.exit_code;
+    }
+    std::cout << outcome.summary << "\n";
     return 0;
   }
   if (explore->parsed()) {

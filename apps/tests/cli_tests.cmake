@@ -291,3 +291,19 @@ foreach(case IN ITEMS "unknown_scenario|--scenario builtin:nope|unknown built-in
     COMMAND ${CMAKE_COMMAND} -DMANHOLE=$<TARGET_FILE:manhole> -DOUT=${_ex_out}/${name} "-DARGS=${args}"
             "-DEXPECT_ERROR=${expect}" -DEXPECT_CODE=${code} -P ${CMAKE_CURRENT_BINARY_DIR}/check_explore.cmake)
 endforeach()
+
+# ---- manhole mission: bad input is one line on stderr and no report (the closed-loop run itself is
+# MissionRun.StraightLayoutIsCompleted).
+foreach(case IN ITEMS "unknown_scenario|--scenario builtin:nope|unknown built-in scenario"
+                      "bad_drift|--drift 2|--drift"
+                      "unreadable_sensor|--sensor /nonexistent/os0.json|--sensor:")
+  string(REPLACE "|" ";" parts "${case}")
+  list(GET parts 0 name)
+  list(GET parts 1 args)
+  list(GET parts 2 expect)
+  separate_arguments(_args UNIX_COMMAND "${args}")
+  add_test(NAME cli_mission_error_${name} COMMAND manhole mission ${_args} --report ${_ex_out}/mission_${name}.json)
+  set_tests_properties(cli_mission_error_${name} PROPERTIES WILL_FAIL TRUE)
+  add_test(NAME cli_mission_error_${name}_message COMMAND manhole mission ${_args} --report ${_ex_out}/mission_${name}.json)
+  set_tests_properties(cli_mission_error_${name}_message PROPERTIES FAIL_REGULAR_EXPRESSION "^$" PASS_REGULAR_EXPRESSION "${expect}")
+endforeach()

@@ -62,7 +62,11 @@ void Vehicle::step(double dt, const Eigen::Vector3d& offset) {
       // Last waypoint: hold it until there and slow, then the path is done.
       const Eigen::Vector3d goal = path_.back().position_m;
       const Eigen::Vector3d dir = goal - est;
-      if (dir.norm() < config_.arrive_tolerance_m && state_.velocity_mps.norm() < 0.05) {
+      // Done when there, slow, and facing the last waypoint's yaw (the mission aligns the sensor so that
+      // the cage's struts do not cover the manhole; a vehicle that stopped turning on arrival left one
+      // strut in front of it).
+      if (dir.norm() < config_.arrive_tolerance_m && state_.velocity_mps.norm() < 0.05 &&
+          std::abs(wrap(path_.back().yaw_rad - state_.yaw_rad)) < 3.0 * std::numbers::pi / 180.0) {
         path_.clear();
       } else {
         const double speed = std::min(config_.max_speed_mps, std::sqrt(2.0 * config_.max_accel_mps2 * dir.norm()));

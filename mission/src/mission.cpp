@@ -53,6 +53,8 @@ std::string MissionConfig::validate() const {
   if (!std::isfinite(verify_time_s) || verify_time_s <= 0.0) return bad("verify_time_s", verify_time_s, "must be finite and > 0");
   if (!std::isfinite(traverse_margin_m) || traverse_margin_m < 0.0) return bad("traverse_margin_m", traverse_margin_m, "must be finite and >= 0");
   if (clearance_frames < 1) return bad("clearance_frames", clearance_frames, "must be >= 1");
+  if (!std::isfinite(own_returns_radius_m) || own_returns_radius_m < 0.0 || own_returns_radius_m > 1.0)
+    return bad("own_returns_radius_m", own_returns_radius_m, "must be in [0, 1]");
   if (completion_rounds < 1) return bad("completion_rounds", completion_rounds, "must be >= 1");
   if (!std::isfinite(retry_after_s) || retry_after_s < 0.0) return bad("retry_after_s", retry_after_s, "must be finite and >= 0");
   if (max_consecutive_failures < 1) return bad("max_consecutive_failures", max_consecutive_failures, "must be >= 1");
@@ -258,9 +260,8 @@ Result<Command> Mission::step(const StepInput& in) {
     auto integrated = m.map.integrate(*in.frame);
     if (!integrated) return R::failure(Status::invalid_input, "mission: " + integrated.message);
     detections = std::move(found.value.detections);
-    // The robot's own returns (its cage, closer than the map's minimum range) are not obstacles to the
-    // traversal: they move with it.
-    const double min_range = m.config.map.min_range_m;
+    // The robot's own returns (its cage) are not obstacles to the traversal: they move with it.
+    const double min_range = m.config.own_returns_radius_m;
     for (std::size_t i = 0; i < in.frame->size(); ++i)
       if (in.frame->valid[i] != 0 && in.frame->range_m[i] >= min_range)
         points.push_back(in.frame->pose * in.frame->xyz[i].cast<double>());

@@ -85,10 +85,16 @@ class SeededSampler final : public ob::StateSampler {
 // exploration planner's edges).
 class GridMotionValidator final : public ob::MotionValidator {
  public:
-  GridMotionValidator(const ob::SpaceInformationPtr& si, const OccupancyGrid& grid, double radius)
-      : ob::MotionValidator(si), grid_(grid), radius_(radius) {}
+  GridMotionValidator(const ob::SpaceInformationPtr& si, const OccupancyGrid& grid, double radius, Eigen::Vector3d start,
+                      double start_radius)
+      : ob::MotionValidator(si), grid_(grid), radius_(radius), start_(std::move(start)), start_radius_(start_radius) {}
+  // Motions from or to the start use its (possibly reduced) radius, so a robot close to a wall can leave.
+  [[nodiscard]] double radius_for(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const {
+    return (a - start_).squaredNorm() < 1e-18 || (b - start_).squaredNorm() < 1e-18 ? start_radius_ : radius_;
+  }
   bool checkMotion(const ob::State* s1, const ob::State* s2) const override {
-    const bool ok = grid_.segment_free(to_eigen(s1), to_eigen(s2), radius_);
+    const Eigen::Vector3d a = to_eigen(s1), b = to_eigen(s2);
+    const bool ok = grid_.segment_free(a, b, radius_for(a, b));
     (ok ? valid_ : invalid_)++;
     return ok;
   }
@@ -96,10 +102,11 @@ class GridMotionValidator final : public ob::MotionValidator {
     if (checkMotion(s1, s2)) return true;
     // The last valid point at 1/16 steps (RRTConnect's extension uses it).
     const Eigen::Vector3d a = to_eigen(s1), b = to_eigen(s2);
+    const double r = radius_for(a, b);
     double t_ok = 0.0;
     for (int k = 1; k <= 16; ++k) {
       const double t = k / 16.0;
-      if (!grid_.segment_free(a, a + (b - a) * t, radius_)) break;
+      if (!grid_.segment_free(a, a + (b - a) * t, r)) break;
       t_ok = t;
     }
     if (last.first != nullptr) si_->getStateSpace()->interpolate(s1, s2, t_ok, last.first);
@@ -110,6 +117,8 @@ class GridMotionValidator final : public ob::MotionValidator {
  private:
   const OccupancyGrid& grid_;
   double radius_;
+  Eigen::Vector3d start_;
+  double start_radius_;
 };
 
 double polyline_length(const std::vector<Eigen::Vector3d>& p) {
@@ -155,13 +164,21 @@ Result<PointPath> PointToPointPlanner::plan(const VolumetricMap& map, const Eige
     s << "(" << p.x() << ", " << p.y() << ", " << p.z() << ")";
     return s.str();
   };
-  if (!grid.sphere_free(start, r))
-    return R::failure(Status::start_not_free, "point planner: the robot sphere (r = " + std::to_string(r) + " m) at the start " +
-                                                  where(start) + " is not all free voxels");
+  // The start's radius ladder, as the exploration planner's: a robot pushed near a wall may leave it.
+  double r_start = -1.0;
+  for (double f : {-1.0, 1.0, 0.75, 0.5, 0.25, 0.0}) {
+    const double rr = f < 0.0 ? r : f * c.robot_radius_m;
+    if (grid.sphere_free(start, rr)) {
+      r_start = rr;
+      break;
+    }
+  }
+  if (r_start < 0.0)
+    return R::failure(Status::start_not_free, "point planner: the robot's centre at the start " + where(start) + " is in a voxel that is not free");
   if (!grid.sphere_free(goal, r))
     return R::failure(Status::no_path, "point planner: the goal " + where(goal) + " is not free (its sphere meets occupied or unknown voxels)");
   PointPath out;
-  if (grid.segment_free(start, goal, r)) {  // the straight line is the shortest path
+  if (grid.segment_free(start, goal, r_start)) {  // the straight line is the shortest path
     out.waypoints = {start, goal};
     out.raw_waypoints = 2;
     out.length_m = (goal - start).norm();
@@ -180,8 +197,11 @@ Result<PointPath> PointToPointPlanner::plan(const VolumetricMap& map, const Eige
   space->setStateSamplerAllocator([seed](const ob::StateSpace* s) { return std::make_shared<SeededSampler>(s, seed); });
   og::SimpleSetup ss(space);
   const auto si = ss.getSpaceInformation();
-  ss.setStateValidityChecker([&grid, r](const ob::State* s) { return grid.sphere_free(to_eigen(s), r); });
-  si->setMotionValidator(std::make_shared<GridMotionValidator>(si, grid, r));
+  ss.setStateValidityChecker([&grid, r, r_start, &start](const ob::State* s) {
+    const Eigen::Vector3d p = to_eigen(s);
+    return grid.sphere_free(p, (p - start).squaredNorm() < 1e-18 ? r_start : r);
+  });
+  si->setMotionValidator(std::make_shared<GridMotionValidator>(si, grid, r, start, r_start));
   ob::ScopedState<> s0(space), s1(space);
   for (int a = 0; a < 3; ++a) {
     s0[static_cast<unsigned>(a)] = start[a];
@@ -218,7 +238,7 @@ Result<PointPath> PointToPointPlanner::plan(const VolumetricMap& map, const Eige
     std::size_t i = 0;
     while (i + 1 < pts.size()) {
       std::size_t j = pts.size() - 1;
-      while (j > i + 1 && !grid.segment_free(pts[i], pts[j], r)) --j;
+      while (j > i + 1 && !grid.segment_free(pts[i], pts[j], i == 0 ? r_start : r)) --j;
       kept.push_back(pts[j]);
       i = j;
     }

@@ -54,6 +54,9 @@ struct MissionConfig {
   double verify_time_s = 3.0;              ///< t_v: re-detection window after aligning [s] (30 frames at 10 Hz).
   double traverse_margin_m = 0.03;         ///< The robot sphere must clear every raw point by this [m].
   int clearance_frames = 5;                ///< Raw points of this many latest frames are checked.
+  /// Returns closer than this to the sensor are the robot's own (its cage at 0.25-0.32 m, plus range
+  /// noise) and are not obstacles to the traversal [m].
+  double own_returns_radius_m = 0.45;
   int completion_rounds = 2;               ///< Consecutive `explored` answers that end an exploration.
   double retry_after_s = 0.5;              ///< Hover this long after a planner failure [s].
   int max_consecutive_failures = 40;       ///< Then the exploration of that compartment is given up.

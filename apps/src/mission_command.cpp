@@ -1,0 +1,141 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "mission_command.hpp"
+
+#include "ablation.hpp"        // default_sensor_path
+#include "detect_command.hpp"  // summarize_latency
+
+#include <manhole/closedloop/mission_run.hpp>
+#include <manhole/sensor/ouster.hpp>
+#include <manhole/sim/scenario.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iomanip>
+#include <sstream>
+
+namespace manhole::apps {
+
+namespace {
+nlohmann::json vec(const Eigen::Vector3d& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); }
+}  // namespace
+
+MissionOutcome run_mission_command(const MissionOptions& o) {
+  MissionOutcome out;
+  if (o.report_path.empty()) {
+    out.message = "--report is required";
+    return out;
+  }
+  if (!std::isfinite(o.drift) || o.drift < 0.0 || o.drift > 0.5) {
+    out.message = "--drift must be in [0, 0.5] (a fraction of the distance flown)";
+    return out;
+  }
+  auto scenario = sim::load_scenario(o.scenario);
+  if (!scenario) {
+    out.exit_code = scenario.status == sim::Status::io_error ? 2 : 1;
+    out.message = "--scenario: " + scenario.message;
+    return out;
+  }
+  auto world = sim::World::make(scenario.value);
+  if (!world) {
+    out.message = "--scenario: " + world.message;
+    return out;
+  }
+  const std::string sensor_path = o.sensor_path.empty() ? default_sensor_path() : o.sensor_path;
+  auto meta = sensor_path.empty() ? sensor::nominal_os0_64(1024) : sensor::load_ouster_metadata(sensor_path);
+  if (!meta) {
+    out.exit_code = meta.status == sensor::Status::io_error ? 2 : 1;
+    out.message = "--sensor: " + meta.message;
+    return out;
+  }
+  auto geometry = sensor::make_geometry(meta.value);
+  if (!geometry) {
+    out.message = "--sensor: " + geometry.message;
+    return out;
+  }
+  closedloop::MissionRunConfig cfg;
+  cfg.seed = o.seed;
+  cfg.drift_fraction = o.drift;
+  cfg.time_limit_s = o.max_sim_time_s;
+  bool printed = false;
+  closedloop::Progress progress;
+  if (o.progress)
+    progress = [&printed](double t, int visited, double) {
+      std::fprintf(stderr, "\rmission: t = %6.1f s  compartments visited %d", t, visited);
+      printed = true;
+    };
+  const auto w = std::make_shared<const sim::World>(std::move(world.value));
+  auto run = closedloop::run_mission(w, geometry.value, cfg, progress);
+  if (printed) std::fprintf(stderr, "\n");
+  if (!run) {
+    out.message = run.message;
+    return out;
+  }
+  const auto& r = run.value.report;
+  nlohmann::json manholes = nlohmann::json::array(), transitions = nlohmann::json::array(), phases = nlohmann::json::object();
+  for (const auto& m : r.manholes)
+    manholes.push_back({{"truth", m.truth_id}, {"position", vec(m.manhole.opening.center_m)}, {"normal", vec(m.manhole.opening.normal)},
+                        {"error_cm", m.error_cm}, {"angle_error_deg", m.angle_error_deg},
+                        {"status", std::string(mission::to_string(m.manhole.status))}, {"clearance_m", m.manhole.clearance_m},
+                        {"verify_detections", m.manhole.verify_detections}, {"reason", m.manhole.reason}});
+  for (const auto& t : r.transitions)
+    transitions.push_back({{"t_s", t.t_s}, {"from", std::string(mission::to_string(t.from))}, {"to", std::string(mission::to_string(t.to))},
+                           {"reason", t.reason}});
+  for (const auto& [k, v] : r.phase_time_s) phases[k] = v;
+  const auto step = summarize_latency(r.step_ms), simt = summarize_latency(r.simulate_ms);
+  out.report = {{"scenario", o.scenario}, {"seed", o.seed}, {"drift", o.drift}, {"result", r.result}, {"reason", r.reason},
+                {"compartments_visited", r.compartments_visited}, {"manholes", manholes}, {"collisions", r.collisions},
+                {"min_clearance_m", r.min_clearance_m}, {"path_length_m", r.path_length_m}, {"sim_time_s", r.sim_time_s},
+                {"wall_time_s", r.wall_time_s}, {"phase_time_s", phases}, {"final_drift_m", vec(r.final_drift_m)},
+                {"timings_ms", {{"mission_step", {{"median", step.median_ms}, {"p99", step.p99_ms}}},
+                                {"simulate", {{"median", simt.median_ms}, {"p99", simt.p99_ms}}}}},
+                {"transitions", transitions}};
+  {
+    std::ofstream f(o.report_path);
+    if (!(f << out.report.dump(2) << "\n")) {
+      out.exit_code = 2;
+      out.message = "cannot write " + o.report_path;
+      return out;
+    }
+  }
+  if (!o.trajectory_path.empty()) {
+    std::ofstream f(o.trajectory_path);
+    f << "t,x,y,z,yaw,phase\n" << std::setprecision(9);
+    for (const auto& row : run.value.trajectory)
+      f << row.t_s << ',' << row.position_m.x() << ',' << row.position_m.y() << ',' << row.position_m.z() << ',' << row.yaw_rad << ','
+        << row.phase << '\n';
+    if (!f.flush()) {
+      out.exit_code = 2;
+      out.message = "cannot write " + o.trajectory_path;
+      return out;
+    }
+  }
+  const auto& map = run.value.mission.map();
+  if (!o.map_bt_path.empty()) {
+    if (auto b = map.write_bt(o.map_bt_path); !b) {
+      out.exit_code = 2;
+      out.message = b.message;
+      return out;
+    }
+  }
+  if (!o.map_png_path.empty()) {
+    std::vector<Eigen::Vector3d> path, marks;
+    for (std::size_t i = 0; i < run.value.trajectory.size(); i += 5) path.push_back(run.value.trajectory[i].position_m);
+    for (const auto& m : r.manholes) marks.push_back(m.manhole.opening.center_m);
+    const auto& c0 = w->scenario().compartments.front();
+    if (auto p = map.write_top_down_png(o.map_png_path, c0.min_m.z() + 0.3, c0.max_m.z() - 0.3, path, marks, 8); !p) {
+      out.exit_code = p.status == planning::Status::io_error ? 2 : 1;
+      out.message = p.message;
+      return out;
+    }
+  }
+  std::ostringstream s;
+  s << "mission: " << r.result << " after " << r.sim_time_s << " s simulated (" << r.wall_time_s << " s wall), "
+    << r.compartments_visited.size() << " compartments visited, " << r.path_length_m << " m flown, collisions " << r.collisions
+    << ", min clearance " << r.min_clearance_m << " m";
+  out.summary = s.str();
+  out.exit_code = 0;
+  return out;
+}
+
+}  // namespace manhole::apps

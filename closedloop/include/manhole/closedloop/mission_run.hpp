@@ -1,0 +1,64 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+/// \file
+/// The whole mission in closed loop (simulation only): the simulated LiDAR at 10 Hz on the vehicle →
+/// mission::Mission (map, exploration, detection, alignment, re-detection, traversal) → the vehicle,
+/// until the mission lands or the time limit; judged against the scenario's truth.
+
+#include <manhole/closedloop/explore.hpp>
+#include <manhole/mission/mission.hpp>
+
+#include <map>
+#include <string>
+#include <vector>
+
+namespace manhole::closedloop {
+
+struct MissionRunConfig {
+  std::uint64_t seed = 1;
+  double drift_fraction = 0.0;         ///< As ExploreConfig.
+  double time_limit_s = 1800.0;        ///< Simulated [s].
+  double control_period_s = 0.02;
+  int control_steps_per_frame = 5;     ///< 10 Hz frames.
+  int cage_struts = 4;
+  mission::MissionConfig mission;      ///< Map bounds are set to the world's envelope + 0.5 m.
+  VehicleConfig vehicle;
+  sim::SensorConfig sensor;            ///< Its seed is replaced by `seed`.
+  [[nodiscard]] std::string validate() const;
+};
+
+/// A manhole of the mission with its truth.
+struct MissionManholeReport {
+  mission::MissionManhole manhole;
+  std::string truth_id;        ///< Nearest true opening within 0.5 m ("" when none: a false detection).
+  double error_cm = 0.0;       ///< Centre error against the truth's plate centre [cm].
+  double angle_error_deg = 0.0;  ///< Normal error, modulo the flip [deg].
+};
+
+struct MissionReport {
+  std::string result;          ///< "complete", "incomplete" or "failed".
+  std::string reason;
+  std::vector<std::string> compartments_visited;  ///< Truth ids, in the order first entered.
+  std::vector<MissionManholeReport> manholes;
+  std::vector<mission::Transition> transitions;
+  int collisions = 0;
+  double min_clearance_m = 0.0;
+  double path_length_m = 0.0;
+  double sim_time_s = 0.0;
+  double wall_time_s = 0.0;
+  std::map<std::string, double> phase_time_s;   ///< Simulated time per phase.
+  std::vector<double> step_ms, simulate_ms;     ///< Mission step (map, detection, planning) and simulation per frame.
+  Eigen::Vector3d final_drift_m = Eigen::Vector3d::Zero();
+};
+
+struct MissionOutput {
+  MissionReport report;
+  std::vector<TrajectoryRow> trajectory;   ///< phase ∈ explore, align, verify, traverse, land.
+  mission::Mission mission;                ///< At the end: its map, tracker, transitions.
+};
+
+[[nodiscard]] Result<MissionOutput> run_mission(std::shared_ptr<const sim::World> world,
+                                                std::shared_ptr<const sensor::SensorGeometry> geometry,
+                                                const MissionRunConfig& config, const Progress& progress = {});
+
+}  // namespace manhole::closedloop

@@ -1,0 +1,175 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include <manhole/closedloop/mission_run.hpp>
+
+#include <manhole/sim/occlusion.hpp>
+#include <manhole/sim/simulator.hpp>
+#include <manhole/sim/surface_distance.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numbers>
+#include <random>
+#include <sstream>
+
+namespace manhole::closedloop {
+
+std::string MissionRunConfig::validate() const {
+  ExploreConfig e;  // the shared members are checked by the exploration's own rules
+  e.drift_fraction = drift_fraction;
+  e.time_limit_s = time_limit_s;
+  e.control_period_s = control_period_s;
+  e.control_steps_per_frame = control_steps_per_frame;
+  e.cage_struts = cage_struts;
+  e.vehicle = vehicle;
+  e.sensor = sensor;
+  if (auto w = e.validate(); !w.empty()) return w;
+  if (auto w = mission.validate(); !w.empty()) return "mission." + w;
+  return {};
+}
+
+namespace {
+double ms_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+double gaussian(std::mt19937_64& rng) {
+  const double u1 = (static_cast<double>(rng() >> 11) + 1.0) * 0x1.0p-53;
+  const double u2 = static_cast<double>(rng() >> 11) * 0x1.0p-53;
+  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
+}
+}  // namespace
+
+Result<MissionOutput> run_mission(std::shared_ptr<const sim::World> world, std::shared_ptr<const sensor::SensorGeometry> geometry,
+                                  const MissionRunConfig& config_in, const Progress& progress) {
+  using R = Result<MissionOutput>;
+  const auto wall0 = std::chrono::steady_clock::now();
+  if (auto why = config_in.validate(); !why.empty()) return R::failure(Status::invalid_config, "mission run: " + why);
+  if (!world || !geometry) return R::failure(Status::invalid_argument, "mission run: no world or no sensor geometry");
+  MissionRunConfig cfg = config_in;
+  cfg.sensor.seed = cfg.seed;
+  cfg.mission.explorer.seed = cfg.seed;
+  cfg.mission.aligner.seed = cfg.seed;
+  cfg.mission.explorer.robot_radius_m = cfg.vehicle.robot_radius_m;
+  Eigen::AlignedBox3d envelope;
+  for (const auto& c : world->scenario().compartments) envelope.extend(Eigen::AlignedBox3d(c.min_m, c.max_m));
+  cfg.mission.map.bounds_min_m = envelope.min() - Eigen::Vector3d::Constant(0.5);
+  cfg.mission.map.bounds_max_m = envelope.max() + Eigen::Vector3d::Constant(0.5);
+
+  sim::RobotOcclusion occlusion;
+  if (cfg.cage_struts > 0) occlusion.frame_model = sim::cage_frame_model(cfg.cage_struts);
+  auto simulator = sim::Simulator::create(world, occlusion);
+  if (!simulator) return R::failure(Status::sim_error, "mission run: " + simulator.message);
+  auto distance = sim::SurfaceDistance::create(world->mesh());
+  if (!distance) return R::failure(Status::sim_error, "mission run: " + distance.message);
+  auto mission = mission::Mission::create(cfg.mission);
+  if (!mission) return R::failure(Status::invalid_config, "mission run: " + mission.message);
+
+  const Eigen::Vector3d start = world->start_pose().translation();
+  const double r = cfg.vehicle.robot_radius_m;
+  const double start_clear = distance.value.query(start).distance_m;
+  if (start_clear < r) {
+    std::ostringstream s;
+    s << "mission run: the start is " << start_clear << " m from a surface: the robot sphere (r = " << r << " m) does not fit there";
+    return R::failure(Status::invalid_argument, s.str());
+  }
+  MissionOutput out;
+  MissionReport& rep = out.report;
+  Vehicle vehicle(cfg.vehicle, VehicleState{start, Eigen::Vector3d::Zero(), 0.0});
+  std::mt19937_64 drift_rng(cfg.seed ^ 0x9e3779b97f4a7c15ULL);
+  Eigen::Vector3d drift = Eigen::Vector3d::Zero();
+  Eigen::Vector3d drift_dir = Eigen::Vector3d(gaussian(drift_rng), gaussian(drift_rng), gaussian(drift_rng)).normalized();
+  const double dt = cfg.control_period_s;
+  bool in_collision = false;
+  rep.min_clearance_m = start_clear - r;
+  std::uint64_t frame_index = 0;
+  double next_progress = 0.0;
+  const auto limit_steps = static_cast<long>(std::ceil(cfg.time_limit_s / dt));
+  rep.result = "incomplete";
+  rep.reason = "time limit reached before the mission landed";
+  for (long k = 0; k <= limit_steps; ++k) {
+    const double t = static_cast<double>(k) * dt;
+    const VehicleState& s = vehicle.state();
+    const Eigen::Vector3d estimate = s.position_m + drift;
+    if (k % cfg.control_steps_per_frame == 0) {
+      Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+      pose.linear() = Eigen::AngleAxisd(s.yaw_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+      pose.translation() = s.position_m;
+      auto t0 = std::chrono::steady_clock::now();
+      auto frame = simulator.value.simulate(geometry, pose, cfg.sensor, frame_index++);
+      rep.simulate_ms.push_back(ms_since(t0));
+      if (!frame) return R::failure(Status::sim_error, "mission run: " + frame.message);
+      frame.value.pose.translation() = estimate;
+      mission::StepInput in;
+      in.time_ns = static_cast<std::int64_t>(std::llround(t * 1e9));
+      in.position_m = estimate;
+      in.yaw_rad = s.yaw_rad;
+      in.path_done = vehicle.idle();
+      in.frame = &frame.value;
+      t0 = std::chrono::steady_clock::now();
+      auto cmd = mission.value.step(in);
+      rep.step_ms.push_back(ms_since(t0));
+      if (cmd) {
+        if (cmd.value.kind == mission::Command::Kind::follow && cmd.value.new_path) vehicle.set_path(cmd.value.path);
+        if (cmd.value.kind != mission::Command::Kind::follow) vehicle.stop();
+      }
+      if (mission.value.landed()) {
+        rep.sim_time_s = t;
+        break;
+      }
+    }
+    const std::string phase(mission::to_string(mission.value.phase()));
+    out.trajectory.push_back({t, s.position_m, s.yaw_rad, phase});
+    rep.phase_time_s[phase] += dt;
+    const double clearance = distance.value.query(s.position_m).distance_m - r;
+    rep.min_clearance_m = std::min(rep.min_clearance_m, clearance);
+    if (clearance < 0.0 && !in_collision) ++rep.collisions;
+    in_collision = clearance < 0.0;
+    const std::string here = world->compartment_id_at(s.position_m);
+    if (!here.empty() && std::find(rep.compartments_visited.begin(), rep.compartments_visited.end(), here) == rep.compartments_visited.end())
+      rep.compartments_visited.push_back(here);
+    const Eigen::Vector3d before = s.position_m;
+    vehicle.step(dt, drift);
+    const double ds = (vehicle.state().position_m - before).norm();
+    if (cfg.drift_fraction > 0.0 && ds > 0.0) {
+      drift_dir += 0.3 * std::sqrt(ds) * Eigen::Vector3d(gaussian(drift_rng), gaussian(drift_rng), gaussian(drift_rng));
+      drift_dir.normalize();
+      drift += cfg.drift_fraction * ds * drift_dir;
+    }
+    rep.path_length_m += ds;
+    rep.sim_time_s = t;
+    if (progress && t >= next_progress) {
+      progress(t, static_cast<int>(rep.compartments_visited.size()), 0.0);
+      next_progress = t + 1.0;
+    }
+  }
+  rep.final_drift_m = drift;
+  rep.transitions = mission.value.transitions();
+  for (const auto& m : mission.value.manholes()) {
+    MissionManholeReport mr;
+    mr.manhole = m;
+    double best = 0.5;
+    for (const auto& o : world->openings()) {
+      const double e = (o.center_m - m.opening.center_m).norm();
+      if (e < best) {
+        best = e;
+        mr.truth_id = o.id;
+        mr.error_cm = 100.0 * e;
+        const double c = std::abs(o.normal.dot(m.opening.normal.normalized()));
+        mr.angle_error_deg = std::acos(std::min(1.0, c)) * 180.0 / std::numbers::pi;
+      }
+    }
+    rep.manholes.push_back(mr);
+  }
+  const std::size_t reachable = world->scenario().compartments.size();
+  if (mission.value.landed()) {
+    const bool all = rep.compartments_visited.size() == reachable;
+    rep.result = all ? "complete" : "incomplete";
+    rep.reason = (all ? "landed after visiting every compartment: " : "landed with compartments not visited: ") +
+                 (rep.transitions.empty() ? std::string() : rep.transitions.back().reason);
+  }
+  rep.wall_time_s = ms_since(wall0) / 1000.0;
+  out.mission = std::move(mission.value);
+  return R::success(std::move(out));
+}
+
+}  // namespace manhole::closedloop

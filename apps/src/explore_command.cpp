@@ -66,17 +66,18 @@ nlohmann::json explore_report_json(const closedloop::ExploreReport& r, const std
   };
 }
 
-ExploreOutcome run_explore(const ExploreOptions& o) {
-  ExploreOutcome out;
-  if (o.report_path.empty()) {
+FlightSetup load_flight_setup(const std::string& report_path, double drift, const std::string& scenario_spec,
+                              const std::string& sensor_path_in) {
+  FlightSetup out;
+  if (report_path.empty()) {
     out.message = "--report is required";
     return out;
   }
-  if (!std::isfinite(o.drift) || o.drift < 0.0 || o.drift > 0.5) {
+  if (!std::isfinite(drift) || drift < 0.0 || drift > 0.5) {
     out.message = "--drift must be in [0, 0.5] (a fraction of the distance flown)";
     return out;
   }
-  auto scenario = sim::load_scenario(o.scenario);
+  auto scenario = sim::load_scenario(scenario_spec);
   if (!scenario) {
     out.exit_code = scenario.status == sim::Status::io_error ? 2 : 1;
     out.message = "--scenario: " + scenario.message;
@@ -87,7 +88,7 @@ ExploreOutcome run_explore(const ExploreOptions& o) {
     out.message = "--scenario: " + world.message;
     return out;
   }
-  const std::string sensor_path = o.sensor_path.empty() ? default_sensor_path() : o.sensor_path;
+  const std::string sensor_path = sensor_path_in.empty() ? default_sensor_path() : sensor_path_in;
   auto meta = sensor_path.empty() ? sensor::nominal_os0_64(1024) : sensor::load_ouster_metadata(sensor_path);
   if (!meta) {
     out.exit_code = meta.status == sensor::Status::io_error ? 2 : 1;
@@ -97,6 +98,21 @@ ExploreOutcome run_explore(const ExploreOptions& o) {
   auto geometry = sensor::make_geometry(meta.value);
   if (!geometry) {
     out.message = "--sensor: " + geometry.message;
+    return out;
+  }
+  out.exit_code = 0;
+  out.world = std::make_shared<const sim::World>(std::move(world.value));
+  out.geometry = geometry.value;
+  out.sensor_name = sensor_path.empty() ? "builtin:nominal-os0-64" : sensor_path;
+  return out;
+}
+
+ExploreOutcome run_explore(const ExploreOptions& o) {
+  ExploreOutcome out;
+  auto setup = load_flight_setup(o.report_path, o.drift, o.scenario, o.sensor_path);
+  if (setup.exit_code != 0) {
+    out.exit_code = setup.exit_code;
+    out.message = setup.message;
     return out;
   }
   closedloop::ExploreConfig cfg;
@@ -110,15 +126,15 @@ ExploreOutcome run_explore(const ExploreOptions& o) {
       std::fprintf(stderr, "\rexplore: t = %6.1f s  iterations %3d  known %6.2f m^3", t, it, known);
       printed = true;
     };
-  const auto world_ptr = std::make_shared<const sim::World>(std::move(world.value));
-  auto run = closedloop::run_exploration(world_ptr, geometry.value, cfg, progress);
+  const auto& world_ptr = setup.world;
+  auto run = closedloop::run_exploration(world_ptr, setup.geometry, cfg, progress);
   if (printed) std::fprintf(stderr, "\n");
   if (!run) {
     out.message = run.message;
     return out;
   }
   const auto& r = run.value.report;
-  out.report = explore_report_json(r, o.scenario, sensor_path.empty() ? "builtin:nominal-os0-64" : sensor_path, o.seed, o.drift);
+  out.report = explore_report_json(r, o.scenario, setup.sensor_name, o.seed, o.drift);
   {
     std::ofstream f(o.report_path);
     if (!(f << out.report.dump(2) << "\n")) {

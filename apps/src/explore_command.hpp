@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cstdint>
+#include <memory>
 #include <string>
 
 namespace manhole::apps {
@@ -35,5 +36,18 @@ struct ExploreOutcome {
                                                  const std::string& sensor, std::uint64_t seed, double drift);
 
 [[nodiscard]] ExploreOutcome run_explore(const ExploreOptions& options);
+
+/// What a closed-loop command needs: the world and the sensor's rays, or why not.
+struct FlightSetup {
+  int exit_code = 1;        ///< 0 when loaded; 1 bad input; 2 an unreadable file.
+  std::string message;
+  std::shared_ptr<const sim::World> world;
+  std::shared_ptr<const sensor::SensorGeometry> geometry;
+  std::string sensor_name;  ///< The metadata file, or "builtin:nominal-os0-64".
+};
+/// Checks --report and --drift, loads the scenario and the sensor (empty path: the real calibration
+/// beside the source tree if present, else the nominal OS0-64). Messages name the option.
+[[nodiscard]] FlightSetup load_flight_setup(const std::string& report_path, double drift, const std::string& scenario,
+                                            const std::string& sensor_path);
 
 }  // namespace manhole::apps

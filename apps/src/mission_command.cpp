@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "mission_command.hpp"
 
-#include "ablation.hpp"        // default_sensor_path
-#include "detect_command.hpp"  // summarize_latency
+#include "detect_command.hpp"   // summarize_latency
+#include "explore_command.hpp"  // load_flight_setup
 
 #include <manhole/closedloop/mission_run.hpp>
 #include <manhole/sensor/ouster.hpp>
@@ -22,35 +22,10 @@ nlohmann::json vec(const Eigen::Vector3d& v) { return nlohmann::json::array({v.x
 
 MissionOutcome run_mission_command(const MissionOptions& o) {
   MissionOutcome out;
-  if (o.report_path.empty()) {
-    out.message = "--report is required";
-    return out;
-  }
-  if (!std::isfinite(o.drift) || o.drift < 0.0 || o.drift > 0.5) {
-    out.message = "--drift must be in [0, 0.5] (a fraction of the distance flown)";
-    return out;
-  }
-  auto scenario = sim::load_scenario(o.scenario);
-  if (!scenario) {
-    out.exit_code = scenario.status == sim::Status::io_error ? 2 : 1;
-    out.message = "--scenario: " + scenario.message;
-    return out;
-  }
-  auto world = sim::World::make(scenario.value);
-  if (!world) {
-    out.message = "--scenario: " + world.message;
-    return out;
-  }
-  const std::string sensor_path = o.sensor_path.empty() ? default_sensor_path() : o.sensor_path;
-  auto meta = sensor_path.empty() ? sensor::nominal_os0_64(1024) : sensor::load_ouster_metadata(sensor_path);
-  if (!meta) {
-    out.exit_code = meta.status == sensor::Status::io_error ? 2 : 1;
-    out.message = "--sensor: " + meta.message;
-    return out;
-  }
-  auto geometry = sensor::make_geometry(meta.value);
-  if (!geometry) {
-    out.message = "--sensor: " + geometry.message;
+  auto setup = load_flight_setup(o.report_path, o.drift, o.scenario, o.sensor_path);
+  if (setup.exit_code != 0) {
+    out.exit_code = setup.exit_code;
+    out.message = setup.message;
     return out;
   }
   closedloop::MissionRunConfig cfg;
@@ -64,8 +39,8 @@ MissionOutcome run_mission_command(const MissionOptions& o) {
       std::fprintf(stderr, "\rmission: t = %6.1f s  compartments visited %d", t, visited);
       printed = true;
     };
-  const auto w = std::make_shared<const sim::World>(std::move(world.value));
-  auto run = closedloop::run_mission(w, geometry.value, cfg, progress);
+  const auto& w = setup.world;
+  auto run = closedloop::run_mission(w, setup.geometry, cfg, progress);
   if (printed) std::fprintf(stderr, "\n");
   if (!run) {
     out.message = run.message;
@@ -83,7 +58,7 @@ MissionOutcome run_mission_command(const MissionOptions& o) {
                            {"reason", t.reason}});
   for (const auto& [k, v] : r.phase_time_s) phases[k] = v;
   const auto step = summarize_latency(r.step_ms), simt = summarize_latency(r.simulate_ms);
-  out.report = {{"scenario", o.scenario}, {"seed", o.seed}, {"drift", o.drift}, {"result", r.result}, {"reason", r.reason},
+  out.report = {{"scenario", o.scenario}, {"sensor", setup.sensor_name}, {"seed", o.seed}, {"drift", o.drift}, {"result", r.result}, {"reason", r.reason},
                 {"compartments_visited", r.compartments_visited}, {"manholes", manholes}, {"collisions", r.collisions},
                 {"min_clearance_m", r.min_clearance_m}, {"path_length_m", r.path_length_m}, {"sim_time_s", r.sim_time_s},
                 {"wall_time_s", r.wall_time_s}, {"phase_time_s", phases}, {"final_drift_m", vec(r.final_drift_m)},

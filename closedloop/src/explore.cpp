@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include <manhole/closedloop/explore.hpp>
 
+#include "loop_common.hpp"
+
 #include <manhole/sim/occlusion.hpp>
 #include <manhole/sim/simulator.hpp>
 #include <manhole/sim/surface_distance.hpp>
@@ -12,6 +14,8 @@
 #include <sstream>
 
 namespace manhole::closedloop {
+
+using detail::ms_since;
 
 std::string_view to_string(Status status) noexcept {
   switch (status) {
@@ -99,16 +103,7 @@ Coverage wall_coverage(const planning::VolumetricMap& map, const sim::World& wor
 
 namespace {
 
-double ms_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-}
 
-double gaussian(std::mt19937_64& rng) {
-  // Box-Muller on 53-bit uniforms: the same numbers on every standard library.
-  const double u1 = (static_cast<double>(rng() >> 11) + 1.0) * 0x1.0p-53;
-  const double u2 = static_cast<double>(rng() >> 11) * 0x1.0p-53;
-  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * 3.14159265358979323846 * u2);
-}
 
 std::string fmt_t(double t) {
   std::ostringstream s;
@@ -167,10 +162,7 @@ Result<ExploreOutput> run_exploration(std::shared_ptr<const sim::World> world, s
     return R::failure(Status::invalid_argument, "explore: " + f.message);
 
   Vehicle vehicle(cfg.vehicle, VehicleState{start, Eigen::Vector3d::Zero(), 0.0});
-  std::mt19937_64 drift_rng(cfg.seed ^ 0x9e3779b97f4a7c15ULL);
-  Eigen::Vector3d drift = Eigen::Vector3d::Zero();
-  Eigen::Vector3d drift_dir(gaussian(drift_rng), gaussian(drift_rng), gaussian(drift_rng));
-  drift_dir.normalize();
+  detail::Drift drift_model(cfg.seed, cfg.drift_fraction);
 
   const double dt = cfg.control_period_s;
   double hover_until = 0.0;
@@ -186,6 +178,7 @@ Result<ExploreOutput> run_exploration(std::shared_ptr<const sim::World> world, s
   for (long k = 0; k <= limit_steps; ++k) {
     const double t = static_cast<double>(k) * dt;
     const VehicleState& s = vehicle.state();
+    const Eigen::Vector3d drift = drift_model.offset();
     const Eigen::Vector3d estimate = s.position_m + drift;
 
     if (k % cfg.control_steps_per_frame == 0) {
@@ -277,12 +270,7 @@ Result<ExploreOutput> run_exploration(std::shared_ptr<const sim::World> world, s
     const Eigen::Vector3d before = s.position_m;
     vehicle.step(dt, drift);
     const double ds = (vehicle.state().position_m - before).norm();
-    if (cfg.drift_fraction > 0.0 && ds > 0.0) {
-      const double sigma = 0.3 * std::sqrt(ds);
-      drift_dir += sigma * Eigen::Vector3d(gaussian(drift_rng), gaussian(drift_rng), gaussian(drift_rng));
-      drift_dir.normalize();
-      drift += cfg.drift_fraction * ds * drift_dir;
-    }
+    drift_model.advance(ds);
     rep.path_length_m += ds;
     rep.sim_time_s = t;
     if (progress && t >= next_progress) {
@@ -291,7 +279,7 @@ Result<ExploreOutput> run_exploration(std::shared_ptr<const sim::World> world, s
     }
   }
 
-  rep.final_drift_m = drift;
+  rep.final_drift_m = drift_model.offset();
   rep.explored_volume_m3 = map.value.statistics().known_volume_m3;
   if (auto id = world->compartment_at(start)) {
     const Eigen::AlignedBox3d box = world->free_box(*id);

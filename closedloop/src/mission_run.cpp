@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include <manhole/closedloop/mission_run.hpp>
 
+#include "loop_common.hpp"
+
 #include <manhole/sim/occlusion.hpp>
 #include <manhole/sim/simulator.hpp>
 #include <manhole/sim/surface_distance.hpp>
@@ -13,6 +15,8 @@
 #include <sstream>
 
 namespace manhole::closedloop {
+
+using detail::ms_since;
 
 std::string MissionRunConfig::validate() const {
   ExploreConfig e;  // the shared members are checked by the exploration's own rules
@@ -29,14 +33,6 @@ std::string MissionRunConfig::validate() const {
 }
 
 namespace {
-double ms_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-}
-double gaussian(std::mt19937_64& rng) {
-  const double u1 = (static_cast<double>(rng() >> 11) + 1.0) * 0x1.0p-53;
-  const double u2 = static_cast<double>(rng() >> 11) * 0x1.0p-53;
-  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
-}
 }  // namespace
 
 Result<MissionOutput> run_mission(std::shared_ptr<const sim::World> world, std::shared_ptr<const sensor::SensorGeometry> geometry,
@@ -75,9 +71,7 @@ Result<MissionOutput> run_mission(std::shared_ptr<const sim::World> world, std::
   MissionOutput out;
   MissionReport& rep = out.report;
   Vehicle vehicle(cfg.vehicle, VehicleState{start, Eigen::Vector3d::Zero(), 0.0});
-  std::mt19937_64 drift_rng(cfg.seed ^ 0x9e3779b97f4a7c15ULL);
-  Eigen::Vector3d drift = Eigen::Vector3d::Zero();
-  Eigen::Vector3d drift_dir = Eigen::Vector3d(gaussian(drift_rng), gaussian(drift_rng), gaussian(drift_rng)).normalized();
+  detail::Drift drift_model(cfg.seed, cfg.drift_fraction);
   const double dt = cfg.control_period_s;
   bool in_collision = false;
   rep.min_clearance_m = start_clear - r;
@@ -89,6 +83,7 @@ Result<MissionOutput> run_mission(std::shared_ptr<const sim::World> world, std::
   for (long k = 0; k <= limit_steps; ++k) {
     const double t = static_cast<double>(k) * dt;
     const VehicleState& s = vehicle.state();
+    const Eigen::Vector3d drift = drift_model.offset();
     const Eigen::Vector3d estimate = s.position_m + drift;
     if (k % cfg.control_steps_per_frame == 0) {
       Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
@@ -130,11 +125,7 @@ Result<MissionOutput> run_mission(std::shared_ptr<const sim::World> world, std::
     const Eigen::Vector3d before = s.position_m;
     vehicle.step(dt, drift);
     const double ds = (vehicle.state().position_m - before).norm();
-    if (cfg.drift_fraction > 0.0 && ds > 0.0) {
-      drift_dir += 0.3 * std::sqrt(ds) * Eigen::Vector3d(gaussian(drift_rng), gaussian(drift_rng), gaussian(drift_rng));
-      drift_dir.normalize();
-      drift += cfg.drift_fraction * ds * drift_dir;
-    }
+    drift_model.advance(ds);
     rep.path_length_m += ds;
     rep.sim_time_s = t;
     if (progress && t >= next_progress) {
@@ -142,7 +133,7 @@ Result<MissionOutput> run_mission(std::shared_ptr<const sim::World> world, std::
       next_progress = t + 1.0;
     }
   }
-  rep.final_drift_m = drift;
+  rep.final_drift_m = drift_model.offset();
   rep.transitions = mission.value.transitions();
   for (const auto& m : mission.value.manholes()) {
     MissionManholeReport mr;

@@ -2,6 +2,8 @@
 // FLANN (vertex neighbourhoods) and Boost.Graph (Dijkstra) stay in this file.
 #include <manhole/planning/exploration_planner.hpp>
 
+#include "voxel_queries.hpp"
+
 #include <boost/graph/adjacency_list.hpp>
 #include <boost/graph/dijkstra_shortest_paths.hpp>
 #include <flann/algorithms/dist.h>
@@ -324,14 +326,7 @@ Result<PlanResult> ExplorationPlanner::plan(const VolumetricMap& map, const Robo
   // it is free is used for it and its first edges, so the robot can back away to vertices that pass
   // the full check. Only a centre in a voxel that is not free is start_not_free.
   const double rc = check_radius_m();
-  double root_radius = -1.0;
-  for (double f : {-1.0, 1.0, 0.75, 0.5, 0.25, 0.0}) {
-    const double r = f < 0.0 ? rc : f * c.robot_radius_m;
-    if (grid.sphere_free(start, r)) {
-      root_radius = r;
-      break;
-    }
-  }
+  const double root_radius = detail::free_radius_ladder(grid, start, rc, c.robot_radius_m);
   if (root_radius < 0.0) {
     std::ostringstream s;
     s << "planner: start not free: the robot's centre (" << start.x() << ", " << start.y() << ", " << start.z()

@@ -2,6 +2,8 @@
 // OMPL stays in this file.
 #include <manhole/planning/traversal.hpp>
 
+#include "voxel_queries.hpp"
+
 #include <ompl/base/MotionValidator.h>
 #include <ompl/base/PlannerTerminationCondition.h>
 #include <ompl/base/StateSampler.h>
@@ -165,14 +167,7 @@ Result<PointPath> PointToPointPlanner::plan(const VolumetricMap& map, const Eige
     return s.str();
   };
   // The start's radius ladder, as the exploration planner's: a robot pushed near a wall may leave it.
-  double r_start = -1.0;
-  for (double f : {-1.0, 1.0, 0.75, 0.5, 0.25, 0.0}) {
-    const double rr = f < 0.0 ? r : f * c.robot_radius_m;
-    if (grid.sphere_free(start, rr)) {
-      r_start = rr;
-      break;
-    }
-  }
+  const double r_start = detail::free_radius_ladder(grid, start, r, c.robot_radius_m);
   if (r_start < 0.0)
     return R::failure(Status::start_not_free, "point planner: the robot's centre at the start " + where(start) + " is in a voxel that is not free");
   if (!grid.sphere_free(goal, r))

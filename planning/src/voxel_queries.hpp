@@ -131,4 +131,16 @@ RayCount cast(const Lookup& lookup, const Eigen::Vector3i& lo, const Eigen::Vect
   return out;
 }
 
+/// The robot's own vertex (or a path's start): the largest of `full` and robot_radius x {1, 0.75, 0.5,
+/// 0.25, 0} at which the sphere at p is free, or −1 when its centre's voxel is not free. A robot pushed
+/// near a wall (or whose map changed under it) may then leave with edges checked at that radius.
+template <class Grid>
+double free_radius_ladder(const Grid& grid, const Eigen::Vector3d& p, double full, double robot_radius) noexcept {
+  for (double f : {-1.0, 1.0, 0.75, 0.5, 0.25, 0.0}) {
+    const double r = f < 0.0 ? full : f * robot_radius;
+    if (grid.sphere_free(p, r)) return r;
+  }
+  return -1.0;
+}
+
 }  // namespace manhole::planning::detail

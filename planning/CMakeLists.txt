@@ -2,7 +2,7 @@
 # Flight code: the volumetric map (OctoMap), the exploration planner (FLANN neighbourhoods, Boost.Graph
 # Dijkstra), alignment and traversal (OMPL, the geometry core's corridor clearance). Links geometry and sensor, never sim/. OctoMap, FLANN and Boost stay in the .cpp files.
 manhole_add_module(planning
-  SOURCES src/status.cpp src/volumetric_map.cpp src/occupancy_grid.cpp src/exploration_planner.cpp src/traversal.cpp
+  SOURCES src/status.cpp src/volumetric_map.cpp src/occupancy_grid.cpp src/exploration_planner.cpp src/traversal.cpp src/route.cpp
   PUBLIC_DEPS manhole::sensor manhole::geometry
   PRIVATE_DEPS octomap octomath opencv_core opencv_imgproc opencv_imgcodecs flann::flann_cpp_s Boost::boost ${OMPL_LIBRARIES}
   COMPONENT_DEPS sensor geometry)

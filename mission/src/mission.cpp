@@ -5,6 +5,7 @@
 #include <cmath>
 #include <deque>
 #include <numbers>
+#include <optional>
 #include <sstream>
 
 namespace manhole::mission {
@@ -52,6 +53,8 @@ std::string MissionConfig::validate() const {
   if (!std::isfinite(standoff_m) || standoff_m <= 0.0) return bad("standoff_m", standoff_m, "must be finite and > 0");
   if (!std::isfinite(verify_time_s) || verify_time_s <= 0.0) return bad("verify_time_s", verify_time_s, "must be finite and > 0");
   if (!std::isfinite(traverse_margin_m) || traverse_margin_m < 0.0) return bad("traverse_margin_m", traverse_margin_m, "must be finite and >= 0");
+  if (auto w = view.validate(); !w.empty()) return "view." + w;
+  if (max_route_attempts < 1) return bad("max_route_attempts", max_route_attempts, "must be >= 1");
   if (clearance_frames < 1) return bad("clearance_frames", clearance_frames, "must be >= 1");
   if (!std::isfinite(own_returns_radius_m) || own_returns_radius_m < 0.0 || own_returns_radius_m > 1.0)
     return bad("own_returns_radius_m", own_returns_radius_m, "must be in [0, 1]");
@@ -81,6 +84,9 @@ struct Mission::Impl {
   std::int64_t retry_until_ns = 0, verify_start_ns = 0;
   int target = -1;  // index into manholes
   std::vector<detection::Detection> fresh;  // re-detections of the target
+  planning::ViewPose view;                  // where the target is re-detected from
+  std::vector<planning::Portal> portals;    // traversed manholes
+  bool fov_known = false;
 
   [[nodiscard]] double t_s(std::int64_t ns) const { return static_cast<double>(ns) * 1e-9; }
   void go(Phase to, std::int64_t ns, std::string reason) {
@@ -104,7 +110,9 @@ struct Mission::Impl {
     return out;
   }
 
-  // Exploration complete (or given up): the closest candidate, or land.
+  // Exploration complete (or given up): the closest candidate, or land. Each candidate is viewed from
+  // the poses planning::view_poses gives (the robot's side first), reached directly or through the
+  // traversed manholes (planning::plan_route over the free space's components).
   Command select_next(const StepInput& in, const std::string& why) {
     std::vector<int> order;
     for (int i = 0; i < static_cast<int>(manholes.size()); ++i)
@@ -113,20 +121,70 @@ struct Mission::Impl {
       return (manholes[static_cast<std::size_t>(a)].opening.center_m - in.position_m).squaredNorm() <
              (manholes[static_cast<std::size_t>(b)].opening.center_m - in.position_m).squaredNorm();
     });
+    planning::FreeSpaceComponents comps;
+    if (!order.empty()) {
+      const auto& a = config.aligner;
+      if (auto c = planning::FreeSpaceComponents::build(map, a.robot_radius_m + a.safety_margin_m)) comps = std::move(c.value);
+    }
+    const int here = comps.at(in.position_m);
     for (int i : order) {
       auto& m = manholes[static_cast<std::size_t>(i)];
-      auto plan = planning::plan_alignment(aligner, map, in.position_m, m.opening, config.standoff_m);
-      if (plan && plan.value.reachable) {
+      std::vector<planning::ViewPose> poses;
+      std::string why_not;
+      const Eigen::Vector3d n = m.opening.normal.normalized();
+      const int robot_side = n.dot(in.position_m - m.opening.center_m) < 0.0 ? 0 : 1;
+      auto pts = planning::alignment_points(m.opening, config.standoff_m);
+      int first = robot_side;
+      if (pts && here >= 0) {  // the side whose alignment point shares the robot's free space, if one does
+        const bool in0 = comps.at(pts.value.p0) == here, in1 = comps.at(pts.value.p1) == here;
+        if (in0 != in1) first = in0 ? 0 : 1;
+      }
+      for (int side : {first, 1 - first}) {
+        auto v = planning::view_poses(m.opening, side, config.view);
+        if (!v) {
+          why_not = v.message;
+          break;
+        }
+        // Ranges in the configured order of preference; at one range, the nearest to the robot first.
+        auto rank = [&](const planning::ViewPose& p) {
+          const auto& r = config.view.view_ranges_m;
+          for (std::size_t k = 0; k < r.size(); ++k)
+            if (std::abs(r[k] - p.range_m) < 1e-9) return k;
+          return r.size();
+        };
+        std::stable_sort(v.value.begin(), v.value.end(), [&](const planning::ViewPose& a, const planning::ViewPose& b) {
+          if (rank(a) != rank(b)) return rank(a) < rank(b);
+          return (a.position_m - in.position_m).squaredNorm() < (b.position_m - in.position_m).squaredNorm();
+        });
+        poses.insert(poses.end(), v.value.begin(), v.value.end());
+      }
+      int attempts = 0;
+      for (const auto& pose : poses) {
+        if (!pose.on_axis && !map.sphere_free(pose.position_m, config.aligner.robot_radius_m + config.aligner.safety_margin_m)) continue;
+        if (attempts++ >= config.max_route_attempts) break;
+        auto route = planning::plan_route(aligner, map, comps, in.position_m, pose.position_m, portals);
+        if (!route) {
+          why_not += (why_not.empty() ? "" : "; ") + route.message;
+          break;  // the start is not free: no pose will do
+        }
+        if (!route.value.reachable) {
+          why_not += (why_not.empty() ? "" : "; ") + route.value.reason;
+          continue;
+        }
         target = i;
-        path = with_yaw(plan.value.path.waypoints, in.yaw_rad, &m.opening.center_m);
+        view = pose;
+        m.view_on_axis = pose.on_axis;
+        path = with_yaw(route.value.waypoints, in.yaw_rad, &m.opening.center_m);
         std::ostringstream s;
-        s << why << "; manhole " << m.tracker_id << " is the closest candidate: " << plan.value.reason << ", "
-          << plan.value.path.length_m << " m";
+        s << why << "; manhole " << m.tracker_id << " is the closest candidate: view it from "
+          << (pose.on_axis ? "its alignment point p" + std::to_string(pose.side)
+                           : "the side of p" + std::to_string(pose.side) + " (the axis is outside the sensor's beams)")
+          << " at " << pose.range_m << " m, elevation " << pose.elevation_deg << " deg; route " << route.value.reason;
         go(Phase::align, in.time_ns, s.str());
         return follow(true);
       }
       m.status = ManholeStatus::unreachable;
-      m.reason = plan ? plan.value.reason : plan.message;
+      m.reason = "unreachable: " + (why_not.empty() ? std::string("no view pose is free in the map") : why_not);
     }
     path.clear();
     go(Phase::land, in.time_ns, why + "; no untraversed confirmed manhole left: land");
@@ -198,8 +256,16 @@ struct Mission::Impl {
     m.opening = {c / k, n.normalized(), w / k, h / k};
     std::vector<Eigen::Vector3d> points;
     for (const auto& f : recent_points) points.insert(points.end(), f.begin(), f.end());
+    // From the side (a deck manhole), first onto the axis: the alignment point on the robot's side of
+    // the re-estimated opening.
+    std::optional<Eigen::Vector3d> approach;
+    if (!view.on_axis) {
+      const Eigen::Vector3d nn = m.opening.normal.normalized();
+      const double sgn = nn.dot(in.position_m - m.opening.center_m) < 0.0 ? -1.0 : 1.0;
+      approach = m.opening.center_m + sgn * config.standoff_m * nn;
+    }
     auto check = planning::check_traversal(in.position_m, m.opening, config.standoff_m, points, config.explorer.robot_radius_m,
-                                           config.traverse_margin_m);
+                                           config.traverse_margin_m, approach);
     if (!check || !check.value.clear) {
       m.status = ManholeStatus::blocked;
       m.clearance_m = check ? check.value.sweep.clearance.distance_m : 0.0;
@@ -226,6 +292,7 @@ Mission& Mission::operator=(Mission&&) noexcept = default;
 Result<Mission> Mission::create(MissionConfig config) {
   using R = Result<Mission>;
   config.aligner.robot_radius_m = config.explorer.robot_radius_m;
+  config.view.standoff_m = config.standoff_m;
   if (auto why = config.validate(); !why.empty()) return R::failure(Status::invalid_config, "mission: " + why);
   auto impl = std::make_unique<Impl>();
   auto map = planning::VolumetricMap::create(config.map);
@@ -273,6 +340,19 @@ Result<Command> Mission::step(const StepInput& in) {
       if (!integrated) return R::failure(Status::invalid_input, "mission: " + integrated.message);
     }
   }
+  if (m.config.fov_from_frames && !m.fov_known && in.frame != nullptr && in.frame->geometry) {
+    double lo = 90.0, hi = -90.0;
+    for (const auto& ray : in.frame->geometry->rays) {
+      const double e = std::asin(std::clamp(ray.direction.z() / ray.direction.norm(), -1.0, 1.0)) * 180.0 / std::numbers::pi;
+      lo = std::min(lo, e);
+      hi = std::max(hi, e);
+    }
+    planning::ViewConfig v = m.config.view;
+    v.min_elevation_deg = lo;
+    v.max_elevation_deg = hi;
+    if (v.validate().empty()) m.config.view = v;  // a sensor that cannot see both up and down keeps the configured limits
+    m.fov_known = true;
+  }
   if (!m.started) {
     (void)m.map.set_free_sphere(in.position_m, m.config.start_free_radius_m);
     m.started = true;
@@ -290,7 +370,7 @@ Result<Command> Mission::step(const StepInput& in) {
   }
   for (const auto& set : m.tracker.confirmed()) {
     const bool known = std::any_of(m.manholes.begin(), m.manholes.end(), [&](const MissionManhole& x) { return x.tracker_id == set.id; });
-    if (!known) m.manholes.push_back({set.id, {set.position_m, set.normal, set.width_m, set.height_m}, ManholeStatus::candidate, 0, 0.0, {}});
+    if (!known) m.manholes.push_back({set.id, {set.position_m, set.normal, set.width_m, set.height_m}, ManholeStatus::candidate, 0, 0.0, {}, true});
   }
   // Candidates follow the tracker's means until they are re-detected.
   for (auto& x : m.manholes)
@@ -313,6 +393,7 @@ Result<Command> Mission::step(const StepInput& in) {
     case Phase::traverse:
       if (!in.path_done) return R::success(m.follow(false));
       m.manholes[static_cast<std::size_t>(m.target)].status = ManholeStatus::traversed;
+      m.portals.push_back({m.manholes[static_cast<std::size_t>(m.target)].opening, m.config.standoff_m});
       m.path.clear();
       m.rounds = 0;
       m.failures = 0;
@@ -332,5 +413,6 @@ const std::vector<MissionManhole>& Mission::manholes() const noexcept { return i
 const planning::VolumetricMap& Mission::map() const noexcept { return impl_->map; }
 const detection::Tracker& Mission::tracker() const noexcept { return impl_->tracker; }
 const MissionConfig& Mission::config() const noexcept { return impl_->config; }
+const std::vector<planning::Portal>& Mission::portals() const noexcept { return impl_->portals; }
 
 }  // namespace manhole::mission

@@ -11,9 +11,12 @@
 #include <ompl/geometric/PathSimplifier.h>
 #include <ompl/geometric/SimpleSetup.h>
 #include <ompl/geometric/planners/rrt/RRTConnect.h>
+#include <ompl/geometric/planners/rrt/RRTstar.h>
 #include <ompl/util/Console.h>
 
+#include <algorithm>
 #include <chrono>
+#include <numbers>
 #include <cmath>
 #include <random>
 #include <sstream>
@@ -34,6 +37,14 @@ Result<AlignmentPoints> alignment_points(const Opening& o, double standoff_m) {
   return R::success({o.center_m - standoff_m * u, o.center_m + standoff_m * u});
 }
 
+std::string_view to_string(PointAlgorithm a) noexcept {
+  switch (a) {
+    case PointAlgorithm::rrt_connect: return "rrt_connect";
+    case PointAlgorithm::rrt_star: return "rrt_star";
+  }
+  return "unknown";
+}
+
 std::string PointPlannerConfig::validate() const {
   auto bad = [](const char* m, double v, const char* why) {
     std::ostringstream s;
@@ -47,7 +58,94 @@ std::string PointPlannerConfig::validate() const {
   if (!pos(range_m)) return bad("range_m", range_m, "must be finite and > 0");
   if (!std::isfinite(region_margin_m) || region_margin_m < 0.0) return bad("region_margin_m", region_margin_m, "must be finite and >= 0");
   if (shortcut_rounds < 0 || shortcut_rounds > 100) return bad("shortcut_rounds", shortcut_rounds, "must be in [0, 100]");
+  if (algorithm != PointAlgorithm::rrt_connect && algorithm != PointAlgorithm::rrt_star)
+    return bad("algorithm", static_cast<double>(algorithm), "is not a PointAlgorithm");
   return {};
+}
+
+std::string ViewConfig::validate() const {
+  auto bad = [](const char* m, double v, const char* why) {
+    std::ostringstream s;
+    s << m << " = " << v << ": " << why;
+    return s.str();
+  };
+  if (!std::isfinite(standoff_m) || standoff_m <= 0.0) return bad("standoff_m", standoff_m, "must be finite and > 0");
+  if (!std::isfinite(min_elevation_deg) || min_elevation_deg < -90.0 || min_elevation_deg >= 0.0)
+    return bad("min_elevation_deg", min_elevation_deg, "must be in [-90, 0)");
+  if (!std::isfinite(max_elevation_deg) || max_elevation_deg <= 0.0 || max_elevation_deg > 90.0)
+    return bad("max_elevation_deg", max_elevation_deg, "must be in (0, 90]");
+  if (!std::isfinite(fov_margin_deg) || fov_margin_deg < 0.0 || max_elevation_deg - fov_margin_deg <= 0.0 ||
+      min_elevation_deg + fov_margin_deg >= 0.0)
+    return bad("fov_margin_deg", fov_margin_deg, "must be >= 0 and leave both elevation limits on their side of 0");
+  if (view_ranges_m.empty()) return "view_ranges_m: needs at least one range";
+  for (double r : view_ranges_m)
+    if (!std::isfinite(r) || r <= 0.0 || r > 20.0) return bad("view_ranges_m[]", r, "must be in (0, 20]");
+  if (azimuths < 1 || azimuths > 360) return bad("azimuths", azimuths, "must be in [1, 360]");
+  return {};
+}
+
+namespace {
+
+// An orthonormal basis of the opening's plane: b1 horizontal when the plate is not horizontal.
+std::pair<Eigen::Vector3d, Eigen::Vector3d> plane_basis(const Eigen::Vector3d& u) {
+  const Eigen::Vector3d b1 = std::abs(u.z()) < 0.999 ? Eigen::Vector3d(u.cross(Eigen::Vector3d::UnitZ()).normalized())
+                                                     : Eigen::Vector3d::UnitX();
+  return {b1, u.cross(b1).normalized()};
+}
+
+double elevation_deg(const Eigen::Vector3d& d) { return std::atan2(d.z(), std::hypot(d.x(), d.y())) * 180.0 / std::numbers::pi; }
+
+}  // namespace
+
+bool opening_in_view(const Opening& o, const Eigen::Vector3d& p, const ViewConfig& c) {
+  const double n = o.normal.norm();
+  if (!(n > 1e-9) || !o.center_m.allFinite() || !p.allFinite()) return false;
+  const auto [b1, b2] = plane_basis(o.normal / n);
+  const double radius = 0.5 * std::max(o.width_m, o.height_m);
+  const double lo = c.min_elevation_deg + c.fov_margin_deg, hi = c.max_elevation_deg - c.fov_margin_deg;
+  for (int k = 0; k < 16; ++k) {
+    const double phi = 2.0 * std::numbers::pi * k / 16.0;
+    const Eigen::Vector3d q = o.center_m + radius * (std::cos(phi) * b1 + std::sin(phi) * b2);
+    const double e = elevation_deg(q - p);
+    if (!(e >= lo && e <= hi)) return false;
+  }
+  return true;
+}
+
+Result<std::vector<ViewPose>> view_poses(const Opening& o, int side, const ViewConfig& c) {
+  using R = Result<std::vector<ViewPose>>;
+  if (auto why = c.validate(); !why.empty()) return R::failure(Status::invalid_config, "view poses: " + why);
+  if (side != 0 && side != 1) return R::failure(Status::invalid_argument, "view poses: side must be 0 or 1");
+  auto pts = alignment_points(o, c.standoff_m);
+  if (!pts) return R::failure(pts.status, "view poses: " + pts.message);
+  if (!(o.width_m > 0.0) || !(o.height_m > 0.0) || !std::isfinite(o.width_m) || !std::isfinite(o.height_m))
+    return R::failure(Status::invalid_argument, "view poses: the opening's sizes must be finite and > 0");
+  const Eigen::Vector3d u = o.normal.normalized();
+  const double s = side == 0 ? -1.0 : 1.0;
+  const Eigen::Vector3d approach = side == 0 ? pts.value.p0 : pts.value.p1;
+  auto facing = [&](const Eigen::Vector3d& p) {
+    const Eigen::Vector3d d = o.center_m - p;
+    return std::hypot(d.x(), d.y()) > 1e-9 ? std::atan2(d.y(), d.x()) : 0.0;
+  };
+  std::vector<ViewPose> out;
+  if (opening_in_view(o, approach, c)) {
+    out.push_back({approach, facing(approach), approach, side, true, elevation_deg(o.center_m - approach), c.standoff_m});
+    return R::success(std::move(out));
+  }
+  const auto [b1, b2] = plane_basis(u);
+  for (double range : c.view_ranges_m)
+    for (int k = 0; k < c.azimuths; ++k) {
+      const double az = 2.0 * std::numbers::pi * k / c.azimuths;
+      const Eigen::Vector3d dir = std::cos(az) * b1 + std::sin(az) * b2;
+      for (int deg = 85; deg >= 5; deg -= 5) {  // the steepest line of sight that keeps the rim in view
+        const double th = deg * std::numbers::pi / 180.0;
+        const Eigen::Vector3d p = o.center_m + s * u * (range * std::sin(th)) + dir * (range * std::cos(th));
+        if (!opening_in_view(o, p, c)) continue;
+        out.push_back({p, facing(p), approach, side, false, elevation_deg(o.center_m - p), range});
+        break;
+      }
+    }
+  return R::success(std::move(out));
 }
 
 namespace {
@@ -203,15 +301,24 @@ Result<PointPath> PointToPointPlanner::plan(const VolumetricMap& map, const Eige
     s1[static_cast<unsigned>(a)] = goal[a];
   }
   ss.setStartAndGoalStates(s0, s1);
-  auto rrt = std::make_shared<og::RRTConnect>(si);
-  rrt->setRange(c.range_m);
-  ss.setPlanner(rrt);
+  if (c.algorithm == PointAlgorithm::rrt_star) {
+    auto rrt = std::make_shared<og::RRTstar>(si);
+    rrt->setRange(c.range_m);
+    ss.setPlanner(rrt);
+  } else {
+    auto rrt = std::make_shared<og::RRTConnect>(si);
+    rrt->setRange(c.range_m);
+    ss.setPlanner(rrt);
+  }
   ss.setup();
   const auto t0 = std::chrono::steady_clock::now();
-  // First exact solution (deterministic for the seed) or the time budget (a cap, not the usual end).
-  const auto ptc = ob::plannerOrTerminationCondition(ob::timedPlannerTerminationCondition(c.time_budget_s),
-                                                     ob::exactSolnPlannerTerminationCondition(ss.getProblemDefinition()));
-  const ob::PlannerStatus solved = ss.solve(ptc);
+  // RRTConnect: its first exact solution (deterministic for the seed) or the time budget (a cap, not
+  // the usual end). RRT*: improves its best path for the whole budget (so it depends on the clock).
+  const ob::PlannerStatus solved =
+      c.algorithm == PointAlgorithm::rrt_star
+          ? ss.solve(ob::timedPlannerTerminationCondition(c.time_budget_s))
+          : ss.solve(ob::plannerOrTerminationCondition(ob::timedPlannerTerminationCondition(c.time_budget_s),
+                                                       ob::exactSolnPlannerTerminationCondition(ss.getProblemDefinition())));
   out.plan_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   if (solved != ob::PlannerStatus::EXACT_SOLUTION) {
     std::ostringstream s;
@@ -275,17 +382,23 @@ Result<AlignmentPlan> plan_alignment(PointToPointPlanner& planner, const Volumet
 }
 
 Result<TraversalCheck> check_traversal(const Eigen::Vector3d& start, const Opening& opening, double standoff_m,
-                                       std::span<const Eigen::Vector3d> points, double robot_radius_m, double margin_m) {
+                                       std::span<const Eigen::Vector3d> points, double robot_radius_m, double margin_m,
+                                       const std::optional<Eigen::Vector3d>& approach) {
   using R = Result<TraversalCheck>;
   auto pts = alignment_points(opening, standoff_m);
   if (!pts) return R::failure(pts.status, "traversal: " + pts.message);
-  if (!start.allFinite()) return R::failure(Status::invalid_argument, "traversal: non-finite start");
+  if (!start.allFinite() || (approach && !approach->allFinite()))
+    return R::failure(Status::invalid_argument, "traversal: non-finite start or approach point");
   const Eigen::Vector3d n = opening.normal.normalized();
-  const double side = n.dot(start - opening.center_m);
+  const Eigen::Vector3d& from = approach ? *approach : start;
+  const double side = n.dot(from - opening.center_m);
   if (std::abs(side) < 1e-6) return R::failure(Status::invalid_argument, "traversal: the start lies on the opening's plane");
   TraversalCheck out;
   const Eigen::Vector3d beyond = side < 0.0 ? pts.value.p1 : pts.value.p0;
-  out.path = {start, opening.center_m, beyond};
+  out.path = {start};
+  if (approach && (*approach - start).norm() > 1e-6) out.path.push_back(*approach);
+  out.path.push_back(opening.center_m);
+  out.path.push_back(beyond);
   auto sweep = geometry::sphere_sweep_clear(out.path, points, robot_radius_m, margin_m);
   if (!sweep) return R::failure(Status::invalid_argument, "traversal: " + sweep.message);
   out.sweep = sweep.value;

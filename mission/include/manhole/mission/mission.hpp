@@ -12,6 +12,7 @@
 #include <manhole/detection/detector.hpp>
 #include <manhole/detection/tracker.hpp>
 #include <manhole/planning/exploration_planner.hpp>
+#include <manhole/planning/route.hpp>
 #include <manhole/planning/traversal.hpp>
 #include <manhole/planning/volumetric_map.hpp>
 #include <manhole/sensor/frame.hpp>
@@ -50,7 +51,14 @@ struct MissionConfig {
   planning::PointPlannerConfig aligner;    ///< Paths to the alignment points.
   detection::DetectorConfig detector;
   detection::TrackerConfig tracker;        ///< Its n_min confirms a manhole and its re-detection.
-  double standoff_m = 1.0;                 ///< ℓ: alignment points and the end of the traversal [m].
+  double standoff_m = 1.0;                 ///< ℓ: alignment points and the end of the traversal [m] (also view.standoff_m).
+  /// Where re-detection is done from: a wall manhole from its alignment point, a deck manhole from the
+  /// side, where the whole opening is inside the sensor's beams (planning::view_poses).
+  planning::ViewConfig view;
+  /// Take view.min/max_elevation_deg from the first frame's sensor geometry (its lowest and highest
+  /// ray); off, the configured limits are used (an integrator passing detections has no frames).
+  bool fov_from_frames = true;
+  int max_route_attempts = 6;              ///< View poses tried per candidate before it is unreachable.
   double verify_time_s = 3.0;              ///< t_v: re-detection window after aligning [s] (30 frames at 10 Hz).
   double traverse_margin_m = 0.03;         ///< The robot sphere must clear every raw point by this [m].
   int clearance_frames = 5;                ///< Raw points of this many latest frames are checked.
@@ -101,6 +109,7 @@ struct MissionManhole {
   std::size_t verify_detections = 0;      ///< Fresh detections within t_v.
   double clearance_m = 0.0;               ///< Measured before traversal (0 when not checked).
   std::string reason;
+  bool view_on_axis = true;               ///< Re-detected from its alignment point (false: from the side).
 };
 
 class Mission {
@@ -122,6 +131,8 @@ class Mission {
   [[nodiscard]] const planning::VolumetricMap& map() const noexcept;
   [[nodiscard]] const detection::Tracker& tracker() const noexcept;
   [[nodiscard]] const MissionConfig& config() const noexcept;
+  /// The traversed manholes, in order: the portals routes may pass again.
+  [[nodiscard]] const std::vector<planning::Portal>& portals() const noexcept;
 
   struct Impl;
 

@@ -14,8 +14,10 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace manhole::planning {
@@ -40,12 +42,20 @@ struct AlignmentPoints {
 [[nodiscard]] Result<AlignmentPoints> alignment_points(const Opening& opening, double standoff_m);
 
 /// The point-to-point planner's parameters.
+/// OMPL planners the point-to-point planner can run (docs/planning.md compares them).
+enum class PointAlgorithm {
+  rrt_connect,  ///< Bidirectional RRT, stops at its first solution (the default: see docs/planning.md).
+  rrt_star,     ///< Asymptotically optimal RRT*: runs for the whole time budget, then the best path.
+};
+[[nodiscard]] std::string_view to_string(PointAlgorithm algorithm) noexcept;
+
 struct PointPlannerConfig {
+  PointAlgorithm algorithm = PointAlgorithm::rrt_connect;
   double robot_radius_m = 0.19;     ///< RMF-Owl [m].
   /// Added to the radius in the map checks [m]: less than exploration's 0.10 m, because alignment points
   /// sit 1 m from a wall whose rim voxels are occupied and the path must reach them.
   double safety_margin_m = 0.05;
-  double time_budget_s = 1.0;       ///< RRTConnect stops at its first solution or at this [s].
+  double time_budget_s = 1.0;       ///< RRTConnect stops at its first solution or at this; RRT* always runs this long [s].
   double range_m = 1.5;             ///< RRTConnect's extension step [m].
   double region_margin_m = 3.0;     ///< The search box: start and goal's box grown by this, within the map bounds [m].
   int shortcut_rounds = 3;          ///< Passes of the deterministic shortcutting after OMPL's collapseCloseVertices.
@@ -99,9 +109,47 @@ struct AlignmentPlan {
                                                    const Eigen::Vector3d& start_m, const Opening& opening,
                                                    double standoff_m = 1.0);
 
+/// Where the robot re-detects a manhole from: a pose from which the whole opening lies inside the
+/// sensor's beams. A level OS0 sees ±45° in elevation: a wall manhole is in view from its alignment
+/// point (on the axis, 1 m away: the rim at ±22°), a deck manhole straight above or below is not, so
+/// it is viewed from the side and the robot then moves onto the axis to pass.
+struct ViewConfig {
+  double standoff_m = 1.0;            ///< ℓ: the alignment points and the end of the traversal [m].
+  double min_elevation_deg = -45.0;   ///< The sensor's lowest beam, level sensor [deg] (OS0-64: −45°).
+  double max_elevation_deg = 45.0;    ///< Its highest beam [deg].
+  double fov_margin_deg = 5.0;        ///< The rim stays this far inside the beams [deg].
+  /// Off the axis, distances from the sensor to the opening's centre, in order of preference: the
+  /// viewing-angle study detects ≥ 97 % of frames at 1.5-2.0 m, 64-90 % at 1.0 m (docs/ablation.md) [m].
+  std::vector<double> view_ranges_m{2.0, 1.6, 2.4};
+  int azimuths = 8;                   ///< Directions around the axis tried at each range.
+  /// Empty when valid; otherwise "member = value: why".
+  [[nodiscard]] std::string validate() const;
+};
+
+/// One candidate verification pose.
+struct ViewPose {
+  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();
+  double yaw_rad = 0.0;                                   ///< Facing the opening's centre.
+  Eigen::Vector3d approach_m = Eigen::Vector3d::Zero();   ///< The alignment point on the same side: the straight traversal starts here.
+  int side = 0;                                           ///< 0: the p0 side (c − ℓn), 1: the p1 side.
+  bool on_axis = false;                                   ///< The pose is the alignment point itself.
+  double elevation_deg = 0.0;                             ///< Of the line of sight to the centre [deg].
+  double range_m = 0.0;                                   ///< To the centre [m].
+};
+
+/// True when every point of the opening's rim (a circle of the larger side's half-length in its plane,
+/// 16 points) is inside [min + margin, max − margin] in elevation from a level sensor at `position_m`.
+[[nodiscard]] bool opening_in_view(const Opening& opening, const Eigen::Vector3d& position_m, const ViewConfig& config);
+
+/// Candidate verification poses on `side` (0 or 1), best first: the alignment point when the opening is
+/// in view from it; otherwise, for each range in `view_ranges_m`, `azimuths` poses around the axis at
+/// the steepest line of sight (5° steps) that keeps the opening in view. Errors: invalid_argument (bad
+/// opening, side or config).
+[[nodiscard]] Result<std::vector<ViewPose>> view_poses(const Opening& opening, int side, const ViewConfig& config);
+
 /// The straight traversal and its check.
 struct TraversalCheck {
-  std::vector<Eigen::Vector3d> path;  ///< start → centre → the point ℓ beyond, on the far side.
+  std::vector<Eigen::Vector3d> path;  ///< start → (approach →) centre → the point ℓ beyond, on the far side.
   geometry::SweepCheck sweep;         ///< Closest approach to the points and the slack.
   bool clear = false;                 ///< The robot sphere clears every point by the margin.
   std::string reason;                 ///< E.g. "blocked: clearance 0.142 m < 0.19 + 0.03 m at (...)".
@@ -111,8 +159,11 @@ struct TraversalCheck {
 /// the start), checked with geometry::sphere_sweep_clear against `points_m` (raw LiDAR returns of the
 /// latest frames, world frame). Errors: invalid_argument (bad opening, ℓ, radius or margin; a start on
 /// the opening's plane), and the geometry core's (empty_input for no points, non_finite_input).
+/// With `approach_m` (a view pose off the axis), the path is start → approach → centre → beyond and the
+/// side is the approach's.
 [[nodiscard]] Result<TraversalCheck> check_traversal(const Eigen::Vector3d& start_m, const Opening& opening,
                                                      double standoff_m, std::span<const Eigen::Vector3d> points_m,
-                                                     double robot_radius_m = 0.19, double margin_m = 0.03);
+                                                     double robot_radius_m = 0.19, double margin_m = 0.03,
+                                                     const std::optional<Eigen::Vector3d>& approach_m = std::nullopt);
 
 }  // namespace manhole::planning

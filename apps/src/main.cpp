@@ -187,6 +187,8 @@ int main(int argc, char** argv) {
   mission->add_option("--sensor", mo.sensor_path, "Ouster metadata JSON (default: the real calibration if present)");
   mission->add_option("--drift", mo.drift, "SLAM drift as a fraction of the distance flown")->capture_default_str();
   mission->add_option("--max-sim-time-s", mo.max_sim_time_s, "Simulated time limit [s]")->capture_default_str();
+  mission->add_option("--manhole-sizes", mo.manhole_sizes,
+                      "The detector's catalogue, WxH[,WxH...] in metres (default 0.6x0.8,0.5x0.7,0.6x1.2,0.6x1.3)");
   mission->add_option("--report", mo.report_path, "Report JSON")->required();
   mission->add_option("--trajectory", mo.trajectory_path, "Trajectory CSV: t,x,y,z,yaw,phase");
   mission->add_option("--map-png", mo.map_png_path, "Top-down PNG of the map with the path and the manholes");

@@ -12,12 +12,39 @@
 #include <cstdio>
 #include <fstream>
 #include <iomanip>
+#include <optional>
 #include <sstream>
 
 namespace manhole::apps {
 
 namespace {
 nlohmann::json vec(const Eigen::Vector3d& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); }
+
+// "0.6x0.8,0.5x0.7" → sizes; an empty optional names the bad entry in `why`.
+std::optional<std::vector<detection::ManholeSize>> parse_sizes(const std::string& text, std::string& why) {
+  std::vector<detection::ManholeSize> out;
+  std::stringstream all(text);
+  std::string item;
+  while (std::getline(all, item, ',')) {
+    const auto x = item.find('x');
+    double w = 0.0, h = 0.0;
+    bool ok = x != std::string::npos;
+    if (ok) {
+      std::istringstream a(item.substr(0, x)), b(item.substr(x + 1));
+      ok = (a >> w) && a.eof() && (b >> h) && b.eof() && std::isfinite(w) && std::isfinite(h) && w > 0.0 && h > 0.0 && w <= 5.0 && h <= 5.0;
+    }
+    if (!ok) {
+      why = "--manhole-sizes: '" + item + "' is not WxH with 0 < W, H <= 5 m (e.g. 0.6x0.8)";
+      return std::nullopt;
+    }
+    out.push_back({w, h});
+  }
+  if (out.empty()) {
+    why = "--manhole-sizes: no size given";
+    return std::nullopt;
+  }
+  return out;
+}
 }  // namespace
 
 MissionOutcome run_mission_command(const MissionOptions& o) {
@@ -29,6 +56,15 @@ MissionOutcome run_mission_command(const MissionOptions& o) {
     return out;
   }
   closedloop::MissionRunConfig cfg;
+  if (!o.manhole_sizes.empty()) {
+    std::string why;
+    auto sizes = parse_sizes(o.manhole_sizes, why);
+    if (!sizes) {
+      out.message = why;
+      return out;
+    }
+    cfg.mission.detector.sizes = std::move(*sizes);
+  }
   cfg.seed = o.seed;
   cfg.drift_fraction = o.drift;
   cfg.time_limit_s = o.max_sim_time_s;

@@ -14,6 +14,7 @@ struct MissionOptions {
   std::string sensor_path;     ///< Empty = the real calibration if found, else the nominal OS0-64.
   double drift = 0.0;
   double max_sim_time_s = 1800.0;
+  std::string manhole_sizes;   ///< "WxH,WxH" [m]; empty = the detector's default catalogue.
   std::string report_path, trajectory_path, map_png_path, map_bt_path;
   bool progress = true;
 };

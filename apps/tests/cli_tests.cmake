@@ -296,7 +296,9 @@ endforeach()
 # MissionRun.StraightLayoutIsCompleted).
 foreach(case IN ITEMS "unknown_scenario|--scenario builtin:nope|unknown built-in scenario"
                       "bad_drift|--drift 2|--drift"
-                      "unreadable_sensor|--sensor /nonexistent/os0.json|--sensor:")
+                      "unreadable_sensor|--sensor /nonexistent/os0.json|--sensor:"
+                      "bad_sizes|--manhole-sizes 0.6by0.8|--manhole-sizes: '0.6by0.8' is not WxH"
+                      "zero_size|--manhole-sizes 0.6x0.8,0x0.5|--manhole-sizes: '0x0.5' is not WxH")
   string(REPLACE "|" ";" parts "${case}")
   list(GET parts 0 name)
   list(GET parts 1 args)

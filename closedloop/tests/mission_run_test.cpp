@@ -38,3 +38,72 @@ TEST(MissionRun, StraightLayoutIsCompleted) {
   EXPECT_EQ(traversed, 3) << log;
   EXPECT_TRUE(out.value.mission.landed());
 }
+
+namespace {
+mc::MissionOutput fly(const std::string& scenario, mc::MissionRunConfig c) {
+  auto s = manhole::sim::load_scenario(scenario);
+  EXPECT_TRUE(s.ok()) << s.message;
+  auto w = manhole::sim::World::make(s.value);
+  EXPECT_TRUE(w.ok()) << w.message;
+  auto out = mc::run_mission(std::make_shared<const manhole::sim::World>(std::move(w.value)), real_sensor(), c);
+  EXPECT_TRUE(out.ok()) << out.message;
+  return std::move(out.value);
+}
+std::string log_of(const mc::MissionReport& r) {
+  std::string log;
+  for (const auto& t : r.transitions) log += std::to_string(t.t_s) + ": " + t.reason + "\n";
+  return log;
+}
+}  // namespace
+
+// c1 | c2 | c4 at floor level and c3 on top of c2, joined by a deck manhole: it is viewed from the side
+// (a level OS0 cannot see straight up), passed vertically, and reached back through a traversed
+// manhole whenever the robot went on to c4 first.
+TEST(MissionRun, RealisticTankWithADeckManholeIsCompleted) {
+  mc::MissionRunConfig c;
+  c.seed = 1;
+  const auto out = fly("builtin:realistic", c);
+  const auto& r = out.report;
+  const std::string log = log_of(r);
+  EXPECT_EQ(r.result, "complete") << r.reason << "\n" << log;
+  EXPECT_EQ(r.compartments_visited.size(), 4u) << log;
+  EXPECT_EQ(r.collisions, 0);
+  bool deck = false;
+  for (const auto& m : r.manholes) {
+    EXPECT_EQ(m.manhole.status, manhole::mission::ManholeStatus::traversed) << m.truth_id << ": " << m.manhole.reason;
+    EXPECT_LT(m.error_cm, 3.0) << m.truth_id;
+    if (m.truth_id == "m3") {
+      deck = true;
+      EXPECT_FALSE(m.manhole.view_on_axis);  // from the side
+      EXPECT_GT(std::abs(m.manhole.opening.normal.normalized().z()), 0.99);
+    }
+  }
+  EXPECT_TRUE(deck) << log;
+  EXPECT_EQ(out.mission.portals().size(), 3u);
+  // The deck manhole was confirmed from c2 and flown to from c4: through m2 again.
+  EXPECT_NE(log.find("via manhole portal"), std::string::npos) << log;
+}
+
+// Bad input: m2 is narrower than the robot. With its size in the catalogue it is confirmed, then
+// refused with its clearance; c3 is never entered.
+TEST(MissionRun, AManholeNarrowerThanTheRobotIsBlockedAndTheMissionIncomplete) {
+  mc::MissionRunConfig c;
+  c.seed = 1;
+  c.mission.detector.sizes = {{0.6, 0.8}, {0.5, 0.7}, {0.32, 0.5}};
+  const auto out = fly("builtin:narrow-manhole", c);
+  const auto& r = out.report;
+  const std::string log = log_of(r);
+  EXPECT_EQ(r.result, "incomplete") << log;
+  EXPECT_EQ(r.compartments_visited, (std::vector<std::string>{"c1", "c2"})) << log;
+  EXPECT_EQ(r.collisions, 0);
+  bool blocked = false;
+  for (const auto& m : r.manholes)
+    if (m.truth_id == "m2") {
+      blocked = m.manhole.status == manhole::mission::ManholeStatus::blocked;
+      EXPECT_GT(m.manhole.clearance_m, 0.10);  // half of 0.32 m, less the estimate's error
+      EXPECT_LT(m.manhole.clearance_m, 0.19 + 0.03);
+      EXPECT_NE(m.manhole.reason.find("blocked: clearance"), std::string::npos) << m.manhole.reason;
+    }
+  EXPECT_TRUE(blocked) << log;
+  EXPECT_TRUE(out.mission.landed());
+}

@@ -136,3 +136,82 @@ TEST(PointPlannerConfig, ValidateNamesTheMember) {
   EXPECT_NE(c.validate().find("time_budget_s"), std::string::npos);
   EXPECT_EQ(mp::PointToPointPlanner::create(c).status, mp::Status::invalid_config);
 }
+
+TEST(ViewPoses, AWallManholeIsViewedFromItsAlignmentPoint) {
+  mp::Opening o{{3.0, 1.8, 1.0}, {1.0, 0.0, 0.0}, 0.6, 0.8};
+  mp::ViewConfig c;
+  auto v = mp::view_poses(o, 0, c);
+  ASSERT_TRUE(v.ok()) << v.message;
+  ASSERT_EQ(v.value.size(), 1u);
+  EXPECT_TRUE(v.value[0].on_axis);
+  EXPECT_TRUE(v.value[0].position_m.isApprox(Vector3d(2.0, 1.8, 1.0)));
+  EXPECT_TRUE(v.value[0].approach_m.isApprox(v.value[0].position_m));
+  EXPECT_NEAR(v.value[0].yaw_rad, 0.0, 1e-12);  // facing +x, the opening
+  auto w = mp::view_poses(o, 1, c);
+  ASSERT_TRUE(w.ok());
+  EXPECT_NEAR(std::abs(w.value[0].yaw_rad), M_PI, 1e-12);
+  // The rim (±0.4 m at 1 m: ±21.8°) leaves a ±15° sensor's beams: viewed from farther, off the axis.
+  c.min_elevation_deg = -15.0;
+  c.max_elevation_deg = 15.0;
+  c.fov_margin_deg = 1.0;
+  EXPECT_FALSE(mp::opening_in_view(o, Vector3d(2.0, 1.8, 1.0), c));
+  auto narrow = mp::view_poses(o, 0, c);
+  ASSERT_TRUE(narrow.ok());
+  ASSERT_FALSE(narrow.value.empty());
+  for (const auto& p : narrow.value) {
+    EXPECT_FALSE(p.on_axis);
+    EXPECT_TRUE(mp::opening_in_view(o, p.position_m, c));
+    EXPECT_LT(p.position_m.x(), 3.0);  // on the p0 side
+  }
+}
+
+TEST(ViewPoses, ADeckManholeIsViewedFromTheSideWithTheWholeRimInTheBeams) {
+  const mp::Opening o{{4.5, 2.4, 2.5}, {0.0, 0.0, 1.0}, 0.6, 0.8};
+  const mp::ViewConfig c;  // OS0: ±45°, 5° margin
+  // Straight below on the axis the opening is at 90° elevation: out of view.
+  EXPECT_FALSE(mp::opening_in_view(o, Vector3d(4.5, 2.4, 1.5), c));
+  auto v = mp::view_poses(o, 0, c);
+  ASSERT_TRUE(v.ok()) << v.message;
+  ASSERT_EQ(v.value.size(), c.view_ranges_m.size() * static_cast<std::size_t>(c.azimuths));
+  for (const auto& p : v.value) {
+    EXPECT_FALSE(p.on_axis);
+    EXPECT_TRUE(mp::opening_in_view(o, p.position_m, c));
+    EXPECT_LT(p.position_m.z(), 2.5);                      // below the deck
+    EXPECT_TRUE(p.approach_m.isApprox(Vector3d(4.5, 2.4, 1.5)));
+    EXPECT_NEAR((p.position_m - o.center_m).norm(), p.range_m, 1e-9);
+    EXPECT_GT(p.elevation_deg, 20.0);                      // as steep as the beams allow
+    EXPECT_LT(p.elevation_deg, 40.0);
+    const Vector3d d = o.center_m - p.position_m;
+    EXPECT_NEAR(p.yaw_rad, std::atan2(d.y(), d.x()), 1e-9);
+  }
+  // From above the deck, looking down.
+  auto up = mp::view_poses(o, 1, c);
+  ASSERT_TRUE(up.ok());
+  for (const auto& p : up.value) EXPECT_GT(p.position_m.z(), 2.5);
+  EXPECT_EQ(mp::view_poses(o, 2, c).status, mp::Status::invalid_argument);
+  mp::ViewConfig bad;
+  bad.view_ranges_m.clear();
+  EXPECT_EQ(mp::view_poses(o, 0, bad).status, mp::Status::invalid_config);
+  bad = {};
+  bad.max_elevation_deg = std::nan("");
+  EXPECT_FALSE(bad.validate().empty());
+}
+
+TEST(Traversal, FromTheSideThePathGoesOntoTheAxisFirst) {
+  const mp::Opening o{{4.5, 2.4, 2.5}, {0.0, 0.0, 1.0}, 0.6, 0.8};
+  std::vector<Vector3d> deck;  // the deck plate around the opening
+  for (double x = 3.5; x <= 5.5; x += 0.02)
+    for (double y = 1.4; y <= 3.4; y += 0.02)
+      if (std::abs(x - 4.5) > 0.3 || std::abs(y - 2.4) > 0.4) deck.emplace_back(x, y, 2.5);
+  const Vector3d view(4.5, 0.67, 1.5), approach(4.5, 2.4, 1.5);
+  auto t = mp::check_traversal(view, o, 1.0, deck, 0.19, 0.03, approach);
+  ASSERT_TRUE(t.ok()) << t.message;
+  ASSERT_EQ(t.value.path.size(), 4u);
+  EXPECT_TRUE(t.value.path[1].isApprox(approach));
+  EXPECT_TRUE(t.value.path[3].isApprox(Vector3d(4.5, 2.4, 3.5)));  // ℓ above: the side is the approach's
+  EXPECT_TRUE(t.value.clear) << t.value.reason;
+  // Straight from the view pose the diagonal would cut the rim.
+  auto diagonal = mp::check_traversal(view, o, 1.0, deck, 0.19, 0.03);
+  ASSERT_TRUE(diagonal.ok());
+  EXPECT_FALSE(diagonal.value.clear);
+}

@@ -14,7 +14,7 @@ namespace {
 
 TEST(Scenario, EveryBuiltinLoadsAndValidates) {
   const auto names = builtin_scenario_names();
-  ASSERT_EQ(names.size(), 5u);
+  ASSERT_EQ(names.size(), 6u);
   for (const auto& name : names) {
     auto s = load_scenario("builtin:" + name);
     ASSERT_TRUE(s.ok()) << name << ": " << s.message;

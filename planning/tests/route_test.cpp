@@ -1,0 +1,94 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include <manhole/planning/route.hpp>
+
+#include "test_scenes.hpp"
+
+#include <gtest/gtest.h>
+
+namespace mp = manhole::planning;
+using manhole::planning::test::box_scan;
+using Eigen::Vector3d;
+
+namespace {
+
+// Two rooms, each scanned from inside only: the plate between them (x = 3.0 .. 3.1) is occupied and
+// unknown in the map, so no sphere passes it, as a manhole's 0.2 m rim voxels close it for the robot.
+struct TwoRooms {
+  Eigen::AlignedBox3d a{Vector3d(0, 0, 0), Vector3d(3.0, 3.6, 2.5)};
+  Eigen::AlignedBox3d b{Vector3d(3.1, 0, 0), Vector3d(6.1, 3.6, 2.5)};
+  mp::VolumetricMap map;
+  TwoRooms() {
+    mp::MapConfig c;
+    c.bounds_min_m = Vector3d::Constant(-0.5);
+    c.bounds_max_m = Vector3d(6.6, 4.1, 3.0);
+    auto m = mp::VolumetricMap::create(c);
+    EXPECT_TRUE(m.ok());
+    map = std::move(m.value);
+    for (const auto& v : {Vector3d(1.0, 1.0, 1.2), Vector3d(2.0, 2.6, 1.2)})
+      EXPECT_TRUE(map.integrate_points(v, box_scan(v, a, 360, 91, 45.0)).ok());
+    for (const auto& v : {Vector3d(4.1, 1.0, 1.2), Vector3d(5.1, 2.6, 1.2)})
+      EXPECT_TRUE(map.integrate_points(v, box_scan(v, b, 360, 91, 45.0)).ok());
+  }
+};
+
+}  // namespace
+
+TEST(Route, ComponentsSeparateRoomsAPlateDivides) {
+  TwoRooms t;
+  auto comps = mp::FreeSpaceComponents::build(t.map, 0.24);
+  ASSERT_TRUE(comps.ok()) << comps.message;
+  const int a = comps.value.at({1.5, 1.8, 1.2}), b = comps.value.at({4.6, 1.8, 1.2});
+  EXPECT_GE(a, 0);
+  EXPECT_GE(b, 0);
+  EXPECT_NE(a, b);
+  EXPECT_EQ(comps.value.at({1.0, 2.8, 0.8}), a);
+  EXPECT_EQ(comps.value.at({3.05, 1.8, 1.2}), -1);  // in the plate
+  EXPECT_EQ(comps.value.at({std::nan(""), 0.0, 0.0}), -1);
+  EXPECT_EQ(mp::FreeSpaceComponents::build(t.map, -1.0).status, mp::Status::invalid_argument);
+}
+
+TEST(Route, PassesATraversedManholeAndOnlyThen) {
+  TwoRooms t;
+  auto comps = mp::FreeSpaceComponents::build(t.map, 0.24);
+  ASSERT_TRUE(comps.ok());
+  auto planner = mp::PointToPointPlanner::create();
+  ASSERT_TRUE(planner.ok());
+  const Vector3d start(0.8, 0.8, 1.2), goal(5.3, 2.9, 1.0);
+  // Without a portal: no route, found at once from the components (no planner time spent).
+  auto none = mp::plan_route(planner.value, t.map, comps.value, start, goal, {});
+  ASSERT_TRUE(none.ok()) << none.message;
+  EXPECT_FALSE(none.value.reachable);
+  EXPECT_NE(none.value.reason.find("no route"), std::string::npos) << none.value.reason;
+  // Through the traversed manhole at x = 3.05 (normal either way).
+  const std::vector<mp::Portal> portals = {{{{3.05, 1.8, 1.0}, {-1.0, 0.0, 0.0}, 0.6, 0.8}, 1.0}};
+  auto r = mp::plan_route(planner.value, t.map, comps.value, start, goal, portals);
+  ASSERT_TRUE(r.ok()) << r.message;
+  ASSERT_TRUE(r.value.reachable) << r.value.reason;
+  EXPECT_EQ(r.value.portals, std::vector<std::size_t>{0});
+  EXPECT_TRUE(r.value.waypoints.front().isApprox(start));
+  EXPECT_TRUE(r.value.waypoints.back().isApprox(goal));
+  // The portal is crossed straight: near alignment point, centre, far alignment point in a row.
+  bool straight = false;
+  for (std::size_t i = 1; i + 1 < r.value.waypoints.size(); ++i)
+    straight = straight || (r.value.waypoints[i - 1].isApprox(Vector3d(2.05, 1.8, 1.0)) && r.value.waypoints[i].isApprox(Vector3d(3.05, 1.8, 1.0)) &&
+                            r.value.waypoints[i + 1].isApprox(Vector3d(4.05, 1.8, 1.0)));
+  EXPECT_TRUE(straight);
+  // Every other leg stays in free space.
+  for (std::size_t i = 1; i < r.value.waypoints.size(); ++i) {
+    const Vector3d& p = r.value.waypoints[i - 1];
+    const Vector3d& q = r.value.waypoints[i];
+    const bool through = std::abs(p.x() - 3.05) < 1.01 && std::abs(q.x() - 3.05) < 1.01 && std::abs(p.y() - 1.8) < 1e-9 && std::abs(q.y() - 1.8) < 1e-9;
+    if (!through) {
+      EXPECT_TRUE(t.map.segment_free(p, q, 0.19)) << i;
+    }
+  }
+  double len = 0.0;
+  for (std::size_t i = 1; i < r.value.waypoints.size(); ++i) len += (r.value.waypoints[i] - r.value.waypoints[i - 1]).norm();
+  EXPECT_NEAR(r.value.length_m, len, 1e-9);
+  // Within one room: direct.
+  auto d = mp::plan_route(planner.value, t.map, comps.value, start, {2.2, 2.8, 1.0}, portals);
+  ASSERT_TRUE(d.ok());
+  EXPECT_TRUE(d.value.reachable);
+  EXPECT_TRUE(d.value.portals.empty());
+  EXPECT_EQ(mp::plan_route(planner.value, t.map, comps.value, {std::nan(""), 0, 0}, goal, portals).status, mp::Status::invalid_argument);
+}

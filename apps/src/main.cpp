@@ -191,7 +191,7 @@ int main(int argc, char** argv) {
                       "The detector's catalogue, WxH[,WxH...] in metres (default 0.6x0.8,0.5x0.7,0.6x1.2,0.6x1.3)");
   mission->add_option("--report", mo.report_path, "Report JSON")->required();
   mission->add_option("--trajectory", mo.trajectory_path, "Trajectory CSV: t,x,y,z,yaw,phase");
-  mission->add_option("--map-png", mo.map_png_path, "Top-down PNG of the map with the path and the manholes");
+  mission->add_option("--map-png", mo.map_png_path, "Top-down picture (Fig. 7): truth walls and manholes, occupied voxels, the path by phase, manhole statuses");
   mission->add_option("--map-out", mo.map_bt_path, "The map as OctoMap .bt");
   mission->add_flag("--quiet", mo_quiet, "No progress line on stderr");
 

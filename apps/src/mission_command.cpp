@@ -3,6 +3,7 @@
 
 #include "detect_command.hpp"   // summarize_latency
 #include "explore_command.hpp"  // load_flight_setup
+#include "mission_picture.hpp"
 
 #include <manhole/closedloop/mission_run.hpp>
 #include <manhole/sensor/ouster.hpp>
@@ -130,13 +131,12 @@ MissionOutcome run_mission_command(const MissionOptions& o) {
     }
   }
   if (!o.map_png_path.empty()) {
-    std::vector<Eigen::Vector3d> path, marks;
-    for (std::size_t i = 0; i < run.value.trajectory.size(); i += 5) path.push_back(run.value.trajectory[i].position_m);
-    for (const auto& m : r.manholes) marks.push_back(m.manhole.opening.center_m);
-    const auto& c0 = w->scenario().compartments.front();
-    if (auto p = map.write_top_down_png(o.map_png_path, c0.min_m.z() + 0.3, c0.max_m.z() - 0.3, path, marks, 8); !p) {
-      out.exit_code = p.status == planning::Status::io_error ? 2 : 1;
-      out.message = p.message;
+    std::ostringstream title;
+    title << o.scenario << "  seed " << o.seed << "  drift " << o.drift << "  -> " << r.result << ", " << r.compartments_visited.size()
+          << " compartments, " << std::setprecision(3) << r.path_length_m << " m, " << r.collisions << " collisions";
+    if (auto why = write_mission_picture(o.map_png_path, *w, run.value, title.str()); !why.empty()) {
+      out.exit_code = 2;
+      out.message = why;
       return out;
     }
   }

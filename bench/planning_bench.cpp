@@ -10,8 +10,12 @@
 ///  - gain/{octree,grid}: one vertex's volumetric gain (663 rays to 3.5 m).
 ///  - plan_iteration: one ExplorationPlanner iteration in the half-explored first 3.0 x 3.6 x 2.5 m
 ///    compartment (3 frames from its first half). Budget: ≤ 50 ms on one core. Counters: its parts.
+///  - point_plan/{rrt_connect,rrt_star_0.25s,rrt_star_1s}: the alignment planner around a 2.0 m partition
+///    in a mapped 5 x 4 x 2.5 m room (start behind it, goal 1 m in front of the far wall), 10 seeds.
+///    Counters: path length (mean, worst) against the shortest route round the partition, OMPL's time.
 
 #include <manhole/planning/exploration_planner.hpp>
+#include <manhole/planning/traversal.hpp>
 #include <manhole/planning/volumetric_map.hpp>
 #include <manhole/sensor/ouster.hpp>
 #include <manhole/sim/scenario.hpp>
@@ -172,6 +176,84 @@ void plan_iteration(benchmark::State& state) {
   state.counters["search_ms"] = search / n;
 }
 
+// A 5 x 4 x 2.5 m room with a partition across half of it (1 m gaps at both ends), mapped from
+// six frames of the real calibration.
+struct PartitionRoom {
+  mp::VolumetricMap map;
+  Eigen::Vector3d start{1.0, 2.0, 1.2}, goal{4.0, 2.0, 1.2};
+  double shortest_m = 0.0;  // round the partition's end, corner to corner, for a point (a lower bound)
+};
+const PartitionRoom& partition_room() {
+  static PartitionRoom room = [] {
+    const char* yaml = R"(version: 1
+name: partition
+compartments:
+  - {id: r, min: [0, 0, 0], max: [5, 4, 2.5]}
+obstacles:
+  - {id: partition, min: [2.4, 1.0, 0], max: [2.6, 3.0, 2.5]}
+start: [1.0, 2.0, 1.2]
+)";
+    auto sc = sim::parse_scenario(yaml, "partition");
+    if (!sc) {
+      std::cerr << "planning_bench: " << sc.message << "\n";
+      std::exit(2);
+    }
+    auto w = sim::World::make(sc.value);
+    if (!w) {
+      std::cerr << "planning_bench: " << w.message << "\n";
+      std::exit(2);
+    }
+    auto world = std::make_shared<const sim::World>(std::move(w.value));
+    auto simr = sim::Simulator::create(world);
+    mp::MapConfig c;
+    c.bounds_min_m = {-0.5, -0.5, -0.5};
+    c.bounds_max_m = {5.5, 4.5, 3.0};
+    auto m = mp::VolumetricMap::create(c);
+    if (!simr || !m) std::exit(2);
+    std::uint64_t i = 0;
+    for (const Eigen::Vector3d& v : {Eigen::Vector3d(1.0, 2.0, 1.2), Eigen::Vector3d(1.2, 0.5, 1.2), Eigen::Vector3d(1.2, 3.5, 1.2),
+                                    Eigen::Vector3d(3.8, 0.5, 1.2), Eigen::Vector3d(3.8, 3.5, 1.2), Eigen::Vector3d(4.0, 2.0, 1.2)}) {
+      Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+      pose.translation() = v;
+      auto f = simr.value.simulate(scene().geometry, pose, {}, i++);
+      if (!f || !m.value.integrate(f.value)) std::exit(2);
+    }
+    (void)m.value.set_free_sphere({1.0, 2.0, 1.2}, 0.5);
+    PartitionRoom r{std::move(m.value)};
+    const Eigen::Vector3d corner(2.5, 1.0, 1.2);
+    r.shortest_m = (corner - r.start).norm() + (r.goal - corner).norm();
+    return r;
+  }();
+  return room;
+}
+
+void point_plan(benchmark::State& state, mp::PointAlgorithm algorithm, double budget_s) {
+  const auto& room = partition_room();
+  double sum = 0, worst = 0, ompl_ms = 0;
+  int n = 0, failed = 0;
+  for (auto _ : state) {
+    mp::PointPlannerConfig c;
+    c.algorithm = algorithm;
+    c.time_budget_s = budget_s;
+    c.seed = static_cast<std::uint64_t>(n + failed + 1);
+    auto planner = mp::PointToPointPlanner::create(c);
+    auto p = planner.value.plan(room.map, room.start, room.goal);
+    if (!p) {
+      if (failed++ == 0) std::cerr << "point_plan: " << p.message << "\n";
+      continue;
+    }
+    sum += p.value.length_m;
+    worst = std::max(worst, p.value.length_m);
+    ompl_ms += p.value.plan_ms;
+    ++n;
+  }
+  state.counters["length_m"] = n > 0 ? sum / n : 0.0;
+  state.counters["worst_length_m"] = worst;
+  state.counters["shortest_bound_m"] = room.shortest_m;
+  state.counters["ompl_ms"] = n > 0 ? ompl_ms / n : 0.0;
+  state.counters["failed"] = failed;
+}
+
 const bool registered = [] {
   for (double res : {0.2, 0.1})
     for (auto mode : {mp::Insertion::batched, mp::Insertion::point_cloud, mp::Insertion::point_cloud_discrete})
@@ -184,6 +266,12 @@ const bool registered = [] {
   benchmark::RegisterBenchmark("gain/octree", gain, false)->Unit(benchmark::kMillisecond);
   benchmark::RegisterBenchmark("gain/grid", gain, true)->Unit(benchmark::kMillisecond);
   benchmark::RegisterBenchmark("plan_iteration/half_explored_compartment", plan_iteration)->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("point_plan/rrt_connect", point_plan, mp::PointAlgorithm::rrt_connect, 1.0)
+      ->Iterations(10)->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("point_plan/rrt_star_0.25s", point_plan, mp::PointAlgorithm::rrt_star, 0.25)
+      ->Iterations(10)->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("point_plan/rrt_star_1s", point_plan, mp::PointAlgorithm::rrt_star, 1.0)
+      ->Iterations(10)->Unit(benchmark::kMillisecond);
   return true;
 }();
 

@@ -13,8 +13,11 @@
 ///  - point_plan/{rrt_connect,rrt_star_0.25s,rrt_star_1s}: the alignment planner around a 2.0 m partition
 ///    in a mapped 5 x 4 x 2.5 m room (start behind it, goal 1 m in front of the far wall), 10 seeds.
 ///    Counters: path length (mean, worst) against the shortest route round the partition, OMPL's time.
+///  - free_space_components/straight_tank: labelling the whole 13 x 4.6 x 3.5 m map of the straight tank
+///    (half of c1 known) for the 0.24 m planning sphere, as the mission does at each selection.
 
 #include <manhole/planning/exploration_planner.hpp>
+#include <manhole/planning/route.hpp>
 #include <manhole/planning/traversal.hpp>
 #include <manhole/planning/volumetric_map.hpp>
 #include <manhole/sensor/ouster.hpp>
@@ -254,6 +257,21 @@ void point_plan(benchmark::State& state, mp::PointAlgorithm algorithm, double bu
   state.counters["failed"] = failed;
 }
 
+void free_space_components(benchmark::State& state) {
+  const auto map = half_explored();
+  int count = 0;
+  for (auto _ : state) {
+    auto c = mp::FreeSpaceComponents::build(map, 0.24);
+    if (!c) {
+      state.SkipWithError(c.message.c_str());
+      return;
+    }
+    count = c.value.count();
+    benchmark::DoNotOptimize(count);
+  }
+  state.counters["components"] = count;
+}
+
 const bool registered = [] {
   for (double res : {0.2, 0.1})
     for (auto mode : {mp::Insertion::batched, mp::Insertion::point_cloud, mp::Insertion::point_cloud_discrete})
@@ -266,6 +284,7 @@ const bool registered = [] {
   benchmark::RegisterBenchmark("gain/octree", gain, false)->Unit(benchmark::kMillisecond);
   benchmark::RegisterBenchmark("gain/grid", gain, true)->Unit(benchmark::kMillisecond);
   benchmark::RegisterBenchmark("plan_iteration/half_explored_compartment", plan_iteration)->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("free_space_components/straight_tank", free_space_components)->Unit(benchmark::kMillisecond);
   benchmark::RegisterBenchmark("point_plan/rrt_connect", point_plan, mp::PointAlgorithm::rrt_connect, 1.0)
       ->Iterations(10)->Unit(benchmark::kMillisecond);
   benchmark::RegisterBenchmark("point_plan/rrt_star_0.25s", point_plan, mp::PointAlgorithm::rrt_star, 0.25)

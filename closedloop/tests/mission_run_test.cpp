@@ -57,8 +57,8 @@ std::string log_of(const mc::MissionReport& r) {
 }  // namespace
 
 // c1 | c2 | c4 at floor level and c3 on top of c2, joined by a deck manhole: it is viewed from the side
-// (a level OS0 cannot see straight up), passed vertically, and reached back through a traversed
-// manhole whenever the robot went on to c4 first.
+// (a level OS0 cannot see straight up) and passed vertically; whichever of c3 and c4 comes first, the
+// other is reached back through a traversed manhole.
 TEST(MissionRun, RealisticTankWithADeckManholeIsCompleted) {
   mc::MissionRunConfig c;
   c.seed = 1;
@@ -80,8 +80,9 @@ TEST(MissionRun, RealisticTankWithADeckManholeIsCompleted) {
   }
   EXPECT_TRUE(deck) << log;
   EXPECT_EQ(out.mission.portals().size(), 3u);
-  // The deck manhole was confirmed from c2 and flown to from c4: through m2 again.
-  EXPECT_NE(log.find("via manhole portal"), std::string::npos) << log;
+  // The last candidate lies behind a traversed manhole (m3 from c4, or m2 from c3): that one is
+  // re-detected and checked again before it is passed.
+  EXPECT_NE(log.find("again on the way to manhole"), std::string::npos) << log;
 }
 
 // Bad input: m2 is narrower than the robot. With its size in the catalogue it is confirmed, then

@@ -86,6 +86,11 @@ struct Mission::Impl {
   std::vector<detection::Detection> fresh;  // re-detections of the target
   planning::ViewPose view;                  // where the target is re-detected from
   std::vector<planning::Portal> portals;    // traversed manholes
+  std::vector<int> portal_manhole;          // index into manholes of each portal
+  // Passing a traversed manhole on the way to `transit_target`: the pass is re-detected and checked like
+  // a first traversal (the portal's pose is as old as its traversal, SLAM drift has grown since).
+  bool passing = false;
+  int transit_target = -1;
   bool fov_known = false;
 
   [[nodiscard]] double t_s(std::int64_t ns) const { return static_cast<double>(ns) * 1e-9; }
@@ -110,6 +115,35 @@ struct Mission::Impl {
     return out;
   }
 
+  // Align in front of portal k (a traversed manhole) on the robot's side, to pass it on the way to
+  // candidate `goal`. Empty when no view pose of it is reachable directly.
+  std::optional<Command> align_to_portal(const StepInput& in, std::size_t k, int goal, const std::string& why) {
+    const int mi = portal_manhole[k];
+    auto& pm = manholes[static_cast<std::size_t>(mi)];
+    const Eigen::Vector3d n = pm.opening.normal.normalized();
+    const int side = n.dot(in.position_m - pm.opening.center_m) < 0.0 ? 0 : 1;
+    auto v = planning::view_poses(pm.opening, side, config.view);
+    if (!v) return std::nullopt;
+    int attempts = 0;
+    for (const auto& pose : v.value) {
+      if (!pose.on_axis && !map.sphere_free(pose.position_m, config.aligner.robot_radius_m + config.aligner.safety_margin_m)) continue;
+      if (attempts++ >= config.max_route_attempts) break;
+      auto p = aligner.plan(map, in.position_m, pose.position_m);
+      if (!p) continue;
+      target = mi;
+      view = pose;
+      passing = true;
+      transit_target = goal;
+      path = with_yaw(p.value.waypoints, in.yaw_rad, &pm.opening.center_m);
+      std::ostringstream s;
+      s << why << "; manhole " << manholes[static_cast<std::size_t>(goal)].tracker_id << " is the closest candidate, beyond traversed manhole "
+        << pm.tracker_id << ": align in front of it to pass it again (" << p.value.length_m << " m)";
+      go(Phase::align, in.time_ns, s.str());
+      return follow(true);
+    }
+    return std::nullopt;
+  }
+
   // Exploration complete (or given up): the closest candidate, or land. Each candidate is viewed from
   // the poses planning::view_poses gives (the robot's side first), reached directly or through the
   // traversed manholes (planning::plan_route over the free space's components).
@@ -121,6 +155,9 @@ struct Mission::Impl {
       return (manholes[static_cast<std::size_t>(a)].opening.center_m - in.position_m).squaredNorm() <
              (manholes[static_cast<std::size_t>(b)].opening.center_m - in.position_m).squaredNorm();
     });
+    // A candidate the robot is on its way to stays first (no ping-pong between compartments).
+    if (auto it = std::find(order.begin(), order.end(), transit_target); it != order.end()) std::rotate(order.begin(), it, it + 1);
+    transit_target = -1;
     planning::FreeSpaceComponents comps;
     if (!order.empty()) {
       const auto& a = config.aligner;
@@ -169,6 +206,14 @@ struct Mission::Impl {
         }
         if (!route.value.reachable) {
           why_not += (why_not.empty() ? "" : "; ") + route.value.reason;
+          continue;
+        }
+        if (!route.value.portals.empty()) {
+          // Through a traversed manhole first: align in front of it, re-detect, check, pass, then on.
+          const auto k = route.value.portals.front();
+          if (auto through = align_to_portal(in, k, i, why); through) return *through;
+          why_not += (why_not.empty() ? "" : "; ") + std::string("cannot align in front of traversed manhole ") +
+                     std::to_string(manholes[static_cast<std::size_t>(portal_manhole[k])].tracker_id) + " on the route";
           continue;
         }
         target = i;
@@ -230,20 +275,8 @@ struct Mission::Impl {
     return {};
   }
 
-  Command verify(const StepInput& in) {
-    const auto t_v_ns = static_cast<std::int64_t>(config.verify_time_s * 1e9);
-    if (in.time_ns < verify_start_ns + t_v_ns) return {};
-    auto& m = manholes[static_cast<std::size_t>(target)];
-    m.verify_detections = fresh.size();
-    std::ostringstream s;
-    if (fresh.size() < config.tracker.n_min) {
-      m.status = ManholeStatus::false_manhole;
-      s << "manhole " << m.tracker_id << ": " << fresh.size() << " detections in " << config.verify_time_s << " s < n_min "
-        << config.tracker.n_min << ": a false manhole";
-      m.reason = s.str();
-      return select_next(in, m.reason);
-    }
-    // Re-estimate from the fresh detections alone: the first sighting's SLAM drift is gone.
+  // The opening re-estimated from the fresh detections alone: the first sighting's SLAM drift is gone.
+  [[nodiscard]] planning::Opening fresh_estimate() const {
     Eigen::Vector3d c = Eigen::Vector3d::Zero(), n = Eigen::Vector3d::Zero();
     double w = 0.0, h = 0.0;
     for (const auto& d : fresh) {
@@ -253,19 +286,75 @@ struct Mission::Impl {
       h += d.height_m;
     }
     const double k = static_cast<double>(fresh.size());
-    m.opening = {c / k, n.normalized(), w / k, h / k};
+    return {c / k, n.normalized(), w / k, h / k};
+  }
+
+  // The traversal from here through `o`, checked against the raw returns of the latest frames. From the
+  // side (a deck manhole) the path first goes onto the axis: the alignment point on the robot's side.
+  [[nodiscard]] planning::Result<planning::TraversalCheck> traversal_check(const StepInput& in, const planning::Opening& o) const {
     std::vector<Eigen::Vector3d> points;
     for (const auto& f : recent_points) points.insert(points.end(), f.begin(), f.end());
-    // From the side (a deck manhole), first onto the axis: the alignment point on the robot's side of
-    // the re-estimated opening.
     std::optional<Eigen::Vector3d> approach;
     if (!view.on_axis) {
-      const Eigen::Vector3d nn = m.opening.normal.normalized();
-      const double sgn = nn.dot(in.position_m - m.opening.center_m) < 0.0 ? -1.0 : 1.0;
-      approach = m.opening.center_m + sgn * config.standoff_m * nn;
+      const Eigen::Vector3d nn = o.normal.normalized();
+      const double sgn = nn.dot(in.position_m - o.center_m) < 0.0 ? -1.0 : 1.0;
+      approach = o.center_m + sgn * config.standoff_m * nn;
     }
-    auto check = planning::check_traversal(in.position_m, m.opening, config.standoff_m, points, config.explorer.robot_radius_m,
-                                           config.traverse_margin_m, approach);
+    return planning::check_traversal(in.position_m, o, config.standoff_m, points, config.explorer.robot_radius_m, config.traverse_margin_m,
+                                     approach);
+  }
+
+  // Re-detection in front of a traversed manhole on the way to `transit_target`. A failure leaves the
+  // portal `traversed` and makes the goal `unreachable` by this way (the next selection may find another).
+  Command verify_pass(const StepInput& in, MissionManhole& m) {
+    auto& goal = manholes[static_cast<std::size_t>(transit_target)];
+    std::ostringstream s;
+    passing = false;
+    if (fresh.size() < config.tracker.n_min) {
+      s << "passing manhole " << m.tracker_id << ": " << fresh.size() << " detections in " << config.verify_time_s << " s < n_min "
+        << config.tracker.n_min << "; manhole " << goal.tracker_id << " is unreachable this way";
+      goal.status = ManholeStatus::unreachable;
+      goal.reason = s.str();
+      transit_target = -1;
+      return select_next(in, s.str());
+    }
+    const planning::Opening o = fresh_estimate();
+    auto check = traversal_check(in, o);
+    if (!check || !check.value.clear) {
+      s << "passing manhole " << m.tracker_id << " " << (check ? check.value.reason : "blocked: " + check.message) << "; manhole "
+        << goal.tracker_id << " is unreachable this way";
+      goal.status = ManholeStatus::unreachable;
+      goal.reason = s.str();
+      transit_target = -1;
+      return select_next(in, s.str());
+    }
+    m.opening = o;
+    for (std::size_t k = 0; k < portals.size(); ++k)
+      if (portal_manhole[k] == target) portals[k].opening = o;
+    passing = true;  // the traverse phase ends in a selection, not an exploration
+    path = with_yaw(check.value.path, in.yaw_rad, nullptr);
+    s << "passing manhole " << m.tracker_id << " again on the way to manhole " << goal.tracker_id << ": re-detected " << fresh.size()
+      << " times in " << config.verify_time_s << " s; traversal " << check.value.reason;
+    go(Phase::traverse, in.time_ns, s.str());
+    return follow(true);
+  }
+
+  Command verify(const StepInput& in) {
+    const auto t_v_ns = static_cast<std::int64_t>(config.verify_time_s * 1e9);
+    if (in.time_ns < verify_start_ns + t_v_ns) return {};
+    auto& m = manholes[static_cast<std::size_t>(target)];
+    std::ostringstream s;
+    if (passing) return verify_pass(in, m);
+    m.verify_detections = fresh.size();
+    if (fresh.size() < config.tracker.n_min) {
+      m.status = ManholeStatus::false_manhole;
+      s << "manhole " << m.tracker_id << ": " << fresh.size() << " detections in " << config.verify_time_s << " s < n_min "
+        << config.tracker.n_min << ": a false manhole";
+      m.reason = s.str();
+      return select_next(in, m.reason);
+    }
+    m.opening = fresh_estimate();
+    auto check = traversal_check(in, m.opening);
     if (!check || !check.value.clear) {
       m.status = ManholeStatus::blocked;
       m.clearance_m = check ? check.value.sweep.clearance.distance_m : 0.0;
@@ -392,8 +481,16 @@ Result<Command> Mission::step(const StepInput& in) {
     case Phase::verify: return R::success(m.verify(in));
     case Phase::traverse:
       if (!in.path_done) return R::success(m.follow(false));
+      if (m.passing) {  // a traversed manhole passed again: the compartment beyond is explored, go on
+        m.passing = false;
+        m.path.clear();
+        const auto id = m.manholes[static_cast<std::size_t>(m.target)].tracker_id;
+        m.target = -1;
+        return R::success(m.select_next(in, "manhole " + std::to_string(id) + " passed again"));
+      }
       m.manholes[static_cast<std::size_t>(m.target)].status = ManholeStatus::traversed;
       m.portals.push_back({m.manholes[static_cast<std::size_t>(m.target)].opening, m.config.standoff_m});
+      m.portal_manhole.push_back(m.target);
       m.path.clear();
       m.rounds = 0;
       m.failures = 0;

@@ -67,6 +67,7 @@ struct Script {
   std::vector<std::pair<Vector3d, Vector3d>> detectable;  // centre, normal
   std::vector<bool> redetectable;
   bool first_verification_fails = false;  // nothing is re-detected until one manhole was found false
+  bool traversed_not_redetected = false;  // a traversed manhole is not seen again when it is to be passed
 
   explicit Script(mm::MissionConfig c = config()) {
     auto m = mm::Mission::create(c);
@@ -86,7 +87,11 @@ struct Script {
       const bool verifying = mission.phase() == mm::Phase::verify;
       bool one_false = false;
       for (const auto& m : mission.manholes()) one_false = one_false || m.status == mm::ManholeStatus::false_manhole;
-      for (std::size_t k = 0; k < detectable.size(); ++k)
+      for (std::size_t k = 0; k < detectable.size(); ++k) {
+        bool traversed = false;
+        for (const auto& m : mission.manholes())
+          traversed = traversed || (m.status == mm::ManholeStatus::traversed && (m.opening.center_m - detectable[k].first).norm() < 0.2);
+        if (verifying && traversed_not_redetected && traversed) continue;
         if (!verifying || (redetectable[k] && (!first_verification_fails || one_false)))
         {
           // As the detector reports it: the normal faces the sensor and the rim is the plate face on the
@@ -95,6 +100,7 @@ struct Script {
                                                                                               : Vector3d(-detectable[k].second);
           dets.push_back(seen(detectable[k].first + 0.005 * n, n, t_ns));
         }
+      }
       const auto pts = scan(position, holes);
       mm::StepInput in;
       in.time_ns = t_ns;
@@ -219,4 +225,49 @@ TEST(Mission, BadInputIsAStatusAndTheStateIsKept) {
   auto m = mm::Mission::create(c);
   EXPECT_EQ(m.status, mm::Status::invalid_config);
   EXPECT_NE(m.message.find("verify_time_s"), std::string::npos);
+}
+
+// Manholes on both sides of the middle room: after the first is traversed, the other lies behind it.
+// The robot aligns in front of the traversed one, re-detects it, checks the corridor against the raw
+// returns, passes it and goes on.
+TEST(Mission, ACandidateBehindATraversedManholeIsReachedThroughItAfterItIsCheckedAgain) {
+  Script s;
+  const Vector3d right(3.0, 1.8, 1.0), left(0.0, 2.4, 1.0);
+  s.holes = {{right, Vector3d(0, 0.6, 0.8)}, {left, Vector3d(0, 0.6, 0.8)}};
+  s.detectable = {{right, -Vector3d::UnitX()}, {left, Vector3d::UnitX()}};
+  s.redetectable = {true, true};
+  s.run();
+  ASSERT_TRUE(s.mission.landed()) << s.log();
+  ASSERT_EQ(s.mission.manholes().size(), 2u) << s.log();
+  for (const auto& m : s.mission.manholes()) EXPECT_EQ(m.status, mm::ManholeStatus::traversed) << m.reason << "\n" << s.log();
+  EXPECT_NE(s.log().find("again on the way to manhole"), std::string::npos) << s.log();
+  EXPECT_TRUE(s.position.x() < -0.5 || s.position.x() > 3.5) << s.log();  // in a side room at the end
+  ASSERT_EQ(s.mission.portals().size(), 2u);
+  // It went through both: it ends on the far side of the second one, away from the first.
+  const double first = s.mission.portals()[0].opening.center_m.x(), second = s.mission.portals()[1].opening.center_m.x();
+  EXPECT_GT(std::abs(first - second), 2.9);
+  EXPECT_GT((s.position.x() - 1.5) * (second - 1.5), 0.0) << s.log();
+}
+
+TEST(Mission, ATraversedManholeNotSeenAgainIsNotPassedBlind) {
+  Script s;
+  const Vector3d right(3.0, 1.8, 1.0), left(0.0, 2.4, 1.0);
+  s.holes = {{right, Vector3d(0, 0.6, 0.8)}, {left, Vector3d(0, 0.6, 0.8)}};
+  s.detectable = {{right, -Vector3d::UnitX()}, {left, Vector3d::UnitX()}};
+  s.redetectable = {true, true};
+  s.traversed_not_redetected = true;
+  s.run();
+  ASSERT_TRUE(s.mission.landed()) << s.log();
+  ASSERT_EQ(s.mission.manholes().size(), 2u) << s.log();
+  const auto& a = s.mission.manholes()[0];
+  const auto& b = s.mission.manholes()[1];
+  const bool a_first = a.status == mm::ManholeStatus::traversed;
+  const auto& portal = a_first ? a : b;
+  const auto& goal = a_first ? b : a;
+  EXPECT_EQ(portal.status, mm::ManholeStatus::traversed) << s.log();  // stays traversed
+  EXPECT_EQ(goal.status, mm::ManholeStatus::unreachable) << s.log();
+  EXPECT_NE(goal.reason.find("unreachable this way"), std::string::npos) << goal.reason;
+  // Never went back through: still beyond the traversed one.
+  EXPECT_GT((s.position.x() - 1.5) * (portal.opening.center_m.x() - 1.5), 0.0) << s.log();
+  EXPECT_GT(std::abs(s.position.x() - 1.5), 2.0) << s.log();
 }

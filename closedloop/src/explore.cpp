@@ -3,6 +3,7 @@
 
 #include "loop_common.hpp"
 
+#include <manhole/mission/mission.hpp>
 #include <manhole/sim/occlusion.hpp>
 #include <manhole/sim/simulator.hpp>
 #include <manhole/sim/surface_distance.hpp>
@@ -205,16 +206,7 @@ Result<ExploreOutput> run_exploration(std::shared_ptr<const sim::World> world, s
     }
 
     if (vehicle.idle() && t >= hover_until) {
-      std::vector<planning::KeepOut> keep_out;
-      for (const auto& set : tracker.sets()) {
-        if (set.count < static_cast<std::size_t>(cfg.keep_out_min_detections)) continue;
-        planning::KeepOut ko;
-        ko.center_m = set.position_m;
-        ko.normal = set.normal;
-        ko.width_axis = set.normal.unitOrthogonal();
-        ko.width_m = ko.height_m = std::max(set.width_m, set.height_m);  // orientation-free, so the larger side
-        keep_out.push_back(ko);
-      }
+      const auto keep_out = mission::keep_outs(tracker, static_cast<std::size_t>(cfg.keep_out_min_detections));
       auto t0 = std::chrono::steady_clock::now();
       auto plan = planner.value.plan(map.value, {estimate, s.yaw_rad}, keep_out);
       rep.plan_ms.push_back(ms_since(t0));

@@ -66,6 +66,20 @@ std::string MissionConfig::validate() const {
   return {};
 }
 
+std::vector<planning::KeepOut> keep_outs(const detection::Tracker& tracker, std::size_t min_detections) {
+  std::vector<planning::KeepOut> out;
+  for (const auto& set : tracker.sets()) {
+    if (set.count < min_detections) continue;
+    planning::KeepOut k;
+    k.center_m = set.position_m;
+    k.normal = set.normal;
+    k.width_axis = set.normal.unitOrthogonal();
+    k.width_m = k.height_m = std::max(set.width_m, set.height_m);
+    out.push_back(k);
+  }
+  return out;
+}
+
 struct Mission::Impl {
   MissionConfig config;
   planning::VolumetricMap map;
@@ -240,16 +254,7 @@ struct Mission::Impl {
   Command explore(const StepInput& in) {
     if (!in.path_done && !path.empty()) return follow(false);
     if (in.time_ns < retry_until_ns) return {};
-    std::vector<planning::KeepOut> keep;
-    for (const auto& set : tracker.sets()) {
-      if (set.count < static_cast<std::size_t>(config.keep_out_min_detections)) continue;
-      planning::KeepOut k;
-      k.center_m = set.position_m;
-      k.normal = set.normal;
-      k.width_axis = set.normal.unitOrthogonal();
-      k.width_m = k.height_m = std::max(set.width_m, set.height_m);
-      keep.push_back(k);
-    }
+    const auto keep = keep_outs(tracker, static_cast<std::size_t>(config.keep_out_min_detections));
     auto plan = explorer.plan(map, {in.position_m, in.yaw_rad}, keep);
     if (plan && plan.value.explored) {
       failures = 0;

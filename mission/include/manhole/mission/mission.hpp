@@ -112,6 +112,10 @@ struct MissionManhole {
   bool view_on_axis = true;               ///< Re-detected from its alignment point (false: from the side).
 };
 
+/// The exploration's keep-outs: every tracker set with at least `min_detections` members, as a square
+/// of its larger side (a set has no width axis), so the exploration never passes a manhole.
+[[nodiscard]] std::vector<planning::KeepOut> keep_outs(const detection::Tracker& tracker, std::size_t min_detections);
+
 class Mission {
  public:
   [[nodiscard]] static Result<Mission> create(MissionConfig config);

@@ -36,7 +36,7 @@ set(_sim_sources
   src/status.cpp src/mesh.cpp src/world_geometry.cpp src/scenario_yaml.cpp src/scenario_validate.cpp src/world.cpp
   src/ray_caster.cpp src/ray_caster_cgal.cpp src/surface_distance.cpp src/sensor_config.cpp src/occlusion.cpp src/simulator.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/builtin_scenarios.cpp)
-set(_sim_private CGAL::CGAL yaml-cpp opencv_core opencv_imgcodecs opencv_imgproc)
+set(_sim_private CGAL::CGAL yaml-cpp)
 if(_sim_embree)
   list(APPEND _sim_sources src/ray_caster_embree.cpp)
   list(APPEND _sim_private embree)
@@ -44,9 +44,9 @@ endif()
 
 manhole_add_module(sim
   SOURCES ${_sim_sources}
-  PUBLIC_DEPS manhole::sensor
+  PUBLIC_DEPS manhole::sensor manhole::io  # io: the occlusion mask (RobotOcclusion holds an io::OcclusionMask)
   PRIVATE_DEPS ${_sim_private}
-  COMPONENT_DEPS sensor geometry)
+  COMPONENT_DEPS io sensor geometry)
 target_include_directories(manhole_sim PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 if(_sim_embree)
   target_compile_definitions(manhole_sim PRIVATE MANHOLE_SIM_HAVE_EMBREE=1)

@@ -4,6 +4,7 @@
 #include <manhole/detection/config_yaml.hpp>
 #include <manhole/detection/overlay.hpp>
 #include <manhole/geometry/pose.hpp>
+#include <manhole/io/occlusion_mask.hpp>
 #include <manhole/sensor/ouster.hpp>
 #include <manhole/sim/occlusion.hpp>
 #include <manhole/sim/scenario.hpp>
@@ -473,8 +474,8 @@ AblationOutcome run_occlusion_study(const AblationSetup& s, const OcclusionOptio
   if (!o.mask_path.empty()) {
     // The mask needs the frame size: load the sensor first through a throwaway setup.
     if (auto why = load(s, {}, L, code); !why.empty()) return failure(code, why);
-    auto mask = sim::load_occlusion_mask(o.mask_path, L.geometry->rows, L.geometry->cols);
-    if (!mask) return failure(mask.status == sim::Status::io_error ? 2 : 1, "--mask: " + mask.message);
+    auto mask = io::load_occlusion_mask(o.mask_path, L.geometry->rows, L.geometry->cols);
+    if (!mask) return failure(mask.status == io::Status::io_error ? 2 : 1, "--mask: " + mask.message);
     occ.mask = mask.value;
   }
   const auto mask_copy = occ.mask.occluded;

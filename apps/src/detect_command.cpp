@@ -3,8 +3,8 @@
 
 #include <manhole/detection/config_yaml.hpp>
 #include <manhole/detection/overlay.hpp>
+#include <manhole/io/occlusion_mask.hpp>
 #include <manhole/sensor/ouster.hpp>
-#include <manhole/sim/occlusion.hpp>
 
 #include <Eigen/Geometry>
 
@@ -296,9 +296,10 @@ DetectOutcome run_detect(const DetectOptions& o) {
     return failure(1, o.cloud_path + (geometry ? " with --sensor " + o.sensor_path : std::string()) + ": " + frame.message);
 
   if (!o.mask_path.empty()) {
-    // The same reader as `manhole simulate --mask`, so one mask file serves both (8- or 16-bit grey, non-zero = occluded).
-    auto mask = sim::load_occlusion_mask(o.mask_path, rows, cols);
-    if (!mask) return failure(mask.status == sim::Status::io_error ? 2 : 1, "--mask: " + mask.message);
+    // The same reader as `manhole simulate --mask`, so one mask file serves both (any PNG layout, 8 or
+    // 16 bits: a non-zero colour sample = occluded; see io/occlusion_mask.hpp).
+    auto mask = io::load_occlusion_mask(o.mask_path, rows, cols);
+    if (!mask) return failure(mask.status == io::Status::io_error ? 2 : 1, "--mask: " + mask.message);
     config.occlusion_mask = std::move(mask.value.occluded);
   }
 

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "simulate_command.hpp"
 
+#include <manhole/io/occlusion_mask.hpp>
 #include <manhole/io/pcd.hpp>
 #include <manhole/io/range_png.hpp>
 #include <manhole/sensor/ouster.hpp>
@@ -104,8 +105,8 @@ SimulateOutcome run_simulate(const SimulateOptions& o) {
 
   sim::RobotOcclusion occlusion;
   if (!o.mask_path.empty()) {
-    auto mask = sim::load_occlusion_mask(o.mask_path, geometry.value->rows, geometry.value->cols);
-    if (!mask) return failure(mask.status == sim::Status::io_error ? 2 : 1, "--mask: " + mask.message);
+    auto mask = io::load_occlusion_mask(o.mask_path, geometry.value->rows, geometry.value->cols);
+    if (!mask) return failure(mask.status == io::Status::io_error ? 2 : 1, "--mask: " + mask.message);
     occlusion.mask = std::move(mask.value);
   }
   if (o.cage_struts < 0) return failure(1, "--cage: the strut count must be >= 0");

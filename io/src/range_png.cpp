@@ -3,6 +3,7 @@
 
 #include "detail.hpp"
 #include "frame_support.hpp"
+#include "png_check.hpp"
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -19,13 +20,6 @@ namespace {
 
 using detail::fail;
 using detail::succeed;
-
-constexpr std::array<unsigned char, 8> kSignature{0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
-constexpr std::uint64_t kMaxDeflateRatio = 1032;  // zlib's documented limit for deflate.
-
-std::uint32_t load_be32(const unsigned char* p) {
-  return (std::uint32_t{p[0]} << 24) | (std::uint32_t{p[1]} << 16) | (std::uint32_t{p[2]} << 8) | std::uint32_t{p[3]};
-}
 
 std::uint16_t to_mm(float r) {
   if (!(std::isfinite(r) && r > 0.0f)) return 0;
@@ -53,80 +47,21 @@ Result<std::string> encode_mm(int rows, int cols, const auto& mm_of) {
   return encode_png(image, "range png");
 }
 
-const char* colour_name(unsigned type) {
-  switch (type) {
-    case 0: return "greyscale";
-    case 2: return "RGB";
-    case 3: return "palette";
-    case 4: return "greyscale + alpha";
-    case 6: return "RGBA";
-    default: return "unknown colour type";
-  }
-}
-
 Result<RangeImage> parse(std::string_view bytes) {
-  const auto* p = detail::bytes_of(bytes);
-  if (bytes.size() < kSignature.size() || !std::equal(kSignature.begin(), kSignature.end(), p)) {
-    return fail<RangeImage>(Status::parse_error, "range png: not a PNG file (no PNG signature)");
-  }
-  // Signature, IHDR length, "IHDR", 13 bytes of header, CRC.
-  if (bytes.size() < 8 + 8 + 13 + 4) return fail<RangeImage>(Status::truncated, "range png: the file ends inside IHDR");
-  if (load_be32(p + 8) != 13 || std::memcmp(p + 12, "IHDR", 4) != 0) {
-    return fail<RangeImage>(Status::parse_error, "range png: the first chunk is not a 13-byte IHDR");
-  }
-  const std::uint32_t width = load_be32(p + 16);
-  const std::uint32_t height = load_be32(p + 20);
-  const unsigned depth = p[24];
-  const unsigned colour = p[25];
+  auto header = detail::png_header(bytes, "range png");
+  if (!header) return detail::forward_failure<RangeImage>(header);
+  const std::uint32_t width = header->width;
+  const std::uint32_t height = header->height;
   const std::string dims = std::to_string(width) + " x " + std::to_string(height);
-  if (width == 0 || height == 0 || width > 0x7fffffffu || height > 0x7fffffffu) {
-    return fail<RangeImage>(Status::invalid_field, "range png: size " + dims + " (PNG allows 1 .. 2^31 - 1)");
+  if (header->depth != 16 || header->colour != 0) {
+    return fail<RangeImage>(Status::unsupported, "range png: the image is " + std::to_string(header->depth) + "-bit " +
+                                                     detail::png_colour_name(header->colour) +
+                                                     "; a range PNG is 16-bit greyscale [mm]");
   }
-  if (depth != 16 || colour != 0) {
-    return fail<RangeImage>(Status::unsupported, "range png: the image is " + std::to_string(depth) + "-bit " +
-                                                     colour_name(colour) + "; a range PNG is 16-bit greyscale [mm]");
+  if (auto fits = detail::png_chunks_fit(bytes, header.value, "range png"); !fits) {
+    return detail::forward_failure<RangeImage>(fits);
   }
   const std::uint64_t pixels = std::uint64_t{width} * height;
-  if (pixels > max_points) {
-    return fail<RangeImage>(Status::too_large, "range png: " + dims + " pixels, more than the limit " +
-                                                   std::to_string(max_points));
-  }
-  // Walk the chunks before the decoder does: it allocates each chunk at its declared length, so a
-  // length beyond the file would be an allocation the file cannot back (fuzzing found 1.9 GB).
-  std::uint64_t idat_bytes = 0;
-  bool seen_iend = false;
-  for (std::size_t pos = 8; pos < bytes.size() && !seen_iend;) {
-    if (bytes.size() - pos < 12) {
-      return fail<RangeImage>(Status::truncated, "range png: the file ends inside the chunk at byte " + std::to_string(pos));
-    }
-    const std::uint32_t length = load_be32(p + pos);
-    const std::string type = detail::quote(bytes.substr(pos + 4, 4));
-    if (length > 0x7fffffffu) {
-      return fail<RangeImage>(Status::invalid_field, "range png: chunk " + type + " at byte " + std::to_string(pos) +
-                                                         " declares " + std::to_string(length) +
-                                                         " bytes (PNG allows at most 2^31 - 1)");
-    }
-    if (length > bytes.size() - pos - 12) {
-      return fail<RangeImage>(Status::truncated, "range png: chunk " + type + " at byte " + std::to_string(pos) +
-                                                     " declares " + std::to_string(length) + " bytes, " +
-                                                     std::to_string(bytes.size() - pos - 12) + " follow");
-    }
-    if (std::memcmp(p + pos + 4, "IDAT", 4) == 0) idat_bytes += length;
-    if (std::memcmp(p + pos + 4, "IEND", 4) == 0) seen_iend = true;
-    pos += std::size_t{length} + 12;
-  }
-  if (!seen_iend) return fail<RangeImage>(Status::truncated, "range png: no IEND chunk (the file is cut off)");
-  if (idat_bytes == 0) return fail<RangeImage>(Status::parse_error, "range png: no image data (IDAT)");
-  // One filter byte per row plus two bytes per pixel must come out of the compressed image data.
-  const std::uint64_t raw = std::uint64_t{height} * (1 + 2 * std::uint64_t{width});
-  if (raw > kMaxDeflateRatio * idat_bytes) {
-    return fail<RangeImage>(Status::too_large, "range png: " + dims + " pixels (" + std::to_string(raw) +
-                                                   " bytes) cannot come from " + std::to_string(idat_bytes) +
-                                                   " bytes of compressed image data");
-  }
-  if (bytes.size() > static_cast<std::size_t>(std::numeric_limits<int>::max())) {
-    return fail<RangeImage>(Status::too_large, "range png: a file of " + std::to_string(bytes.size()) + " bytes");
-  }
   const cv::Mat encoded(1, static_cast<int>(bytes.size()), CV_8UC1, const_cast<char*>(bytes.data()));
   const cv::Mat image = cv::imdecode(encoded, cv::IMREAD_UNCHANGED);
   if (image.empty()) {

@@ -1,51 +1,12 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include <manhole/sim/occlusion.hpp>
 
-#include "result_util.hpp"
-
-#include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
-
+#include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <numbers>
 #include <sstream>
 
 namespace manhole::sim {
-
-Result<OcclusionMask> load_occlusion_mask(const std::string& path, int rows, int cols) {
-  {
-    std::ifstream probe(path, std::ios::binary);
-    if (!probe) return detail::fail<OcclusionMask>(Status::io_error, path + ": cannot open file");
-  }
-  cv::Mat image;
-  try {
-    image = cv::imread(path, cv::IMREAD_UNCHANGED);
-  } catch (const cv::Exception& e) {
-    return detail::fail<OcclusionMask>(Status::parse_error, path + ": " + e.what());
-  }
-  if (image.empty()) return detail::fail<OcclusionMask>(Status::parse_error, path + ": not an image OpenCV can read");
-  if (image.rows != rows || image.cols != cols) {
-    std::ostringstream os;
-    os << path << ": the mask is " << image.rows << " x " << image.cols << " pixels but the frame is " << rows << " x "
-       << cols;
-    return detail::fail<OcclusionMask>(Status::size_mismatch, os.str());
-  }
-  if (image.channels() == 3) cv::cvtColor(image, image, cv::COLOR_BGR2GRAY);
-  else if (image.channels() == 4) cv::cvtColor(image, image, cv::COLOR_BGRA2GRAY);
-  OcclusionMask mask;
-  mask.rows = rows;
-  mask.cols = cols;
-  mask.occluded.resize(static_cast<std::size_t>(rows) * static_cast<std::size_t>(cols));
-  cv::Mat grey;
-  image.convertTo(grey, CV_64F);
-  for (int r = 0; r < rows; ++r)
-    for (int c = 0; c < cols; ++c)
-      mask.occluded[static_cast<std::size_t>(r) * static_cast<std::size_t>(cols) + static_cast<std::size_t>(c)] =
-          grey.at<double>(r, c) != 0.0 ? 1 : 0;
-  return detail::ok(std::move(mask));
-}
 
 std::string FrameModel::validate() const {
   std::ostringstream os;

@@ -11,7 +11,6 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include <filesystem>
-#include <fstream>
 
 namespace manhole::sim {
 namespace {
@@ -26,7 +25,7 @@ TEST(Occlusion, MaskPngBlanksItsPixels) {
   png(cv::Rect(100, 10, 50, 20)).setTo(255);  // 50 columns x 20 rows occluded
   const std::string path = temp_path("mask.png");
   ASSERT_TRUE(cv::imwrite(path, png));
-  auto mask = load_occlusion_mask(path, geometry->rows, geometry->cols);
+  auto mask = io::load_occlusion_mask(path, geometry->rows, geometry->cols);  // the reader is io's
   ASSERT_TRUE(mask.ok()) << mask.message;
   std::size_t occluded = 0;
   for (auto m : mask->occluded) occluded += m;
@@ -48,20 +47,7 @@ TEST(Occlusion, MaskPngBlanksItsPixels) {
   std::filesystem::remove(path);
 }
 
-TEST(Occlusion, MaskErrors) {
-  const std::string path = temp_path("small.png");
-  ASSERT_TRUE(cv::imwrite(path, cv::Mat(32, 512, CV_16UC1, cv::Scalar(0))));
-  auto r = load_occlusion_mask(path, 64, 512);
-  EXPECT_EQ(r.status, Status::size_mismatch);
-  EXPECT_NE(r.message.find("32 x 512"), std::string::npos) << r.message;
-  EXPECT_NE(r.message.find("64 x 512"), std::string::npos) << r.message;
-  std::filesystem::remove(path);
-  EXPECT_EQ(load_occlusion_mask("/nonexistent/mask.png", 64, 512).status, Status::io_error);
-  const std::string junk = temp_path("junk.png");
-  std::ofstream(junk) << "not a png";
-  EXPECT_EQ(load_occlusion_mask(junk, 64, 512).status, Status::parse_error);
-  std::filesystem::remove(junk);
-}
+// The mask reader's own tests (layouts, depths, errors) are io/tests/occlusion_mask_test.cpp.
 
 TEST(Occlusion, CageStrutsReturnTheirRange) {
   auto world = test::builtin_world("single-manhole");

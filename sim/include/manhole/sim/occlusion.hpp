@@ -2,8 +2,9 @@
 #pragma once
 /// \file
 /// The robot's own, fixed occlusion of the sensor (a collision-tolerant cage, propeller guards): a
-/// per-pixel mask or a frame model of cylinders and boxes in the sensor frame that is ray-cast.
+/// per-pixel mask (io::OcclusionMask) or a frame model of cylinders and boxes in the sensor frame that is ray-cast.
 
+#include <manhole/io/occlusion_mask.hpp>
 #include <manhole/sim/mesh.hpp>
 #include <manhole/sim/status.hpp>
 
@@ -16,20 +17,9 @@
 
 namespace manhole::sim {
 
-/// A per-pixel occlusion mask in the frame layout (destaggered, row 0 = top beam): 1 = occluded
-/// (no return), 0 = free.
-struct OcclusionMask {
-  int rows = 0;                        ///< H (0 = no mask).
-  int cols = 0;                        ///< W.
-  std::vector<std::uint8_t> occluded;  ///< rows · cols entries, 0 or 1.
-
-  [[nodiscard]] bool empty() const noexcept { return occluded.empty(); }
-};
-
-/// Reads a mask from an 8- or 16-bit greyscale (or colour, converted to grey) PNG of exactly
-/// rows x cols pixels: non-zero = occluded. io_error (unreadable), parse_error (not an image),
-/// size_mismatch (other size; the message has both sizes).
-[[nodiscard]] Result<OcclusionMask> load_occlusion_mask(const std::string& path, int rows, int cols);
+/// The per-pixel mask (1 = occluded, no return) and its PNG reader live in io/ (a real-robot input the
+/// detector's caller loads without the simulator): io::load_occlusion_mask.
+using OcclusionMask = io::OcclusionMask;
 
 /// A strut of the robot: a finite cylinder in the sensor frame.
 struct OccluderCylinder {

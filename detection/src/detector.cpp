@@ -7,6 +7,8 @@
 #include <manhole/geometry/plane.hpp>
 #include <manhole/geometry/pose.hpp>
 
+#include "stamps.hpp"
+
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -207,7 +209,23 @@ Result<DetectionResult> detect(const sensor::Frame& frame, const DetectorConfig&
   return d.value.detect(frame);
 }
 
-Result<DetectionResult> Detector::detect(const sensor::Frame& f) {
+Result<DetectionResult> Detector::detect(const sensor::Frame& frame) noexcept {
+  // Per-frame code never throws: OpenCV reports its errors as cv::Exception, and the result's vectors
+  // can run out of memory.
+  try {
+    return detect_frame(frame);
+  } catch (const cv::Exception& e) {
+    return R::failure(Status::internal_error, std::string("detector: OpenCV failed: ") + e.what());
+  } catch (const std::bad_alloc&) {
+    return R::failure(Status::internal_error, "detector: out of memory");
+  } catch (const std::exception& e) {
+    return R::failure(Status::internal_error, std::string("detector: ") + e.what());
+  } catch (...) {
+    return R::failure(Status::internal_error, "detector: unknown exception");
+  }
+}
+
+Result<DetectionResult> Detector::detect_frame(const sensor::Frame& f) {
   const auto t_start = Clock::now();
   if (!scratch_) return R::failure(Status::invalid_config, "detector: not created (use Detector::create)");
   const DetectorConfig& c = config_;
@@ -259,7 +277,7 @@ Result<DetectionResult> Detector::detect(const sensor::Frame& f) {
 
   // ---- steps 1-2: mask, range → 8-bit (fixed log mapping via a table), seam padding ----
   s.usable.resize(n);  // every entry is written below
-  if (s.stamp.size() != n || s.generation > 0xFFFF0000u) {
+  if (s.stamp.size() != n) {
     s.stamp.assign(n, 0);
     s.generation = 0;
   }
@@ -423,8 +441,7 @@ Result<DetectionResult> Detector::detect(const sensor::Frame& f) {
     }
 
     // ---- step 3: contour pixels → 3-D, the closest return in each 3x3 window ----
-    ++s.generation;
-    const std::uint32_t gen = s.generation;
+    const std::uint32_t gen = detail::next_generation(s.stamp, s.generation);
     s.rim.clear();
     s.rim_pixel.clear();
     for (const auto& p : contour) {
@@ -506,8 +523,7 @@ Result<DetectionResult> Detector::detect(const sensor::Frame& f) {
     // noisy ranges: about -1.5 sigma). The plane is refitted (TLS) to every return of those windows
     // within d_thp of the RANSAC plane, which carries no such bias and four to nine times the points.
     if (c.refit_plane_to_windows) {
-      ++s.generation;
-      const std::uint32_t sup = s.generation;
+      const std::uint32_t sup = detail::next_generation(s.stamp, s.generation);
       s.support.clear();
       s.support_pixel.clear();
       for (std::uint32_t pi : s.inlier_pixel) {
@@ -532,7 +548,7 @@ Result<DetectionResult> Detector::detect(const sensor::Frame& f) {
       auto refit = geometry::fit_plane(s.support);
       if (refit && refit.value.plane.normal.dot(pl.normal) > 0.9) {
         pl = refit.value.plane;
-        cand.plane_rms_m = refit.value.rms_m;
+        cand.support_rms_m = refit.value.rms_m;
       }
     }
 

@@ -14,6 +14,7 @@ std::string_view to_string(Status status) noexcept {
     case Status::io_error: return "io_error";
     case Status::not_found: return "not_found";
     case Status::capacity_exceeded: return "capacity_exceeded";
+    case Status::internal_error: return "internal_error";
   }
   return "unknown";
 }

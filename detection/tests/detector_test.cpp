@@ -3,6 +3,7 @@
 // Bounds here are looser than the measured quality in docs/detector.md, so that the tests are not flaky.
 
 #include "sim_frames.hpp"
+#include "../src/stamps.hpp"
 
 #include <manhole/detection/detector.hpp>
 #include <manhole/detection/overlay.hpp>
@@ -11,7 +12,12 @@
 
 #include <gtest/gtest.h>
 
+#include <sys/resource.h>
+#include <unistd.h>
+
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <numbers>
 #include <random>
@@ -458,4 +464,76 @@ TEST(DetectorAndTracker, AFlightConfirmsTheManholeAheadOnce) {
     }
   }
   EXPECT_EQ(at_m1, 1);
+}
+
+// plane_rms_m is documented as the RMS of the rim inliers: the refit to the windows' support set has
+// its own member and must not overwrite it.
+TEST(Detector, PlaneRmsIsTheRimInliersWhetherOrNotThePlaneIsRefit) {
+  const auto& o = single().opening("m1");
+  const auto frame = single().frame(real1024(), test::in_front_of(o, "c1", 1.5), 7);
+  detection::DetectorConfig with, without;
+  without.refit_plane_to_windows = false;
+  const auto a = run(frame, with), b = run(frame, without);
+  ASSERT_EQ(a.detections.size(), 1u) << describe(a);
+  ASSERT_EQ(b.detections.size(), 1u) << describe(b);
+  // The same contours in the same order; up to the refit each is treated alike.
+  ASSERT_EQ(a.candidates.size(), b.candidates.size());
+  int compared = 0;
+  for (std::size_t i = 0; i < a.candidates.size(); ++i) {
+    const auto& ca = a.candidates[i];
+    const auto& cb = b.candidates[i];
+    ASSERT_EQ(ca.contour_pixels, cb.contour_pixels);
+    if (ca.inliers == 0 || cb.inliers == 0) continue;
+    ++compared;
+    EXPECT_DOUBLE_EQ(ca.plane_rms_m, cb.plane_rms_m) << i;
+    EXPECT_EQ(cb.support_rms_m, 0.0);
+    if (ca.support_rms_m > 0.0) {
+      EXPECT_NE(ca.support_rms_m, ca.plane_rms_m);
+    }
+  }
+  EXPECT_GE(compared, 1);
+  const auto& acc = a.candidates[static_cast<std::size_t>(a.detections[0].candidate_index)];
+  EXPECT_DOUBLE_EQ(a.detections[0].plane_rms_m, acc.plane_rms_m);
+  EXPECT_GT(acc.support_rms_m, 0.0);
+}
+
+#if !defined(__SANITIZE_ADDRESS__)
+// Out of memory inside detect() is a status, never an exception out of the library: in a child process
+// whose address space is capped just above what it uses, a 2048 x 2048 frame's buffers cannot be had.
+[[noreturn]] void detect_with_capped_memory() {
+  std::vector<Eigen::Vector3f> xyz(2048u * 2048u);
+  for (int r = 0; r < 2048; ++r)
+    for (int c = 0; c < 2048; ++c)
+      xyz[static_cast<std::size_t>(r) * 2048u + static_cast<std::size_t>(c)] =
+          Eigen::Vector3f(2.0f, 0.001f * static_cast<float>(c - 1024), 0.001f * static_cast<float>(1024 - r));
+  auto f = sensor::frame_from_organized_points(2048, 2048, std::move(xyz));
+  auto d = detection::Detector::create();
+  if (!f || !d) std::_Exit(3);
+  long pages = 0;
+  if (FILE* statm = std::fopen("/proc/self/statm", "r")) {
+    if (std::fscanf(statm, "%ld", &pages) != 1) pages = 0;
+    std::fclose(statm);
+  }
+  if (pages <= 0) std::_Exit(4);
+  const rlim_t cap = static_cast<rlim_t>(pages) * static_cast<rlim_t>(sysconf(_SC_PAGESIZE)) + (4u << 20);
+  const rlimit lim{cap, cap};
+  if (setrlimit(RLIMIT_AS, &lim) != 0) std::_Exit(5);
+  auto r = d.value.detect(f.value);
+  std::_Exit(r.status == detection::Status::internal_error ? 0 : 6);
+}
+
+TEST(DetectorDeathTest, OutOfMemoryIsAStatusNotATermination) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  EXPECT_EXIT(detect_with_capped_memory(), ::testing::ExitedWithCode(0), "");
+}
+#endif
+
+TEST(DetectorStamps, ANewGenerationNeverMatchesAStaleStamp) {
+  std::vector<std::uint32_t> stamp = {7u, std::numeric_limits<std::uint32_t>::max(), 1u, 0u};
+  std::uint32_t generation = std::numeric_limits<std::uint32_t>::max() - 1;
+  EXPECT_EQ(detection::detail::next_generation(stamp, generation), std::numeric_limits<std::uint32_t>::max());
+  // The counter would wrap: every stamp is cleared first, so generation 1 is not the stale stamp 1.
+  EXPECT_EQ(detection::detail::next_generation(stamp, generation), 1u);
+  for (auto v : stamp) EXPECT_EQ(v, 0u);
+  EXPECT_EQ(detection::detail::next_generation(stamp, generation), 2u);
 }

@@ -105,7 +105,10 @@ struct Candidate {
   int contour_pixels = 0;            ///< Pixels of the contour.
   int rim_points = 0;                ///< Distinct 3-D rim points (closest return in each 3x3 window).
   int inliers = 0;                   ///< Rim points within d_thp of the plane.
-  double plane_rms_m = 0.0;          ///< RMS of the inliers [m].
+  double plane_rms_m = 0.0;          ///< RMS distance of the rim inliers from the RANSAC plane's TLS fit [m].
+  /// RMS of the refit to every return of the rim's 3x3 windows near the plane (refit_plane_to_windows),
+  /// 0 without it [m].
+  double support_rms_m = 0.0;
   Eigen::Vector2d raw_size_m = Eigen::Vector2d::Zero();   ///< Minimal box of the rim inliers: long, short [m].
   Eigen::Vector2d size_m = Eigen::Vector2d::Zero();       ///< Estimated opening: long, short [m].
   int edge_pairs = 0;                ///< Plate/through pixel pairs used by the edge refinement.
@@ -147,8 +150,9 @@ class Detector {
 
   /// Algorithm 1 on one frame. Errors: invalid_frame (zero size, arrays of the wrong size, a valid pixel
   /// with a non-finite or non-positive range or point, a non-rigid or non-finite pose, no valid return
-  /// at all), size_mismatch (an occlusion mask of another size than the frame).
-  [[nodiscard]] Result<DetectionResult> detect(const sensor::Frame& frame);
+  /// at all), size_mismatch (an occlusion mask of another size than the frame), internal_error (memory
+  /// ran out, or OpenCV raised an error: caught here, never thrown).
+  [[nodiscard]] Result<DetectionResult> detect(const sensor::Frame& frame) noexcept;
 
   [[nodiscard]] const DetectorConfig& config() const noexcept { return config_; }
 
@@ -159,6 +163,7 @@ class Detector {
 
  private:
   struct Scratch;
+  [[nodiscard]] Result<DetectionResult> detect_frame(const sensor::Frame& frame);
   DetectorConfig config_;
   std::unique_ptr<Scratch> scratch_;
 };

@@ -20,6 +20,7 @@ enum class Status {
   io_error,          ///< A file could not be read or written.
   not_found,         ///< A queried set or item does not exist.
   capacity_exceeded, ///< A bounded container is full (e.g. TrackerConfig::max_sets); the input was refused.
+  internal_error,    ///< Memory ran out or a library (OpenCV) failed inside a call; the input was not processed.
 };
 
 [[nodiscard]] std::string_view to_string(Status status) noexcept;

@@ -11,7 +11,10 @@
 #include <fstream>
 #include <iomanip>
 #include <limits>
+#include <locale>
 #include <sstream>
+#include <string_view>
+#include <system_error>
 
 namespace manhole::detection {
 namespace {
@@ -42,6 +45,37 @@ std::int64_t integer(const YAML::Node& node, const std::string& key, std::int64_
     throw Failure{Status::invalid_config, key + ": must be an integer in [" + std::to_string(lo) + ", " +
                                               std::to_string(hi) + "]" + where(node)};
   return static_cast<std::int64_t>(v);
+}
+
+/// Every std::uint64_t, exactly: decimal digits (an optional '+') or 0x hex are read as an integer, not
+/// through double, which holds every integer only up to 2^53 (2^53 + 1 read back as 2^53). Other YAML
+/// spellings of a number ("1e3", "42.0") are accepted where double holds them exactly: up to 2^53.
+std::uint64_t unsigned_integer(const YAML::Node& node, const std::string& key) {
+  const auto refuse = [&]() {
+    return Failure{Status::invalid_config, key + ": must be an integer in [0, " +
+                                               std::to_string(std::numeric_limits<std::uint64_t>::max()) +
+                                               "] (beyond 2^53 in decimal digits or 0x hex)" + where(node)};
+  };
+  if (!node.IsScalar()) throw Failure{Status::parse_error, key + ": not a finite number" + where(node)};
+  std::string_view text = node.Scalar();
+  if (text.size() > 1 && text.front() == '+') text.remove_prefix(1);
+  int base = 10;
+  if (text.size() > 2 && text[0] == '0' && (text[1] == 'x' || text[1] == 'X')) {
+    text.remove_prefix(2);
+    base = 16;
+  }
+  const bool digits = !text.empty() && text.find_first_not_of(base == 16 ? "0123456789abcdefABCDEF" : "0123456789") ==
+                                           std::string_view::npos;
+  if (digits) {
+    std::uint64_t v = 0;
+    const auto r = std::from_chars(text.data(), text.data() + text.size(), v, base);
+    if (r.ec != std::errc{} || r.ptr != text.data() + text.size()) throw refuse();  // beyond 2^64 - 1
+    return v;
+  }
+  if (base == 16) throw refuse();
+  const double v = number(node, key);
+  if (v != std::floor(v) || v < 0.0 || v > 0x1p53) throw refuse();
+  return static_cast<std::uint64_t>(v);
 }
 
 bool boolean(const YAML::Node& node, const std::string& key) {
@@ -86,7 +120,7 @@ void apply(const YAML::Node& root, DetectorConfig& c) {
     else if (key == "min_inlier_fraction") c.min_inlier_fraction = number(v, key);
     else if (key == "max_plane_rms_m") c.max_plane_rms_m = number(v, key);
     else if (key == "ransac_max_iterations") c.ransac_max_iterations = static_cast<int>(integer(v, key, 1, 100000));
-    else if (key == "seed") c.seed = static_cast<std::uint64_t>(integer(v, key, 0, std::int64_t{1} << 53));
+    else if (key == "seed") c.seed = unsigned_integer(v, key);
     else if (key == "sizes") {
       if (!v.IsSequence()) throw Failure{Status::parse_error, "sizes: must be a list of [width_m, height_m]" + where(v)};
       std::vector<ManholeSize> sizes;
@@ -177,6 +211,7 @@ Result<DetectorConfig> load_detector_config(const std::string& path, const Detec
 
 std::string to_yaml(const DetectorConfig& c) {
   std::ostringstream os;
+  os.imbue(std::locale::classic());  // integers (the uint64 seed) as plain digits whatever the global locale
   os << "image_min_range_m: " << shortest(c.image_min_range_m) << "\n"
      << "image_max_range_m: " << shortest(c.image_max_range_m) << "\n"
      << "canny_low: " << shortest(c.canny_low) << "\n"

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdint>
 #include <string>
 
 using namespace manhole::detection;
@@ -51,6 +52,37 @@ TEST(DetectorConfigYaml, RoundTripsEveryKey) {
   EXPECT_EQ(back.value.wrap, WrapMode::no_wrap);
   ASSERT_EQ(back.value.sizes.size(), 2u);
   EXPECT_DOUBLE_EQ(back.value.sizes[1].height_m, 1.0);
+}
+
+TEST(DetectorConfigYaml, EveryUint64SeedRoundTripsExactly) {
+  // Beyond 2^53 a double cannot hold every integer: the seed is read as an integer, not through double.
+  for (const std::uint64_t seed : {std::uint64_t{0}, (std::uint64_t{1} << 53) + 1, std::uint64_t{18446744073709551615u},
+                                   std::uint64_t{18446744073709551614u}}) {
+    DetectorConfig c;
+    c.seed = seed;
+    const auto text = to_yaml(c);
+    EXPECT_NE(text.find("seed: " + std::to_string(seed) + "\n"), std::string::npos) << text;
+    auto back = parse_detector_config(text);
+    ASSERT_TRUE(back) << seed << ": " << back.message;
+    EXPECT_EQ(back.value.seed, seed);
+  }
+  auto hex = parse_detector_config("seed: 0xffffffffffffffff\n");
+  ASSERT_TRUE(hex) << hex.message;
+  EXPECT_EQ(hex.value.seed, std::uint64_t{18446744073709551615u});
+  auto plus = parse_detector_config("seed: +9007199254740993\n");
+  ASSERT_TRUE(plus) << plus.message;
+  EXPECT_EQ(plus.value.seed, (std::uint64_t{1} << 53) + 1);
+  // 2^64 and beyond, negative, fractional and inexact (1e19 is not written digit for digit) seeds are refused.
+  for (const char* bad : {"seed: 18446744073709551616\n", "seed: -1\n", "seed: 2.5\n", "seed: 1e19\n",
+                          "seed: 0x1ffffffffffffffff\n", "seed: abc\n", "seed: [1]\n"}) {
+    auto r = parse_detector_config(bad);
+    EXPECT_FALSE(r) << bad;
+    EXPECT_NE(r.message.find("seed"), std::string::npos) << bad << " -> " << r.message;
+  }
+  // Small integers in other YAML spellings still read as before.
+  auto e = parse_detector_config("seed: 1e3\n");
+  ASSERT_TRUE(e) << e.message;
+  EXPECT_EQ(e.value.seed, 1000u);
 }
 
 TEST(DetectorConfigYaml, SizesAsMaps) {

@@ -13,10 +13,55 @@
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstdint>
 #include <fstream>
 #include <iostream>
+#include <string_view>
+#include <system_error>
 
 namespace {
+
+/// A whole token as a finite double (a leading '+' allowed): "0x", "3m", "1e400", "nan" are refused, not
+/// read in part (std::stod read "0x" as 0) or thrown past main (std::stod's exceptions aborted).
+/// The error is CLI11's, so it is reported like every other bad option: one line, exit 1.
+double finite_number(const std::string& option, const std::string& token) {
+  std::string_view t = token;
+  if (t.size() > 1 && t.front() == '+' && t[1] != '-') t.remove_prefix(1);
+  double v = 0.0;
+  const auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
+  if (t.empty() || ec != std::errc{} || end != t.data() + t.size() || !std::isfinite(v)) {
+    throw CLI::ValidationError(option, "'" + token + "' is not a finite number");
+  }
+  return v;
+}
+
+/// MIN MAX STEP of a grid option, each a finite number.
+void number_triple(const std::string& option, const CLI::results_t& r, double& min, double& max, double& step) {
+  if (r.size() != 3) throw CLI::ValidationError(option, "needs three numbers: MIN MAX STEP");
+  min = finite_number(option, r[0]);
+  max = finite_number(option, r[1]);
+  step = finite_number(option, r[2]);
+}
+
+/// Seeds are std::uint64_t: decimal digits only, every value up to 2^64 - 1. CLI11 alone wrapped "-1" to
+/// 2^64 - 1; this refuses it (and "abc", "1.5", 2^64) naming the option.
+CLI::Validator seed_digits() {
+  return CLI::Validator(
+      [](std::string& s) -> std::string {
+        std::string_view t = s;
+        if (t.size() > 1 && t.front() == '+') t.remove_prefix(1);
+        std::uint64_t v = 0;
+        const bool digits = !t.empty() && t.find_first_not_of("0123456789") == std::string_view::npos;
+        const auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
+        if (!digits || ec != std::errc{} || end != t.data() + t.size()) {
+          return "'" + s + "' is not an integer in [0, 18446744073709551615]";
+        }
+        return {};
+      },
+      "UINT64");
+}
 
 int fit_main(const std::string& in_path, const std::string& json_path, const manhole::apps::FitOptions& options) {
   auto pts = manhole::apps::read_point_text_file(in_path);
@@ -60,7 +105,7 @@ int main(int argc, char** argv) {
   fit->add_option("--method", method, "First plane: 'ransac' (seeded, robust) or 'tls' (the paper's total least squares)")
       ->check(CLI::IsMember({"ransac", "tls"}))
       ->capture_default_str();
-  fit->add_option("--seed", fit_options.seed, "RANSAC seed")->capture_default_str();
+  fit->add_option("--seed", fit_options.seed, "RANSAC seed")->check(seed_digits())->capture_default_str();
 
   manhole::apps::SimulateOptions sim_options;
   auto* simulate = app.add_subcommand(
@@ -75,7 +120,7 @@ int main(int argc, char** argv) {
                        "Ouster sensor metadata JSON (default: the built-in nominal OS0-64, 64 beams over +-45 deg)");
   simulate->add_option("--columns", sim_options.columns, "Columns per frame: 512, 1024 or 2048 (default: the sensor's)")
       ->check(CLI::IsMember({512, 1024, 2048}));
-  simulate->add_option("--seed", sim_options.seed, "Seed of the range noise and dropouts")->capture_default_str();
+  simulate->add_option("--seed", sim_options.seed, "Seed of the range noise and dropouts")->check(seed_digits())->capture_default_str();
   simulate->add_option("--noise-sigma-m", sim_options.noise_sigma_m, "Range noise sigma [m]")->capture_default_str();
   simulate->add_option("--dropout", sim_options.dropout_probability, "Probability of a random dropout per pixel")
       ->capture_default_str();
@@ -129,7 +174,7 @@ int main(int argc, char** argv) {
   ablation->add_option("--columns", ab.columns, "512, 1024 or 2048")->check(CLI::IsMember({512, 1024, 2048}))->capture_default_str();
   ablation->add_option("--config", ab.detector_config_path, "Detector YAML (default: built-in)");
   ablation->add_option("--frames", ab.frames, "Seeded noisy frames per cell or pose")->capture_default_str();
-  ablation->add_option("--seed", ab.seed, "Base seed")->capture_default_str();
+  ablation->add_option("--seed", ab.seed, "Base seed")->check(seed_digits())->capture_default_str();
   ablation->add_option("--noise-sigma-m", ab.noise_sigma_m, "Range noise sigma [m]")->capture_default_str();
   ablation->add_option("--jobs", ab.jobs, "Worker threads (0 = every core); the results do not depend on it")->capture_default_str();
   ablation->add_option("--out", ab_out, "Output directory")->capture_default_str();
@@ -138,17 +183,14 @@ int main(int argc, char** argv) {
   ablation->add_flag("--level", level, "viewing-angle: keep the sensor level (as on the robot) instead of aiming it at the manhole");
   ablation->add_flag("--wide", wide, "viewing-angle: azimuth and elevation over the full -90..90 deg");
   ablation->add_option("--azimuth", [&](const CLI::results_t& r) {
-        if (r.size() != 3) return false;
-        va.azimuth_min_deg = std::stod(r[0]); va.azimuth_max_deg = std::stod(r[1]); va.azimuth_step_deg = std::stod(r[2]);
+        number_triple("--azimuth", r, va.azimuth_min_deg, va.azimuth_max_deg, va.azimuth_step_deg);
         return true; }, "viewing-angle: MIN MAX STEP [deg] (default -70 0 10)")->expected(3);
   ablation->add_option("--elevation", [&](const CLI::results_t& r) {
-        if (r.size() != 3) return false;
-        va.elevation_min_deg = std::stod(r[0]); va.elevation_max_deg = std::stod(r[1]); va.elevation_step_deg = std::stod(r[2]);
+        number_triple("--elevation", r, va.elevation_min_deg, va.elevation_max_deg, va.elevation_step_deg);
         return true; }, "viewing-angle: MIN MAX STEP [deg] (default 0 40 10)")->expected(3);
   ablation->add_option("--distance", [&](const CLI::results_t& r) {
-        if (r.size() != 3) return false;
-        va.distance_min_m = oc.distance_min_m = std::stod(r[0]); va.distance_max_m = oc.distance_max_m = std::stod(r[1]);
-        va.distance_step_m = oc.distance_step_m = std::stod(r[2]);
+        number_triple("--distance", r, va.distance_min_m, va.distance_max_m, va.distance_step_m);
+        oc.distance_min_m = va.distance_min_m; oc.distance_max_m = va.distance_max_m; oc.distance_step_m = va.distance_step_m;
         return true; }, "MIN MAX STEP [m] (viewing-angle default 0.5 5 0.5; occlusion 0.5 3 0.5)")->expected(3);
   ablation->add_option("--yaw-step-deg", oc.yaw_step_deg, "occlusion: yaw step [deg]")->capture_default_str();
   ablation->add_option("--lateral-max-m", oc.lateral_max_m, "occlusion: largest sideways offset [m]")->capture_default_str();
@@ -165,7 +207,7 @@ int main(int argc, char** argv) {
                  "vehicle) until the planner declares it explored");
   explore->add_option("--scenario", ex.scenario, "builtin:straight|right-angle|single-manhole|realistic|manhole-free, or a scenario YAML file")
       ->capture_default_str();
-  explore->add_option("--seed", ex.seed, "Seed of the planner, the range noise and the drift")->capture_default_str();
+  explore->add_option("--seed", ex.seed, "Seed of the planner, the range noise and the drift")->check(seed_digits())->capture_default_str();
   explore->add_option("--sensor", ex.sensor_path,
                       "Ouster metadata JSON (default: ../shared/sensors/os0-64-rmf-owl.json if present, else the nominal OS0-64)");
   explore->add_option("--drift", ex.drift, "SLAM drift as a fraction of the distance flown (0.01 = 1 %; default off)")
@@ -183,7 +225,7 @@ int main(int argc, char** argv) {
   auto* mission = app.add_subcommand(
       "mission", "The whole mission in closed loop: explore each compartment, align, re-detect and traverse the manholes, land");
   mission->add_option("--scenario", mo.scenario, "builtin:straight|right-angle|... or a scenario YAML file")->capture_default_str();
-  mission->add_option("--seed", mo.seed, "Seed of the planners, the range noise and the drift")->capture_default_str();
+  mission->add_option("--seed", mo.seed, "Seed of the planners, the range noise and the drift")->check(seed_digits())->capture_default_str();
   mission->add_option("--sensor", mo.sensor_path, "Ouster metadata JSON (default: the real calibration if present)");
   mission->add_option("--drift", mo.drift, "SLAM drift as a fraction of the distance flown")->capture_default_str();
   mission->add_option("--max-sim-time-s", mo.max_sim_time_s, "Simulated time limit [s]")->capture_default_str();
@@ -198,7 +240,16 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
+    // Bad input on the command line is one line naming the subcommand and the option, exit 1 (CLI11's own
+    // report adds "Run with --help" on a second line and exits with its internal codes, 1xx).
+    std::string where = "manhole";
+    for (const auto* sub : app.get_subcommands([](const CLI::App* a) { return a->parsed(); })) where += " " + sub->get_name();
+    std::cerr << where << ": " << e.what() << "\n";
+    return 1;
+  } catch (const std::exception& e) {
+    std::cerr << "manhole: " << e.what() << "\n";
+    return 1;
   }
   if (fit->parsed()) {
     fit_options.robust = method == "ransac";

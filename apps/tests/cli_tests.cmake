@@ -199,6 +199,33 @@ add_test(NAME cli_ablation_error_message
   COMMAND ${CMAKE_COMMAND} -E env sh -c "$<TARGET_FILE:manhole> ablation --study viewing-angle --quick --manhole m7 --out ${CMAKE_CURRENT_BINARY_DIR}/cli_ablation/bad 2>&1 || true")
 set_tests_properties(cli_ablation_error_message PROPERTIES PASS_REGULAR_EXPRESSION "no manhole 'm7'")
 
+# ---- Bad numbers on the command line, of every subcommand: one line on stderr naming the option and the
+# token, exit 1 (no abort from an uncaught std::stod exception, no partial parse of "0x" as 0, no negative
+# seed wrapped to 2^64 - 1).
+set(_bad_out ${CMAKE_CURRENT_BINARY_DIR}/cli_bad_numbers)
+foreach(case IN ITEMS
+    "ablation_azimuth_word|ablation --study viewing-angle --azimuth a 0 10 --out ${_bad_out}|--azimuth: 'a' is not a finite number"
+    "ablation_azimuth_overflow|ablation --study viewing-angle --azimuth -70 1e400 10 --out ${_bad_out}|--azimuth: '1e400' is not a finite number"
+    "ablation_azimuth_nan|ablation --study viewing-angle --azimuth -70 0 nan --out ${_bad_out}|--azimuth: 'nan' is not a finite number"
+    "ablation_elevation_partial|ablation --study viewing-angle --elevation 0x 40 10 --out ${_bad_out}|--elevation: '0x' is not a finite number"
+    "ablation_distance_trailing|ablation --study occlusion --distance 0.5 3m 0.5 --out ${_bad_out}|--distance: '3m' is not a finite number"
+    "ablation_frames_fraction|ablation --study viewing-angle --frames 2.5 --out ${_bad_out}|--frames"
+    "ablation_seed_negative|ablation --study viewing-angle --seed -1 --out ${_bad_out}|--seed: '-1' is not an integer in [0, 18446744073709551615]"
+    "fit_seed_word|fit --in points.xyz --json f.json --seed abc|--seed: 'abc' is not an integer in [0, 18446744073709551615]"
+    "fit_distance_trailing|fit --in points.xyz --json f.json --plane-distance-m 0.1x|--plane-distance-m"
+    "simulate_noise_word|simulate --scenario builtin:straight --out ${_bad_out}/x.pcd --noise-sigma-m abc|--noise-sigma-m"
+    "simulate_seed_overflow|simulate --scenario builtin:straight --out ${_bad_out}/x.pcd --seed 18446744073709551616|--seed: '18446744073709551616'"
+    "explore_seed_negative|explore --report ${_bad_out}/r.json --seed -1|--seed: '-1'"
+    "mission_time_word|mission --report ${_bad_out}/r.json --max-sim-time-s abc|--max-sim-time-s")
+  string(REPLACE "|" ";" parts "${case}")
+  list(GET parts 0 name)
+  list(GET parts 1 args)
+  list(GET parts 2 expect)
+  add_test(NAME cli_bad_number_${name}
+    COMMAND ${CMAKE_COMMAND} -DMANHOLE=$<TARGET_FILE:manhole> "-DARGS=${args}" "-DEXPECT_ERROR=${expect}"
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/check_cli_error.cmake)
+endforeach()
+
 # ---- manhole explore: the closed loop as a person runs it. One run to completion with every output
 # (report fields, trajectory header, .bt, PLY, PNG), then bad inputs: one line on stderr, no report.
 set(_ex_out ${CMAKE_CURRENT_BINARY_DIR}/cli_explore)

@@ -246,8 +246,19 @@ std::string fmt(double v, int prec = 0) {
   return os.str();
 }
 
+/// cv::imwrite, checked: false when the file cannot be written (its `false` and its exceptions alike), so
+/// a picture that is not on disk is an error and is not listed among the files written.
+bool write_png(const std::string& path, const cv::Mat& img) {
+  try {
+    return cv::imwrite(path, img);
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
 /// The paper's Fig. 4a: detection % over azimuth x elevation, one panel per distance band, colour bar.
-void draw_heatmap(const std::vector<ViewingCell>& cells, const std::vector<double>& az, const std::vector<double>& el,
+/// False when the PNG cannot be written.
+bool draw_heatmap(const std::vector<ViewingCell>& cells, const std::vector<double>& az, const std::vector<double>& el,
                   const std::vector<double>& dist, const std::string& path, const std::string& title) {
   const int bands = static_cast<int>(std::min<std::size_t>(3, dist.size()));
   const std::size_t per = (dist.size() + static_cast<std::size_t>(bands) - 1) / static_cast<std::size_t>(std::max(bands, 1));
@@ -305,7 +316,7 @@ void draw_heatmap(const std::vector<ViewingCell>& cells, const std::vector<doubl
   cv::rectangle(img, cv::Rect(bx, by, 17, bh), cv::Scalar(60, 60, 60), 1);
   for (int p : {0, 50, 100}) text(img, std::to_string(p) + "%", cv::Point(bx + 20, by + bh - bh * p / 100 + 5), 0.38);
   text(img, "detected", cv::Point(bx - 4, by - 12), 0.4);
-  cv::imwrite(path, img);
+  return write_png(path, img);
 }
 
 bool write_text(const std::string& path, const std::string& s) {
@@ -393,9 +404,11 @@ AblationOutcome run_viewing_angle_study(const AblationSetup& s, const ViewingAng
   const std::string csv_path = out_dir + "/viewing_angle.csv", png_path = out_dir + "/viewing_angle_heatmap.png",
                     json_path = out_dir + "/summary.json";
   if (!write_text(csv_path, csv.str())) return failure(2, "cannot write " + csv_path);
-  draw_heatmap(cells, az, el, dist, png_path,
-               "Detection rate, " + L.manhole.id + " (" + fmt(L.manhole.width_m, 1) + " x " + fmt(L.manhole.height_m, 1) +
-                   " m), " + std::to_string(s.frames) + " frames per cell, sigma " + fmt(100 * s.noise_sigma_m, 1) + " cm");
+  if (!draw_heatmap(cells, az, el, dist, png_path,
+                    "Detection rate, " + L.manhole.id + " (" + fmt(L.manhole.width_m, 1) + " x " + fmt(L.manhole.height_m, 1) +
+                        " m), " + std::to_string(s.frames) + " frames per cell, sigma " + fmt(100 * s.noise_sigma_m, 1) + " cm")) {
+    return failure(2, "cannot write " + png_path);
+  }
 
   // Summary: the rate inside +-30 deg and <= 3 m; per distance the largest off-axis angle up to which every
   // cell keeps >= 90 %; error statistics over detected frames.
@@ -628,7 +641,7 @@ AblationOutcome run_occlusion_study(const AblationSetup& s, const OcclusionOptio
   }
   for (double d : dist) text(img, fmt(d, 1) + " m", cv::Point(6, px(0, d).y + 4), 0.38);
   text(img, "green arrow: detected (>= 50 % of frames); red tick: not", cv::Point(10, H - 16), 0.42);
-  cv::imwrite(png_path, img);
+  if (!write_png(png_path, img)) return failure(2, "cannot write " + png_path);
   AblationOutcome out;
   out.files = {csv_path, png_path, json_path};
 
@@ -646,13 +659,12 @@ AblationOutcome run_occlusion_study(const AblationSetup& s, const OcclusionOptio
       sensor::Frame f;
       run_frame(L, s, det.value, pose_of(p), frame_seed(s.seed, n + static_cast<std::size_t>(y), 0), 0, &r, &f);
       if (f.size() == 0) continue;
-      auto png = detection::encode_overlay_png(f, r, L.detector);
-      if (!png) continue;
       const std::string path = out_dir + "/occlusion_range_yaw" + std::to_string(static_cast<int>(y)) + ".png";
-      if (write_text(path, png.value)) {
-        out.files.push_back(path);
-        j["range_images"].push_back({{"file", path}, {"distance_m", best_distance}, {"yaw_deg", y}, {"detections", r.detections.size()}});
-      }
+      auto png = detection::encode_overlay_png(f, r, L.detector);
+      if (!png) return failure(2, path + ": " + png.message);
+      if (!write_text(path, png.value)) return failure(2, "cannot write " + path);
+      out.files.push_back(path);
+      j["range_images"].push_back({{"file", path}, {"distance_m", best_distance}, {"yaw_deg", y}, {"detections", r.detections.size()}});
     }
   }
   if (!write_text(json_path, j.dump(2) + "\n")) return failure(2, "cannot write " + json_path);

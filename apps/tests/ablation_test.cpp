@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -126,4 +127,56 @@ TEST(OcclusionStudy, CageCostsYawSectorsAndOutputsAreWritten) {
   const auto summary = slurp(dir + "/summary.json");
   EXPECT_NE(summary.find("recommended_alignment_distance_m"), std::string::npos);
   EXPECT_NE(summary.find("yaw_sectors_lost"), std::string::npos);
+}
+
+// A picture that cannot be written is an error (exit 2, naming the file), not a file listed as written.
+// The path is taken by a directory, so the CSV beside it is written and only cv::imwrite fails.
+TEST(ViewingAngleStudy, UnwritableHeatmapIsAnError) {
+  ViewingAngleOptions o;
+  o.azimuth_min_deg = o.azimuth_max_deg = 0;
+  o.elevation_min_deg = o.elevation_max_deg = 0;
+  o.distance_min_m = o.distance_max_m = 1.5;
+  const auto dir = out_dir("unwritable_heatmap");
+  const std::string png = dir + "/viewing_angle_heatmap.png";
+  std::filesystem::create_directories(png);
+  AblationSetup s = setup(1);
+  s.frames = 1;
+  const auto r = run_viewing_angle_study(s, o, dir);
+  EXPECT_FALSE(r.ok);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.message.find(png), std::string::npos) << r.message;
+  EXPECT_EQ(std::find(r.files.begin(), r.files.end(), png), r.files.end());
+}
+
+TEST(OcclusionStudy, UnwritableTopDownPictureIsAnError) {
+  OcclusionOptions o;
+  o.distance_min_m = o.distance_max_m = 1.5;
+  o.lateral_max_m = 0.0;
+  o.yaw_step_deg = 180.0;
+  const auto dir = out_dir("unwritable_topdown");
+  const std::string png = dir + "/occlusion_topdown.png";
+  std::filesystem::create_directories(png);
+  AblationSetup s = setup(1);
+  s.frames = 1;
+  const auto r = run_occlusion_study(s, o, dir);
+  EXPECT_FALSE(r.ok);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.message.find(png), std::string::npos) << r.message;
+  EXPECT_EQ(std::find(r.files.begin(), r.files.end(), png), r.files.end());
+}
+
+TEST(OcclusionStudy, UnwritableRangeImageIsAnError) {
+  OcclusionOptions o;
+  o.distance_min_m = o.distance_max_m = 1.5;
+  o.lateral_max_m = 0.0;
+  o.yaw_step_deg = 180.0;
+  const auto dir = out_dir("unwritable_range");
+  const std::string png = dir + "/occlusion_range_yaw0.png";
+  std::filesystem::create_directories(png);
+  AblationSetup s = setup(1);
+  s.frames = 1;
+  const auto r = run_occlusion_study(s, o, dir);
+  EXPECT_FALSE(r.ok);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.message.find(png), std::string::npos) << r.message;
 }

@@ -33,6 +33,29 @@ std::array<std::uint8_t, 3> reason_colour(Reason reason) noexcept {
   return {255, 255, 255};
 }
 
+namespace {
+
+/// PNG bytes of the picture, or io_error: both imencode's `false` (ignored before without a legend) and
+/// its exceptions (OpenCV 4.6 asserts instead, e.g. for a picture wider than libpng's 1 000 000 pixels)
+/// are a failure naming the picture's size, never an empty PNG reported as success.
+Result<std::string> encode_png(const cv::Mat& picture) {
+  using R = Result<std::string>;
+  const std::string what = "overlay: the PNG encoder failed for a " + std::to_string(picture.cols) + " x " +
+                           std::to_string(picture.rows) + " picture";
+  std::vector<std::uint8_t> png;
+  try {
+    if (!cv::imencode(".png", picture, png) || png.empty()) return R::failure(Status::io_error, what);
+  } catch (const std::exception& e) {
+    std::string detail = e.what();
+    std::replace(detail.begin(), detail.end(), '\n', ' ');  // OpenCV's messages end in a newline: one line
+    while (!detail.empty() && detail.back() == ' ') detail.pop_back();
+    return R::failure(Status::io_error, what + ": " + detail);
+  }
+  return R::success(std::string(png.begin(), png.end()));
+}
+
+}  // namespace
+
 Result<std::string> encode_overlay_png(const sensor::Frame& f, const DetectionResult& result,
                                        const DetectorConfig& config, const OverlayOptions& o) {
   using R = Result<std::string>;
@@ -89,11 +112,7 @@ Result<std::string> encode_overlay_png(const sensor::Frame& f, const DetectionRe
         }
       }
     }
-    if (!o.legend) {
-      std::vector<std::uint8_t> png;
-      cv::imencode(".png", big, png);
-      return R::success(std::string(png.begin(), png.end()));
-    }
+    if (!o.legend) return encode_png(big);
     // The legend wraps onto as many 22-pixel lines as the image width needs (at least 480 px wide).
     const std::array<Reason, 9> reasons{Reason::accepted,        Reason::duplicate,       Reason::size_mismatch,
                                         Reason::not_open_behind, Reason::not_planar,      Reason::extent_mismatch,
@@ -122,9 +141,7 @@ Result<std::string> encode_overlay_png(const sensor::Frame& f, const DetectionRe
       cv::putText(canvas, std::string(to_string(reasons[k])), cv::Point(at[k].x + 14, y + 16), cv::FONT_HERSHEY_PLAIN, 0.9,
                   cv::Scalar(230, 230, 230), 1);
     }
-    std::vector<std::uint8_t> png;
-    if (!cv::imencode(".png", canvas, png)) return R::failure(Status::io_error, "overlay: PNG encoding failed");
-    return R::success(std::string(png.begin(), png.end()));
+    return encode_png(canvas);
   } catch (const std::exception& e) {
     return R::failure(Status::io_error, std::string("overlay: ") + e.what());
   }

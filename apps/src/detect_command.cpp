@@ -158,6 +158,7 @@ json config_to_json(const detection::DetectorConfig& c) {
   j["size_tolerance_m"] = num(c.size_tolerance_m);
   j["max_thickness_m"] = num(c.max_thickness_m);
   j["refine_edges"] = c.refine_edges;
+  j["max_plate_around_angle_deg"] = num(c.max_plate_around_angle_deg);
   j["require_open_behind"] = c.require_open_behind;
   j["min_depth_behind_m"] = num(c.min_depth_behind_m);
   j["min_open_fraction"] = num(c.min_open_fraction);

@@ -88,6 +88,7 @@ std::string_view to_string(Reason reason) noexcept {
     case Reason::degenerate: return "degenerate";
     case Reason::too_thick: return "too_thick";
     case Reason::size_mismatch: return "size_mismatch";
+    case Reason::not_on_plate: return "not_on_plate";
     case Reason::not_open_behind: return "not_open_behind";
     case Reason::duplicate: return "duplicate";
   }
@@ -143,6 +144,8 @@ std::string DetectorConfig::validate() const {
   if (!(finite(max_thickness_m) && max_thickness_m > 0.0)) return bad("max_thickness_m", max_thickness_m, "must be > 0");
   if (!(finite(min_depth_behind_m) && min_depth_behind_m > 0.0))
     return bad("min_depth_behind_m", min_depth_behind_m, "must be > 0");
+  if (!(finite(max_plate_around_angle_deg) && max_plate_around_angle_deg >= 0.0 && max_plate_around_angle_deg < 90.0))
+    return bad("max_plate_around_angle_deg", max_plate_around_angle_deg, "must be in [0, 90)");
   if (!(finite(min_open_fraction) && min_open_fraction >= 0.0 && min_open_fraction <= 1.0))
     return bad("min_open_fraction", min_open_fraction, "must be in [0, 1]");
   if (min_open_pixels < 0) return bad("min_open_pixels", min_open_pixels, "must be >= 0");
@@ -150,6 +153,17 @@ std::string DetectorConfig::validate() const {
     return bad("duplicate_radius_m", duplicate_radius_m, "must be >= 0");
   return {};
 }
+
+// A size-mismatched rim kept for the merge of openings split by something behind them.
+struct Fragment {
+  int candidate = 0;                 // index into the result's candidates
+  geometry::Plane plane;
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();  // of its inliers
+  int x0 = 0, x1 = 0, y0 = 0, y1 = 0;
+  int contour_pixels = 0;
+  std::size_t inliers_begin = 0, support_begin = 0, end = 0;  // ranges in fragment_points / _pixels
+  bool used = false;
+};
 
 // ---- buffers reused across frames ----
 struct Detector::Scratch {
@@ -172,6 +186,10 @@ struct Detector::Scratch {
   std::vector<std::uint32_t> support_pixel;
   std::vector<std::uint32_t> inlier_pixel;
   std::vector<Eigen::Vector2d> edge_uv;
+  geometry::Points3 ring;             // returns just outside the opening (the plate around it)
+  std::vector<Fragment> fragments;
+  geometry::Points3 fragment_points;  // each fragment's inliers, then its support set
+  std::vector<std::uint32_t> fragment_pixels;
 };
 
 Detector::Detector() = default;
@@ -400,6 +418,255 @@ Result<DetectionResult> Detector::detect_frame(const sensor::Frame& f) {
   };
   std::vector<Accepted> accepted;
 
+  auto finish_into = [&](Candidate& cand, Reason reason, std::string detail) {
+    cand.reason = reason;
+    cand.detail = std::move(detail);
+    out.candidates.push_back(std::move(cand));
+  };
+  s.fragments.clear();
+  s.fragment_points.clear();
+  s.fragment_pixels.clear();
+
+  // Steps 5-7 for a rim whose plane `pl` is known, with its points in s.inliers / s.inlier_pixel and
+  // s.support / s.support_pixel; x0..y1 are its pixel bounds (columns unwrapped). Records the
+  // candidate's outcome. `fragment`: a size mismatch is kept for the merge of split openings.
+  auto evaluate = [&](Candidate& cand, std::size_t ci, geometry::Plane pl, int x0, int x1, int y0, int y1, double inlier_fraction,
+                      bool fragment) {
+      // ---- step 5: planar minimal box of the inliers in the RANSAC plane ----
+      auto box = geometry::planar_min_box_in_plane(s.inliers, pl);
+      if (!box) {
+        finish_into(cand, Reason::degenerate, "box: " + box.message);
+        return;
+      }
+      const auto& b = box.value.box;
+      cand.raw_size_m = Eigen::Vector2d(b.extents_m[1], b.extents_m[2]);
+      if (b.extents_m[0] > c.max_thickness_m) {
+        finish_into(cand, Reason::too_thick, fmt("rim thickness %.3f m > max_thickness_m %.3f m", b.extents_m[0], c.max_thickness_m));
+        return;
+      }
+      const Eigen::Vector3d u = b.axis(1);
+      const Eigen::Vector3d v = b.axis(2);
+      const Eigen::Vector3d nrm = pl.normal;  // faces the sensor (viewpoint = origin)
+      double a_lo = -0.5 * b.extents_m[1], a_hi = 0.5 * b.extents_m[1];
+      double b_lo = -0.5 * b.extents_m[2], b_hi = 0.5 * b.extents_m[2];
+
+      // Edge refinement: each plate return next to a return through the opening (or no return) brackets
+      // the true edge; the midpoint of the two, in the plane, is its estimate. Each side of the box is the
+      // median of the midpoints closest to it.
+      if (c.refine_edges) {
+        s.edge_uv.clear();
+        static constexpr std::array<std::array<int, 2>, 4> nb{{{-1, 0}, {1, 0}, {0, -1}, {0, 1}}};
+        // The plate returns of the rim's 3x3 windows, not only the closest one of each: seen from above or
+        // below, the closest return of a window is often a row away from the opening.
+        const bool use_support = c.refit_plane_to_windows && !s.support_pixel.empty();
+        const auto& plate_pixels = use_support ? s.support_pixel : s.inlier_pixel;
+        const auto& plate_points = use_support ? s.support : s.inliers;
+        for (std::size_t k = 0; k < plate_pixels.size(); ++k) {
+          const std::uint32_t pi = plate_pixels[k];
+          const int py = static_cast<int>(pi / static_cast<std::uint32_t>(W));
+          const int px = static_cast<int>(pi % static_cast<std::uint32_t>(W));
+          const Eigen::Vector3d pp = plate_points[k] - pl.signed_distance(plate_points[k]) * nrm;
+          for (const auto& o : nb) {
+            const int qy = py + o[0];
+            if (qy < 0 || qy >= H) continue;
+            const int qx_raw = px + o[1];
+            if (!wraps && (qx_raw < 0 || qx_raw >= W)) continue;
+            const std::uint32_t qi = pixel(qy, qx_raw);
+            if (have_mask && mask[qi]) continue;
+            const bool through = !s.usable[qi] || pl.signed_distance(f.xyz[qi].cast<double>()) < -c.plane_distance_m;
+            if (!through) continue;
+            Eigen::Vector3d qq;
+            if (!plane_hit(qi, pl, qq)) continue;
+            if ((qq - pp).norm() > 0.3) continue;  // grazing ray: no bracket
+            const Eigen::Vector3d e = 0.5 * (pp + qq) - b.center;
+            s.edge_uv.emplace_back(e.dot(u), e.dot(v));
+          }
+        }
+        cand.edge_pairs = static_cast<int>(s.edge_uv.size());
+        std::vector<double> sides[4];  // a-, a+, b-, b+
+        for (const auto& e : s.edge_uv) {
+          const double da = 0.5 * b.extents_m[1] - std::abs(e.x());
+          const double db = 0.5 * b.extents_m[2] - std::abs(e.y());
+          if (da < db) sides[e.x() < 0 ? 0 : 1].push_back(e.x());
+          else sides[e.y() < 0 ? 2 : 3].push_back(e.y());
+        }
+        // Each side on its own: a side without two brackets keeps the rim box's edge.
+        if (sides[0].size() >= 2) a_lo = median_of(sides[0]);
+        if (sides[1].size() >= 2) a_hi = median_of(sides[1]);
+        if (sides[2].size() >= 2) b_lo = median_of(sides[2]);
+        if (sides[3].size() >= 2) b_hi = median_of(sides[3]);
+      }
+      const double len_a = a_hi - a_lo;
+      const double len_b = b_hi - b_lo;
+      Eigen::Vector3d center = b.center + 0.5 * (a_lo + a_hi) * u + 0.5 * (b_lo + b_hi) * v;
+      center -= pl.signed_distance(center) * nrm;  // on the plate surface, not mid-way through the rim's noise
+      const double long_m = std::max(len_a, len_b);
+      const double short_m = std::min(len_a, len_b);
+      cand.size_m = Eigen::Vector2d(long_m, short_m);
+      cand.center_sensor_m = center;
+
+      double best_dev = std::numeric_limits<double>::infinity();
+      for (const auto& sz : c.sizes) {
+        const double L = std::max(sz.width_m, sz.height_m);
+        const double S = std::min(sz.width_m, sz.height_m);
+        best_dev = std::min(best_dev, std::max(std::abs(long_m - L), std::abs(short_m - S)));
+      }
+      if (!(best_dev <= c.size_tolerance_m)) {
+        if (fragment && !s.inliers.empty()) {  // a part of an opening split by something behind it?
+          Fragment fr;
+          fr.candidate = static_cast<int>(out.candidates.size());
+          fr.plane = pl;
+          fr.x0 = x0;
+          fr.x1 = x1;
+          fr.y0 = y0;
+          fr.y1 = y1;
+          fr.contour_pixels = cand.contour_pixels;
+          fr.inliers_begin = s.fragment_points.size();
+          s.fragment_points.insert(s.fragment_points.end(), s.inliers.begin(), s.inliers.end());
+          s.fragment_pixels.insert(s.fragment_pixels.end(), s.inlier_pixel.begin(), s.inlier_pixel.end());
+          fr.support_begin = s.fragment_points.size();
+          s.fragment_points.insert(s.fragment_points.end(), s.support.begin(), s.support.end());
+          s.fragment_pixels.insert(s.fragment_pixels.end(), s.support_pixel.begin(), s.support_pixel.end());
+          fr.end = s.fragment_points.size();
+          fr.centroid = Eigen::Vector3d::Zero();
+          for (const auto& q : s.inliers) fr.centroid += q;
+          fr.centroid /= static_cast<double>(s.inliers.size());
+          s.fragments.push_back(fr);
+        }
+        finish_into(cand, Reason::size_mismatch, fmt("opening %.3f x %.3f m (rim box %.3f x %.3f m) matches no configured size",
+                                          long_m, short_m, cand.raw_size_m.x(), cand.raw_size_m.y()));
+        return;
+      }
+
+      // ---- step 5b: the plate around the opening lies on the rim plane. A contour split by an object
+      // behind the opening mixes rim returns on the plate with returns on the object: its plane is
+      // tilted, and the plate around it is not on that plane ----
+      if (c.max_plate_around_angle_deg > 0.0) {
+        const double ring_in = 0.03, ring_out = 0.12;
+        const double ha = 0.5 * len_a, hb = 0.5 * len_b;
+        const int pad_cols = std::max(3, (x1 - x0) / 3), pad_rows = std::max(3, (y1 - y0) / 3);
+        s.ring.clear();
+        for (int y = std::max(0, y0 - pad_rows); y <= std::min(H - 1, y1 + pad_rows); ++y) {
+          for (int x = x0 - pad_cols; x <= x1 + pad_cols; ++x) {
+            if (!wraps && (x < 0 || x >= W)) continue;
+            const std::uint32_t i = pixel(y, x);
+            if (!s.usable[i]) continue;
+            Eigen::Vector3d hit;
+            if (!plane_hit(i, pl, hit)) continue;
+            const Eigen::Vector3d e = hit - center;
+            const double outside = std::max(std::abs(e.dot(u)) - ha, std::abs(e.dot(v)) - hb);
+            if (outside < ring_in || outside > ring_out) continue;
+            s.ring.push_back(f.xyz[i].cast<double>());
+          }
+        }
+        if (s.ring.size() >= 12) {
+          geometry::RansacConfig ringc;
+          ringc.inlier_distance_m = c.plane_distance_m;
+          ringc.seed = c.seed + 0xD1B54A32D192ED03ull * (static_cast<std::uint64_t>(ci) + 1);
+          ringc.max_iterations = c.ransac_max_iterations;
+          ringc.confidence = 0.999;
+          ringc.min_inliers = 3;
+          auto around = geometry::fit_plane_ransac(s.ring, ringc);
+          if (around) {
+            const geometry::Plane& ap = around.value.fit.plane;
+            const double angle = std::acos(std::min(1.0, std::abs(ap.normal.dot(nrm)))) * 180.0 / std::numbers::pi;
+            const double offset = std::abs(ap.signed_distance(center));
+            cand.plate_around_angle_deg = angle;
+            if (angle > c.max_plate_around_angle_deg || offset > 0.05) {
+              finish_into(cand, Reason::not_on_plate, fmt("the plate around the opening (%.0f returns) is %.1f deg from the rim plane and %.3f m from its centre (max %.1f deg, 0.05 m)",
+                                               static_cast<double>(s.ring.size()), angle, offset, c.max_plate_around_angle_deg));
+              return;
+            }
+          }
+        }
+      }
+
+      // ---- step 6: through-opening check: the pixels whose rays cross the plane inside the estimated
+      // opening (shrunk by a margin) must see far behind it, or nothing ----
+      {
+        const double margin = 0.04;
+        const double ha = 0.5 * len_a - margin, hb = 0.5 * len_b - margin;
+        const int pad_cols = 2, pad_rows = 1;
+        int behind = 0, closed = 0, missing = 0, inside = 0;
+        for (int y = std::max(0, y0 - pad_rows); y <= std::min(H - 1, y1 + pad_rows); ++y) {
+          for (int x = x0 - pad_cols; x <= x1 + pad_cols; ++x) {
+            if (!wraps && (x < 0 || x >= W)) continue;
+            const std::uint32_t i = pixel(y, x);
+            Eigen::Vector3d hit;
+            if (!plane_hit(i, pl, hit)) continue;
+            const Eigen::Vector3d e = hit - center;
+            if (std::abs(e.dot(u)) > ha || std::abs(e.dot(v)) > hb) continue;
+            ++inside;
+            if (have_mask && mask[i]) continue;
+            if (!s.usable[i]) {
+              ++missing;
+              continue;
+            }
+            const double dist = pl.signed_distance(f.xyz[i].cast<double>());
+            if (dist < -c.min_depth_behind_m) ++behind;
+            else if (dist <= c.plane_distance_m) ++closed;  // on the plate, or a shallow pocket behind it
+            // else: something in front of the plate (a strut of the cage): says nothing
+          }
+        }
+        cand.inside_pixels = inside;
+        const int counted = behind + closed;
+        cand.open_fraction = counted > 0 ? static_cast<double>(behind) / counted : 0.0;
+        if (c.require_open_behind && (behind < c.min_open_pixels || cand.open_fraction < c.min_open_fraction)) {
+          finish_into(cand, Reason::not_open_behind,
+                 fmt("%.0f of %.0f returns inside the rim are >= min_depth_behind_m behind it (%.0f missing)", behind,
+                     counted, missing));
+          return;
+        }
+      }
+
+      // ---- step 7: pose in the world ----
+      Detection det;
+      const Eigen::Vector3d n_w = R_ws * nrm;
+      det.position_m = f.pose * center;
+      det.normal = n_w.normalized();
+      const auto q0 = geometry::orientation_from_normal(det.normal);
+      if (!q0) {
+        finish_into(cand, Reason::degenerate, "orientation: " + q0.message);
+        return;
+      }
+      const Eigen::Vector3d z0 = q0.value.toRotationMatrix().col(2);
+      Eigen::Vector3d uw = R_ws * u;
+      Eigen::Vector3d vw = R_ws * v;
+      double ext_u = len_a, ext_v = len_b;
+      Eigen::Vector3d zw = uw;
+      double height = ext_u, width = ext_v;
+      if (std::abs(vw.dot(z0)) > std::abs(uw.dot(z0))) {
+        zw = vw;
+        height = ext_v;
+        width = ext_u;
+      }
+      if (zw.dot(z0) < 0.0) zw = -zw;
+      zw = (zw - zw.dot(det.normal) * det.normal).normalized();
+      const Eigen::Vector3d yw = zw.cross(det.normal);
+      Eigen::Matrix3d rot;
+      rot.col(0) = det.normal;
+      rot.col(1) = yw;
+      rot.col(2) = zw;
+      Eigen::Quaterniond q(rot);
+      q.normalize();
+      if (q.w() < 0.0) q.coeffs() *= -1.0;
+      det.orientation = q;
+      det.width_m = width;
+      det.height_m = height;
+      det.inliers = static_cast<std::size_t>(cand.inliers);
+      det.plane_rms_m = cand.plane_rms_m;
+      det.open_fraction = cand.open_fraction;
+      det.range_m = center.norm();
+      det.timestamp_ns = f.timestamp_ns;
+      const double size_score = 1.0 - 0.5 * best_dev / c.size_tolerance_m;
+      det.confidence = std::clamp(inlier_fraction * std::max(cand.open_fraction, 0.0) * size_score, 0.0, 1.0);
+      det.candidate_index = static_cast<int>(out.candidates.size());
+      cand.detail = fmt("opening %.3f x %.3f m at %.2f m, %.0f%% open", long_m, short_m, det.range_m, 100.0 * cand.open_fraction);
+      cand.reason = Reason::accepted;
+      accepted.push_back({static_cast<int>(out.candidates.size()), det});
+      out.candidates.push_back(std::move(cand));
+  };
+
   for (std::size_t ci = 0; ci < s.contours.size(); ++ci) {
     // Both kinds of contour are candidates: the outer border of an edge component (the plate side of a
     // rim, whole even when a gap leaves the loop open or an edge seen through the opening joins it) and
@@ -552,175 +819,69 @@ Result<DetectionResult> Detector::detect_frame(const sensor::Frame& f) {
       }
     }
 
-    // ---- step 5: planar minimal box of the inliers in the RANSAC plane ----
-    auto box = geometry::planar_min_box_in_plane(s.inliers, pl);
-    if (!box) {
-      finish(Reason::degenerate, "box: " + box.message);
-      continue;
-    }
-    const auto& b = box.value.box;
-    cand.raw_size_m = Eigen::Vector2d(b.extents_m[1], b.extents_m[2]);
-    if (b.extents_m[0] > c.max_thickness_m) {
-      finish(Reason::too_thick, fmt("rim thickness %.3f m > max_thickness_m %.3f m", b.extents_m[0], c.max_thickness_m));
-      continue;
-    }
-    const Eigen::Vector3d u = b.axis(1);
-    const Eigen::Vector3d v = b.axis(2);
-    const Eigen::Vector3d nrm = pl.normal;  // faces the sensor (viewpoint = origin)
-    double a_lo = -0.5 * b.extents_m[1], a_hi = 0.5 * b.extents_m[1];
-    double b_lo = -0.5 * b.extents_m[2], b_hi = 0.5 * b.extents_m[2];
+    evaluate(cand, ci, pl, x0, x1, y0, y1, inlier_fraction, true);
+  }
 
-    // Edge refinement: each plate return next to a return through the opening (or no return) brackets
-    // the true edge; the midpoint of the two, in the plane, is its estimate. Each side of the box is the
-    // median of the midpoints closest to it.
-    if (c.refine_edges) {
-      s.edge_uv.clear();
-      static constexpr std::array<std::array<int, 2>, 4> nb{{{-1, 0}, {1, 0}, {0, -1}, {0, 1}}};
-      // The plate returns of the rim's 3x3 windows, not only the closest one of each: seen from above or
-      // below, the closest return of a window is often a row away from the opening.
-      const bool use_support = c.refit_plane_to_windows && !s.support_pixel.empty();
-      const auto& plate_pixels = use_support ? s.support_pixel : s.inlier_pixel;
-      const auto& plate_points = use_support ? s.support : s.inliers;
-      for (std::size_t k = 0; k < plate_pixels.size(); ++k) {
-        const std::uint32_t pi = plate_pixels[k];
-        const int py = static_cast<int>(pi / static_cast<std::uint32_t>(W));
-        const int px = static_cast<int>(pi % static_cast<std::uint32_t>(W));
-        const Eigen::Vector3d pp = plate_points[k] - pl.signed_distance(plate_points[k]) * nrm;
-        for (const auto& o : nb) {
-          const int qy = py + o[0];
-          if (qy < 0 || qy >= H) continue;
-          const int qx_raw = px + o[1];
-          if (!wraps && (qx_raw < 0 || qx_raw >= W)) continue;
-          const std::uint32_t qi = pixel(qy, qx_raw);
-          if (have_mask && mask[qi]) continue;
-          const bool through = !s.usable[qi] || pl.signed_distance(f.xyz[qi].cast<double>()) < -c.plane_distance_m;
-          if (!through) continue;
-          Eigen::Vector3d qq;
-          if (!plane_hit(qi, pl, qq)) continue;
-          if ((qq - pp).norm() > 0.3) continue;  // grazing ray: no bracket
-          const Eigen::Vector3d e = 0.5 * (pp + qq) - b.center;
-          s.edge_uv.emplace_back(e.dot(u), e.dot(v));
-        }
-      }
-      cand.edge_pairs = static_cast<int>(s.edge_uv.size());
-      std::vector<double> sides[4];  // a-, a+, b-, b+
-      for (const auto& e : s.edge_uv) {
-        const double da = 0.5 * b.extents_m[1] - std::abs(e.x());
-        const double db = 0.5 * b.extents_m[2] - std::abs(e.y());
-        if (da < db) sides[e.x() < 0 ? 0 : 1].push_back(e.x());
-        else sides[e.y() < 0 ? 2 : 3].push_back(e.y());
-      }
-      // Each side on its own: a side without two brackets keeps the rim box's edge.
-      if (sides[0].size() >= 2) a_lo = median_of(sides[0]);
-      if (sides[1].size() >= 2) a_hi = median_of(sides[1]);
-      if (sides[2].size() >= 2) b_lo = median_of(sides[2]);
-      if (sides[3].size() >= 2) b_hi = median_of(sides[3]);
-    }
-    const double len_a = a_hi - a_lo;
-    const double len_b = b_hi - b_lo;
-    Eigen::Vector3d center = b.center + 0.5 * (a_lo + a_hi) * u + 0.5 * (b_lo + b_hi) * v;
-    center -= pl.signed_distance(center) * nrm;  // on the plate surface, not mid-way through the rim's noise
-    const double long_m = std::max(len_a, len_b);
-    const double short_m = std::min(len_a, len_b);
-    cand.size_m = Eigen::Vector2d(long_m, short_m);
-    cand.center_sensor_m = center;
-
-    double best_dev = std::numeric_limits<double>::infinity();
-    for (const auto& sz : c.sizes) {
-      const double L = std::max(sz.width_m, sz.height_m);
-      const double S = std::min(sz.width_m, sz.height_m);
-      best_dev = std::min(best_dev, std::max(std::abs(long_m - L), std::abs(short_m - S)));
-    }
-    if (!(best_dev <= c.size_tolerance_m)) {
-      finish(Reason::size_mismatch, fmt("opening %.3f x %.3f m (rim box %.3f x %.3f m) matches no configured size",
-                                        long_m, short_m, cand.raw_size_m.x(), cand.raw_size_m.y()));
-      continue;
-    }
-
-    // ---- step 6: through-opening check: the pixels whose rays cross the plane inside the estimated
-    // opening (shrunk by a margin) must see far behind it, or nothing ----
-    {
-      const double margin = 0.04;
-      const double ha = 0.5 * len_a - margin, hb = 0.5 * len_b - margin;
-      const int pad_cols = 2, pad_rows = 1;
-      int behind = 0, closed = 0, missing = 0, inside = 0;
-      for (int y = std::max(0, y0 - pad_rows); y <= std::min(H - 1, y1 + pad_rows); ++y) {
-        for (int x = x0 - pad_cols; x <= x1 + pad_cols; ++x) {
-          if (!wraps && (x < 0 || x >= W)) continue;
-          const std::uint32_t i = pixel(y, x);
-          Eigen::Vector3d hit;
-          if (!plane_hit(i, pl, hit)) continue;
-          const Eigen::Vector3d e = hit - center;
-          if (std::abs(e.dot(u)) > ha || std::abs(e.dot(v)) > hb) continue;
-          ++inside;
-          if (have_mask && mask[i]) continue;
-          if (!s.usable[i]) {
-            ++missing;
-            continue;
-          }
-          const double dist = pl.signed_distance(f.xyz[i].cast<double>());
-          if (dist < -c.min_depth_behind_m) ++behind;
-          else if (dist <= c.plane_distance_m) ++closed;  // on the plate, or a shallow pocket behind it
-          // else: something in front of the plate (a strut of the cage): says nothing
-        }
-      }
-      cand.inside_pixels = inside;
-      const int counted = behind + closed;
-      cand.open_fraction = counted > 0 ? static_cast<double>(behind) / counted : 0.0;
-      if (c.require_open_behind && (behind < c.min_open_pixels || cand.open_fraction < c.min_open_fraction)) {
-        finish(Reason::not_open_behind,
-               fmt("%.0f of %.0f returns inside the rim are >= min_depth_behind_m behind it (%.0f missing)", behind,
-                   counted, missing));
-        continue;
+  // Openings split by an object behind them (a pipe, a girder seen through the manhole): two rims of
+  // the wrong size whose planes agree and whose union could be a configured size are one candidate.
+  // Each rim's plate returns are on the plate; those on the object are not inliers, so the union is the
+  // opening's rim. It goes through steps 5-7 like any other.
+  for (std::size_t a = 0; a < s.fragments.size(); ++a) {
+    for (std::size_t b = a + 1; b < s.fragments.size(); ++b) {
+      const Fragment& fa = s.fragments[a];
+      const Fragment& fb = s.fragments[b];
+      if (fa.used || fb.used) continue;
+      const double cos5 = std::cos(5.0 * std::numbers::pi / 180.0);
+      if (std::abs(fa.plane.normal.dot(fb.plane.normal)) < cos5) continue;
+      if (std::abs(fa.plane.signed_distance(fb.centroid)) > 0.03 || std::abs(fb.plane.signed_distance(fa.centroid)) > 0.03) continue;
+      if ((fa.centroid - fb.centroid).norm() > 0.5 * diag_max) continue;
+      // Neighbours in the image: the pixel boxes, grown by a quarter of their size and 3 pixels, meet.
+      auto grown = [](int lo, int hi) { return std::array<int, 2>{lo - (hi - lo) / 4 - 3, hi + (hi - lo) / 4 + 3}; };
+      const auto ax = grown(fa.x0, fa.x1), bx = grown(fb.x0, fb.x1), ay = grown(fa.y0, fa.y1), by = grown(fb.y0, fb.y1);
+      if (ax[1] < bx[0] || bx[1] < ax[0] || ay[1] < by[0] || by[1] < ay[0]) continue;
+      s.inliers.assign(s.fragment_points.begin() + static_cast<std::ptrdiff_t>(fa.inliers_begin),
+                       s.fragment_points.begin() + static_cast<std::ptrdiff_t>(fa.support_begin));
+      s.inliers.insert(s.inliers.end(), s.fragment_points.begin() + static_cast<std::ptrdiff_t>(fb.inliers_begin),
+                       s.fragment_points.begin() + static_cast<std::ptrdiff_t>(fb.support_begin));
+      s.inlier_pixel.assign(s.fragment_pixels.begin() + static_cast<std::ptrdiff_t>(fa.inliers_begin),
+                            s.fragment_pixels.begin() + static_cast<std::ptrdiff_t>(fa.support_begin));
+      s.inlier_pixel.insert(s.inlier_pixel.end(), s.fragment_pixels.begin() + static_cast<std::ptrdiff_t>(fb.inliers_begin),
+                            s.fragment_pixels.begin() + static_cast<std::ptrdiff_t>(fb.support_begin));
+      s.support.assign(s.fragment_points.begin() + static_cast<std::ptrdiff_t>(fa.support_begin),
+                       s.fragment_points.begin() + static_cast<std::ptrdiff_t>(fa.end));
+      s.support.insert(s.support.end(), s.fragment_points.begin() + static_cast<std::ptrdiff_t>(fb.support_begin),
+                       s.fragment_points.begin() + static_cast<std::ptrdiff_t>(fb.end));
+      s.support_pixel.assign(s.fragment_pixels.begin() + static_cast<std::ptrdiff_t>(fa.support_begin),
+                             s.fragment_pixels.begin() + static_cast<std::ptrdiff_t>(fa.end));
+      s.support_pixel.insert(s.support_pixel.end(), s.fragment_pixels.begin() + static_cast<std::ptrdiff_t>(fb.support_begin),
+                             s.fragment_pixels.begin() + static_cast<std::ptrdiff_t>(fb.end));
+      auto fit = geometry::fit_plane(s.support.empty() ? s.inliers : s.support);
+      if (!fit) continue;
+      geometry::Plane pl = fit.value.plane;
+      if (pl.normal.dot(fa.plane.normal) < 0.0) pl = {-pl.normal, -pl.offset};
+      auto rms = geometry::fit_plane(s.inliers);
+      Candidate cand;
+      cand.contour_pixels = fa.contour_pixels + fb.contour_pixels;
+      cand.rim_points = static_cast<int>(s.inliers.size());
+      cand.inliers = static_cast<int>(s.inliers.size());
+      cand.plane_rms_m = rms ? rms.value.rms_m : fit.value.rms_m;
+      cand.support_rms_m = fit.value.rms_m;
+      cand.row_min = std::min(fa.y0, fb.y0);
+      cand.row_max = std::max(fa.y1, fb.y1);
+      cand.col_min = std::min(fa.x0, fb.x0);
+      cand.col_max = std::max(fa.x1, fb.x1);
+      cand.merged_from = {fa.candidate, fb.candidate};
+      Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+      for (const auto& q : s.inliers) centroid += q;
+      cand.inlier_centroid_sensor_m = centroid / static_cast<double>(s.inliers.size());
+      const std::size_t before = accepted.size();
+      evaluate(cand, s.contours.size() + a * s.fragments.size() + b, pl, cand.col_min, cand.col_max, cand.row_min, cand.row_max, 1.0, false);
+      if (accepted.size() > before) {
+        s.fragments[a].used = s.fragments[b].used = true;
+        auto& merged = out.candidates.back();
+        merged.detail += " (merged from candidates " + std::to_string(fa.candidate) + " and " + std::to_string(fb.candidate) + ")";
       }
     }
-
-    // ---- step 7: pose in the world ----
-    Detection det;
-    const Eigen::Vector3d n_w = R_ws * nrm;
-    det.position_m = f.pose * center;
-    det.normal = n_w.normalized();
-    const auto q0 = geometry::orientation_from_normal(det.normal);
-    if (!q0) {
-      finish(Reason::degenerate, "orientation: " + q0.message);
-      continue;
-    }
-    const Eigen::Vector3d z0 = q0.value.toRotationMatrix().col(2);
-    Eigen::Vector3d uw = R_ws * u;
-    Eigen::Vector3d vw = R_ws * v;
-    double ext_u = len_a, ext_v = len_b;
-    Eigen::Vector3d zw = uw;
-    double height = ext_u, width = ext_v;
-    if (std::abs(vw.dot(z0)) > std::abs(uw.dot(z0))) {
-      zw = vw;
-      height = ext_v;
-      width = ext_u;
-    }
-    if (zw.dot(z0) < 0.0) zw = -zw;
-    zw = (zw - zw.dot(det.normal) * det.normal).normalized();
-    const Eigen::Vector3d yw = zw.cross(det.normal);
-    Eigen::Matrix3d rot;
-    rot.col(0) = det.normal;
-    rot.col(1) = yw;
-    rot.col(2) = zw;
-    Eigen::Quaterniond q(rot);
-    q.normalize();
-    if (q.w() < 0.0) q.coeffs() *= -1.0;
-    det.orientation = q;
-    det.width_m = width;
-    det.height_m = height;
-    det.inliers = static_cast<std::size_t>(cand.inliers);
-    det.plane_rms_m = cand.plane_rms_m;
-    det.open_fraction = cand.open_fraction;
-    det.range_m = center.norm();
-    det.timestamp_ns = f.timestamp_ns;
-    const double size_score = 1.0 - 0.5 * best_dev / c.size_tolerance_m;
-    det.confidence = std::clamp(inlier_fraction * std::max(cand.open_fraction, 0.0) * size_score, 0.0, 1.0);
-    det.candidate_index = static_cast<int>(out.candidates.size());
-    cand.detail = fmt("opening %.3f x %.3f m at %.2f m, %.0f%% open", long_m, short_m, det.range_m, 100.0 * cand.open_fraction);
-    cand.reason = Reason::accepted;
-    accepted.push_back({static_cast<int>(out.candidates.size()), det});
-    out.candidates.push_back(std::move(cand));
   }
 
   // One manhole, one detection: the more confident of two parallel rims closer than duplicate_radius_m wins.

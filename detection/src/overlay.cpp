@@ -29,6 +29,7 @@ std::array<std::uint8_t, 3> reason_colour(Reason reason) noexcept {
     case Reason::too_few_points: return {60, 90, 255};
     case Reason::degenerate: return {140, 70, 200};
     case Reason::too_thick: return {255, 220, 120};
+    case Reason::not_on_plate: return {255, 90, 160};
   }
   return {255, 255, 255};
 }
@@ -114,9 +115,10 @@ Result<std::string> encode_overlay_png(const sensor::Frame& f, const DetectionRe
     }
     if (!o.legend) return encode_png(big);
     // The legend wraps onto as many 22-pixel lines as the image width needs (at least 480 px wide).
-    const std::array<Reason, 9> reasons{Reason::accepted,        Reason::duplicate,       Reason::size_mismatch,
-                                        Reason::not_open_behind, Reason::not_planar,      Reason::extent_mismatch,
-                                        Reason::too_few_points,  Reason::degenerate,      Reason::too_thick};
+    const std::array<Reason, 10> reasons{Reason::accepted,        Reason::duplicate,       Reason::size_mismatch,
+                                         Reason::not_open_behind, Reason::not_planar,      Reason::extent_mismatch,
+                                         Reason::too_few_points,  Reason::degenerate,      Reason::too_thick,
+                                         Reason::not_on_plate};
     const int width = std::max(big.cols, 480);
     std::vector<cv::Point> at;
     int x = 6, line = 0;

@@ -236,7 +236,8 @@ TEST(Detector, NoFalsePositiveInAManholeFreeCompartment) {
 }
 
 // A manhole-sized panel standing 0.35 m proud of a wall: its outline is a rim of the right size in a plane,
-// but the returns inside it lie on that plane. Only the through-opening check can reject it. (A blind
+// but the returns inside it lie on that plane, and the wall around it lies 0.35 m behind. Two checks
+// reject it, each on its own: the plate around the opening, and the through-opening check. (A blind
 // recess seen frontally has no range discontinuity at all: its side walls ramp; see docs/detector.md.)
 TEST(Detector, SolidRectangleIsRejectedByTheThroughOpeningCheck) {
   const SimWorld w = SimWorld::from(R"(version: 1
@@ -250,12 +251,20 @@ start: [1.5, 1.8, 1.0]
   const auto f = w.frame(real1024(), test::looking_at({1.6, 1.8, 1.0}, {2.6, 1.8, 1.0}), 6);
   const auto r = run(f);
   EXPECT_EQ(r.detections.size(), 0u) << describe(r);
+  bool not_on_plate = false;
+  for (const auto& c : r.candidates) not_on_plate |= c.reason == Reason::not_on_plate;
+  EXPECT_TRUE(not_on_plate) << describe(r);
+  detection::DetectorConfig through_only;
+  through_only.max_plate_around_angle_deg = 0.0;
+  const auto t = run(f, through_only);
+  EXPECT_EQ(t.detections.size(), 0u) << describe(t);
   bool rejected = false;
-  for (const auto& c : r.candidates) rejected |= c.reason == Reason::not_open_behind;
-  EXPECT_TRUE(rejected) << describe(r);
-  // Without the check, the panel passes every other step of Algorithm 1.
+  for (const auto& c : t.candidates) rejected |= c.reason == Reason::not_open_behind;
+  EXPECT_TRUE(rejected) << describe(t);
+  // Without both checks, the panel passes every other step of Algorithm 1.
   detection::DetectorConfig off;
   off.require_open_behind = false;
+  off.max_plate_around_angle_deg = 0.0;
   const auto solid = run(f, off);
   ASSERT_EQ(solid.detections.size(), 1u) << describe(solid);
   EXPECT_LT((solid.detections[0].position_m - Eigen::Vector3d(2.6, 1.8, 1.0)).norm(), 0.06);
@@ -536,4 +545,38 @@ TEST(DetectorStamps, ANewGenerationNeverMatchesAStaleStamp) {
   EXPECT_EQ(detection::detail::next_generation(stamp, generation), 1u);
   for (auto v : stamp) EXPECT_EQ(v, 0u);
   EXPECT_EQ(detection::detail::next_generation(stamp, generation), 2u);
+}
+
+// Seen through the manhole, a pipe 0.3 m behind it splits the opening in the range image: a vertical one
+// into two separate rims (each the wrong size), a horizontal one into rims whose contours mix plate and
+// pipe returns (tilted planes that once passed as 0.5 x 0.7 m manholes). The true manhole, and only it,
+// is found: split rims on one plate are merged, and a rim the plate around it does not follow is
+// not_on_plate.
+TEST(Detector, APipeBehindTheOpeningGivesTheManholeAndNoPhantom) {
+  for (const char* pipe : {"{id: pipe, min: [4.26, 1.96, 0.0], max: [4.34, 2.04, 3.0]}",     // vertical, 8 cm
+                           "{id: pipe, min: [4.26, 0.0, 1.16], max: [4.34, 4.0, 1.24]}"}) {  // horizontal
+    const SimWorld w = SimWorld::from(std::string(R"(version: 1
+name: pipe-behind
+plate_thickness_m: 0.01
+compartments:
+  - {id: c1, min: [0.0, 0.0, 0.0], max: [4.0, 4.0, 3.0]}
+  - {id: c2, min: [4.0, 0.0, 0.0], max: [8.0, 4.0, 3.0]}
+manholes:
+  - {id: m1, between: [c1, c2], center: [4.0, 2.0, 1.2], width_m: 0.6, height_m: 0.8}
+obstacles:
+  - )") + pipe + R"(
+start: [2.5, 2.0, 1.2]
+)");
+    const auto& o = w.opening("m1");
+    const Eigen::Vector3d truth = o.rim_center_seen_from("c1");
+    for (double d : {1.0, 1.5, 2.0}) {
+      const auto r = run(w.frame(real1024(), test::in_front_of(o, "c1", d), 3));
+      ASSERT_EQ(r.detections.size(), 1u) << pipe << " at " << d << " m:\n" << describe(r);
+      const auto& det = r.detections[0];
+      EXPECT_LT((det.position_m - truth).norm(), 0.03) << pipe << " at " << d << " m";
+      EXPECT_LT(geometry::angle_rad(det.normal, -o.normal) * kDeg, 3.0) << pipe << " at " << d << " m";
+      EXPECT_NEAR(det.width_m, 0.6, 0.05);
+      EXPECT_NEAR(det.height_m, 0.8, 0.05);
+    }
+  }
 }

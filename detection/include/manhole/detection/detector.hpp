@@ -13,6 +13,7 @@
 
 #include <Eigen/Core>
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <memory>
@@ -68,6 +69,14 @@ struct DetectorConfig {
   bool refine_edges = true;          ///< Estimate the edge between the last plate return and the first
                                      ///< return through the opening (else: the raw box of the rim).
 
+  // Step 5b: the rim lies on the plate around it.
+  /// The returns whose rays meet the rim plane 3-12 cm outside the estimated opening are the plate
+  /// around it: their dominant plane (seeded RANSAC) must be within this angle of the rim plane and
+  /// pass within 5 cm of the opening's centre. A contour that mixes plate returns with an object behind
+  /// the opening (a pipe, a girder) gets a tilted plane that the plate does not follow (not_on_plate).
+  /// 0 turns the check off [deg].
+  double max_plate_around_angle_deg = 10.0;
+
   // Step 6: through-opening check.
   bool require_open_behind = true;   ///< Reject rims with no free space behind (blind recess, flat patch).
   double min_depth_behind_m = 0.4;   ///< A return at least this far behind the rim plane looks through it [m].
@@ -91,6 +100,7 @@ enum class Reason {
   degenerate,          ///< The inliers are collinear or the box failed.
   too_thick,           ///< The inliers' extent along the normal exceeds max_thickness_m.
   size_mismatch,       ///< The measured opening matches no configured size.
+  not_on_plate,        ///< The returns around the opening do not lie on the rim's plane (an object behind it).
   not_open_behind,     ///< Returns inside the rim lie on or just behind the plate (blind recess, flat patch).
   duplicate,           ///< Another accepted contour is the same manhole (kept: the more confident).
 };
@@ -114,12 +124,16 @@ struct Candidate {
   int edge_pairs = 0;                ///< Plate/through pixel pairs used by the edge refinement.
   double open_fraction = 0.0;        ///< Share of the returns inside the rim that look through.
   int inside_pixels = 0;             ///< Pixels whose rays cross the estimated opening (less a 4 cm margin).
+  double plate_around_angle_deg = -1.0;  ///< Angle between the plate around the opening and the rim plane (-1: not checked) [deg].
   int row_min = 0, row_max = 0;      ///< Pixel bounds of the contour (rows).
   int col_min = 0, col_max = 0;      ///< Columns, unwrapped: col_max may exceed W-1 across the seam.
   Eigen::Vector3d center_sensor_m = Eigen::Vector3d::Zero();  ///< Opening centre in the sensor frame [m] (once boxed).
   Eigen::Vector3d inlier_centroid_sensor_m = Eigen::Vector3d::Zero();  ///< The paper's position: mean of the rim
                                                                         ///< inliers, sensor frame [m] (for comparison).
   std::vector<std::uint32_t> pixels; ///< Contour pixel indices (row · W + col), if keep_contour_pixels.
+  /// Two size-mismatched rims merged into this candidate (an opening split by an object behind it),
+  /// as indices of `candidates`; {-1, -1} for a contour of its own.
+  std::array<int, 2> merged_from{-1, -1};
   bool accepted() const noexcept { return reason == Reason::accepted; }
 };
 

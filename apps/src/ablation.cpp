@@ -327,6 +327,45 @@ bool write_text(const std::string& path, const std::string& s) {
 
 }  // namespace
 
+std::vector<YawSector> merge_yaw_sectors(const std::vector<YawSector>& lost) {
+  constexpr double kTouch = 1e-9;  // [deg]: grid sectors meet exactly (y + step/2 == (y + step) - step/2)
+  // On one turn: start in [0, 360), end = start + width (beyond 360 when the sector crosses 0°).
+  std::vector<std::pair<double, double>> v;
+  for (const auto& s : lost) {
+    const double width = std::min(s.to_deg - s.from_deg, 360.0);
+    if (!(width > 0.0)) continue;
+    double from = std::fmod(s.from_deg, 360.0);
+    if (from < 0.0) from += 360.0;
+    if (from >= 360.0 - kTouch) from = 0.0;
+    v.emplace_back(from, from + width);
+  }
+  std::sort(v.begin(), v.end());
+  std::vector<std::pair<double, double>> m;
+  for (const auto& iv : v) {
+    if (!m.empty() && iv.first <= m.back().second + kTouch) {
+      m.back().second = std::max(m.back().second, iv.second);
+    } else {
+      m.push_back(iv);
+    }
+  }
+  // Across 0°/360°: the last sector reaches (or passes) 360 + the first's start, so they are one. A
+  // merged sector can swallow more than one from the front when it passes 360 by a lot.
+  while (m.size() > 1 && m.back().second + kTouch >= 360.0 + m.front().first) {
+    m.back().second = std::max(m.back().second, 360.0 + m.front().second);
+    m.erase(m.begin());
+  }
+  std::vector<YawSector> out;
+  for (const auto& [from, to] : m) {
+    const double width = std::min(to - from, 360.0);
+    if (width >= 360.0 - kTouch) return {YawSector{0.0, 360.0, 360.0}};  // the whole turn
+    double end = to >= 360.0 ? to - 360.0 : to;
+    if (end <= 0.0) end = 360.0;
+    out.push_back({from, end, width});
+  }
+  std::sort(out.begin(), out.end(), [](const YawSector& a, const YawSector& b) { return a.from_deg < b.from_deg; });
+  return out;
+}
+
 std::string default_sensor_path() {
   namespace fs = std::filesystem;
   std::vector<std::string> tries;
@@ -571,7 +610,8 @@ AblationOutcome run_occlusion_study(const AblationSetup& s, const OcclusionOptio
       best_distance = d;
     }
   }
-  nlohmann::json per_yaw = nlohmann::json::array(), lost = nlohmann::json::array();
+  nlohmann::json per_yaw = nlohmann::json::array();
+  std::vector<YawSector> lost;
   for (double y : yaw) {
     int frames = 0, detected = 0;
     for (const auto& p : poses)
@@ -581,15 +621,11 @@ AblationOutcome run_occlusion_study(const AblationSetup& s, const OcclusionOptio
       }
     const double fr = frames ? static_cast<double>(detected) / frames : std::nan("");
     per_yaw.push_back({{"yaw_deg", y}, {"fraction_detected", num(fr)}});
-    if (frames && fr < 0.5) lost.push_back({{"from_deg", y - 0.5 * o.yaw_step_deg}, {"to_deg", y + 0.5 * o.yaw_step_deg}});
+    if (frames && fr < 0.5) lost.push_back({y - 0.5 * o.yaw_step_deg, y + 0.5 * o.yaw_step_deg, o.yaw_step_deg});
   }
-  // Merge adjacent lost sectors.
   nlohmann::json merged = nlohmann::json::array();
-  for (const auto& sct : lost) {
-    if (!merged.empty() && std::abs(merged.back()["to_deg"].get<double>() - sct["from_deg"].get<double>()) < 1e-9)
-      merged.back()["to_deg"] = sct["to_deg"];
-    else
-      merged.push_back(sct);
+  for (const auto& sct : merge_yaw_sectors(lost)) {
+    merged.push_back({{"from_deg", sct.from_deg}, {"to_deg", sct.to_deg}, {"width_deg", sct.width_deg}});
   }
   nlohmann::json j;
   j["study"] = "occlusion";

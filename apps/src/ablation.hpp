@@ -74,6 +74,20 @@ struct OcclusionOptions {
   std::string mask_path;              ///< Or an occlusion mask PNG (also given to the detector).
 };
 
+/// A range of robot yaw in which the occlusion study loses the manhole [deg]: counter-clockwise from
+/// from_deg to to_deg. Merged sectors have from_deg in [0, 360) and to_deg in (0, 360]; a sector that
+/// crosses 0° has to_deg < from_deg (345 -> 15 is 30° wide). width_deg is the angle covered (360 = all).
+struct YawSector {
+  double from_deg = 0.0;
+  double to_deg = 0.0;
+  double width_deg = 0.0;
+};
+
+/// Joins lost yaw sectors that touch or overlap on the circle, including across 0°/360° (the sector of
+/// yaw 350 and that of yaw 0 are one). Input: [from_deg, to_deg] with to_deg > from_deg, any turn
+/// (-5 .. 5 is 355 -> 5); the output is sorted by from_deg.
+std::vector<YawSector> merge_yaw_sectors(const std::vector<YawSector>& lost);
+
 struct AblationOutcome {
   bool ok = false;
   int exit_code = 1;

@@ -180,3 +180,40 @@ TEST(OcclusionStudy, UnwritableRangeImageIsAnError) {
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.message.find(png), std::string::npos) << r.message;
 }
+
+// The occlusion study's yaw grid is 0, step, ..., 360 - step; yaw y's sector is y ± step / 2.
+std::vector<YawSector> sectors_of(std::initializer_list<double> yaws, double step) {
+  std::vector<YawSector> v;
+  for (double y : yaws) v.push_back({y - 0.5 * step, y + 0.5 * step, step});
+  return v;
+}
+
+TEST(OcclusionStudy, LostYawSectorsMergeAcrossZero) {
+  // Yaws 350, 0 and 10 lost (10° grid): one sector from 345 through 0 to 15, not [-5, 15] and [345, 355].
+  const auto m = merge_yaw_sectors(sectors_of({0.0, 10.0, 350.0}, 10.0));
+  ASSERT_EQ(m.size(), 1u);
+  EXPECT_DOUBLE_EQ(m[0].from_deg, 345.0);
+  EXPECT_DOUBLE_EQ(m[0].to_deg, 15.0);
+  EXPECT_DOUBLE_EQ(m[0].width_deg, 30.0);
+  // The sector spanning 350° - 10° on a 20° grid (yaw 0 alone) is written 350 -> 10, not -10 -> 10.
+  const auto z = merge_yaw_sectors(sectors_of({0.0}, 20.0));
+  ASSERT_EQ(z.size(), 1u);
+  EXPECT_DOUBLE_EQ(z[0].from_deg, 350.0);
+  EXPECT_DOUBLE_EQ(z[0].to_deg, 10.0);
+  EXPECT_DOUBLE_EQ(z[0].width_deg, 20.0);
+  // Two separate sectors stay two, sorted; the wrapping one joins with its neighbour at 340.
+  const auto two = merge_yaw_sectors(sectors_of({0.0, 90.0, 100.0, 340.0}, 20.0));
+  ASSERT_EQ(two.size(), 2u);
+  EXPECT_DOUBLE_EQ(two[0].from_deg, 80.0);
+  EXPECT_DOUBLE_EQ(two[0].to_deg, 110.0);
+  EXPECT_DOUBLE_EQ(two[1].from_deg, 330.0);
+  EXPECT_DOUBLE_EQ(two[1].to_deg, 10.0);
+  EXPECT_DOUBLE_EQ(two[1].width_deg, 40.0);
+  // Every yaw lost: the whole turn, once.
+  const auto all = merge_yaw_sectors(sectors_of({0.0, 90.0, 180.0, 270.0}, 90.0));
+  ASSERT_EQ(all.size(), 1u);
+  EXPECT_DOUBLE_EQ(all[0].width_deg, 360.0);
+  EXPECT_DOUBLE_EQ(all[0].from_deg, 0.0);
+  EXPECT_DOUBLE_EQ(all[0].to_deg, 360.0);
+  EXPECT_TRUE(merge_yaw_sectors({}).empty());
+}

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
 #include <limits>
 #include <span>
 #include <sstream>
@@ -134,11 +135,39 @@ Result<sensor::Frame> Simulator::simulate(const std::shared_ptr<const sensor::Se
   const auto block = [&](int k) {
     return static_cast<std::size_t>(static_cast<long long>(rows) * k / workers) * cols;
   };
+  // A thread that cannot be started (std::system_error: no address space for its stack, a thread limit)
+  // or a pool that cannot be allocated must not end the process: the blocks without a thread are
+  // computed on the calling thread, so the frame is the same, only slower. An exception inside a block
+  // (bad_alloc in a ray caster) is carried back and becomes a status, never std::terminate.
   std::vector<std::thread> pool;
-  pool.reserve(static_cast<std::size_t>(workers - 1));
-  for (int k = 1; k < workers; ++k) pool.emplace_back(work, block(k), block(k + 1));
-  work(block(0), block(1));
+  std::vector<std::exception_ptr> errors(static_cast<std::size_t>(workers));
+  const auto run_block = [&](int k) noexcept {
+    try {
+      work(block(k), block(k + 1));
+    } catch (...) {
+      errors[static_cast<std::size_t>(k)] = std::current_exception();
+    }
+  };
+  int started = 1;  // blocks 1 .. started - 1 run on pool threads
+  try {
+    pool.reserve(static_cast<std::size_t>(workers - 1));
+    for (; started < workers; ++started) pool.emplace_back(run_block, started);
+  } catch (const std::exception&) {
+    // started is the first block without a thread.
+  }
+  run_block(0);
+  for (int k = started; k < workers; ++k) run_block(k);
   for (auto& th : pool) th.join();
+  for (const auto& e : errors) {
+    if (!e) continue;
+    try {
+      std::rethrow_exception(e);
+    } catch (const std::exception& x) {
+      return detail::fail<sensor::Frame>(Status::internal_error, std::string("simulate: ray casting failed: ") + x.what());
+    } catch (...) {
+      return detail::fail<sensor::Frame>(Status::internal_error, "simulate: ray casting failed");
+    }
+  }
 
   if (pixels) {
     pixels->true_range_m = std::move(true_range);

@@ -15,6 +15,7 @@ std::string_view to_string(Status status) noexcept {
     case Status::invalid_argument: return "invalid_argument";
     case Status::size_mismatch: return "size_mismatch";
     case Status::unsupported: return "unsupported";
+    case Status::internal_error: return "internal_error";
   }
   return "unknown";
 }

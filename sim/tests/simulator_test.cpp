@@ -11,7 +11,15 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <numbers>
+#include <system_error>
+#include <thread>
+
+#include <sys/resource.h>
+#include <unistd.h>
 
 namespace manhole::sim {
 namespace {
@@ -320,6 +328,57 @@ TEST(Simulator, PixelRandomIsDeterministicAndSpread) {
   double below = 0.0;
   for (std::uint64_t i = 0; i < 100000; ++i) below += pixel_random(9, 0, i).uniform < 0.25;
   EXPECT_NEAR(below / 100000.0, 0.25, 0.005);
+}
+
+}  // namespace
+}  // namespace manhole::sim
+
+namespace manhole::sim {
+namespace {
+
+// A worker thread that cannot be started (std::thread throws std::system_error; here its stack finds no
+// address space under RLIMIT_AS) must not terminate the process: the simulator computes those rows on the
+// calling thread and returns the same frame. Run in a fresh process ("threadsafe" death test: re-executed,
+// so no thread stacks cached by earlier tests let std::thread succeed under the limit). The child exits
+// with 0 when the frame with 8 worker threads, none of which can be started, equals the one-thread
+// frame; 10-15 name the step that went wrong (13: the limit did not stop a thread, so nothing is shown).
+[[noreturn]] void simulate_without_thread_starts() {
+  auto world = test::builtin_world("straight");
+  const auto geometry = test::nominal_geometry(512);
+  SensorConfig c;
+  c.dropout_probability = 0.1;
+  const auto reference = make_sim(world, Backend::automatic, 1).simulate(geometry, world->start_pose(), c, 3);
+  Simulator many = make_sim(world, Backend::automatic, 8);
+  if (!reference.ok()) std::_Exit(10);
+  // Address space for small allocations, not for another 8 MiB thread stack.
+  long pages = 0;
+  if (std::FILE* statm = std::fopen("/proc/self/statm", "r")) {
+    if (std::fscanf(statm, "%ld", &pages) != 1) pages = 0;
+    std::fclose(statm);
+  }
+  if (pages <= 0) std::_Exit(11);
+  const rlim_t now = static_cast<rlim_t>(pages) * static_cast<rlim_t>(sysconf(_SC_PAGESIZE));
+  const rlimit lim{now + (rlim_t{4} << 20), now + (rlim_t{4} << 20)};
+  if (setrlimit(RLIMIT_AS, &lim) != 0) std::_Exit(12);
+  bool start_fails = false;
+  try {
+    std::thread probe([] {});
+    probe.join();
+  } catch (const std::system_error&) {
+    start_fails = true;
+  }
+  if (!start_fails) std::_Exit(13);  // the limit did not stop a thread: the test proves nothing
+  const auto f = many.simulate(geometry, world->start_pose(), c, 3);
+  if (!f.ok()) std::_Exit(14);
+  const bool same = f->range_m.size() == reference->range_m.size() &&
+                    std::memcmp(f->range_m.data(), reference->range_m.data(), f->range_m.size() * sizeof(float)) == 0 &&
+                    f->valid == reference->valid;
+  std::_Exit(same ? 0 : 15);
+}
+
+TEST(SimulatorDeathTest, FailedThreadStartFallsBackToTheCallingThread) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  EXPECT_EXIT(simulate_without_thread_starts(), ::testing::ExitedWithCode(0), "");
 }
 
 }  // namespace

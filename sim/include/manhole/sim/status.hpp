@@ -22,6 +22,8 @@ enum class Status {
   invalid_argument,  ///< A parameter is out of range (bad SensorConfig, null geometry, bad pose).
   size_mismatch,     ///< An occlusion mask whose size is not that of the frame.
   unsupported,       ///< A ray-casting backend that this build does not have (Embree off amd64).
+  internal_error,    ///< Not the input's fault: memory ran out, or a library threw where it should not
+                     ///< (std::bad_alloc, std::exception from yaml-cpp or a ray caster); the message says what.
 };
 
 /// Stable lower-case name of a status, e.g. "invalid_scenario".

@@ -303,8 +303,9 @@ std::string World::compartment_id_at(const Eigen::Vector3d& p) const {
   return i ? scenario_.compartments[*i].id : std::string();
 }
 
-Eigen::AlignedBox3d World::free_box(std::size_t i) const {
-  const auto& c = scenario_.compartments.at(i);
+Eigen::AlignedBox3d World::free_box(std::size_t i) const noexcept {
+  if (i >= scenario_.compartments.size()) return Eigen::AlignedBox3d();  // Eigen's default box is empty
+  const auto& c = scenario_.compartments[i];
   const double half = 0.5 * scenario_.plate_thickness_m;
   return {c.min_m.array() + half, c.max_m.array() - half};
 }

@@ -108,3 +108,25 @@ TEST(World, RecessTruth) {
 
 }  // namespace
 }  // namespace manhole::sim
+
+namespace manhole::sim {
+namespace {
+
+// free_box of a compartment index the world does not have is a value (the empty box), not std::out_of_range.
+TEST(World, FreeBoxOfAnUnknownCompartmentIsEmptyNotAThrow) {
+  auto w = test::builtin_world("straight");
+  const std::size_t n = w->scenario().compartments.size();
+  ASSERT_GT(n, 0u);
+  EXPECT_FALSE(w->free_box(n - 1).isEmpty());
+  Eigen::AlignedBox3d box;
+  EXPECT_NO_THROW(box = w->free_box(n));
+  EXPECT_TRUE(box.isEmpty());
+  EXPECT_FALSE(box.contains(w->scenario().start_m));
+  EXPECT_NO_THROW(box = w->free_box(static_cast<std::size_t>(-1)));
+  EXPECT_TRUE(box.isEmpty());
+  const World none;
+  EXPECT_TRUE(none.free_box(0).isEmpty());
+}
+
+}  // namespace
+}  // namespace manhole::sim

@@ -60,8 +60,9 @@ class World {
   [[nodiscard]] std::optional<std::size_t> compartment_at(const Eigen::Vector3d& point_m) const;
   /// Like compartment_at, as the id ("" when none).
   [[nodiscard]] std::string compartment_id_at(const Eigen::Vector3d& point_m) const;
-  /// Inner surface box of compartment i: its box shrunk by half a plate [m].
-  [[nodiscard]] Eigen::AlignedBox3d free_box(std::size_t i) const;
+  /// Inner surface box of compartment i: its box shrunk by half a plate [m]. For an index beyond the
+  /// compartments, the empty box (isEmpty(), contains nothing): a value, never an exception.
+  [[nodiscard]] Eigen::AlignedBox3d free_box(std::size_t i) const noexcept;
   /// True when the point is inside (or on) an obstacle box.
   [[nodiscard]] bool inside_obstacle(const Eigen::Vector3d& point_m) const;
   /// The scenario start as a pose: translation start_m, identity rotation (sensor x along world x).

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "ablation.hpp"
+#include "json_text.hpp"
 
 #include <manhole/detection/config_yaml.hpp>
 #include <manhole/detection/overlay.hpp>
@@ -503,7 +504,7 @@ AblationOutcome run_viewing_angle_study(const AblationSetup& s, const ViewingAng
   j["per_distance"] = per_distance;
   j["position_error_m"] = stats(pos);
   j["normal_error_deg"] = stats(nor);
-  if (!write_text(json_path, j.dump(2) + "\n")) return failure(2, "cannot write " + json_path);
+  if (!write_text(json_path, json_text(j))) return failure(2, "cannot write " + json_path);
   out.ok = true;
   out.exit_code = 0;
   out.files = {csv_path, png_path, json_path};
@@ -703,7 +704,7 @@ AblationOutcome run_occlusion_study(const AblationSetup& s, const OcclusionOptio
       j["range_images"].push_back({{"file", path}, {"distance_m", best_distance}, {"yaw_deg", y}, {"detections", r.detections.size()}});
     }
   }
-  if (!write_text(json_path, j.dump(2) + "\n")) return failure(2, "cannot write " + json_path);
+  if (!write_text(json_path, json_text(j))) return failure(2, "cannot write " + json_path);
   out.ok = true;
   out.exit_code = 0;
   out.summary = "occlusion: " + std::to_string(n) + " poses x " + std::to_string(s.frames) + " frames, recommended alignment distance " +

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "detect_command.hpp"
+#include "json_text.hpp"
 
 #include <manhole/detection/config_yaml.hpp>
 #include <manhole/detection/overlay.hpp>
@@ -328,7 +329,7 @@ DetectOutcome run_detect(const DetectOptions& o) {
     if (!write_bytes(o.overlay_path, png.value)) return failure(2, o.overlay_path + ": cannot write");
   }
   const json doc = detection_json(frame.value, result, detector.config(), latencies_ms, timings);
-  if (!write_bytes(o.json_path, doc.dump(2) + "\n")) return failure(2, o.json_path + ": cannot write");
+  if (!write_bytes(o.json_path, json_text(doc))) return failure(2, o.json_path + ": cannot write");
 
   std::ostringstream os;
   os << std::fixed << std::setprecision(2) << "detect: " << result.detections.size()

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "explore_command.hpp"
+#include "json_text.hpp"
 
 #include "ablation.hpp"         // default_sensor_path
 #include "detect_command.hpp"   // summarize_latency
@@ -137,7 +138,7 @@ ExploreOutcome run_explore(const ExploreOptions& o) {
   out.report = explore_report_json(r, o.scenario, setup.sensor_name, o.seed, o.drift);
   {
     std::ofstream f(o.report_path);
-    if (!(f << out.report.dump(2) << "\n")) {
+    if (!(f << json_text(out.report))) {
       out.exit_code = 2;
       out.message = "cannot write " + o.report_path;
       return out;

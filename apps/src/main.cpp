@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // The `manhole` command: one executable, one subcommand per capability.
 #include "ablation.hpp"
+#include "json_text.hpp"
 #include "detect_command.hpp"
 #include "explore_command.hpp"
 #include "mission_command.hpp"
@@ -79,7 +80,7 @@ int fit_main(const std::string& in_path, const std::string& json_path, const man
     std::cerr << "manhole fit: cannot write " << json_path << "\n";
     return 2;
   }
-  f << outcome.json.dump(2) << "\n";
+  f << manhole::apps::json_text(outcome.json);
   if (!f) {
     std::cerr << "manhole fit: error writing " << json_path << "\n";
     return 2;

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "mission_command.hpp"
+#include "json_text.hpp"
 
 #include "detect_command.hpp"   // summarize_latency
 #include "explore_command.hpp"  // load_flight_setup
@@ -104,7 +105,7 @@ MissionOutcome run_mission_command(const MissionOptions& o) {
                 {"transitions", transitions}};
   {
     std::ofstream f(o.report_path);
-    if (!(f << out.report.dump(2) << "\n")) {
+    if (!(f << json_text(out.report))) {
       out.exit_code = 2;
       out.message = "cannot write " + o.report_path;
       return out;

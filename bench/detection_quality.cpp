@@ -7,7 +7,10 @@
 // 1. frontal manhole at 1.5 m, 50 seeds: position, normal and size errors;
 // 2. detection rate over N frames at 1-3 m, |azimuth| and |elevation| <= 30 deg (uniform, seeded);
 // 3. false positives over M frames in manhole-free compartments with stiffeners and blind recesses
-//    (random positions and yaw, seeded).
+//    (random positions and yaw, seeded);
+// 4. objects behind the opening: an 8 cm pipe (vertical or horizontal) or a 0.15 x 0.2 m girder
+//    0.2-0.5 m behind a 0.6 x 0.8 m manhole, K frames at 1-3 m within ±30°: the manhole found, and
+//    phantoms (a detection > 0.2 m from it or tilted > 10°).
 // Progress on stderr.
 
 #include <manhole/detection/detector.hpp>
@@ -88,7 +91,7 @@ double mean(const std::vector<double>& v) {
 
 int main(int argc, char** argv) {
   std::string out_dir = "build/quality";
-  int frames_rate = 100, frames_fp = 500;
+  int frames_rate = 100, frames_fp = 500, frames_behind = 120;
   std::uint64_t seed = 1;
   std::string shared = std::getenv("MANHOLE_SHARED_DIR") ? std::getenv("MANHOLE_SHARED_DIR") : MANHOLE_BENCH_SHARED_DIR;
   for (int i = 1; i + 1 < argc; i += 2) {
@@ -96,6 +99,7 @@ int main(int argc, char** argv) {
     if (k == "--out") out_dir = argv[i + 1];
     else if (k == "--frames-rate") frames_rate = std::atoi(argv[i + 1]);
     else if (k == "--frames-fp") frames_fp = std::atoi(argv[i + 1]);
+    else if (k == "--frames-behind") frames_behind = std::atoi(argv[i + 1]);
     else if (k == "--seed") seed = std::strtoull(argv[i + 1], nullptr, 10);
     else die("unknown option " + k);
   }
@@ -232,6 +236,56 @@ int main(int argc, char** argv) {
     if ((i + 1) % 100 == 0) std::cerr << "false positives: " << (i + 1) << "/" << frames_fp << " frames, " << fp_total << " so far\n";
   }
 
+  // ---- 4: objects behind the opening ----
+  int behind_found = 0, behind_phantoms = 0, behind_frames_with_phantom = 0;
+  std::vector<double> bpos;
+  for (int i = 0; i < frames_behind; ++i) {
+    const int kind = i % 3;
+    const double depth = 0.2 + 0.3 * U(rng);
+    const double x0 = 4.0 + depth;
+    std::string object;
+    if (kind == 0) object = "{id: pipe, min: [" + std::to_string(x0) + ", 1.96, 0.0], max: [" + std::to_string(x0 + 0.08) + ", 2.04, 3.0]}";
+    else if (kind == 1) object = "{id: pipe, min: [" + std::to_string(x0) + ", 0.0, 1.16], max: [" + std::to_string(x0 + 0.08) + ", 4.0, 1.24]}";
+    else object = "{id: girder, min: [" + std::to_string(x0) + ", 0.0, 1.05], max: [" + std::to_string(x0 + 0.2) + ", 4.0, 1.2]}";
+    Sim b = make_sim(std::string("version: 1\nname: behind\nplate_thickness_m: 0.01\ncompartments:\n"
+                                 "  - {id: c1, min: [0.0, 0.0, 0.0], max: [4.0, 4.0, 3.0]}\n"
+                                 "  - {id: c2, min: [4.0, 0.0, 0.0], max: [8.0, 4.0, 3.0]}\n"
+                                 "manholes:\n  - {id: m1, between: [c1, c2], center: [4.0, 2.0, 1.2], width_m: 0.6, height_m: 0.8}\n"
+                                 "obstacles:\n  - ") + object + "\nstart: [2.5, 2.0, 1.2]\n");
+    const sim::OpeningTruth* om = nullptr;
+    for (const auto& op : b.world->openings())
+      if (op.id == "m1") om = &op;
+    if (om == nullptr) die("behind: no m1");
+    const Eigen::Vector3d rim = om->rim_center_seen_from("c1");
+    const double dist = 1.0 + 2.0 * U(rng), az = (-30.0 + 60.0 * U(rng)) / kDeg, el = (-30.0 + 60.0 * U(rng)) / kDeg;
+    const Eigen::Vector3d dir(-std::cos(el) * std::cos(az), -std::cos(el) * std::sin(az), std::sin(el));
+    Eigen::Vector3d p = rim + dist * dir;
+    p.z() = std::clamp(p.z(), 0.3, 2.7);
+    sc.seed = seed * 7919 + static_cast<std::uint64_t>(i);
+    auto f = b.simulator.simulate(g, looking_at(p, rim), sc, 0);
+    if (!f) die(f.message);
+    auto r = detector.detect(f.value);
+    if (!r) die(r.message);
+    bool found = false;
+    int phantoms = 0;
+    for (const auto& d : r.value.detections) {
+      const double e = (d.position_m - rim).norm();
+      const double ang = std::acos(std::min(1.0, std::abs(d.normal.dot(om->normal)))) * kDeg;
+      if (e < 0.05 && ang < 5.0 && !found) {
+        found = true;
+        bpos.push_back(e);
+      } else if (e > 0.2 || ang > 10.0) {
+        ++phantoms;
+      }
+    }
+    behind_found += found;
+    behind_phantoms += phantoms;
+    behind_frames_with_phantom += phantoms > 0;
+    csv << "object_behind_" << (kind == 0 ? "vertical_pipe" : kind == 1 ? "horizontal_pipe" : "girder") << "," << i << "," << dist << ","
+        << az * kDeg << "," << el * kDeg << "," << found << "," << (found ? bpos.back() : std::nan("")) << ",,,," << phantoms << "\n";
+    if ((i + 1) % 30 == 0) std::cerr << "objects behind: " << (i + 1) << "/" << frames_behind << " frames, " << behind_found << " found, " << behind_phantoms << " phantoms\n";
+  }
+
   nlohmann::json j;
   j["sensor"] = "os0-64-rmf-owl.json at 1024 columns, range noise sigma 0.015 m";
   j["frontal_1p5m"] = {{"frames", frontal_frames}, {"detected", frontal_found},
@@ -249,6 +303,8 @@ int main(int argc, char** argv) {
                           {"position_error_m_mean", mean(rpos)}, {"normal_error_deg_mean", mean(rnorm)},
                           {"size_error_m_p95", percentile(rsize, 0.95)}};
   j["manhole_free"] = {{"frames", frames_fp}, {"false_positives", fp_total}, {"frames_with_false_positive", fp_frames_with}};
+  j["object_behind"] = {{"frames", frames_behind}, {"found", behind_found}, {"phantoms", behind_phantoms},
+                        {"frames_with_phantom", behind_frames_with_phantom}, {"position_error_m_mean", mean(bpos)}};
   std::ofstream(out_dir + "/detection_quality.json") << j.dump(2) << "\n";
 
   std::printf("| measure | target | measured |\n|---|---|---|\n");
@@ -273,6 +329,8 @@ int main(int argc, char** argv) {
   std::printf("| 1-3 m, within 30 deg: normal error (mean) / size error (p95) | - | %.2f deg / %.1f cm |\n", mean(rnorm),
               100 * percentile(rsize, 0.95));
   std::printf("| false positives, manhole-free compartments | 0 | %d in %d frames |\n", fp_total, frames_fp);
+  std::printf("| object behind the opening (pipe / girder 0.2-0.5 m behind), 1-3 m, within 30 deg: found / phantoms | - / 0 | %d / %d in %d frames |\n",
+              behind_found, behind_phantoms, frames_behind);
   std::cerr << "written: " << out_dir << "/detection_quality.json, " << out_dir << "/detection_quality.csv\n";
   return 0;
 }

@@ -188,6 +188,7 @@ struct Detector::Scratch {
   std::vector<Eigen::Vector2d> edge_uv;
   geometry::Points3 ring;             // returns just outside the opening (the plate around it)
   std::vector<Fragment> fragments;
+  std::vector<int> contour_accepted;  // per contour: the index of its accepted candidate, or -1
   geometry::Points3 fragment_points;  // each fragment's inliers, then its support set
   std::vector<std::uint32_t> fragment_pixels;
 };
@@ -424,6 +425,7 @@ Result<DetectionResult> Detector::detect_frame(const sensor::Frame& f) {
     out.candidates.push_back(std::move(cand));
   };
   s.fragments.clear();
+  s.contour_accepted.assign(s.contours.size(), -1);
   s.fragment_points.clear();
   s.fragment_pixels.clear();
 
@@ -538,33 +540,60 @@ Result<DetectionResult> Detector::detect_frame(const sensor::Frame& f) {
         return;
       }
 
-      // ---- step 5b: the plate around the opening lies on the rim plane. A contour split by an object
+      // ---- steps 5b and 6, in one pass over the pixels around the contour (one ray-plane hit each) ----
+      // 5b: the plate 3-12 cm around the opening lies on the rim plane. A contour split by an object
       // behind the opening mixes rim returns on the plate with returns on the object: its plane is
-      // tilted, and the plate around it is not on that plane ----
-      if (c.max_plate_around_angle_deg > 0.0) {
+      // tilted, and the plate around it is not on that plane.
+      // 6: through-opening check: the pixels whose rays cross the plane inside the estimated opening
+      // (shrunk by a margin) must see far behind it, or nothing.
+      {
+        const bool ring_check = c.max_plate_around_angle_deg > 0.0;
         const double ring_in = 0.03, ring_out = 0.12;
-        const double ha = 0.5 * len_a, hb = 0.5 * len_b;
-        const int pad_cols = std::max(3, (x1 - x0) / 3), pad_rows = std::max(3, (y1 - y0) / 3);
+        const double ra = 0.5 * len_a, rb = 0.5 * len_b;                       // the opening's half sides
+        const double margin = 0.04;
+        const double ha = 0.5 * len_a - margin, hb = 0.5 * len_b - margin;  // shrunk, for step 6
+        const int through_cols = 2, through_rows = 1;
+        const int pad_cols = ring_check ? std::max(3, (x1 - x0) / 3) : through_cols;
+        const int pad_rows = ring_check ? std::max(3, (y1 - y0) / 3) : through_rows;
+        int behind = 0, closed = 0, missing = 0, inside = 0;
         s.ring.clear();
         for (int y = std::max(0, y0 - pad_rows); y <= std::min(H - 1, y1 + pad_rows); ++y) {
+          const bool through_row = y >= y0 - through_rows && y <= y1 + through_rows;
           for (int x = x0 - pad_cols; x <= x1 + pad_cols; ++x) {
             if (!wraps && (x < 0 || x >= W)) continue;
             const std::uint32_t i = pixel(y, x);
-            if (!s.usable[i]) continue;
             Eigen::Vector3d hit;
             if (!plane_hit(i, pl, hit)) continue;
             const Eigen::Vector3d e = hit - center;
-            const double outside = std::max(std::abs(e.dot(u)) - ha, std::abs(e.dot(v)) - hb);
-            if (outside < ring_in || outside > ring_out) continue;
-            s.ring.push_back(f.xyz[i].cast<double>());
+            const double eu = std::abs(e.dot(u)), ev = std::abs(e.dot(v));
+            if (through_row && x >= x0 - through_cols && x <= x1 + through_cols && eu <= ha && ev <= hb) {
+              ++inside;
+              if (have_mask && mask[i]) continue;
+              if (!s.usable[i]) {
+                ++missing;
+                continue;
+              }
+              const double dist = pl.signed_distance(f.xyz[i].cast<double>());
+              if (dist < -c.min_depth_behind_m) ++behind;
+              else if (dist <= c.plane_distance_m) ++closed;  // on the plate, or a shallow pocket behind it
+              // else: something in front of the plate (a strut of the cage): says nothing
+              continue;
+            }
+            if (!ring_check || !s.usable[i]) continue;
+            const double outside = std::max(eu - ra, ev - rb);
+            if (outside >= ring_in && outside <= ring_out) s.ring.push_back(f.xyz[i].cast<double>());
           }
         }
-        if (s.ring.size() >= 12) {
+        // The plate around: its dominant plane from at most 96 of the ring's returns (evenly spaced).
+        if (ring_check && s.ring.size() >= 12) {
+          const std::size_t keep = std::min<std::size_t>(s.ring.size(), 96);
+          for (std::size_t k = 0; k < keep; ++k) s.ring[k] = s.ring[k * s.ring.size() / keep];
+          s.ring.resize(keep);
           geometry::RansacConfig ringc;
           ringc.inlier_distance_m = c.plane_distance_m;
           ringc.seed = c.seed + 0xD1B54A32D192ED03ull * (static_cast<std::uint64_t>(ci) + 1);
           ringc.max_iterations = c.ransac_max_iterations;
-          ringc.confidence = 0.999;
+          ringc.confidence = 0.99;
           ringc.min_inliers = 3;
           auto around = geometry::fit_plane_ransac(s.ring, ringc);
           if (around) {
@@ -573,39 +602,11 @@ Result<DetectionResult> Detector::detect_frame(const sensor::Frame& f) {
             const double offset = std::abs(ap.signed_distance(center));
             cand.plate_around_angle_deg = angle;
             if (angle > c.max_plate_around_angle_deg || offset > 0.05) {
-              finish_into(cand, Reason::not_on_plate, fmt("the plate around the opening (%.0f returns) is %.1f deg from the rim plane and %.3f m from its centre (max %.1f deg, 0.05 m)",
-                                               static_cast<double>(s.ring.size()), angle, offset, c.max_plate_around_angle_deg));
+              finish_into(cand, Reason::not_on_plate,
+                          fmt("the plate around the opening (%.0f returns) is %.1f deg from the rim plane and %.3f m from its centre (max %.1f deg, 0.05 m)",
+                              static_cast<double>(s.ring.size()), angle, offset, c.max_plate_around_angle_deg));
               return;
             }
-          }
-        }
-      }
-
-      // ---- step 6: through-opening check: the pixels whose rays cross the plane inside the estimated
-      // opening (shrunk by a margin) must see far behind it, or nothing ----
-      {
-        const double margin = 0.04;
-        const double ha = 0.5 * len_a - margin, hb = 0.5 * len_b - margin;
-        const int pad_cols = 2, pad_rows = 1;
-        int behind = 0, closed = 0, missing = 0, inside = 0;
-        for (int y = std::max(0, y0 - pad_rows); y <= std::min(H - 1, y1 + pad_rows); ++y) {
-          for (int x = x0 - pad_cols; x <= x1 + pad_cols; ++x) {
-            if (!wraps && (x < 0 || x >= W)) continue;
-            const std::uint32_t i = pixel(y, x);
-            Eigen::Vector3d hit;
-            if (!plane_hit(i, pl, hit)) continue;
-            const Eigen::Vector3d e = hit - center;
-            if (std::abs(e.dot(u)) > ha || std::abs(e.dot(v)) > hb) continue;
-            ++inside;
-            if (have_mask && mask[i]) continue;
-            if (!s.usable[i]) {
-              ++missing;
-              continue;
-            }
-            const double dist = pl.signed_distance(f.xyz[i].cast<double>());
-            if (dist < -c.min_depth_behind_m) ++behind;
-            else if (dist <= c.plane_distance_m) ++closed;  // on the plate, or a shallow pocket behind it
-            // else: something in front of the plate (a strut of the cage): says nothing
           }
         }
         cand.inside_pixels = inside;
@@ -613,8 +614,8 @@ Result<DetectionResult> Detector::detect_frame(const sensor::Frame& f) {
         cand.open_fraction = counted > 0 ? static_cast<double>(behind) / counted : 0.0;
         if (c.require_open_behind && (behind < c.min_open_pixels || cand.open_fraction < c.min_open_fraction)) {
           finish_into(cand, Reason::not_open_behind,
-                 fmt("%.0f of %.0f returns inside the rim are >= min_depth_behind_m behind it (%.0f missing)", behind,
-                     counted, missing));
+                      fmt("%.0f of %.0f returns inside the rim are >= min_depth_behind_m behind it (%.0f missing)", behind, counted,
+                          missing));
           return;
         }
       }
@@ -663,6 +664,7 @@ Result<DetectionResult> Detector::detect_frame(const sensor::Frame& f) {
       det.candidate_index = static_cast<int>(out.candidates.size());
       cand.detail = fmt("opening %.3f x %.3f m at %.2f m, %.0f%% open", long_m, short_m, det.range_m, 100.0 * cand.open_fraction);
       cand.reason = Reason::accepted;
+      if (ci < s.contour_accepted.size()) s.contour_accepted[ci] = static_cast<int>(out.candidates.size());
       accepted.push_back({static_cast<int>(out.candidates.size()), det});
       out.candidates.push_back(std::move(cand));
   };
@@ -705,6 +707,22 @@ Result<DetectionResult> Detector::detect_frame(const sensor::Frame& f) {
     if (static_cast<int>(contour.size()) > c.max_contour_pixels) {
       finish(Reason::extent_mismatch, "contour of " + std::to_string(contour.size()) + " pixels > max_contour_pixels");
       continue;
+    }
+    // The hole of a loop whose outer border was accepted (or the outer border of an accepted hole) is the
+    // same rim a pixel away: a duplicate, known before any 3-D work.
+    {
+      int twin = -1;
+      const int parent = s.hierarchy[ci][3];
+      if (parent >= 0) twin = s.contour_accepted[static_cast<std::size_t>(parent)];
+      for (int child = s.hierarchy[ci][2]; twin < 0 && child >= 0; child = s.hierarchy[static_cast<std::size_t>(child)][0])
+        twin = s.contour_accepted[static_cast<std::size_t>(child)];
+      if (twin >= 0) {
+        const auto& tw = out.candidates[static_cast<std::size_t>(twin)];
+        if (std::abs(tw.col_min - x0) <= 3 && std::abs(tw.col_max - x1) <= 3 && std::abs(tw.row_min - y0) <= 3 && std::abs(tw.row_max - y1) <= 3) {
+          finish(Reason::duplicate, "same rim as candidate " + std::to_string(twin) + " (" + (is_hole ? "its outer border" : "its hole") + ")");
+          continue;
+        }
+      }
     }
 
     // ---- step 3: contour pixels → 3-D, the closest return in each 3x3 window ----

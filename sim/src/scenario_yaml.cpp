@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // Scenario YAML → Scenario (docs/scenario-format.md). yaml-cpp throws; every call that can is inside
 // one try block here, and conversions use YAML::convert<T>::decode, which reports instead of throwing.
+// Whatever else is thrown (std::bad_alloc, a std::exception from yaml-cpp) becomes internal_error (guarded).
 #include <manhole/sim/scenario.hpp>
 
 #include "builtin_scenarios.hpp"
@@ -9,8 +10,10 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <exception>
 #include <fstream>
 #include <initializer_list>
+#include <new>
 #include <set>
 #include <sstream>
 #include <string>
@@ -214,9 +217,33 @@ Scenario read(const YAML::Node& root, const Reader& r) {
   return s;
 }
 
-}  // namespace
+/// Runs `body` and turns any exception that is not the reader's own into a value: std::bad_alloc (a file
+/// that needs more memory than there is) and any other std::exception yaml-cpp or the standard library
+/// throws are internal_error naming `source`, never an exception out of the library. Building the
+/// message can itself run out of memory; then the status alone is returned.
+template <class F>
+Result<Scenario> guarded(const std::string& source, F&& body) noexcept {
+  const auto fail_quietly = [](Status status, const std::string& head, const char* what) noexcept {
+    try {
+      return detail::fail<Scenario>(status, head + ": " + what);
+    } catch (...) {
+      Result<Scenario> r;
+      r.status = status;
+      return r;
+    }
+  };
+  try {
+    return body();
+  } catch (const std::bad_alloc&) {
+    return fail_quietly(Status::internal_error, source, "out of memory reading the scenario");
+  } catch (const std::exception& e) {
+    return fail_quietly(Status::internal_error, source, e.what());
+  } catch (...) {
+    return fail_quietly(Status::internal_error, source, "unknown exception reading the scenario");
+  }
+}
 
-Result<Scenario> parse_scenario(std::string_view yaml_text, const std::string& source) {
+Result<Scenario> parse_unguarded(std::string_view yaml_text, const std::string& source) {
   Scenario s;
   try {
     const YAML::Node root = YAML::Load(std::string(yaml_text));
@@ -234,33 +261,43 @@ Result<Scenario> parse_scenario(std::string_view yaml_text, const std::string& s
   return detail::ok(std::move(s));
 }
 
+}  // namespace
+
+Result<Scenario> parse_scenario(std::string_view yaml_text, const std::string& source) {
+  return guarded(source, [&] { return parse_unguarded(yaml_text, source); });
+}
+
 Result<Scenario> load_scenario_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return detail::fail<Scenario>(Status::io_error, path + ": cannot open file");
-  constexpr std::streamsize max_bytes = 16 << 20;
-  std::string text(static_cast<std::size_t>(max_bytes) + 1, '\0');
-  in.read(text.data(), max_bytes + 1);
-  if (in.bad()) return detail::fail<Scenario>(Status::io_error, path + ": read error");
-  const std::streamsize n = in.gcount();
-  if (n > max_bytes) return detail::fail<Scenario>(Status::io_error, path + ": larger than 16 MiB");
-  text.resize(static_cast<std::size_t>(n));
-  return parse_scenario(text, path);
+  return guarded(path, [&]() -> Result<Scenario> {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) return detail::fail<Scenario>(Status::io_error, path + ": cannot open file");
+    constexpr std::streamsize max_bytes = 16 << 20;
+    std::string text(static_cast<std::size_t>(max_bytes) + 1, '\0');
+    in.read(text.data(), max_bytes + 1);
+    if (in.bad()) return detail::fail<Scenario>(Status::io_error, path + ": read error");
+    const std::streamsize n = in.gcount();
+    if (n > max_bytes) return detail::fail<Scenario>(Status::io_error, path + ": larger than 16 MiB");
+    text.resize(static_cast<std::size_t>(n));
+    return parse_unguarded(text, path);
+  });
 }
 
 Result<Scenario> load_scenario(const std::string& spec) {
-  constexpr std::string_view prefix = "builtin:";
-  if (spec.rfind(prefix, 0) == 0) {
-    const std::string name = spec.substr(prefix.size());
-    const std::string_view yaml = builtin_scenario_yaml(name);
-    if (yaml.empty()) {
-      std::string names;
-      for (const auto& n : builtin_scenario_names()) names += (names.empty() ? "" : ", ") + n;
-      return detail::fail<Scenario>(Status::invalid_argument,
-                                    "unknown built-in scenario '" + name + "' (built-in: " + names + ")");
+  return guarded(spec, [&]() -> Result<Scenario> {
+    constexpr std::string_view prefix = "builtin:";
+    if (spec.rfind(prefix, 0) == 0) {
+      const std::string name = spec.substr(prefix.size());
+      const std::string_view yaml = builtin_scenario_yaml(name);
+      if (yaml.empty()) {
+        std::string names;
+        for (const auto& n : builtin_scenario_names()) names += (names.empty() ? "" : ", ") + n;
+        return detail::fail<Scenario>(Status::invalid_argument,
+                                      "unknown built-in scenario '" + name + "' (built-in: " + names + ")");
+      }
+      return parse_scenario(yaml, spec);
     }
-    return parse_scenario(yaml, spec);
-  }
-  return load_scenario_file(spec);
+    return load_scenario_file(spec);
+  });
 }
 
 std::vector<std::string> builtin_scenario_names() {

@@ -6,8 +6,15 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <string>
+
+#include <sys/resource.h>
+#include <unistd.h>
 
 namespace manhole::sim {
 namespace {
@@ -176,6 +183,43 @@ TEST(Scenario, LineNumbersInMessages) {
                           "tank.yaml");
   ASSERT_EQ(r.status, Status::unknown_key);
   EXPECT_EQ(r.message.rfind("tank.yaml:9:", 0), 0u) << r.message;
+}
+
+}  // namespace
+}  // namespace manhole::sim
+
+namespace manhole::sim {
+namespace {
+
+/// The child of the test below: under an address-space limit a few MiB above what the process uses, a
+/// parse that must copy 8 MiB of text and a file load that reserves 16 MiB run out of memory. Exit code 0
+/// when both return internal_error (a value), 10-14 when a step went wrong; an escaping std::bad_alloc
+/// fails the death test as "threw an exception".
+[[noreturn]] void scenario_reader_out_of_memory() {
+  std::string big(builtin_scenario_yaml("straight"));
+  big += "\n# " + std::string(std::size_t{8} << 20, 'x') + "\n";
+  const std::string path = (std::filesystem::temp_directory_path() / "manhole_scenario_oom.yaml").string();
+  std::ofstream(path) << builtin_scenario_yaml("straight");
+  long pages = 0;
+  if (std::FILE* statm = std::fopen("/proc/self/statm", "r")) {
+    if (std::fscanf(statm, "%ld", &pages) != 1) pages = 0;
+    std::fclose(statm);
+  }
+  if (pages <= 0) std::_Exit(10);
+  const rlim_t now = static_cast<rlim_t>(pages) * static_cast<rlim_t>(sysconf(_SC_PAGESIZE));
+  const rlimit lim{now + (rlim_t{3} << 20), now + (rlim_t{3} << 20)};
+  if (setrlimit(RLIMIT_AS, &lim) != 0) std::_Exit(11);
+  const auto parsed = parse_scenario(big, "big.yaml");
+  if (parsed.status != Status::internal_error) std::_Exit(12);
+  const auto loaded = load_scenario_file(path);
+  if (loaded.status != Status::internal_error) std::_Exit(13);
+  std::_Exit(parsed.message.find("big.yaml") != std::string::npos ? 0 : 14);
+}
+
+// Not only YAML::Exception: any std::exception (here std::bad_alloc) from reading a scenario is a status.
+TEST(ScenarioDeathTest, OutOfMemoryIsAStatusNotAnException) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  EXPECT_EXIT(scenario_reader_out_of_memory(), ::testing::ExitedWithCode(0), "");
 }
 
 }  // namespace

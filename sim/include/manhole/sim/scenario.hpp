@@ -77,7 +77,8 @@ struct Scenario {
 /// Parses and validates YAML text (docs/scenario-format.md). Never throws. Errors, each message
 /// starting with `source` and naming the entry by path and id (e.g. "manholes[1] (m2).width_m"):
 /// parse_error (not YAML; line and column), unknown_key, missing_field, invalid_field (type, size,
-/// non-finite, version) and invalid_scenario (every rule of validate_scenario()).
+/// non-finite, version) and invalid_scenario (every rule of validate_scenario()); internal_error when
+/// any other exception is raised inside (std::bad_alloc: out of memory), also for the two loaders below.
 [[nodiscard]] Result<Scenario> parse_scenario(std::string_view yaml_text, const std::string& source = "<string>");
 
 /// Reads a file (io_error if it cannot be read; at most 16 MiB) and parses it.

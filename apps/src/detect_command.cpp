@@ -160,6 +160,7 @@ json config_to_json(const detection::DetectorConfig& c) {
   j["max_thickness_m"] = num(c.max_thickness_m);
   j["refine_edges"] = c.refine_edges;
   j["max_plate_around_angle_deg"] = num(c.max_plate_around_angle_deg);
+  j["max_incidence_deg"] = num(c.max_incidence_deg);
   j["require_open_behind"] = c.require_open_behind;
   j["min_depth_behind_m"] = num(c.min_depth_behind_m);
   j["min_open_fraction"] = num(c.min_open_fraction);

@@ -153,6 +153,7 @@ void apply(const YAML::Node& root, DetectorConfig& c) {
     else if (key == "min_depth_behind_m") c.min_depth_behind_m = number(v, key);
     else if (key == "min_open_fraction") c.min_open_fraction = number(v, key);
     else if (key == "max_plate_around_angle_deg") c.max_plate_around_angle_deg = number(v, key);
+    else if (key == "max_incidence_deg") c.max_incidence_deg = number(v, key);
     else if (key == "min_open_pixels") c.min_open_pixels = static_cast<int>(integer(v, key, 0, 1 << 26));
     else if (key == "duplicate_radius_m") c.duplicate_radius_m = number(v, key);
     else if (key == "keep_contour_pixels") c.keep_contour_pixels = boolean(v, key);
@@ -234,6 +235,7 @@ std::string to_yaml(const DetectorConfig& c) {
      << "max_thickness_m: " << shortest(c.max_thickness_m) << "\n"
      << "refine_edges: " << (c.refine_edges ? "true" : "false") << "\n"
      << "max_plate_around_angle_deg: " << shortest(c.max_plate_around_angle_deg) << "\n"
+     << "max_incidence_deg: " << shortest(c.max_incidence_deg) << "\n"
      << "require_open_behind: " << (c.require_open_behind ? "true" : "false") << "\n"
      << "min_depth_behind_m: " << shortest(c.min_depth_behind_m) << "\n"
      << "min_open_fraction: " << shortest(c.min_open_fraction) << "\n"

@@ -144,6 +144,8 @@ std::string DetectorConfig::validate() const {
   if (!(finite(max_thickness_m) && max_thickness_m > 0.0)) return bad("max_thickness_m", max_thickness_m, "must be > 0");
   if (!(finite(min_depth_behind_m) && min_depth_behind_m > 0.0))
     return bad("min_depth_behind_m", min_depth_behind_m, "must be > 0");
+  if (!(finite(max_incidence_deg) && max_incidence_deg > 0.0 && max_incidence_deg <= 90.0))
+    return bad("max_incidence_deg", max_incidence_deg, "must be in (0, 90]");
   if (!(finite(max_plate_around_angle_deg) && max_plate_around_angle_deg >= 0.0 && max_plate_around_angle_deg < 90.0))
     return bad("max_plate_around_angle_deg", max_plate_around_angle_deg, "must be in [0, 90)");
   if (!(finite(min_open_fraction) && min_open_fraction >= 0.0 && min_open_fraction <= 1.0))
@@ -540,6 +542,16 @@ Result<DetectionResult> Detector::detect_frame(const sensor::Frame& f) {
         return;
       }
 
+      // ---- step 5b (first part): not edge-on ----
+      {
+        const double incidence = std::acos(std::min(1.0, std::abs(nrm.dot(center.normalized())))) * 180.0 / std::numbers::pi;
+        if (incidence > c.max_incidence_deg) {
+          finish_into(cand, Reason::not_on_plate,
+                      fmt("the rim plane is seen at %.1f deg incidence (> max_incidence_deg %.1f): edge-on", incidence, c.max_incidence_deg));
+          return;
+        }
+      }
+
       // ---- steps 5b and 6, in one pass over the pixels around the contour (one ray-plane hit each) ----
       // 5b: the plate 3-12 cm around the opening lies on the rim plane. A contour split by an object
       // behind the opening mixes rim returns on the plate with returns on the object: its plane is
@@ -585,7 +597,15 @@ Result<DetectionResult> Detector::detect_frame(const sensor::Frame& f) {
           }
         }
         // The plate around: its dominant plane from at most 96 of the ring's returns (evenly spaced).
-        if (ring_check && s.ring.size() >= 12) {
+        // Fewer than 12 returns around an opening of a configured size: no plate surrounds it (a plane
+        // through a plate edge and an object behind, seen edge-on).
+        if (ring_check && s.ring.size() < 12) {
+          cand.inside_pixels = inside;
+          finish_into(cand, Reason::not_on_plate,
+                      fmt("%.0f returns 3-12 cm around the opening (< 12): no plate around it", static_cast<double>(s.ring.size())));
+          return;
+        }
+        if (ring_check) {
           const std::size_t keep = std::min<std::size_t>(s.ring.size(), 96);
           for (std::size_t k = 0; k < keep; ++k) s.ring[k] = s.ring[k * s.ring.size() / keep];
           s.ring.resize(keep);

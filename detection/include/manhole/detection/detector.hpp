@@ -76,6 +76,10 @@ struct DetectorConfig {
   /// the opening (a pipe, a girder) gets a tilted plane that the plate does not follow (not_on_plate).
   /// 0 turns the check off [deg].
   double max_plate_around_angle_deg = 10.0;
+  /// A rim plane seen more obliquely than this (angle between its normal and the line of sight to the
+  /// opening) is refused as edge-on (not_on_plate): a plane through a plate edge and an object behind
+  /// the opening lies along the line of sight. The viewing-angle study detects reliably to 75° [deg].
+  double max_incidence_deg = 75.0;
 
   // Step 6: through-opening check.
   bool require_open_behind = true;   ///< Reject rims with no free space behind (blind recess, flat patch).

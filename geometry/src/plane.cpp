@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include <manhole/geometry/plane.hpp>
+#include <manhole/geometry/random.hpp>
 
 #include "internal.hpp"
 
@@ -236,8 +237,11 @@ Result<RansacResult> fit_plane_ransac(PointSpan points, const RansacConfig& conf
   const std::size_t n = points.size();
   const double t = config.inlier_distance_m;
   const double t2 = t * t;
+  // mt19937_64's words are fixed by the standard; uniform_index's mapping to [0, n) by random.hpp, so
+  // the same seed draws the same triplets with any standard library (std::uniform_int_distribution
+  // drew {13, 0, 4} with libstdc++ and {0, 8, 2} with libc++ for seed 5, n = 20).
   std::mt19937_64 rng(config.seed);
-  std::uniform_int_distribution<std::size_t> pick(0, n - 1);
+  const auto pick = [&rng, n] { return static_cast<std::size_t>(uniform_index(rng, n)); };
 
   double best_cost = std::numeric_limits<double>::infinity();
   Plane best_plane;
@@ -246,7 +250,7 @@ Result<RansacResult> fit_plane_ransac(PointSpan points, const RansacConfig& conf
   long long needed = config.max_iterations;
   for (int it = 0; it < config.max_iterations && it < needed; ++it) {
     ++iterations;
-    const std::size_t i0 = pick(rng), i1 = pick(rng), i2 = pick(rng);
+    const std::size_t i0 = pick(), i1 = pick(), i2 = pick();
     if (i0 == i1 || i1 == i2 || i0 == i2) continue;
     const Eigen::Vector3d e1 = points[i1] - points[i0];
     const Eigen::Vector3d e2 = points[i2] - points[i0];

@@ -1,0 +1,47 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+/// \file
+/// Random integers whose sequence is fixed by this file, not by the standard library. std::mt19937_64's
+/// output is specified by the C++ standard, but std::uniform_int_distribution's mapping of it to a range
+/// is each library's choice (libstdc++, libc++ and MSVC draw different indices from the same engine), so
+/// "same seed, same result" would hold on one platform only. Every seeded sampler here maps the engine's
+/// 64-bit outputs through uniform_index.
+
+#include <cstdint>
+#include <limits>
+
+namespace manhole::geometry {
+
+/// The 128-bit product a · b as its high and low 64-bit halves, in 32-bit limbs (portable: no __int128).
+struct Product128 {
+  std::uint64_t high = 0;
+  std::uint64_t low = 0;
+};
+[[nodiscard]] constexpr Product128 multiply_64x64(std::uint64_t a, std::uint64_t b) noexcept {
+  const std::uint64_t a_lo = a & 0xffffffffu, a_hi = a >> 32;
+  const std::uint64_t b_lo = b & 0xffffffffu, b_hi = b >> 32;
+  const std::uint64_t lo_lo = a_lo * b_lo, hi_lo = a_hi * b_lo, lo_hi = a_lo * b_hi, hi_hi = a_hi * b_hi;
+  const std::uint64_t middle = (lo_lo >> 32) + (hi_lo & 0xffffffffu) + lo_hi;  // < 3 · 2^32 · 2^32: no overflow
+  return {hi_hi + (hi_lo >> 32) + (middle >> 32), (middle << 32) | (lo_lo & 0xffffffffu)};
+}
+
+/// A uniformly distributed index in [0, n) from `engine`, a generator of full 64-bit words (min() == 0,
+/// max() == 2^64 − 1, e.g. std::mt19937_64). Lemire's multiply-high with rejection (D. Lemire, "Fast
+/// random integer generation in an interval", ACM TOMACS 2019): x = engine(), m = x · n (128 bits),
+/// the index is m >> 64; when the low half of m is below 2^64 mod n the draw is rejected and x redrawn,
+/// which makes every index exactly equally likely (a rejection happens with probability < n / 2^64,
+/// i.e. practically never for point counts). n = 0 gives 0 without drawing.
+template <class Engine>
+[[nodiscard]] std::uint64_t uniform_index(Engine& engine, std::uint64_t n) {
+  static_assert(Engine::min() == 0 && Engine::max() == std::numeric_limits<std::uint64_t>::max(),
+                "uniform_index needs an engine of full 64-bit words");
+  if (n == 0) return 0;
+  Product128 m = multiply_64x64(static_cast<std::uint64_t>(engine()), n);
+  if (m.low < n) {
+    const std::uint64_t threshold = (std::uint64_t{0} - n) % n;  // 2^64 mod n
+    while (m.low < threshold) m = multiply_64x64(static_cast<std::uint64_t>(engine()), n);
+  }
+  return m.high;
+}
+
+}  // namespace manhole::geometry

@@ -19,7 +19,9 @@ file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/cli_inputs/collinear.xyz "0 0 0\n1 1 1\n2
 foreach(case IN ITEMS "missing_file|/nonexistent/points.xyz|cannot open file"
                       "too_few|${CMAKE_CURRENT_BINARY_DIR}/cli_inputs/two_points.xyz|3 needed"
                       "unparsable|${CMAKE_CURRENT_BINARY_DIR}/cli_inputs/bad_line.xyz|bad_line.xyz:2: 'zero' is not a finite number"
-                      "collinear|${CMAKE_CURRENT_BINARY_DIR}/cli_inputs/collinear.xyz|collinear")
+                      "collinear|${CMAKE_CURRENT_BINARY_DIR}/cli_inputs/collinear.xyz|collinear"
+                      # 1 um wide over 3.7 m after rounding to 6 decimals: below the default tolerances
+                      "collinear_6_decimals|${CMAKE_CURRENT_SOURCE_DIR}/tests/data/line_6_decimals.xyz|m of a line (tolerance 3.7e-06 m)")
   string(REPLACE "|" ";" parts "${case}")
   list(GET parts 0 name)
   list(GET parts 1 input)

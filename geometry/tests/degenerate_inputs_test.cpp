@@ -119,11 +119,15 @@ TEST(DegenerateInputs, HugeCoordinatesKeepPrecision) {
 }
 
 TEST(DegenerateInputs, TinyButValidTriangleAt1e9IsBelowRoundingAndCollinear) {
-  // At 1e9 m, a 1 micrometre wide set is below the coordinates' own rounding noise (1.2e-7 m per ulp).
-  mg::Points3 pts{{1e9, 0, 0}, {1e9 + 1, 0, 0}, {1e9 + 0.5, 1e-6, 0}};
+  // At 1e9 m, a 10 micrometre wide set is below the coordinates' own rounding noise (64 ulp = 1.4e-5 m),
+  // even with both tolerances 0: the rounding term alone refuses it.
+  mg::PlaneFitConfig exact;
+  exact.degeneracy = {0.0, 0.0};
+  mg::Points3 pts{{1e9, 0, 0}, {1e9 + 1, 0, 0}, {1e9 + 0.5, 1e-5, 0}};
   EXPECT_EQ(mg::fit_plane(pts).status, mg::Status::collinear);
-  // Near the origin the same shape is a fine plane.
-  mg::Points3 near{{0, 0, 0}, {1, 0, 0}, {0.5, 1e-6, 0}};
+  EXPECT_EQ(mg::fit_plane(pts, exact).status, mg::Status::collinear);
+  // Near the origin the same shape is a fine plane (10 µm > the default 1 µm and 1e-6 of 1 m).
+  mg::Points3 near{{0, 0, 0}, {1, 0, 0}, {0.5, 1e-5, 0}};
   EXPECT_TRUE(mg::fit_plane(near).ok());
 }
 
@@ -163,4 +167,51 @@ TEST(AllFinite, DetectsEachKindOfNonFinite) {
   EXPECT_TRUE(mg::all_finite(mg::Points3{{1, 2, 3}, {-1e308, 0, 0}}));
   EXPECT_FALSE(mg::all_finite(mg::Points3{{1, 2, 3}, {0, 0, std::numeric_limits<double>::quiet_NaN()}}));
   EXPECT_FALSE(mg::all_finite(mg::Points3{{-std::numeric_limits<double>::infinity(), 0, 0}}));
+}
+
+namespace {
+
+/// 50 points on a 3.7 m line through (1.234567, -0.5, 2.0) along (0.6, 0.48, 0.64), each coordinate
+/// rounded to 6 decimals as a text file would hold them: about 1 µm wide, not exactly collinear.
+mg::Points3 rounded_line() {
+  mg::Points3 pts;
+  const Vector3d a(1.234567, -0.5, 2.0), d(0.6, 0.48, 0.64);
+  for (int i = 0; i < 50; ++i) {
+    Vector3d p = a + (3.7 * i / 49.0) * d;
+    for (int k = 0; k < 3; ++k) p[k] = std::round(p[k] * 1e6) / 1e6;
+    pts.push_back(p);
+  }
+  return pts;
+}
+
+}  // namespace
+
+// The default tolerances are at a sensor's precision (1 µm, 1e-6 of the length), not at double's: a line
+// written with 6 decimals is refused; before, the rounding decided its "plane normal".
+TEST(DegenerateInputs, LineRoundedToSixDecimalsIsCollinear) {
+  const auto pts = rounded_line();
+  // The exact predicate alone does not see it: the rounding broke exact collinearity.
+  EXPECT_EQ(mg::check_spans_plane(pts, mg::DegeneracyConfig{0.0, 0.0}).status, mg::Status::ok);
+  EXPECT_EQ(mg::check_spans_plane(pts).status, mg::Status::collinear);
+  EXPECT_EQ(mg::fit_plane(pts).status, mg::Status::collinear);
+  EXPECT_EQ(mg::fit_plane_ransac(pts).status, mg::Status::collinear);
+  EXPECT_EQ(mg::planar_min_box(pts).status, mg::Status::collinear);
+  const auto r = mg::fit_plane(pts);
+  EXPECT_NE(r.message.find("line"), std::string::npos) << r.message;
+}
+
+TEST(DegenerateInputs, DefaultTolerancesAreOneMicrometreAndOnePpm) {
+  const mg::DegeneracyConfig d;
+  EXPECT_EQ(d.absolute_tolerance_m, 1e-6);
+  EXPECT_EQ(d.relative_tolerance, 1e-6);
+  // 2 µm wide over 1 m: a plane; 0.9 µm: a line. 10 m long and 5 µm wide (5e-7 relative): a line.
+  EXPECT_TRUE(mg::fit_plane(mg::Points3{{0, 0, 0}, {1, 0, 0}, {0.5, 2e-6, 0}}).ok());
+  EXPECT_EQ(mg::fit_plane(mg::Points3{{0, 0, 0}, {1, 0, 0}, {0.5, 0.9e-6, 0}}).status, mg::Status::collinear);
+  EXPECT_EQ(mg::fit_plane(mg::Points3{{0, 0, 0}, {10, 0, 0}, {5, 5e-6, 0}}).status, mg::Status::collinear);
+  // Exact inputs keep the exact predicate: with both tolerances 0 only CGAL's collinear (and the
+  // coordinates' own rounding) decide, so a synthetic 1e-9 wide triangle is a plane.
+  mg::PlaneFitConfig exact;
+  exact.degeneracy = {0.0, 0.0};
+  EXPECT_TRUE(mg::fit_plane(mg::Points3{{0, 0, 0}, {1, 0, 0}, {0.5, 1e-9, 0}}, exact).ok());
+  EXPECT_EQ(mg::fit_plane(mg::Points3{{0, 0, 0}, {1, 1, 1}, {3, 3, 3}}, exact).status, mg::Status::collinear);
 }

@@ -38,10 +38,13 @@ struct PlaneFit {
 /// CGAL's exact `collinear` predicate says so for its three extreme points a, b, c, or when c lies
 /// within `tol = max(absolute_tolerance_m, relative_tolerance * |ab|, 64 ε max|coordinate|)` of line ab.
 /// The last term is the rounding noise of the coordinates themselves, so huge coordinates (1e9 m)
-/// cannot make noise look like a plane.
+/// cannot make noise look like a plane. The defaults are a measurement's precision, not double's: no
+/// sensor resolves 1 µm, so a set that narrow (or narrower than 1e-6 of its length) has a "normal" chosen
+/// by noise or by the decimals a file was written with (docs/degeneracy.md). For exact inputs (synthetic
+/// sets, integer grids) set both to 0: the exact predicate and the rounding term alone decide.
 struct DegeneracyConfig {
-  double absolute_tolerance_m = 1e-9;  ///< Width below which a set is a line whatever its size [m].
-  double relative_tolerance = 1e-9;    ///< Width below which a set is a line, relative to its diameter [-].
+  double absolute_tolerance_m = 1e-6;  ///< Width below which a set is a line whatever its size [m] (1 µm).
+  double relative_tolerance = 1e-6;    ///< Width below which a set is a line, relative to its diameter [-].
 
   /// Empty when valid, else the name of the offending member and why.
   [[nodiscard]] std::string validate() const;

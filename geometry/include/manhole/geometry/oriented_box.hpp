@@ -5,8 +5,11 @@
 ///
 /// For a near-planar set (a manhole rim) the box is computed in the fitted plane: the points are
 /// projected onto it, CGAL's `convex_hull_2` gives their hull and CGAL's `min_rectangle_2` (rotating
-/// calipers, run in an exact kernel) the minimum-area enclosing rectangle; the thickness is the extent
-/// along the normal. CGAL's 3-D `oriented_bounding_box` is wrapped for general sets, always seeded.
+/// calipers) the minimum-area enclosing rectangle, both in `Exact_predicates_inexact_constructions_kernel`
+/// (EPICK): the hull's predicates are exact, the calipers' rectangles and area comparisons are rounded
+/// constructions (≈1e-15 relative), so the rectangle is the minimum up to rounding and near-ties choose
+/// the axes by rounding (docs/degeneracy.md; the exact-construction kernel was measured 40x slower). The
+/// thickness is the extent along the normal. CGAL's 3-D `oriented_bounding_box` is wrapped for general sets, always seeded.
 
 #include <manhole/geometry/plane.hpp>
 #include <manhole/geometry/points.hpp>

@@ -181,6 +181,8 @@ json detection_json(const sensor::Frame& frame, const detection::DetectionResult
                           {"orientation", quat_wxyz(d.orientation)},
                           {"width_m", num(d.width_m)},
                           {"height_m", num(d.height_m)},
+                          {"matched_width_m", num(d.matched_width_m)},
+                          {"matched_height_m", num(d.matched_height_m)},
                           {"inliers", d.inliers},
                           {"plane_rms_m", num(d.plane_rms_m)},
                           {"confidence", num(d.confidence)},

@@ -187,7 +187,8 @@ struct Detector::Scratch {
   geometry::Points3 support;          // every return of the rim's 3x3 windows near the plane
   std::vector<std::uint32_t> support_pixel;
   std::vector<std::uint32_t> inlier_pixel;
-  std::vector<Eigen::Vector2d> edge_uv;
+  std::vector<std::array<double, 4>> edge_pairs;  // plate (u, v) and through (u, v), box frame
+  std::array<std::vector<double>, 4> side_mid, side_lo, side_hi;
   geometry::Points3 ring;             // returns just outside the opening (the plate around it)
   std::vector<Fragment> fragments;
   std::vector<int> contour_accepted;  // per contour: the index of its accepted candidate, or -1
@@ -457,8 +458,10 @@ Result<DetectionResult> Detector::detect_frame(const sensor::Frame& f) {
       // Edge refinement: each plate return next to a return through the opening (or no return) brackets
       // the true edge; the midpoint of the two, in the plane, is its estimate. Each side of the box is the
       // median of the midpoints closest to it.
+      std::array<std::array<double, 2>, 4> side_interval{};  // a-, a+, b-, b+: where each edge lies
+      std::array<bool, 4> have_interval{false, false, false, false};
       if (c.refine_edges) {
-        s.edge_uv.clear();
+        s.edge_pairs.clear();
         static constexpr std::array<std::array<int, 2>, 4> nb{{{-1, 0}, {1, 0}, {0, -1}, {0, 1}}};
         // The plate returns of the rim's 3x3 windows, not only the closest one of each: seen from above or
         // below, the closest return of a window is often a row away from the opening.
@@ -482,27 +485,56 @@ Result<DetectionResult> Detector::detect_frame(const sensor::Frame& f) {
             Eigen::Vector3d qq;
             if (!plane_hit(qi, pl, qq)) continue;
             if ((qq - pp).norm() > 0.3) continue;  // grazing ray: no bracket
-            const Eigen::Vector3d e = 0.5 * (pp + qq) - b.center;
-            s.edge_uv.emplace_back(e.dot(u), e.dot(v));
+            const Eigen::Vector3d ep = pp - b.center, eq = qq - b.center;
+            s.edge_pairs.push_back({ep.dot(u), ep.dot(v), eq.dot(u), eq.dot(v)});
           }
         }
-        cand.edge_pairs = static_cast<int>(s.edge_uv.size());
-        std::vector<double> sides[4];  // a-, a+, b-, b+
-        for (const auto& e : s.edge_uv) {
-          const double da = 0.5 * b.extents_m[1] - std::abs(e.x());
-          const double db = 0.5 * b.extents_m[2] - std::abs(e.y());
-          if (da < db) sides[e.x() < 0 ? 0 : 1].push_back(e.x());
-          else sides[e.y() < 0 ? 2 : 3].push_back(e.y());
+        cand.edge_pairs = static_cast<int>(s.edge_pairs.size());
+        for (int k = 0; k < 4; ++k) {
+          s.side_mid[k].clear();
+          s.side_lo[k].clear();
+          s.side_hi[k].clear();
         }
-        // Each side on its own: a side without two brackets keeps the rim box's edge.
-        if (sides[0].size() >= 2) a_lo = median_of(sides[0]);
-        if (sides[1].size() >= 2) a_hi = median_of(sides[1]);
-        if (sides[2].size() >= 2) b_lo = median_of(sides[2]);
-        if (sides[3].size() >= 2) b_hi = median_of(sides[3]);
+        // Each pair is an interval that contains the edge (plate return on one side, the ray through the
+        // opening on the other), not a point: per side, the edge lies where the intervals overlap.
+        for (const auto& e : s.edge_pairs) {
+          const double mu = 0.5 * (e[0] + e[2]), mv = 0.5 * (e[1] + e[3]);
+          const double da = 0.5 * b.extents_m[1] - std::abs(mu);
+          const double db = 0.5 * b.extents_m[2] - std::abs(mv);
+          const bool along_a = da < db;
+          const int k = along_a ? (mu < 0 ? 0 : 1) : (mv < 0 ? 2 : 3);
+          const double p = along_a ? e[0] : e[1], q = along_a ? e[2] : e[3];
+          s.side_mid[k].push_back(along_a ? mu : mv);
+          s.side_lo[k].push_back(std::min(p, q));
+          s.side_hi[k].push_back(std::max(p, q));
+        }
+        // Each side on its own: a side without two brackets keeps the rim box's edge. The overlap of the
+        // intervals (robustly: the 75th percentile of their lower ends to the 25th of their upper ends)
+        // gives the edge's interval and its midpoint the estimate; when they do not overlap (noise), the
+        // median of the midpoints.
+        double* const edge[4] = {&a_lo, &a_hi, &b_lo, &b_hi};
+        for (int k = 0; k < 4; ++k) {
+          if (s.side_mid[k].size() < 2) continue;
+          auto& lo = s.side_lo[k];
+          auto& hi = s.side_hi[k];
+          const auto nk = lo.size();
+          const auto lo_at = lo.begin() + static_cast<std::ptrdiff_t>((3 * nk) / 4);
+          const auto hi_at = hi.begin() + static_cast<std::ptrdiff_t>(nk / 4);
+          std::nth_element(lo.begin(), lo_at, lo.end());
+          std::nth_element(hi.begin(), hi_at, hi.end());
+          if (*lo_at <= *hi_at) {
+            side_interval[k] = {*lo_at, *hi_at};
+            *edge[k] = 0.5 * (*lo_at + *hi_at);
+          } else {
+            *edge[k] = median_of(s.side_mid[k]);
+            side_interval[k] = {*edge[k], *edge[k]};
+          }
+          have_interval[k] = true;
+        }
       }
       const double len_a = a_hi - a_lo;
       const double len_b = b_hi - b_lo;
-      Eigen::Vector3d center = b.center + 0.5 * (a_lo + a_hi) * u + 0.5 * (b_lo + b_hi) * v;
+      Eigen::Vector3d center = b.center + 0.5 * (a_lo + a_hi) * u + 0.5 * (b_lo + b_hi) * v;  // refit below
       center -= pl.signed_distance(center) * nrm;  // on the plate surface, not mid-way through the rim's noise
       const double long_m = std::max(len_a, len_b);
       const double short_m = std::min(len_a, len_b);
@@ -510,10 +542,41 @@ Result<DetectionResult> Detector::detect_frame(const sensor::Frame& f) {
       cand.center_sensor_m = center;
 
       double best_dev = std::numeric_limits<double>::infinity();
+      double best_L = 0.0, best_S = 0.0;
       for (const auto& sz : c.sizes) {
         const double L = std::max(sz.width_m, sz.height_m);
         const double S = std::min(sz.width_m, sz.height_m);
-        best_dev = std::min(best_dev, std::max(std::abs(long_m - L), std::abs(short_m - S)));
+        const double dev = std::max(std::abs(long_m - L), std::abs(short_m - S));
+        if (dev < best_dev) {
+          best_dev = dev;
+          best_L = L;
+          best_S = S;
+        }
+      }
+      if (best_dev <= c.size_tolerance_m) {
+        cand.matched_size_m = Eigen::Vector2d(best_L, best_S);
+        // The catalogue rectangle fitted to the edge intervals: with its side length known, each of the
+        // two opposite edges' intervals bounds the centre, and their overlap is narrower than either
+        // (the two edges fall at different places between the beams).
+        auto fit_axis = [&](int lo_side, int hi_side, double length, double& lo_edge, double& hi_edge) {
+          if (!have_interval[static_cast<std::size_t>(lo_side)] || !have_interval[static_cast<std::size_t>(hi_side)]) return;
+          const auto& L = side_interval[static_cast<std::size_t>(lo_side)];
+          const auto& Hh = side_interval[static_cast<std::size_t>(hi_side)];
+          const double c_lo = std::max(L[0] + 0.5 * length, Hh[0] - 0.5 * length);
+          const double c_hi = std::min(L[1] + 0.5 * length, Hh[1] - 0.5 * length);
+          if (c_lo > c_hi) return;  // inconsistent with the catalogue length: keep the measured edges
+          const double mid = 0.5 * (c_lo + c_hi);
+          const double shift = mid - 0.5 * (lo_edge + hi_edge);
+          lo_edge += shift;
+          hi_edge += shift;
+        };
+        const bool a_long = len_a >= len_b;
+        double alo = a_lo, ahi = a_hi, blo = b_lo, bhi = b_hi;
+        fit_axis(0, 1, a_long ? best_L : best_S, alo, ahi);
+        fit_axis(2, 3, a_long ? best_S : best_L, blo, bhi);
+        center = b.center + 0.5 * (alo + ahi) * u + 0.5 * (blo + bhi) * v;
+        center -= pl.signed_distance(center) * nrm;
+        cand.center_sensor_m = center;
       }
       if (!(best_dev <= c.size_tolerance_m)) {
         if (fragment && !s.inliers.empty()) {  // a part of an opening split by something behind it?
@@ -654,12 +717,18 @@ Result<DetectionResult> Detector::detect_frame(const sensor::Frame& f) {
       Eigen::Vector3d uw = R_ws * u;
       Eigen::Vector3d vw = R_ws * v;
       double ext_u = len_a, ext_v = len_b;
+      const double match_u = len_a >= len_b ? cand.matched_size_m.x() : cand.matched_size_m.y();
+      const double match_v = len_a >= len_b ? cand.matched_size_m.y() : cand.matched_size_m.x();
       Eigen::Vector3d zw = uw;
       double height = ext_u, width = ext_v;
+      det.matched_height_m = match_u;
+      det.matched_width_m = match_v;
       if (std::abs(vw.dot(z0)) > std::abs(uw.dot(z0))) {
         zw = vw;
         height = ext_v;
         width = ext_u;
+        det.matched_height_m = match_v;
+        det.matched_width_m = match_u;
       }
       if (zw.dot(z0) < 0.0) zw = -zw;
       zw = (zw - zw.dot(det.normal) * det.normal).normalized();

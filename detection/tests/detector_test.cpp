@@ -580,3 +580,15 @@ start: [2.5, 2.0, 1.2]
     }
   }
 }
+
+// The catalogue size an opening matched is reported beside the measured one.
+TEST(Detector, TheMatchedCatalogueSizeIsReported) {
+  const auto& o = single().opening("m1");
+  const auto r = run(single().frame(real1024(), test::in_front_of(o, "c1", 1.5), 7));
+  ASSERT_EQ(r.detections.size(), 1u) << describe(r);
+  EXPECT_DOUBLE_EQ(r.detections[0].matched_width_m, 0.6);
+  EXPECT_DOUBLE_EQ(r.detections[0].matched_height_m, 0.8);
+  const auto& cand = r.candidates[static_cast<std::size_t>(r.detections[0].candidate_index)];
+  EXPECT_DOUBLE_EQ(cand.matched_size_m.x(), 0.8);
+  EXPECT_DOUBLE_EQ(cand.matched_size_m.y(), 0.6);
+}

@@ -23,6 +23,8 @@ struct Detection {
   Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();  ///< Detection frame in the world (w ≥ 0).
   double width_m = 0.0;                 ///< Estimated opening extent along the frame's y axis [m].
   double height_m = 0.0;                ///< Estimated opening extent along the frame's z axis [m].
+  double matched_width_m = 0.0;         ///< The catalogue size it matched, along y [m].
+  double matched_height_m = 0.0;        ///< And along z [m].
   std::size_t inliers = 0;              ///< Rim points within d_thp of the rim plane.
   double plane_rms_m = 0.0;             ///< RMS distance of the rim inliers from the plane [m].
   double confidence = 0.0;              ///< In [0, 1]; see docs/detector.md.

@@ -125,6 +125,7 @@ struct Candidate {
   double support_rms_m = 0.0;
   Eigen::Vector2d raw_size_m = Eigen::Vector2d::Zero();   ///< Minimal box of the rim inliers: long, short [m].
   Eigen::Vector2d size_m = Eigen::Vector2d::Zero();       ///< Estimated opening: long, short [m].
+  Eigen::Vector2d matched_size_m = Eigen::Vector2d::Zero();  ///< The catalogue size it matched: long, short [m] (0 if none).
   int edge_pairs = 0;                ///< Plate/through pixel pairs used by the edge refinement.
   double open_fraction = 0.0;        ///< Share of the returns inside the rim that look through.
   int inside_pixels = 0;             ///< Pixels whose rays cross the estimated opening (less a 4 cm margin).

@@ -2,6 +2,7 @@
 #include "detect_command.hpp"
 #include "json_text.hpp"
 
+#include <manhole/detection/config_members.hpp>
 #include <manhole/detection/config_yaml.hpp>
 #include <manhole/detection/overlay.hpp>
 #include <manhole/io/occlusion_mask.hpp>
@@ -138,35 +139,19 @@ json config_to_json(const detection::DetectorConfig& c) {
   json sizes = json::array();
   for (const auto& s : c.sizes) sizes.push_back(json::array({num(s.width_m), num(s.height_m)}));
   const auto masked = std::count_if(c.occlusion_mask.begin(), c.occlusion_mask.end(), [](auto v) { return v != 0; });
-  // Member by member in to_yaml's order and names (apps_tests checks that the keys agree).
+  // From the one table of members (detection/config_members.hpp): the same keys as to_yaml.
   json j = json::object();
-  j["image_min_range_m"] = num(c.image_min_range_m);
-  j["image_max_range_m"] = num(c.image_max_range_m);
-  j["canny_low"] = num(c.canny_low);
-  j["canny_high"] = num(c.canny_high);
-  j["close_edge_gaps"] = c.close_edge_gaps;
-  j["wrap"] = std::string(detection::to_string(c.wrap));
-  j["min_contour_pixels"] = c.min_contour_pixels;
-  j["max_contour_pixels"] = c.max_contour_pixels;
-  j["min_rim_points"] = c.min_rim_points;
-  j["plane_distance_m"] = num(c.plane_distance_m);
-  j["min_inlier_fraction"] = num(c.min_inlier_fraction);
-  j["max_plane_rms_m"] = num(c.max_plane_rms_m);
-  j["refit_plane_to_windows"] = c.refit_plane_to_windows;
-  j["ransac_max_iterations"] = c.ransac_max_iterations;
-  j["seed"] = c.seed;
-  j["sizes"] = std::move(sizes);
-  j["size_tolerance_m"] = num(c.size_tolerance_m);
-  j["max_thickness_m"] = num(c.max_thickness_m);
-  j["refine_edges"] = c.refine_edges;
-  j["max_plate_around_angle_deg"] = num(c.max_plate_around_angle_deg);
-  j["max_incidence_deg"] = num(c.max_incidence_deg);
-  j["require_open_behind"] = c.require_open_behind;
-  j["min_depth_behind_m"] = num(c.min_depth_behind_m);
-  j["min_open_fraction"] = num(c.min_open_fraction);
-  j["min_open_pixels"] = c.min_open_pixels;
-  j["duplicate_radius_m"] = num(c.duplicate_radius_m);
-  j["keep_contour_pixels"] = c.keep_contour_pixels;
+  for (const auto& m : detection::kConfigMembers) {
+    const std::string key(m.name);
+    switch (m.kind) {
+      case detection::MemberKind::real: j[key] = num(c.*m.real); break;
+      case detection::MemberKind::integer: j[key] = c.*m.integer; break;
+      case detection::MemberKind::boolean: j[key] = c.*m.boolean; break;
+      case detection::MemberKind::seed: j[key] = c.seed; break;
+      case detection::MemberKind::wrap: j[key] = std::string(detection::to_string(c.wrap)); break;
+      case detection::MemberKind::sizes: j[key] = sizes; break;
+    }
+  }
   j["occlusion_mask_pixels"] = masked;
   return j;
 }

@@ -2,6 +2,7 @@
 #include "detect_command.hpp"
 #include "simulate_command.hpp"
 
+#include <manhole/detection/config_members.hpp>
 #include <manhole/detection/config_yaml.hpp>
 #include <manhole/io/range_png.hpp>
 #include <manhole/sensor/ouster.hpp>
@@ -75,6 +76,18 @@ TEST(DetectCommand, ConfigJsonHasExactlyTheYamlKeys) {
   json_keys.erase("occlusion_mask_pixels");  // the mask is not a YAML key
   EXPECT_EQ(json_keys, yaml_keys);
   EXPECT_EQ(json["sizes"][0][1].get<double>(), config.sizes[0].height_m);
+}
+
+TEST(DetectCommand, ConfigJsonHasEveryMemberOfTheTable) {
+  const manhole::detection::DetectorConfig config;
+  const auto json = apps::config_to_json(config);
+  for (const auto& m : manhole::detection::kConfigMembers) {
+    EXPECT_TRUE(json.contains(std::string(m.name))) << m.name;
+  }
+  EXPECT_EQ(json.size(), manhole::detection::kConfigMembers.size() + 1);  // + occlusion_mask_pixels
+  EXPECT_EQ(json["seed"].get<std::uint64_t>(), config.seed);
+  EXPECT_EQ(json["wrap"].get<std::string>(), "automatic");
+  EXPECT_EQ(json["min_open_pixels"].get<int>(), config.min_open_pixels);
 }
 
 TEST(DetectCommand, FrameFromTheCloudAloneOrWithItsSensor) {

@@ -2,6 +2,7 @@
 // yaml-cpp throws; everything that can throw is inside one try block and becomes a status.
 
 #include <manhole/detection/config_yaml.hpp>
+#include <manhole/detection/config_members.hpp>
 
 #include <yaml-cpp/yaml.h>
 
@@ -101,63 +102,52 @@ void apply(const YAML::Node& root, DetectorConfig& c) {
     if (!kv.first.IsScalar()) throw Failure{Status::parse_error, "a key must be a plain name" + where(kv.first)};
     const std::string key = kv.first.as<std::string>();
     const YAML::Node& v = kv.second;
-    if (key == "image_min_range_m") c.image_min_range_m = number(v, key);
-    else if (key == "image_max_range_m") c.image_max_range_m = number(v, key);
-    else if (key == "canny_low") c.canny_low = number(v, key);
-    else if (key == "canny_high") c.canny_high = number(v, key);
-    else if (key == "refit_plane_to_windows") c.refit_plane_to_windows = boolean(v, key);
-    else if (key == "close_edge_gaps") c.close_edge_gaps = boolean(v, key);
-    else if (key == "wrap") {
-      const std::string s = v.IsScalar() ? v.as<std::string>() : std::string();
-      if (s == "automatic") c.wrap = WrapMode::automatic;
-      else if (s == "wrap") c.wrap = WrapMode::wrap;
-      else if (s == "no_wrap") c.wrap = WrapMode::no_wrap;
-      else throw Failure{Status::invalid_config, "wrap: must be automatic, wrap or no_wrap" + where(v)};
-    } else if (key == "min_contour_pixels") c.min_contour_pixels = static_cast<int>(integer(v, key, 0, 1 << 26));
-    else if (key == "max_contour_pixels") c.max_contour_pixels = static_cast<int>(integer(v, key, 0, 1 << 26));
-    else if (key == "min_rim_points") c.min_rim_points = static_cast<int>(integer(v, key, 0, 1 << 26));
-    else if (key == "plane_distance_m") c.plane_distance_m = number(v, key);
-    else if (key == "min_inlier_fraction") c.min_inlier_fraction = number(v, key);
-    else if (key == "max_plane_rms_m") c.max_plane_rms_m = number(v, key);
-    else if (key == "ransac_max_iterations") c.ransac_max_iterations = static_cast<int>(integer(v, key, 1, 100000));
-    else if (key == "seed") c.seed = unsigned_integer(v, key);
-    else if (key == "sizes") {
-      if (!v.IsSequence()) throw Failure{Status::parse_error, "sizes: must be a list of [width_m, height_m]" + where(v)};
-      std::vector<ManholeSize> sizes;
-      std::size_t i = 0;
-      for (const auto& e : v) {
-        const std::string k = "sizes[" + std::to_string(i++) + "]";
-        ManholeSize sz;
-        if (e.IsSequence() && e.size() == 2) {
-          sz.width_m = number(e[0], k + "[0]");
-          sz.height_m = number(e[1], k + "[1]");
-        } else if (e.IsMap()) {
-          bool w = false, h = false;
-          for (const auto& f : e) {
-            const std::string fk = f.first.IsScalar() ? f.first.as<std::string>() : std::string("?");
-            if (fk == "width_m") { sz.width_m = number(f.second, k + ".width_m"); w = true; }
-            else if (fk == "height_m") { sz.height_m = number(f.second, k + ".height_m"); h = true; }
-            else throw Failure{Status::unknown_key, k + "." + fk + ": unknown key (width_m, height_m)" + where(f.first)};
-          }
-          if (!w || !h) throw Failure{Status::parse_error, k + ": needs width_m and height_m" + where(e)};
-        } else {
-          throw Failure{Status::parse_error, k + ": must be [width_m, height_m]" + where(e)};
-        }
-        sizes.push_back(sz);
+    const ConfigMember* m = nullptr;
+    for (const auto& candidate : kConfigMembers) {
+      if (candidate.name == key) m = &candidate;
+    }
+    if (m == nullptr) throw Failure{Status::unknown_key, key + ": unknown key" + where(kv.first)};
+    switch (m->kind) {
+      case MemberKind::real: c.*m->real = number(v, key); break;
+      case MemberKind::integer: c.*m->integer = static_cast<int>(integer(v, key, m->read_lo, m->read_hi)); break;
+      case MemberKind::boolean: c.*m->boolean = boolean(v, key); break;
+      case MemberKind::seed: c.seed = unsigned_integer(v, key); break;
+      case MemberKind::wrap: {
+        const std::string s = v.IsScalar() ? v.as<std::string>() : std::string();
+        if (s == "automatic") c.wrap = WrapMode::automatic;
+        else if (s == "wrap") c.wrap = WrapMode::wrap;
+        else if (s == "no_wrap") c.wrap = WrapMode::no_wrap;
+        else throw Failure{Status::invalid_config, "wrap: must be automatic, wrap or no_wrap" + where(v)};
+        break;
       }
-      c.sizes = std::move(sizes);
-    } else if (key == "size_tolerance_m") c.size_tolerance_m = number(v, key);
-    else if (key == "max_thickness_m") c.max_thickness_m = number(v, key);
-    else if (key == "refine_edges") c.refine_edges = boolean(v, key);
-    else if (key == "require_open_behind") c.require_open_behind = boolean(v, key);
-    else if (key == "min_depth_behind_m") c.min_depth_behind_m = number(v, key);
-    else if (key == "min_open_fraction") c.min_open_fraction = number(v, key);
-    else if (key == "max_plate_around_angle_deg") c.max_plate_around_angle_deg = number(v, key);
-    else if (key == "max_incidence_deg") c.max_incidence_deg = number(v, key);
-    else if (key == "min_open_pixels") c.min_open_pixels = static_cast<int>(integer(v, key, 0, 1 << 26));
-    else if (key == "duplicate_radius_m") c.duplicate_radius_m = number(v, key);
-    else if (key == "keep_contour_pixels") c.keep_contour_pixels = boolean(v, key);
-    else throw Failure{Status::unknown_key, key + ": unknown key" + where(kv.first)};
+      case MemberKind::sizes: {
+        if (!v.IsSequence()) throw Failure{Status::parse_error, "sizes: must be a list of [width_m, height_m]" + where(v)};
+        std::vector<ManholeSize> sizes;
+        std::size_t i = 0;
+        for (const auto& e : v) {
+          const std::string k = "sizes[" + std::to_string(i++) + "]";
+          ManholeSize sz;
+          if (e.IsSequence() && e.size() == 2) {
+            sz.width_m = number(e[0], k + "[0]");
+            sz.height_m = number(e[1], k + "[1]");
+          } else if (e.IsMap()) {
+            bool w = false, h = false;
+            for (const auto& f : e) {
+              const std::string fk = f.first.IsScalar() ? f.first.as<std::string>() : std::string("?");
+              if (fk == "width_m") { sz.width_m = number(f.second, k + ".width_m"); w = true; }
+              else if (fk == "height_m") { sz.height_m = number(f.second, k + ".height_m"); h = true; }
+              else throw Failure{Status::unknown_key, k + "." + fk + ": unknown key (width_m, height_m)" + where(f.first)};
+            }
+            if (!w || !h) throw Failure{Status::parse_error, k + ": needs width_m and height_m" + where(e)};
+          } else {
+            throw Failure{Status::parse_error, k + ": must be [width_m, height_m]" + where(e)};
+          }
+          sizes.push_back(sz);
+        }
+        c.sizes = std::move(sizes);
+        break;
+      }
+    }
   }
 }
 
@@ -214,34 +204,20 @@ Result<DetectorConfig> load_detector_config(const std::string& path, const Detec
 std::string to_yaml(const DetectorConfig& c) {
   std::ostringstream os;
   os.imbue(std::locale::classic());  // integers (the uint64 seed) as plain digits whatever the global locale
-  os << "image_min_range_m: " << shortest(c.image_min_range_m) << "\n"
-     << "image_max_range_m: " << shortest(c.image_max_range_m) << "\n"
-     << "canny_low: " << shortest(c.canny_low) << "\n"
-     << "canny_high: " << shortest(c.canny_high) << "\n"
-     << "close_edge_gaps: " << (c.close_edge_gaps ? "true" : "false") << "\n"
-     << "wrap: " << to_string(c.wrap) << "\n"
-     << "min_contour_pixels: " << c.min_contour_pixels << "\n"
-     << "max_contour_pixels: " << c.max_contour_pixels << "\n"
-     << "min_rim_points: " << c.min_rim_points << "\n"
-     << "plane_distance_m: " << shortest(c.plane_distance_m) << "\n"
-     << "min_inlier_fraction: " << shortest(c.min_inlier_fraction) << "\n"
-     << "max_plane_rms_m: " << shortest(c.max_plane_rms_m) << "\n"
-     << "refit_plane_to_windows: " << (c.refit_plane_to_windows ? "true" : "false") << "\n"
-     << "ransac_max_iterations: " << c.ransac_max_iterations << "\n"
-     << "seed: " << c.seed << "\n"
-     << "sizes:\n";
-  for (const auto& s : c.sizes) os << "  - [" << shortest(s.width_m) << ", " << shortest(s.height_m) << "]\n";
-  os << "size_tolerance_m: " << shortest(c.size_tolerance_m) << "\n"
-     << "max_thickness_m: " << shortest(c.max_thickness_m) << "\n"
-     << "refine_edges: " << (c.refine_edges ? "true" : "false") << "\n"
-     << "max_plate_around_angle_deg: " << shortest(c.max_plate_around_angle_deg) << "\n"
-     << "max_incidence_deg: " << shortest(c.max_incidence_deg) << "\n"
-     << "require_open_behind: " << (c.require_open_behind ? "true" : "false") << "\n"
-     << "min_depth_behind_m: " << shortest(c.min_depth_behind_m) << "\n"
-     << "min_open_fraction: " << shortest(c.min_open_fraction) << "\n"
-     << "min_open_pixels: " << c.min_open_pixels << "\n"
-     << "duplicate_radius_m: " << shortest(c.duplicate_radius_m) << "\n"
-     << "keep_contour_pixels: " << (c.keep_contour_pixels ? "true" : "false") << "\n";
+  for (const auto& m : kConfigMembers) {  // the one table of members, in its order
+    os << m.name << ":";
+    switch (m.kind) {
+      case MemberKind::real: os << " " << shortest(c.*m.real); break;
+      case MemberKind::integer: os << " " << c.*m.integer; break;
+      case MemberKind::boolean: os << " " << (c.*m.boolean ? "true" : "false"); break;
+      case MemberKind::seed: os << " " << c.seed; break;
+      case MemberKind::wrap: os << " " << to_string(c.wrap); break;
+      case MemberKind::sizes:
+        for (const auto& sz : c.sizes) os << "\n  - [" << shortest(sz.width_m) << ", " << shortest(sz.height_m) << "]";
+        break;
+    }
+    os << "\n";
+  }
   return os.str();
 }
 

@@ -2,6 +2,7 @@
 // Algorithm 1 on one frame. The steps are numbered as in detector.hpp and docs/detector.md.
 
 #include <manhole/detection/detector.hpp>
+#include <manhole/detection/config_members.hpp>
 
 #include <manhole/geometry/oriented_box.hpp>
 #include <manhole/geometry/plane.hpp>
@@ -103,56 +104,47 @@ std::uint8_t range_to_u8(float range_m, double min_range_m, double max_range_m) 
 }
 
 std::string DetectorConfig::validate() const {
+  // Derived from the one table of members (config_members.hpp), in its order.
   std::ostringstream os;
-  auto bad = [&](const char* name, double v, const char* why) {
-    os << name << ": " << why << " (" << v << ")";
-    return os.str();
-  };
-  if (!(finite(image_min_range_m) && image_min_range_m > 0.0)) return bad("image_min_range_m", image_min_range_m, "must be > 0");
-  if (!(finite(image_max_range_m) && image_max_range_m > image_min_range_m && image_max_range_m <= 1000.0))
-    return bad("image_max_range_m", image_max_range_m, "must be > image_min_range_m and <= 1000");
-  if (!(finite(canny_low) && canny_low > 0.0)) return bad("canny_low", canny_low, "must be > 0");
-  if (!(finite(canny_high) && canny_high >= canny_low && canny_high <= 4.0 * 255 * 2))
-    return bad("canny_high", canny_high, "must be >= canny_low and <= 2040");
-  if (wrap != WrapMode::automatic && wrap != WrapMode::wrap && wrap != WrapMode::no_wrap)
-    return bad("wrap", static_cast<double>(wrap), "unknown mode");
-  if (min_contour_pixels < 3) return bad("min_contour_pixels", min_contour_pixels, "must be >= 3");
-  if (max_contour_pixels < min_contour_pixels)
-    return bad("max_contour_pixels", max_contour_pixels, "must be >= min_contour_pixels");
-  if (min_rim_points < 3) return bad("min_rim_points", min_rim_points, "must be >= 3");
-  if (!(finite(plane_distance_m) && plane_distance_m > 0.0 && plane_distance_m <= 1.0))
-    return bad("plane_distance_m", plane_distance_m, "must be in (0, 1]");
-  if (!(finite(min_inlier_fraction) && min_inlier_fraction > 0.0 && min_inlier_fraction <= 1.0))
-    return bad("min_inlier_fraction", min_inlier_fraction, "must be in (0, 1]");
-  if (!(finite(max_plane_rms_m) && max_plane_rms_m > 0.0)) return bad("max_plane_rms_m", max_plane_rms_m, "must be > 0");
-  if (ransac_max_iterations < 1 || ransac_max_iterations > 100000)
-    return bad("ransac_max_iterations", ransac_max_iterations, "must be in [1, 100000]");
-  if (sizes.empty()) {
-    os << "sizes: at least one manhole size is needed";
-    return os.str();
-  }
-  for (std::size_t i = 0; i < sizes.size(); ++i) {
-    const auto& s = sizes[i];
-    if (!(finite(s.width_m) && s.width_m > 0.0 && s.width_m <= 10.0 && finite(s.height_m) && s.height_m > 0.0 &&
-          s.height_m <= 10.0)) {
-      os << "sizes[" << i << "]: width_m and height_m must be in (0, 10] (" << s.width_m << " x " << s.height_m << ")";
-      return os.str();
+  for (const auto& m : kConfigMembers) {
+    switch (m.kind) {
+      case MemberKind::real:
+        if (!in_range(m, *this, this->*m.real)) {
+          os << m.name << ": " << m.rule << " (" << this->*m.real << ")";
+          return os.str();
+        }
+        break;
+      case MemberKind::integer:
+        if (!in_range(m, *this, static_cast<double>(this->*m.integer))) {
+          os << m.name << ": " << m.rule << " (" << static_cast<double>(this->*m.integer) << ")";
+          return os.str();
+        }
+        break;
+      case MemberKind::wrap:
+        if (wrap != WrapMode::automatic && wrap != WrapMode::wrap && wrap != WrapMode::no_wrap) {
+          os << "wrap: unknown mode (" << static_cast<double>(wrap) << ")";
+          return os.str();
+        }
+        break;
+      case MemberKind::sizes:
+        if (sizes.empty()) {
+          os << "sizes: at least one manhole size is needed";
+          return os.str();
+        }
+        for (std::size_t i = 0; i < sizes.size(); ++i) {
+          const auto& s = sizes[i];
+          if (!(finite(s.width_m) && s.width_m > 0.0 && s.width_m <= 10.0 && finite(s.height_m) && s.height_m > 0.0 &&
+                s.height_m <= 10.0)) {
+            os << "sizes[" << i << "]: width_m and height_m must be in (0, 10] (" << s.width_m << " x " << s.height_m
+               << ")";
+            return os.str();
+          }
+        }
+        break;
+      case MemberKind::boolean:
+      case MemberKind::seed: break;  // every value is valid
     }
   }
-  if (!(finite(size_tolerance_m) && size_tolerance_m > 0.0 && size_tolerance_m < 1.0))
-    return bad("size_tolerance_m", size_tolerance_m, "must be in (0, 1)");
-  if (!(finite(max_thickness_m) && max_thickness_m > 0.0)) return bad("max_thickness_m", max_thickness_m, "must be > 0");
-  if (!(finite(min_depth_behind_m) && min_depth_behind_m > 0.0))
-    return bad("min_depth_behind_m", min_depth_behind_m, "must be > 0");
-  if (!(finite(max_incidence_deg) && max_incidence_deg > 0.0 && max_incidence_deg <= 90.0))
-    return bad("max_incidence_deg", max_incidence_deg, "must be in (0, 90]");
-  if (!(finite(max_plate_around_angle_deg) && max_plate_around_angle_deg >= 0.0 && max_plate_around_angle_deg < 90.0))
-    return bad("max_plate_around_angle_deg", max_plate_around_angle_deg, "must be in [0, 90)");
-  if (!(finite(min_open_fraction) && min_open_fraction >= 0.0 && min_open_fraction <= 1.0))
-    return bad("min_open_fraction", min_open_fraction, "must be in [0, 1]");
-  if (min_open_pixels < 0) return bad("min_open_pixels", min_open_pixels, "must be >= 0");
-  if (!(finite(duplicate_radius_m) && duplicate_radius_m >= 0.0))
-    return bad("duplicate_radius_m", duplicate_radius_m, "must be >= 0");
   return {};
 }
 

@@ -1,9 +1,12 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
+#include <manhole/detection/config_members.hpp>
 #include <manhole/detection/config_yaml.hpp>
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdint>
+#include <set>
 #include <string>
 
 using namespace manhole::detection;
@@ -133,4 +136,64 @@ TEST(DetectorConfigYaml, MissingFileIsAnIoError) {
   auto r = load_detector_config("/nonexistent/detector.yaml");
   EXPECT_EQ(r.status, Status::io_error);
   EXPECT_NE(r.message.find("/nonexistent/detector.yaml"), std::string::npos);
+}
+
+TEST(DetectorConfigMembers, EveryMemberOfTheTableRoundTripsThroughYaml) {
+  // Each member set to a valid non-default value on its own, written by to_yaml and read back.
+  std::set<std::string> yaml_keys;
+  for (const auto& m : kConfigMembers) {
+    DetectorConfig c;
+    switch (m.kind) {
+      case MemberKind::real: c.*m.real = c.*m.real * 0.75; break;
+      case MemberKind::integer: c.*m.integer = c.*m.integer + 1; break;
+      case MemberKind::boolean: c.*m.boolean = !(c.*m.boolean); break;
+      case MemberKind::seed: c.seed = (std::uint64_t{1} << 60) + 3; break;
+      case MemberKind::wrap: c.wrap = WrapMode::no_wrap; break;
+      case MemberKind::sizes: c.sizes = {{0.45, 0.65}}; break;
+    }
+    ASSERT_EQ(c.validate(), "") << m.name;
+    const auto text = to_yaml(c);
+    EXPECT_NE(text.find(std::string(m.name) + ":"), std::string::npos) << m.name;
+    auto back = parse_detector_config(text);
+    ASSERT_TRUE(back) << m.name << ": " << back.message;
+    EXPECT_EQ(to_yaml(back.value), text) << m.name;
+    EXPECT_NE(text, to_yaml(DetectorConfig{})) << m.name << " did not change the text";
+    switch (m.kind) {
+      case MemberKind::real: EXPECT_EQ(back.value.*m.real, c.*m.real) << m.name; break;
+      case MemberKind::integer: EXPECT_EQ(back.value.*m.integer, c.*m.integer) << m.name; break;
+      case MemberKind::boolean: EXPECT_EQ(back.value.*m.boolean, c.*m.boolean) << m.name; break;
+      case MemberKind::seed: EXPECT_EQ(back.value.seed, c.seed); break;
+      case MemberKind::wrap: EXPECT_EQ(back.value.wrap, WrapMode::no_wrap); break;
+      case MemberKind::sizes: {
+        ASSERT_EQ(back.value.sizes.size(), 1u);
+        EXPECT_EQ(back.value.sizes[0].height_m, 0.65);
+        break;
+      }
+    }
+    yaml_keys.insert(std::string(m.name));
+  }
+  EXPECT_EQ(yaml_keys.size(), kConfigMembers.size());  // no name twice
+}
+
+TEST(DetectorConfigMembers, ValidateKeepsItsMessages) {
+  DetectorConfig c;
+  c.image_max_range_m = c.image_min_range_m;
+  EXPECT_EQ(c.validate(), "image_max_range_m: must be > image_min_range_m and <= 1000 (0.3)");
+  c = {};
+  c.max_contour_pixels = 10;
+  EXPECT_EQ(c.validate(), "max_contour_pixels: must be >= min_contour_pixels (10)");
+  c = {};
+  c.size_tolerance_m = 1.0;
+  EXPECT_EQ(c.validate(), "size_tolerance_m: must be in (0, 1) (1)");
+  c = {};
+  c.max_plate_around_angle_deg = 0.0;
+  EXPECT_EQ(c.validate(), "");
+  c.max_incidence_deg = std::nan("");
+  EXPECT_EQ(c.validate(), "max_incidence_deg: must be in (0, 90] (nan)");
+  c = {};
+  c.ransac_max_iterations = 0;
+  EXPECT_EQ(c.validate(), "ransac_max_iterations: must be in [1, 100000] (0)");
+  c = {};
+  c.wrap = static_cast<WrapMode>(7);
+  EXPECT_EQ(c.validate(), "wrap: unknown mode (7)");
 }

@@ -6,6 +6,7 @@
 
 #include <manhole/detection/allocator.hpp>
 #include <manhole/detection/detector.hpp>
+#include <manhole/geometry/statistics.hpp>
 #include <manhole/sensor/ouster.hpp>
 #include <manhole/sim/scenario.hpp>
 #include <manhole/sim/simulator.hpp>
@@ -76,10 +77,10 @@ void latency_distribution(benchmark::State& state, bool keep_heap) {
       m = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     }
   }
-  std::sort(ms.begin(), ms.end());
-  state.counters["median_ms"] = ms[ms.size() / 2];
-  state.counters["p99_ms"] = ms[static_cast<std::size_t>(0.99 * static_cast<double>(ms.size())) - 1];
-  state.counters["max_ms"] = ms.back();
+  // geometry/statistics.hpp: the project's one median and (nearest-rank) percentile.
+  state.counters["max_ms"] = *std::max_element(ms.begin(), ms.end());
+  state.counters["p99_ms"] = manhole::geometry::percentile(ms, 0.99);
+  state.counters["median_ms"] = manhole::geometry::median(ms);
   state.SetLabel("1000 calls per iteration, 64x" + std::to_string(columns) + " manhole");
 }
 void BM_DetectLatencyGlibcDefaults(benchmark::State& state) { latency_distribution(state, false); }

@@ -14,6 +14,7 @@
 // Progress on stderr.
 
 #include <manhole/detection/detector.hpp>
+#include <manhole/geometry/statistics.hpp>
 #include <manhole/geometry/pose.hpp>
 #include <manhole/sensor/ouster.hpp>
 #include <manhole/sim/scenario.hpp>
@@ -73,12 +74,8 @@ Eigen::Isometry3d looking_at(const Eigen::Vector3d& p, const Eigen::Vector3d& ta
   return pose;
 }
 
-double percentile(std::vector<double> v, double q) {
-  if (v.empty()) return std::nan("");
-  std::sort(v.begin(), v.end());
-  const auto k = static_cast<std::size_t>(std::ceil(q * static_cast<double>(v.size()))) - 1;
-  return v[std::min(k, v.size() - 1)];
-}
+// Nearest rank (geometry/statistics.hpp, the project's one definition); NaN when empty.
+double percentile(std::vector<double> v, double q) { return manhole::geometry::percentile(v, q); }
 double mean(const std::vector<double>& v) {
   double s = 0;
   for (double x : v) s += x;

@@ -5,6 +5,7 @@
 #include <manhole/detection/config_yaml.hpp>
 #include <manhole/detection/overlay.hpp>
 #include <manhole/geometry/pose.hpp>
+#include <manhole/geometry/statistics.hpp>
 #include <manhole/io/occlusion_mask.hpp>
 #include <manhole/sensor/ouster.hpp>
 #include <manhole/sim/occlusion.hpp>
@@ -483,10 +484,11 @@ AblationOutcome run_viewing_angle_study(const AblationSetup& s, const ViewingAng
   }
   auto stats = [](std::vector<double> v) {
     if (v.empty()) return nlohmann::json(nullptr);
-    std::sort(v.begin(), v.end());
     double m = 0;
     for (double x : v) m += x;
-    return nlohmann::json{{"mean_of_cells", m / static_cast<double>(v.size())}, {"median_of_cells", v[v.size() / 2]}, {"max_of_cells", v.back()}};
+    const double max = *std::max_element(v.begin(), v.end());
+    return nlohmann::json{{"mean_of_cells", m / static_cast<double>(v.size())},
+                          {"median_of_cells", geometry::median(v)}, {"max_of_cells", max}};
   };
   nlohmann::json j;
   j["study"] = "viewing-angle";

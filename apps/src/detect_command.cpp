@@ -5,6 +5,7 @@
 #include <manhole/detection/config_members.hpp>
 #include <manhole/detection/config_yaml.hpp>
 #include <manhole/detection/overlay.hpp>
+#include <manhole/geometry/statistics.hpp>
 #include <manhole/io/occlusion_mask.hpp>
 #include <manhole/sensor/ouster.hpp>
 
@@ -63,23 +64,17 @@ double median_of(std::vector<double> v) { return summarize_latency(std::move(v))
 
 double nearest_rank_percentile(std::vector<double> samples, double p) {
   if (samples.empty()) return 0.0;
-  std::sort(samples.begin(), samples.end());
-  const double n = static_cast<double>(samples.size());
-  // Rank ceil(p/100 · N), clamped to [1, N]; the small epsilon keeps 0.99 · 100 = 99 from rounding up to 100.
-  auto rank = static_cast<std::size_t>(std::ceil(p / 100.0 * n - 1e-9));
-  rank = std::clamp<std::size_t>(rank, 1, samples.size());
-  return samples[rank - 1];
+  return geometry::percentile(samples, p / 100.0);  // the project's one definition (nearest rank)
 }
 
 LatencySummary summarize_latency(std::vector<double> samples_ms) {
   LatencySummary s;
   if (samples_ms.empty()) return s;
-  std::sort(samples_ms.begin(), samples_ms.end());
-  const std::size_t n = samples_ms.size();
-  s.min_ms = samples_ms.front();
-  s.max_ms = samples_ms.back();
-  s.median_ms = n % 2 == 1 ? samples_ms[n / 2] : 0.5 * (samples_ms[n / 2 - 1] + samples_ms[n / 2]);
-  s.p99_ms = nearest_rank_percentile(std::move(samples_ms), 99.0);
+  const auto [lo, hi] = std::minmax_element(samples_ms.begin(), samples_ms.end());
+  s.min_ms = *lo;
+  s.max_ms = *hi;
+  s.p99_ms = geometry::percentile(samples_ms, 0.99);
+  s.median_ms = geometry::median(samples_ms);
   return s;
 }
 

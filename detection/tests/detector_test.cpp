@@ -9,6 +9,8 @@
 #include <manhole/detection/overlay.hpp>
 #include <manhole/detection/tracker.hpp>
 #include <manhole/geometry/pose.hpp>
+#include <manhole/geometry/rigid_pose.hpp>
+#include <manhole/sim/occlusion.hpp>
 
 #include <gtest/gtest.h>
 
@@ -591,4 +593,36 @@ TEST(Detector, TheMatchedCatalogueSizeIsReported) {
   const auto& cand = r.candidates[static_cast<std::size_t>(r.detections[0].candidate_index)];
   EXPECT_DOUBLE_EQ(cand.matched_size_m.x(), 0.8);
   EXPECT_DOUBLE_EQ(cand.matched_size_m.y(), 0.6);
+}
+
+// Issue 11 §5: one rule set for input poses (geometry/rigid_pose.hpp); a pose with a wrong bottom row
+// (its rotation and translation fine) is refused by every caller: the rule itself, the frame check, the
+// simulator (sensor pose and occluder box pose) and the detector.
+TEST(RigidPose, WrongBottomRowIsRefusedByEveryCaller) {
+  const auto& o = single().opening("m1");
+  const Eigen::Isometry3d good_pose = test::in_front_of(o, "c1", 1.5);
+  Eigen::Isometry3d bad_pose = good_pose;
+  bad_pose.matrix()(3, 0) = 0.5;
+  EXPECT_EQ(geometry::check_rigid_pose(good_pose), geometry::PoseProblem::none);
+  EXPECT_EQ(geometry::check_rigid_pose(bad_pose), geometry::PoseProblem::bottom_row);
+  EXPECT_TRUE(geometry::is_rigid(bad_pose, geometry::kRigidPoseTolerance));  // the rotation alone is fine
+
+  auto frame = single().frame(real1024(), good_pose, 1);
+  ASSERT_TRUE(sensor::check_frame(frame));
+  ASSERT_TRUE(detection::detect(frame));
+  frame.pose = bad_pose;
+  const auto checked = sensor::check_frame(frame);
+  EXPECT_FALSE(checked);
+  EXPECT_NE(checked.message.find("pose: bottom row must be 0 0 0 1"), std::string::npos) << checked.message;
+  EXPECT_EQ(detection::detect(frame).status, detection::Status::invalid_frame);
+
+  const auto simulated = single().simulator.simulate(real1024(), bad_pose, sim::SensorConfig{}, 0);
+  EXPECT_FALSE(simulated);
+  EXPECT_NE(simulated.message.find("not a finite rigid transform"), std::string::npos) << simulated.message;
+
+  sim::FrameModel model;
+  model.boxes.push_back({"arm", Eigen::Isometry3d::Identity(), Eigen::Vector3d::Constant(0.05)});
+  EXPECT_EQ(model.validate(), "");
+  model.boxes[0].pose.matrix()(3, 2) = 1.0;
+  EXPECT_NE(model.validate().find("boxes[0] (arm): the pose must be rigid"), std::string::npos) << model.validate();
 }

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include <manhole/sensor/frame.hpp>
 
-#include <manhole/geometry/pose.hpp>
+#include <manhole/geometry/rigid_pose.hpp>
 
 #include <cmath>
 #include <limits>
@@ -21,7 +21,6 @@ Result<T> fail(Status status, std::string message) {
 }
 
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
-constexpr double kPoseTolerance = 1e-6;  // Poses composed in double or read from text stay far below.
 
 bool is_return(float r) { return std::isfinite(r) && r > 0.0f; }
 
@@ -49,17 +48,9 @@ Result<bool> check_frame(const Frame& frame) {
       size_differs("valid", frame.valid.size())) {
     return fail<bool>(Status::size_mismatch, msg.str());
   }
-  const Eigen::Matrix4d& pose = frame.pose.matrix();
-  if (!pose.allFinite()) {
-    msg << "pose has a NaN or infinite entry";
-    return fail<bool>(Status::invalid_field, msg.str());
-  }
-  if (pose(3, 0) != 0.0 || pose(3, 1) != 0.0 || pose(3, 2) != 0.0 || pose(3, 3) != 1.0) {
-    msg << "pose: bottom row must be 0 0 0 1";
-    return fail<bool>(Status::invalid_field, msg.str());
-  }
-  if (!geometry::is_rigid(frame.pose, kPoseTolerance)) {
-    msg << "pose: rotation is not orthonormal with det +1";
+  // The project's one rule set for input poses (geometry/rigid_pose.hpp).
+  if (const auto problem = geometry::check_rigid_pose(frame.pose); problem != geometry::PoseProblem::none) {
+    msg << (problem == geometry::PoseProblem::non_finite ? "pose " : "pose: ") << geometry::to_string(problem);
     return fail<bool>(Status::invalid_field, msg.str());
   }
   const SensorGeometry* g = frame.geometry.get();

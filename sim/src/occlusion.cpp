@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include <manhole/sim/occlusion.hpp>
 
+#include <manhole/geometry/rigid_pose.hpp>
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -24,9 +26,8 @@ std::string FrameModel::validate() const {
   }
   for (std::size_t i = 0; i < boxes.size(); ++i) {
     const auto& b = boxes[i];
-    const Eigen::Matrix3d r = b.pose.linear();
-    if (!b.pose.matrix().allFinite() || (r.transpose() * r - Eigen::Matrix3d::Identity()).norm() > 1e-6 ||
-        r.determinant() < 0.0 || !b.size_m.allFinite() || !(b.size_m.minCoeff() > 0.0)) {
+    if (geometry::check_rigid_pose(b.pose) != geometry::PoseProblem::none || !b.size_m.allFinite() ||
+        !(b.size_m.minCoeff() > 0.0)) {
       os << "boxes[" << i << "] (" << b.name << "): the pose must be rigid and finite and size_m positive";
       return os.str();
     }

@@ -2,6 +2,7 @@
 #include <manhole/sim/simulator.hpp>
 
 #include <manhole/geometry/pose.hpp>
+#include <manhole/geometry/rigid_pose.hpp>
 
 #include "noise.hpp"
 #include "result_util.hpp"
@@ -57,7 +58,7 @@ Result<sensor::Frame> Simulator::simulate(const std::shared_ptr<const sensor::Se
                                        "simulate: sensor geometry \"" + geometry->name + "\": rays do not match rows x cols");
   if (auto why = config.validate(); !why.empty())
     return detail::fail<sensor::Frame>(Status::invalid_argument, "simulate: sensor config: " + why);
-  if (!pose.matrix().allFinite() || !geometry::is_rigid(pose, 1e-6))
+  if (geometry::check_rigid_pose(pose) != geometry::PoseProblem::none)  // the one rule set (rigid_pose.hpp)
     return detail::fail<sensor::Frame>(Status::invalid_argument, "simulate: the sensor pose is not a finite rigid transform");
   if (!mask_.empty() && (mask_.rows != geometry->rows || mask_.cols != geometry->cols)) {
     std::ostringstream os;

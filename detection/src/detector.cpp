@@ -7,6 +7,7 @@
 #include <manhole/geometry/oriented_box.hpp>
 #include <manhole/geometry/plane.hpp>
 #include <manhole/geometry/pose.hpp>
+#include <manhole/geometry/rigid_pose.hpp>
 
 #include "stamps.hpp"
 
@@ -180,7 +181,7 @@ struct Detector::Scratch {
   std::vector<std::uint32_t> support_pixel;
   std::vector<std::uint32_t> inlier_pixel;
   std::vector<std::array<double, 4>> edge_pairs;  // plate (u, v) and through (u, v), box frame
-  std::array<std::vector<double>, 4> side_mid, side_lo, side_hi;
+  std::array<std::vector<double>, 4> side_mid;  // per side: the pairs' midpoints
   geometry::Points3 ring;             // returns just outside the opening (the plate around it)
   std::vector<Fragment> fragments;
   std::vector<int> contour_accepted;  // per contour: the index of its accepted candidate, or -1
@@ -266,8 +267,8 @@ Result<DetectionResult> Detector::detect_frame(const sensor::Frame& f) {
        << " rays), the frame " << f.rows << " x " << f.cols;
     return R::failure(Status::invalid_frame, os.str());
   }
-  if (!geometry::is_rigid(f.pose, 1e-6) || f.pose.matrix().row(3) != Eigen::RowVector4d(0, 0, 0, 1))
-    return R::failure(Status::invalid_frame, "frame: pose is not a finite rigid transform");
+  if (const auto problem = geometry::check_rigid_pose(f.pose); problem != geometry::PoseProblem::none)
+    return R::failure(Status::invalid_frame, "frame: pose is not a finite rigid transform (" + std::string(geometry::to_string(problem)) + ")");
   if (!c.occlusion_mask.empty() && c.occlusion_mask.size() != n) {
     std::ostringstream os;
     os << "occlusion_mask: " << c.occlusion_mask.size() << " entries, the frame has " << n << " pixels";
@@ -450,8 +451,6 @@ Result<DetectionResult> Detector::detect_frame(const sensor::Frame& f) {
       // Edge refinement: each plate return next to a return through the opening (or no return) brackets
       // the true edge; the midpoint of the two, in the plane, is its estimate. Each side of the box is the
       // median of the midpoints closest to it.
-      std::array<std::array<double, 2>, 4> side_interval{};  // a-, a+, b-, b+: where each edge lies
-      std::array<bool, 4> have_interval{false, false, false, false};
       if (c.refine_edges) {
         s.edge_pairs.clear();
         static constexpr std::array<std::array<int, 2>, 4> nb{{{-1, 0}, {1, 0}, {0, -1}, {0, 1}}};
@@ -484,44 +483,24 @@ Result<DetectionResult> Detector::detect_frame(const sensor::Frame& f) {
         cand.edge_pairs = static_cast<int>(s.edge_pairs.size());
         for (int k = 0; k < 4; ++k) {
           s.side_mid[k].clear();
-          s.side_lo[k].clear();
-          s.side_hi[k].clear();
         }
-        // Each pair is an interval that contains the edge (plate return on one side, the ray through the
-        // opening on the other), not a point: per side, the edge lies where the intervals overlap.
+        // Each pair brackets the edge (plate return on one side, the ray through the opening on the other).
         for (const auto& e : s.edge_pairs) {
           const double mu = 0.5 * (e[0] + e[2]), mv = 0.5 * (e[1] + e[3]);
           const double da = 0.5 * b.extents_m[1] - std::abs(mu);
           const double db = 0.5 * b.extents_m[2] - std::abs(mv);
           const bool along_a = da < db;
           const int k = along_a ? (mu < 0 ? 0 : 1) : (mv < 0 ? 2 : 3);
-          const double p = along_a ? e[0] : e[1], q = along_a ? e[2] : e[3];
           s.side_mid[k].push_back(along_a ? mu : mv);
-          s.side_lo[k].push_back(std::min(p, q));
-          s.side_hi[k].push_back(std::max(p, q));
         }
-        // Each side on its own: a side without two brackets keeps the rim box's edge. The overlap of the
-        // intervals (robustly: the 75th percentile of their lower ends to the 25th of their upper ends)
-        // gives the edge's interval and its midpoint the estimate; when they do not overlap (noise), the
-        // median of the midpoints.
+        // Each side on its own: a side without two brackets keeps the rim box's edge; the median of its
+        // midpoints estimates it. (The overlap of the intervals and a catalogue-rectangle fit of the centre
+        // were measured: better on walls, 0.6 → 2.7-4.0 cm worse on a deck manhole seen from the side at
+        // 30°, so not used; docs/detector.md.)
         double* const edge[4] = {&a_lo, &a_hi, &b_lo, &b_hi};
         for (int k = 0; k < 4; ++k) {
           if (s.side_mid[k].size() < 2) continue;
-          auto& lo = s.side_lo[k];
-          auto& hi = s.side_hi[k];
-          const auto nk = lo.size();
-          const auto lo_at = lo.begin() + static_cast<std::ptrdiff_t>((3 * nk) / 4);
-          const auto hi_at = hi.begin() + static_cast<std::ptrdiff_t>(nk / 4);
-          std::nth_element(lo.begin(), lo_at, lo.end());
-          std::nth_element(hi.begin(), hi_at, hi.end());
-          if (*lo_at <= *hi_at) {
-            side_interval[k] = {*lo_at, *hi_at};
-            *edge[k] = 0.5 * (*lo_at + *hi_at);
-          } else {
-            *edge[k] = median_of(s.side_mid[k]);
-            side_interval[k] = {*edge[k], *edge[k]};
-          }
-          have_interval[k] = true;
+          *edge[k] = median_of(s.side_mid[k]);
         }
       }
       const double len_a = a_hi - a_lo;
@@ -547,28 +526,6 @@ Result<DetectionResult> Detector::detect_frame(const sensor::Frame& f) {
       }
       if (best_dev <= c.size_tolerance_m) {
         cand.matched_size_m = Eigen::Vector2d(best_L, best_S);
-        // The catalogue rectangle fitted to the edge intervals: with its side length known, each of the
-        // two opposite edges' intervals bounds the centre, and their overlap is narrower than either
-        // (the two edges fall at different places between the beams).
-        auto fit_axis = [&](int lo_side, int hi_side, double length, double& lo_edge, double& hi_edge) {
-          if (!have_interval[static_cast<std::size_t>(lo_side)] || !have_interval[static_cast<std::size_t>(hi_side)]) return;
-          const auto& L = side_interval[static_cast<std::size_t>(lo_side)];
-          const auto& Hh = side_interval[static_cast<std::size_t>(hi_side)];
-          const double c_lo = std::max(L[0] + 0.5 * length, Hh[0] - 0.5 * length);
-          const double c_hi = std::min(L[1] + 0.5 * length, Hh[1] - 0.5 * length);
-          if (c_lo > c_hi) return;  // inconsistent with the catalogue length: keep the measured edges
-          const double mid = 0.5 * (c_lo + c_hi);
-          const double shift = mid - 0.5 * (lo_edge + hi_edge);
-          lo_edge += shift;
-          hi_edge += shift;
-        };
-        const bool a_long = len_a >= len_b;
-        double alo = a_lo, ahi = a_hi, blo = b_lo, bhi = b_hi;
-        fit_axis(0, 1, a_long ? best_L : best_S, alo, ahi);
-        fit_axis(2, 3, a_long ? best_S : best_L, blo, bhi);
-        center = b.center + 0.5 * (alo + ahi) * u + 0.5 * (blo + bhi) * v;
-        center -= pl.signed_distance(center) * nrm;
-        cand.center_sensor_m = center;
       }
       if (!(best_dev <= c.size_tolerance_m)) {
         if (fragment && !s.inliers.empty()) {  // a part of an opening split by something behind it?
@@ -938,22 +895,18 @@ Result<DetectionResult> Detector::detect_frame(const sensor::Frame& f) {
       auto grown = [](int lo, int hi) { return std::array<int, 2>{lo - (hi - lo) / 4 - 3, hi + (hi - lo) / 4 + 3}; };
       const auto ax = grown(fa.x0, fa.x1), bx = grown(fb.x0, fb.x1), ay = grown(fa.y0, fa.y1), by = grown(fb.y0, fb.y1);
       if (ax[1] < bx[0] || bx[1] < ax[0] || ay[1] < by[0] || by[1] < ay[0]) continue;
-      s.inliers.assign(s.fragment_points.begin() + static_cast<std::ptrdiff_t>(fa.inliers_begin),
-                       s.fragment_points.begin() + static_cast<std::ptrdiff_t>(fa.support_begin));
-      s.inliers.insert(s.inliers.end(), s.fragment_points.begin() + static_cast<std::ptrdiff_t>(fb.inliers_begin),
-                       s.fragment_points.begin() + static_cast<std::ptrdiff_t>(fb.support_begin));
-      s.inlier_pixel.assign(s.fragment_pixels.begin() + static_cast<std::ptrdiff_t>(fa.inliers_begin),
-                            s.fragment_pixels.begin() + static_cast<std::ptrdiff_t>(fa.support_begin));
-      s.inlier_pixel.insert(s.inlier_pixel.end(), s.fragment_pixels.begin() + static_cast<std::ptrdiff_t>(fb.inliers_begin),
-                            s.fragment_pixels.begin() + static_cast<std::ptrdiff_t>(fb.support_begin));
-      s.support.assign(s.fragment_points.begin() + static_cast<std::ptrdiff_t>(fa.support_begin),
-                       s.fragment_points.begin() + static_cast<std::ptrdiff_t>(fa.end));
-      s.support.insert(s.support.end(), s.fragment_points.begin() + static_cast<std::ptrdiff_t>(fb.support_begin),
-                       s.fragment_points.begin() + static_cast<std::ptrdiff_t>(fb.end));
-      s.support_pixel.assign(s.fragment_pixels.begin() + static_cast<std::ptrdiff_t>(fa.support_begin),
-                             s.fragment_pixels.begin() + static_cast<std::ptrdiff_t>(fa.end));
-      s.support_pixel.insert(s.support_pixel.end(), s.fragment_pixels.begin() + static_cast<std::ptrdiff_t>(fb.support_begin),
-                             s.fragment_pixels.begin() + static_cast<std::ptrdiff_t>(fb.end));
+      // The union of the two fragments' inliers and support sets.
+      auto unite = [&](auto& dst_points, auto& dst_pixels, std::size_t Fragment::*from, std::size_t Fragment::*to) {
+        dst_points.clear();
+        dst_pixels.clear();
+        for (const Fragment* fr : {&fa, &fb}) {
+          const auto lo = static_cast<std::ptrdiff_t>(fr->*from), hi = static_cast<std::ptrdiff_t>(fr->*to);
+          dst_points.insert(dst_points.end(), s.fragment_points.begin() + lo, s.fragment_points.begin() + hi);
+          dst_pixels.insert(dst_pixels.end(), s.fragment_pixels.begin() + lo, s.fragment_pixels.begin() + hi);
+        }
+      };
+      unite(s.inliers, s.inlier_pixel, &Fragment::inliers_begin, &Fragment::support_begin);
+      unite(s.support, s.support_pixel, &Fragment::support_begin, &Fragment::end);
       auto fit = geometry::fit_plane(s.support.empty() ? s.inliers : s.support);
       if (!fit) continue;
       geometry::Plane pl = fit.value.plane;

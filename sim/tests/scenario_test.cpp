@@ -188,6 +188,8 @@ TEST(Scenario, LineNumbersInMessages) {
 }  // namespace
 }  // namespace manhole::sim
 
+// Not under AddressSanitizer: its allocator aborts on an exhausted address space instead of throwing.
+#if !defined(__SANITIZE_ADDRESS__)
 namespace manhole::sim {
 namespace {
 
@@ -224,3 +226,4 @@ TEST(ScenarioDeathTest, OutOfMemoryIsAStatusNotAnException) {
 
 }  // namespace
 }  // namespace manhole::sim
+#endif

@@ -415,6 +415,17 @@ Result<DetectionResult> Detector::detect_frame(const sensor::Frame& f) {
   };
   std::vector<Accepted> accepted;
 
+  // A seeded RANSAC per contour: the same frame gives the same planes; `salt` keeps the rim's and the
+  // plate-around fits' sequences apart.
+  auto ransac_config = [&](std::uint64_t salt, std::size_t ci, double confidence) {
+    geometry::RansacConfig rc;
+    rc.inlier_distance_m = c.plane_distance_m;
+    rc.seed = c.seed + salt * (static_cast<std::uint64_t>(ci) + 1);
+    rc.max_iterations = c.ransac_max_iterations;
+    rc.confidence = confidence;
+    rc.min_inliers = 3;
+    return rc;
+  };
   auto finish_into = [&](Candidate& cand, Reason reason, std::string detail) {
     cand.reason = reason;
     cand.detail = std::move(detail);
@@ -621,13 +632,7 @@ Result<DetectionResult> Detector::detect_frame(const sensor::Frame& f) {
           const std::size_t keep = std::min<std::size_t>(s.ring.size(), 96);
           for (std::size_t k = 0; k < keep; ++k) s.ring[k] = s.ring[k * s.ring.size() / keep];
           s.ring.resize(keep);
-          geometry::RansacConfig ringc;
-          ringc.inlier_distance_m = c.plane_distance_m;
-          ringc.seed = c.seed + 0xD1B54A32D192ED03ull * (static_cast<std::uint64_t>(ci) + 1);
-          ringc.max_iterations = c.ransac_max_iterations;
-          ringc.confidence = 0.99;
-          ringc.min_inliers = 3;
-          auto around = geometry::fit_plane_ransac(s.ring, ringc);
+          auto around = geometry::fit_plane_ransac(s.ring, ransac_config(0xD1B54A32D192ED03ull, ci, 0.99));
           if (around) {
             const geometry::Plane& ap = around.value.fit.plane;
             const double angle = std::acos(std::min(1.0, std::abs(ap.normal.dot(nrm)))) * 180.0 / std::numbers::pi;
@@ -810,13 +815,7 @@ Result<DetectionResult> Detector::detect_frame(const sensor::Frame& f) {
     }
 
     // ---- step 4: plane (seeded RANSAC, TLS refit), outliers beyond d_thp ----
-    geometry::RansacConfig rc;
-    rc.inlier_distance_m = c.plane_distance_m;
-    rc.seed = c.seed + 0x9E3779B97F4A7C15ull * (static_cast<std::uint64_t>(ci) + 1);
-    rc.max_iterations = c.ransac_max_iterations;
-    rc.confidence = 0.999;
-    rc.min_inliers = 3;
-    auto plane = geometry::fit_plane_ransac(s.rim, rc);
+    auto plane = geometry::fit_plane_ransac(s.rim, ransac_config(0x9E3779B97F4A7C15ull, ci, 0.999));
     if (!plane) {
       finish(plane.status == geometry::Status::collinear ? Reason::degenerate : Reason::not_planar,
              "plane: " + plane.message);

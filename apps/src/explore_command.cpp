@@ -108,6 +108,23 @@ FlightSetup load_flight_setup(const std::string& report_path, double drift, cons
   return out;
 }
 
+std::string write_report_and_trajectory(const std::string& report_path, const nlohmann::json& report,
+                                        const std::string& trajectory_path,
+                                        const std::vector<closedloop::TrajectoryRow>& trajectory) {
+  {
+    std::ofstream f(report_path);
+    if (!(f << json_text(report))) return "cannot write " + report_path;
+  }
+  if (trajectory_path.empty()) return {};
+  std::ofstream f(trajectory_path);
+  f << "t,x,y,z,yaw,phase\n" << std::setprecision(9);
+  for (const auto& row : trajectory)
+    f << row.t_s << ',' << row.position_m.x() << ',' << row.position_m.y() << ',' << row.position_m.z() << ',' << row.yaw_rad << ','
+      << row.phase << '\n';
+  if (!f.flush()) return "cannot write " + trajectory_path;
+  return {};
+}
+
 ExploreOutcome run_explore(const ExploreOptions& o) {
   ExploreOutcome out;
   auto setup = load_flight_setup(o.report_path, o.drift, o.scenario, o.sensor_path);
@@ -136,25 +153,10 @@ ExploreOutcome run_explore(const ExploreOptions& o) {
   }
   const auto& r = run.value.report;
   out.report = explore_report_json(r, o.scenario, setup.sensor_name, o.seed, o.drift);
-  {
-    std::ofstream f(o.report_path);
-    if (!(f << json_text(out.report))) {
-      out.exit_code = 2;
-      out.message = "cannot write " + o.report_path;
-      return out;
-    }
-  }
-  if (!o.trajectory_path.empty()) {
-    std::ofstream f(o.trajectory_path);
-    f << "t,x,y,z,yaw,phase\n" << std::setprecision(9);
-    for (const auto& row : run.value.trajectory)
-      f << row.t_s << ',' << row.position_m.x() << ',' << row.position_m.y() << ',' << row.position_m.z() << ',' << row.yaw_rad
-        << ',' << row.phase << '\n';
-    if (!f.flush()) {
-      out.exit_code = 2;
-      out.message = "cannot write " + o.trajectory_path;
-      return out;
-    }
+  if (auto why = write_report_and_trajectory(o.report_path, out.report, o.trajectory_path, run.value.trajectory); !why.empty()) {
+    out.exit_code = 2;
+    out.message = why;
+    return out;
   }
   const auto& map = run.value.map;
   auto wrote = [&](const planning::Result<bool>& w) {

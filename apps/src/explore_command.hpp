@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace manhole::apps {
 
@@ -49,5 +50,11 @@ struct FlightSetup {
 /// beside the source tree if present, else the nominal OS0-64). Messages name the option.
 [[nodiscard]] FlightSetup load_flight_setup(const std::string& report_path, double drift, const std::string& scenario,
                                             const std::string& sensor_path);
+
+/// Writes the report JSON and, when `trajectory_path` is set, the true trajectory CSV
+/// (t,x,y,z,yaw,phase, 9 significant digits). Empty when written; otherwise "cannot write PATH".
+[[nodiscard]] std::string write_report_and_trajectory(const std::string& report_path, const nlohmann::json& report,
+                                                      const std::string& trajectory_path,
+                                                      const std::vector<closedloop::TrajectoryRow>& trajectory);
 
 }  // namespace manhole::apps

@@ -103,25 +103,10 @@ MissionOutcome run_mission_command(const MissionOptions& o) {
                 {"timings_ms", {{"mission_step", {{"median", step.median_ms}, {"p99", step.p99_ms}}},
                                 {"simulate", {{"median", simt.median_ms}, {"p99", simt.p99_ms}}}}},
                 {"transitions", transitions}};
-  {
-    std::ofstream f(o.report_path);
-    if (!(f << json_text(out.report))) {
-      out.exit_code = 2;
-      out.message = "cannot write " + o.report_path;
-      return out;
-    }
-  }
-  if (!o.trajectory_path.empty()) {
-    std::ofstream f(o.trajectory_path);
-    f << "t,x,y,z,yaw,phase\n" << std::setprecision(9);
-    for (const auto& row : run.value.trajectory)
-      f << row.t_s << ',' << row.position_m.x() << ',' << row.position_m.y() << ',' << row.position_m.z() << ',' << row.yaw_rad << ','
-        << row.phase << '\n';
-    if (!f.flush()) {
-      out.exit_code = 2;
-      out.message = "cannot write " + o.trajectory_path;
-      return out;
-    }
+  if (auto why = write_report_and_trajectory(o.report_path, out.report, o.trajectory_path, run.value.trajectory); !why.empty()) {
+    out.exit_code = 2;
+    out.message = why;
+    return out;
   }
   const auto& map = run.value.mission.map();
   if (!o.map_bt_path.empty()) {

@@ -3,7 +3,7 @@
 # (the paper's set H). OpenCV does the image work (Canny, contours), geometry/ the exact planes and boxes,
 # FLANN the nearest-set search of the tracker. Heavy headers stay in the .cpp files.
 manhole_add_module(detection
-  SOURCES src/status.cpp src/allocator.cpp src/detector.cpp src/config_yaml.cpp src/overlay.cpp src/tracker.cpp
+  SOURCES src/status.cpp src/allocator.cpp src/detector.cpp src/edges.cpp src/prepare.cpp src/config_yaml.cpp src/overlay.cpp src/tracker.cpp
   PUBLIC_DEPS manhole::sensor manhole::geometry
   PRIVATE_DEPS opencv_core opencv_imgproc opencv_imgcodecs yaml-cpp flann::flann_cpp_s
   COMPONENT_DEPS sensor geometry)

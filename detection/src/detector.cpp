@@ -9,6 +9,9 @@
 #include <manhole/geometry/pose.hpp>
 #include <manhole/geometry/rigid_pose.hpp>
 
+#include "edges.hpp"
+#include "frame_view.hpp"
+#include "prepare.hpp"
 #include "stamps.hpp"
 
 #include <opencv2/core.hpp>
@@ -73,11 +76,6 @@ bool points_wrap(const sensor::Frame& f) {
   return std::abs(span - 2 * std::numbers::pi) < 0.2 * 2 * std::numbers::pi && seam < 3.0 * step;
 }
 
-double median_of(std::vector<double>& v) {
-  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
-  std::nth_element(v.begin(), mid, v.end());
-  return *mid;
-}
 
 }  // namespace
 
@@ -180,8 +178,7 @@ struct Detector::Scratch {
   geometry::Points3 support;          // every return of the rim's 3x3 windows near the plane
   std::vector<std::uint32_t> support_pixel;
   std::vector<std::uint32_t> inlier_pixel;
-  std::vector<std::array<double, 4>> edge_pairs;  // plate (u, v) and through (u, v), box frame
-  std::array<std::vector<double>, 4> side_mid;  // per side: the pairs' midpoints
+  detail::EdgeScratch edge;           // the edge refinement's brackets
   geometry::Points3 ring;             // returns just outside the opening (the plate around it)
   std::vector<Fragment> fragments;
   std::vector<int> contour_accepted;  // per contour: the index of its accepted candidate, or -1
@@ -299,47 +296,10 @@ Result<DetectionResult> Detector::detect_frame(const sensor::Frame& f) {
   const bool have_mask = !c.occlusion_mask.empty();
   const std::uint8_t* mask = have_mask ? c.occlusion_mask.data() : nullptr;
   s.image.create(H, WE, CV_8UC1);
-  const auto lut_n = s.lut.size();
-  int valid_count = 0;
-  // Raw pointers in locals: the 8-bit stores below may alias anything, so the compiler would otherwise
-  // reload every vector's data pointer per pixel.
-  const std::uint8_t* const valid = f.valid.data();
-  const float* const ranges = f.range_m.data();
-  const Eigen::Vector3f* const points = f.xyz.data();
-  const std::uint8_t* const lut = s.lut.data();
-  std::uint8_t* const usable = s.usable.data();
-  const float lut_last = static_cast<float>(lut_n - 1);
-  const float lut_scale = static_cast<float>(s.lut_scale);
-  for (int r = 0; r < H; ++r) {
-    auto* const row = s.image.ptr<std::uint8_t>(r);
-    const std::size_t base = f.index(r, 0);
-    for (int col = 0; col < W; ++col) {
-      const std::size_t i = base + static_cast<std::size_t>(col);
-      const std::uint8_t vld = valid[i];
-      std::uint8_t v = 255;
-      std::uint8_t use = 0;
-      if (vld != 0) {
-        const float range = ranges[i];
-        const Eigen::Vector3f& p = points[i];
-        // One test for all four values: a NaN or inf in any makes the sum non-finite.
-        if (vld != 1 || !(range > 0.0f) || !std::isfinite(range + p.x() + p.y() + p.z())) {
-          std::ostringstream os;
-          if (vld != 1) os << "frame: valid[" << i << "] is neither 0 nor 1";
-          else os << "frame: pixel (" << r << ", " << col << ") is valid but its range or point is not finite and positive";
-          return R::failure(Status::invalid_frame, os.str());
-        }
-        if (!(have_mask && mask[i] != 0)) {
-          use = 1;
-          const float q = range * lut_scale;
-          v = q >= lut_last ? std::uint8_t{254} : lut[static_cast<std::size_t>(q)];
-        }
-      }
-      usable[i] = use;
-      valid_count += use;
-      row[col] = v;
-    }
-    for (int col = 0; col < pad; ++col) row[W + col] = row[col];
-  }
+  const detail::Prepared prep = detail::prepare_pixels(f, mask, s.lut.data(), s.lut.size(), static_cast<float>(s.lut_scale),
+                                                       pad, s.image.data, s.image.step[0], s.usable.data());
+  if (!prep.problem.empty()) return R::failure(Status::invalid_frame, prep.problem);
+  const int valid_count = prep.usable;
   out.valid_pixels = valid_count;
   if (valid_count == 0) {
     return R::failure(Status::invalid_frame, "frame: no valid return (every pixel is empty, NaN or masked)");
@@ -369,35 +329,10 @@ Result<DetectionResult> Detector::detect_frame(const sensor::Frame& f) {
   t = Clock::now();
 
   const Eigen::Matrix3d R_ws = f.pose.linear();
-  auto wrap_col = [&](int x) -> int {
-    if (wraps) return ((x % W) + W) % W;
-    return std::clamp(x, 0, W - 1);
-  };
-  auto pixel = [&](int y, int x) -> std::uint32_t {
-    return static_cast<std::uint32_t>(static_cast<std::size_t>(y) * static_cast<std::size_t>(W) +
-                                      static_cast<std::size_t>(wrap_col(x)));
-  };
-  // Where pixel i's ray meets `plane` in front of the sensor. The ray comes from the sensor model, or
-  // without one from the pixel's own return (origin at 0); false for a pixel with neither, or a ray
-  // (nearly) parallel to the plane.
-  auto plane_hit = [&](std::uint32_t i, const geometry::Plane& plane, Eigen::Vector3d& hit) -> bool {
-    Eigen::Vector3d o = Eigen::Vector3d::Zero(), d;
-    if (f.geometry) {
-      o = f.geometry->rays[i].origin;
-      d = f.geometry->rays[i].direction;
-    } else {
-      if (f.valid[i] == 0) return false;
-      d = f.xyz[i].cast<double>();
-      const double len = d.norm();
-      if (!(len > 0.0)) return false;
-      d /= len;
-    }
-    const double den = plane.normal.dot(d);
-    if (std::abs(den) < 1e-6) return false;
-    const double along = -plane.signed_distance(o) / den;
-    if (!(along > 0.0) || !finite(along)) return false;
-    hit = o + along * d;
-    return true;
+  const detail::FrameView view{&f, s.usable.data(), mask, H, W, wraps};
+  auto pixel = [&view](int y, int x) { return view.pixel(y, x); };
+  auto plane_hit = [&view](std::uint32_t i, const geometry::Plane& plane, Eigen::Vector3d& hit) {
+    return view.plane_hit(i, plane, hit);
   };
 
   // Bounds of the rim diameter for the early extent check (see docs/detector.md).
@@ -459,64 +394,27 @@ Result<DetectionResult> Detector::detect_frame(const sensor::Frame& f) {
       double a_lo = -0.5 * b.extents_m[1], a_hi = 0.5 * b.extents_m[1];
       double b_lo = -0.5 * b.extents_m[2], b_hi = 0.5 * b.extents_m[2];
 
-      // Edge refinement: each plate return next to a return through the opening (or no return) brackets
-      // the true edge; the midpoint of the two, in the plane, is its estimate. Each side of the box is the
-      // median of the midpoints closest to it.
+      // Edge refinement (edges.cpp): the plate returns of the rim's 3x3 windows, not only the closest
+      // one of each: seen from above or below, the closest return of a window is often a row away from
+      // the opening.
+      double center_a = 0.0, center_b = 0.0;
       if (c.refine_edges) {
-        s.edge_pairs.clear();
-        static constexpr std::array<std::array<int, 2>, 4> nb{{{-1, 0}, {1, 0}, {0, -1}, {0, 1}}};
-        // The plate returns of the rim's 3x3 windows, not only the closest one of each: seen from above or
-        // below, the closest return of a window is often a row away from the opening.
         const bool use_support = c.refit_plane_to_windows && !s.support_pixel.empty();
         const auto& plate_pixels = use_support ? s.support_pixel : s.inlier_pixel;
         const auto& plate_points = use_support ? s.support : s.inliers;
-        for (std::size_t k = 0; k < plate_pixels.size(); ++k) {
-          const std::uint32_t pi = plate_pixels[k];
-          const int py = static_cast<int>(pi / static_cast<std::uint32_t>(W));
-          const int px = static_cast<int>(pi % static_cast<std::uint32_t>(W));
-          const Eigen::Vector3d pp = plate_points[k] - pl.signed_distance(plate_points[k]) * nrm;
-          for (const auto& o : nb) {
-            const int qy = py + o[0];
-            if (qy < 0 || qy >= H) continue;
-            const int qx_raw = px + o[1];
-            if (!wraps && (qx_raw < 0 || qx_raw >= W)) continue;
-            const std::uint32_t qi = pixel(qy, qx_raw);
-            if (have_mask && mask[qi]) continue;
-            const bool through = !s.usable[qi] || pl.signed_distance(f.xyz[qi].cast<double>()) < -c.plane_distance_m;
-            if (!through) continue;
-            Eigen::Vector3d qq;
-            if (!plane_hit(qi, pl, qq)) continue;
-            if ((qq - pp).norm() > 0.3) continue;  // grazing ray: no bracket
-            const Eigen::Vector3d ep = pp - b.center, eq = qq - b.center;
-            s.edge_pairs.push_back({ep.dot(u), ep.dot(v), eq.dot(u), eq.dot(v)});
-          }
-        }
-        cand.edge_pairs = static_cast<int>(s.edge_pairs.size());
-        for (int k = 0; k < 4; ++k) {
-          s.side_mid[k].clear();
-        }
-        // Each pair brackets the edge (plate return on one side, the ray through the opening on the other).
-        for (const auto& e : s.edge_pairs) {
-          const double mu = 0.5 * (e[0] + e[2]), mv = 0.5 * (e[1] + e[3]);
-          const double da = 0.5 * b.extents_m[1] - std::abs(mu);
-          const double db = 0.5 * b.extents_m[2] - std::abs(mv);
-          const bool along_a = da < db;
-          const int k = along_a ? (mu < 0 ? 0 : 1) : (mv < 0 ? 2 : 3);
-          s.side_mid[k].push_back(along_a ? mu : mv);
-        }
-        // Each side on its own: a side without two brackets keeps the rim box's edge; the median of its
-        // midpoints estimates it. (The overlap of the intervals and a catalogue-rectangle fit of the centre
-        // were measured: better on walls, 0.6 → 2.7-4.0 cm worse on a deck manhole seen from the side at
-        // 30°, so not used; docs/detector.md.)
-        double* const edge[4] = {&a_lo, &a_hi, &b_lo, &b_hi};
-        for (int k = 0; k < 4; ++k) {
-          if (s.side_mid[k].size() < 2) continue;
-          *edge[k] = median_of(s.side_mid[k]);
-        }
+        const detail::Edges e = detail::refine_edges(view, plate_points, plate_pixels, pl, b, c.plane_distance_m, c.sizes,
+                                                     c.size_tolerance_m, s.edge);
+        a_lo = e.a_lo;
+        a_hi = e.a_hi;
+        b_lo = e.b_lo;
+        b_hi = e.b_hi;
+        center_a = e.center_a;  // the matched catalogue rectangle's centre, when it matched one
+        center_b = e.center_b;
+        cand.edge_pairs = e.pairs;
       }
       const double len_a = a_hi - a_lo;
       const double len_b = b_hi - b_lo;
-      Eigen::Vector3d center = b.center + 0.5 * (a_lo + a_hi) * u + 0.5 * (b_lo + b_hi) * v;  // refit below
+      Eigen::Vector3d center = b.center + center_a * u + center_b * v;
       center -= pl.signed_distance(center) * nrm;  // on the plate surface, not mid-way through the rim's noise
       const double long_m = std::max(len_a, len_b);
       const double short_m = std::min(len_a, len_b);

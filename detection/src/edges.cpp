@@ -1,0 +1,156 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "edges.hpp"
+
+#include <manhole/geometry/statistics.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <cstdio>
+#include <cstdlib>
+
+namespace manhole::detection::detail {
+
+namespace {
+
+/// Brackets this far from a side's middle, as a share of its half length, are in its central part.
+constexpr double kCentralShare = 0.5;
+const bool kLegacy = std::getenv("MANHOLE_EDGES_LEGACY") != nullptr;
+
+}  // namespace
+
+Edges refine_edges(const FrameView& view, std::span<const Eigen::Vector3d> plate_points,
+                   std::span<const std::uint32_t> plate_pixels, const geometry::Plane& plane,
+                   const geometry::OrientedBox& box, double plane_distance_m, std::span<const ManholeSize> sizes,
+                   double size_tolerance_m, EdgeScratch& s) {
+  const Eigen::Vector3d u = box.axis(1);
+  const Eigen::Vector3d v = box.axis(2);
+  const Eigen::Vector3d& nrm = plane.normal;
+  const double ha = 0.5 * box.extents_m[1], hb = 0.5 * box.extents_m[2];
+  Edges out;
+  out.a_lo = -ha;
+  out.a_hi = ha;
+  out.b_lo = -hb;
+  out.b_hi = hb;
+
+  // Each plate return next to a return through the opening (or no return) brackets the true edge. Both
+  // ends are where the pixels' rays meet the plane (exact rays from the sensor model): the plate
+  // return's own range noise does not move its end along the plate.
+  s.brackets.clear();
+  static constexpr std::array<std::array<int, 2>, 4> nb{{{-1, 0}, {1, 0}, {0, -1}, {0, 1}}};
+  const auto W = static_cast<std::uint32_t>(view.cols);
+  for (std::size_t k = 0; k < plate_pixels.size(); ++k) {
+    const std::uint32_t pi = plate_pixels[k];
+    const int py = static_cast<int>(pi / W);
+    const int px = static_cast<int>(pi % W);
+    Eigen::Vector3d pp;
+    if (kLegacy || !view.plane_hit(pi, plane, pp)) pp = plate_points[k] - plane.signed_distance(plate_points[k]) * nrm;
+    for (const auto& o : nb) {
+      const int qy = py + o[0];
+      if (qy < 0 || qy >= view.rows) continue;
+      const int qx_raw = px + o[1];
+      if (!view.wraps && (qx_raw < 0 || qx_raw >= view.cols)) continue;
+      const std::uint32_t qi = view.pixel(qy, qx_raw);
+      if (view.masked(qi)) continue;
+      const bool through = !view.usable[qi] || plane.signed_distance(view.point(qi)) < -plane_distance_m;
+      if (!through) continue;
+      Eigen::Vector3d qq;
+      if (!view.plane_hit(qi, plane, qq)) continue;
+      if ((qq - pp).norm() > 0.3) continue;  // grazing ray: no bracket
+      const Eigen::Vector3d ep = pp - box.center, eq = qq - box.center;
+      const double pu = ep.dot(u), pv = ep.dot(v), qu = eq.dot(u), qv = eq.dot(v);
+      const double mu = 0.5 * (pu + qu), mv = 0.5 * (pv + qv);
+      const bool along_a = ha - std::abs(mu) < hb - std::abs(mv);  // closest to a side of axis 1
+      Bracket br;
+      br.side = along_a ? (mu < 0 ? 0 : 1) : (mv < 0 ? 2 : 3);
+      br.inner = along_a ? qu : qv;
+      br.outer = along_a ? pu : pv;
+      br.along = along_a ? mv : mu;
+      s.brackets.push_back(br);
+    }
+  }
+  out.pairs = static_cast<int>(s.brackets.size());
+  if (kLegacy) {  // TEMP A/B: the median of the midpoints
+    double* const e2[4] = {&out.a_lo, &out.a_hi, &out.b_lo, &out.b_hi};
+    for (int k = 0; k < 4; ++k) {
+      s.values.clear();
+      for (const auto& br : s.brackets)
+        if (br.side == k) s.values.push_back(0.5 * (br.inner + br.outer));
+      if (s.values.size() >= 2) *e2[k] = geometry::median(s.values);
+    }
+    out.center_a = 0.5 * (out.a_lo + out.a_hi);
+    out.center_b = 0.5 * (out.b_lo + out.b_hi);
+    return out;
+  }
+
+  // Each side: the median of its brackets' ends. Where the brackets agree (every inner end inside every
+  // outer end) that is the middle of their common interval; a bracket that disagrees moves it by one
+  // rank, not by its length. Only the central half of the side: a rounded corner's brackets lie inside
+  // the straight edge. A side with fewer than two central brackets uses all of its own.
+  std::array<int, 4> count{};
+  for (const auto& br : s.brackets) ++count[static_cast<std::size_t>(br.side)];
+  std::array<int, 4> central{};
+  for (auto& br : s.brackets) {
+    const double half = br.side < 2 ? hb : ha;
+    br.used = std::abs(br.along) <= kCentralShare * half;
+    central[static_cast<std::size_t>(br.side)] += br.used ? 1 : 0;
+  }
+  for (auto& br : s.brackets)
+    if (central[static_cast<std::size_t>(br.side)] < 2) br.used = true;
+  double* const edge[4] = {&out.a_lo, &out.a_hi, &out.b_lo, &out.b_hi};
+  for (int k = 0; k < 4; ++k) {
+    if (count[static_cast<std::size_t>(k)] < 2) continue;
+    s.values.clear();
+    for (const auto& br : s.brackets) {
+      if (br.side != k || !br.used) continue;
+      s.values.push_back(br.inner);
+      s.values.push_back(br.outer);
+    }
+    *edge[k] = geometry::median(s.values);
+  }
+  out.center_a = 0.5 * (out.a_lo + out.a_hi);
+  out.center_b = 0.5 * (out.b_lo + out.b_hi);
+
+  // The catalogue size the sides match (any orientation, as step 5's size check): its rectangle is fitted
+  // to both opposite sides' brackets at once, so the centre is constrained from both sides even where
+  // each edge falls in a gap between beams.
+  const double len_a = out.a_hi - out.a_lo, len_b = out.b_hi - out.b_lo;
+  const double long_m = std::max(len_a, len_b), short_m = std::min(len_a, len_b);
+  double best_dev = std::numeric_limits<double>::infinity(), best_l = 0.0, best_s = 0.0;
+  for (const auto& sz : sizes) {
+    const double L = std::max(sz.width_m, sz.height_m), S = std::min(sz.width_m, sz.height_m);
+    const double dev = std::max(std::abs(long_m - L), std::abs(short_m - S));
+    if (dev < best_dev) {
+      best_dev = dev;
+      best_l = L;
+      best_s = S;
+    }
+  }
+  if (!(best_dev <= size_tolerance_m)) return out;
+  const double cat_a = len_a >= len_b ? best_l : best_s, cat_b = len_a >= len_b ? best_s : best_l;
+  bool fitted = true;
+  for (int axis = 0; axis < 2; ++axis) {
+    const int lo = 2 * axis, hi = 2 * axis + 1;
+    if (count[static_cast<std::size_t>(lo)] < 2 || count[static_cast<std::size_t>(hi)] < 2) {
+      fitted = false;
+      continue;
+    }
+    const double half = 0.5 * (axis == 0 ? cat_a : cat_b);
+    s.values.clear();
+    for (const auto& br : s.brackets) {
+      if (!br.used || (br.side != lo && br.side != hi)) continue;
+      const double shift = br.side == lo ? half : -half;  // centre = edge + half (lo side), edge - half (hi)
+      s.values.push_back(br.inner + shift);
+      s.values.push_back(br.outer + shift);
+    }
+    (axis == 0 ? out.center_a : out.center_b) = geometry::median(s.values);
+  }
+  out.catalogue_centre = fitted;
+  if (std::getenv("MANHOLE_EDGE_DEBUG")) {
+    std::fprintf(stderr, "EDGES sides %.4f %.4f %.4f %.4f centre %.4f %.4f cat %.2f %.2f fitted %d\n", out.a_lo, out.a_hi, out.b_lo, out.b_hi, out.center_a, out.center_b, cat_a, cat_b, fitted);
+    for (const auto& br : s.brackets) std::fprintf(stderr, "BR %d %d %.4f %.4f %.4f\n", br.side, br.used, br.inner, br.outer, br.along);
+  }
+  return out;
+}
+
+}  // namespace manhole::detection::detail

@@ -1,0 +1,29 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+// Steps 1-2's per-pixel pass: check every pixel's values, mark the usable returns, and write the 8-bit
+// range image with its seam pad. Internal to the detector.
+#include <manhole/sensor/frame.hpp>
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+
+namespace manhole::detection::detail {
+
+/// Outcome of prepare_pixels: the usable-return count, or the first bad pixel's description.
+struct Prepared {
+  int usable = 0;       ///< Valid, finite, positive-range, unmasked returns.
+  std::string problem;  ///< Empty when every pixel is well formed; else the first offending pixel.
+};
+
+/// One pass over the frame (sizes already checked by the caller): `usable[i]` = 1 for a valid return
+/// that is not masked, and row r of the 8-bit image (`image`, `image_step` bytes per row, `cols + pad`
+/// wide) = lut[range · lut_scale] (the last entry for ranges beyond the table), 255 where there is no
+/// usable return; columns cols .. cols + pad - 1 repeat columns 0 .. pad - 1. A valid flag other than
+/// 0 or 1, or a valid pixel whose range or point is not finite (or whose range is not positive), is a
+/// problem: the pass stops and says which. `mask` (non-zero = robot) may be null.
+[[nodiscard]] Prepared prepare_pixels(const sensor::Frame& frame, const std::uint8_t* mask, const std::uint8_t* lut,
+                                      std::size_t lut_size, float lut_scale, int pad, std::uint8_t* image,
+                                      std::size_t image_step, std::uint8_t* usable) noexcept;
+
+}  // namespace manhole::detection::detail

@@ -35,6 +35,7 @@ struct OusterMetadata {
   Eigen::Matrix4d lidar_to_sensor_transform = Eigen::Matrix4d::Identity();
   int column_window_first = 0;                  ///< lidar_data_format.column_window[0] [column].
   int column_window_last = 1023;                ///< lidar_data_format.column_window[1] [column] (may be < first: wraps).
+  int columns_per_packet = 16;                  ///< Columns in one lidar UDP packet (data_format.columns_per_packet).
   int udp_port_lidar = 7502;                    ///< Where its packets arrive (pcap replay).
   std::string udp_profile_lidar = "LEGACY";     ///< Packet layout name.
 

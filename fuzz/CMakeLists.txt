@@ -7,7 +7,7 @@
 #  - With the tests (any compiler): <target>_replay, the same target with a main() that feeds it every
 #    file of corpus/<target>/, registered under ctest as fuzz_replay_<target>.
 option(MANHOLE_FUZZ "Build the libFuzzer targets (clang only; see scripts/fuzz)" OFF)
-set(MANHOLE_FUZZ_TARGETS pcd ply range_png detect_range_image detector_config)
+set(MANHOLE_FUZZ_TARGETS pcd ply range_png detect_range_image detector_config ouster_pcap)
 # The library each target exercises (default manhole::io).
 set(_manhole_fuzz_lib_detect_range_image manhole::detection)
 set(_manhole_fuzz_lib_detector_config manhole::detection)

@@ -5,7 +5,10 @@
 #include <pcap/pcap.h>
 
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <cstring>
+#include <functional>
 #include <deque>
 #include <limits>
 #include <new>
@@ -327,6 +330,33 @@ OusterPcapReader::~OusterPcapReader() = default;
 
 Result<OusterPcapReader> OusterPcapReader::open(const std::string& path, const sensor::OusterMetadata& metadata,
                                                 PcapReaderConfig config) {
+  return open_impl(path, metadata, config, [&path](char* err) {
+    return pcap_open_offline_with_tstamp_precision(path.c_str(), PCAP_TSTAMP_PRECISION_NANO, err);
+  });
+}
+
+Result<OusterPcapReader> OusterPcapReader::open_bytes(std::string_view bytes, const sensor::OusterMetadata& metadata,
+                                                      PcapReaderConfig config) {
+  return open_impl("<memory>", metadata, config, [bytes](char* err) -> pcap_t* {
+    if (bytes.empty()) {
+      std::snprintf(err, PCAP_ERRBUF_SIZE, "no bytes");
+      return nullptr;
+    }
+    // fmemopen reads the caller's bytes in place; libpcap closes the stream with the handle.
+    FILE* f = fmemopen(const_cast<char*>(bytes.data()), bytes.size(), "rb");
+    if (f == nullptr) {
+      std::snprintf(err, PCAP_ERRBUF_SIZE, "fmemopen failed");
+      return nullptr;
+    }
+    pcap_t* p = pcap_fopen_offline_with_tstamp_precision(f, PCAP_TSTAMP_PRECISION_NANO, err);
+    if (p == nullptr) std::fclose(f);
+    return p;
+  });
+}
+
+Result<OusterPcapReader> OusterPcapReader::open_impl(const std::string& what, const sensor::OusterMetadata& metadata,
+                                                     const PcapReaderConfig& config,
+                                                     const std::function<pcap_t*(char*)>& open_pcap) {
   using R = Result<OusterPcapReader>;
   if (auto why = config.validate(); !why.empty()) return R::failure(Status::invalid_argument, "pcap reader: " + why);
   auto layout = make_packet_layout(metadata);
@@ -336,11 +366,11 @@ Result<OusterPcapReader> OusterPcapReader::open(const std::string& path, const s
   try {
     auto impl = std::make_unique<Impl>();
     char err[PCAP_ERRBUF_SIZE] = {0};
-    impl->pcap = pcap_open_offline_with_tstamp_precision(path.c_str(), PCAP_TSTAMP_PRECISION_NANO, err);
-    if (impl->pcap == nullptr) return R::failure(Status::io_error, path + ": " + err);
+    impl->pcap = open_pcap(err);
+    if (impl->pcap == nullptr) return R::failure(Status::io_error, what + ": " + err);
     impl->link = pcap_datalink(impl->pcap);
     if (impl->link != DLT_EN10MB && impl->link != DLT_LINUX_SLL && impl->link != DLT_RAW && impl->link != DLT_NULL) {
-      return R::failure(Status::unsupported, path + ": link type " + std::to_string(impl->link) +
+      return R::failure(Status::unsupported, what + ": link type " + std::to_string(impl->link) +
                                                  " (expected Ethernet, Linux cooked capture, loopback or raw IPv4)");
     }
     impl->port = config.udp_port < 0 ? metadata.udp_port_lidar : config.udp_port;
@@ -352,7 +382,7 @@ Result<OusterPcapReader> OusterPcapReader::open(const std::string& path, const s
     r.impl_ = std::move(impl);
     return R::success(std::move(r));
   } catch (const std::bad_alloc&) {
-    return R::failure(Status::too_large, path + ": out of memory");
+    return R::failure(Status::too_large, what + ": out of memory");
   }
 }
 
@@ -379,10 +409,10 @@ const PacketLayout& OusterPcapReader::layout() const noexcept {
   return impl_ ? impl_->layout : none;
 }
 
-Result<std::vector<OusterScan>> read_ouster_pcap(const std::string& path, const sensor::OusterMetadata& metadata,
-                                                 PcapReaderConfig config, PcapStats* stats) {
+namespace {
+
+Result<std::vector<OusterScan>> read_all(Result<OusterPcapReader> reader, PcapStats* stats) {
   using R = Result<std::vector<OusterScan>>;
-  auto reader = OusterPcapReader::open(path, metadata, config);
   if (!reader) return R::failure(reader.status, reader.message);
   std::vector<OusterScan> out;
   try {
@@ -393,10 +423,22 @@ Result<std::vector<OusterScan>> read_ouster_pcap(const std::string& path, const 
       out.push_back(std::move(*s.value));
     }
   } catch (const std::bad_alloc&) {
-    return R::failure(Status::too_large, path + ": out of memory");
+    return R::failure(Status::too_large, "pcap reader: out of memory");
   }
   if (stats != nullptr) *stats = reader.value.stats();
   return R::success(std::move(out));
+}
+
+}  // namespace
+
+Result<std::vector<OusterScan>> read_ouster_pcap(const std::string& path, const sensor::OusterMetadata& metadata,
+                                                 PcapReaderConfig config, PcapStats* stats) {
+  return read_all(OusterPcapReader::open(path, metadata, config), stats);
+}
+
+Result<std::vector<OusterScan>> read_ouster_pcap_bytes(std::string_view bytes, const sensor::OusterMetadata& metadata,
+                                                       PcapReaderConfig config, PcapStats* stats) {
+  return read_all(OusterPcapReader::open_bytes(bytes, metadata, config), stats);
 }
 
 namespace {

@@ -16,10 +16,14 @@
 #include <manhole/sensor/ouster.hpp>
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
+
+struct pcap;  // libpcap's handle (pcap_t), opaque here
 
 namespace manhole::io {
 
@@ -77,6 +81,9 @@ class OusterPcapReader {
   /// Ethernet, Linux cooked capture or raw IPv4, and the layout's error for an unsupported profile.
   [[nodiscard]] static Result<OusterPcapReader> open(const std::string& path, const sensor::OusterMetadata& metadata,
                                                      PcapReaderConfig config = {});
+  /// The same over bytes in memory (they must outlive the reader).
+  [[nodiscard]] static Result<OusterPcapReader> open_bytes(std::string_view bytes, const sensor::OusterMetadata& metadata,
+                                                           PcapReaderConfig config = {});
   OusterPcapReader(OusterPcapReader&&) noexcept;
   OusterPcapReader& operator=(OusterPcapReader&&) noexcept;
   ~OusterPcapReader();
@@ -91,14 +98,23 @@ class OusterPcapReader {
 
   OusterPcapReader();  ///< An unusable reader (for Result); use open().
 
+ struct Impl;  ///< Internal (libpcap handle, assembly state).
+
  private:
-  struct Impl;
+  [[nodiscard]] static Result<OusterPcapReader> open_impl(const std::string& what, const sensor::OusterMetadata& metadata,
+                                                          const PcapReaderConfig& config,
+                                                          const std::function<::pcap*(char*)>& open_pcap);
   std::unique_ptr<Impl> impl_;
 };
 
 /// Every frame of a recording (for tests and small files; use OusterPcapReader for long recordings).
 [[nodiscard]] Result<std::vector<OusterScan>> read_ouster_pcap(const std::string& path, const sensor::OusterMetadata& metadata,
                                                                PcapReaderConfig config = {}, PcapStats* stats = nullptr);
+
+/// The same from the bytes of a pcap file in memory (for the fuzz target and for callers that hold the
+/// file already); io_error when the bytes are not a pcap.
+[[nodiscard]] Result<std::vector<OusterScan>> read_ouster_pcap_bytes(std::string_view bytes, const sensor::OusterMetadata& metadata,
+                                                                     PcapReaderConfig config = {}, PcapStats* stats = nullptr);
 
 /// Writes `frames` (their range_m, in the sensor's destaggered layout W x H of `metadata`) as a pcap of
 /// Ethernet/IPv4/UDP lidar packets of `profile` to the metadata's lidar port, one frame id per frame

@@ -3,13 +3,13 @@
 // (a file or a directory, recursively, in sorted order) is passed to LLVMFuzzerTestOneInput once.
 // Registered under ctest with the seed corpus, so every crash once found stays fixed.
 
+#include <manhole/sensor/file.hpp>
+
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <string>
 #include <vector>
 
@@ -38,12 +38,12 @@ int main(int argc, char** argv) {
     return 2;
   }
   for (const auto& f : files) {
-    std::ifstream in(f, std::ios::binary);
-    const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    if (!in.good() && !in.eof()) {
-      std::fprintf(stderr, "replay: cannot read %s\n", f.string().c_str());
+    const auto read = manhole::sensor::read_file(f.string());
+    if (!read) {
+      std::fprintf(stderr, "replay: cannot read %s\n", read.message.c_str());
       return 2;
     }
+    const std::string& bytes = read.value;
     std::fprintf(stderr, "replay: %s (%zu bytes)\n", f.string().c_str(), bytes.size());
     LLVMFuzzerTestOneInput(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size());
   }

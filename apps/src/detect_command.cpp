@@ -78,23 +78,6 @@ LatencySummary summarize_latency(std::vector<double> samples_ms) {
   return s;
 }
 
-bool pcd_has_field(const std::string& path, const std::string& field) {
-  std::ifstream in(path, std::ios::binary);
-  std::string line;
-  // The header is a few short lines before DATA; stop there (or after 64 lines of anything else).
-  for (int i = 0; i < 64 && std::getline(in, line); ++i) {
-    std::istringstream words(line);
-    std::string key;
-    words >> key;
-    if (key == "DATA") return false;
-    if (key != "FIELDS") continue;
-    for (std::string name; words >> name;)
-      if (name == field) return true;
-    return false;
-  }
-  return false;
-}
-
 sensor::Result<sensor::Frame> frame_for_detection(const io::PcdCloud& cloud, bool cloud_has_range,
                                                   std::shared_ptr<const sensor::SensorGeometry> geometry) {
   using R = sensor::Result<sensor::Frame>;
@@ -275,7 +258,7 @@ DetectOutcome run_detect(const DetectOptions& o) {
     if (!made) return failure(1, "--sensor " + o.sensor_path + ": " + made.message);
     geometry = std::move(made.value);
   }
-  const bool has_range = geometry && pcd_has_field(o.cloud_path, "range");
+  const bool has_range = geometry && cloud.value.has_range;  // from the header io already read
   auto frame = frame_for_detection(cloud.value, has_range, geometry);
   if (!frame)
     return failure(1, o.cloud_path + (geometry ? " with --sensor " + o.sensor_path : std::string()) + ": " + frame.message);

@@ -57,9 +57,6 @@ struct LatencySummary {
 [[nodiscard]] sensor::Result<sensor::Frame> frame_for_detection(const io::PcdCloud& cloud, bool cloud_has_range,
                                                                 std::shared_ptr<const sensor::SensorGeometry> geometry);
 
-/// Whether the PCD header's FIELDS line names `field` (reads the header only; false if unreadable).
-[[nodiscard]] bool pcd_has_field(const std::string& path, const std::string& field);
-
 /// The configuration as JSON: one member per to_yaml key, same names and values (no mask; its
 /// presence is "occlusion_mask_pixels", the count of masked pixels).
 [[nodiscard]] nlohmann::json config_to_json(const detection::DetectorConfig& config);

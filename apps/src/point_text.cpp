@@ -1,10 +1,13 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "point_text.hpp"
 
+#include <manhole/sensor/file.hpp>
+
 #include <charconv>
 #include <cmath>
-#include <fstream>
+#include <sstream>
 #include <string_view>
+#include <utility>
 
 namespace manhole::apps {
 
@@ -59,13 +62,14 @@ PointTextResult read_point_text(std::istream& in, const std::string& name) {
 }
 
 PointTextResult read_point_text_file(const std::string& path) {
-  std::ifstream f(path);
-  if (!f) {
+  auto text = sensor::read_file(path);
+  if (!text) {
     PointTextResult out;
-    out.message = path + ": cannot open file";
+    out.message = std::move(text.message);  // "<path>: cannot open: ...", "<path>: is a directory", ...
     return out;
   }
-  return read_point_text(f, path);
+  std::istringstream in(std::move(text.value));
+  return read_point_text(in, path);
 }
 
 }  // namespace manhole::apps

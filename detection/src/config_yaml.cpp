@@ -3,13 +3,13 @@
 
 #include <manhole/detection/config_yaml.hpp>
 #include <manhole/detection/config_members.hpp>
+#include <manhole/sensor/file.hpp>
 
 #include <yaml-cpp/yaml.h>
 
 #include <charconv>
 #include <cmath>
 #include <cstdint>
-#include <fstream>
 #include <iomanip>
 #include <limits>
 #include <locale>
@@ -21,6 +21,8 @@ namespace manhole::detection {
 namespace {
 
 using R = Result<DetectorConfig>;
+
+constexpr std::size_t kMaxConfigBytes = std::size_t{1} << 20;  // 1 MiB: a full config is ~1 KiB
 
 struct Failure {
   Status status;
@@ -171,7 +173,7 @@ std::string_view to_string(WrapMode mode) noexcept {
 
 Result<DetectorConfig> parse_detector_config(std::string_view yaml_text, const std::string& source,
                                              const DetectorConfig& base) {
-  if (yaml_text.size() > (std::size_t{1} << 20)) return R::failure(Status::parse_error, source + ": larger than 1 MiB");
+  if (yaml_text.size() > kMaxConfigBytes) return R::failure(Status::parse_error, source + ": larger than 1 MiB");
   if (max_flow_depth(yaml_text) > 64) return R::failure(Status::parse_error, source + ": nested deeper than 64 levels");
   DetectorConfig c = base;
   try {
@@ -189,16 +191,10 @@ Result<DetectorConfig> parse_detector_config(std::string_view yaml_text, const s
 }
 
 Result<DetectorConfig> load_detector_config(const std::string& path, const DetectorConfig& base) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return R::failure(Status::io_error, path + ": cannot open file");
-  std::string text;
-  char buf[65536];
-  while (in.read(buf, sizeof buf) || in.gcount() > 0) {
-    text.append(buf, static_cast<std::size_t>(in.gcount()));
-    if (text.size() > (std::size_t{1} << 20)) return R::failure(Status::parse_error, path + ": larger than 1 MiB");
-  }
-  if (in.bad()) return R::failure(Status::io_error, path + ": read error");
-  return parse_detector_config(text, path, base);
+  auto text = sensor::read_file(path, kMaxConfigBytes);
+  if (text.status == sensor::FileStatus::too_large) return R::failure(Status::parse_error, path + ": larger than 1 MiB");
+  if (!text) return R::failure(Status::io_error, text.message);
+  return parse_detector_config(text.value, path, base);
 }
 
 std::string to_yaml(const DetectorConfig& c) {

@@ -21,11 +21,6 @@ namespace {
 constexpr double kDegPerRad = 180.0 / std::numbers::pi;
 constexpr std::size_t kMaxSetsLimit = 1'000'000;  // validate(): beyond this a rebuild costs seconds
 
-template <class T>
-Result<T> fail(Status status, std::string message) {
-  return Result<T>::failure(status, std::move(message));
-}
-
 std::string vec_str(const Eigen::Vector3d& v) {
   std::ostringstream os;
   os << "(" << v.x() << ", " << v.y() << ", " << v.z() << ")";

@@ -1,9 +1,11 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
 // Shared by the readers and writers (not installed): results, overflow-checked sizes, text scanning,
-// number parsing and printing that round-trips exactly, little-endian bytes, whole-file I/O.
+// number parsing and printing that round-trips exactly, little-endian bytes, whole-file I/O
+// (reading: sensor::read_file).
 
 #include <manhole/io/status.hpp>
+#include <manhole/sensor/file.hpp>
 
 #include <bit>
 #include <charconv>
@@ -20,15 +22,7 @@
 
 namespace manhole::io::detail {
 
-// geometry::Result::success names geometry::Status::ok, which is not an io::Status: build results here.
-template <class T>
-Result<T> succeed(T value) {
-  return Result<T>{Status::ok, {}, std::move(value)};
-}
-template <class T>
-Result<T> fail(Status status, std::string message) {
-  return Result<T>{status, std::move(message), T{}};
-}
+// Results are built with io::succeed / io::fail (geometry/status.hpp, the project's one definition).
 /// The same failure with another value type.
 template <class T, class U>
 Result<T> forward_failure(const Result<U>& r, const std::string& prefix = {}) {
@@ -183,8 +177,14 @@ inline const unsigned char* bytes_of(std::string_view s, std::size_t offset = 0)
 }
 
 // ---- files ----
-/// Whole file into memory; io_error (naming the path) if it cannot be opened or read or exceeds max_bytes.
-Result<std::string> read_file(const std::string& path, std::size_t max_bytes = max_file_bytes);
+// Files are read whole with sensor::read_file (the project's one reader); file_failure turns its failure
+// into an io result.
+/// A failed sensor::read_file as an io result, message kept: out of memory is too_large (as every
+/// allocation failure in io), every other file failure io_error.
+template <class T>
+Result<T> file_failure(const geometry::Result<std::string, sensor::FileStatus>& r) {
+  return Result<T>{r.status == sensor::FileStatus::out_of_memory ? Status::too_large : Status::io_error, r.message, T{}};
+}
 /// Writes `bytes` to `path` (truncating); io_error naming the path otherwise. The value is the size.
 Result<std::size_t> write_file(const std::string& path, std::string_view bytes);
 

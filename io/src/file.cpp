@@ -17,31 +17,6 @@ std::string os_error() { return std::strerror(errno); }
 
 }  // namespace
 
-Result<std::string> read_file(const std::string& path, std::size_t max_bytes) {
-  return guarded<std::string>(path, [&]() -> Result<std::string> {
-    errno = 0;
-    File f(std::fopen(path.c_str(), "rb"));
-    if (!f) return fail<std::string>(Status::io_error, path + ": cannot open: " + os_error());
-    // Read in blocks rather than trusting a seek to the end: works for pipes and growing files, and
-    // stops at max_bytes whatever the file claims.
-    std::string bytes;
-    char block[1 << 16];
-    while (true) {
-      const std::size_t n = std::fread(block, 1, sizeof block, f.get());
-      if (n > 0) {
-        if (bytes.size() + n > max_bytes) {
-          return fail<std::string>(Status::io_error, path + ": larger than the limit of " +
-                                                         std::to_string(max_bytes) + " bytes");
-        }
-        bytes.append(block, n);
-      }
-      if (n < sizeof block) break;
-    }
-    if (std::ferror(f.get()) != 0) return fail<std::string>(Status::io_error, path + ": read error: " + os_error());
-    return succeed(std::move(bytes));
-  });
-}
-
 Result<std::size_t> write_file(const std::string& path, std::string_view bytes) {
   return guarded<std::size_t>(path, [&]() -> Result<std::size_t> {
     errno = 0;

@@ -82,7 +82,7 @@ Result<std::string> lzf_decompress(std::string_view compressed, std::size_t unco
     const std::size_t in_size = compressed.size();
     const auto bound = detail::mul(in_size, kMaxExpansion);
     if (!bound || uncompressed_size > *bound) {
-      return detail::fail<std::string>(
+      return fail<std::string>(
           Status::too_large, "lzf: " + std::to_string(in_size) + " compressed bytes cannot expand to " +
                                  std::to_string(uncompressed_size) + " (at most " + std::to_string(kMaxExpansion) +
                                  " times the input)");
@@ -93,7 +93,7 @@ Result<std::string> lzf_decompress(std::string_view compressed, std::size_t unco
     std::size_t i = 0;  // input position
     std::size_t o = 0;  // output position
     const auto overflow = [&](std::size_t need) {
-      return detail::fail<std::string>(Status::size_mismatch,
+      return fail<std::string>(Status::size_mismatch,
                                        "lzf: the stream expands to more than the declared " +
                                            std::to_string(uncompressed_size) + " bytes (a token at input byte " +
                                            std::to_string(i) + " needs " + std::to_string(need) + " more)");
@@ -104,7 +104,7 @@ Result<std::string> lzf_decompress(std::string_view compressed, std::size_t unco
       if (ctrl < 32) {
         const std::size_t len = ctrl + 1u;
         if (in_size - i < len) {
-          return detail::fail<std::string>(Status::truncated, "lzf: literal run of " + std::to_string(len) +
+          return fail<std::string>(Status::truncated, "lzf: literal run of " + std::to_string(len) +
                                                                   " bytes at input byte " + std::to_string(token) +
                                                                   " is cut off by the end of the stream");
         }
@@ -117,19 +117,19 @@ Result<std::string> lzf_decompress(std::string_view compressed, std::size_t unco
       std::size_t len = ctrl >> 5;
       if (len == 7) {
         if (i >= in_size) {
-          return detail::fail<std::string>(Status::truncated, "lzf: back reference at input byte " +
+          return fail<std::string>(Status::truncated, "lzf: back reference at input byte " +
                                                                   std::to_string(token) + " is cut off");
         }
         len += ip[i++];
       }
       if (i >= in_size) {
-        return detail::fail<std::string>(Status::truncated,
+        return fail<std::string>(Status::truncated,
                                          "lzf: back reference at input byte " + std::to_string(token) + " is cut off");
       }
       const std::size_t distance = ((std::size_t{ctrl} & 0x1fu) << 8) + ip[i++] + 1;
       len += 2;
       if (distance > o) {
-        return detail::fail<std::string>(Status::parse_error, "lzf: back reference at input byte " +
+        return fail<std::string>(Status::parse_error, "lzf: back reference at input byte " +
                                                                   std::to_string(token) + " points " +
                                                                   std::to_string(distance) + " bytes back, before "
                                                                   "the start of the output (at byte " +
@@ -140,11 +140,11 @@ Result<std::string> lzf_decompress(std::string_view compressed, std::size_t unco
       for (std::size_t k = 0; k < len; ++k, ++o) op[o] = op[o - distance];
     }
     if (o != uncompressed_size) {
-      return detail::fail<std::string>(Status::size_mismatch, "lzf: the stream expands to " + std::to_string(o) +
+      return fail<std::string>(Status::size_mismatch, "lzf: the stream expands to " + std::to_string(o) +
                                                                   " bytes, not the declared " +
                                                                   std::to_string(uncompressed_size));
     }
-    return detail::succeed(std::move(out));
+    return succeed(std::move(out));
   });
 }
 

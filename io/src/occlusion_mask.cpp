@@ -10,8 +10,6 @@
 namespace manhole::io {
 namespace {
 
-using detail::fail;
-using detail::succeed;
 
 constexpr const char* kWhat = "mask png";
 
@@ -102,8 +100,8 @@ Result<OcclusionMask> parse_occlusion_mask(std::string_view bytes, int rows, int
 }
 
 Result<OcclusionMask> load_occlusion_mask(const std::string& path, int rows, int cols) {
-  auto bytes = detail::read_file(path);
-  if (!bytes) return detail::forward_failure<OcclusionMask>(bytes);
+  auto bytes = sensor::read_file(path);
+  if (!bytes) return detail::file_failure<OcclusionMask>(bytes);
   auto r = parse_occlusion_mask(bytes.value, rows, cols);
   if (!r) r.message = path + ": " + r.message;
   return r;

@@ -16,9 +16,7 @@
 namespace manhole::io {
 namespace {
 
-using detail::fail;
 using detail::quote;
-using detail::succeed;
 
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 constexpr std::uint64_t kMaxDimension = static_cast<std::uint64_t>(std::numeric_limits<int>::max());
@@ -567,6 +565,7 @@ bool all_nan(const Eigen::Vector3f& p) { return std::isnan(p.x()) && std::isnan(
 
 Result<PcdCloud> make_cloud(const Header& h, Columns c) {
   PcdCloud cloud;
+  cloud.has_range = h.get(Known::range) != nullptr;
   const int rows = static_cast<int>(h.height);
   const int cols = static_cast<int>(h.width);
   if (c.range.empty()) {
@@ -743,8 +742,8 @@ Result<PcdCloud> parse_pcd(std::string_view bytes) {
 }
 
 Result<PcdCloud> load_pcd(const std::string& path) {
-  auto bytes = detail::read_file(path);
-  if (!bytes) return detail::forward_failure<PcdCloud>(bytes);
+  auto bytes = sensor::read_file(path);
+  if (!bytes) return detail::file_failure<PcdCloud>(bytes);
   auto r = parse_pcd(bytes.value);
   if (!r) r.message = path + ": " + r.message;
   return r;

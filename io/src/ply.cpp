@@ -13,9 +13,7 @@
 namespace manhole::io {
 namespace {
 
-using detail::fail;
 using detail::quote;
-using detail::succeed;
 
 enum class Type { i8, u8, i16, u16, i32, u32, f32, f64 };
 
@@ -376,8 +374,8 @@ Result<sensor::Frame> parse_ply(std::string_view bytes) {
 }
 
 Result<sensor::Frame> load_ply(const std::string& path) {
-  auto bytes = detail::read_file(path);
-  if (!bytes) return detail::forward_failure<sensor::Frame>(bytes);
+  auto bytes = sensor::read_file(path);
+  if (!bytes) return detail::file_failure<sensor::Frame>(bytes);
   auto r = parse_ply(bytes.value);
   if (!r) r.message = path + ": " + r.message;
   return r;

@@ -18,8 +18,6 @@
 namespace manhole::io {
 namespace {
 
-using detail::fail;
-using detail::succeed;
 
 std::uint16_t to_mm(float r) {
   if (!(std::isfinite(r) && r > 0.0f)) return 0;
@@ -129,8 +127,8 @@ Result<RangeImage> parse_range_png(std::string_view bytes) {
 }
 
 Result<RangeImage> load_range_png(const std::string& path) {
-  auto bytes = detail::read_file(path);
-  if (!bytes) return detail::forward_failure<RangeImage>(bytes);
+  auto bytes = sensor::read_file(path);
+  if (!bytes) return detail::file_failure<RangeImage>(bytes);
   auto r = parse_range_png(bytes.value);
   if (!r) r.message = path + ": " + r.message;
   return r;

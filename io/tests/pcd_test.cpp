@@ -61,6 +61,7 @@ TEST(PcdRoundTrip, OrganizedFrameIsReadBackBitForBit) {
     EXPECT_EQ(back.value.frame.geometry, nullptr);
     EXPECT_TRUE(back.value.intensity.empty());
     EXPECT_TRUE(back.value.ring.empty());
+    EXPECT_TRUE(back.value.has_range);
   }
 }
 
@@ -106,6 +107,7 @@ TEST(PcdRoundTrip, FilesOnDisk) {
   EXPECT_NE(missing.message.find("does-not-exist"), std::string::npos) << missing.message;
   const auto directory = mio::load_pcd(std::filesystem::temp_directory_path().string());
   EXPECT_EQ(directory.status, mio::Status::io_error) << directory.message;
+  EXPECT_NE(directory.message.find("is a directory"), std::string::npos) << directory.message;  // sensor::read_file
 }
 
 TEST(PcdRoundTrip, ValidOnlyWritesAnUnorganizedCloud) {
@@ -140,6 +142,7 @@ TEST(PcdRoundTrip, WithoutRangeTheRangeIsTheDistance) {
   ASSERT_TRUE(expected.ok());
   expect_same_frame(expected.value, back.value.frame);
   EXPECT_EQ(back.value.frame.valid, frame.valid);
+  EXPECT_FALSE(back.value.has_range);  // manhole detect --sensor then measures ranges from the rays' origins
 }
 
 TEST(PcdWrite, BadFramesAreRefused) {

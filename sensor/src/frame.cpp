@@ -11,15 +11,6 @@
 namespace manhole::sensor {
 namespace {
 
-template <class T>
-Result<T> succeed(T value) {
-  return Result<T>{Status::ok, {}, std::move(value)};  // Not Result::success(): see ouster.cpp.
-}
-template <class T>
-Result<T> fail(Status status, std::string message) {
-  return Result<T>{status, std::move(message), T{}};
-}
-
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 
 bool is_return(float r) { return std::isfinite(r) && r > 0.0f; }

@@ -5,14 +5,14 @@
 // deviation is commented where it is made.
 #include <manhole/sensor/ouster.hpp>
 
+#include <manhole/sensor/file.hpp>
+
 #include <Eigen/LU>
 #include <nlohmann/json.hpp>
 
 #include <charconv>
 #include <cmath>
 #include <cstdint>
-#include <filesystem>
-#include <fstream>
 #include <limits>
 #include <numbers>
 #include <optional>
@@ -25,19 +25,8 @@ namespace {
 using json = nlohmann::json;
 
 constexpr int kMaxPixelsPerColumn = 256;                    // Ouster sensors have at most 128 beams.
-constexpr std::uintmax_t kMaxFileBytes = 64ull << 20;       // Real metadata files are ~10 KiB.
+constexpr std::size_t kMaxFileBytes = std::size_t{64} << 20;  // Real metadata files are ~10 KiB.
 constexpr double kRigidTolerance = 1e-4;                    // Files print rotations with ~6 digits.
-
-template <class T>
-Result<T> succeed(T value) {
-  // Not Result::success(): geometry::Result::success names geometry::Status::ok, which does not
-  // convert to sensor::Status.
-  return Result<T>{Status::ok, {}, std::move(value)};
-}
-template <class T>
-Result<T> fail(Status status, std::string message) {
-  return Result<T>{status, std::move(message), T{}};
-}
 
 /// One problem found while reading or checking; status ok = none.
 struct Problem {
@@ -522,22 +511,12 @@ Result<OusterMetadata> parse_ouster_metadata(const std::string& json_text, const
 }
 
 Result<OusterMetadata> load_ouster_metadata(const std::string& path) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) {
-    return fail<OusterMetadata>(Status::io_error, path + ": not a readable file" + (ec ? " (" + ec.message() + ")" : ""));
+  auto text = read_file(path, kMaxFileBytes);
+  if (text.status == FileStatus::too_large) {
+    return fail<OusterMetadata>(Status::io_error, path + ": more than an Ouster metadata file can be (64 MiB)");
   }
-  const std::uintmax_t size = std::filesystem::file_size(path, ec);
-  if (ec) return fail<OusterMetadata>(Status::io_error, path + ": cannot read its size (" + ec.message() + ")");
-  if (size > kMaxFileBytes) {
-    return fail<OusterMetadata>(Status::io_error, path + ": " + std::to_string(size) +
-                                                      " bytes, more than an Ouster metadata file can be (64 MiB)");
-  }
-  std::ifstream in(path, std::ios::binary);
-  std::string text(static_cast<std::size_t>(size), '\0');
-  if (!in || !in.read(text.data(), static_cast<std::streamsize>(size))) {
-    return fail<OusterMetadata>(Status::io_error, path + ": cannot read");
-  }
-  return parse_ouster_metadata(text, path);
+  if (!text) return fail<OusterMetadata>(Status::io_error, text.message);
+  return parse_ouster_metadata(text.value, path);
 }
 
 Result<OusterMetadata> nominal_os0_64(int columns) {

@@ -11,15 +11,6 @@ namespace {
 
 constexpr int kMaxImageSide = 16384;  // Bounds the ray table (16384² rays would already be 12 GiB).
 
-template <class T>
-Result<T> succeed(T value) {
-  return Result<T>{Status::ok, {}, std::move(value)};  // Not Result::success(): see ouster.cpp.
-}
-template <class T>
-Result<T> fail(Status status, std::string message) {
-  return Result<T>{status, std::move(message), T{}};
-}
-
 /// Sensor-frame direction of pixel (v, u), not normalised: x forward, y left (u right), z up (v down).
 Eigen::Vector3d unnormalised_ray(const PinholeIntrinsics& k, int v, int u) {
   return {1.0, -(static_cast<double>(u) - k.cx_px) / k.fx_px, -(static_cast<double>(v) - k.cy_px) / k.fy_px};

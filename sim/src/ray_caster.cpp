@@ -2,7 +2,6 @@
 #include <manhole/sim/ray_caster.hpp>
 
 #include "ray_caster_impl.hpp"
-#include "result_util.hpp"
 
 #include <Eigen/Geometry>
 
@@ -45,17 +44,17 @@ std::unique_ptr<RayCaster::Impl> make_embree_backend(const TriangleMesh&, std::s
 
 Result<RayCaster> RayCaster::create(TriangleMesh mesh, Backend backend) {
   if (auto why = mesh.validate(); !why.empty())
-    return detail::fail<RayCaster>(Status::invalid_argument, "ray caster: mesh: " + why);
+    return fail<RayCaster>(Status::invalid_argument, "ray caster: mesh: " + why);
   if (backend == Backend::automatic) backend = default_backend();
   if (!backend_available(backend))
-    return detail::fail<RayCaster>(Status::unsupported,
+    return fail<RayCaster>(Status::unsupported,
                                    "ray caster: backend '" + std::string(to_string(backend)) +
                                        "' is not in this build (Embree is found only on amd64 with libembree-dev)");
   std::unique_ptr<Impl> impl;
   if (backend == Backend::embree) {
     std::string error;
     impl = make_embree_backend(mesh, error);
-    if (!impl) return detail::fail<RayCaster>(Status::unsupported, "ray caster: embree: " + error);
+    if (!impl) return fail<RayCaster>(Status::unsupported, "ray caster: embree: " + error);
   } else {
     impl = make_cgal_backend(mesh);
   }
@@ -71,7 +70,7 @@ Result<RayCaster> RayCaster::create(TriangleMesh mesh, Backend backend) {
   impl->mesh = std::move(mesh);
   RayCaster caster;
   caster.impl_ = std::move(impl);
-  return detail::ok(std::move(caster));
+  return succeed(std::move(caster));
 }
 
 RayCaster::RayCaster() = default;

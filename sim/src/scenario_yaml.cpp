@@ -4,14 +4,14 @@
 // Whatever else is thrown (std::bad_alloc, a std::exception from yaml-cpp) becomes internal_error (guarded).
 #include <manhole/sim/scenario.hpp>
 
+#include <manhole/sensor/file.hpp>
+
 #include "builtin_scenarios.hpp"
-#include "result_util.hpp"
 
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
 #include <exception>
-#include <fstream>
 #include <initializer_list>
 #include <new>
 #include <set>
@@ -225,7 +225,7 @@ template <class F>
 Result<Scenario> guarded(const std::string& source, F&& body) noexcept {
   const auto fail_quietly = [](Status status, const std::string& head, const char* what) noexcept {
     try {
-      return detail::fail<Scenario>(status, head + ": " + what);
+      return fail<Scenario>(status, head + ": " + what);
     } catch (...) {
       Result<Scenario> r;
       r.status = status;
@@ -249,16 +249,16 @@ Result<Scenario> parse_unguarded(std::string_view yaml_text, const std::string& 
     const YAML::Node root = YAML::Load(std::string(yaml_text));
     s = read(root, Reader(source));
   } catch (const ParseError& e) {
-    return detail::fail<Scenario>(e.status, e.message);
+    return fail<Scenario>(e.status, e.message);
   } catch (const YAML::ParserException& e) {
-    return detail::fail<Scenario>(Status::parse_error, source + ":" + std::to_string(e.mark.line + 1) + ":" +
+    return fail<Scenario>(Status::parse_error, source + ":" + std::to_string(e.mark.line + 1) + ":" +
                                                            std::to_string(e.mark.column + 1) + ": not YAML: " + e.msg);
   } catch (const YAML::Exception& e) {
-    return detail::fail<Scenario>(Status::parse_error, source + ": " + e.what());
+    return fail<Scenario>(Status::parse_error, source + ": " + e.what());
   }
   if (auto why = validate_scenario(s); !why.empty())
-    return detail::fail<Scenario>(Status::invalid_scenario, source + ": " + why);
-  return detail::ok(std::move(s));
+    return fail<Scenario>(Status::invalid_scenario, source + ": " + why);
+  return succeed(std::move(s));
 }
 
 }  // namespace
@@ -269,16 +269,15 @@ Result<Scenario> parse_scenario(std::string_view yaml_text, const std::string& s
 
 Result<Scenario> load_scenario_file(const std::string& path) {
   return guarded(path, [&]() -> Result<Scenario> {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) return detail::fail<Scenario>(Status::io_error, path + ": cannot open file");
-    constexpr std::streamsize max_bytes = 16 << 20;
-    std::string text(static_cast<std::size_t>(max_bytes) + 1, '\0');
-    in.read(text.data(), max_bytes + 1);
-    if (in.bad()) return detail::fail<Scenario>(Status::io_error, path + ": read error");
-    const std::streamsize n = in.gcount();
-    if (n > max_bytes) return detail::fail<Scenario>(Status::io_error, path + ": larger than 16 MiB");
-    text.resize(static_cast<std::size_t>(n));
-    return parse_unguarded(text, path);
+    constexpr std::size_t max_bytes = std::size_t{16} << 20;  // scenario files are a few KiB
+    auto text = sensor::read_file(path, max_bytes);
+    switch (text.status) {
+      case sensor::FileStatus::ok: return parse_unguarded(text.value, path);
+      case sensor::FileStatus::too_large: return fail<Scenario>(Status::io_error, path + ": larger than 16 MiB");
+      case sensor::FileStatus::out_of_memory:
+        return fail<Scenario>(Status::internal_error, path + ": out of memory reading the scenario");
+      default: return fail<Scenario>(Status::io_error, text.message);
+    }
   });
 }
 
@@ -291,7 +290,7 @@ Result<Scenario> load_scenario(const std::string& spec) {
       if (yaml.empty()) {
         std::string names;
         for (const auto& n : builtin_scenario_names()) names += (names.empty() ? "" : ", ") + n;
-        return detail::fail<Scenario>(Status::invalid_argument,
+        return fail<Scenario>(Status::invalid_argument,
                                       "unknown built-in scenario '" + name + "' (built-in: " + names + ")");
       }
       return parse_scenario(yaml, spec);

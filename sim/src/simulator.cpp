@@ -5,7 +5,6 @@
 #include <manhole/geometry/rigid_pose.hpp>
 
 #include "noise.hpp"
-#include "result_util.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -28,43 +27,43 @@ Simulator::Simulator(std::shared_ptr<const World> world, RayCaster world_caster,
 
 Result<Simulator> Simulator::create(std::shared_ptr<const World> world, RobotOcclusion occlusion,
                                     SimulatorConfig config) {
-  if (!world) return detail::fail<Simulator>(Status::invalid_argument, "simulator: no world");
+  if (!world) return fail<Simulator>(Status::invalid_argument, "simulator: no world");
   if (config.threads < 0)
-    return detail::fail<Simulator>(Status::invalid_argument,
+    return fail<Simulator>(Status::invalid_argument,
                                    "simulator: threads must be >= 0, not " + std::to_string(config.threads));
   if (auto why = occlusion.frame_model.validate(); !why.empty())
-    return detail::fail<Simulator>(Status::invalid_argument, "simulator: frame model: " + why);
+    return fail<Simulator>(Status::invalid_argument, "simulator: frame model: " + why);
   if (!occlusion.mask.empty() &&
       occlusion.mask.occluded.size() != static_cast<std::size_t>(occlusion.mask.rows) * static_cast<std::size_t>(occlusion.mask.cols))
-    return detail::fail<Simulator>(Status::size_mismatch, "simulator: occlusion mask entries do not match rows x cols");
+    return fail<Simulator>(Status::size_mismatch, "simulator: occlusion mask entries do not match rows x cols");
   auto world_caster = RayCaster::create(world->mesh(), config.backend);
-  if (!world_caster) return detail::fail<Simulator>(world_caster.status, world_caster.message);
+  if (!world_caster) return fail<Simulator>(world_caster.status, world_caster.message);
   auto occluder_caster = RayCaster::create(occlusion.frame_model.triangulate(), world_caster.value.backend());
-  if (!occluder_caster) return detail::fail<Simulator>(occluder_caster.status, occluder_caster.message);
+  if (!occluder_caster) return fail<Simulator>(occluder_caster.status, occluder_caster.message);
   int threads = config.threads;
   if (threads == 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  return detail::ok(Simulator(std::move(world), std::move(world_caster.value), std::move(occluder_caster.value),
+  return succeed(Simulator(std::move(world), std::move(world_caster.value), std::move(occluder_caster.value),
                               std::move(occlusion.mask), threads));
 }
 
 Result<sensor::Frame> Simulator::simulate(const std::shared_ptr<const sensor::SensorGeometry>& geometry,
                                           const Eigen::Isometry3d& pose, const SensorConfig& config,
                                           std::uint64_t frame_index, SimulatedPixels* pixels) const {
-  if (!geometry) return detail::fail<sensor::Frame>(Status::invalid_argument, "simulate: no sensor geometry");
+  if (!geometry) return fail<sensor::Frame>(Status::invalid_argument, "simulate: no sensor geometry");
   // The sizes here (the loop below indexes by them); the rays themselves are checked by frame_from_ranges.
   if (geometry->rows <= 0 || geometry->cols <= 0 ||
       geometry->rays.size() != static_cast<std::size_t>(geometry->rows) * static_cast<std::size_t>(geometry->cols))
-    return detail::fail<sensor::Frame>(Status::invalid_argument,
+    return fail<sensor::Frame>(Status::invalid_argument,
                                        "simulate: sensor geometry \"" + geometry->name + "\": rays do not match rows x cols");
   if (auto why = config.validate(); !why.empty())
-    return detail::fail<sensor::Frame>(Status::invalid_argument, "simulate: sensor config: " + why);
+    return fail<sensor::Frame>(Status::invalid_argument, "simulate: sensor config: " + why);
   if (geometry::check_rigid_pose(pose) != geometry::PoseProblem::none)  // the one rule set (rigid_pose.hpp)
-    return detail::fail<sensor::Frame>(Status::invalid_argument, "simulate: the sensor pose is not a finite rigid transform");
+    return fail<sensor::Frame>(Status::invalid_argument, "simulate: the sensor pose is not a finite rigid transform");
   if (!mask_.empty() && (mask_.rows != geometry->rows || mask_.cols != geometry->cols)) {
     std::ostringstream os;
     os << "simulate: the occlusion mask is " << mask_.rows << " x " << mask_.cols << " but the frame is "
        << geometry->rows << " x " << geometry->cols;
-    return detail::fail<sensor::Frame>(Status::size_mismatch, os.str());
+    return fail<sensor::Frame>(Status::size_mismatch, os.str());
   }
 
   const std::size_t n = geometry->rays.size();
@@ -164,9 +163,9 @@ Result<sensor::Frame> Simulator::simulate(const std::shared_ptr<const sensor::Se
     try {
       std::rethrow_exception(e);
     } catch (const std::exception& x) {
-      return detail::fail<sensor::Frame>(Status::internal_error, std::string("simulate: ray casting failed: ") + x.what());
+      return fail<sensor::Frame>(Status::internal_error, std::string("simulate: ray casting failed: ") + x.what());
     } catch (...) {
-      return detail::fail<sensor::Frame>(Status::internal_error, "simulate: ray casting failed");
+      return fail<sensor::Frame>(Status::internal_error, "simulate: ray casting failed");
     }
   }
 
@@ -176,8 +175,8 @@ Result<sensor::Frame> Simulator::simulate(const std::shared_ptr<const sensor::Se
   }
   const auto timestamp = static_cast<std::int64_t>(frame_index) * config.frame_period_ns;
   auto frame = sensor::frame_from_ranges(geometry, std::move(range), pose, timestamp);
-  if (!frame) return detail::fail<sensor::Frame>(Status::invalid_argument, "simulate: " + frame.message);
-  return detail::ok(std::move(frame.value));
+  if (!frame) return fail<sensor::Frame>(Status::invalid_argument, "simulate: " + frame.message);
+  return succeed(std::move(frame.value));
 }
 
 }  // namespace manhole::sim

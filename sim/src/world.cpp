@@ -6,7 +6,6 @@
 // then a fan from each sharp corner over the polygonal arc of a rounded corner.
 #include <manhole/sim/world.hpp>
 
-#include "result_util.hpp"
 #include "world_geometry.hpp"
 
 #include <algorithm>
@@ -173,7 +172,7 @@ Eigen::Vector3d OpeningTruth::rim_center_seen_from(const std::string& compartmen
 
 Result<World> World::make(Scenario scenario) {
   if (auto why = validate_scenario(scenario); !why.empty())
-    return detail::fail<World>(Status::invalid_scenario, scenario.source + ": " + why);
+    return fail<World>(Status::invalid_scenario, scenario.source + ": " + why);
   World w;
   const double t = scenario.plate_thickness_m;
   const double half = 0.5 * t;
@@ -289,7 +288,7 @@ Result<World> World::make(Scenario scenario) {
   for (const auto& o : scenario.obstacles) add_box(mesh, o.min_m, o.max_m, mesh.add_surface(SurfaceKind::obstacle, o.id));
 
   w.scenario_ = std::move(scenario);
-  return detail::ok(std::move(w));
+  return succeed(std::move(w));
 }
 
 std::optional<std::size_t> World::compartment_at(const Eigen::Vector3d& p) const {

@@ -194,14 +194,15 @@ namespace manhole::sim {
 namespace {
 
 /// The child of the test below: under an address-space limit a few MiB above what the process uses, a
-/// parse that must copy 8 MiB of text and a file load that reserves 16 MiB run out of memory. Exit code 0
-/// when both return internal_error (a value), 10-14 when a step went wrong; an escaping std::bad_alloc
-/// fails the death test as "threw an exception".
+/// parse that must copy 8 MiB of text and a file load that must hold the same 8 MiB (sensor::read_file
+/// grows its buffer as it reads) run out of memory. Exit code 0 when both return internal_error (a
+/// value), 10-14 when a step went wrong; an escaping std::bad_alloc fails the death test as "threw an
+/// exception".
 [[noreturn]] void scenario_reader_out_of_memory() {
   std::string big(builtin_scenario_yaml("straight"));
   big += "\n# " + std::string(std::size_t{8} << 20, 'x') + "\n";
   const std::string path = (std::filesystem::temp_directory_path() / "manhole_scenario_oom.yaml").string();
-  std::ofstream(path) << builtin_scenario_yaml("straight");
+  std::ofstream(path) << big;
   long pages = 0;
   if (std::FILE* statm = std::fopen("/proc/self/statm", "r")) {
     if (std::fscanf(statm, "%ld", &pages) != 1) pages = 0;

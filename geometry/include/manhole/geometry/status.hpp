@@ -43,4 +43,31 @@ struct Result {
   static Result failure(StatusT s, std::string msg) { return Result{s, std::move(msg), T{}}; }
 };
 
+/// A value on its way into a `Result<T, StatusT>` of any status enum: what `succeed` returns. It
+/// converts to the function's declared result type, so `return succeed(frame);` works whatever the
+/// module's enum (the type must match exactly: `succeed<Ptr>(derived)` to convert first).
+template <class T>
+struct Success {
+  T value;  ///< The result's value.
+
+  template <class StatusT>
+  operator Result<T, StatusT>() && {  // NOLINT(google-explicit-constructor): the point of the type
+    return Result<T, StatusT>::success(std::move(value));
+  }
+};
+
+/// The one success helper of every module: `return succeed(std::move(value));` in a function returning
+/// `Result<T, AnyStatus>` (modules bring it in with `using geometry::succeed;` next to their `Result`).
+template <class T>
+[[nodiscard]] Success<T> succeed(T value) {
+  return Success<T>{std::move(value)};
+}
+
+/// The one failure helper of every module: `Result<T, StatusT>::failure(status, message)` with the status
+/// enum deduced from `status`, e.g. `return fail<Frame>(Status::size_mismatch, "...");`.
+template <class T, class StatusT>
+[[nodiscard]] Result<T, StatusT> fail(StatusT status, std::string message) {
+  return Result<T, StatusT>::failure(status, std::move(message));
+}
+
 }  // namespace manhole::geometry

@@ -42,6 +42,7 @@ struct PcdCloud {
   sensor::Frame frame;                ///< Points, ranges, validity, pose, timestamp; geometry null.
   std::vector<float> intensity;       ///< Per pixel (frame index), empty when the file has no `intensity`.
   std::vector<std::uint16_t> ring;    ///< Per pixel beam index, empty when the file has no `ring`.
+  bool has_range = false;             ///< The file has a `range` field (else frame.range_m is |xyz|).
 };
 
 /// How the data section is stored.

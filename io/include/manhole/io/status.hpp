@@ -5,6 +5,7 @@
 /// throws: a malformed file gives a status and a one-line message naming the line, field or byte.
 
 #include <manhole/geometry/status.hpp>
+#include <manhole/sensor/file.hpp>
 
 #include <cstddef>
 #include <string_view>
@@ -36,13 +37,16 @@ enum class Status {
 
 template <class T>
 using Result = geometry::Result<T, Status>;
+using geometry::fail;     // fail<T>(Status::..., message): the project's one failure helper
+using geometry::succeed;  // succeed(value): the project's one success helper
 
 /// Largest number of points (PCD, PLY) or pixels (PNG) any reader accepts: 2^26 = 67 108 864, which is
 /// 256 times an OS0-128 frame at 2048 columns. Larger declared sizes give too_large before anything is
 /// allocated; smaller ones must also fit in the bytes given (see each reader).
 inline constexpr std::size_t max_points = std::size_t{1} << 26;
 
-/// Largest file the load_* wrappers read into memory [bytes] (2 GiB); larger files give io_error.
-inline constexpr std::size_t max_file_bytes = std::size_t{1} << 31;
+/// Largest file the load_* wrappers read into memory [bytes] (2 GiB); larger files give io_error. The
+/// project's one whole-file limit, sensor::max_file_bytes (manhole/sensor/file.hpp).
+inline constexpr std::size_t max_file_bytes = sensor::max_file_bytes;
 
 }  // namespace manhole::io

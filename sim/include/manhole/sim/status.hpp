@@ -31,5 +31,7 @@ enum class Status {
 
 template <class T>
 using Result = geometry::Result<T, Status>;
+using geometry::fail;     // fail<T>(Status::..., message): the project's one failure helper
+using geometry::succeed;  // succeed(value): the project's one success helper
 
 }  // namespace manhole::sim

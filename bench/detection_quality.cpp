@@ -16,6 +16,7 @@
 #include <manhole/detection/detector.hpp>
 #include <manhole/geometry/statistics.hpp>
 #include <manhole/geometry/pose.hpp>
+#include <manhole/geometry/rigid_pose.hpp>
 #include <manhole/sensor/ouster.hpp>
 #include <manhole/sim/scenario.hpp>
 #include <manhole/sim/simulator.hpp>
@@ -66,12 +67,9 @@ Sim make_sim(const std::string& yaml_or_builtin) {
   return s;
 }
 
+// A level sensor (as on the robot) yawed towards `target`: the project's one looking_at, yaw only.
 Eigen::Isometry3d looking_at(const Eigen::Vector3d& p, const Eigen::Vector3d& target) {
-  const Eigen::Vector3d d = target - p;
-  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
-  pose.linear() = Eigen::AngleAxisd(std::atan2(d.y(), d.x()), Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  pose.translation() = p;
-  return pose;
+  return manhole::geometry::looking_at(p, target, manhole::geometry::LookPitch::level);
 }
 
 // Nearest rank (geometry/statistics.hpp, the project's one definition); NaN when empty.

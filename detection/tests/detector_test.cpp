@@ -250,7 +250,7 @@ obstacles:
   - {id: panel, min: [2.60, 1.5, 0.6], max: [2.65, 2.1, 1.4]}
 start: [1.5, 1.8, 1.0]
 )");
-  const auto f = w.frame(real1024(), test::looking_at({1.6, 1.8, 1.0}, {2.6, 1.8, 1.0}), 6);
+  const auto f = w.frame(real1024(), geometry::looking_at({1.6, 1.8, 1.0}, {2.6, 1.8, 1.0}, geometry::LookPitch::level), 6);
   const auto r = run(f);
   EXPECT_EQ(r.detections.size(), 0u) << describe(r);
   bool not_on_plate = false;

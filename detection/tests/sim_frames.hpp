@@ -3,6 +3,7 @@
 // Simulated frames for the detector tests: the real OS0-64 calibration from ../shared/sensors/ (at 1024
 // columns unless asked otherwise), the ballast-tank simulator, poses aimed at a manhole.
 
+#include <manhole/geometry/rigid_pose.hpp>
 #include <manhole/sensor/ouster.hpp>
 #include <manhole/sim/scenario.hpp>
 #include <manhole/sim/simulator.hpp>
@@ -86,14 +87,6 @@ struct SimWorld {
   }
 };
 
-/// Sensor pose at `position`, level, yawed so that sensor +x looks at `target`.
-inline Eigen::Isometry3d looking_at(const Eigen::Vector3d& position, const Eigen::Vector3d& target) {
-  const Eigen::Vector3d d = target - position;
-  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
-  pose.linear() = Eigen::AngleAxisd(std::atan2(d.y(), d.x()), Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  pose.translation() = position;
-  return pose;
-}
 
 /// Sensor pose at distance `distance_m` in front of an opening (on the side its rim is seen from, i.e.
 /// against its normal from `compartment`), viewing direction at azimuth / elevation [deg] from the
@@ -106,7 +99,7 @@ inline Eigen::Isometry3d in_front_of(const sim::OpeningTruth& o, const std::stri
   const double az = azimuth_deg * std::numbers::pi / 180.0, el = elevation_deg * std::numbers::pi / 180.0;
   const Eigen::Vector3d dir = std::cos(el) * (std::cos(az) * toward_sensor + std::sin(az) * o.width_axis) +
                               std::sin(el) * o.height_axis;
-  return looking_at(c + distance_m * dir, c);
+  return geometry::looking_at(c + distance_m * dir, c, geometry::LookPitch::level);
 }
 
 }  // namespace manhole::test

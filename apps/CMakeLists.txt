@@ -1,12 +1,13 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 # The one `manhole` command (fit, simulate, detect, ablation, explore). The point-text reader lives here until io/ takes it over.
 find_package(Threads REQUIRED)
-add_library(manhole_apps_core STATIC src/point_text.cpp src/fit_command.cpp src/simulate_command.cpp src/detect_command.cpp src/ablation.cpp src/explore_command.cpp src/mission_command.cpp src/mission_picture.cpp)
+add_library(manhole_apps_core STATIC src/point_text.cpp src/fit_command.cpp src/simulate_command.cpp src/detect_command.cpp src/ablation.cpp src/explore_command.cpp src/mission_command.cpp src/mission_picture.cpp src/recording_command.cpp)
 target_include_directories(manhole_apps_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(manhole_apps_core PUBLIC manhole::geometry manhole::sim manhole::io manhole::detection manhole::closedloop nlohmann_json::nlohmann_json
                       PRIVATE opencv_core opencv_imgproc opencv_imgcodecs Threads::Threads)
 # The ablation studies default to the real calibration beside the source tree (../shared/sensors/).
 target_compile_definitions(manhole_apps_core PRIVATE MANHOLE_SOURCE_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+target_compile_definitions(manhole_apps_core PRIVATE MANHOLE_VERSION="${PROJECT_VERSION}" MANHOLE_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
 manhole_warnings(manhole_apps_core)
 
 add_executable(manhole src/main.cpp)

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "detect_command.hpp"
 #include "json_text.hpp"
+#include "recording_command.hpp"
 
 #include <manhole/detection/config_members.hpp>
 #include <manhole/detection/config_yaml.hpp>
@@ -227,41 +228,52 @@ DetectOutcome run_detect(const DetectOptions& o) {
     out.output = detection::to_yaml(config);
     return out;
   }
-  if (o.cloud_path.empty()) return failure(1, "--cloud is required (or --print-config)");
+  if (o.cloud_path.empty() == o.pcap_path.empty())
+    return failure(1, "one of --cloud or --pcap is required (or --print-config)");
   if (o.json_path.empty()) return failure(1, "--json is required");
   if (o.repeat < 1) return failure(1, "--repeat: must be >= 1, not " + std::to_string(o.repeat));
 
-  auto cloud = io::load_pcd(o.cloud_path);
-  if (!cloud) return failure(cloud.status == io::Status::io_error ? 2 : 1, cloud.message);
-  const int rows = cloud.value.frame.rows;
-  const int cols = cloud.value.frame.cols;
-  if (rows <= 1)
-    return failure(1, o.cloud_path + ": the detector needs an organized cloud (HEIGHT > 1); this one is HEIGHT " +
-                          std::to_string(rows) + ", WIDTH " + std::to_string(cols));
+  sensor::Result<sensor::Frame> frame = sensor::Result<sensor::Frame>::failure(sensor::Status::invalid_argument, "no frame");
+  int rows = 0, cols = 0;
+  if (!o.pcap_path.empty()) {
+    auto rec = read_recorded_frame(o.pcap_path, o.sensor_path, o.pcap_frame);
+    if (rec.exit_code != 0) return failure(rec.exit_code, rec.message);
+    rows = rec.scan.frame.rows;
+    cols = rec.scan.frame.cols;
+    frame = sensor::Result<sensor::Frame>::success(std::move(rec.scan.frame));
+  } else {
+    auto cloud = io::load_pcd(o.cloud_path);
+    if (!cloud) return failure(cloud.status == io::Status::io_error ? 2 : 1, cloud.message);
+    rows = cloud.value.frame.rows;
+    cols = cloud.value.frame.cols;
+    if (rows <= 1)
+      return failure(1, o.cloud_path + ": the detector needs an organized cloud (HEIGHT > 1); this one is HEIGHT " +
+                            std::to_string(rows) + ", WIDTH " + std::to_string(cols));
 
-  std::shared_ptr<const sensor::SensorGeometry> geometry;
-  if (!o.sensor_path.empty()) {
-    auto meta = sensor::load_ouster_metadata(o.sensor_path);
-    if (!meta) return failure(meta.status == sensor::Status::io_error ? 2 : 1, "--sensor: " + meta.message);
-    if (meta.value.pixels_per_column != rows)
-      return failure(1, "--sensor " + o.sensor_path + ": the sensor has " + std::to_string(meta.value.pixels_per_column) +
-                            " rows (beams) but the cloud " + o.cloud_path + " is " + size_text(rows, cols));
-    if (meta.value.columns_per_frame != cols) {
-      auto resampled = sensor::with_columns(meta.value, cols);
-      if (!resampled)
-        return failure(1, "--sensor " + o.sensor_path + ": cannot resample its " +
-                              std::to_string(meta.value.columns_per_frame) + " columns to the cloud's " +
-                              std::to_string(cols) + ": " + resampled.message);
-      meta = std::move(resampled);
+    std::shared_ptr<const sensor::SensorGeometry> geometry;
+    if (!o.sensor_path.empty()) {
+      auto meta = sensor::load_ouster_metadata(o.sensor_path);
+      if (!meta) return failure(meta.status == sensor::Status::io_error ? 2 : 1, "--sensor: " + meta.message);
+      if (meta.value.pixels_per_column != rows)
+        return failure(1, "--sensor " + o.sensor_path + ": the sensor has " + std::to_string(meta.value.pixels_per_column) +
+                              " rows (beams) but the cloud " + o.cloud_path + " is " + size_text(rows, cols));
+      if (meta.value.columns_per_frame != cols) {
+        auto resampled = sensor::with_columns(meta.value, cols);
+        if (!resampled)
+          return failure(1, "--sensor " + o.sensor_path + ": cannot resample its " +
+                                std::to_string(meta.value.columns_per_frame) + " columns to the cloud's " +
+                                std::to_string(cols) + ": " + resampled.message);
+        meta = std::move(resampled);
+      }
+      auto made = sensor::make_geometry(meta.value);
+      if (!made) return failure(1, "--sensor " + o.sensor_path + ": " + made.message);
+      geometry = std::move(made.value);
     }
-    auto made = sensor::make_geometry(meta.value);
-    if (!made) return failure(1, "--sensor " + o.sensor_path + ": " + made.message);
-    geometry = std::move(made.value);
+    const bool has_range = geometry && cloud.value.has_range;  // from the header io already read
+    frame = frame_for_detection(cloud.value, has_range, geometry);
+    if (!frame)
+      return failure(1, o.cloud_path + (geometry ? " with --sensor " + o.sensor_path : std::string()) + ": " + frame.message);
   }
-  const bool has_range = geometry && cloud.value.has_range;  // from the header io already read
-  auto frame = frame_for_detection(cloud.value, has_range, geometry);
-  if (!frame)
-    return failure(1, o.cloud_path + (geometry ? " with --sensor " + o.sensor_path : std::string()) + ": " + frame.message);
 
   if (!o.mask_path.empty()) {
     // The same reader as `manhole simulate --mask`, so one mask file serves both (any PNG layout, 8 or

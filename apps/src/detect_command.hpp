@@ -17,6 +17,8 @@ namespace manhole::apps {
 
 struct DetectOptions {
   std::string cloud_path;     ///< Organized PCD (HEIGHT > 1), sensor-frame points, pose in VIEWPOINT.
+  std::string pcap_path;      ///< Or an Ouster pcap recording (with sensor_path its metadata).
+  int pcap_frame = 0;         ///< The recording's frame to detect in (0-based).
   std::string sensor_path;    ///< Ouster metadata JSON giving the rays; empty = the cloud alone (range = |xyz|).
   std::string config_path;    ///< Detector YAML (keys: DetectorConfig's members); empty = the defaults.
   std::string mask_path;      ///< Occlusion mask PNG of the frame's size, non-zero = the robot; empty = none.

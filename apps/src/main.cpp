@@ -7,6 +7,7 @@
 #include "mission_command.hpp"
 #include "fit_command.hpp"
 #include "point_text.hpp"
+#include "recording_command.hpp"
 #include "simulate_command.hpp"
 
 #include <manhole/detection/allocator.hpp>
@@ -140,6 +141,13 @@ int main(int argc, char** argv) {
   simulate->add_option("--out", sim_options.out_path, "Organized PCD to write (sensor-frame points, pose in VIEWPOINT)")
       ->required();
   simulate->add_option("--range-png", sim_options.range_png_path, "Also write the 16-bit range image [mm] as PNG");
+  simulate->add_option("--pcap-out", sim_options.pcap_out_path,
+                       "Also write the frame(s) as an Ouster pcap recording (needs --sensor; read back with the same metadata)");
+  simulate->add_option("--pcap-profile", sim_options.pcap_profile,
+                       "Packet profile of --pcap-out: LEGACY, RNG19_RFL8_SIG16_NIR16, RNG19_RFL8_SIG16_NIR16_DUAL, "
+                       "RNG15_RFL8_NIR8 (default: the metadata's; another one also writes PCAP.json)");
+  simulate->add_option("--pcap-frames", sim_options.pcap_frames, "Frames in --pcap-out (seeds seed, seed+1, ...; 0.1 s apart)")
+      ->capture_default_str();
 
   manhole::apps::DetectOptions detect_options;
   auto* detect = app.add_subcommand(
@@ -147,6 +155,8 @@ int main(int argc, char** argv) {
   // --cloud and --json are checked by run_detect, not CLI11: --print-config needs neither.
   detect->add_option("--cloud", detect_options.cloud_path,
                      "Organized PCD (HEIGHT > 1): sensor-frame points, the sensor pose in VIEWPOINT (required)");
+  detect->add_option("--pcap", detect_options.pcap_path, "Or an Ouster pcap recording (with --sensor, its metadata)");
+  detect->add_option("--frame", detect_options.pcap_frame, "The recording's frame to detect in (0-based)")->capture_default_str();
   detect->add_option("--sensor", detect_options.sensor_path,
                      "Ouster metadata JSON giving the pixels' rays (resampled to the cloud's width); default: the "
                      "cloud alone, range = |xyz|");
@@ -158,6 +168,28 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   detect->add_flag("--print-config", detect_options.print_config,
                    "Write the effective configuration (defaults + --config) as YAML to stdout and exit");
+
+  manhole::apps::ConvertOptions cv_options;
+  auto* convert = app.add_subcommand("convert", "Write frames of an Ouster pcap recording as organized PCD (range field, pose in VIEWPOINT)");
+  convert->add_option("--pcap", cv_options.pcap_path, "Ouster pcap recording")->required();
+  convert->add_option("--sensor", cv_options.sensor_path, "Its metadata JSON")->required();
+  convert->add_option("--frame", cv_options.frame, "The frame to write (0-based)")->capture_default_str();
+  convert->add_flag("--all", cv_options.all, "Every frame: OUT's stem + -NNNNNN (and the same for --range-png)");
+  convert->add_option("--out", cv_options.out_path, "Organized PCD to write")->required();
+  convert->add_option("--range-png", cv_options.range_png_path, "Also the 16-bit range image [mm] as PNG");
+
+  manhole::apps::ReplayOptions rp;
+  bool rp_quiet = false;
+  auto* replay = app.add_subcommand("replay", "Replay an Ouster recording through the detector on one core: per-frame latency report");
+  replay->add_option("--pcap", rp.pcap_path, "Ouster pcap recording")->required();
+  replay->add_option("--sensor", rp.sensor_path, "Its metadata JSON")->required();
+  replay->add_option("--rate", rp.rate_hz, "Release frames at this rate [Hz] (0 = as fast as possible)")->capture_default_str();
+  replay->add_flag("--track", rp.track, "Also associate the detections over time (the tracker)");
+  replay->add_option("--config", rp.config_path, "Detector YAML (default: built-in)");
+  replay->add_option("--passes", rp.passes, "Times through the recording")->capture_default_str();
+  replay->add_option("--cpu", rp.cpu, "Pin to this CPU (default: the first allowed)");
+  replay->add_option("--report", rp.report_path, "Output JSON: latency min/p50/p95/p99/max, deadline misses, platform")->required();
+  replay->add_flag("--quiet", rp_quiet, "No progress on stderr");
 
   manhole::apps::AblationSetup ab;
   manhole::apps::ViewingAngleOptions va;
@@ -306,6 +338,26 @@ int main(int argc, char** argv) {
     const auto outcome = manhole::apps::run_explore(ex);
     if (outcome.exit_code != 0) {
       std::cerr << "manhole explore: " << outcome.message << "\n";
+      return outcome.exit_code;
+    }
+    std::cout << outcome.summary << "\n";
+    return 0;
+  }
+  if (convert->parsed()) {
+    const auto outcome = manhole::apps::run_convert(cv_options);
+    if (outcome.exit_code != 0) {
+      std::cerr << "manhole convert: " << outcome.message << "\n";
+      return outcome.exit_code;
+    }
+    std::cout << outcome.summary << "\n";
+    return 0;
+  }
+  if (replay->parsed()) {
+    manhole::detection::keep_heap_for_realtime();
+    rp.progress = !rp_quiet;
+    const auto outcome = manhole::apps::run_replay(rp);
+    if (outcome.exit_code != 0) {
+      std::cerr << "manhole replay: " << outcome.message << "\n";
       return outcome.exit_code;
     }
     std::cout << outcome.summary << "\n";

@@ -2,15 +2,20 @@
 #include "simulate_command.hpp"
 
 #include <manhole/io/occlusion_mask.hpp>
+#include <manhole/io/ouster_pcap.hpp>
 #include <manhole/io/pcd.hpp>
 #include <manhole/io/range_png.hpp>
+#include <manhole/sensor/file.hpp>
 #include <manhole/sensor/ouster.hpp>
 #include <manhole/sim/occlusion.hpp>
 #include <manhole/sim/scenario.hpp>
 #include <manhole/sim/simulator.hpp>
 #include <manhole/sim/world.hpp>
 
+#include <nlohmann/json.hpp>
+
 #include <charconv>
+#include <fstream>
 #include <cmath>
 #include <memory>
 #include <numbers>
@@ -132,6 +137,45 @@ SimulateOutcome run_simulate(const SimulateOptions& o) {
     auto png = io::save_range_png(o.range_png_path, frame.value);
     if (!png) return failure(png.status == io::Status::io_error ? 2 : 1, png.message);
   }
+  std::string pcap_note;
+  if (!o.pcap_out_path.empty()) {
+    // The same frames as an Ouster recording: one path for recorded and simulated data.
+    if (o.sensor_path.empty()) return failure(1, "--pcap-out needs --sensor (the recording is read back with that metadata)");
+    if (o.columns != 0 && o.columns != meta.value.columns_per_frame)
+      return failure(1, "--pcap-out: --columns must be the sensor's own (" + std::to_string(meta.value.columns_per_frame) + ")");
+    if (o.pcap_frames < 1 || o.pcap_frames > 100000) return failure(1, "--pcap-frames: must be in 1..100000");
+    std::vector<sensor::Frame> frames{frame.value};
+    for (int k = 1; k < o.pcap_frames; ++k) {
+      sim::SensorConfig ck = config;
+      ck.seed = config.seed + static_cast<std::uint64_t>(k);
+      auto fk = simulator->simulate(geometry.value, pose, ck);
+      if (!fk) return failure(1, fk.message);
+      fk.value.timestamp_ns = frame.value.timestamp_ns + 100'000'000LL * k;
+      frames.push_back(std::move(fk.value));
+    }
+    io::PcapWriteOptions wo;
+    wo.profile = o.pcap_profile.empty() ? meta.value.udp_profile_lidar : o.pcap_profile;
+    auto w = io::write_ouster_pcap(o.pcap_out_path, frames, meta.value, wo);
+    if (!w) return failure(w.status == io::Status::io_error ? 2 : 1, "--pcap-out: " + w.message);
+    pcap_note = ", " + std::to_string(w.value) + " " + wo.profile + " packets to " + o.pcap_out_path;
+    if (wo.profile != meta.value.udp_profile_lidar) {
+      // The metadata the recording needs: the sensor's file with its profile changed.
+      auto text = sensor::read_file(o.sensor_path);
+      if (!text) return failure(2, "--sensor: " + text.message);
+      try {
+        auto j = nlohmann::json::parse(text.value);
+        if (j.contains("lidar_data_format")) j["lidar_data_format"]["udp_profile_lidar"] = wo.profile;
+        else j["data_format"]["udp_profile_lidar"] = wo.profile;
+        std::ofstream mf(o.pcap_out_path + ".json");
+        mf << j.dump(2) << "\n";
+        mf.close();
+        if (!mf) return failure(2, o.pcap_out_path + ".json: cannot write");
+      } catch (const std::exception& e) {
+        return failure(1, "--sensor: " + std::string(e.what()));
+      }
+      pcap_note += " (metadata " + o.pcap_out_path + ".json)";
+    }
+  }
   std::size_t returns = 0;
   for (auto v : frame.value.valid) returns += v;
   std::ostringstream os;
@@ -139,6 +183,7 @@ SimulateOutcome run_simulate(const SimulateOptions& o) {
      << frame.value.rows << " x " << frame.value.cols << ", " << returns << " returns, backend "
      << sim::to_string(simulator->backend()) << ", wrote " << o.out_path;
   if (!o.range_png_path.empty()) os << " and " << o.range_png_path;
+  os << pcap_note;
   SimulateOutcome out;
   out.ok = true;
   out.exit_code = 0;

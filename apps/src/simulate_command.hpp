@@ -30,6 +30,10 @@ struct SimulateOptions {
   int threads = 0;                  ///< Ray-casting threads; 0 = all cores.
   std::string out_path;             ///< Organized PCD to write (binary).
   std::string range_png_path;       ///< 16-bit range PNG [mm] to write; empty = none.
+  std::string pcap_out_path;        ///< Also an Ouster pcap recording of the frames (needs sensor_path); empty = none.
+  std::string pcap_profile;         ///< Its packet profile; empty = the metadata's. Another one also writes
+                                    ///< the metadata with that profile beside it (pcap_out_path + ".json").
+  int pcap_frames = 1;              ///< Frames in the recording (seeds seed, seed + 1, ...; 0.1 s apart).
 };
 
 struct SimulateOutcome {

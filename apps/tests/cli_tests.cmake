@@ -338,3 +338,67 @@ foreach(case IN ITEMS "unknown_scenario|--scenario builtin:nope|unknown built-in
   add_test(NAME cli_mission_error_${name}_message COMMAND manhole mission ${_args} --report ${_ex_out}/mission_${name}.json)
   set_tests_properties(cli_mission_error_${name}_message PROPERTIES FAIL_REGULAR_EXPRESSION "^$" PASS_REGULAR_EXPRESSION "${expect}")
 endforeach()
+
+# ---- Ouster recordings: manhole convert, detect --pcap, simulate --pcap-out, replay (issue 12).
+set(_rec ${PROJECT_SOURCE_DIR}/../shared/data/ouster-samples)
+set(_rec_out ${CMAKE_CURRENT_BINARY_DIR}/cli_recordings)
+file(MAKE_DIRECTORY ${_rec_out})
+set(_cmd -DMANHOLE=$<TARGET_FILE:manhole> -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/check_command.cmake)
+add_test(NAME cli_convert_street
+  COMMAND ${CMAKE_COMMAND} "-DARGS=convert --pcap ${_rec}/os0-128-street-1024x10.pcap --sensor ${_rec}/os0-128-street-1024x10.json --out ${_rec_out}/street.pcd --range-png ${_rec_out}/street.png"
+          "-DFILES=${_rec_out}/street.pcd;${_rec_out}/street.png" "-DSTDOUT=1 frame" ${_cmd})
+add_test(NAME cli_convert_all_frames
+  COMMAND ${CMAKE_COMMAND} "-DARGS=convert --pcap ${_rec}/os1-128-with-imu-1024x10.pcap --sensor ${_rec}/os1-128-with-imu-1024x10.json --all --out ${_rec_out}/imu.pcd"
+          "-DFILES=${_rec_out}/imu-000000.pcd;${_rec_out}/imu-000002.pcd" "-DSTDOUT=3 frames" ${_cmd})
+add_test(NAME cli_convert_empty_recording
+  COMMAND ${CMAKE_COMMAND} "-DARGS=convert --pcap ${_rec}/empty.pcap --sensor ${_rec}/empty.json --out ${_rec_out}/empty.pcd"
+          "-DEXPECT_ERROR=no frame 0" ${_cmd})
+add_test(NAME cli_convert_missing_recording
+  COMMAND ${CMAKE_COMMAND} "-DARGS=convert --pcap /nonexistent.pcap --sensor ${_rec}/empty.json --out ${_rec_out}/x.pcd"
+          "-DEXPECT_ERROR=nonexistent.pcap" -DEXPECT_EXIT=2 ${_cmd})
+# The converted street frame: a real manhole-free frame (cars, windows): the detector finds nothing.
+add_test(NAME cli_detect_converted_street
+  COMMAND ${CMAKE_COMMAND} -DMANHOLE=$<TARGET_FILE:manhole>
+          "-DARGS=--cloud ${_rec_out}/street.pcd --sensor ${_rec}/os0-128-street-1024x10.json" -DDETECTIONS=0
+          -DOUT=${_rec_out}/street_detect.json -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/check_detect.cmake)
+set_tests_properties(cli_detect_converted_street PROPERTIES DEPENDS cli_convert_street)
+foreach(rec IN ITEMS os0-32-hall-1024x10 os0-128-street-1024x10 os1-32-legacy-1024x10)
+  add_test(NAME cli_detect_pcap_${rec}
+    COMMAND ${CMAKE_COMMAND} -DMANHOLE=$<TARGET_FILE:manhole>
+            "-DARGS=--pcap ${_rec}/${rec}.pcap --sensor ${_rec}/${rec}.json" -DDETECTIONS=0
+            -DOUT=${_rec_out}/${rec}_detect.json -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/check_detect.cmake)
+  add_test(NAME cli_replay_${rec}
+    COMMAND ${CMAKE_COMMAND} "-DARGS=replay --pcap ${_rec}/${rec}.pcap --sensor ${_rec}/${rec}.json --rate 0 --passes 3 --track --quiet --report ${_rec_out}/${rec}_replay.json"
+            "-DFILES=${_rec_out}/${rec}_replay.json" -DJSON=${_rec_out}/${rec}_replay.json
+            "-DJSON_KEYS=latency_ms.p50;latency_ms.p99;latency_ms.max;deadline_misses.10hz_100ms;deadline_misses.20hz_50ms;platform.cpu_model;platform.cores;platform.build_type;platform.library_version;detections_per_frame.mean"
+            "-DJSON_EQUAL=frames=3;frames_incomplete=0;detections_per_frame.max=0" ${_cmd})
+endforeach()
+add_test(NAME cli_detect_pcap_no_such_frame
+  COMMAND ${CMAKE_COMMAND} -DMANHOLE=$<TARGET_FILE:manhole>
+          "-DARGS=--pcap ${_rec}/os1-128-with-imu-1024x10.pcap --sensor ${_rec}/os1-128-with-imu-1024x10.json --frame 3"
+          "-DEXPECT_ERROR=no frame 3 (the recording has 3 frames" -DOUT=${_rec_out}/none.json
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/check_detect.cmake)
+add_test(NAME cli_detect_pcap_and_cloud
+  COMMAND ${CMAKE_COMMAND} -DMANHOLE=$<TARGET_FILE:manhole>
+          "-DARGS=--pcap ${_rec}/empty.pcap --cloud ${_rec_out}/street.pcd --sensor ${_rec}/empty.json"
+          "-DEXPECT_ERROR=one of --cloud or --pcap" -DOUT=${_rec_out}/none2.json
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/check_detect.cmake)
+# Simulated frames through the recording path: the manhole 1.5 m ahead is found in the recording's
+# frame (sensor frame: no pose in a pcap), and the replay runs on the simulated recording.
+set(_sensor ${PROJECT_SOURCE_DIR}/../shared/sensors/os0-64-rmf-owl.json)
+add_test(NAME cli_simulate_pcap_out
+  COMMAND ${CMAKE_COMMAND} "-DARGS=simulate --scenario builtin:single-manhole --sensor ${_sensor} --pose 2.5,2.0,1.2,0,0,0 --out ${_rec_out}/sim.pcd --pcap-out ${_rec_out}/sim.pcap --pcap-frames 3 --pcap-profile RNG19_RFL8_SIG16_NIR16_DUAL"
+          "-DFILES=${_rec_out}/sim.pcap;${_rec_out}/sim.pcap.json" "-DSTDOUT=RNG19_RFL8_SIG16_NIR16_DUAL packets" ${_cmd})
+add_test(NAME cli_detect_simulated_pcap
+  COMMAND ${CMAKE_COMMAND} -DMANHOLE=$<TARGET_FILE:manhole>
+          "-DARGS=--pcap ${_rec_out}/sim.pcap --sensor ${_rec_out}/sim.pcap.json --frame 2" -DDETECTIONS=1
+          "-DPOSITION=1.5;0;0" -DTOLERANCE_M=0.03 -DOUT=${_rec_out}/sim_detect.json
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/check_detect.cmake)
+add_test(NAME cli_replay_simulated
+  COMMAND ${CMAKE_COMMAND} "-DARGS=replay --pcap ${_rec_out}/sim.pcap --sensor ${_rec_out}/sim.pcap.json --rate 0 --track --quiet --report ${_rec_out}/sim_replay.json"
+          -DJSON=${_rec_out}/sim_replay.json "-DJSON_KEYS=latency_ms.p99;confirmed_manholes"
+          "-DJSON_EQUAL=frames=3;detections_per_frame.max=1" ${_cmd})
+set_tests_properties(cli_detect_simulated_pcap cli_replay_simulated PROPERTIES DEPENDS cli_simulate_pcap_out)
+add_test(NAME cli_simulate_pcap_out_needs_sensor
+  COMMAND ${CMAKE_COMMAND} "-DARGS=simulate --scenario builtin:single-manhole --out ${_rec_out}/x.pcd --pcap-out ${_rec_out}/x.pcap"
+          "-DEXPECT_ERROR=--pcap-out needs --sensor" ${_cmd})

@@ -17,6 +17,7 @@
 #include <numbers>
 #include <optional>
 #include <sstream>
+#include <string_view>
 #include <utility>
 
 namespace manhole::sensor {
@@ -146,11 +147,22 @@ Problem check_metadata(const OusterMetadata& m, const FieldNames& f) {
     msg << f.port << " = " << m.udp_port_lidar << ": must be in 0..65535";
     return bad(Status::invalid_field);
   }
+  if (m.unused_beams.size() >= h) {
+    msg << "unused_beams: " << m.unused_beams.size() << " of " << h << " rows (at least one beam must be real)";
+    return bad(Status::invalid_field);
+  }
+  for (std::size_t i = 0; i < m.unused_beams.size(); ++i) {
+    const int r = m.unused_beams[i];
+    if (r < 0 || r >= m.pixels_per_column || (i > 0 && r <= m.unused_beams[i - 1])) {
+      msg << "unused_beams[" << i << "] = " << r << ": rows must be ascending in 0.." << m.pixels_per_column - 1;
+      return bad(Status::invalid_field);
+    }
+  }
   return {};
 }
 
 /// Ouster SDK default_data_format(): firmware < 1.14 wrote no data_format; the shifts repeat this
-/// pattern (given for 1024 columns, scaled for 512/2048) over 64 beams.
+/// pattern (given for 1024 columns, scaled for 512, 2048 and 4096) over 64 beams.
 std::vector<int> firmware1_shifts(int columns) {
   std::vector<int> shifts;
   shifts.reserve(64);
@@ -180,6 +192,68 @@ double default_beam_offset_mm(const std::string& prod_line) {
   if (prod_line.starts_with("OS-1-")) return 15.806;
   if (prod_line.starts_with("OS-2-")) return 13.762;
   return 12.163;  // Gen 1.
+}
+
+/// The lidar-to-sensor transform the Ouster SDK assumes when a file has none (the reduced "sensor
+/// config" files): 180° about z, the lidar origin 36.18 mm above the sensor origin [mm].
+Eigen::Matrix4d default_lidar_to_sensor() {
+  Eigen::Matrix4d t = Eigen::Matrix4d::Identity();
+  t(0, 0) = -1.0;
+  t(1, 1) = -1.0;
+  t(2, 3) = 36.18;
+  return t;
+}
+
+/// The beam count a product line names ("OS-1-16-A0" → 16, "OS-0-128" → 128), if it names one.
+std::optional<int> product_beam_count(const std::string& prod_line) {
+  // The third dash-separated field, all digits.
+  const auto first = prod_line.find('-');
+  const auto second = first == std::string::npos ? first : prod_line.find('-', first + 1);
+  if (second == std::string::npos) return std::nullopt;
+  const char* begin = prod_line.data() + second + 1;
+  const char* end = prod_line.data() + prod_line.size();
+  int beams = 0;
+  const auto [ptr, ec] = std::from_chars(begin, end, beams);
+  if (ec != std::errc{} || ptr == begin || (ptr != end && *ptr != '-') || beams < 1) return std::nullopt;
+  return beams;
+}
+
+/// A sensor's answer to a command its firmware does not know ("error: Command not recognized."),
+/// which firmware before 1.14 wrote in place of the data format.
+bool is_error_reply(const json& j) { return j.is_string() && j.get_ref<const std::string&>().starts_with("error"); }
+
+/// Firmware 1.x on 16- and 32-beam sensors: packets carry 64 channels and the beam table has 64
+/// entries, 0° altitude and 0° azimuth for the channels the sensor does not fire (16A0: three in four,
+/// 32A02: every other one). When the product line names B beams, the table has H > B entries and
+/// exactly H − B of them are (0°, 0°), those rows are marked unused and take the angles of the nearest
+/// real beam below (the last rows: above), so that the rows stay ordered from the top beam down; the
+/// pixels of those rows never hold a return. Returns false (nothing changed) otherwise.
+bool mark_unused_beams(OusterMetadata& m) {
+  const std::optional<int> beams = product_beam_count(m.prod_line);
+  const auto h = static_cast<std::size_t>(m.pixels_per_column);
+  if (!beams || m.pixels_per_column <= *beams || m.beam_altitude_angles_deg.size() != h ||
+      m.beam_azimuth_angles_deg.size() != h) {
+    return false;
+  }
+  std::vector<int> unused;
+  for (std::size_t r = 0; r < h; ++r) {
+    if (m.beam_altitude_angles_deg[r] == 0.0 && m.beam_azimuth_angles_deg[r] == 0.0) unused.push_back(static_cast<int>(r));
+  }
+  if (static_cast<int>(unused.size()) != m.pixels_per_column - *beams) return false;
+  std::vector<bool> real(h, true);
+  for (int r : unused) real[static_cast<std::size_t>(r)] = false;
+  for (int r : unused) {
+    auto from = static_cast<std::size_t>(r);
+    while (from < h && !real[from]) ++from;  // The nearest real beam below...
+    if (from == h) {
+      from = static_cast<std::size_t>(r);
+      while (!real[from]) --from;  // ...or above (there is one: B ≥ 1).
+    }
+    m.beam_altitude_angles_deg[static_cast<std::size_t>(r)] = m.beam_altitude_angles_deg[from];
+    m.beam_azimuth_angles_deg[static_cast<std::size_t>(r)] = m.beam_azimuth_angles_deg[from];
+  }
+  m.unused_beams = std::move(unused);
+  return true;
 }
 
 /// The member `key` of `object`, or nullptr (also when `object` is not an object). Never throws.
@@ -324,11 +398,40 @@ Problem read_data_format(const json& df, const std::string& prefix, const std::o
     m.column_window_first = 0;
     m.column_window_last = m.columns_per_frame - 1;
   }
+  if (const json* j = member(df, "columns_per_packet")) {
+    if (Problem p = rd.integer(j, prefix + ".columns_per_packet", m.columns_per_packet); p.any()) return p;
+    if (m.columns_per_packet < 1 || m.columns_per_packet > 256)
+      return rd.invalid(prefix + ".columns_per_packet", std::to_string(m.columns_per_packet) + ": must be in 1..256");
+  }
   profile_found = false;
   if (const json* j = member(df, "udp_profile_lidar")) {
     if (Problem p = rd.string(j, prefix + ".udp_profile_lidar", m.udp_profile_lidar); p.any()) return p;
     profile_found = true;
   }
+  return {};
+}
+
+/// No data format (firmware < 1.14), or the sensor's error reply in its place: the SDK's
+/// default_data_format(lidar_mode). 64 pixels per column (the packets of firmware 1.x always carry
+/// 64 channels, also on 16- and 32-beam sensors), shifts repeating {18, 12, 6, 0} per 1024 columns,
+/// the whole frame as the column window, and the struct's LEGACY profile and 16 columns per packet.
+/// `why` says what the file has instead ("no data_format").
+Problem firmware1_data_format(const std::optional<int>& mode_columns, const std::string& mode_path,
+                              const std::string& why, const Reader& rd, OusterMetadata& m, FieldNames& f) {
+  if (!mode_columns) return rd.missing(mode_path + " (needed: the file has " + why + ")");
+  if (!valid_column_count(*mode_columns)) {
+    return rd.invalid(mode_path, std::to_string(*mode_columns) + " columns: a file with " + why +
+                                     " must be 512, 1024, 2048 or 4096");
+  }
+  m.columns_per_frame = *mode_columns;
+  m.pixels_per_column = 64;
+  m.pixel_shift_by_row = firmware1_shifts(m.columns_per_frame);
+  m.column_window_first = 0;
+  m.column_window_last = m.columns_per_frame - 1;
+  f.pixels = "pixels_per_column (the default of a file with " + why + ")";
+  f.shifts = "pixel_shift_by_row (the default of a file with " + why + ")";
+  f.columns = mode_path;
+  f.window = "column_window (the default of a file with " + why + ")";
   return {};
 }
 
@@ -358,27 +461,16 @@ Result<OusterMetadata> parse_flat(const json& root, const Reader& rd) {
     if (Problem p = rd.lidar_mode_columns(j, "lidar_mode", c); p.any()) return to_result(p);
     mode_columns = c;
   }
-  if (const json* df = member(root, "data_format")) {
+  const json* df = member(root, "data_format");
+  if (df != nullptr && !is_error_reply(*df)) {
     if (Problem p = rd.object(df, "data_format"); p.any()) return to_result(p);
     bool profile_found = false;
     if (Problem p = read_data_format(*df, "data_format", mode_columns, "lidar_mode", rd, m, profile_found); p.any()) {
       return to_result(p);
     }
   } else {
-    // Firmware < 1.14: the SDK's default_data_format(lidar_mode).
-    if (!mode_columns) return to_result(rd.missing("lidar_mode (needed: the file has no data_format)"));
-    if (*mode_columns != 512 && *mode_columns != 1024 && *mode_columns != 2048) {
-      return to_result(rd.invalid("lidar_mode", std::to_string(*mode_columns) +
-                                                    " columns: a file without data_format must be 512, 1024 or 2048"));
-    }
-    m.columns_per_frame = *mode_columns;
-    m.pixels_per_column = 64;
-    m.pixel_shift_by_row = firmware1_shifts(m.columns_per_frame);
-    m.column_window_first = 0;
-    m.column_window_last = m.columns_per_frame - 1;
-    f.pixels = "pixels_per_column (the default of a file without data_format)";
-    f.shifts = "pixel_shift_by_row (the default of a file without data_format)";
-    f.columns = "lidar_mode";
+    const std::string why = df == nullptr ? "no data_format" : "the sensor's error reply as data_format";
+    if (Problem p = firmware1_data_format(mode_columns, "lidar_mode", why, rd, m, f); p.any()) return to_result(p);
   }
   if (const json* j = member(root, "lidar_origin_to_beam_origin_mm")) {
     if (Problem p = rd.number(j, f.beam_offset, m.lidar_origin_to_beam_origin_mm); p.any()) return to_result(p);
@@ -393,13 +485,16 @@ Result<OusterMetadata> parse_flat(const json& root, const Reader& rd) {
     m.beam_to_lidar_transform = Eigen::Matrix4d::Identity();
     m.beam_to_lidar_transform(0, 3) = m.lidar_origin_to_beam_origin_mm;
   }
-  if (Problem p = rd.matrix4(member(root, "lidar_to_sensor_transform"), f.lidar_to_sensor, m.lidar_to_sensor_transform);
-      p.any()) {
-    return to_result(p);
+  if (const json* j = member(root, "lidar_to_sensor_transform")) {
+    if (Problem p = rd.matrix4(j, f.lidar_to_sensor, m.lidar_to_sensor_transform); p.any()) return to_result(p);
+  } else {
+    m.lidar_to_sensor_transform = default_lidar_to_sensor();  // Reduced "sensor config" files, as the SDK.
+    f.lidar_to_sensor = "lidar_to_sensor_transform (the SDK's default)";
   }
   if (const json* j = member(root, "udp_port_lidar")) {
     if (Problem p = rd.integer(j, f.port, m.udp_port_lidar); p.any()) return to_result(p);
   }
+  mark_unused_beams(m);
   if (Problem p = check_metadata(m, f); p.any()) return fail<OusterMetadata>(p.status, rd.source() + ": " + p.message);
   return succeed(std::move(m));
 }
@@ -420,16 +515,19 @@ Result<OusterMetadata> parse_nested(const json& root, const Reader& rd) {
   f.port = "config_params.udp_port_lidar";
 
   // The SDK requires these to be objects (lidar_data_format and calibration_status need only be
-  // present; lidar_data_format is read here, so it must be an object too).
+  // present; lidar_data_format is read here, so it must be an object too, or the error reply of a
+  // firmware before 1.14, which had no data format command).
+  const json& df = *member(root, "lidar_data_format");
+  const bool df_error_reply = is_error_reply(df);
   for (const char* key : {"sensor_info", "beam_intrinsics", "imu_intrinsics", "lidar_intrinsics", "config_params",
                           "lidar_data_format"}) {
+    if (df_error_reply && std::string_view(key) == "lidar_data_format") continue;
     if (Problem p = rd.object(member(root, key), key); p.any()) return to_result(p);
   }
   const json& info = *member(root, "sensor_info");
   const json& beams = *member(root, "beam_intrinsics");
   const json& lidar = *member(root, "lidar_intrinsics");
   const json& config = *member(root, "config_params");
-  const json& df = *member(root, "lidar_data_format");
 
   if (const json* j = member(info, "prod_line")) {
     if (Problem p = rd.string(j, "sensor_info.prod_line", m.prod_line); p.any()) return to_result(p);
@@ -442,11 +540,13 @@ Result<OusterMetadata> parse_nested(const json& root, const Reader& rd) {
   }
   const json* offset = member(beams, "lidar_origin_to_beam_origin_mm");
   const json* transform = member(beams, "beam_to_lidar_transform");
-  if (offset == nullptr && transform == nullptr) {
-    return to_result(rd.missing(f.beam_to_lidar + " (and " + f.beam_offset + ")"));
-  }
   if (offset != nullptr) {
     if (Problem p = rd.number(offset, f.beam_offset, m.lidar_origin_to_beam_origin_mm); p.any()) return to_result(p);
+  } else if (transform == nullptr) {
+    // Firmware 1.12/1.13 wrote neither: the SDK's default for the product line.
+    m.lidar_origin_to_beam_origin_mm = default_beam_offset_mm(m.prod_line);
+    f.beam_offset = "beam_intrinsics.lidar_origin_to_beam_origin_mm (the default for prod_line \"" + m.prod_line + "\")";
+    f.beam_to_lidar = "beam_intrinsics.beam_to_lidar_transform (the default for prod_line \"" + m.prod_line + "\")";
   }
   if (transform != nullptr) {
     if (Problem p = rd.matrix4(transform, f.beam_to_lidar, m.beam_to_lidar_transform); p.any()) return to_result(p);
@@ -462,8 +562,15 @@ Result<OusterMetadata> parse_nested(const json& root, const Reader& rd) {
     mode_columns = c;
   }
   bool profile_found = false;
-  if (Problem p = read_data_format(df, "lidar_data_format", mode_columns, "config_params.lidar_mode", rd, m, profile_found);
-      p.any()) {
+  if (df_error_reply) {
+    if (Problem p = firmware1_data_format(mode_columns, "config_params.lidar_mode",
+                                          "the sensor's error reply as lidar_data_format", rd, m, f);
+        p.any()) {
+      return to_result(p);
+    }
+  } else if (Problem p = read_data_format(df, "lidar_data_format", mode_columns, "config_params.lidar_mode", rd, m,
+                                          profile_found);
+             p.any()) {
     return to_result(p);
   }
   if (!profile_found) {
@@ -471,13 +578,16 @@ Result<OusterMetadata> parse_nested(const json& root, const Reader& rd) {
       if (Problem p = rd.string(j, "config_params.udp_profile_lidar", m.udp_profile_lidar); p.any()) return to_result(p);
     }
   }
-  if (Problem p = rd.matrix4(member(lidar, "lidar_to_sensor_transform"), f.lidar_to_sensor, m.lidar_to_sensor_transform);
-      p.any()) {
-    return to_result(p);
+  if (const json* j = member(lidar, "lidar_to_sensor_transform")) {
+    if (Problem p = rd.matrix4(j, f.lidar_to_sensor, m.lidar_to_sensor_transform); p.any()) return to_result(p);
+  } else {
+    m.lidar_to_sensor_transform = default_lidar_to_sensor();  // As the SDK.
+    f.lidar_to_sensor = "lidar_intrinsics.lidar_to_sensor_transform (the SDK's default)";
   }
   if (const json* j = member(config, "udp_port_lidar")) {
     if (Problem p = rd.integer(j, f.port, m.udp_port_lidar); p.any()) return to_result(p);
   }
+  mark_unused_beams(m);
   if (Problem p = check_metadata(m, f); p.any()) return fail<OusterMetadata>(p.status, rd.source() + ": " + p.message);
   return succeed(std::move(m));
 }

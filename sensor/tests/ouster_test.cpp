@@ -8,11 +8,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
+#include <iostream>
 #include <limits>
 #include <numbers>
 #include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace ms = manhole::sensor;
@@ -335,7 +338,7 @@ TEST(OusterParse, DeepNestingDoesNotCrash) {
 
 TEST(OusterParse, MissingRequiredFieldsAreNamed) {
   const json base = read_json(mt::rmf_owl_path());
-  for (const char* key : {"beam_altitude_angles", "beam_azimuth_angles", "lidar_to_sensor_transform"}) {
+  for (const char* key : {"beam_altitude_angles", "beam_azimuth_angles"}) {
     json j = base;
     j.erase(key);
     expect_failure(parse(j), ms::Status::missing_field, key);
@@ -458,18 +461,11 @@ TEST(OusterParse, NestedLayoutNeedsAllItsSections) {
   j["lidar_data_format"] = json::array();
   expect_failure(parse(j), ms::Status::invalid_field, "lidar_data_format: expected an object");
   j = base;
-  j["lidar_intrinsics"].erase("lidar_to_sensor_transform");
-  expect_failure(parse(j), ms::Status::missing_field, "lidar_intrinsics.lidar_to_sensor_transform");
-  j = base;
   j["beam_intrinsics"]["beam_altitude_angles"].erase(0);
   expect_failure(parse(j), ms::Status::size_mismatch, "beam_intrinsics.beam_altitude_angles has 127 entries");
   j = base;
   j["lidar_data_format"]["pixel_shift_by_row"][5] = "4";
   expect_failure(parse(j), ms::Status::invalid_field, "lidar_data_format.pixel_shift_by_row[5]: expected a number");
-  j = base;
-  j["beam_intrinsics"].erase("beam_to_lidar_transform");
-  j["beam_intrinsics"].erase("lidar_origin_to_beam_origin_mm");
-  expect_failure(parse(j), ms::Status::missing_field, "beam_intrinsics.beam_to_lidar_transform");
 }
 
 TEST(OusterParse, NestedBeamOffsetComesFromEitherField) {
@@ -738,4 +734,206 @@ TEST(OusterStagger, WrongSizesGiveEmpty) {
   EXPECT_TRUE(ms::destagger(img, 3, 5, {0, 0, 0}).empty());
   EXPECT_TRUE(ms::stagger(img, 0, 4, {}).empty());
   EXPECT_TRUE(ms::stagger(img, 4, -3, {0, 0, 0, 0}).empty());
+}
+
+// ---- what firmware before 2.0 and Ouster Studio wrote: the SDK loads it, so must we ----
+
+namespace {
+
+/// 64 beams from +16.5° down in 0.5° steps, azimuths alternating ±3°: a plausible firmware-1.x table.
+json beam_table(const char* what) {
+  json a = json::array();
+  for (int r = 0; r < 64; ++r) a.push_back(std::string(what) == "alt" ? 16.5 - 0.5 * r : (r % 2 == 0 ? 3.0 : -3.0));
+  return a;
+}
+
+/// A flat firmware-1.13 file: angles, lidar_mode, prod_line, lidar_to_sensor_transform, nothing else.
+json flat_fw113(const std::string& prod_line) {
+  return json{{"prod_line", prod_line},
+              {"lidar_mode", "1024x10"},
+              {"beam_altitude_angles", beam_table("alt")},
+              {"beam_azimuth_angles", beam_table("az")},
+              {"lidar_to_sensor_transform", {-1, 0, 0, 0, 0, -1, 0, 0, 0, 0, 1, 36.18, 0, 0, 0, 1}}};
+}
+
+/// A nested firmware-1.12 file: the sensor answered the data-format and calibration commands with
+/// its error string, and the beam intrinsics hold only the angles.
+json nested_fw112() {
+  const std::string error = "error: Command not recognized.";
+  return json{{"sensor_info", {{"prod_line", "OS-1-64"}, {"build_rev", "v1.12.0"}}},
+              {"beam_intrinsics", {{"beam_altitude_angles", beam_table("alt")}, {"beam_azimuth_angles", beam_table("az")}}},
+              {"imu_intrinsics", {{"imu_to_sensor_transform", {1, 0, 0, 6.253, 0, 1, 0, -11.775, 0, 0, 1, 7.645, 0, 0, 0, 1}}}},
+              {"lidar_intrinsics", {{"lidar_to_sensor_transform", {-1, 0, 0, 0, 0, -1, 0, 0, 0, 0, 1, 36.18, 0, 0, 0, 1}}}},
+              {"config_params", {{"lidar_mode", "1024x10"}, {"udp_port_lidar", 60823}}},
+              {"lidar_data_format", error},
+              {"calibration_status", error}};
+}
+
+void expect_firmware1_format(const ms::OusterMetadata& m) {
+  EXPECT_EQ(m.pixels_per_column, 64);
+  EXPECT_EQ(m.columns_per_frame, 1024);
+  ASSERT_EQ(m.pixel_shift_by_row.size(), 64u);
+  for (std::size_t r = 0; r < 64; ++r) EXPECT_EQ(m.pixel_shift_by_row[r], (std::vector<int>{18, 12, 6, 0})[r % 4]) << r;
+  EXPECT_EQ(m.column_window_first, 0);
+  EXPECT_EQ(m.column_window_last, 1023);
+  EXPECT_EQ(m.columns_per_packet, 16);
+  EXPECT_EQ(m.udp_profile_lidar, "LEGACY");
+  EXPECT_TRUE(m.unused_beams.empty());
+  EXPECT_EQ(m.validate(), "");
+  EXPECT_TRUE(ms::make_geometry(m).ok());
+}
+
+/// 64-entry tables of a 16- or 32-beam sensor: only rows r with r % step == step − 1 are real.
+json with_unused_channels(json j, int step) {
+  for (int r = 0; r < 64; ++r) {
+    if (r % step != step - 1) {
+      j["beam_altitude_angles"][static_cast<std::size_t>(r)] = 0;
+      j["beam_azimuth_angles"][static_cast<std::size_t>(r)] = 0;
+    }
+  }
+  return j;
+}
+
+}  // namespace
+
+TEST(OusterFirmware1, NestedErrorReplyAsDataFormatGetsTheDefaultsOfLidarMode) {
+  const auto r = parse(nested_fw112());
+  ASSERT_TRUE(r.ok()) << r.message;
+  expect_firmware1_format(r.value);
+  EXPECT_EQ(r->prod_line, "OS-1-64");
+  EXPECT_DOUBLE_EQ(r->lidar_origin_to_beam_origin_mm, 15.806);  // Neither n nor B given: OS-1's default.
+  EXPECT_DOUBLE_EQ(r->beam_to_lidar_transform(0, 3), 15.806);
+  EXPECT_EQ(r->udp_port_lidar, 60823);
+  // The defaults need lidar_mode.
+  json j = nested_fw112();
+  j["config_params"].erase("lidar_mode");
+  expect_failure(parse(j), ms::Status::missing_field, "config_params.lidar_mode");
+  // Only the sensor's error reply stands in for a data format; other strings are still refused.
+  j = nested_fw112();
+  j["lidar_data_format"] = "fast";
+  expect_failure(parse(j), ms::Status::invalid_field, "lidar_data_format: expected an object, got string");
+}
+
+TEST(OusterFirmware1, FlatErrorReplyAsDataFormatGetsTheDefaultsOfLidarMode) {
+  json j = flat_fw113("OS-1-64");
+  j["data_format"] = "error: Command not recognized.";
+  const auto r = parse(j);
+  ASSERT_TRUE(r.ok()) << r.message;
+  expect_firmware1_format(r.value);
+  j["lidar_mode"] = "640x10";
+  expect_failure(parse(j), ms::Status::invalid_field, "lidar_mode");
+}
+
+TEST(OusterFirmware1, SixteenAndThirtyTwoBeamSensorsListingZeroForUnusedChannelsLoad) {
+  for (const auto& [prod_line, step] : {std::pair{"OS-1-16-A0", 4}, std::pair{"OS-1-32-A02", 2}}) {
+    const json j = with_unused_channels(flat_fw113(prod_line), step);
+    const auto r = parse(j);
+    ASSERT_TRUE(r.ok()) << prod_line << ": " << r.message;
+    const ms::OusterMetadata& m = r.value;
+    EXPECT_EQ(m.pixels_per_column, 64) << prod_line;  // The packets of firmware 1.x carry 64 channels.
+    ASSERT_EQ(m.unused_beams.size(), static_cast<std::size_t>(64 - 64 / step)) << prod_line;
+    for (int row : m.unused_beams) {
+      EXPECT_NE(row % step, step - 1) << prod_line << " row " << row;
+      // The angles of the next real beam below.
+      const auto real = static_cast<std::size_t>(row + (step - 1 - row % step));
+      EXPECT_EQ(m.beam_altitude_angles_deg[static_cast<std::size_t>(row)], 16.5 - 0.5 * static_cast<double>(real));
+      EXPECT_EQ(m.beam_azimuth_angles_deg[static_cast<std::size_t>(row)], j["beam_azimuth_angles"][real].get<double>());
+    }
+    for (int row = step - 1; row < 64; row += step) {  // The real beams keep their calibration.
+      const auto ri = static_cast<std::size_t>(row);
+      EXPECT_EQ(m.beam_altitude_angles_deg[ri], j["beam_altitude_angles"][ri].get<double>());
+    }
+    EXPECT_EQ(m.validate(), "") << prod_line;
+    const auto g = ms::make_geometry(m);
+    ASSERT_TRUE(g.ok()) << g.message;
+    EXPECT_EQ(g.value->validate(), "");
+  }
+  // The last rows unused: they take the beam above.
+  json j = flat_fw113("OS-1-32-U0");
+  for (std::size_t r = 32; r < 64; ++r) j["beam_altitude_angles"][r] = j["beam_azimuth_angles"][r] = 0;
+  const auto r = parse(j);
+  ASSERT_TRUE(r.ok()) << r.message;
+  EXPECT_EQ(r->unused_beams.front(), 32);
+  EXPECT_EQ(r->beam_altitude_angles_deg[63], 16.5 - 0.5 * 31);
+}
+
+TEST(OusterFirmware1, ZeroBeamsThatTheProductLineDoesNotExplainAreStillRefused) {
+  // No product line, or one whose beam count does not match the zeros: an out-of-order table.
+  json j = with_unused_channels(flat_fw113("OS-1-16-A0"), 4);
+  j.erase("prod_line");
+  expect_failure(parse(j), ms::Status::invalid_field, "beam_altitude_angles[3] = 15 deg is above [2] = 0 deg");
+  j["prod_line"] = "OS-1-32-A02";
+  expect_failure(parse(j), ms::Status::invalid_field, "is above");
+  j["prod_line"] = "OS-1-64";
+  expect_failure(parse(j), ms::Status::invalid_field, "is above");
+  // validate() checks the rows.
+  auto m = parse(with_unused_channels(flat_fw113("OS-1-16-A0"), 4)).value;
+  m.unused_beams.push_back(2);
+  EXPECT_NE(m.validate().find("unused_beams[48] = 2"), std::string::npos) << m.validate();
+}
+
+TEST(OusterReducedConfig, MissingLidarToSensorTransformIsTheSdkDefault) {
+  // Ouster Studio's reduced "sensor config": only the beam angles and the lidar mode.
+  const json j{{"beam_altitude_angles", beam_table("alt")}, {"beam_azimuth_angles", beam_table("az")},
+               {"lidar_mode", "2048x10"}};
+  const auto r = parse(j);
+  ASSERT_TRUE(r.ok()) << r.message;
+  Eigen::Matrix4d expected;
+  expected << -1, 0, 0, 0, 0, -1, 0, 0, 0, 0, 1, 36.18, 0, 0, 0, 1;
+  EXPECT_EQ(r->lidar_to_sensor_transform, expected);
+  EXPECT_EQ(r->columns_per_frame, 2048);
+  EXPECT_EQ(r->pixels_per_column, 64);
+  EXPECT_EQ(r->udp_port_lidar, 7502);
+  EXPECT_EQ(r->udp_profile_lidar, "LEGACY");
+  EXPECT_DOUBLE_EQ(r->lidar_origin_to_beam_origin_mm, 12.163);  // No product line: the SDK's Gen-1 default.
+  EXPECT_TRUE(ms::make_geometry(r.value).ok());
+  // The nested layout defaults it the same way.
+  json n = nested_fw112();
+  n["lidar_intrinsics"].erase("lidar_to_sensor_transform");
+  const auto q = parse(n);
+  ASSERT_TRUE(q.ok()) << q.message;
+  EXPECT_EQ(q->lidar_to_sensor_transform, expected);
+}
+
+TEST(OusterReducedConfig, SharedFirmware20SampleLoads) {
+  // os1-64-fw20-1024x10.json: the metadata of os1-64-fw20-1024x10.pcap (LEGACY packets on port 7502).
+  const auto m = load(mt::sample_path("os1-64-fw20-1024x10.json"));
+  EXPECT_EQ(m.pixels_per_column, 64);
+  EXPECT_EQ(m.columns_per_frame, 1024);
+  EXPECT_EQ(m.columns_per_packet, 16);
+  EXPECT_EQ(m.udp_profile_lidar, "LEGACY");
+  EXPECT_EQ(m.udp_port_lidar, 7502);
+  EXPECT_DOUBLE_EQ(m.lidar_to_sensor_transform(0, 0), -1.0);
+  EXPECT_DOUBLE_EQ(m.lidar_to_sensor_transform(2, 3), 36.18);
+  EXPECT_NEAR(m.beam_altitude_angles_deg.front(), 16.46, 1e-12);
+  const auto g = geometry_of(m);
+  ASSERT_TRUE(g);
+  EXPECT_EQ(g->validate(), "");
+  EXPECT_LT(worst_column_spread(*g), 1.5);  // The firmware-1.x default shifts: generic, not this unit's.
+}
+
+// ---- every metadata file the Ouster SDK's own tests load (firmware 1.12 to 3.0) ----
+
+TEST(OusterSdkFiles, EveryFileInTheDirectoryLoads) {
+  // The SDK's test files are not in this repository: point MANHOLE_OUSTER_SDK_METADATA_DIR at a
+  // directory of them (ouster-sdk tests/metadata/*.json and tests/pcaps/*.json, without the digests).
+  const char* dir = std::getenv("MANHOLE_OUSTER_SDK_METADATA_DIR");
+  if (dir == nullptr || *dir == '\0') GTEST_SKIP() << "MANHOLE_OUSTER_SDK_METADATA_DIR is not set";
+  std::vector<std::filesystem::path> files;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    if (entry.is_regular_file() && entry.path().extension() == ".json") files.push_back(entry.path());
+  }
+  std::sort(files.begin(), files.end());
+  ASSERT_FALSE(files.empty()) << "no *.json in " << dir;
+  int loaded = 0;
+  for (const auto& file : files) {
+    const auto m = ms::load_ouster_metadata(file.string());
+    EXPECT_TRUE(m.ok()) << m.message;
+    if (!m.ok()) continue;
+    ++loaded;
+    EXPECT_EQ(m->validate(), "") << file;
+    const auto g = ms::make_geometry(m.value);
+    EXPECT_TRUE(g.ok()) << file << ": " << g.message;
+  }
+  std::cout << loaded << " of " << files.size() << " files in " << dir << " load\n";
 }

@@ -38,13 +38,17 @@ struct OusterMetadata {
   int columns_per_packet = 16;                  ///< Columns in one lidar UDP packet (data_format.columns_per_packet).
   int udp_port_lidar = 7502;                    ///< Where its packets arrive (pcap replay).
   std::string udp_profile_lidar = "LEGACY";     ///< Packet layout name.
+  /// Rows whose packet channel the sensor does not fire (ascending; empty for most sensors): firmware
+  /// 1.x on 16- and 32-beam sensors sends 64 channels and lists 0° for the unused ones. Their pixels
+  /// never hold a return; parse_ouster_metadata() gives them the angles of a neighbouring real beam.
+  std::vector<int> unused_beams;
 
   /// Empty when consistent: pixels_per_column in 1..256; columns_per_frame in {512, 1024, 2048, 4096};
   /// as many altitudes, azimuths and shifts as pixels per column; every angle finite (altitudes within
   /// ±90°, azimuths within ±180°); altitudes non-increasing and not all equal (row 0 = highest beam; an
   /// all-zero table is an uncalibrated sensor); |shift| < W; transforms finite with bottom row 0 0 0 1
   /// and a rigid lidar-to-sensor rotation (‖RᵀR − I‖ ≤ 1e-4, det > 0); the column window and the UDP
-  /// port in range. Otherwise names the member.
+  /// port in range; unused_beams ascending rows in 0..H−1, fewer than H. Otherwise names the member.
   [[nodiscard]] std::string validate() const;
 };
 
@@ -56,9 +60,24 @@ struct OusterMetadata {
 ///    the absent ones): a flat file with one nested key is refused, not guessed;
 ///  - columns_per_frame may be absent when lidar_mode ("1024x10") gives it; when both are present they
 ///    must agree;
-///  - a flat file without data_format (firmware < 1.14) gets the SDK's defaults: 64 pixels per column,
-///    shifts repeating {18, 12, 6, 0} per 1024 columns, and n from the product line (OS-0 27.67 mm,
-///    OS-1 15.806 mm, OS-2 13.762 mm, else 12.163 mm) when lidar_origin_to_beam_origin_mm is absent;
+///  - a flat file without data_format (firmware < 1.14), or either layout whose data_format /
+///    lidar_data_format is the sensor's error reply (a string starting "error", as firmware 1.12/1.13
+///    wrote), gets the SDK's defaults from lidar_mode: 64 pixels per column (the 64 channels of a
+///    firmware-1.x packet), shifts repeating {18, 12, 6, 0} per 1024 columns (W ∈ {512, ..., 4096}), the
+///    whole frame as column window, LEGACY, 16 columns per packet; any other non-object data format is
+///    refused;
+///  - n from the product line (OS-0 27.67 mm, OS-1 15.806 mm, OS-2 13.762 mm, else 12.163 mm) when
+///    lidar_origin_to_beam_origin_mm is absent (nested: when beam_to_lidar_transform is absent too);
+///  - lidar_to_sensor_transform absent (the reduced "sensor config" files of Ouster Studio / firmware
+///    2.0, which hold only the beam angles and lidar_mode): the SDK's default, 180° about z and
+///    36.18 mm up; udp_port_lidar absent: 7502, udp_profile_lidar absent: LEGACY;
+///  - 16- and 32-beam sensors on firmware 1.x list 64 beams with 0° altitude and azimuth for the
+///    channels they do not fire: when the product line names B beams (its third field, "OS-1-16-A0")
+///    and exactly H − B of the H entries are (0°, 0°), H stays the packet's 64 channels, those rows go
+///    to unused_beams and take the angles of the nearest real beam below (the last rows: above), so the
+///    rows stay ordered (Ouster SDK ≤ 0.12 loads them so, with the zeros kept; since 0.13 it takes H
+///    from the product line and its tests no longer load these files);
+///    other out-of-order tables are refused;
 ///  - missing fields give missing_field, wrong types or values invalid_field, and disagreeing counts
 ///    size_mismatch; every message starts with `source` and names the field by its JSON path.
 [[nodiscard]] Result<OusterMetadata> parse_ouster_metadata(const std::string& json_text, const std::string& source = "<string>");

@@ -5,6 +5,7 @@
 #include <manhole/detection/config_yaml.hpp>
 #include <manhole/detection/overlay.hpp>
 #include <manhole/geometry/pose.hpp>
+#include <manhole/geometry/rigid_pose.hpp>
 #include <manhole/geometry/statistics.hpp>
 #include <manhole/io/occlusion_mask.hpp>
 #include <manhole/sensor/ouster.hpp>
@@ -31,6 +32,7 @@
 #include <limits>
 #include <map>
 #include <numbers>
+#include <optional>
 #include <sstream>
 #include <thread>
 
@@ -63,7 +65,9 @@ std::vector<double> steps(double lo, double hi, double step) {
   return v;
 }
 
-/// Everything loaded once and shared by the workers (read-only).
+/// Everything loaded once and shared by the workers (read-only): `load` reads the scenario, the world,
+/// the sensor and the detector configuration, `make_simulator` then builds the one simulator (the
+/// occlusion study needs the sensor's frame size for its mask before it can build it).
 struct Loaded {
   std::shared_ptr<const sim::World> world;
   sim::Simulator simulator;
@@ -76,7 +80,7 @@ struct Loaded {
   std::string sensor_name;
 };
 
-std::string load(const AblationSetup& s, sim::RobotOcclusion occlusion, Loaded& L, int& code) {
+std::string load(const AblationSetup& s, Loaded& L, int& code) {
   code = 1;
   if (s.frames < 1 || s.frames > 100000) return "--frames: must be in [1, 100000]";
   if (s.jobs < 0) return "--jobs: must be >= 0";
@@ -99,11 +103,6 @@ std::string load(const AblationSetup& s, sim::RobotOcclusion occlusion, Loaded& 
   L.compartment = m->from_compartment;
   L.truth_m = m->rim_center_seen_from(L.compartment);
   L.toward_robot = -m->normal;
-  sim::SimulatorConfig sc;
-  sc.threads = 1;  // parallel over frames instead
-  auto simr = sim::Simulator::create(L.world, std::move(occlusion), sc);
-  if (!simr) return simr.message;
-  L.simulator = std::move(simr.value);
   const std::string path = s.sensor_path.empty() ? default_sensor_path() : s.sensor_path;
   sensor::Result<sensor::OusterMetadata> meta;
   if (path.empty()) {
@@ -129,6 +128,16 @@ std::string load(const AblationSetup& s, sim::RobotOcclusion occlusion, Loaded& 
     }
     L.detector = c.value;
   }
+  return {};
+}
+
+/// The simulator of L's world with the robot's occlusion; "" or why not.
+std::string make_simulator(Loaded& L, sim::RobotOcclusion occlusion) {
+  sim::SimulatorConfig sc;
+  sc.threads = 1;  // parallel over frames instead
+  auto simr = sim::Simulator::create(L.world, std::move(occlusion), sc);
+  if (!simr) return simr.message;
+  L.simulator = std::move(simr.value);
   return {};
 }
 
@@ -204,6 +213,88 @@ void parallel_for(std::size_t n, int jobs, bool progress, const detection::Detec
   if (progress) std::fprintf(stderr, "\n");
 }
 
+/// Runs both studies' grids: for every cell i, `place(i, cell)` fills the cell's coordinates and returns
+/// the sensor pose, or nullopt where the robot cannot be (the cell then has 0 frames); s.frames seeded
+/// frames are simulated there (frame k's seed is frame_seed(s.seed, i, k), so the result does not depend
+/// on the job count) and the cell gets frames, detected and the mean errors over the detected frames
+/// (NaN when none). `Cell` is ViewingCell or OcclusionPose.
+template <class Cell>
+void run_cells(const Loaded& L, const AblationSetup& s, const char* what, std::vector<Cell>& cells,
+               const std::function<std::optional<Eigen::Isometry3d>(std::size_t, Cell&)>& place) {
+  parallel_for(cells.size(), s.jobs, s.progress, L.detector, what, [&](std::size_t i, detection::Detector& det) {
+    Cell& c = cells[i];
+    c.mean_position_error_m = std::nan("");
+    c.mean_normal_error_deg = std::nan("");
+    const auto pose = place(i, c);
+    if (!pose) return;
+    double pe = 0, ne = 0;
+    for (int k = 0; k < s.frames; ++k) {
+      const auto r = run_frame(L, s, det, *pose, frame_seed(s.seed, i, static_cast<std::uint64_t>(k)), static_cast<std::uint64_t>(k));
+      if (!r.simulated) continue;
+      ++c.frames;
+      if (r.detected) {
+        ++c.detected;
+        pe += r.position_error_m;
+        ne += r.normal_error_deg;
+      }
+    }
+    if (c.detected > 0) {
+      c.mean_position_error_m = pe / c.detected;
+      c.mean_normal_error_deg = ne / c.detected;
+    }
+  });
+}
+
+/// Frames and detections summed over the cells that `in` selects.
+struct Tally {
+  int frames = 0;
+  int detected = 0;
+  /// detected / frames, NaN without frames.
+  [[nodiscard]] double fraction() const { return frames ? static_cast<double>(detected) / frames : std::nan(""); }
+};
+template <class Cell, class Pred>
+Tally tally(const std::vector<Cell>& cells, Pred in) {
+  Tally t;
+  for (const auto& c : cells)
+    if (in(c)) {
+      t.frames += c.frames;
+      t.detected += c.detected;
+    }
+  return t;
+}
+
+/// Both studies' CSV: `header` names the leading columns that `lead(os, cell)` writes (each followed by
+/// a comma), then frames,detected[,rate],mean_position_error_m,mean_normal_error_deg (empty when NaN, the
+/// rate with std::to_string and empty without frames); 10 significant digits.
+template <class Cell, class Lead>
+std::string cells_csv(const std::vector<Cell>& cells, const std::string& header, bool with_rate, Lead lead) {
+  std::ostringstream csv;
+  csv << header << "frames,detected," << (with_rate ? "rate," : "") << "mean_position_error_m,mean_normal_error_deg\n";
+  csv << std::setprecision(10);
+  for (const auto& c : cells) {
+    lead(csv, c);
+    csv << c.frames << "," << c.detected << ",";
+    if (with_rate) csv << (c.frames ? std::to_string(static_cast<double>(c.detected) / c.frames) : std::string()) << ",";
+    if (std::isfinite(c.mean_position_error_m)) csv << c.mean_position_error_m;
+    csv << ",";
+    if (std::isfinite(c.mean_normal_error_deg)) csv << c.mean_normal_error_deg;
+    csv << "\n";
+  }
+  return csv.str();
+}
+
+/// The summary members both studies share (nlohmann::json sorts the keys, so the files do not depend
+/// on the order members are set).
+nlohmann::json summary_head(const char* study, const AblationSetup& s, const Loaded& L) {
+  nlohmann::json j;
+  j["study"] = study;
+  j["scenario"] = s.scenario;
+  j["manhole"] = L.manhole.id;
+  j["sensor"] = L.sensor_name;
+  j["seed"] = s.seed;
+  return j;
+}
+
 /// Sensor pose at distance d from the manhole centre, along the viewing direction (azimuth about the height
 /// axis, elevation towards it), facing the centre: yawed only (level, as mounted on the robot) or, with
 /// `aim`, also pitched so that its x axis points at the centre (as the paper's hand-held study).
@@ -214,14 +305,7 @@ Eigen::Isometry3d viewing_pose(const Loaded& L, double az_deg, double el_deg, do
   Eigen::Vector3d p = L.truth_m + d * dir;
   // Edge-on (the viewpoint in the wall's plane): 1 cm off the wall, into the robot's compartment.
   if (dir.dot(L.toward_robot) < 0.01) p += 0.01 * L.toward_robot;
-  const Eigen::Vector3d look = L.truth_m - p;
-  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
-  pose.translation() = p;
-  const double pitch = aim ? std::atan2(-look.z(), std::hypot(look.x(), look.y())) : 0.0;
-  pose.linear() = (Eigen::AngleAxisd(std::atan2(look.y(), look.x()), Eigen::Vector3d::UnitZ()) *
-                   Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()))
-                      .toRotationMatrix();
-  return pose;
+  return geometry::looking_at(p, L.truth_m, aim ? geometry::LookPitch::toward_target : geometry::LookPitch::level);
 }
 
 nlohmann::json num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
@@ -327,6 +411,24 @@ bool write_text(const std::string& path, const std::string& s) {
   return static_cast<bool>(f);
 }
 
+/// Creates `out_dir` (an existing one is fine; a failure shows when the first file is written) and
+/// writes `csv` to `path`: "" or the failure message.
+std::string write_csv(const std::string& out_dir, const std::string& path, const std::string& csv) {
+  std::error_code ec;
+  std::filesystem::create_directories(out_dir, ec);
+  return write_text(path, csv) ? std::string() : "cannot write " + path;
+}
+
+/// The outcome of a study whose files are all written.
+AblationOutcome written(std::vector<std::string> files, std::string summary) {
+  AblationOutcome out;
+  out.ok = true;
+  out.exit_code = 0;
+  out.files = std::move(files);
+  out.summary = std::move(summary);
+  return out;
+}
+
 }  // namespace
 
 std::vector<YawSector> merge_yaw_sectors(const std::vector<YawSector>& lost) {
@@ -386,7 +488,8 @@ AblationOutcome run_viewing_angle_study(const AblationSetup& s, const ViewingAng
                                         std::vector<ViewingCell>* cells_out) {
   Loaded L;
   int code = 1;
-  if (auto why = load(s, {}, L, code); !why.empty()) return failure(code, why);
+  if (auto why = load(s, L, code); !why.empty()) return failure(code, why);
+  if (auto why = make_simulator(L, {}); !why.empty()) return failure(1, why);
   const auto az = steps(o.azimuth_min_deg, o.azimuth_max_deg, o.azimuth_step_deg);
   const auto el = steps(o.elevation_min_deg, o.elevation_max_deg, o.elevation_step_deg);
   const auto dist = steps(o.distance_min_m, o.distance_max_m, o.distance_step_m);
@@ -400,51 +503,22 @@ AblationOutcome run_viewing_angle_study(const AblationSetup& s, const ViewingAng
   const std::size_t n = az.size() * el.size() * dist.size();
   if (n * static_cast<std::size_t>(s.frames) > 50'000'000) return failure(1, "grid too large (more than 5e7 frames)");
   std::vector<ViewingCell> cells(n);
-  parallel_for(n, s.jobs, s.progress, L.detector, "viewing-angle", [&](std::size_t i, detection::Detector& det) {
-    ViewingCell& c = cells[i];
+  run_cells<ViewingCell>(L, s, "viewing-angle", cells, [&](std::size_t i, ViewingCell& c) -> std::optional<Eigen::Isometry3d> {
     const std::size_t ia = i % az.size(), ie = (i / az.size()) % el.size(), id = i / (az.size() * el.size());
     c.azimuth_deg = az[ia];
     c.elevation_deg = el[ie];
     c.distance_m = dist[id];
     const auto pose = viewing_pose(L, c.azimuth_deg, c.elevation_deg, c.distance_m, o.aim_sensor);
-    c.mean_position_error_m = std::nan("");
-    c.mean_normal_error_deg = std::nan("");
-    if (L.world->compartment_id_at(pose.translation()) != L.compartment) return;  // not a place the robot can be
-    double pe = 0, ne = 0;
-    for (int k = 0; k < s.frames; ++k) {
-      const auto r = run_frame(L, s, det, pose, frame_seed(s.seed, i, static_cast<std::uint64_t>(k)), static_cast<std::uint64_t>(k));
-      if (!r.simulated) continue;
-      ++c.frames;
-      if (r.detected) {
-        ++c.detected;
-        pe += r.position_error_m;
-        ne += r.normal_error_deg;
-      }
-    }
-    if (c.detected > 0) {
-      c.mean_position_error_m = pe / c.detected;
-      c.mean_normal_error_deg = ne / c.detected;
-    }
+    if (L.world->compartment_id_at(pose.translation()) != L.compartment) return std::nullopt;  // not a place the robot can be
+    return pose;
   });
 
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  fs::create_directories(out_dir, ec);
-  std::ostringstream csv;
-  csv << "azimuth_deg,elevation_deg,distance_m,frames,detected,rate,mean_position_error_m,mean_normal_error_deg\n";
-  csv << std::setprecision(10);
-  for (const auto& c : cells) {
-    csv << c.azimuth_deg << "," << c.elevation_deg << "," << c.distance_m << "," << c.frames << "," << c.detected << ","
-        << (c.frames ? std::to_string(c.rate()) : std::string()) << ",";
-    if (std::isfinite(c.mean_position_error_m)) csv << c.mean_position_error_m;
-    csv << ",";
-    if (std::isfinite(c.mean_normal_error_deg)) csv << c.mean_normal_error_deg;
-    csv << "\n";
-  }
-  AblationOutcome out;
   const std::string csv_path = out_dir + "/viewing_angle.csv", png_path = out_dir + "/viewing_angle_heatmap.png",
                     json_path = out_dir + "/summary.json";
-  if (!write_text(csv_path, csv.str())) return failure(2, "cannot write " + csv_path);
+  const std::string csv = cells_csv(cells, "azimuth_deg,elevation_deg,distance_m,", true, [](std::ostream& os, const ViewingCell& c) {
+    os << c.azimuth_deg << "," << c.elevation_deg << "," << c.distance_m << ",";
+  });
+  if (auto why = write_csv(out_dir, csv_path, csv); !why.empty()) return failure(2, why);
   if (!draw_heatmap(cells, az, el, dist, png_path,
                     "Detection rate, " + L.manhole.id + " (" + fmt(L.manhole.width_m, 1) + " x " + fmt(L.manhole.height_m, 1) +
                         " m), " + std::to_string(s.frames) + " frames per cell, sigma " + fmt(100 * s.noise_sigma_m, 1) + " cm")) {
@@ -453,7 +527,6 @@ AblationOutcome run_viewing_angle_study(const AblationSetup& s, const ViewingAng
 
   // Summary: the rate inside +-30 deg and <= 3 m; per distance the largest off-axis angle up to which every
   // cell keeps >= 90 %; error statistics over detected frames.
-  int in_frames = 0, in_detected = 0;
   std::vector<double> pos, nor;
   nlohmann::json per_distance = nlohmann::json::array();
   for (double d : dist) {
@@ -471,12 +544,10 @@ AblationOutcome run_viewing_angle_study(const AblationSetup& s, const ViewingAng
     }
     per_distance.push_back({{"distance_m", d}, {"largest_angle_deg_with_rate_ge_90pct", num(largest)}, {"cells", by_angle.size()}});
   }
+  const Tally within = tally(cells, [](const ViewingCell& c) {
+    return std::abs(c.azimuth_deg) <= 30.0 && std::abs(c.elevation_deg) <= 30.0 && c.distance_m <= 3.0;
+  });
   for (const auto& c : cells) {
-    if (c.frames == 0) continue;
-    if (std::abs(c.azimuth_deg) <= 30.0 && std::abs(c.elevation_deg) <= 30.0 && c.distance_m <= 3.0) {
-      in_frames += c.frames;
-      in_detected += c.detected;
-    }
     if (c.detected > 0) {
       pos.push_back(c.mean_position_error_m);
       nor.push_back(c.mean_normal_error_deg);
@@ -490,28 +561,22 @@ AblationOutcome run_viewing_angle_study(const AblationSetup& s, const ViewingAng
     return nlohmann::json{{"mean_of_cells", m / static_cast<double>(v.size())},
                           {"median_of_cells", geometry::median(v)}, {"max_of_cells", max}};
   };
-  nlohmann::json j;
-  j["study"] = "viewing-angle";
-  j["scenario"] = s.scenario;
-  j["manhole"] = L.manhole.id;
-  j["sensor"] = L.sensor_name;
+  nlohmann::json j = summary_head("viewing-angle", s, L);
   j["columns"] = s.columns;
   j["frames_per_cell"] = s.frames;
-  j["seed"] = s.seed;
   j["noise_sigma_m"] = s.noise_sigma_m;
   j["cells"] = n;
   j["sensor_aimed_at_manhole"] = o.aim_sensor;
-  j["rate_within_30deg_and_3m"] = in_frames ? num(static_cast<double>(in_detected) / in_frames) : nlohmann::json(nullptr);
-  j["frames_within_30deg_and_3m"] = in_frames;
+  j["rate_within_30deg_and_3m"] = within.frames ? num(within.fraction()) : nlohmann::json(nullptr);
+  j["frames_within_30deg_and_3m"] = within.frames;
   j["per_distance"] = per_distance;
   j["position_error_m"] = stats(pos);
   j["normal_error_deg"] = stats(nor);
   if (!write_text(json_path, json_text(j))) return failure(2, "cannot write " + json_path);
-  out.ok = true;
-  out.exit_code = 0;
-  out.files = {csv_path, png_path, json_path};
-  out.summary = "viewing-angle: " + std::to_string(n) + " cells x " + std::to_string(s.frames) + " frames, rate within 30 deg and 3 m " +
-                (in_frames ? fmt(100.0 * in_detected / in_frames, 1) + " %" : std::string("n/a"));
+  auto out = written({csv_path, png_path, json_path},
+                     "viewing-angle: " + std::to_string(n) + " cells x " + std::to_string(s.frames) +
+                         " frames, rate within 30 deg and 3 m " +
+                         (within.frames ? fmt(100.0 * within.detected / within.frames, 1) + " %" : std::string("n/a")));
   if (cells_out) *cells_out = std::move(cells);
   return out;
 }
@@ -526,16 +591,15 @@ AblationOutcome run_occlusion_study(const AblationSetup& s, const OcclusionOptio
   }
   Loaded L;
   int code = 1;
+  if (auto why = load(s, L, code); !why.empty()) return failure(code, why);  // the world, once
   if (!o.mask_path.empty()) {
-    // The mask needs the frame size: load the sensor first through a throwaway setup.
-    if (auto why = load(s, {}, L, code); !why.empty()) return failure(code, why);
+    // The mask needs the sensor's frame size, known once the sensor is loaded.
     auto mask = io::load_occlusion_mask(o.mask_path, L.geometry->rows, L.geometry->cols);
     if (!mask) return failure(mask.status == io::Status::io_error ? 2 : 1, "--mask: " + mask.message);
-    occ.mask = mask.value;
+    L.detector.occlusion_mask = mask.value.occluded;
+    occ.mask = std::move(mask.value);
   }
-  const auto mask_copy = occ.mask.occluded;
-  if (auto why = load(s, std::move(occ), L, code); !why.empty()) return failure(code, why);
-  if (!mask_copy.empty()) L.detector.occlusion_mask = mask_copy;
+  if (auto why = make_simulator(L, std::move(occ)); !why.empty()) return failure(1, why);
   const auto dist = steps(o.distance_min_m, o.distance_max_m, o.distance_step_m);
   const auto lat = steps(-o.lateral_max_m, o.lateral_max_m, o.lateral_step_m);
   const auto yaw = steps(0.0, 360.0 - 0.5 * o.yaw_step_deg, o.yaw_step_deg);
@@ -551,64 +615,32 @@ AblationOutcome run_occlusion_study(const AblationSetup& s, const OcclusionOptio
     pose.linear() = Eigen::AngleAxisd(face_yaw + p.yaw_deg / kDeg, Eigen::Vector3d::UnitZ()).toRotationMatrix();
     return pose;
   };
-  parallel_for(n, s.jobs, s.progress, L.detector, "occlusion", [&](std::size_t i, detection::Detector& det) {
-    OcclusionPose& p = poses[i];
+  run_cells<OcclusionPose>(L, s, "occlusion", poses, [&](std::size_t i, OcclusionPose& p) -> std::optional<Eigen::Isometry3d> {
     const std::size_t iy = i % yaw.size(), il = (i / yaw.size()) % lat.size(), id = i / (yaw.size() * lat.size());
     p.distance_m = dist[id];
     p.lateral_m = lat[il];
     p.yaw_deg = yaw[iy];
     p.position_m = L.truth_m + p.distance_m * L.toward_robot + p.lateral_m * L.manhole.width_axis;
-    p.mean_position_error_m = std::nan("");
-    p.mean_normal_error_deg = std::nan("");
-    if (L.world->compartment_id_at(p.position_m) != L.compartment) return;
-    double pe = 0, ne = 0;
-    for (int k = 0; k < s.frames; ++k) {
-      const auto r = run_frame(L, s, det, pose_of(p), frame_seed(s.seed, i, static_cast<std::uint64_t>(k)), static_cast<std::uint64_t>(k));
-      if (!r.simulated) continue;
-      ++p.frames;
-      if (r.detected) {
-        ++p.detected;
-        pe += r.position_error_m;
-        ne += r.normal_error_deg;
-      }
-    }
-    if (p.detected) {
-      p.mean_position_error_m = pe / p.detected;
-      p.mean_normal_error_deg = ne / p.detected;
-    }
+    if (L.world->compartment_id_at(p.position_m) != L.compartment) return std::nullopt;
+    return pose_of(p);
   });
 
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  fs::create_directories(out_dir, ec);
-  std::ostringstream csv;
-  csv << std::setprecision(10);
-  csv << "x,y,z,yaw_deg,distance_m,lateral_m,frames,detected,mean_position_error_m,mean_normal_error_deg\n";
-  for (const auto& p : poses) {
-    csv << p.position_m.x() << "," << p.position_m.y() << "," << p.position_m.z() << "," << p.yaw_deg << "," << p.distance_m << ","
-        << p.lateral_m << "," << p.frames << "," << p.detected << ",";
-    if (std::isfinite(p.mean_position_error_m)) csv << p.mean_position_error_m;
-    csv << ",";
-    if (std::isfinite(p.mean_normal_error_deg)) csv << p.mean_normal_error_deg;
-    csv << "\n";
-  }
   const std::string csv_path = out_dir + "/occlusion.csv", png_path = out_dir + "/occlusion_topdown.png",
                     json_path = out_dir + "/summary.json";
-  if (!write_text(csv_path, csv.str())) return failure(2, "cannot write " + csv_path);
+  const std::string csv = cells_csv(poses, "x,y,z,yaw_deg,distance_m,lateral_m,", false, [](std::ostream& os, const OcclusionPose& p) {
+    os << p.position_m.x() << "," << p.position_m.y() << "," << p.position_m.z() << "," << p.yaw_deg << "," << p.distance_m << ","
+       << p.lateral_m << ",";
+  });
+  if (auto why = write_csv(out_dir, csv_path, csv); !why.empty()) return failure(2, why);
 
   // Summary: fraction of poses detected per distance, yaw sectors lost, the recommended alignment distance.
   nlohmann::json per_distance = nlohmann::json::array();
   double best_fraction = -1.0, best_distance = std::nan("");
   for (double d : dist) {
-    int frames = 0, detected = 0;
-    for (const auto& p : poses)
-      if (p.distance_m == d) {
-        frames += p.frames;
-        detected += p.detected;
-      }
-    const double fr = frames ? static_cast<double>(detected) / frames : std::nan("");
-    per_distance.push_back({{"distance_m", d}, {"frames", frames}, {"fraction_detected", num(fr)}});
-    if (frames && fr > best_fraction + 1e-12) {
+    const Tally t = tally(poses, [d](const OcclusionPose& p) { return p.distance_m == d; });
+    const double fr = t.fraction();
+    per_distance.push_back({{"distance_m", d}, {"frames", t.frames}, {"fraction_detected", num(fr)}});
+    if (t.frames && fr > best_fraction + 1e-12) {
       best_fraction = fr;
       best_distance = d;
     }
@@ -616,29 +648,19 @@ AblationOutcome run_occlusion_study(const AblationSetup& s, const OcclusionOptio
   nlohmann::json per_yaw = nlohmann::json::array();
   std::vector<YawSector> lost;
   for (double y : yaw) {
-    int frames = 0, detected = 0;
-    for (const auto& p : poses)
-      if (p.yaw_deg == y) {
-        frames += p.frames;
-        detected += p.detected;
-      }
-    const double fr = frames ? static_cast<double>(detected) / frames : std::nan("");
+    const Tally t = tally(poses, [y](const OcclusionPose& p) { return p.yaw_deg == y; });
+    const double fr = t.fraction();
     per_yaw.push_back({{"yaw_deg", y}, {"fraction_detected", num(fr)}});
-    if (frames && fr < 0.5) lost.push_back({y - 0.5 * o.yaw_step_deg, y + 0.5 * o.yaw_step_deg, o.yaw_step_deg});
+    if (t.frames && fr < 0.5) lost.push_back({y - 0.5 * o.yaw_step_deg, y + 0.5 * o.yaw_step_deg, o.yaw_step_deg});
   }
   nlohmann::json merged = nlohmann::json::array();
   for (const auto& sct : merge_yaw_sectors(lost)) {
     merged.push_back({{"from_deg", sct.from_deg}, {"to_deg", sct.to_deg}, {"width_deg", sct.width_deg}});
   }
-  nlohmann::json j;
-  j["study"] = "occlusion";
-  j["scenario"] = s.scenario;
-  j["manhole"] = L.manhole.id;
-  j["sensor"] = L.sensor_name;
+  nlohmann::json j = summary_head("occlusion", s, L);
   j["cage"] = {{"struts", o.cage_struts}, {"radius_m", o.cage_radius_m}, {"strut_radius_m", o.cage_strut_radius_m}};
   j["mask"] = o.mask_path;
   j["frames_per_pose"] = s.frames;
-  j["seed"] = s.seed;
   j["poses"] = n;
   j["per_distance"] = per_distance;
   j["per_yaw"] = per_yaw;
@@ -681,8 +703,7 @@ AblationOutcome run_occlusion_study(const AblationSetup& s, const OcclusionOptio
   for (double d : dist) text(img, fmt(d, 1) + " m", cv::Point(6, px(0, d).y + 4), 0.38);
   text(img, "green arrow: detected (>= 50 % of frames); red tick: not", cv::Point(10, H - 16), 0.42);
   if (!write_png(png_path, img)) return failure(2, "cannot write " + png_path);
-  AblationOutcome out;
-  out.files = {csv_path, png_path, json_path};
+  std::vector<std::string> files{csv_path, png_path, json_path};
 
   // A few range images with their contours (the paper's Fig. 6): facing the manhole at the recommended
   // distance, turned 45 and 90 degrees.
@@ -702,15 +723,16 @@ AblationOutcome run_occlusion_study(const AblationSetup& s, const OcclusionOptio
       auto png = detection::encode_overlay_png(f, r, L.detector);
       if (!png) return failure(2, path + ": " + png.message);
       if (!write_text(path, png.value)) return failure(2, "cannot write " + path);
-      out.files.push_back(path);
+      files.push_back(path);
       j["range_images"].push_back({{"file", path}, {"distance_m", best_distance}, {"yaw_deg", y}, {"detections", r.detections.size()}});
     }
   }
   if (!write_text(json_path, json_text(j))) return failure(2, "cannot write " + json_path);
-  out.ok = true;
-  out.exit_code = 0;
-  out.summary = "occlusion: " + std::to_string(n) + " poses x " + std::to_string(s.frames) + " frames, recommended alignment distance " +
-                (std::isfinite(best_distance) ? fmt(best_distance, 1) + " m (" + fmt(100.0 * best_fraction, 1) + " % detected)" : std::string("n/a"));
+  auto out = written(std::move(files), "occlusion: " + std::to_string(n) + " poses x " + std::to_string(s.frames) +
+                                           " frames, recommended alignment distance " +
+                                           (std::isfinite(best_distance)
+                                                ? fmt(best_distance, 1) + " m (" + fmt(100.0 * best_fraction, 1) + " % detected)"
+                                                : std::string("n/a")));
   if (poses_out) *poses_out = std::move(poses);
   return out;
 }

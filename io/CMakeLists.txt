@@ -13,7 +13,7 @@ if(MANHOLE_BUILD_TESTS)
   find_package(OpenSSL REQUIRED)  # MD5 of decoded fields, compared with Ouster's own digests
   manhole_add_gtest(io_tests
     SOURCES tests/lzf_test.cpp tests/pcd_test.cpp tests/ply_test.cpp tests/range_png_test.cpp tests/occlusion_mask_test.cpp
-            tests/corpus_test.cpp tests/ouster_pcap_test.cpp
+            tests/corpus_test.cpp tests/ouster_pcap_test.cpp tests/pcl_samples_test.cpp
     # the PNG tests decode with OpenCV too; zlib writes the PNG layouts OpenCV cannot (grey + alpha, palette)
     LIBS manhole::io opencv_core opencv_imgcodecs opencv_imgproc ZLIB::ZLIB OpenSSL::Crypto nlohmann_json::nlohmann_json)
 endif()

@@ -218,9 +218,11 @@ Result<Header> parse_header(std::string_view bytes) {
     if (kw == "VERSION") {
       if (!once(seen_version)) return duplicate();
       const auto v = tokens.next();
-      if (!v || (*v != "0.7" && *v != ".7") || tokens.next()) {
+      // v0.5 and v0.6 headers are v0.7's less VIEWPOINT (and COUNT in v0.5), both optional here too.
+      const bool known = v && (*v == "0.7" || *v == ".7" || *v == "0.6" || *v == ".6" || *v == "0.5" || *v == ".5");
+      if (!known || tokens.next()) {
         return fail<Header>(Status::unsupported,
-                            at_line(ln) + "VERSION " + quote(v.value_or("")) + ": only PCD v0.7 is read");
+                            at_line(ln) + "VERSION " + quote(v.value_or("")) + ": PCD v0.5, v0.6 and v0.7 are read");
       }
     } else if (kw == "FIELDS" || kw == "SIZE" || kw == "TYPE" || kw == "COUNT") {
       bool& seen = kw == "FIELDS" ? seen_fields : kw == "SIZE" ? seen_size : kw == "TYPE" ? seen_type : seen_count;
@@ -421,6 +423,10 @@ class Sink {
 
 constexpr std::array<Known, 6> kKnown{Known::x, Known::y, Known::z, Known::range, Known::intensity, Known::ring};
 
+bool all_zero(std::string_view bytes) {
+  return std::all_of(bytes.begin(), bytes.end(), [](char b) { return b == 0; });
+}
+
 Result<Columns> read_binary(const Header& h, std::string_view data) {
   const auto need = detail::mul(h.points, h.point_bytes);
   if (!need || data.size() < *need) {
@@ -429,9 +435,13 @@ Result<Columns> read_binary(const Header& h, std::string_view data) {
                                                 (need ? std::to_string(*need) : std::string("more than 2^64")) +
                                                 " bytes, the file has " + std::to_string(data.size()));
   }
-  if (data.size() > *need) {
+  // PCL's writers leave zero bytes after the data (its files are written through a memory map of a
+  // rounded-up size): those are read as PCL reads them. Anything else after the data means the header
+  // does not describe the file.
+  if (data.size() > *need && !all_zero(data.substr(*need))) {
     return fail<Columns>(Status::size_mismatch, "pcd: DATA binary: " + std::to_string(data.size() - *need) +
-                                                    " bytes after the last of " + std::to_string(h.points) + " points");
+                                                    " bytes after the last of " + std::to_string(h.points) +
+                                                    " points, not all zero");
   }
   Columns c;
   Sink sink(h, c);
@@ -463,10 +473,10 @@ Result<Columns> read_compressed(const Header& h, std::string_view data) {
                                                 std::to_string(compressed) + " compressed bytes, " +
                                                 std::to_string(available) + " follow");
   }
-  if (compressed < available) {
+  if (compressed < available && !all_zero(data.substr(8 + compressed))) {  // PCL's zero padding is read (see read_binary)
     return fail<Columns>(Status::size_mismatch, "pcd: DATA binary_compressed: " +
                                                     std::to_string(available - compressed) +
-                                                    " bytes after the compressed block");
+                                                    " bytes after the compressed block, not all zero");
   }
   const auto expected = detail::mul(h.points, h.point_bytes);
   if (!expected || uncompressed != *expected) {
@@ -476,7 +486,7 @@ Result<Columns> read_compressed(const Header& h, std::string_view data) {
                              std::to_string(h.point_bytes) + " bytes are " +
                              (expected ? std::to_string(*expected) : std::string("more than 2^64")));
   }
-  auto raw = lzf_decompress(data.substr(8), static_cast<std::size_t>(uncompressed));
+  auto raw = lzf_decompress(data.substr(8, compressed), static_cast<std::size_t>(uncompressed));
   if (!raw) return detail::forward_failure<Columns>(raw, "pcd: DATA binary_compressed: ");
   Columns c;
   Sink sink(h, c);

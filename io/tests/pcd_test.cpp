@@ -324,7 +324,12 @@ TEST(PcdMalformed, Headers) {
   const std::string v = "VERSION 0.7\n";
   expect_error("", mio::Status::parse_error, "empty input");
   expect_error("\x89PNG\r\n\x1a\n", mio::Status::parse_error, "is this a PCD file");
-  expect_error("VERSION 0.6\n" + std::string(kHeader3) + data, mio::Status::unsupported, "only PCD v0.7");
+  expect_error("VERSION 0.8\n" + std::string(kHeader3) + data, mio::Status::unsupported, "v0.5, v0.6 and v0.7 are read");
+  expect_error("VERSION 7\n" + std::string(kHeader3) + data, mio::Status::unsupported, "v0.5, v0.6 and v0.7 are read");
+  for (const char* old : {"VERSION .5\n", "VERSION 0.5\n", "VERSION .6\n", "VERSION 0.6\n"}) {
+    const auto r = mio::parse_pcd(old + std::string(kHeader3) + data);
+    EXPECT_TRUE(r.ok()) << old << r.message;
+  }
   expect_error(v + kHeader3, mio::Status::missing_field, "no DATA line");
   expect_error(v + "SIZE 4 4 4\nTYPE F F F\nWIDTH 2\nHEIGHT 1\n" + data, mio::Status::missing_field, "no FIELDS");
   expect_error(v + "FIELDS x y z\nTYPE F F F\nWIDTH 2\nHEIGHT 1\n" + data, mio::Status::missing_field, "no SIZE");
@@ -405,7 +410,12 @@ TEST(PcdMalformed, BinaryData) {
   EXPECT_TRUE(mio::parse_pcd(h + two).ok());
   expect_error(h + two.substr(0, 23), mio::Status::truncated, "need 24 bytes, the file has 23");
   expect_error(h, mio::Status::truncated, "the file has 0");
-  expect_error(h + two + "\n", mio::Status::size_mismatch, "1 bytes after the last of 2 points");
+  expect_error(h + two + "\n", mio::Status::size_mismatch, "1 bytes after the last of 2 points, not all zero");
+  // PCL's writers pad with zero bytes: read as PCL reads them.
+  const auto padded = mio::parse_pcd(h + two + std::string(4096, '\0'));
+  ASSERT_TRUE(padded.ok()) << padded.message;
+  EXPECT_EQ(padded.value.frame.xyz[1], Eigen::Vector3f(4, 5, 6));
+  expect_error(h + two + std::string(100, '\0') + "x", mio::Status::size_mismatch, "not all zero");
   // A header that claims many points over a few bytes: refused before allocating.
   expect_error("VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 8000\nHEIGHT 8000\nDATA binary\n" + two,
                mio::Status::truncated, "64000000 points");
@@ -431,7 +441,10 @@ TEST(PcdMalformed, BinaryCompressedData) {
   expect_error(h + "abc", mio::Status::truncated, "fewer than the 8-byte block header");
   expect_error(h + le32(static_cast<std::uint32_t>(block.size()) + 1) + le32(24) + block, mio::Status::truncated,
                "compressed bytes");
-  expect_error(good + "x", mio::Status::size_mismatch, "1 bytes after the compressed block");
+  expect_error(good + "x", mio::Status::size_mismatch, "1 bytes after the compressed block, not all zero");
+  const auto padded = mio::parse_pcd(good + std::string(3000, '\0'));
+  ASSERT_TRUE(padded.ok()) << padded.message;
+  EXPECT_EQ(padded.value.frame.xyz[1], Eigen::Vector3f(4, 5, 6));
   expect_error(h + le32(static_cast<std::uint32_t>(block.size())) + le32(25) + block, mio::Status::size_mismatch,
                "declares 25 uncompressed bytes, but 2 points of 12 bytes are 24");
   expect_error(h + le32(4) + le32(24) + std::string("\x20\x00\x00\x00", 4), mio::Status::parse_error, "before the start");

@@ -76,11 +76,15 @@ SimulateOutcome run_simulate(const SimulateOptions& o) {
   auto shared_world = std::make_shared<const sim::World>(std::move(world.value));
 
   sensor::Result<sensor::OusterMetadata> meta;
+  bool resampled = false;  // --columns other than the file's: a recording would not match the file
   if (o.sensor_path.empty()) {
     meta = sensor::nominal_os0_64(o.columns == 0 ? 1024 : o.columns);
   } else {
     meta = sensor::load_ouster_metadata(o.sensor_path);
-    if (meta && o.columns != 0 && o.columns != meta.value.columns_per_frame) meta = sensor::with_columns(meta.value, o.columns);
+    if (meta && o.columns != 0 && o.columns != meta.value.columns_per_frame) {
+      meta = sensor::with_columns(meta.value, o.columns);
+      resampled = true;
+    }
   }
   if (!meta)
     return failure(meta.status == sensor::Status::io_error ? 2 : 1,
@@ -141,8 +145,7 @@ SimulateOutcome run_simulate(const SimulateOptions& o) {
   if (!o.pcap_out_path.empty()) {
     // The same frames as an Ouster recording: one path for recorded and simulated data.
     if (o.sensor_path.empty()) return failure(1, "--pcap-out needs --sensor (the recording is read back with that metadata)");
-    if (o.columns != 0 && o.columns != meta.value.columns_per_frame)
-      return failure(1, "--pcap-out: --columns must be the sensor's own (" + std::to_string(meta.value.columns_per_frame) + ")");
+    if (resampled) return failure(1, "--pcap-out: --columns must be the sensor file's own column count (or left out)");
     if (o.pcap_frames < 1 || o.pcap_frames > 100000) return failure(1, "--pcap-frames: must be in 1..100000");
     std::vector<sensor::Frame> frames{frame.value};
     for (int k = 1; k < o.pcap_frames; ++k) {

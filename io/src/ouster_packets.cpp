@@ -23,11 +23,6 @@ inline void put_le(std::uint8_t* p, std::uint64_t v, int bytes) noexcept {
   }
 }
 
-template <class T>
-Result<T> failure(Status s, std::string m) {
-  return Result<T>::failure(s, std::move(m));
-}
-
 // Pixel field positions [byte offset, bytes, mask, upshift] per profile.
 struct FieldPos {
   int offset = -1;  // -1: the profile has no such field
@@ -106,7 +101,7 @@ Result<OusterProfile> parse_ouster_profile(std::string_view name) {
   if (name == "RNG19_RFL8_SIG16_NIR16") return Result<OusterProfile>::success(OusterProfile::rng19_rfl8_sig16_nir16);
   if (name == "RNG19_RFL8_SIG16_NIR16_DUAL") return Result<OusterProfile>::success(OusterProfile::rng19_rfl8_sig16_nir16_dual);
   if (name == "RNG15_RFL8_NIR8") return Result<OusterProfile>::success(OusterProfile::rng15_rfl8_nir8);
-  return failure<OusterProfile>(Status::unsupported,
+  return fail<OusterProfile>(Status::unsupported,
                                 "udp_profile_lidar \"" + std::string(name) +
                                     "\": not one of LEGACY, RNG19_RFL8_SIG16_NIR16, RNG19_RFL8_SIG16_NIR16_DUAL, RNG15_RFL8_NIR8");
 }
@@ -123,10 +118,10 @@ std::string_view to_string(OusterProfile profile) noexcept {
 
 Result<PacketLayout> make_packet_layout(const sensor::OusterMetadata& m) {
   auto profile = parse_ouster_profile(m.udp_profile_lidar);
-  if (!profile) return failure<PacketLayout>(profile.status, m.source + ": " + profile.message);
+  if (!profile) return fail<PacketLayout>(profile.status, m.source + ": " + profile.message);
   if (m.pixels_per_column < 1 || m.pixels_per_column > 256 || m.columns_per_packet < 1 || m.columns_per_packet > 256 ||
       m.columns_per_frame < 1 || m.columns_per_frame > 65535) {
-    return failure<PacketLayout>(Status::invalid_argument,
+    return fail<PacketLayout>(Status::invalid_argument,
                                  m.source + ": pixels_per_column " + std::to_string(m.pixels_per_column) +
                                      ", columns_per_packet " + std::to_string(m.columns_per_packet) + ", columns_per_frame " +
                                      std::to_string(m.columns_per_frame) + ": out of range");
@@ -172,7 +167,7 @@ void StaggeredScan::reset(const PacketLayout& L) {
 
 Result<std::uint16_t> packet_frame_id(std::span<const std::uint8_t> packet, const PacketLayout& L) {
   if (packet.size() != L.packet_bytes()) {
-    return failure<std::uint16_t>(Status::size_mismatch, "lidar packet of " + std::to_string(packet.size()) + " bytes, the " +
+    return fail<std::uint16_t>(Status::size_mismatch, "lidar packet of " + std::to_string(packet.size()) + " bytes, the " +
                                                               std::string(to_string(L.profile)) + " layout has " +
                                                               std::to_string(L.packet_bytes()));
   }
@@ -182,12 +177,12 @@ Result<std::uint16_t> packet_frame_id(std::span<const std::uint8_t> packet, cons
 
 Result<PacketDecode> decode_lidar_packet(std::span<const std::uint8_t> packet, const PacketLayout& L, StaggeredScan& scan) {
   auto fid = packet_frame_id(packet, L);
-  if (!fid) return failure<PacketDecode>(fid.status, fid.message);
+  if (!fid) return fail<PacketDecode>(fid.status, fid.message);
   const auto H = static_cast<std::size_t>(L.pixels_per_column);
   const auto W = static_cast<std::size_t>(L.columns_per_frame);
   if (scan.rows != L.pixels_per_column || scan.cols != L.columns_per_frame || scan.range_mm.size() != H * W ||
       scan.column_state.size() != W || scan.column_timestamp_ns.size() != W) {
-    return failure<PacketDecode>(Status::invalid_argument, "scan buffer not sized for the layout (call reset)");
+    return fail<PacketDecode>(Status::invalid_argument, "scan buffer not sized for the layout (call reset)");
   }
   PacketDecode out;
   out.frame_id = fid.value;

@@ -101,8 +101,10 @@ if(MANHOLE_BUILD_TESTS)
   # The installed package is checked by scripts/test (it builds examples/consumer against it).
   # Here: asking for a component that does not exist must fail at configure time.
   # The folders are the architecture: flight code does not include the simulator.
+  # REQ: MIS-005
   add_test(NAME layering_flight_code_has_no_simulator
     COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/check_layering.cmake)
+  # REQ: BLD-001
   add_test(NAME package_unknown_component_fails
     COMMAND ${CMAKE_COMMAND} -DMANHOLE_BUILD_DIR=${CMAKE_CURRENT_BINARY_DIR}
             -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/check_unknown_component.cmake)

@@ -35,6 +35,11 @@ if(MANHOLE_FUZZ)
   endforeach()
 endif()
 
+# REQ: IO-002 [fuzz_replay_p*]
+# REQ: IO-002 [fuzz_replay_range_png]
+# REQ: IO-006 [fuzz_replay_ouster_pcap]
+# REQ: DET-009 [fuzz_replay_detect_range_image]
+# REQ: DET-012 [fuzz_replay_detector_config]
 if(MANHOLE_BUILD_TESTS)
   foreach(_t IN LISTS MANHOLE_FUZZ_TARGETS)
     add_executable(${_t}_replay ${_t}_fuzzer.cpp replay_main.cpp)

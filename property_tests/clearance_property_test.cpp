@@ -96,6 +96,7 @@ double distance_tol(const Corridor& c) {
 
 // ---- 6. path_clearance = brute force, and its witnesses are consistent --------------------------
 
+// REQ: GEO-007
 RC_GTEST_PROP(PathClearanceProperty, equals_brute_force_with_consistent_witnesses, ()) {
   const Corridor c = make_corridor(*gen_corridor());
   const auto r = geometry::path_clearance(c.path, c.points);

@@ -301,6 +301,7 @@ RC_GTEST_PROP(PlanarMinBoxProperty, in_plane_box_invariant_under_duplicating_any
 // ---- 3. Containment -----------------------------------------------------------------------------
 
 // planar_min_box and pca_box contain every input point within kContainRelEps·R and are tight.
+// REQ: GEO-004
 RC_GTEST_PROP(PlanarMinBoxProperty, contains_every_point_and_is_tight, ()) {
   const Scene scene = make_scene(*gen_scene());
   PlaneFitConfig config;
@@ -344,6 +345,7 @@ RC_GTEST_PROP(PlanarMinBoxProperty, in_plane_box_contains_every_point_for_any_pl
 // The minimum-area rectangle is no larger than the PCA-aligned one, nor than the bounding rectangle at
 // any in-plane rotation (100 random angles, rectangles computed here by projecting on the box plane),
 // nor than any rectangle flush with a hull edge (which makes it the minimum).
+// REQ: GEO-004
 RC_GTEST_PROP(PlanarMinBoxProperty, face_area_is_minimal, ()) {
   const Scene scene = make_scene(*gen_scene());
   const auto seed = *rc::gen::arbitrary<std::uint32_t>();

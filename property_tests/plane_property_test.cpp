@@ -51,6 +51,7 @@ void assert_same_fit(const PlaneFit& a, const PlaneFit& b, double pos_tol, doubl
 }
 
 // fit(T·P, viewpoint T·v) = T·fit(P, v): n' = R n, δ' = δ − n'·t, centroid' = T centroid, rms' = rms.
+// REQ: GEO-001
 RC_GTEST_PROP(FitPlaneProperty, equivariant_under_rigid_transforms, ()) {
   const SceneSpec spec = *gen_scene();
   const PoseSpec tspec = *gen_pose();
@@ -146,6 +147,7 @@ RC_GTEST_PROP(FitPlaneProperty, rms_is_minimal_over_all_planes, ()) {
 // remove_outliers keeps exactly the points within d_thp of the plane, in input order, whatever the
 // scale of the plane's (non-unit) normal. Points within 1e-12 m of the threshold may go either way
 // (the library divides by |n|, the test too, in a different order).
+// REQ: GEO-003
 RC_GTEST_PROP(RemoveOutliersProperty, keeps_exactly_the_points_within_d_thp, ()) {
   const Scene scene = make_scene(*gen_scene());
   const int d_thp_um = *rc::gen::inRange(0, 20001);

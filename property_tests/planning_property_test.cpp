@@ -46,6 +46,7 @@ mp::VolumetricMap make_map(double res) {
 
 }  // namespace
 
+// REQ: MAP-002
 RC_GTEST_PROP(PlanningProperty, a_segment_inside_free_space_is_never_blocked, ()) {
   const double res = *rc::gen::inRange(50, 301) / 1000.0;      // 0.05-0.30 m
   const double r = *rc::gen::inRange(0, 401) / 1000.0;         // robot radius 0-0.40 m
@@ -66,6 +67,7 @@ RC_GTEST_PROP(PlanningProperty, a_segment_inside_free_space_is_never_blocked, ()
   RC_ASSERT(grid.segment_free(a, b, r));
 }
 
+// REQ: MAP-002
 RC_GTEST_PROP(PlanningProperty, a_segment_through_an_occupied_voxel_is_always_refused, ()) {
   const double res = *rc::gen::inRange(50, 301) / 1000.0;
   const double r = *rc::gen::inRange(0, 401) / 1000.0;

@@ -40,6 +40,7 @@ rc::Gen<Eigen::Vector3d> gen_vector(int max_exponent = 6) {
 
 // ---- 5. orientation_from_normal: a proper frame whose x-axis is the normal ----------------------
 
+// REQ: GEO-006
 RC_GTEST_PROP(OrientationFromNormalProperty, x_axis_is_the_normal_and_frame_is_proper, ()) {
   const Eigen::Vector3d n = *gen_vector();
   RC_LOG() << "n = " << n.transpose() << "\n";

@@ -139,6 +139,7 @@ std::vector<Detection> make_separated(const SeparatedSpec& s, std::vector<int>& 
   return out;
 }
 
+// REQ: TRK-001
 RC_GTEST_PROP(TrackerProperty, separated_manholes_give_the_same_sets_in_any_order, ()) {
   const SeparatedSpec spec = *gen_separated();
   std::vector<int> truth;

@@ -1,6 +1,7 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 # The command as a test bench drives it: exit codes, one-line errors on stderr, the JSON written.
 set(_ex ${PROJECT_SOURCE_DIR}/examples)
+# REQ: APP-001
 add_test(NAME cli_fit_example
   COMMAND ${CMAKE_COMMAND} -DMANHOLE=$<TARGET_FILE:manhole> -DIN=${_ex}/rim.xyz -DOUT=${CMAKE_CURRENT_BINARY_DIR}/cli_fit.json
           -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/check_fit_json.cmake)
@@ -78,6 +79,7 @@ endif()
 message(STATUS "${out}")
 ]=])
 set(_check_sim ${CMAKE_CURRENT_BINARY_DIR}/check_simulate.cmake)
+# REQ: APP-001
 add_test(NAME cli_simulate_straight
   COMMAND ${CMAKE_COMMAND} -DMANHOLE=$<TARGET_FILE:manhole> -DOUT=${_sim_out}/straight.pcd -DPNG=${_sim_out}/straight.png
           "-DARGS=--scenario builtin:straight --pose 1,1.8,1.2,0,0,0 --seed 3 --out ${_sim_out}/straight.pcd --range-png ${_sim_out}/straight.png"
@@ -131,6 +133,7 @@ add_test(NAME cli_detect_setup_nominal_512
           -DWIDTH=512 -DPOINTS=32768 "-DVIEWPOINT=2 2 1.2 1 0 0 0" -P ${_check_sim})
 set_tests_properties(cli_detect_setup_nominal_512 PROPERTIES FIXTURES_SETUP detect_nominal_512)
 
+# REQ: APP-001
 add_test(NAME cli_detect_single_manhole
   COMMAND ${CMAKE_COMMAND} -DMANHOLE=$<TARGET_FILE:manhole> -DOUT=${_det}/single.json -DOVERLAY=${_det}/single_overlay.png
           "-DARGS=--cloud ${_det}/single.pcd --overlay ${_det}/single_overlay.png" -DDETECTIONS=1
@@ -138,6 +141,7 @@ add_test(NAME cli_detect_single_manhole
 add_test(NAME cli_detect_single_manhole_with_sensor
   COMMAND ${CMAKE_COMMAND} -DMANHOLE=$<TARGET_FILE:manhole> -DOUT=${_det}/single_sensor.json
           "-DARGS=--cloud ${_det}/single.pcd --sensor ${_owl}" -DDETECTIONS=1 "-DPOSITION=3.995;2.0;1.2" -P ${_check_det})
+# REQ: PERF-001
 add_test(NAME cli_detect_repeat
   COMMAND ${CMAKE_COMMAND} -DMANHOLE=$<TARGET_FILE:manhole> -DOUT=${_det}/repeat.json
           "-DARGS=--cloud ${_det}/single.pcd --repeat 5" -DRUNS=5 "-DPOSITION=3.995;2.0;1.2" -P ${_check_det})
@@ -186,6 +190,7 @@ add_test(NAME cli_detect_error_unwritable_json
 set_tests_properties(cli_detect_error_no_json cli_detect_error_unwritable_json PROPERTIES FIXTURES_REQUIRED detect_single_manhole)
 
 # ---- manhole ablation: the quick grids write their files; bad input is one line on stderr.
+# REQ: APP-003
 add_test(NAME cli_ablation_viewing_angle_quick
   COMMAND manhole ablation --study viewing-angle --quick --jobs 2 --out ${CMAKE_CURRENT_BINARY_DIR}/cli_ablation/va)
 set_tests_properties(cli_ablation_viewing_angle_quick PROPERTIES
@@ -344,6 +349,7 @@ set(_rec ${PROJECT_SOURCE_DIR}/../shared/data/ouster-samples)
 set(_rec_out ${CMAKE_CURRENT_BINARY_DIR}/cli_recordings)
 file(MAKE_DIRECTORY ${_rec_out})
 set(_cmd -DMANHOLE=$<TARGET_FILE:manhole> -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/check_command.cmake)
+# REQ: APP-004
 add_test(NAME cli_convert_street
   COMMAND ${CMAKE_COMMAND} "-DARGS=convert --pcap ${_rec}/os0-128-street-1024x10.pcap --sensor ${_rec}/os0-128-street-1024x10.json --out ${_rec_out}/street.pcd --range-png ${_rec_out}/street.png"
           "-DFILES=${_rec_out}/street.pcd;${_rec_out}/street.png" "-DSTDOUT=1 frame" ${_cmd})
@@ -357,6 +363,7 @@ add_test(NAME cli_convert_missing_recording
   COMMAND ${CMAKE_COMMAND} "-DARGS=convert --pcap /nonexistent.pcap --sensor ${_rec}/empty.json --out ${_rec_out}/x.pcd"
           "-DEXPECT_ERROR=nonexistent.pcap" -DEXPECT_EXIT=2 ${_cmd})
 # The converted street frame: a real manhole-free frame (cars, windows): the detector finds nothing.
+# REQ: DET-006
 add_test(NAME cli_detect_converted_street
   COMMAND ${CMAKE_COMMAND} -DMANHOLE=$<TARGET_FILE:manhole>
           "-DARGS=--cloud ${_rec_out}/street.pcd --sensor ${_rec}/os0-128-street-1024x10.json" -DDETECTIONS=0
@@ -373,6 +380,7 @@ foreach(rec IN ITEMS os0-32-hall-1024x10 os0-128-street-1024x10 os1-32-legacy-10
             "-DJSON_KEYS=latency_ms.p50;latency_ms.p99;latency_ms.max;deadline_misses.10hz_100ms;deadline_misses.20hz_50ms;platform.cpu_model;platform.cores;platform.build_type;platform.library_version;detections_per_frame.mean"
             "-DJSON_EQUAL=frames=3;frames_incomplete=0;detections_per_frame.max=0" ${_cmd})
 endforeach()
+# REQ: APP-004
 add_test(NAME cli_detect_pcap_no_such_frame
   COMMAND ${CMAKE_COMMAND} -DMANHOLE=$<TARGET_FILE:manhole>
           "-DARGS=--pcap ${_rec}/os1-128-with-imu-1024x10.pcap --sensor ${_rec}/os1-128-with-imu-1024x10.json --frame 3"
@@ -386,9 +394,11 @@ add_test(NAME cli_detect_pcap_and_cloud
 # Simulated frames through the recording path: the manhole 1.5 m ahead is found in the recording's
 # frame (sensor frame: no pose in a pcap), and the replay runs on the simulated recording.
 set(_sensor ${PROJECT_SOURCE_DIR}/../shared/sensors/os0-64-rmf-owl.json)
+# REQ: IO-007
 add_test(NAME cli_simulate_pcap_out
   COMMAND ${CMAKE_COMMAND} "-DARGS=simulate --scenario builtin:single-manhole --sensor ${_sensor} --pose 2.5,2.0,1.2,0,0,0 --out ${_rec_out}/sim.pcd --pcap-out ${_rec_out}/sim.pcap --pcap-frames 3 --pcap-profile RNG19_RFL8_SIG16_NIR16_DUAL"
           "-DFILES=${_rec_out}/sim.pcap;${_rec_out}/sim.pcap.json" "-DSTDOUT=RNG19_RFL8_SIG16_NIR16_DUAL packets" ${_cmd})
+# REQ: IO-007
 add_test(NAME cli_detect_simulated_pcap
   COMMAND ${CMAKE_COMMAND} -DMANHOLE=$<TARGET_FILE:manhole>
           "-DARGS=--pcap ${_rec_out}/sim.pcap --sensor ${_rec_out}/sim.pcap.json --frame 2" -DDETECTIONS=1
@@ -402,3 +412,15 @@ set_tests_properties(cli_detect_simulated_pcap cli_replay_simulated PROPERTIES D
 add_test(NAME cli_simulate_pcap_out_needs_sensor
   COMMAND ${CMAKE_COMMAND} "-DARGS=simulate --scenario builtin:single-manhole --out ${_rec_out}/x.pcd --pcap-out ${_rec_out}/x.pcap"
           "-DEXPECT_ERROR=--pcap-out needs --sensor" ${_cmd})
+
+# Tests made in loops above: every bad number, every detect error, every replay.
+# REQ: APP-002 [cli_bad_number_*]
+# REQ: APP-001 [cli_detect_error_*]
+# REQ: APP-004 [cli_replay_*]
+
+# The traceability matrix (docs/requirements.md): consistent both ways, and the check catches orphans.
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME trace_matrix COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/trace --check --build-dir ${PROJECT_BINARY_DIR})
+  add_test(NAME trace_matrix_reports_orphans COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/trace --self-test --build-dir ${PROJECT_BINARY_DIR})
+endif()

@@ -130,6 +130,7 @@ TEST(DetectCommand, FrameFromTheCloudAloneOrWithItsSensor) {
   EXPECT_NE(unorganized.message.find("needs an organized cloud (HEIGHT > 1)"), std::string::npos) << unorganized.message;
 }
 
+// REQ: APP-005
 TEST(DetectCommand, JsonWritesNullForNonFiniteNumbersAndLatencyStatistics) {
   const auto g = nominal(512);
   auto frame = apps::frame_for_detection(sphere_cloud(g), false, nullptr);
@@ -188,6 +189,7 @@ TEST(DetectCommand, OptionErrors) {
   EXPECT_EQ(yaml.output, manhole::detection::to_yaml({}));
 }
 
+// REQ: DET-013
 TEST(DetectCommand, MaskOverTheManholeHidesIt) {
   const std::string dir = ::testing::TempDir();
   apps::SimulateOptions sim;

@@ -37,6 +37,7 @@ std::string non_utf8_scenario() {
 
 }  // namespace
 
+// REQ: APP-005
 TEST(JsonText, InvalidUtf8IsReplacedNotThrown) {
   const nlohmann::json j = {{"file", std::string("a\xff" "b")}};
   std::string text;

@@ -11,6 +11,7 @@
 namespace mc = manhole::closedloop;
 using manhole::closedloop::test::real_sensor;
 
+// REQ: MIS-004 PERF-003
 TEST(MissionRun, StraightLayoutIsCompleted) {
   auto s = manhole::sim::load_scenario("builtin:straight");
   ASSERT_TRUE(s.ok());
@@ -59,6 +60,7 @@ std::string log_of(const mc::MissionReport& r) {
 // c1 | c2 | c4 at floor level and c3 on top of c2, joined by a deck manhole: it is viewed from the side
 // (a level OS0 cannot see straight up) and passed vertically; whichever of c3 and c4 comes first, the
 // other is reached back through a traversed manhole.
+// REQ: MIS-004
 TEST(MissionRun, RealisticTankWithADeckManholeIsCompleted) {
   mc::MissionRunConfig c;
   c.seed = 1;
@@ -87,6 +89,7 @@ TEST(MissionRun, RealisticTankWithADeckManholeIsCompleted) {
 
 // Bad input: m2 is narrower than the robot. With its size in the catalogue it is confirmed, then
 // refused with its clearance; c3 is never entered.
+// REQ: MIS-004
 TEST(MissionRun, AManholeNarrowerThanTheRobotIsBlockedAndTheMissionIncomplete) {
   mc::MissionRunConfig c;
   c.seed = 1;

@@ -57,6 +57,7 @@ TEST(DetectorConfigYaml, RoundTripsEveryKey) {
   EXPECT_DOUBLE_EQ(back.value.sizes[1].height_m, 1.0);
 }
 
+// REQ: DET-012
 TEST(DetectorConfigYaml, EveryUint64SeedRoundTripsExactly) {
   // Beyond 2^53 a double cannot hold every integer: the seed is read as an integer, not through double.
   for (const std::uint64_t seed : {std::uint64_t{0}, (std::uint64_t{1} << 53) + 1, std::uint64_t{18446744073709551615u},
@@ -138,6 +139,7 @@ TEST(DetectorConfigYaml, MissingFileIsAnIoError) {
   EXPECT_NE(r.message.find("/nonexistent/detector.yaml"), std::string::npos);
 }
 
+// REQ: DET-012
 TEST(DetectorConfigMembers, EveryMemberOfTheTableRoundTripsThroughYaml) {
   // Each member set to a valid non-default value on its own, written by to_yaml and read back.
   std::set<std::string> yaml_keys;

@@ -77,6 +77,7 @@ TEST(RangeToU8, FixedLogMappingIndependentOfTheFrame) {
   EXPECT_NEAR(a, b, 1);
 }
 
+// REQ: DET-001
 TEST(Detector, FrontalManholeAt1p5mRealCalibration) {
   const auto& o = single().opening("m1");
   const auto pose = test::in_front_of(o, "c1", 1.5);
@@ -118,6 +119,7 @@ TEST(Detector, EdgeRefinementRemovesTheRimOverstatement) {
   EXPECT_GT(b.detections[0].height_m, 0.8);  // the raw rim box lies outside the opening
 }
 
+// REQ: DET-011
 TEST(Detector, SameFrameSameResult) {
   const auto& o = single().opening("m1");
   const auto f = single().frame(real1024(), test::in_front_of(o, "c1", 2.0, -20.0, 10.0), 11);
@@ -131,6 +133,7 @@ TEST(Detector, SameFrameSameResult) {
   }
 }
 
+// REQ: DET-003
 TEST(Detector, ManholeAcrossThe360Seam) {
   const auto& o = single().opening("m1");
   const auto& g = real1024();
@@ -170,6 +173,7 @@ TEST(Detector, OrganizedCloudWithoutSensorModelGivesTheSameManhole) {
   EXPECT_LT((a.detections[0].position_m - b.detections[0].position_m).norm(), 0.02);
 }
 
+// REQ: DET-005
 TEST(Detector, TallManholeAndSeveralSizes) {
   const SimWorld w = SimWorld::from(R"(version: 1
 name: tall
@@ -196,6 +200,7 @@ start: [2.0, 2.0, 1.2]
   EXPECT_TRUE(size_rejected) << describe(s);
 }
 
+// REQ: DET-004
 TEST(Detector, DeckManholeSeenFromBelow) {
   const auto& w = []() -> const SimWorld& {
     static const SimWorld s = SimWorld::from("builtin:realistic");
@@ -221,6 +226,7 @@ TEST(Detector, DeckManholeSeenFromBelow) {
   EXPECT_NEAR(std::min(deck->width_m, deck->height_m), 0.6, 0.07);
 }
 
+// REQ: DET-006
 TEST(Detector, NoFalsePositiveInAManholeFreeCompartment) {
   const SimWorld w = SimWorld::from("builtin:manhole-free");
   int frames = 0;
@@ -241,6 +247,7 @@ TEST(Detector, NoFalsePositiveInAManholeFreeCompartment) {
 // but the returns inside it lie on that plane, and the wall around it lies 0.35 m behind. Two checks
 // reject it, each on its own: the plate around the opening, and the through-opening check. (A blind
 // recess seen frontally has no range discontinuity at all: its side walls ramp; see docs/detector.md.)
+// REQ: DET-007
 TEST(Detector, SolidRectangleIsRejectedByTheThroughOpeningCheck) {
   const SimWorld w = SimWorld::from(R"(version: 1
 name: panel
@@ -272,6 +279,7 @@ start: [1.5, 1.8, 1.0]
   EXPECT_LT((solid.detections[0].position_m - Eigen::Vector3d(2.6, 1.8, 1.0)).norm(), 0.06);
 }
 
+// REQ: DET-013
 TEST(Detector, OcclusionMaskOverTheManholeHidesIt) {
   const auto& o = single().opening("m1");
   const auto f = single().frame(real1024(), test::in_front_of(o, "c1", 1.5), 8);
@@ -305,6 +313,7 @@ TEST(Detector, TwoManholesInOneFrameGiveTwoDetections) {
   EXPECT_EQ(east, 1) << describe(r);
 }
 
+// REQ: DET-009
 TEST(Detector, InvalidFramesAreErrorsNotCrashes) {
   const auto& o = single().opening("m1");
   const auto good = single().frame(real1024(), test::in_front_of(o, "c1", 1.5), 1);
@@ -375,6 +384,7 @@ TEST(Detector, InvalidFramesAreErrorsNotCrashes) {
   }
 }
 
+// REQ: DET-010
 TEST(Detector, EveryRejectedCandidateHasAReasonAndDetail) {
   const SimWorld w = SimWorld::from("builtin:realistic");
   const auto r = run(w.frame(real1024(), w.world->start_pose(), 1));
@@ -419,6 +429,7 @@ TEST(Overlay, PngOfTheExpectedSize) {
 }
 
 // The rate of docs/detector.md's table on fewer frames, with a looser bound (measured: 99 of 100).
+// REQ: DET-002
 TEST(DetectorQuality, DetectionRateOverSeededViewsWithin30DegreesAnd1To3m) {
   const auto& o = single().opening("m1");
   std::mt19937_64 rng(20241214);
@@ -533,6 +544,7 @@ TEST(Detector, PlaneRmsIsTheRimInliersWhetherOrNotThePlaneIsRefit) {
   std::_Exit(r.status == detection::Status::internal_error ? 0 : 6);
 }
 
+// REQ: DET-009
 TEST(DetectorDeathTest, OutOfMemoryIsAStatusNotATermination) {
   GTEST_FLAG_SET(death_test_style, "threadsafe");
   EXPECT_EXIT(detect_with_capped_memory(), ::testing::ExitedWithCode(0), "");
@@ -554,6 +566,7 @@ TEST(DetectorStamps, ANewGenerationNeverMatchesAStaleStamp) {
 // pipe returns (tilted planes that once passed as 0.5 x 0.7 m manholes). The true manhole, and only it,
 // is found: split rims on one plate are merged, and a rim the plate around it does not follow is
 // not_on_plate.
+// REQ: DET-008
 TEST(Detector, APipeBehindTheOpeningGivesTheManholeAndNoPhantom) {
   for (const char* pipe : {"{id: pipe, min: [4.26, 1.96, 0.0], max: [4.34, 2.04, 3.0]}",     // vertical, 8 cm
                            "{id: pipe, min: [4.26, 0.0, 1.16], max: [4.34, 4.0, 1.24]}"}) {  // horizontal
@@ -584,6 +597,7 @@ start: [2.5, 2.0, 1.2]
 }
 
 // The catalogue size an opening matched is reported beside the measured one.
+// REQ: DET-005
 TEST(Detector, TheMatchedCatalogueSizeIsReported) {
   const auto& o = single().opening("m1");
   const auto r = run(single().frame(real1024(), test::in_front_of(o, "c1", 1.5), 7));
@@ -598,6 +612,7 @@ TEST(Detector, TheMatchedCatalogueSizeIsReported) {
 // Issue 11 §5: one rule set for input poses (geometry/rigid_pose.hpp); a pose with a wrong bottom row
 // (its rotation and translation fine) is refused by every caller: the rule itself, the frame check, the
 // simulator (sensor pose and occluder box pose) and the detector.
+// REQ: GEO-009
 TEST(RigidPose, WrongBottomRowIsRefusedByEveryCaller) {
   const auto& o = single().opening("m1");
   const Eigen::Isometry3d good_pose = test::in_front_of(o, "c1", 1.5);

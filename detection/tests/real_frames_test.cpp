@@ -22,6 +22,7 @@ std::string shared() {
 
 class RealOusterFrames : public ::testing::TestWithParam<const char*> {};
 
+// REQ: DET-006
 TEST_P(RealOusterFrames, NoManholeIsFound) {
   const std::string base = shared() + "/data/ouster-samples/" + GetParam();
   auto meta = sensor::load_ouster_metadata(base + ".json");
@@ -53,6 +54,7 @@ INSTANTIATE_TEST_SUITE_P(Samples, RealOusterFrames,
                          });
 
 // PCL's organized depth frame (no sensor model: range = |xyz|), a table with a mug: nothing to find.
+// REQ: DET-006
 TEST(RealDepthFrame, NoManholeOnPclsTableScene) {
   auto c = io::load_pcd(shared() + "/data/pcl-samples/table-scene-mug-640x480.pcd");
   ASSERT_TRUE(c) << c.message;

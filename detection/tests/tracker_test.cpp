@@ -161,6 +161,7 @@ TEST(TrackerConfig, ValidateNamesTheBadMember) {
 
 // ---- Gates --------------------------------------------------------------------------------------
 
+// REQ: TRK-001
 TEST(Tracker, PositionGateAtLambda) {
   const Vector3d n(1, 0, 0);
   for (const double dist : {0.59, 0.61}) {
@@ -180,6 +181,7 @@ TEST(Tracker, PositionGateAtLambda) {
   }
 }
 
+// REQ: TRK-001
 TEST(Tracker, OrientationGateAtThetaIncludingFlippedNormals) {
   const Vector3d n = Vector3d(0.3, -0.9, 0.1).normalized();
   for (const double deg : {29.0, 31.0}) {
@@ -320,6 +322,7 @@ TEST(Tracker, RmsAngleIsAccurateForNearlyEqualNormals) {
   EXPECT_NEAR(t.sets()[0].rms_angle_deg, 1e-7 / kDeg, 1e-13);
 }
 
+// REQ: TRK-002
 TEST(Tracker, ConfirmedAtNMin) {
   auto t = make();
   const Vector3d n(0, 1, 0);
@@ -345,6 +348,7 @@ TEST(Tracker, ConfirmedAtNMin) {
 
 // ---- Windows and ids ----------------------------------------------------------------------------
 
+// REQ: TRK-002
 TEST(Tracker, CountInWindowIncludesBothEnds) {
   auto t = make();
   const Vector3d n(1, 0, 0);
@@ -366,6 +370,7 @@ TEST(Tracker, CountInWindowIncludesBothEnds) {
   EXPECT_EQ(*t.count_in_window(id, std::numeric_limits<std::int64_t>::min(), kMax), 0u);  // ends at −1
 }
 
+// REQ: TRK-003
 TEST(Tracker, UnknownIdsAreNotFoundAndIdsAreNeverReused) {
   auto t = make();
   EXPECT_EQ(t.count_in_window(1, 0, 10).status, md::Status::not_found);
@@ -394,6 +399,7 @@ TEST(Tracker, UnknownIdsAreNotFoundAndIdsAreNeverReused) {
 
 // ---- Bad input and capacity -----------------------------------------------------------------------
 
+// REQ: TRK-003
 TEST(Tracker, InvalidDetectionsAreRefusedAndChangeNothing) {
   auto t = make();
   ASSERT_TRUE(t.add(det(Vector3d::Zero(), Vector3d::UnitX())).ok());

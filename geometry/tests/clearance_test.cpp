@@ -8,6 +8,7 @@
 namespace mg = manhole::geometry;
 using Eigen::Vector3d;
 
+// REQ: GEO-007
 TEST(PathClearance, PointBesideMiddleOfSegment) {
   mg::Points3 path{{0, 0, 0}, {2, 0, 0}};
   mg::Points3 pts{{1, 3, 0}, {1, 0.5, 0}, {5, 0, 0}};

@@ -64,6 +64,7 @@ void expect_finite_plane(const mg::PlaneFit& f) {
 
 }  // namespace
 
+// REQ: GEO-005
 TEST(DegenerateInputs, EveryEntryPointReturnsTheExpectedStatus) {
   for (const auto& c : cases()) {
     SCOPED_TRACE(c.name);
@@ -188,6 +189,7 @@ mg::Points3 rounded_line() {
 
 // The default tolerances are at a sensor's precision (1 µm, 1e-6 of the length), not at double's: a line
 // written with 6 decimals is refused; before, the rounding decided its "plane normal".
+// REQ: GEO-005
 TEST(DegenerateInputs, LineRoundedToSixDecimalsIsCollinear) {
   const auto pts = rounded_line();
   // The exact predicate alone does not see it: the rounding broke exact collinearity.
@@ -200,6 +202,7 @@ TEST(DegenerateInputs, LineRoundedToSixDecimalsIsCollinear) {
   EXPECT_NE(r.message.find("line"), std::string::npos) << r.message;
 }
 
+// REQ: GEO-005
 TEST(DegenerateInputs, DefaultTolerancesAreOneMicrometreAndOnePpm) {
   const mg::DegeneracyConfig d;
   EXPECT_EQ(d.absolute_tolerance_m, 1e-6);

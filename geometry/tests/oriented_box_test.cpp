@@ -38,6 +38,7 @@ TEST(PlanarMinBox, AxisAlignedRimGivesExactExtentsAndAxes) {
   EXPECT_LE(r->hull_vertices, 56u);
 }
 
+// REQ: GEO-004
 TEST(PlanarMinBox, RotatedInPlaneRectangleIsFoundNotTheAxisAlignedOne) {
   // A 0.8 x 0.6 rectangle rotated 30 deg in its plane: an axis-aligned box would be 0.99 x 0.92.
   auto pts = rectangle_rim(0.6, 0.8, 80);

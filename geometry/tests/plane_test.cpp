@@ -11,6 +11,7 @@
 namespace mg = manhole::geometry;
 using mg::test::rectangle_rim;
 
+// REQ: GEO-001
 TEST(FitPlane, ExactPlaneRecoversNormalOffsetAndZeroResidual) {
   // Plane x = 1.5 (a wall 1.5 m in front of the sensor): normal must face the origin, i.e. -x.
   auto pts = rectangle_rim(0.6, 0.8, 40);
@@ -32,6 +33,7 @@ TEST(FitPlane, NoisyRimResidualMatchesNoise) {
   EXPECT_LT(std::acos(std::abs(fit->plane.normal.x())), 0.01);  // < 0.6 deg
 }
 
+// REQ: GEO-001
 TEST(FitPlane, NormalFacesViewpoint) {
   auto pts = rectangle_rim(0.6, 0.8, 40);
   mg::PlaneFitConfig cfg;
@@ -75,6 +77,7 @@ TEST(SpansPlane, ToleranceIsConfigurable) {
   EXPECT_EQ(mg::check_spans_plane(pts, cfg).status, mg::Status::collinear);
 }
 
+// REQ: GEO-003
 TEST(RemoveOutliers, KeepsPointsWithinDthpInclusive) {
   mg::Plane plane{Eigen::Vector3d::UnitX(), 0.0};
   mg::Points3 pts{{0.05, 0, 0}, {-0.1, 1, 0}, {0.1000001, 0, 1}, {2.0, 0, 0}};
@@ -121,6 +124,7 @@ TEST(FitPlaneRemoveOutliers, PaperStepsWithFewOutliers) {
   EXPECT_EQ(r->outliers.kept.size(), 200u);
 }
 
+// REQ: GEO-002
 TEST(FitPlaneRansac, RecoversRimPlaneWithManyOutliers) {
   auto pts = rim_with_background(0.4, 5);
   mg::RansacConfig cfg;
@@ -149,6 +153,7 @@ TEST(FitPlane, FivePercentOfReturnsThroughTheOpeningAlreadyBreakTls) {
   EXPECT_GT(std::abs(ransac->fit.plane.normal.x()), 0.9999);
 }
 
+// REQ: GEO-002
 TEST(FitPlaneRansac, SameSeedSameResultDifferentSeedStillCorrect) {
   auto pts = rim_with_background(0.3, 9);
   mg::RansacConfig cfg;

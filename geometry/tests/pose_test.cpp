@@ -9,6 +9,7 @@
 namespace mg = manhole::geometry;
 using Eigen::Vector3d;
 
+// REQ: GEO-006
 TEST(OrientationFromNormal, WallNormalGivesHorizontalYAndUpZ) {
   auto q = mg::orientation_from_normal(Vector3d(-1, 0, 0));
   ASSERT_TRUE(q.ok());
@@ -20,6 +21,7 @@ TEST(OrientationFromNormal, WallNormalGivesHorizontalYAndUpZ) {
   EXPECT_GE(q->w(), 0.0);
 }
 
+// REQ: GEO-006
 TEST(OrientationFromNormal, DeckNormalUsesWorldXReference) {
   auto q = mg::orientation_from_normal(Vector3d(0, 0, 1));
   ASSERT_TRUE(q.ok());

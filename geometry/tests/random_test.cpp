@@ -54,6 +54,7 @@ TEST(UniformIndex, MultiplyHighIsExact) {
   EXPECT_EQ(p.low, 0x2236d88fe5618cf0u);
 }
 
+// REQ: GEO-002
 TEST(UniformIndex, KnownAnswersForFixedSeeds) {
   EXPECT_EQ(draws(1, 10, 12), (std::vector<std::uint64_t>{1, 1, 4, 0, 3, 9, 4, 0, 5, 6, 0, 5}));
   EXPECT_EQ(draws(1, 50, 9), (std::vector<std::uint64_t>{6, 6, 22, 1, 17, 45, 23, 3, 28}));

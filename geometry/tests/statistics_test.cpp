@@ -14,6 +14,7 @@ double p(std::vector<double> v, double q) { return percentile(v, q); }
 double med(std::vector<double> v) { return median(v); }
 }  // namespace
 
+// REQ: GEO-008
 TEST(Statistics, NearestRankPercentileOddCount) {
   const std::vector<double> v{5.0, 1.0, 4.0, 2.0, 3.0};
   EXPECT_EQ(p(v, 0.0), 1.0);   // rank clamped to 1: the minimum
@@ -41,6 +42,7 @@ TEST(Statistics, NearestRankPercentileEvenCount) {
   EXPECT_TRUE(std::isnan(p({}, 0.5)));
 }
 
+// REQ: GEO-008
 TEST(Statistics, MedianIsTheMiddleOrTheMeanOfTheTwoMiddle) {
   EXPECT_EQ(med({4.0, 1.0, 3.0}), 3.0);
   EXPECT_EQ(med({4.0, 1.0, 3.0, 2.0}), 2.5);

@@ -81,6 +81,7 @@ std::vector<std::uint8_t> load(const std::string& path, int rows, int cols) {
 }  // namespace
 
 // The review's measurement: a dim colour mask (BGR 1,0,0) kept 0 of its robot pixels after cv::cvtColor.
+// REQ: IO-003
 TEST(OcclusionMask, DimColourPixelsAreRobotIn8And16BitBgrAndBgra) {
   for (const int depth : {CV_8U, CV_16U}) {
     for (const int channels : {3, 4}) {
@@ -113,6 +114,7 @@ TEST(OcclusionMask, BgraAlphaIsIgnored) {
   EXPECT_EQ(load(path, 1, 2), (std::vector<std::uint8_t>{1, 0}));
 }
 
+// REQ: IO-003
 TEST(OcclusionMask, GreyIn8And16BitKeepsEveryNonZeroValue) {
   cv::Mat g8(1, 3, CV_8UC1, cv::Scalar(0));
   g8.at<std::uint8_t>(0, 1) = 1;

@@ -67,6 +67,7 @@ void PrintTo(const Golden& g, std::ostream* os) { *os << g.name; }
 class RealRecording : public ::testing::TestWithParam<Golden> {};
 
 // Ouster's own digests: scans[0].RANGE is the MD5 of the first frame's staggered RANGE as uint32 [mm].
+// REQ: IO-004
 TEST_P(RealRecording, DecodesExactlyAsOustersSdk) {
   const auto m = meta(GetParam().name);
   PcapStats stats;
@@ -106,6 +107,7 @@ INSTANTIATE_TEST_SUITE_P(Samples, RealRecording,
                            return n;
                          });
 
+// REQ: IO-004
 TEST(OusterPcap, DualProfileSecondReturnAndSignalMatchTheDigests) {
   const auto scans = read_all("os0-32-hall-1024x10.pcap", meta("os0-32-hall-1024x10"));
   ASSERT_EQ(scans.size(), 1u);
@@ -114,6 +116,7 @@ TEST(OusterPcap, DualProfileSecondReturnAndSignalMatchTheDigests) {
   EXPECT_EQ(md5_of(scans[0].staggered.near_ir), golden("os0-32-hall-1024x10", "NEAR_IR"));
 }
 
+// REQ: IO-005
 TEST(OusterPcap, ThreeFramesWithImuPacketsOnAnotherPort) {
   PcapStats stats;
   const auto scans = read_all("os1-128-with-imu-1024x10.pcap", meta("os1-128-with-imu-1024x10"), &stats);
@@ -127,6 +130,7 @@ TEST(OusterPcap, ThreeFramesWithImuPacketsOnAnotherPort) {
   EXPECT_EQ(stats.frame_id_jumps, 0u);
 }
 
+// REQ: IO-005
 TEST(OusterPcap, ColumnsOutsideTheColumnWindowAreNoReturnsNotErrors) {
   const auto m = meta("os0-128-column-window-512x10");
   ASSERT_EQ(m.column_window_first, 1);
@@ -143,6 +147,7 @@ TEST(OusterPcap, ColumnsOutsideTheColumnWindowAreNoReturnsNotErrors) {
 }
 
 // The SDK's own test expects exactly one frame, frame id 1778, from this file.
+// REQ: IO-005
 TEST(OusterPcap, FragmentedDatagramsAreReassembledAndOrphansDropped) {
   PcapStats stats;
   const auto scans = read_all("os2-128-ip-fragments.pcap", meta("os2-128-ip-fragments"), &stats);
@@ -160,6 +165,7 @@ TEST(OusterPcap, EmptyRecordingGivesNoFrame) {
   EXPECT_EQ(stats.records, 0u);
 }
 
+// REQ: IO-006
 TEST(OusterPcap, ASinglePacketIsAnIncompleteFrame) {
   PcapStats stats;
   const auto scans = read_all("os0-32-hall-single-packet.pcap", meta("os0-32-hall-1024x10"), &stats);
@@ -170,6 +176,7 @@ TEST(OusterPcap, ASinglePacketIsAnIncompleteFrame) {
   EXPECT_EQ(stats.missing_columns, 1024u - 16u);
 }
 
+// REQ: IO-006
 TEST(OusterPcap, ATruncatedFileEndsWithWhatWasRead) {
   std::ifstream in(samples() + "os0-32-hall-1024x10.pcap", std::ios::binary);
   std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -196,6 +203,7 @@ TEST(OusterPcap, ATruncatedFileEndsWithWhatWasRead) {
   }
 }
 
+// REQ: IO-006
 TEST(OusterPcap, APacketOfTheWrongSizeIsCountedAndSkipped) {
   auto m = meta("os0-32-hall-1024x10");
   m.udp_profile_lidar = "RNG19_RFL8_SIG16_NIR16";  // 12-byte pixels: every 16-byte-pixel packet is the wrong size
@@ -207,6 +215,7 @@ TEST(OusterPcap, APacketOfTheWrongSizeIsCountedAndSkipped) {
   EXPECT_EQ(stats.lidar_packets, 0u);
 }
 
+// REQ: IO-006
 TEST(OusterPackets, DecodeRefusesEveryWrongLengthWithoutReading) {
   auto L = make_packet_layout(meta("os0-32-hall-1024x10"));
   ASSERT_TRUE(L) << L.message;
@@ -237,6 +246,7 @@ TEST(OusterPackets, UnknownProfileIsRefusedByName) {
 // Frames written as a recording and read back: the same ranges (to the profile's resolution).
 class WrittenRecording : public ::testing::TestWithParam<std::tuple<std::string, bool>> {};
 
+// REQ: IO-007
 TEST_P(WrittenRecording, RoundTripsTheRanges) {
   const auto& [profile, fragment] = GetParam();
   const auto m = meta("os0-128-street-1024x10");

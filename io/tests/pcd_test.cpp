@@ -48,6 +48,7 @@ const char* name(mio::PcdEncoding e) {
 
 // ---- round trips ----
 
+// REQ: IO-001
 TEST(PcdRoundTrip, OrganizedFrameIsReadBackBitForBit) {
   const ms::Frame frame = lidar_frame(512);
   ASSERT_EQ(frame.rows, 64);
@@ -454,6 +455,7 @@ TEST(PcdMalformed, BinaryCompressedData) {
                mio::Status::too_large, "cannot expand");
 }
 
+// REQ: IO-002
 TEST(PcdMalformed, EveryTruncationOfAValidFileIsAnError) {
   ms::Frame f;
   f.rows = 2;
@@ -474,6 +476,7 @@ TEST(PcdMalformed, EveryTruncationOfAValidFileIsAnError) {
   }
 }
 
+// REQ: IO-002
 TEST(PcdMalformed, EveryByteFlipIsHandled) {
   // Not every flip is detectable (a changed coordinate is still a coordinate), but none may crash.
   ms::Frame f = lidar_frame(512);

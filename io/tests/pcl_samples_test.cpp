@@ -24,6 +24,7 @@ std::size_t finite_points(const sensor::Frame& f) {
   return n;
 }
 
+// REQ: IO-001
 TEST(PclSamples, VersionPoint5Ascii) {
   auto c = load_pcd(sample("bunny-v0.5.pcd"));
   ASSERT_TRUE(c) << c.message;
@@ -40,6 +41,7 @@ TEST(PclSamples, BinaryWithZeroPadding) {
   EXPECT_EQ(finite_points(c.value.frame), 110u);
 }
 
+// REQ: IO-001
 TEST(PclSamples, BinaryCompressedWithZeroPadding) {
   auto c = load_pcd(sample("milk-binary-compressed.pcd"));
   ASSERT_TRUE(c) << c.message;
@@ -47,6 +49,7 @@ TEST(PclSamples, BinaryCompressedWithZeroPadding) {
   EXPECT_EQ(finite_points(c.value.frame), 13704u);
 }
 
+// REQ: IO-001
 TEST(PclSamples, OrganizedDepthFrame) {
   auto c = load_pcd(sample("table-scene-mug-640x480.pcd"));
   ASSERT_TRUE(c) << c.message;

@@ -193,6 +193,7 @@ TEST(PlyMalformed, Data) {
                mio::Status::truncated, "element \"face\" 1");
 }
 
+// REQ: IO-002
 TEST(PlyMalformed, EveryTruncationOfAValidFileIsAnError) {
   ms::Frame f = lidar_frame(512);
   f.rows = 1;

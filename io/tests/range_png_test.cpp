@@ -158,6 +158,7 @@ TEST(RangePngMalformed, NotARangePng) {
   expect_error(png_of(cv::Mat(3, 4, CV_16UC4, cv::Scalar(1, 2, 3, 4))), mio::Status::unsupported, "16-bit RGBA");
 }
 
+// REQ: IO-002
 TEST(RangePngMalformed, HeaderLiesAndCorruption) {
   const std::string good = png_of(cv::Mat(3, 4, CV_16UC1, cv::Scalar(1000)));
   const auto with_size = [&](std::uint32_t w, std::uint32_t h) {

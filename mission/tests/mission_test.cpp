@@ -124,6 +124,7 @@ struct Script {
 
 }  // namespace
 
+// REQ: MIS-001
 TEST(Mission, ConfirmedManholeIsAlignedVerifiedTraversedThenLands) {
   Script s;
   const Vector3d c(3.0, 1.8, 1.0);
@@ -149,6 +150,7 @@ TEST(Mission, ConfirmedManholeIsAlignedVerifiedTraversedThenLands) {
   EXPECT_GT(s.position.x(), 3.5);  // on the far side
 }
 
+// REQ: MIS-002
 TEST(Mission, FailedRedetectionIsAFalseManholeAndTheNextIsTried) {
   Script s;
   // Two openings in the x = 3 wall; whichever is tried first is not seen again (a false detection).
@@ -230,6 +232,7 @@ TEST(Mission, BadInputIsAStatusAndTheStateIsKept) {
 // Manholes on both sides of the middle room: after the first is traversed, the other lies behind it.
 // The robot aligns in front of the traversed one, re-detects it, checks the corridor against the raw
 // returns, passes it and goes on.
+// REQ: MIS-003
 TEST(Mission, ACandidateBehindATraversedManholeIsReachedThroughItAfterItIsCheckedAgain) {
   Script s;
   const Vector3d right(3.0, 1.8, 1.0), left(0.0, 2.4, 1.0);
@@ -249,6 +252,7 @@ TEST(Mission, ACandidateBehindATraversedManholeIsReachedThroughItAfterItIsChecke
   EXPECT_GT((s.position.x() - 1.5) * (second - 1.5), 0.0) << s.log();
 }
 
+// REQ: MIS-003
 TEST(Mission, ATraversedManholeNotSeenAgainIsNotPassedBlind) {
   Script s;
   const Vector3d right(3.0, 1.8, 1.0), left(0.0, 2.4, 1.0);

@@ -74,6 +74,7 @@ TEST(ExplorationPlanner, StartInUnknownSpaceIsAStatus) {
   EXPECT_EQ(p.plan(map, {Vector3d(std::nan(""), 1, 1), 0.0}).status, mp::Status::invalid_argument);
 }
 
+// REQ: PLN-001
 TEST(ExplorationPlanner, PlansIntoTheUnknownAndNeverThroughOccupiedVoxels) {
   // Seen from one corner only: the rest of the room is partly unknown.
   auto map = room_map({Vector3d(0.8, 0.8, 1.2)}, 90, 24, 40.0);
@@ -120,6 +121,7 @@ TEST(ExplorationPlanner, ARobotPushedNearAWallBacksAway) {
   EXPECT_EQ(p.plan(map, {Vector3d(0.1, 1.8, 1.2), 0.0}).status, mp::Status::start_not_free);
 }
 
+// REQ: PLN-001
 TEST(ExplorationPlanner, SameSeedSamePath) {
   auto map = room_map({Vector3d(0.8, 0.8, 1.2)}, 90, 24, 40.0);
   mp::PlannerConfig c;
@@ -143,6 +145,7 @@ TEST(ExplorationPlanner, SameSeedSamePath) {
   }
 }
 
+// REQ: PLN-001
 TEST(ExplorationPlanner, AClosedEmptyRoomReachesCompletion) {
   // Seen from a grid of positions with the gain's own field of view: nothing left to see.
   std::vector<Vector3d> views;

@@ -33,6 +33,7 @@ struct TwoRooms {
 
 }  // namespace
 
+// REQ: PLN-004
 TEST(Route, ComponentsSeparateRoomsAPlateDivides) {
   TwoRooms t;
   auto comps = mp::FreeSpaceComponents::build(t.map, 0.24);
@@ -47,6 +48,7 @@ TEST(Route, ComponentsSeparateRoomsAPlateDivides) {
   EXPECT_EQ(mp::FreeSpaceComponents::build(t.map, -1.0).status, mp::Status::invalid_argument);
 }
 
+// REQ: PLN-004
 TEST(Route, PassesATraversedManholeAndOnlyThen) {
   TwoRooms t;
   auto comps = mp::FreeSpaceComponents::build(t.map, 0.24);

@@ -38,6 +38,7 @@ std::vector<Vector3d> rim(double x0, const Vector3d& c, double w, double h) {
 
 }  // namespace
 
+// REQ: PLN-002
 TEST(Alignment, PointsOnTheNormalLine) {
   mp::Opening o;
   o.center_m = {3.0, 1.8, 1.0};
@@ -88,6 +89,7 @@ TEST(Alignment, PlansToTheNearerReachablePointAroundAnObstacle) {
   for (std::size_t i = 0; i < c.value.path.waypoints.size(); ++i) EXPECT_EQ(c.value.path.waypoints[i], b.value.path.waypoints[i]);
 }
 
+// REQ: PLN-002
 TEST(Alignment, NeitherPointReachableIsUnreachable) {
   const Eigen::AlignedBox3d box(Vector3d(0, 0, 0), Vector3d(3.0, 3.6, 2.5));
   auto map = room(box, {Vector3d(1.0, 1.8, 1.2)});
@@ -102,6 +104,7 @@ TEST(Alignment, NeitherPointReachableIsUnreachable) {
   EXPECT_NE(a.value.reason.find("not free"), std::string::npos);
 }
 
+// REQ: PLN-003
 TEST(Traversal, AManholeWideEnoughIsClearANarrowOneIsBlocked) {
   mp::Opening o;
   o.center_m = {3.0, 1.8, 1.0};

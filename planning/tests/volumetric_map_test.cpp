@@ -61,6 +61,7 @@ TEST(MapConfig, ValidateNamesTheMember) {
   EXPECT_EQ(c.validate(), "");  // the finest resolution
 }
 
+// REQ: MAP-001
 TEST(VolumetricMap, StatesAfterOneWall) {
   for (auto mode : {mp::Insertion::batched, mp::Insertion::point_cloud, mp::Insertion::point_cloud_discrete}) {
     SCOPED_TRACE(std::string(mp::to_string(mode)));
@@ -116,6 +117,7 @@ TEST(VolumetricMap, BoundsClipRays) {
   EXPECT_EQ(map.statistics().occupied_voxels, 0u);
 }
 
+// REQ: MAP-001
 TEST(VolumetricMap, UnknownIsNotFree) {
   auto map = make_map();
   const Vector3d p(1.0, 1.0, 1.0);
@@ -133,6 +135,7 @@ TEST(VolumetricMap, UnknownIsNotFree) {
   EXPECT_EQ(map.set_free_sphere({std::nan(""), 0, 0}, 0.1).status, mp::Status::invalid_argument);
 }
 
+// REQ: MAP-002
 TEST(VolumetricMap, SegmentThroughAnOccupiedVoxelIsRefused) {
   auto map = make_map();
   const Eigen::AlignedBox3d room(Vector3d(0, 0, 0), Vector3d(3, 3, 2.5));
@@ -192,6 +195,7 @@ TEST(VolumetricMap, SnapshotAgreesWithTheOctree) {
   EXPECT_EQ(a.hit, b.hit);
 }
 
+// REQ: MAP-001 PERF-002
 TEST(VolumetricMap, IntegratesARealCalibrationFrame) {
   auto scenario = manhole::sim::load_scenario("builtin:single-manhole");
   ASSERT_TRUE(scenario.ok()) << scenario.message;

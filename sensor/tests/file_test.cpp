@@ -50,6 +50,7 @@ TEST(ReadFile, ReadsEveryByteOfAFile) {
   EXPECT_TRUE(empty.value.empty());
 }
 
+// REQ: SEN-004
 TEST(ReadFile, MissingFileIsNotFound) {
   const auto r = ms::read_file("/nonexistent/dir/file.yaml");
   EXPECT_EQ(r.status, ms::FileStatus::not_found);
@@ -57,6 +58,7 @@ TEST(ReadFile, MissingFileIsNotFound) {
   EXPECT_EQ(ms::read_file("").status, ms::FileStatus::not_found);
 }
 
+// REQ: SEN-004
 TEST(ReadFile, DirectoryIsNamedAsSuch) {
   const auto dir = scratch_dir();
   const auto r = ms::read_file(dir.string());
@@ -64,6 +66,7 @@ TEST(ReadFile, DirectoryIsNamedAsSuch) {
   EXPECT_EQ(r.message, dir.string() + ": is a directory");
 }
 
+// REQ: SEN-004
 TEST(ReadFile, LimitIsInclusiveAndClamped) {
   const auto path = write(scratch_dir() / "ten.txt", "0123456789").string();
   EXPECT_TRUE(ms::read_file(path, 10).ok());

@@ -173,6 +173,7 @@ TEST(CheckFrame, EmptyAndMissizedFramesAreRefused) {
   expect_bad(f, ms::Status::size_mismatch, "is 64 x 512 but the frame is 32 x 1024");
 }
 
+// REQ: SEN-003
 TEST(CheckFrame, ValidPixelsMustHaveFinitePositiveRangesAndPoints) {
   ms::Frame f = good_frame();
   ASSERT_TRUE(ms::check_frame(f).ok()) << ms::check_frame(f).message;
@@ -199,6 +200,7 @@ TEST(CheckFrame, ValidPixelsMustHaveFinitePositiveRangesAndPoints) {
   EXPECT_TRUE(ms::check_frame(f).ok()) << ms::check_frame(f).message;
 }
 
+// REQ: SEN-003
 TEST(CheckFrame, PointsMustLieOnTheGeometrysRays) {
   ms::Frame f = good_frame();
   const std::size_t i = f.index(30, 300);
@@ -214,6 +216,7 @@ TEST(CheckFrame, PointsMustLieOnTheGeometrysRays) {
   EXPECT_TRUE(ms::check_frame(f).ok());
 }
 
+// REQ: SEN-003
 TEST(CheckFrame, PoseMustBeFiniteAndRigid) {
   ms::Frame f = good_frame();
   f.pose.translation().x() = std::numeric_limits<double>::quiet_NaN();

@@ -154,6 +154,7 @@ TEST(OusterRealFile, DestaggeredColumnHasOneAzimuthOnEveryRow) {
   }
 }
 
+// REQ: SEN-001
 TEST(OusterRealFile, RaysAreOustersLookupTableAtTheStaggeredColumn) {
   // The SDK formula evaluated here on the STAGGERED image (column = measurement), then moved with the
   // public destagger(): it must give make_geometry's rays. This ties the ray table and destagger().
@@ -224,6 +225,7 @@ TEST(OusterSamples, LegacyFirmware112GetsTheSdkDefaults) {
   EXPECT_LT(worst_column_spread(*g), 1.5);
 }
 
+// REQ: SEN-001
 TEST(OusterSamples, NestedLayoutLoads) {
   const auto m = load(mt::sample_path("os1-128-nested-2.5.0.json"));
   EXPECT_EQ(m.prod_line, "OS-1-128");
@@ -696,6 +698,7 @@ TEST(OusterColumns, BadRequestsAreErrors) {
 
 // ---- staggering ----
 
+// REQ: SEN-001
 TEST(OusterStagger, DestaggerMovesColumnsRightByTheShift) {
   // ouster-sdk destagger: out(r, (c + shift[r]) mod W) = in(r, c).
   const int h = 3;
@@ -796,6 +799,7 @@ json with_unused_channels(json j, int step) {
 
 }  // namespace
 
+// REQ: SEN-002
 TEST(OusterFirmware1, NestedErrorReplyAsDataFormatGetsTheDefaultsOfLidarMode) {
   const auto r = parse(nested_fw112());
   ASSERT_TRUE(r.ok()) << r.message;
@@ -824,6 +828,7 @@ TEST(OusterFirmware1, FlatErrorReplyAsDataFormatGetsTheDefaultsOfLidarMode) {
   expect_failure(parse(j), ms::Status::invalid_field, "lidar_mode");
 }
 
+// REQ: SEN-002
 TEST(OusterFirmware1, SixteenAndThirtyTwoBeamSensorsListingZeroForUnusedChannelsLoad) {
   for (const auto& [prod_line, step] : {std::pair{"OS-1-16-A0", 4}, std::pair{"OS-1-32-A02", 2}}) {
     const json j = with_unused_channels(flat_fw113(prod_line), step);
@@ -895,6 +900,7 @@ TEST(OusterReducedConfig, MissingLidarToSensorTransformIsTheSdkDefault) {
   EXPECT_EQ(q->lidar_to_sensor_transform, expected);
 }
 
+// REQ: SEN-002
 TEST(OusterReducedConfig, SharedFirmware20SampleLoads) {
   // os1-64-fw20-1024x10.json: the metadata of os1-64-fw20-1024x10.pcap (LEGACY packets on port 7502).
   const auto m = load(mt::sample_path("os1-64-fw20-1024x10.json"));
@@ -914,6 +920,7 @@ TEST(OusterReducedConfig, SharedFirmware20SampleLoads) {
 
 // ---- every metadata file the Ouster SDK's own tests load (firmware 1.12 to 3.0) ----
 
+// REQ: SEN-002
 TEST(OusterSdkFiles, EveryFileInTheDirectoryLoads) {
   // The SDK's test files are not in this repository: point MANHOLE_OUSTER_SDK_METADATA_DIR at a
   // directory of them (ouster-sdk tests/metadata/*.json and tests/pcaps/*.json, without the digests).

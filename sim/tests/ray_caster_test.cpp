@@ -45,6 +45,7 @@ TEST(RayCaster, BoxHitsLieOnThePlanes) {
   }
 }
 
+// REQ: SIM-002
 TEST(RayCaster, BackendsGiveTheSameHits) {
   if (!backend_available(Backend::embree)) GTEST_SKIP() << "this build has no Embree";
   for (const auto& name : builtin_scenario_names()) {

@@ -19,6 +19,7 @@
 namespace manhole::sim {
 namespace {
 
+// REQ: SIM-001
 TEST(Scenario, EveryBuiltinLoadsAndValidates) {
   const auto names = builtin_scenario_names();
   ASSERT_EQ(names.size(), 6u);
@@ -178,6 +179,7 @@ TEST(Scenario, LoadErrors) {
   EXPECT_NE(missing.message.find("/nonexistent/tank.yaml"), std::string::npos);
 }
 
+// REQ: SIM-001
 TEST(Scenario, LineNumbersInMessages) {
   auto r = parse_scenario(base("", "  - {id: m1, between: [c1, c2], center: [3, 1.8, 1.0], width_m: 0.6, height_m: 0.8, colour: red}\n"),
                           "tank.yaml");

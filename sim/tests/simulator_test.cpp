@@ -204,6 +204,7 @@ TEST(Simulator, RealCalibrationHitsAreConsistent) {
   }
 }
 
+// REQ: SIM-002
 TEST(Simulator, BackendsGiveTheSameFrame) {
   if (!backend_available(Backend::embree)) GTEST_SKIP() << "this build has no Embree";
   auto world = test::builtin_world("realistic");
@@ -222,6 +223,7 @@ TEST(Simulator, BackendsGiveTheSameFrame) {
   EXPECT_LE(differ, a->size() / 1000);
 }
 
+// REQ: SIM-003
 TEST(Simulator, ThreadCountDoesNotChangeTheFrame) {
   auto world = test::builtin_world("realistic");
   const auto geometry = test::real_geometry(512);
@@ -239,6 +241,7 @@ TEST(Simulator, ThreadCountDoesNotChangeTheFrame) {
   }
 }
 
+// REQ: SIM-003
 TEST(Simulator, SeedAndFrameIndexDriveTheNoise) {
   auto world = test::builtin_world("straight");
   auto sim = make_sim(world);
@@ -376,6 +379,7 @@ namespace {
   std::_Exit(same ? 0 : 15);
 }
 
+// REQ: SIM-004
 TEST(SimulatorDeathTest, FailedThreadStartFallsBackToTheCallingThread) {
   GTEST_FLAG_SET(death_test_style, "threadsafe");
   EXPECT_EXIT(simulate_without_thread_starts(), ::testing::ExitedWithCode(0), "");

@@ -113,6 +113,7 @@ namespace manhole::sim {
 namespace {
 
 // free_box of a compartment index the world does not have is a value (the empty box), not std::out_of_range.
+// REQ: SIM-004
 TEST(World, FreeBoxOfAnUnknownCompartmentIsEmptyNotAThrow) {
   auto w = test::builtin_world("straight");
   const std::size_t n = w->scenario().compartments.size();

@@ -11,6 +11,14 @@
 // 4. objects behind the opening: an 8 cm pipe (vertical or horizontal) or a 0.15 x 0.2 m girder
 //    0.2-0.5 m behind a 0.6 x 0.8 m manhole, K frames at 1-3 m within ±30°: the manhole found, and
 //    phantoms (a detection > 0.2 m from it or tilted > 10°).
+// 5. accuracy (issue 11 §2): five cases over viewing-angle cells at 1-3 m, F seeded frames per cell
+//    (--frames-accuracy, default 3): frontal, oblique (azimuth ±15/30°, elevation ±20°), across the 360°
+//    seam, the realistic tank's deck manhole m3 (0.6 x 0.8, corner radius 0.1, plate 12 mm) seen from below at
+//    25-35° elevation from five horizontal directions (the sensor level, as the mission sees it at 30°;
+//    20° as a sixth case), and a 0.6 x 1.2 m manhole (corner radius
+//    0.1). Per case: mean / p95 / max of the position error and of the short (width) and long (height)
+//    side's error; accuracy.json and accuracy.csv (one row per frame) in --out. `--parts accuracy` runs
+//    this part alone.
 // Progress on stderr.
 
 #include <manhole/detection/detector.hpp>
@@ -18,6 +26,7 @@
 #include <manhole/geometry/pose.hpp>
 #include <manhole/geometry/rigid_pose.hpp>
 #include <manhole/sensor/ouster.hpp>
+#include <manhole/sensor/frame.hpp>
 #include <manhole/sim/scenario.hpp>
 #include <manhole/sim/simulator.hpp>
 #include <manhole/sim/world.hpp>
@@ -80,13 +89,187 @@ double mean(const std::vector<double>& v) {
   return v.empty() ? std::nan("") : s / static_cast<double>(v.size());
 }
 
+// ---- 5: accuracy (issue 11 §2) ----
+struct AccuracyCell {
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  double distance_m = 0, azimuth_deg = 0, elevation_deg = 0;
+};
+struct AccuracyCase {
+  std::string name;
+  Sim* sim = nullptr;
+  const sim::OpeningTruth* opening = nullptr;
+  std::string compartment;
+  std::vector<AccuracyCell> cells;
+};
 
+nlohmann::json stats_json(const std::vector<double>& v) {
+  auto num = [](double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); };
+  return {{"mean", num(mean(v))}, {"p95", num(percentile(v, 0.95))}, {"max", num(percentile(v, 1.0))}};
+}
+
+void accuracy_study(const std::shared_ptr<const sensor::SensorGeometry>& g, detection::Detector& detector, std::uint64_t seed,
+                    int frames_per_cell, const std::string& out_dir) {
+  Sim single = make_sim("builtin:single-manhole");
+  Sim realistic = make_sim("builtin:realistic");
+  Sim tall = make_sim(R"(version: 1
+name: tall
+plate_thickness_m: 0.01
+compartments:
+  - {id: c1, min: [0.0, 0.0, 0.0], max: [4.0, 4.0, 3.0]}
+  - {id: c2, min: [4.0, 0.0, 0.0], max: [8.0, 4.0, 3.0]}
+manholes:
+  - {id: m1, between: [c1, c2], center: [4.0, 2.0, 1.3], width_m: 0.6, height_m: 1.2, corner_radius_m: 0.1}
+start: [2.0, 2.0, 1.2]
+)");
+  auto find = [](const Sim& s, const std::string& id) -> const sim::OpeningTruth* {
+    for (const auto& o : s.world->openings())
+      if (o.id == id) return &o;
+    die("accuracy: no opening " + id);
+  };
+  const std::vector<double> distances{1.0, 1.5, 2.0, 2.5, 3.0};
+  const std::vector<double> fine{1.0, 1.25, 1.5, 1.75, 2.0, 2.25, 2.5, 2.75, 3.0};  // frontal: the beams' phase at each edge
+  // A level sensor at `p` yawed towards `target`, `extra_yaw` more (the seam).
+  auto level_at = [](const Eigen::Vector3d& p, const Eigen::Vector3d& target, double extra_yaw) {
+    Eigen::Isometry3d pose = looking_at(p, target);
+    pose.linear() = Eigen::AngleAxisd(extra_yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix() * pose.linear();
+    return pose;
+  };
+  auto wall_cells = [&](const Sim& s, const sim::OpeningTruth& o, const std::vector<double>& az, const std::vector<double>& el,
+                        bool skip_frontal, double extra_yaw, const std::vector<double>& dist) {
+    std::vector<AccuracyCell> cells;
+    const Eigen::Vector3d c = o.rim_center_seen_from(o.from_compartment);
+    for (double d : dist)
+      for (double e : el)
+        for (double a : az) {
+          if (skip_frontal && a == 0.0 && e == 0.0) continue;
+          const Eigen::Vector3d dir = std::cos(e / kDeg) * (std::cos(a / kDeg) * -o.normal + std::sin(a / kDeg) * o.width_axis) +
+                                      std::sin(e / kDeg) * o.height_axis;
+          const Eigen::Vector3d p = c + d * dir;
+          if (s.world->compartment_id_at(p) != o.from_compartment || p.z() < 0.2) continue;
+          cells.push_back({level_at(p, c, extra_yaw), d, a, e});
+        }
+    return cells;
+  };
+  // The seam's azimuth in the sensor frame: between column W-1 and column 0 of the middle row.
+  const int mid = g->rows / 2;
+  const Eigen::Vector3d seam_dir = g->ray(mid, 0).direction + g->ray(mid, g->cols - 1).direction;
+  const double seam_az = std::atan2(seam_dir.y(), seam_dir.x());
+
+  std::vector<AccuracyCase> cases(6);
+  const sim::OpeningTruth* m1 = find(single, "m1");
+  cases[0] = {"frontal", &single, m1, "c1", wall_cells(single, *m1, {0.0}, {0.0}, false, 0.0, fine)};
+  cases[1] = {"oblique", &single, m1, "c1", wall_cells(single, *m1, {-30.0, -15.0, 0.0, 15.0, 30.0}, {-20.0, 0.0, 20.0}, true, 0.0, distances)};
+  cases[2] = {"seam", &single, m1, "c1", wall_cells(single, *m1, {-15.0, 0.0, 15.0}, {0.0}, false, -seam_az, fine)};
+  // Deck: m3 in the deck of c2, seen from below: the line of sight `e` above the horizontal (25-35°, the
+  // mission's 30° ± 5°; 20° = 70° incidence as a case of its own) from five horizontal directions; only
+  // viewpoints inside c2, 0.2 m off its walls and floor.
+  auto deck_cells = [&](std::initializer_list<double> elevations) {
+    const sim::OpeningTruth* m3 = find(realistic, "m3");
+    const Eigen::Vector3d c = m3->rim_center_seen_from("c2");
+    std::vector<AccuracyCell> cells;
+    const auto box = realistic.world->free_box(1);
+    for (double d : distances)
+      for (double e : elevations)
+        for (double a : {-135.0, -90.0, -45.0, 0.0, 180.0}) {  // azimuth of the viewpoint about the vertical (0 = +x)
+          const Eigen::Vector3d h(std::cos(a / kDeg), std::sin(a / kDeg), 0.0);
+          const Eigen::Vector3d p = c + d * (std::cos(e / kDeg) * h - std::sin(e / kDeg) * Eigen::Vector3d::UnitZ());
+          if (realistic.world->compartment_id_at(p) != "c2") continue;
+          if ((p.array() < box.min().array() + 0.2).any() || (p.array() > box.max().array() - 0.2).any()) continue;
+          cells.push_back({level_at(p, c, 0.0), d, a, e});
+        }
+    return cells;
+  };
+  const sim::OpeningTruth* m3 = find(realistic, "m3");
+  cases[3] = {"deck", &realistic, m3, "c2", deck_cells({25.0, 30.0, 35.0})};
+  const sim::OpeningTruth* mt = find(tall, "m1");
+  cases[4] = {"0.6x1.2", &tall, mt, "c1", wall_cells(tall, *mt, {-30.0, -15.0, 0.0, 15.0, 30.0}, {-20.0, 0.0, 20.0}, false, 0.0, distances)};
+  cases[5] = {"deck_20deg", &realistic, m3, "c2", deck_cells({20.0})};
+
+  std::ofstream csv(out_dir + "/accuracy.csv");
+  csv << "case,cell,frame,distance_m,azimuth_deg,elevation_deg,detected,position_error_m,error_along_width_m,error_along_height_m,"
+         "error_along_normal_m,width_error_m,height_error_m,width_m,height_m,matched_long_m,matched_short_m\n";
+  nlohmann::json jcases = nlohmann::json::array();
+  std::printf("\n| case | cells | frames | detected | position error mean / p95 / max | width error | height error | width, height signed mean |\n"
+              "|---|---|---|---|---|---|---|---|\n");
+  sim::SensorConfig sc;
+  for (std::size_t ci = 0; ci < cases.size(); ++ci) {
+    const auto& cs = cases[ci];
+    const auto& o = *cs.opening;
+    const Eigen::Vector3d truth = o.rim_center_seen_from(cs.compartment);
+    const double t_short = std::min(o.width_m, o.height_m), t_long = std::max(o.width_m, o.height_m);
+    const Eigen::Vector3d short_axis = o.width_m <= o.height_m ? o.width_axis : o.height_axis;
+    const Eigen::Vector3d long_axis = o.width_m <= o.height_m ? o.height_axis : o.width_axis;
+    std::vector<double> pos, wabs, habs, wsig, hsig;
+    int frames = 0, detected = 0;
+    for (std::size_t k = 0; k < cs.cells.size(); ++k) {
+      const auto& cell = cs.cells[k];
+      for (int fi = 0; fi < frames_per_cell; ++fi) {
+        sc.seed = seed * 1000003 + ci * 100000 + k * 100 + static_cast<std::uint64_t>(fi);
+        auto f = cs.sim->simulator.simulate(g, cell.pose, sc, 0);
+        if (!f) die(f.message);
+        auto r = detector.detect(f.value);
+        if (!r) die(r.message);
+        ++frames;
+        const detection::Detection* best = nullptr;
+        for (const auto& d : r.value.detections) {
+          if (std::abs(d.normal.dot(o.normal)) < 0.9) continue;
+          if (!best || (d.position_m - truth).norm() < (best->position_m - truth).norm()) best = &d;
+        }
+        const bool ok = best && (best->position_m - truth).norm() < 0.3;
+        csv << cs.name << "," << k << "," << fi << "," << cell.distance_m << "," << cell.azimuth_deg << "," << cell.elevation_deg << ","
+            << ok;
+        if (!ok) {
+          csv << ",,,,,,,,,,\n";
+          continue;
+        }
+        ++detected;
+        const Eigen::Vector3d e = best->position_m - truth;
+        const double w = std::min(best->width_m, best->height_m), h = std::max(best->width_m, best->height_m);
+        pos.push_back(e.norm());
+        wsig.push_back(w - t_short);
+        hsig.push_back(h - t_long);
+        wabs.push_back(std::abs(w - t_short));
+        habs.push_back(std::abs(h - t_long));
+        csv << "," << e.norm() << "," << e.dot(short_axis) << "," << e.dot(long_axis) << "," << e.dot(o.normal) << "," << w - t_short << ","
+            << h - t_long << "," << w << "," << h << "," << std::max(best->matched_width_m, best->matched_height_m) << ","
+            << std::min(best->matched_width_m, best->matched_height_m) << "\n";
+      }
+    }
+    jcases.push_back({{"case", cs.name},
+                      {"opening_m", {t_short, t_long}},
+                      {"corner_radius_m", o.corner_radius_m},
+                      {"cells", cs.cells.size()},
+                      {"frames", frames},
+                      {"detected", detected},
+                      {"position_error_m", stats_json(pos)},
+                      {"width_error_m", stats_json(wabs)},
+                      {"height_error_m", stats_json(habs)},
+                      {"width_error_signed_m_mean", mean(wsig)},
+                      {"height_error_signed_m_mean", mean(hsig)}});
+    std::printf("| %s | %zu | %d | %d | %.2f / %.2f / %.2f cm | %.2f / %.2f / %.2f cm | %.2f / %.2f / %.2f cm | %+.2f, %+.2f cm |\n",
+                cs.name.c_str(), cs.cells.size(), frames, detected, 100 * mean(pos), 100 * percentile(pos, 0.95),
+                100 * percentile(pos, 1.0), 100 * mean(wabs), 100 * percentile(wabs, 0.95), 100 * percentile(wabs, 1.0),
+                100 * mean(habs), 100 * percentile(habs, 0.95), 100 * percentile(habs, 1.0), 100 * mean(wsig), 100 * mean(hsig));
+    std::fflush(stdout);
+    std::cerr << "accuracy: " << cs.name << " " << detected << "/" << frames << " detected, position error mean " << 100 * mean(pos)
+              << " cm\n";
+  }
+  nlohmann::json j;
+  j["sensor"] = "os0-64-rmf-owl.json at 1024 columns, range noise sigma 0.015 m";
+  j["frames_per_cell"] = frames_per_cell;
+  j["seed"] = seed;
+  j["width_is"] = "the short side, height the long side (detection's min / max of width_m, height_m)";
+  j["cases"] = jcases;
+  std::ofstream(out_dir + "/accuracy.json") << j.dump(2) << "\n";
+  std::cerr << "written: " << out_dir << "/accuracy.json, " << out_dir << "/accuracy.csv\n";
+}
 
 }  // namespace
 
 int main(int argc, char** argv) {
   std::string out_dir = "build/quality";
-  int frames_rate = 100, frames_fp = 500, frames_behind = 120;
+  int frames_rate = 100, frames_fp = 500, frames_behind = 120, frames_accuracy = 3;
+  std::string parts = "all";
   std::uint64_t seed = 1;
   std::string shared = std::getenv("MANHOLE_SHARED_DIR") ? std::getenv("MANHOLE_SHARED_DIR") : MANHOLE_BENCH_SHARED_DIR;
   for (int i = 1; i + 1 < argc; i += 2) {
@@ -95,6 +278,8 @@ int main(int argc, char** argv) {
     else if (k == "--frames-rate") frames_rate = std::atoi(argv[i + 1]);
     else if (k == "--frames-fp") frames_fp = std::atoi(argv[i + 1]);
     else if (k == "--frames-behind") frames_behind = std::atoi(argv[i + 1]);
+    else if (k == "--frames-accuracy") frames_accuracy = std::atoi(argv[i + 1]);
+    else if (k == "--parts") parts = argv[i + 1];
     else if (k == "--seed") seed = std::strtoull(argv[i + 1], nullptr, 10);
     else die("unknown option " + k);
   }
@@ -109,6 +294,11 @@ int main(int argc, char** argv) {
   auto det = detection::Detector::create();
   if (!det) die(det.message);
   auto& detector = det.value;
+  if (parts == "accuracy") {
+    accuracy_study(g, detector, seed, frames_accuracy, out_dir);
+    return 0;
+  }
+  if (parts != "all") die("--parts: all or accuracy, not " + parts);
   sim::SensorConfig sc;  // sigma 1.5 cm, the defaults
   std::ofstream csv(out_dir + "/detection_quality.csv");
   csv << "experiment,frame,distance_m,azimuth_deg,elevation_deg,detected,position_error_m,normal_error_deg,width_error_m,height_error_m,false_positives\n";
@@ -327,5 +517,6 @@ int main(int argc, char** argv) {
   std::printf("| object behind the opening (pipe / girder 0.2-0.5 m behind), 1-3 m, within 30 deg: found / phantoms | - / 0 | %d / %d in %d frames |\n",
               behind_found, behind_phantoms, frames_behind);
   std::cerr << "written: " << out_dir << "/detection_quality.json, " << out_dir << "/detection_quality.csv\n";
+  accuracy_study(g, detector, seed, frames_accuracy, out_dir);
   return 0;
 }

@@ -6,8 +6,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <cstdio>
-#include <cstdlib>
 
 namespace manhole::detection::detail {
 
@@ -15,7 +13,17 @@ namespace {
 
 /// Brackets this far from a side's middle, as a share of its half length, are in its central part.
 constexpr double kCentralShare = 0.5;
-const bool kLegacy = std::getenv("MANHOLE_EDGES_LEGACY") != nullptr;
+/// A plate pixel whose ray travels outward past its side by more than this per unit depth may have hit the
+/// edge's inner face (the plate's thickness) instead of the plate: seen from there the opening looks
+/// smaller. Such a bracket bounds the centre fit from inside only. Measured: 0.35-1.2 alike on the deck,
+/// 0.7 best on the tall wall manhole.
+constexpr double kFarSlant = 0.7;
+/// The catalogue length must be within this many typical bracket lengths of the measured one. Measured:
+/// 1.5 and 2 alike (no phantom of the objects-behind study, the deck's centre unchanged); without the
+/// check, two phantoms of a rim through the plate and a pipe or girder behind, matched as 0.5 x 0.7.
+constexpr double kLengthSlack = 1.5;
+/// An interval end far outside any opening, for a bound that is not there [m].
+constexpr double kNoBound_m = 1e9;
 
 }  // namespace
 
@@ -44,7 +52,7 @@ Edges refine_edges(const FrameView& view, std::span<const Eigen::Vector3d> plate
     const int py = static_cast<int>(pi / W);
     const int px = static_cast<int>(pi % W);
     Eigen::Vector3d pp;
-    if (kLegacy || !view.plane_hit(pi, plane, pp)) pp = plate_points[k] - plane.signed_distance(plate_points[k]) * nrm;
+    if (!view.plane_hit(pi, plane, pp)) pp = plate_points[k] - plane.signed_distance(plate_points[k]) * nrm;
     for (const auto& o : nb) {
       const int qy = py + o[0];
       if (qy < 0 || qy >= view.rows) continue;
@@ -66,22 +74,15 @@ Edges refine_edges(const FrameView& view, std::span<const Eigen::Vector3d> plate
       br.inner = along_a ? qu : qv;
       br.outer = along_a ? pu : pv;
       br.along = along_a ? mv : mu;
+      {  // how far the plate pixel's ray travels outward past this side per unit depth into the plate
+        const Eigen::Vector3d d = pp.normalized();  // from the sensor origin (the beam origins are cm off it)
+        const double out_dir = (br.side % 2 == 1 ? 1.0 : -1.0) * d.dot(along_a ? u : v);
+        br.slant = out_dir / std::max(1e-6, std::abs(d.dot(nrm)));
+      }
       s.brackets.push_back(br);
     }
   }
   out.pairs = static_cast<int>(s.brackets.size());
-  if (kLegacy) {  // TEMP A/B: the median of the midpoints
-    double* const e2[4] = {&out.a_lo, &out.a_hi, &out.b_lo, &out.b_hi};
-    for (int k = 0; k < 4; ++k) {
-      s.values.clear();
-      for (const auto& br : s.brackets)
-        if (br.side == k) s.values.push_back(0.5 * (br.inner + br.outer));
-      if (s.values.size() >= 2) *e2[k] = geometry::median(s.values);
-    }
-    out.center_a = 0.5 * (out.a_lo + out.a_hi);
-    out.center_b = 0.5 * (out.b_lo + out.b_hi);
-    return out;
-  }
 
   // Each side: the median of its brackets' ends. Where the brackets agree (every inner end inside every
   // outer end) that is the middle of their common interval; a bracket that disagrees moves it by one
@@ -98,15 +99,33 @@ Edges refine_edges(const FrameView& view, std::span<const Eigen::Vector3d> plate
   for (auto& br : s.brackets)
     if (central[static_cast<std::size_t>(br.side)] < 2) br.used = true;
   double* const edge[4] = {&out.a_lo, &out.a_hi, &out.b_lo, &out.b_hi};
-  for (int k = 0; k < 4; ++k) {
-    if (count[static_cast<std::size_t>(k)] < 2) continue;
+  auto side_median = [&](int k) {
     s.values.clear();
     for (const auto& br : s.brackets) {
       if (br.side != k || !br.used) continue;
       s.values.push_back(br.inner);
       s.values.push_back(br.outer);
     }
-    *edge[k] = geometry::median(s.values);
+    return geometry::median(s.values);
+  };
+  for (int k = 0; k < 4; ++k) {
+    if (count[static_cast<std::size_t>(k)] < 2) continue;
+    *edge[k] = side_median(k);
+    if (central[static_cast<std::size_t>(k)] < 2) continue;
+    // Second pass: the brackets beyond the central part whose interval holds that estimate: near a
+    // square corner they narrow the common interval (a beam row crossing the edge at an angle gives
+    // brackets one column wide); a rounded corner's lie inside the straight edge and stay out.
+    const double sgn = (k % 2 == 1) ? 1.0 : -1.0;  // outward along the side's axis
+    const double e = sgn * *edge[k];
+    bool added = false;
+    for (auto& br : s.brackets) {
+      if (br.side != k || br.used) continue;
+      if (sgn * br.inner <= e && sgn * br.outer >= e) {
+        br.used = true;
+        added = true;
+      }
+    }
+    if (added) *edge[k] = side_median(k);
   }
   out.center_a = 0.5 * (out.a_lo + out.a_hi);
   out.center_b = 0.5 * (out.b_lo + out.b_hi);
@@ -135,21 +154,35 @@ Edges refine_edges(const FrameView& view, std::span<const Eigen::Vector3d> plate
       fitted = false;
       continue;
     }
-    const double half = 0.5 * (axis == 0 ? cat_a : cat_b);
+    // The catalogue length must be one the brackets allow: within kLengthSlack of their typical length (a
+    // median) of the measured one. Otherwise (a rim through the plate and an object behind the opening, whose
+    // sides happen to match a size within size_tolerance_m) the centre stays mid-way between the sides.
+    s.values.clear();
+    for (const auto& br : s.brackets)
+      if (br.used && (br.side == lo || br.side == hi)) s.values.push_back(std::abs(br.outer - br.inner));
+    const double cat = axis == 0 ? cat_a : cat_b, len = axis == 0 ? len_a : len_b;
+    if (!(std::abs(cat - len) <= kLengthSlack * geometry::median(s.values))) {
+      fitted = false;
+      continue;
+    }
+    const double half = 0.5 * cat;
+    // A bracket on the side the rays look past (slant): its plate pixel may have hit the edge's inner
+    // face, so only its through end bounds the edge. An end at infinity keeps the median the minimiser
+    // of the brackets' violations. Both sides slanted (a wide opening very close): every end counts.
+    bool near_side = false;
+    for (const auto& br : s.brackets)
+      near_side |= br.used && (br.side == lo || br.side == hi) && !(br.slant > kFarSlant);
     s.values.clear();
     for (const auto& br : s.brackets) {
       if (!br.used || (br.side != lo && br.side != hi)) continue;
       const double shift = br.side == lo ? half : -half;  // centre = edge + half (lo side), edge - half (hi)
       s.values.push_back(br.inner + shift);
-      s.values.push_back(br.outer + shift);
+      if (near_side && br.slant > kFarSlant) s.values.push_back(br.side == lo ? -kNoBound_m : kNoBound_m);
+      else s.values.push_back(br.outer + shift);
     }
     (axis == 0 ? out.center_a : out.center_b) = geometry::median(s.values);
   }
   out.catalogue_centre = fitted;
-  if (std::getenv("MANHOLE_EDGE_DEBUG")) {
-    std::fprintf(stderr, "EDGES sides %.4f %.4f %.4f %.4f centre %.4f %.4f cat %.2f %.2f fitted %d\n", out.a_lo, out.a_hi, out.b_lo, out.b_hi, out.center_a, out.center_b, cat_a, cat_b, fitted);
-    for (const auto& br : s.brackets) std::fprintf(stderr, "BR %d %d %.4f %.4f %.4f\n", br.side, br.used, br.inner, br.outer, br.along);
-  }
   return out;
 }
 

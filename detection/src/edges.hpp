@@ -21,6 +21,7 @@ struct Bracket {
   double inner = 0.0;  ///< Box-frame coordinate along the side's axis (axis 1 for sides 0-1, 2 for 2-3) [m].
   double outer = 0.0;  ///< [m].
   double along = 0.0;  ///< Coordinate along the side (the other axis) [m].
+  double slant = 0.0;  ///< The plate pixel's ray: outward travel past the side per unit depth into the plate.
   int side = 0;        ///< 0: a_lo, 1: a_hi, 2: b_lo, 3: b_hi.
   bool used = false;   ///< In the side's central part (or the side has too few there).
 };
@@ -43,12 +44,15 @@ struct Edges {
 /// Refines the rim box `box` (in plane `plane`, normal facing the sensor) to the opening's edges. Each
 /// plate return (`plate_points`, at `plate_pixels`) with a 4-neighbour whose ray passes through the
 /// opening (no usable return, or one more than `plane_distance_m` behind the plane) brackets an edge:
-/// both pixels' rays meet the plane on either side of it. A side is the median of its brackets' ends
-/// (the middle of the brackets' common interval when they agree), over the central half of the side
-/// (rounded corners stay out); a side without two brackets keeps the box's edge. When the sides match
-/// one of `sizes` within `size_tolerance_m`, the centre is the same median over both opposite sides'
-/// brackets, each shifted by half the catalogue length: constrained from both sides. Never throws for
-/// lack of memory beyond the scratch's growth (the caller catches bad_alloc).
+/// both pixels' rays meet the plane on either side of it (the sensor model's exact rays when the frame
+/// has them). A side is the median of its brackets' ends (the middle of the brackets' common interval
+/// when they agree), over the central half of the side plus the brackets beyond it whose interval holds
+/// that estimate (a rounded corner's stay out); a side without two brackets keeps the box's edge. When
+/// the sides match one of `sizes` within `size_tolerance_m`, the centre is the same median over both
+/// opposite sides' brackets, each shifted by half the catalogue length, so that it is constrained from
+/// both sides; on the side the rays look past, only the through ends count (the plate's thickness
+/// hides part of the opening from there). Never throws for lack of memory beyond the scratch's growth
+/// (the caller catches bad_alloc).
 [[nodiscard]] Edges refine_edges(const FrameView& view, std::span<const Eigen::Vector3d> plate_points,
                                  std::span<const std::uint32_t> plate_pixels, const geometry::Plane& plane,
                                  const geometry::OrientedBox& box, double plane_distance_m,

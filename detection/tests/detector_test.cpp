@@ -641,3 +641,89 @@ TEST(RigidPose, WrongBottomRowIsRefusedByEveryCaller) {
   model.boxes[0].pose.matrix()(3, 2) = 1.0;
   EXPECT_NE(model.validate().find("boxes[0] (arm): the pose must be rigid"), std::string::npos) << model.validate();
 }
+
+// Issue 11 §2: the opening's centre to 1 cm, measured before the change at 1.1-3.0 cm on these views
+// (docs/detector.md, "The vertical bias"). The catalogue rectangle fitted to both opposite sides'
+// plate/through brackets constrains the centre where each edge alone falls between two beams.
+namespace {
+
+const SimWorld& realistic_tank() {
+  static const SimWorld w = SimWorld::from("builtin:realistic");
+  return w;
+}
+
+const SimWorld& tall_manhole() {
+  static const SimWorld w = SimWorld::from(R"(version: 1
+name: tall
+plate_thickness_m: 0.01
+compartments:
+  - {id: c1, min: [0.0, 0.0, 0.0], max: [4.0, 4.0, 3.0]}
+  - {id: c2, min: [4.0, 0.0, 0.0], max: [8.0, 4.0, 3.0]}
+manholes:
+  - {id: m1, between: [c1, c2], center: [4.0, 2.0, 1.3], width_m: 0.6, height_m: 1.2, corner_radius_m: 0.1}
+start: [2.0, 2.0, 1.2]
+)");
+  return w;
+}
+
+// The detection closest to `truth` whose normal is within 25° of `normal` (either sign), or null.
+const detection::Detection* closest(const detection::DetectionResult& r, const Eigen::Vector3d& truth, const Eigen::Vector3d& normal) {
+  const detection::Detection* best = nullptr;
+  for (const auto& d : r.detections) {
+    if (std::abs(d.normal.dot(normal)) < 0.9) continue;
+    if (!best || (d.position_m - truth).norm() < (best->position_m - truth).norm()) best = &d;
+  }
+  return best;
+}
+
+}  // namespace
+
+// The realistic tank's deck manhole m3 (0.6 x 0.8 m, corner radius 0.1 m, 12 mm plate) seen from below,
+// the line of sight 30° above the horizontal as the mission sees it, the sensor level. Before: 1.4-2.9 cm.
+// REQ: DET-004
+TEST(Detector, DeckManholeSeenFromTheSideAt30DegreesIsCentredToOneCentimetre) {
+  const auto& w = realistic_tank();
+  const auto& o = w.opening("m3");
+  const Eigen::Vector3d c = o.rim_center_seen_from("c2");
+  struct View {
+    double distance_m, azimuth_deg;  // the viewpoint's horizontal direction from the manhole (0 = +x)
+  };
+  const double el = 30.0 / kDeg;
+  std::uint64_t seed = 21;
+  for (const View& view : {View{1.0, -135.0}, View{1.0, -45.0}, View{1.5, -90.0}}) {
+    const double az = view.azimuth_deg / kDeg;
+    const Eigen::Vector3d p =
+        c + view.distance_m * (std::cos(el) * Eigen::Vector3d(std::cos(az), std::sin(az), 0.0) - std::sin(el) * Eigen::Vector3d::UnitZ());
+    const auto r = run(w.frame(real1024(), geometry::looking_at(p, c, geometry::LookPitch::level), seed++));
+    const auto* d = closest(r, c, o.normal);
+    ASSERT_NE(d, nullptr) << view.distance_m << " m, azimuth " << view.azimuth_deg << "\n" << describe(r);
+    EXPECT_LT((d->position_m - c).norm(), 0.01) << view.distance_m << " m, azimuth " << view.azimuth_deg << ": "
+                                                << (d->position_m - c).transpose();
+    // The measured size: the plate's thickness hides 2 cm of the far side from 30°, the beams are 5-7 cm
+    // apart along the line of sight there.
+    EXPECT_NEAR(std::min(d->width_m, d->height_m), 0.6, 0.04) << view.distance_m << " m, azimuth " << view.azimuth_deg;
+    EXPECT_NEAR(std::max(d->width_m, d->height_m), 0.8, 0.09) << view.distance_m << " m, azimuth " << view.azimuth_deg;
+    EXPECT_DOUBLE_EQ(std::max(d->matched_width_m, d->matched_height_m), 0.8);
+  }
+}
+
+// A 0.6 x 1.2 m wall manhole (corner radius 0.1 m) seen obliquely at 2-3 m. Before: 1.7-3.0 cm.
+// REQ: DET-005
+TEST(Detector, TallManholeSeenObliquelyIsCentredToOneCentimetre) {
+  const auto& w = tall_manhole();
+  const auto& o = w.opening("m1");
+  const Eigen::Vector3d c = o.rim_center_seen_from("c1");
+  struct View {
+    double distance_m, azimuth_deg, elevation_deg;
+  };
+  std::uint64_t seed = 31;
+  for (const View& view : {View{3.0, 15.0, 0.0}, View{3.0, -15.0, 0.0}, View{3.0, 15.0, 20.0}, View{2.0, 0.0, 20.0}, View{2.0, 0.0, -20.0}}) {
+    const auto r = run(w.frame(real1024(), test::in_front_of(o, "c1", view.distance_m, view.azimuth_deg, view.elevation_deg), seed++));
+    const auto* d = closest(r, c, o.normal);
+    ASSERT_NE(d, nullptr) << view.distance_m << " m, " << view.azimuth_deg << " / " << view.elevation_deg << " deg\n" << describe(r);
+    EXPECT_LT((d->position_m - c).norm(), 0.01) << view.distance_m << " m, " << view.azimuth_deg << " / " << view.elevation_deg
+                                                << " deg: " << (d->position_m - c).transpose();
+    EXPECT_NEAR(d->width_m, 0.6, 0.015) << view.distance_m << " m, " << view.azimuth_deg << " / " << view.elevation_deg << " deg";
+    EXPECT_NEAR(d->height_m, 1.2, 0.04) << view.distance_m << " m, " << view.azimuth_deg << " / " << view.elevation_deg << " deg";
+  }
+}

@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 # The one `manhole` command (fit, simulate, detect, ablation, explore). The point-text reader lives here until io/ takes it over.
 find_package(Threads REQUIRED)
-add_library(manhole_apps_core STATIC src/point_text.cpp src/fit_command.cpp src/simulate_command.cpp src/detect_command.cpp src/ablation.cpp src/explore_command.cpp src/mission_command.cpp src/mission_picture.cpp src/recording_command.cpp)
+add_library(manhole_apps_core STATIC src/point_text.cpp src/fit_command.cpp src/simulate_command.cpp src/detect_command.cpp src/ablation.cpp src/explore_command.cpp src/mission_command.cpp src/mission_picture.cpp src/recording_command.cpp src/campaign_command.cpp)
 target_include_directories(manhole_apps_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(manhole_apps_core PUBLIC manhole::geometry manhole::sim manhole::io manhole::detection manhole::closedloop nlohmann_json::nlohmann_json
                       PRIVATE opencv_core opencv_imgproc opencv_imgcodecs Threads::Threads)
@@ -18,6 +18,6 @@ set_target_properties(manhole PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTA
 install(TARGETS manhole RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 if(MANHOLE_BUILD_TESTS)
-  manhole_add_gtest(apps_tests SOURCES tests/point_text_test.cpp tests/fit_command_test.cpp tests/detect_command_test.cpp tests/ablation_test.cpp tests/report_json_test.cpp LIBS manhole_apps_core)
+  manhole_add_gtest(apps_tests SOURCES tests/point_text_test.cpp tests/fit_command_test.cpp tests/detect_command_test.cpp tests/ablation_test.cpp tests/report_json_test.cpp tests/campaign_test.cpp LIBS manhole_apps_core)
   include(${CMAKE_CURRENT_SOURCE_DIR}/tests/cli_tests.cmake)
 endif()

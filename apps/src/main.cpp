@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // The `manhole` command: one executable, one subcommand per capability.
 #include "ablation.hpp"
+#include "campaign_command.hpp"
 #include "json_text.hpp"
 #include "detect_command.hpp"
 #include "explore_command.hpp"
@@ -20,6 +21,7 @@
 #include <cstdint>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <string_view>
 #include <system_error>
 
@@ -169,6 +171,25 @@ int main(int argc, char** argv) {
   detect->add_flag("--print-config", detect_options.print_config,
                    "Write the effective configuration (defaults + --config) as YAML to stdout and exit");
 
+  manhole::apps::CampaignOptions cp;
+  bool cp_quiet = false;
+  std::vector<std::string> merge_inputs;
+  std::string merge_out;
+  auto* campaign = app.add_subcommand("campaign", "Monte-Carlo missions over scenarios x seeds (one report per run, summary.json); sharded and merged");
+  campaign->add_option("--scenario", cp.scenarios, "builtin:NAME or a scenario YAML (repeat for several)");
+  campaign->add_option("--seeds", cp.seeds, "Seeds: A-B, or a comma-separated list of seeds and ranges")->capture_default_str();
+  campaign->add_option("--drift", cp.drift, "SLAM drift as a fraction of the distance flown")->capture_default_str();
+  campaign->add_option("--sensor", cp.sensor_path, "Ouster metadata JSON (default: as manhole mission)");
+  campaign->add_option("--jobs", cp.jobs, "Missions at once (child processes)")->capture_default_str();
+  campaign->add_option("--shard", cp.shard, "i/n: run k belongs to shard k mod n; auto: Slurm array or Kubernetes Indexed Job")->capture_default_str();
+  campaign->add_option("--max-sim-time-s", cp.max_sim_time_s, "Simulated time limit per mission [s]")->capture_default_str();
+  campaign->add_option("--out", cp.out_dir, "Output directory: runs/, timing/, summary.json, timing.json");
+  campaign->add_flag("--quiet", cp_quiet, "No progress bar on stderr");
+  campaign->require_subcommand(0, 1);  // `campaign merge` or the campaign itself
+  auto* campaign_merge = campaign->add_subcommand("merge", "Merge shard outputs into one (the same summary as the unsharded campaign)");
+  campaign_merge->add_option("inputs", merge_inputs, "Shard output directories")->required();
+  campaign_merge->add_option("--out", merge_out, "Merged output directory")->required();
+
   manhole::apps::ConvertOptions cv_options;
   auto* convert = app.add_subcommand("convert", "Write frames of an Ouster pcap recording as organized PCD (range field, pose in VIEWPOINT)");
   convert->add_option("--pcap", cv_options.pcap_path, "Ouster pcap recording")->required();
@@ -208,7 +229,13 @@ int main(int argc, char** argv) {
   ablation->add_option("--config", ab.detector_config_path, "Detector YAML (default: built-in)");
   ablation->add_option("--frames", ab.frames, "Seeded noisy frames per cell or pose")->capture_default_str();
   ablation->add_option("--seed", ab.seed, "Base seed")->check(seed_digits())->capture_default_str();
-  ablation->add_option("--noise-sigma-m", ab.noise_sigma_m, "Range noise sigma [m]")->capture_default_str();
+  ablation->add_option("--noise-sigma-m", ab.noise_sigma_m, "Range noise sigma [m] (uniform sensor model)")->capture_default_str();
+  ablation->add_option("--sensor-model", ab.sensor_model,
+                       "uniform (one sigma, no dropouts) or calibrated (measured on real Ouster recordings: sigma(range, incidence), "
+                       "grazing dropouts, mixed pixels; docs/simulator.md)")
+      ->transform(CLI::CheckedTransformer(std::map<std::string, manhole::sim::SensorModel>{
+          {"uniform", manhole::sim::SensorModel::uniform}, {"calibrated", manhole::sim::SensorModel::calibrated}}))
+      ->default_str("uniform");
   ablation->add_option("--jobs", ab.jobs, "Worker threads (0 = every core); the results do not depend on it")->capture_default_str();
   ablation->add_option("--out", ab_out, "Output directory")->capture_default_str();
   ablation->add_flag("--quick", quick, "A coarse grid with few frames (well under a minute; for tests)");
@@ -338,6 +365,25 @@ int main(int argc, char** argv) {
     const auto outcome = manhole::apps::run_explore(ex);
     if (outcome.exit_code != 0) {
       std::cerr << "manhole explore: " << outcome.message << "\n";
+      return outcome.exit_code;
+    }
+    std::cout << outcome.summary << "\n";
+    return 0;
+  }
+  if (campaign_merge->parsed()) {
+    const auto outcome = manhole::apps::merge_campaigns(merge_inputs, merge_out);
+    if (outcome.exit_code != 0) {
+      std::cerr << "manhole campaign merge: " << outcome.message << "\n";
+      return outcome.exit_code;
+    }
+    std::cout << outcome.summary << "\n";
+    return 0;
+  }
+  if (campaign->parsed()) {
+    cp.progress = !cp_quiet;
+    const auto outcome = manhole::apps::run_campaign(cp);
+    if (outcome.exit_code != 0) {
+      std::cerr << "manhole campaign: " << outcome.message << "\n";
       return outcome.exit_code;
     }
     std::cout << outcome.summary << "\n";

@@ -29,3 +29,10 @@ add_executable(planning_bench planning_bench.cpp)
 target_link_libraries(planning_bench PRIVATE manhole::planning manhole::sim benchmark::benchmark)
 target_compile_definitions(planning_bench PRIVATE MANHOLE_BENCH_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
 manhole_warnings(planning_bench)
+
+# The sensor's noise, missing returns and mixed pixels measured on the real Ouster recordings: the defaults of
+# sim::SensorModel::calibrated (not timed; JSON + CSV, docs/simulator.md).
+add_executable(sensor_calibration sensor_calibration.cpp)
+target_link_libraries(sensor_calibration PRIVATE manhole::io manhole::geometry manhole::sensor nlohmann_json::nlohmann_json)
+target_compile_definitions(sensor_calibration PRIVATE MANHOLE_BENCH_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+manhole_warnings(sensor_calibration)

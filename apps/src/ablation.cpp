@@ -156,6 +156,7 @@ FrameOutcome run_frame(const Loaded& L, const AblationSetup& s, detection::Detec
   sim::SensorConfig sc;
   sc.seed = seed;
   sc.range_noise_sigma_m = s.noise_sigma_m;
+  sc.model = s.sensor_model;  // calibrated: σ(range, incidence), grazing dropouts, mixed pixels (docs/simulator.md)
   auto f = L.simulator.simulate(L.geometry, pose, sc, index);
   if (!f) return out;
   out.simulated = true;
@@ -292,6 +293,7 @@ nlohmann::json summary_head(const char* study, const AblationSetup& s, const Loa
   j["manhole"] = L.manhole.id;
   j["sensor"] = L.sensor_name;
   j["seed"] = s.seed;
+  j["sensor_model"] = sim::to_string(s.sensor_model);
   return j;
 }
 

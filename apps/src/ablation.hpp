@@ -8,6 +8,7 @@
 
 #include <manhole/detection/detector.hpp>
 #include <manhole/sensor/sensor_geometry.hpp>
+#include <manhole/sim/sensor_config.hpp>
 #include <manhole/sim/world.hpp>
 
 #include <cstdint>
@@ -24,7 +25,8 @@ struct AblationSetup {
   std::string sensor_path;                          ///< Ouster metadata; empty = the default (see ablation.cpp).
   int columns = 1024;                               ///< 512, 1024 or 2048.
   std::string detector_config_path;                 ///< Detector YAML; empty = defaults.
-  double noise_sigma_m = 0.015;                     ///< Range noise [m].
+  double noise_sigma_m = 0.015;                     ///< Range noise [m] (uniform model).
+  sim::SensorModel sensor_model = sim::SensorModel::uniform;  ///< uniform (σ = noise_sigma_m) or calibrated.
   std::uint64_t seed = 1;                           ///< Base seed of every frame's noise.
   int frames = 20;                                  ///< Seeded noisy frames per cell or pose.
   int jobs = 0;                                     ///< Worker threads; 0 = every core.

@@ -11,5 +11,7 @@ namespace manhole::sim::detail {
 
 [[nodiscard]] std::uint64_t frame_key(std::uint64_t seed, std::uint64_t frame_index) noexcept;
 [[nodiscard]] PixelRandom pixel_random_keyed(std::uint64_t frame_key, std::uint64_t pixel_index) noexcept;
+// Further independent uniforms in [0, 1) of the same pixel: stream 1, 2, ... (stream 0 is PixelRandom::uniform).
+[[nodiscard]] double pixel_uniform_keyed(std::uint64_t frame_key, std::uint64_t pixel_index, std::uint64_t stream) noexcept;
 
 }  // namespace manhole::sim::detail

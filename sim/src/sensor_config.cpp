@@ -3,7 +3,9 @@
 
 #include "noise.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <sstream>
 
 namespace manhole::sim {
@@ -48,6 +50,55 @@ double inverse_normal_cdf(double p) noexcept {
 
 }  // namespace
 
+const char* to_string(SensorModel model) noexcept {
+  switch (model) {
+    case SensorModel::uniform: return "uniform";
+    case SensorModel::calibrated: return "calibrated";
+  }
+  return "unknown";
+}
+
+std::string CalibratedSensor::validate() const {
+  std::ostringstream os;
+  const auto bad = [&](const char* name, double v, const char* rule) {
+    os << "calibrated." << name << " must be " << rule << ", not " << v;
+  };
+  if (!std::isfinite(sigma0_m) || sigma0_m < 0.0) bad("sigma0_m", sigma0_m, "finite and >= 0");
+  else if (!std::isfinite(sigma_per_range) || sigma_per_range < 0.0) bad("sigma_per_range", sigma_per_range, "finite and >= 0");
+  else if (!std::isfinite(sigma_incidence_gain) || sigma_incidence_gain < 0.0)
+    bad("sigma_incidence_gain", sigma_incidence_gain, "finite and >= 0");
+  else if (!(sigma_max_incidence_rad > 0.0 && sigma_max_incidence_rad < std::numbers::pi / 2))
+    bad("sigma_max_incidence_rad", sigma_max_incidence_rad, "in (0, pi/2)");
+  else if (!(dropout_floor >= 0.0 && dropout_floor <= 1.0)) bad("dropout_floor", dropout_floor, "in [0, 1]");
+  else if (!std::isfinite(dropout_half_incidence_rad)) bad("dropout_half_incidence_rad", dropout_half_incidence_rad, "finite");
+  else if (!std::isfinite(dropout_incidence_width_rad) || !(dropout_incidence_width_rad > 0.0))
+    bad("dropout_incidence_width_rad", dropout_incidence_width_rad, "finite and > 0");
+  else if (!std::isfinite(dropout_shift_per_doubling_rad) || dropout_shift_per_doubling_rad < 0.0)
+    bad("dropout_shift_per_doubling_rad", dropout_shift_per_doubling_rad, "finite and >= 0");
+  else if (!std::isfinite(dropout_reference_range_m) || !(dropout_reference_range_m > 0.0))
+    bad("dropout_reference_range_m", dropout_reference_range_m, "finite and > 0");
+  else if (!(mixed_footprint_fraction >= 0.0 && mixed_footprint_fraction <= 1.0))
+    bad("mixed_footprint_fraction", mixed_footprint_fraction, "in [0, 1]");
+  else if (!std::isfinite(edge_min_step_m) || !(edge_min_step_m > 0.0)) bad("edge_min_step_m", edge_min_step_m, "finite and > 0");
+  else if (!std::isfinite(edge_step_per_pitch) || edge_step_per_pitch < 0.0)
+    bad("edge_step_per_pitch", edge_step_per_pitch, "finite and >= 0");
+  return os.str();
+}
+
+double CalibratedSensor::sigma_m(double range_m, double cos_incidence) const noexcept {
+  const double c = std::max(std::clamp(std::abs(cos_incidence), 0.0, 1.0), std::cos(sigma_max_incidence_rad));
+  return std::sqrt(sigma0_m * sigma0_m + sigma_per_range * sigma_per_range * range_m * range_m) *
+         (1.0 + sigma_incidence_gain * (1.0 / c - 1.0));
+}
+
+double CalibratedSensor::dropout(double range_m, double cos_incidence) const noexcept {
+  const double theta = std::acos(std::clamp(std::abs(cos_incidence), 0.0, 1.0));
+  double half = dropout_half_incidence_rad;
+  if (dropout_shift_per_doubling_rad > 0.0 && range_m > dropout_reference_range_m)
+    half -= dropout_shift_per_doubling_rad * std::log2(range_m / dropout_reference_range_m);
+  return dropout_floor + (1.0 - dropout_floor) / (1.0 + std::exp(-(theta - half) / dropout_incidence_width_rad));
+}
+
 std::string SensorConfig::validate() const {
   std::ostringstream os;
   if (!std::isfinite(range_noise_sigma_m) || range_noise_sigma_m < 0.0)
@@ -60,6 +111,10 @@ std::string SensorConfig::validate() const {
     os << "dropout_probability must be in [0, 1], not " << dropout_probability;
   else if (frame_period_ns < 0)
     os << "frame_period_ns must be >= 0, not " << frame_period_ns;
+  else if (model != SensorModel::uniform && model != SensorModel::calibrated)
+    os << "model must be uniform or calibrated, not " << static_cast<int>(model);
+  else if (model == SensorModel::calibrated)
+    return calibrated.validate();
   return os.str();
 }
 
@@ -77,6 +132,11 @@ PixelRandom pixel_random_keyed(std::uint64_t frame_key, std::uint64_t pixel_inde
   r.normal = inverse_normal_cdf(unit_open(mix(key + 0x9e3779b97f4a7c15ULL)));
   r.uniform = static_cast<double>(mix(key + 2 * 0x9e3779b97f4a7c15ULL) >> 11) * 0x1.0p-53;
   return r;
+}
+
+double pixel_uniform_keyed(std::uint64_t frame_key, std::uint64_t pixel_index, std::uint64_t stream) noexcept {
+  const std::uint64_t key = mix(frame_key ^ pixel_index);
+  return static_cast<double>(mix(key + (2 + stream) * 0x9e3779b97f4a7c15ULL) >> 11) * 0x1.0p-53;
 }
 
 }  // namespace detail

@@ -16,6 +16,56 @@
 #include <utility>
 
 namespace manhole::sim {
+namespace {
+
+/// SensorModel::calibrated, after the cast: `hit_m` (true range, ∞ = no hit or masked) and `cos_inc`
+/// (|cos| of the incidence) per pixel. Dropouts, mixed pixels at depth edges and σ(range, incidence), each
+/// pixel from its own counter-based stream, so the result does not depend on threads or order.
+void apply_calibrated(const sensor::SensorGeometry& g, const SensorConfig& config, std::uint64_t key,
+                      const std::vector<double>& hit_m, const std::vector<double>& cos_inc, std::vector<float>& range) {
+  const CalibratedSensor& c = config.calibrated;
+  const int rows = g.rows, cols = g.cols;
+  for (int row = 0; row < rows; ++row)
+    for (int col = 0; col < cols; ++col) {
+      const std::size_t i = g.index(row, col);
+      const double r = hit_m[i];
+      if (!(r < std::numeric_limits<double>::infinity()) || r < config.min_range_m || r > config.max_range_m) continue;
+      const PixelRandom rnd = detail::pixel_random_keyed(key, i);
+      if (rnd.uniform < c.dropout(r, cos_inc[i])) continue;
+      double base = r;
+      if (c.mixed_footprint_fraction > 0.0) {
+        // The neighbour across the largest depth edge, if any.
+        const int nb[4][2] = {{row, col - 1}, {row, col + 1}, {row - 1, col}, {row + 1, col}};
+        double best_step = 0.0, other = r;
+        for (const auto& q : nb) {
+          int qc = q[1];
+          if (q[0] < 0 || q[0] >= rows) continue;
+          if (qc < 0 || qc >= cols) {
+            if (!g.wraps_horizontally) continue;
+            qc = (qc + cols) % cols;
+          }
+          const std::size_t j = g.index(q[0], qc);
+          const double rj = hit_m[j];
+          if (!(rj < std::numeric_limits<double>::infinity())) continue;
+          const double step = std::abs(rj - r);
+          if (step <= c.edge_min_step_m || step <= best_step) continue;
+          const double alpha = std::acos(std::clamp(g.rays[i].direction.dot(g.rays[j].direction), -1.0, 1.0));
+          if (step <= c.edge_step_per_pitch * alpha * std::min(r, rj)) continue;
+          best_step = step;
+          other = rj;
+        }
+        if (best_step > 0.0) {
+          const double w = c.mixed_footprint_fraction;
+          const double u = detail::pixel_uniform_keyed(key, i, 1);
+          if (u < w) base = r + (w - u) / (2.0 * w) * (other - r);
+        }
+      }
+      const double measured = base + c.sigma_m(r, cos_inc[i]) * rnd.normal;
+      if (measured > 0.0) range[i] = static_cast<float>(measured);
+    }
+}
+
+}  // namespace
 
 Simulator::Simulator(std::shared_ptr<const World> world, RayCaster world_caster, RayCaster occluder_caster,
                      OcclusionMask mask, int threads)
@@ -79,6 +129,13 @@ Result<sensor::Frame> Simulator::simulate(const std::shared_ptr<const sensor::Se
   const auto occluder_surface_base = static_cast<std::uint32_t>(world_->mesh().surfaces.size());
   const double max_range = config.max_range_m;
   const std::uint64_t key = detail::frame_key(config.seed, frame_index);
+  // The calibrated model needs every pixel's hit (mixed pixels look at the neighbours): a second pass.
+  const bool calibrated = config.model == SensorModel::calibrated;
+  std::vector<double> cal_hit, cal_cos;
+  if (calibrated) {
+    cal_hit.assign(n, std::numeric_limits<double>::infinity());
+    cal_cos.assign(n, 1.0);
+  }
 
   const auto work = [&](std::size_t first, std::size_t last) {
     // In chunks: the world rays of a chunk are cast together (Embree: packets of coherent rays).
@@ -102,6 +159,7 @@ Result<sensor::Frame> Simulator::simulate(const std::shared_ptr<const sensor::Se
           continue;
         }
         RayHit hit = hits[k];
+        bool occluder_hit = false;
         if (has_occluders) {
           // The robot's parts are fixed in the sensor frame: cast the sensor-frame ray against them.
           const sensor::Ray& ray = geometry->rays[i];
@@ -109,11 +167,27 @@ Result<sensor::Frame> Simulator::simulate(const std::shared_ptr<const sensor::Se
           if (occ.hit() && occ.distance_m < hit.distance_m) {
             occ.surface += occluder_surface_base;
             hit = occ;
+            occluder_hit = true;
           }
         }
         if (pixels) {
           true_range[i] = hit.distance_m;
           surface[i] = hit.surface;
+        }
+        if (calibrated) {
+          if (!hit.hit()) continue;
+          cal_hit[i] = hit.distance_m;
+          // Incidence from the hit triangle's normal (occluders: in the sensor frame, as their ray).
+          const TriangleMesh& mesh = occluder_hit ? occluder_caster_.mesh() : world_caster_.mesh();
+          if (hit.triangle < mesh.triangles.size()) {
+            const auto& t = mesh.triangles[hit.triangle];
+            const Eigen::Vector3d normal =
+                (mesh.vertices[t[1]] - mesh.vertices[t[0]]).cross(mesh.vertices[t[2]] - mesh.vertices[t[0]]);
+            const Eigen::Vector3d& d = occluder_hit ? geometry->rays[i].direction : directions[k];
+            const double len = normal.norm();
+            if (len > 0.0) cal_cos[i] = std::abs(normal.dot(d)) / len;
+          }
+          continue;
         }
         if (!hit.hit() || hit.distance_m < config.min_range_m || hit.distance_m > max_range) continue;
         double measured = hit.distance_m;
@@ -169,6 +243,7 @@ Result<sensor::Frame> Simulator::simulate(const std::shared_ptr<const sensor::Se
     }
   }
 
+  if (calibrated) apply_calibrated(*geometry, config, key, cal_hit, cal_cos, range);
   if (pixels) {
     pixels->true_range_m = std::move(true_range);
     pixels->surface = std::move(surface);

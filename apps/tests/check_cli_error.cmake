@@ -2,6 +2,7 @@
 # Runs `manhole ${ARGS}` (a command line, separated as a shell would) and requires exit code EXPECT_CODE
 # (default 1: bad input) with EXPECT_ERROR on exactly one stderr line: no abort, no uncaught exception,
 # no "Run with --help" second line.
+include(${CMAKE_CURRENT_LIST_DIR}/expect_one_line.cmake)
 separate_arguments(args UNIX_COMMAND "${ARGS}")
 execute_process(COMMAND ${MANHOLE} ${args} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
 if(NOT DEFINED EXPECT_CODE)
@@ -10,9 +11,4 @@ endif()
 if(NOT rc STREQUAL "${EXPECT_CODE}")
   message(FATAL_ERROR "manhole ${ARGS}: exit '${rc}', expected ${EXPECT_CODE}; stderr: ${err}")
 endif()
-string(STRIP "${err}" e)
-string(FIND "${e}" "\n" nl)
-string(FIND "${e}" "${EXPECT_ERROR}" found)
-if(NOT nl EQUAL -1 OR found EQUAL -1)
-  message(FATAL_ERROR "stderr '${e}' is not one line saying '${EXPECT_ERROR}'")
-endif()
+manhole_expect_one_line("${err}" "${EXPECT_ERROR}")

@@ -3,6 +3,7 @@
 #  - EXPECT_ERROR: it must fail with exit code EXPECT_EXIT (default 1) and that text on one stderr line.
 #  - Otherwise exit 0; every path in FILES ("a;b") must exist (removed first); every "key.key" path in
 #    JSON_KEYS must be present in the JSON file JSON; STDOUT, if given, must be found in stdout.
+include(${CMAKE_CURRENT_LIST_DIR}/expect_one_line.cmake)
 separate_arguments(args UNIX_COMMAND "${ARGS}")
 foreach(f IN LISTS FILES)
   file(REMOVE ${f})
@@ -15,12 +16,7 @@ if(DEFINED EXPECT_ERROR)
   if(NOT rc EQUAL EXPECT_EXIT)
     message(FATAL_ERROR "manhole ${ARGS} exited with '${rc}', expected ${EXPECT_EXIT}; stderr: ${err}")
   endif()
-  string(STRIP "${err}" e)
-  string(FIND "${e}" "\n" nl)
-  string(FIND "${e}" "${EXPECT_ERROR}" found)
-  if(NOT nl EQUAL -1 OR found EQUAL -1)
-    message(FATAL_ERROR "stderr '${e}' is not one line saying '${EXPECT_ERROR}'")
-  endif()
+  manhole_expect_one_line("${err}" "${EXPECT_ERROR}")
   return()
 endif()
 if(NOT rc EQUAL 0)

@@ -6,6 +6,7 @@
 #    0.05) of POSITION ("x;y;z", world frame [m]) if given; OVERLAY (a path) must exist if given;
 #    RUNS > 1 needs latency_ms {min, median, p99, max} with min <= median <= p99 <= max, else a number;
 #    CONFIG "key=value;..." entries must be the values of the JSON's "config".
+include(${CMAKE_CURRENT_LIST_DIR}/expect_one_line.cmake)
 set(json_arg --json ${OUT})
 if(DEFINED NO_JSON_ARG)
   set(json_arg "")
@@ -23,12 +24,7 @@ if(DEFINED EXPECT_ERROR)
   if(NOT rc EQUAL EXPECT_EXIT)
     message(FATAL_ERROR "manhole detect ${ARGS} exited with '${rc}', expected ${EXPECT_EXIT} ('${EXPECT_ERROR}'); stderr: ${err}")
   endif()
-  string(STRIP "${err}" e)
-  string(FIND "${e}" "\n" nl)
-  string(FIND "${e}" "${EXPECT_ERROR}" found)
-  if(NOT nl EQUAL -1 OR found EQUAL -1)
-    message(FATAL_ERROR "stderr '${e}' is not one line saying '${EXPECT_ERROR}'")
-  endif()
+  manhole_expect_one_line("${err}" "${EXPECT_ERROR}")
   if(EXISTS ${OUT})
     message(FATAL_ERROR "a JSON file was written for bad input")
   endif()

@@ -1,6 +1,8 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 # The command as a test bench drives it: exit codes, one-line errors on stderr, the JSON written.
 set(_ex ${PROJECT_SOURCE_DIR}/examples)
+# The generated check scripts below include the shared stderr check from beside them.
+configure_file(${CMAKE_CURRENT_SOURCE_DIR}/tests/expect_one_line.cmake ${CMAKE_CURRENT_BINARY_DIR}/expect_one_line.cmake COPYONLY)
 # REQ: APP-001
 add_test(NAME cli_fit_example
   COMMAND ${CMAKE_COMMAND} -DMANHOLE=$<TARGET_FILE:manhole> -DIN=${_ex}/rim.xyz -DOUT=${CMAKE_CURRENT_BINARY_DIR}/cli_fit.json
@@ -38,6 +40,7 @@ set(_sim_out ${CMAKE_CURRENT_BINARY_DIR}/cli_simulate)
 file(MAKE_DIRECTORY ${_sim_out})
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/check_simulate.cmake [=[
 # SPDX-License-Identifier: GPL-3.0-or-later
+include(${CMAKE_CURRENT_LIST_DIR}/expect_one_line.cmake)
 # Runs `manhole simulate ${ARGS}`; with EXPECT_ERROR it must fail with that text on one stderr line and
 # write nothing; otherwise OUT must be a PCD of HEIGHT 64, WIDTH ${WIDTH}, VIEWPOINT ${VIEWPOINT}.
 file(REMOVE ${OUT} ${PNG})
@@ -47,12 +50,7 @@ if(DEFINED EXPECT_ERROR)
   if(rc EQUAL 0)
     message(FATAL_ERROR "manhole simulate ${ARGS} succeeded; expected '${EXPECT_ERROR}'")
   endif()
-  string(STRIP "${err}" e)
-  string(FIND "${e}" "\n" nl)
-  string(FIND "${e}" "${EXPECT_ERROR}" found)
-  if(NOT nl EQUAL -1 OR found EQUAL -1)
-    message(FATAL_ERROR "stderr '${e}' is not one line saying '${EXPECT_ERROR}'")
-  endif()
+  manhole_expect_one_line("${err}" "${EXPECT_ERROR}")
   if(EXISTS ${OUT})
     message(FATAL_ERROR "an output file was written for bad input")
   endif()
@@ -246,6 +244,7 @@ start: [0.1, 1.5, 1.2]
 ]=])
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/check_explore.cmake [=[
 # SPDX-License-Identifier: GPL-3.0-or-later
+include(${CMAKE_CURRENT_LIST_DIR}/expect_one_line.cmake)
 # Runs `manhole explore ${ARGS} --report ${OUT}/r.json`; with EXPECT_ERROR it must fail with that text on
 # one stderr line and write no report; otherwise the report, trajectory and map files must be there.
 file(REMOVE ${OUT}/r.json ${OUT}/t.csv ${OUT}/m.bt ${OUT}/occ.ply ${OUT}/top.png)
@@ -258,12 +257,7 @@ if(DEFINED EXPECT_ERROR)
   if(DEFINED EXPECT_CODE AND NOT rc EQUAL EXPECT_CODE)
     message(FATAL_ERROR "exit code ${rc}, expected ${EXPECT_CODE}")
   endif()
-  string(STRIP "${err}" e)
-  string(FIND "${e}" "\n" nl)
-  string(FIND "${e}" "${EXPECT_ERROR}" found)
-  if(NOT nl EQUAL -1 OR found EQUAL -1)
-    message(FATAL_ERROR "stderr '${e}' is not one line saying '${EXPECT_ERROR}'")
-  endif()
+  manhole_expect_one_line("${err}" "${EXPECT_ERROR}")
   if(EXISTS ${OUT}/r.json)
     message(FATAL_ERROR "a report was written for bad input")
   endif()

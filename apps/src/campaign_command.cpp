@@ -36,12 +36,7 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-CampaignOutcome failure(int code, std::string m) {
-  CampaignOutcome o;
-  o.exit_code = code;
-  o.message = std::move(m);
-  return o;
-}
+CampaignOutcome failure(int code, std::string m) { return CommandOutcome::failure(code, std::move(m)); }
 
 bool parse_u64(std::string_view s, std::uint64_t& v) {
   if (s.empty()) return false;

@@ -5,6 +5,8 @@
 // Indexed Jobs) and merged. Every run is a child process (`manhole mission`), so runs share no state
 // and the result of a seed does not depend on --jobs or the shard split.
 
+#include "command_outcome.hpp"
+
 #include <nlohmann/json.hpp>
 
 #include <cstdint>
@@ -26,11 +28,7 @@ struct CampaignOptions {
   bool progress = true;
 };
 
-struct CampaignOutcome {
-  int exit_code = 1;
-  std::string message;
-  std::string summary;
-};
+using CampaignOutcome = CommandOutcome;
 
 /// The seeds of "1-5,9,12-13" in order, without duplicates; empty with `why` on a bad list.
 [[nodiscard]] std::vector<std::uint64_t> parse_seed_list(const std::string& text, std::string& why);

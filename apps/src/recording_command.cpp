@@ -35,12 +35,7 @@ namespace {
 using nlohmann::json;
 using Clock = std::chrono::steady_clock;
 
-CommandOutcome failure(int code, std::string message) {
-  CommandOutcome o;
-  o.exit_code = code;
-  o.message = std::move(message);
-  return o;
-}
+CommandOutcome failure(int code, std::string message) { return CommandOutcome::failure(code, std::move(message)); }
 
 json num(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 

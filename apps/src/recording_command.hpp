@@ -3,6 +3,8 @@
 // Ouster recordings on the command line: `manhole convert` (recorded frames → organized PCD / range PNG)
 // and `manhole replay` (a recording through the detector and tracker, one core, a latency report).
 
+#include "command_outcome.hpp"
+
 #include <manhole/io/ouster_pcap.hpp>
 #include <manhole/sensor/ouster.hpp>
 
@@ -31,12 +33,6 @@ struct ConvertOptions {
   bool all = false;            ///< Every frame: out_path's stem + "-NNNNNN" + extension.
   std::string out_path;        ///< Organized PCD (binary, with the `range` field [m]).
   std::string range_png_path;  ///< Also the 16-bit range image [mm] (with `all`: numbered the same way).
-};
-
-struct CommandOutcome {
-  int exit_code = 1;     ///< 0 ok, 1 bad input, 2 a file that cannot be read or written.
-  std::string message;   ///< Why not, one line.
-  std::string summary;   ///< One line for stdout on success.
 };
 
 [[nodiscard]] CommandOutcome run_convert(const ConvertOptions& o);

@@ -13,17 +13,10 @@ namespace {
 
 /// Brackets this far from a side's middle, as a share of its half length, are in its central part.
 constexpr double kCentralShare = 0.5;
-/// A plate pixel whose ray travels outward past its side by more than this per unit depth may have hit the
-/// edge's inner face (the plate's thickness) instead of the plate: seen from there the opening looks
-/// smaller. Such a bracket bounds the centre fit from inside only. Measured: 0.35-1.2 alike on the deck,
-/// 0.7 best on the tall wall manhole.
-constexpr double kFarSlant = 0.7;
 /// The catalogue length must be within this many typical bracket lengths of the measured one. Measured:
 /// 1.5 and 2 alike (no phantom of the objects-behind study, the deck's centre unchanged); without the
 /// check, two phantoms of a rim through the plate and a pipe or girder behind, matched as 0.5 x 0.7.
 constexpr double kLengthSlack = 1.5;
-/// An interval end far outside any opening, for a bound that is not there [m].
-constexpr double kNoBound_m = 1e9;
 
 }  // namespace
 
@@ -166,19 +159,16 @@ Edges refine_edges(const FrameView& view, std::span<const Eigen::Vector3d> plate
       continue;
     }
     const double half = 0.5 * cat;
-    // A bracket on the side the rays look past (slant): its plate pixel may have hit the edge's inner
-    // face, so only its through end bounds the edge. An end at infinity keeps the median the minimiser
-    // of the brackets' violations. Both sides slanted (a wide opening very close): every end counts.
-    bool near_side = false;
-    for (const auto& br : s.brackets)
-      near_side |= br.used && (br.side == lo || br.side == hi) && !(br.slant > kFarSlant);
+    // Every bracket's both ends count. (Keeping only the through end on the side the rays look past,
+    // for the plate's thickness, measured better on single deck frames at 1-1.5 m, 0.9 against 1.2 cm,
+    // but moved the mission's re-estimate of the realistic tank's deck manhole, viewed from 2 m at 30°,
+    // from 2.6 to 3.2 cm: not used; docs/detector.md.)
     s.values.clear();
     for (const auto& br : s.brackets) {
       if (!br.used || (br.side != lo && br.side != hi)) continue;
       const double shift = br.side == lo ? half : -half;  // centre = edge + half (lo side), edge - half (hi)
       s.values.push_back(br.inner + shift);
-      if (near_side && br.slant > kFarSlant) s.values.push_back(br.side == lo ? -kNoBound_m : kNoBound_m);
-      else s.values.push_back(br.outer + shift);
+      s.values.push_back(br.outer + shift);
     }
     (axis == 0 ? out.center_a : out.center_b) = geometry::median(s.values);
   }

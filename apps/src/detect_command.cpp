@@ -206,6 +206,7 @@ json detection_json(const sensor::Frame& frame, const detection::DetectionResult
                   {"cols", frame.cols},
                   {"returns", returns},
                   {"valid_pixels", result.valid_pixels},
+                  {"filled_pixels", result.filled_pixels},
                   {"wrapped", result.wrapped},
                   {"timestamp_ns", frame.timestamp_ns},
                   {"geometry", frame.geometry ? json(frame.geometry->name) : json(nullptr)},

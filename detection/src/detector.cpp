@@ -170,6 +170,7 @@ struct Detector::Scratch {
   std::vector<std::vector<cv::Point>> contours;
   std::vector<cv::Vec4i> hierarchy;
   std::vector<std::uint8_t> usable;   // H x W: a return not masked
+  std::vector<std::uint8_t> filled;   // H x W: an isolated missing return filled in the image
   std::vector<std::uint32_t> stamp;   // H x W: candidate generation that took the pixel as a rim point
   std::uint32_t generation = 0;
   geometry::Points3 rim;              // rim points of one contour (sensor frame)
@@ -304,6 +305,12 @@ Result<DetectionResult> Detector::detect_frame(const sensor::Frame& f) {
   if (valid_count == 0) {
     return R::failure(Status::invalid_frame, "frame: no valid return (every pixel is empty, NaN or masked)");
   }
+  s.filled.resize(n);
+  out.filled_pixels = c.fill_missing_returns <= 8 && valid_count < static_cast<int>(n)
+                          ? detail::fill_isolated_holes(H, W, wraps, pad, c.fill_missing_returns, s.usable.data(), s.filled.data(),
+                                                        s.image.data, s.image.step[0])
+                          : 0;
+  const std::uint8_t* filled = out.filled_pixels > 0 ? s.filled.data() : nullptr;
   out.timings.prepare_ms = ms_since(t_start);
 
   // ---- step 2: Canny, closed contours (holes of the edge map: one per closed loop) ----
@@ -329,7 +336,7 @@ Result<DetectionResult> Detector::detect_frame(const sensor::Frame& f) {
   t = Clock::now();
 
   const Eigen::Matrix3d R_ws = f.pose.linear();
-  const detail::FrameView view{&f, s.usable.data(), mask, H, W, wraps};
+  const detail::FrameView view{&f, s.usable.data(), mask, filled, H, W, wraps};
   auto pixel = [&view](int y, int x) { return view.pixel(y, x); };
   auto plane_hit = [&view](std::uint32_t i, const geometry::Plane& plane, Eigen::Vector3d& hit) {
     return view.plane_hit(i, plane, hit);
@@ -769,6 +776,11 @@ Result<DetectionResult> Detector::detect_frame(const sensor::Frame& f) {
       if (refit && refit.value.plane.normal.dot(pl.normal) > 0.9) {
         pl = refit.value.plane;
         cand.support_rms_m = refit.value.rms_m;
+        if (cand.support_rms_m > c.max_support_rms_m) {
+          finish(Reason::not_planar, fmt("plate RMS %.4f m (every return of the rim's windows) > max_support_rms_m %.4f m",
+                                         cand.support_rms_m, c.max_support_rms_m));
+          continue;
+        }
       }
     }
 

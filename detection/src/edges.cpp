@@ -52,7 +52,7 @@ Edges refine_edges(const FrameView& view, std::span<const Eigen::Vector3d> plate
       const int qx_raw = px + o[1];
       if (!view.wraps && (qx_raw < 0 || qx_raw >= view.cols)) continue;
       const std::uint32_t qi = view.pixel(qy, qx_raw);
-      if (view.masked(qi)) continue;
+      if (view.masked(qi) || view.hole(qi)) continue;
       const bool through = !view.usable[qi] || plane.signed_distance(view.point(qi)) < -plane_distance_m;
       if (!through) continue;
       Eigen::Vector3d qq;

@@ -18,6 +18,7 @@ struct FrameView {
   const sensor::Frame* frame = nullptr;
   const std::uint8_t* usable = nullptr;  ///< rows x cols: a return, not masked.
   const std::uint8_t* mask = nullptr;    ///< rows x cols occlusion mask (non-zero = robot), or null.
+  const std::uint8_t* filled = nullptr;  ///< rows x cols: 1 = no return, filled as plate (prepare.hpp).
   int rows = 0;
   int cols = 0;
   bool wraps = false;                    ///< Column cols - 1 neighbours column 0 (360° sensor).
@@ -33,6 +34,8 @@ struct FrameView {
                                       static_cast<std::size_t>(wrap_col(x)));
   }
   [[nodiscard]] bool masked(std::uint32_t i) const noexcept { return mask != nullptr && mask[i] != 0; }
+  /// An isolated lost return among returns: says nothing of where an edge is.
+  [[nodiscard]] bool hole(std::uint32_t i) const noexcept { return filled != nullptr && filled[i] != 0; }
   /// Pixel i's return as a double point [m, sensor frame].
   [[nodiscard]] Eigen::Vector3d point(std::uint32_t i) const noexcept { return frame->xyz[i].cast<double>(); }
 

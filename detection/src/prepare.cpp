@@ -97,4 +97,49 @@ Prepared prepare_pixels(const sensor::Frame& f, const std::uint8_t* mask, const 
   return out;
 }
 
+int fill_isolated_holes(int rows, int cols, bool wraps, int pad, int min_neighbours, const std::uint8_t* usable,
+                        std::uint8_t* filled, std::uint8_t* image, std::size_t image_step) noexcept {
+  const auto W = static_cast<std::size_t>(cols);
+  std::memset(filled, 0, static_cast<std::size_t>(rows) * W);
+  int count = 0;
+  for (int r = 1; r + 1 < rows; ++r) {
+    const std::size_t base = static_cast<std::size_t>(r) * W;
+    const std::uint8_t* const u = usable + base;
+    if (std::memchr(u, 0, W) == nullptr) continue;  // the common row: every pixel has a return
+    const std::uint8_t* const rows3[3] = {image + (static_cast<std::size_t>(r) - 1) * image_step,
+                                          image + static_cast<std::size_t>(r) * image_step,
+                                          image + (static_cast<std::size_t>(r) + 1) * image_step};
+    const std::uint8_t* const use3[3] = {u - W, u, u + W};
+    for (int c = 0; c < cols; ++c) {
+      if (u[c] != 0) continue;
+      int left = c - 1, right = c + 1;
+      if (wraps) {
+        if (left < 0) left = cols - 1;
+        if (right >= cols) right = 0;
+      } else if (left < 0 || right >= cols) {
+        continue;
+      }
+      const int xs[3] = {left, c, right};
+      std::uint8_t v[8];
+      int k = 0;
+      for (int dy = 0; dy < 3; ++dy)
+        for (int dx = 0; dx < 3; ++dx) {
+          if (dy == 1 && dx == 1) continue;
+          if (use3[dy][xs[dx]] != 0) v[k++] = rows3[dy][xs[dx]];
+        }
+      if (k < min_neighbours) continue;
+      for (int a = 1; a < k; ++a)  // at most 8 values: an insertion sort (std::sort trips -Warray-bounds)
+        for (int b = a; b > 0 && v[b - 1] > v[b]; --b) std::swap(v[b - 1], v[b]);
+      // The original values only: a filled neighbour has no return and is not among them, so the order
+      // of the pass does not matter.
+      std::uint8_t* const out = image + static_cast<std::size_t>(r) * image_step;
+      out[c] = v[k / 2];
+      if (c < pad) out[cols + c] = v[k / 2];
+      filled[base + static_cast<std::size_t>(c)] = 1;
+      ++count;
+    }
+  }
+  return count;
+}
+
 }  // namespace manhole::detection::detail

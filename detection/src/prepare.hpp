@@ -26,4 +26,15 @@ struct Prepared {
                                       std::size_t lut_size, float lut_scale, int pad, std::uint8_t* image,
                                       std::size_t image_step, std::uint8_t* usable) noexcept;
 
+/// The fill of isolated missing returns (DetectorConfig::fill_missing_returns). A real sensor loses a
+/// few returns at any incidence (1.6 % on the shared OS0 recordings, docs/simulator.md); in the 8-bit
+/// image each is a far (255) dot in the plate, and Canny draws a ring round it that joins the rim's
+/// contour or becomes a candidate of its own. A pixel without a usable return of which at least
+/// `min_neighbours` of the 8 neighbours (across the seam when `wraps`) have one takes the median of
+/// their 8-bit values, and `filled[i]` = 1 (0 elsewhere); the pixel keeps no 3-D point. The edge of a
+/// region without returns (through an opening into nothing) has at most 5 usable neighbours and is
+/// not filled. Columns cols .. cols + pad - 1 are kept equal to 0 .. pad - 1. Returns the pixels filled.
+int fill_isolated_holes(int rows, int cols, bool wraps, int pad, int min_neighbours, const std::uint8_t* usable,
+                        std::uint8_t* filled, std::uint8_t* image, std::size_t image_step) noexcept;
+
 }  // namespace manhole::detection::detail

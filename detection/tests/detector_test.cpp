@@ -3,6 +3,7 @@
 // Bounds here are looser than the measured quality in docs/detector.md, so that the tests are not flaky.
 
 #include "sim_frames.hpp"
+#include "../src/prepare.hpp"
 #include "../src/stamps.hpp"
 
 #include <manhole/detection/detector.hpp>
@@ -729,4 +730,94 @@ TEST(Detector, TallManholeSeenObliquelyIsCentredToOneCentimetre) {
     EXPECT_NEAR(d->width_m, 0.6, 0.015) << view.distance_m << " m, " << view.azimuth_deg << " / " << view.elevation_deg << " deg";
     EXPECT_NEAR(d->height_m, 1.2, 0.04) << view.distance_m << " m, " << view.azimuth_deg << " / " << view.elevation_deg << " deg";
   }
+}
+
+// The fill of isolated missing returns, on a hand-made image: a lone hole in a plate takes its
+// neighbours' median, the edge of a region without returns keeps its 255, and the seam is one.
+TEST(FillIsolatedHoles, ALoneHoleIsFilledTheEdgeOfANoReturnRegionIsNot) {
+  const int H = 6, W = 8, pad = 2, WE = W + pad;
+  std::vector<std::uint8_t> usable(static_cast<std::size_t>(H * W), 1), filled(usable.size(), 7);
+  std::vector<std::uint8_t> image(static_cast<std::size_t>(H * WE), 100);
+  for (int r = 0; r < H; ++r)
+    for (int c = 0; c < W; ++c) image[static_cast<std::size_t>(r * WE + c)] = static_cast<std::uint8_t>(100 + c);
+  auto at = [&](int r, int c) -> std::uint8_t& { return image[static_cast<std::size_t>(r * WE + c)]; };
+  auto hole = [&](int r, int c) {
+    usable[static_cast<std::size_t>(r * W + c)] = 0;
+    at(r, c) = 255;
+  };
+  hole(2, 3);  // alone in the plate
+  for (int r = 1; r < H; ++r) hole(r, 6);  // columns 6-7 rows 1-5: a region without returns
+  for (int r = 1; r < H; ++r) hole(r, 7);
+  hole(3, 0);  // next to the seam: its left neighbours are column 7's, holes too
+  for (int r = 0; r < H; ++r)
+    for (int c = 0; c < pad; ++c) at(r, W + c) = at(r, c);
+  // Without the seam, column 0 has no left neighbour: nothing there is filled.
+  const int n = detection::detail::fill_isolated_holes(H, W, false, pad, 6, usable.data(), filled.data(), image.data(),
+                                                       static_cast<std::size_t>(WE));
+  EXPECT_EQ(n, 1);
+  EXPECT_EQ(at(2, 3), 103);  // the median of 102, 103, 104 (above and below), 102, 104
+  EXPECT_EQ(filled[static_cast<std::size_t>(2 * W + 3)], 1);
+  EXPECT_EQ(filled[static_cast<std::size_t>(0)], 0);  // every other entry is written 0
+  for (int r = 1; r < H; ++r) {
+    EXPECT_EQ(at(r, 6), 255) << r;
+    EXPECT_EQ(filled[static_cast<std::size_t>(r * W + 6)], 0) << r;
+  }
+  EXPECT_EQ(at(3, 0), 255);
+  // With the seam, (3, 0) has 5 returning neighbours (column 7 has none): filled at 5, not at 6, and the
+  // pad column repeats it. At 5 the region's top corners (5 returning neighbours) are filled too; the
+  // lone hole again; nothing inside the region (at most 3).
+  EXPECT_EQ(detection::detail::fill_isolated_holes(H, W, true, pad, 6, usable.data(), filled.data(), image.data(),
+                                                   static_cast<std::size_t>(WE)),
+            1);
+  EXPECT_EQ(at(3, 0), 255);
+  const int m = detection::detail::fill_isolated_holes(H, W, true, pad, 5, usable.data(), filled.data(), image.data(),
+                                                       static_cast<std::size_t>(WE));
+  EXPECT_EQ(m, 4);
+  for (const auto& [r, c] : {std::pair{2, 3}, std::pair{3, 0}, std::pair{1, 6}, std::pair{1, 7}})
+    EXPECT_EQ(filled[static_cast<std::size_t>(r * W + c)], 1) << r << ", " << c;
+  EXPECT_NE(at(3, 0), 255);
+  EXPECT_EQ(at(3, W), at(3, 0));
+  EXPECT_EQ(at(2, 6), 255);
+}
+
+// REQ: DET-014
+// On the sensor model calibrated on the real OS0 recordings (1.6 % isolated missing returns, σ(range,
+// incidence), mixed pixels) the detector keeps DET-002's rate and the 2 cm accuracy. Without the fill the
+// same views gave 7 of 30, with it 30 of 30 (measured).
+TEST(DetectorQuality, CalibratedSensorModelKeepsTheRateAndTheAccuracy) {
+  const auto& o = single().opening("m1");
+  const Eigen::Vector3d truth = o.rim_center_seen_from("c1");
+  std::mt19937_64 rng(20261217);
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  detection::DetectorConfig no_fill;
+  no_fill.fill_missing_returns = 9;
+  int found = 0, found_without_fill = 0, filled_frames = 0;
+  const int frames = 30;
+  for (int i = 0; i < frames; ++i) {
+    Eigen::Isometry3d pose;
+    do {
+      pose = test::in_front_of(o, "c1", 1.0 + 2.0 * U(rng), -30.0 + 60.0 * U(rng), -30.0 + 60.0 * U(rng));
+    } while (!single().world->compartment_at(pose.translation()) || pose.translation().z() < 0.2 ||
+             pose.translation().z() > 2.8);
+    sim::SensorConfig sc;
+    sc.model = sim::SensorModel::calibrated;
+    sc.seed = 300 + static_cast<std::uint64_t>(i);
+    const auto f = single().frame(real1024(), pose, sc);
+    const auto r = run(f);
+    filled_frames += r.filled_pixels > 0 ? 1 : 0;
+    for (const auto& d : r.detections)
+      if ((d.position_m - truth).norm() < 0.02) {
+        ++found;
+        break;
+      }
+    for (const auto& d : run(f, no_fill).detections)
+      if ((d.position_m - truth).norm() < 0.02) {
+        ++found_without_fill;
+        break;
+      }
+  }
+  std::printf("calibrated model: %d of %d within 2 cm, %d without the fill\n", found, frames, found_without_fill);
+  EXPECT_EQ(filled_frames, frames);
+  EXPECT_GE(found, 27);
+  EXPECT_LT(found_without_fill, found);
 }

@@ -81,6 +81,10 @@ struct SimWorld {
     sim::SensorConfig sc;
     sc.seed = seed;
     sc.range_noise_sigma_m = sigma_m;
+    return frame(g, pose, sc, index);
+  }
+  sensor::Frame frame(const std::shared_ptr<const sensor::SensorGeometry>& g, const Eigen::Isometry3d& pose,
+                      const sim::SensorConfig& sc, std::uint64_t index = 0) const {
     auto f = simulator.simulate(g, pose, sc, index);
     if (!f) throw std::runtime_error(f.message);
     return std::move(f.value);

@@ -48,10 +48,12 @@ struct ConfigMember {
 
 
 /// Every member, in to_yaml's order.
-inline constexpr std::array<ConfigMember, 27> kConfigMembers{{
+inline constexpr std::array<ConfigMember, 29> kConfigMembers{{
     {.name = "image_min_range_m", .unit = "m", .real = &DetectorConfig::image_min_range_m, .lo = 0.0, .lo_open = true, .rule = "must be > 0"},
     {.name = "image_max_range_m", .unit = "m", .real = &DetectorConfig::image_max_range_m, .lo_open = true, .hi = 1000.0,
      .lo_real = &DetectorConfig::image_min_range_m, .rule = "must be > image_min_range_m and <= 1000"},
+    {.name = "fill_missing_returns", .kind = MemberKind::integer, .integer = &DetectorConfig::fill_missing_returns, .lo = 1, .hi = 9,
+     .rule = "must be in [1, 9] (9 = off)", .read_lo = 1, .read_hi = 9},
     {.name = "canny_low", .real = &DetectorConfig::canny_low, .lo = 0.0, .lo_open = true, .rule = "must be > 0"},
     {.name = "canny_high", .real = &DetectorConfig::canny_high, .hi = 4.0 * 255 * 2, .lo_real = &DetectorConfig::canny_low,
      .rule = "must be >= canny_low and <= 2040"},
@@ -67,6 +69,7 @@ inline constexpr std::array<ConfigMember, 27> kConfigMembers{{
     {.name = "min_inlier_fraction", .real = &DetectorConfig::min_inlier_fraction, .lo = 0.0, .lo_open = true, .hi = 1.0,
      .rule = "must be in (0, 1]"},
     {.name = "max_plane_rms_m", .unit = "m", .real = &DetectorConfig::max_plane_rms_m, .lo = 0.0, .lo_open = true, .rule = "must be > 0"},
+    {.name = "max_support_rms_m", .unit = "m", .real = &DetectorConfig::max_support_rms_m, .lo = 0.0, .lo_open = true, .rule = "must be > 0"},
     {.name = "refit_plane_to_windows", .kind = MemberKind::boolean, .boolean = &DetectorConfig::refit_plane_to_windows},
     {.name = "ransac_max_iterations", .kind = MemberKind::integer, .integer = &DetectorConfig::ransac_max_iterations, .lo = 1,
      .hi = 100000, .rule = "must be in [1, 100000]", .read_lo = 1, .read_hi = 100000},

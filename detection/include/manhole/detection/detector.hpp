@@ -45,6 +45,9 @@ struct DetectorConfig {
   // Step 2: range image → 8-bit → Canny → closed contours.
   double image_min_range_m = 0.3;    ///< Range mapped to 8-bit 0 [m] (the log mapping starts here).
   double image_max_range_m = 20.0;   ///< Range mapped to 254 [m]; farther returns are 254, no return is 255.
+  int fill_missing_returns = 6;      ///< A pixel without a return with at least this many of its 8 neighbours
+                                     ///< returning takes their median 8-bit value, so an isolated lost return
+                                     ///< draws no Canny ring in the plate (prepare.hpp); 9 = off.
   double canny_low = 20.0;           ///< Canny hysteresis low threshold (Sobel 3x3 L1 magnitude of the 8-bit image).
   double canny_high = 60.0;          ///< Canny high threshold (3 x low as the published detector).
   bool close_edge_gaps = true;       ///< 3x3 morphological closing of the Canny edges (bridges 1-pixel gaps).
@@ -57,6 +60,10 @@ struct DetectorConfig {
   double plane_distance_m = 0.10;    ///< d_thp: rim points farther from the plane are outliers [m].
   double min_inlier_fraction = 0.6;  ///< Fewer inliers than this share of the rim points: not_planar.
   double max_plane_rms_m = 0.04;     ///< Larger RMS of the inliers: not_planar [m].
+  double max_support_rms_m = 0.022;  ///< Larger RMS of the plate returns of the rim's 3x3 windows about the
+                                     ///< refitted plane (refit_plane_to_windows): not_planar [m]. A flat plate
+                                     ///< gives the range noise: at most 1.67 cm over 8400 simulated detections
+                                     ///< at σ = 1.5 cm; a car door's window 2.77 cm (docs/detector.md).
   bool refit_plane_to_windows = true;  ///< Refit the plane to every return of the rim's 3x3 windows near
                                        ///< it (removes the closest-return bias towards the sensor).
   int ransac_max_iterations = 200;   ///< RANSAC bound per contour (it stops earlier at 99.9 % confidence).
@@ -158,6 +165,7 @@ struct DetectionResult {
   StageTimings timings;                ///< Where the time went.
   bool wrapped = false;                ///< Whether the seam was treated as adjacent columns.
   int valid_pixels = 0;                ///< Returns used (after the mask).
+  int filled_pixels = 0;               ///< Isolated missing returns filled in the 8-bit image (fill_missing_returns).
 };
 
 /// A detector with its buffers: reuse one across frames (no allocation after the first frame of a size,

@@ -13,7 +13,7 @@ manhole_warnings(sim_bench)
 
 # detect() and its stages on simulated frames of the real calibration, and the memory floor (docs/detector.md).
 add_executable(detection_bench detection_bench.cpp)
-target_link_libraries(detection_bench PRIVATE manhole::detection manhole::sim benchmark::benchmark)
+target_link_libraries(detection_bench PRIVATE manhole::detection manhole::sim opencv_core opencv_imgproc benchmark::benchmark)
 target_compile_definitions(detection_bench PRIVATE MANHOLE_BENCH_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
 manhole_warnings(detection_bench)
 

@@ -6,6 +6,7 @@
 
 #include <manhole/detection/allocator.hpp>
 #include <manhole/detection/detector.hpp>
+#include <manhole/geometry/plane.hpp>
 #include <manhole/geometry/statistics.hpp>
 #include <manhole/sensor/ouster.hpp>
 #include <manhole/sim/scenario.hpp>
@@ -13,9 +14,13 @@
 #include <manhole/sim/world.hpp>
 
 #include <benchmark/benchmark.h>
+#include <opencv2/core/utility.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <limits>
 #include <cstdlib>
 #include <vector>
 #include <iostream>
@@ -87,6 +92,133 @@ void BM_DetectLatencyGlibcDefaults(benchmark::State& state) { latency_distributi
 void BM_DetectLatencyKeepHeap(benchmark::State& state) { latency_distribution(state, true); }
 BENCHMARK(BM_DetectLatencyGlibcDefaults)->Arg(512)->Arg(1024)->Arg(2048)->ArgName("cols")->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_DetectLatencyKeepHeap)->Arg(512)->Arg(1024)->Arg(2048)->ArgName("cols")->Iterations(1)->Unit(benchmark::kMillisecond);
+
+// The published detector's method, written here from its description (../shared/reference/
+// published-implementations.md; none of its code) so that our time has a peer measured in the same run
+// on the same machine: range image clipped at 5 m, min/max stretch to 8 bits, Canny (20, 60, 3x3),
+// findContours(RETR_CCOMP, CHAIN_APPROX_NONE), top-level contours with area > perimeter, the 3x3
+// correction (a neighbour replaces the pixel only if > 0.3 m away and > 0.4 m nearer), a RANSAC plane
+// (d_thp 0.1 m; our geometry::fit_plane_ransac at 0.99 confidence stands in for PCL's), the inliers'
+// axis-aligned extents in the plane's frame (no minimal box), the size gate [0, 0.3, 0.6]-[0.6, 0.9, 1.2] m
+// and the normal's pitch < 0.6 rad. No seam, no deck, no through-opening check, no edge refinement.
+struct PeerScratch {
+  cv::Mat range, image, edges;
+  std::vector<std::vector<cv::Point>> contours;
+  std::vector<cv::Vec4i> hierarchy;
+  manhole::geometry::Points3 rim, inliers;
+};
+int peer_detect(const sensor::Frame& f, PeerScratch& s) {
+  const int H = f.rows, W = f.cols;
+  s.range.create(H, W, CV_32F);
+  float lo = std::numeric_limits<float>::infinity(), hi = 0.0f;
+  for (int i = 0; i < H * W; ++i) {
+    float r = f.valid[static_cast<std::size_t>(i)] ? std::min(f.range_m[static_cast<std::size_t>(i)], 5.0f) : 0.0f;
+    s.range.ptr<float>()[i] = r;
+    if (r > 0.0f) {
+      lo = std::min(lo, r);
+      hi = std::max(hi, r);
+    }
+  }
+  if (!(hi > lo)) return 0;
+  s.range.convertTo(s.image, CV_8U, 255.0 / (hi - lo), -255.0 * lo / (hi - lo));
+  cv::Canny(s.image, s.edges, 20.0, 60.0, 3, false);
+  s.contours.clear();
+  s.hierarchy.clear();
+  cv::findContours(s.edges, s.contours, s.hierarchy, cv::RETR_CCOMP, cv::CHAIN_APPROX_NONE);
+  int found = 0;
+  for (std::size_t ci = 0; ci < s.contours.size(); ++ci) {
+    if (s.hierarchy[ci][3] >= 0) continue;  // top level only
+    const auto& c = s.contours[ci];
+    if (!(cv::contourArea(c) > cv::arcLength(c, true))) continue;
+    s.rim.clear();
+    for (const auto& p : c) {
+      auto at = [&](int y, int x) { return static_cast<std::size_t>(y) * static_cast<std::size_t>(W) + static_cast<std::size_t>(x); };
+      std::size_t best = at(p.y, p.x);
+      float br = f.valid[best] ? f.range_m[best] : 0.0f;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int y = p.y + dy, x = p.x + dx;
+          if (y < 0 || y >= H || x < 0 || x >= W) continue;
+          const std::size_t i = at(y, x);
+          const float r = f.valid[i] ? f.range_m[i] : 0.0f;
+          if (r > 0.3f && (br <= 0.0f || r < br - 0.4f)) {
+            best = i;
+            br = r;
+          }
+        }
+      if (br > 0.0f) s.rim.push_back(f.xyz[best].cast<double>());
+    }
+    if (s.rim.size() < 3) continue;
+    manhole::geometry::RansacConfig rc;
+    rc.inlier_distance_m = 0.1;
+    rc.max_iterations = 1000;
+    rc.confidence = 0.99;
+    rc.seed = ci + 1;
+    auto plane = manhole::geometry::fit_plane_ransac(s.rim, rc);
+    if (!plane) continue;
+    const Eigen::Vector3d n = plane.value.fit.plane.normal;
+    if (std::abs(std::asin(std::clamp(n.z(), -1.0, 1.0))) >= 0.6) continue;  // walls only
+    // Rotate the inliers so that the normal is x; the extents along x, y, z of the rotated points.
+    const Eigen::Matrix3d R = Eigen::Quaterniond::FromTwoVectors(n, Eigen::Vector3d::UnitX()).toRotationMatrix();
+    Eigen::Vector3d mn = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity()), mx = -mn;
+    for (std::size_t k : plane.value.inliers) {
+      const Eigen::Vector3d q = R * s.rim[k];
+      mn = mn.cwiseMin(q);
+      mx = mx.cwiseMax(q);
+    }
+    const Eigen::Vector3d e = mx - mn;
+    if (e.x() >= 0.0 && e.x() <= 0.6 && e.y() >= 0.3 && e.y() <= 0.9 && e.z() >= 0.6 && e.z() <= 1.2) ++found;
+  }
+  return found;
+}
+
+// Ours and the peer's method, per call, in one benchmark: counters median_ms (ours), peer_median_ms and
+// ratio = ours / peer (the goal of issue 11 §1: <= 0.5). 1000 calls each, interleaved in blocks of 100,
+// so that a change in the machine's speed during the run hits both.
+void BM_DetectAgainstThePublishedMethod(benchmark::State& state) {
+  const int columns = static_cast<int>(state.range(0));
+  // OpenCV's own threads: its default (its parallel back end on every core), or 1 (the call's thread only).
+  cv::setNumThreads(static_cast<int>(state.range(1)));
+  const auto& f = frame(columns, true);
+  auto d = detection::Detector::create();
+  if (!d) die(d.message);
+  PeerScratch peer;
+  std::vector<double> ours, theirs;
+  int peer_found = 0;
+  std::size_t our_found = 0;
+  for (auto _ : state) {
+    ours.clear();
+    theirs.clear();
+    for (int block = 0; block < 10; ++block) {
+      for (int k = 0; k < 100; ++k) {
+        const auto t0 = std::chrono::steady_clock::now();
+        auto r = d.value.detect(f);
+        ours.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+        our_found = r ? r.value.detections.size() : 0;
+        benchmark::DoNotOptimize(r);
+      }
+      for (int k = 0; k < 100; ++k) {
+        const auto t0 = std::chrono::steady_clock::now();
+        peer_found = peer_detect(f, peer);
+        theirs.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+        benchmark::DoNotOptimize(peer_found);
+      }
+    }
+  }
+  state.counters["median_ms"] = manhole::geometry::median(ours);
+  state.counters["peer_median_ms"] = manhole::geometry::median(theirs);
+  state.counters["ratio"] = manhole::geometry::median(ours) / manhole::geometry::median(theirs);
+  state.counters["detections"] = static_cast<double>(our_found);
+  state.counters["peer_detections"] = peer_found;
+  state.SetLabel("64x" + std::to_string(columns) + " manhole, 2 x 1000 calls, OpenCV threads " +
+                 (state.range(1) < 0 ? std::string("default") : std::to_string(state.range(1))));
+  cv::setNumThreads(-1);
+}
+BENCHMARK(BM_DetectAgainstThePublishedMethod)
+    ->ArgsProduct({{1024}, {-1, 1}})
+    ->ArgNames({"cols", "cv_threads"})
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond);
 
 // The floor: read every range once (the least any detector must do with the frame).
 void BM_FloorSumRanges(benchmark::State& state) {

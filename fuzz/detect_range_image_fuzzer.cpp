@@ -5,8 +5,7 @@
 // same Detector gives the same result again (its buffers reused), the overlay of it encodes, and the same
 // frame with the seam forced adjacent (WrapMode::wrap) passes the same checks.
 //
-// Input: u16 LE rows (1 + v % 128), u16 LE cols (1 + v % 4096), one flag byte, then the ranges
-// (row-major; short input padded with zeros = no return, or tiled):
+// Input: u16 LE rows (1 + v % 128), u16 LE cols (1 + v % 1024), one flag byte, then the ranges (row-major; short input padded with zeros = no return, or tiled):
 //   bits 0-1  wrap mode: 0 automatic, 1 wrap, 2 no_wrap, 3 automatic
 //   bit 2     0: a SensorGeometry of uniform rays (frame_from_ranges); 1: organized points only
 //             (frame_from_organized_points: the same rays' points, range = |xyz|, no geometry)
@@ -18,7 +17,8 @@
 // Rays: row r at elevation 45° − 90°·r/(rows − 1) (0° for one row), column c at azimuth 180° − 360°·c/cols
 // (or 90° − 180°·c/cols for a half turn), all from the sensor origin: for 64 rows, exactly the nominal
 // OS0-64 (sensor::nominal_os0_64), so a simulated frame's ranges are a realistic seed. The pose is a
-// fixed rigid motion.
+// fixed rigid motion. At most 1024 columns: under the fuzzer's comparison tracing and ASan a tiled
+// 128 x 3585 frame took 70 s (over libFuzzer's 10 s timeout); frames of 2048 columns are the unit tests'.
 
 #include <manhole/detection/detector.hpp>
 #include <manhole/detection/overlay.hpp>
@@ -146,7 +146,7 @@ bool run(const sensor::Frame& frame, const det::DetectorConfig& config) {
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   if (size < 5) return 0;
   const int rows = 1 + u16(data) % 128;
-  const int cols = 1 + u16(data + 2) % 4096;
+  const int cols = 1 + u16(data + 2) % 1024;
   const std::uint8_t flags = data[4];
   const std::uint8_t* payload = data + 5;
   const std::size_t payload_size = size - 5;

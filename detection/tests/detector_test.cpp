@@ -144,9 +144,9 @@ TEST(Detector, ManholeAcrossThe360Seam) {
   const double seam_az = std::atan2(seam.y(), seam.x());
   const Eigen::Vector3d c = o.rim_center_seen_from("c1");
   const Eigen::Vector3d p = c - 1.5 * o.normal;
-  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
-  pose.translation() = p;
-  pose.linear() = Eigen::AngleAxisd(std::atan2(c.y() - p.y(), c.x() - p.x()) - seam_az, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  // Level and facing the centre, then turned so that the seam's azimuth points at it.
+  Eigen::Isometry3d pose = geometry::looking_at(p, c, geometry::LookPitch::level);
+  pose.linear() = pose.linear() * Eigen::AngleAxisd(-seam_az, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   const auto f = single().frame(g, pose, 5);
   // The rim really is split: returns from the plate at both ends of the image.
   const auto r = run(f);

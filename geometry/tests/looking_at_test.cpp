@@ -93,3 +93,13 @@ TEST(LookingAt, MatchesTheRotationOfYawAndPitch) {
 }
 
 }  // namespace
+
+TEST(HeadingRad, YawOfTheHorizontalPartOrTheFallback) {
+  using manhole::geometry::heading_rad;
+  EXPECT_DOUBLE_EQ(heading_rad({1.0, 1.0, 5.0}), std::atan2(1.0, 1.0));
+  EXPECT_DOUBLE_EQ(heading_rad({-1.0, 0.0, 0.0}), std::atan2(0.0, -1.0));
+  EXPECT_DOUBLE_EQ(heading_rad({0.0, 0.0, 2.0}, 0.7), 0.7);   // straight up: the fallback
+  EXPECT_DOUBLE_EQ(heading_rad({1e-7, 0.0, 0.0}, -0.3), -0.3);  // shorter than 1 µm
+  EXPECT_DOUBLE_EQ(heading_rad({std::nan(""), 1.0, 0.0}, 0.2), 0.2);
+  EXPECT_DOUBLE_EQ(heading_rad({0.0, -0.0, 0.0}), 0.0);  // never −π from a −0
+}

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include <manhole/mission/mission.hpp>
+#include <manhole/geometry/rigid_pose.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -118,13 +119,11 @@ struct Mission::Impl {
     std::vector<planning::Waypoint> out;
     double yaw = yaw0;
     for (std::size_t i = 0; i < pts.size(); ++i) {
-      if (i > 0 && std::hypot(pts[i].x() - pts[i - 1].x(), pts[i].y() - pts[i - 1].y()) > 1e-6)
-        yaw = std::atan2(pts[i].y() - pts[i - 1].y(), pts[i].x() - pts[i - 1].x());
+      if (i > 0) yaw = geometry::heading_rad(pts[i] - pts[i - 1], yaw);
       out.push_back({pts[i], yaw});
     }
     if (face != nullptr && !out.empty()) {
-      const Eigen::Vector3d d = *face - out.back().position_m;
-      if (std::hypot(d.x(), d.y()) > 1e-6) out.back().yaw_rad = std::atan2(d.y(), d.x());
+      out.back().yaw_rad = geometry::heading_rad(*face - out.back().position_m, out.back().yaw_rad);
     }
     return out;
   }

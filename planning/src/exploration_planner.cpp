@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // FLANN (vertex neighbourhoods) and Boost.Graph (Dijkstra) stay in this file.
 #include <manhole/planning/exploration_planner.hpp>
+#include <manhole/geometry/rigid_pose.hpp>
 
 #include "voxel_queries.hpp"
 
@@ -473,7 +474,7 @@ Result<PlanResult> ExplorationPlanner::plan(const VolumetricMap& map, const Robo
       seg = c.max_path_length_m - length;
       cut = true;
     }
-    if (std::hypot(b.x() - a.x(), b.y() - a.y()) > 1e-6) yaw = std::atan2(b.y() - a.y(), b.x() - a.x());
+    yaw = geometry::heading_rad(b - a, yaw);
     out.path.push_back({b, yaw});
     length += seg;
     if (cut) break;

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // OMPL stays in this file.
 #include <manhole/planning/traversal.hpp>
+#include <manhole/geometry/rigid_pose.hpp>
 
 #include "voxel_queries.hpp"
 
@@ -123,10 +124,7 @@ Result<std::vector<ViewPose>> view_poses(const Opening& o, int side, const ViewC
   const Eigen::Vector3d u = o.normal.normalized();
   const double s = side == 0 ? -1.0 : 1.0;
   const Eigen::Vector3d approach = side == 0 ? pts.value.p0 : pts.value.p1;
-  auto facing = [&](const Eigen::Vector3d& p) {
-    const Eigen::Vector3d d = o.center_m - p;
-    return std::hypot(d.x(), d.y()) > 1e-9 ? std::atan2(d.y(), d.x()) : 0.0;
-  };
+  auto facing = [&](const Eigen::Vector3d& p) { return geometry::heading_rad(o.center_m - p); };
   std::vector<ViewPose> out;
   if (opening_in_view(o, approach, c)) {
     out.push_back({approach, facing(approach), approach, side, true, elevation_deg(o.center_m - approach), c.standoff_m});

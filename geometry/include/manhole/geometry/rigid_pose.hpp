@@ -47,6 +47,15 @@ enum class PoseProblem {
   return "unknown";
 }
 
+/// The project's one heading (issue 11 §5): the yaw [rad] of `d`'s horizontal part, atan2(d.y, d.x), or
+/// `fallback` when that part is shorter than `min_horizontal_m` (straight up or down, or no motion) or
+/// `d` is not finite.
+[[nodiscard]] inline double heading_rad(const Eigen::Vector3d& d, double fallback = 0.0,
+                                        double min_horizontal_m = 1e-6) noexcept {
+  if (!d.allFinite()) return fallback;
+  return std::hypot(d.x(), d.y()) > min_horizontal_m ? std::atan2(d.y(), d.x()) : fallback;
+}
+
 /// How `looking_at` orients the sensor's x axis.
 enum class LookPitch {
   toward_target,  ///< Yawed and pitched: x points exactly at the target (a hand-held or gimballed sensor).

@@ -80,6 +80,7 @@ pid_t start_mission(const CampaignOptions& o, const std::string& exe, const Run&
   limit << std::setprecision(17) << o.max_sim_time_s;
   std::vector<std::string> args{exe, "mission", "--scenario", r.scenario, "--seed", std::to_string(r.seed), "--drift", drift.str(),
                                 "--max-sim-time-s", limit.str(), "--report", report.string(), "--quiet"};
+  if (o.vary) args.emplace_back("--vary");
   if (!o.sensor_path.empty()) {
     args.emplace_back("--sensor");
     args.push_back(o.sensor_path);
@@ -119,7 +120,7 @@ void sort_runs(std::vector<json>& runs) {
 std::string replay_command(const json& r) {
   std::ostringstream os;
   os << "manhole mission --scenario " << r.value("scenario", std::string()) << " --seed " << r.value("seed", std::uint64_t{0})
-     << " --drift " << r.value("drift", 0.0) << " --report run.json";
+     << (r.value("vary", false) ? " --vary" : "") << " --drift " << r.value("drift", 0.0) << " --report run.json";
   return os.str();
 }
 
@@ -297,7 +298,7 @@ CampaignOutcome run_campaign(const CampaignOptions& o) {
       std::string err_line;
       std::ifstream ef(tmp_err);
       std::getline(ef, err_line);
-      report = {{"scenario", r.scenario}, {"seed", r.seed}, {"drift", o.drift}, {"result", "failed"},
+      report = {{"scenario", r.scenario}, {"seed", r.seed}, {"vary", o.vary}, {"drift", o.drift}, {"result", "failed"},
                 {"reason", "manhole mission " + (WIFEXITED(status) ? "exited " + std::to_string(WEXITSTATUS(status)) : std::string("was killed")) +
                                (err_line.empty() ? "" : ": " + err_line) + (why_read.empty() ? "" : " (" + why_read + ")")}};
     }

@@ -19,6 +19,7 @@ struct CampaignOptions {
   std::vector<std::string> scenarios;  ///< builtin:NAME or YAML files; at least one.
   std::string seeds = "1-10";          ///< "A-B" or "A,B,C" (or both, comma-separated).
   double drift = 0.0;                  ///< As `manhole mission --drift`.
+  bool vary = false;                   ///< As `manhole mission --vary`: each seed a different tank.
   std::string sensor_path;             ///< As `manhole mission --sensor`.
   int jobs = 1;                        ///< Missions run at once (child processes).
   std::string shard = "0/1";           ///< "i/n": runs k with k mod n == i; "auto": from the batch engine.

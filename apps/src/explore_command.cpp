@@ -7,6 +7,7 @@
 
 #include <manhole/sensor/ouster.hpp>
 #include <manhole/sim/scenario.hpp>
+#include <manhole/sim/vary.hpp>
 
 #include <cmath>
 #include <cstdio>
@@ -68,7 +69,7 @@ nlohmann::json explore_report_json(const closedloop::ExploreReport& r, const std
 }
 
 FlightSetup load_flight_setup(const std::string& report_path, double drift, const std::string& scenario_spec,
-                              const std::string& sensor_path_in) {
+                              const std::string& sensor_path_in, std::optional<std::uint64_t> vary_seed) {
   FlightSetup out;
   if (report_path.empty()) {
     out.message = "--report is required";
@@ -83,6 +84,27 @@ FlightSetup load_flight_setup(const std::string& report_path, double drift, cons
     out.exit_code = scenario.status == sim::Status::io_error ? 2 : 1;
     out.message = "--scenario: " + scenario.message;
     return out;
+  }
+  if (vary_seed) {
+    auto v = sim::vary_scenario(scenario.value, *vary_seed);
+    if (!v) {
+      out.message = "--vary: " + v.message;
+      return out;
+    }
+    nlohmann::json manholes = nlohmann::json::array();
+    for (const auto& m : v.value.scenario.manholes)
+      manholes.push_back({{"id", m.id},
+                          {"center", {m.center_m.x(), m.center_m.y(), m.center_m.z()}},
+                          {"width_m", m.width_m},
+                          {"height_m", m.height_m},
+                          {"corner_radius_m", m.corner_radius_m}});
+    const auto& st = v.value.scenario.start_m;
+    out.variation = {{"seed", v.value.seed},
+                     {"scale", {v.value.scale_x, v.value.scale_y, v.value.scale_z}},
+                     {"attempt", v.value.attempt},
+                     {"manholes", manholes},
+                     {"start", {st.x(), st.y(), st.z()}}};
+    scenario.value = std::move(v.value.scenario);
   }
   auto world = sim::World::make(scenario.value);
   if (!world) {

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
+#include <optional>
 // `manhole explore`: the closed-loop exploration of a scenario's start compartment (closedloop/), with
 // its report (JSON), true trajectory (CSV) and the map (.bt, PLY, top-down PNG).
 #include <manhole/closedloop/explore.hpp>
@@ -45,11 +46,14 @@ struct FlightSetup {
   std::shared_ptr<const sim::World> world;
   std::shared_ptr<const sensor::SensorGeometry> geometry;
   std::string sensor_name;  ///< The metadata file, or "builtin:nominal-os0-64".
+  nlohmann::json variation; ///< With a vary seed: what sim::vary_scenario drew (null otherwise).
 };
 /// Checks --report and --drift, loads the scenario and the sensor (empty path: the real calibration
 /// beside the source tree if present, else the nominal OS0-64). Messages name the option.
+/// With `vary_seed`, the world is sim::vary_scenario(scenario, *vary_seed) (docs/verification.md).
 [[nodiscard]] FlightSetup load_flight_setup(const std::string& report_path, double drift, const std::string& scenario,
-                                            const std::string& sensor_path);
+                                            const std::string& sensor_path,
+                                            std::optional<std::uint64_t> vary_seed = std::nullopt);
 
 /// Writes the report JSON and, when `trajectory_path` is set, the true trajectory CSV
 /// (t,x,y,z,yaw,phase, 9 significant digits). Empty when written; otherwise "cannot write PATH".

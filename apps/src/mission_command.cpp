@@ -51,7 +51,8 @@ std::optional<std::vector<detection::ManholeSize>> parse_sizes(const std::string
 
 MissionOutcome run_mission_command(const MissionOptions& o) {
   MissionOutcome out;
-  auto setup = load_flight_setup(o.report_path, o.drift, o.scenario, o.sensor_path);
+  auto setup = load_flight_setup(o.report_path, o.drift, o.scenario, o.sensor_path,
+                                 o.vary ? std::optional<std::uint64_t>(o.seed) : std::nullopt);
   if (setup.exit_code != 0) {
     out.exit_code = setup.exit_code;
     out.message = setup.message;
@@ -96,13 +97,14 @@ MissionOutcome run_mission_command(const MissionOptions& o) {
                            {"reason", t.reason}});
   for (const auto& [k, v] : r.phase_time_s) phases[k] = v;
   const auto step = summarize_latency(r.step_ms), simt = summarize_latency(r.simulate_ms);
-  out.report = {{"scenario", o.scenario}, {"sensor", setup.sensor_name}, {"seed", o.seed}, {"drift", o.drift}, {"result", r.result}, {"reason", r.reason},
+  out.report = {{"scenario", o.scenario}, {"sensor", setup.sensor_name}, {"seed", o.seed}, {"vary", o.vary}, {"drift", o.drift}, {"result", r.result}, {"reason", r.reason},
                 {"compartments_visited", r.compartments_visited}, {"manholes", manholes}, {"collisions", r.collisions},
                 {"min_clearance_m", r.min_clearance_m}, {"path_length_m", r.path_length_m}, {"sim_time_s", r.sim_time_s},
                 {"wall_time_s", r.wall_time_s}, {"phase_time_s", phases}, {"final_drift_m", vec(r.final_drift_m)},
                 {"timings_ms", {{"mission_step", {{"median", step.median_ms}, {"p99", step.p99_ms}}},
                                 {"simulate", {{"median", simt.median_ms}, {"p99", simt.p99_ms}}}}},
                 {"transitions", transitions}};
+  if (o.vary) out.report["variation"] = setup.variation;
   if (auto why = write_report_and_trajectory(o.report_path, out.report, o.trajectory_path, run.value.trajectory); !why.empty()) {
     out.exit_code = 2;
     out.message = why;

@@ -15,6 +15,7 @@ struct MissionOptions {
   double drift = 0.0;
   double max_sim_time_s = 1800.0;
   std::string manhole_sizes;   ///< "WxH,WxH" [m]; empty = the detector's default catalogue.
+  bool vary = false;           ///< Fly sim::vary_scenario(scenario, seed) instead of the scenario itself.
   std::string report_path, trajectory_path, map_png_path, map_bt_path;
   bool progress = true;
 };

@@ -419,12 +419,13 @@ if(Python3_Interpreter_FOUND)
   add_test(NAME trace_matrix_reports_orphans COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/trace --self-test --build-dir ${PROJECT_BINARY_DIR})
 endif()
 
-# ---- manhole campaign (issue 13 §3-4): 2 missions with 2 jobs, the same as 2 shards merged, byte for byte.
+# ---- manhole campaign (issue 13 §3-4): 2 missions with 2 jobs, the same as 2 shards merged, byte for byte,
+# each run a seeded variation of the tank (--vary), which its report records.
 set(_cp ${CMAKE_CURRENT_BINARY_DIR}/cli_campaign)
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/check_campaign.cmake [=[
 # SPDX-License-Identifier: GPL-3.0-or-later
 file(REMOVE_RECURSE ${OUT})
-set(common campaign --scenario builtin:single-manhole --seeds 1-2 --max-sim-time-s 400 --quiet)
+set(common campaign --scenario builtin:single-manhole --seeds 1-2 --vary --max-sim-time-s 400 --quiet)
 execute_process(COMMAND ${MANHOLE} ${common} --jobs 2 --out ${OUT}/all RESULT_VARIABLE rc ERROR_VARIABLE err)
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "unsharded campaign: ${rc} ${err}")
@@ -453,6 +454,12 @@ foreach(r IN LISTS runs)
   if(NOT same EQUAL 0)
     message(FATAL_ERROR "run ${r} differs between --jobs 2 and the shards")
   endif()
+  file(READ ${OUT}/all/runs/${r} report)
+  string(JSON vary_seed ERROR_VARIABLE no_variation GET "${report}" variation seed)
+  string(JSON scale_x ERROR_VARIABLE no_scale GET "${report}" variation scale 0)
+  if(no_variation OR no_scale OR scale_x EQUAL 1)
+    message(FATAL_ERROR "run ${r}: no variation recorded (--vary): ${no_variation} ${no_scale}")
+  endif()
 endforeach()
 file(READ ${OUT}/all/summary.json s)
 string(JSON runs_n GET "${s}" runs)
@@ -461,7 +468,7 @@ if(NOT runs_n EQUAL 2)
   message(FATAL_ERROR "summary: runs ${runs_n}")
 endif()
 ]=])
-# REQ: CMP-001 CMP-002 CMP-003
+# REQ: CMP-001 CMP-002 CMP-003 SIM-005
 add_test(NAME cli_campaign_sharded_equals_unsharded
   COMMAND ${CMAKE_COMMAND} -DMANHOLE=$<TARGET_FILE:manhole> -DOUT=${_cp} -P ${CMAKE_CURRENT_BINARY_DIR}/check_campaign.cmake)
 set_tests_properties(cli_campaign_sharded_equals_unsharded PROPERTIES TIMEOUT 1200)

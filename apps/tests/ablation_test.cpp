@@ -69,7 +69,7 @@ TEST(ViewingAngleStudy, OneRowPerCellFrontalDetectsEdgeOnDoesNot) {
   EXPECT_NE(slurp(dir + "/summary.json").find("rate_within_30deg_and_3m"), std::string::npos);
 }
 
-// REQ: APP-003
+// REQ: APP-003 CMP-004
 TEST(ViewingAngleStudy, JobCountDoesNotChangeTheCsv) {
   ViewingAngleOptions o;
   o.azimuth_min_deg = -60;

@@ -468,7 +468,7 @@ if(NOT runs_n EQUAL 2)
   message(FATAL_ERROR "summary: runs ${runs_n}")
 endif()
 ]=])
-# REQ: CMP-001 CMP-002 CMP-003 SIM-005
+# REQ: CMP-001 CMP-002 CMP-003 CMP-004 SIM-005
 add_test(NAME cli_campaign_sharded_equals_unsharded
   COMMAND ${CMAKE_COMMAND} -DMANHOLE=$<TARGET_FILE:manhole> -DOUT=${_cp} -P ${CMAKE_CURRENT_BINARY_DIR}/check_campaign.cmake)
 set_tests_properties(cli_campaign_sharded_equals_unsharded PROPERTIES TIMEOUT 1200)

@@ -223,7 +223,7 @@ TEST(Simulator, BackendsGiveTheSameFrame) {
   EXPECT_LE(differ, a->size() / 1000);
 }
 
-// REQ: SIM-003
+// REQ: SIM-003 CMP-004
 TEST(Simulator, ThreadCountDoesNotChangeTheFrame) {
   auto world = test::builtin_world("realistic");
   const auto geometry = test::real_geometry(512);

@@ -49,6 +49,17 @@ detection::DetectionResult run(const sensor::Frame& f, const detection::Detector
   return r.value;
 }
 
+// A seeded view of single-manhole's m1 from c1: 1-3 m, azimuth and elevation within ±30°, the sensor
+// inside the compartment between 0.2 and 2.8 m high (DET-002's views).
+Eigen::Isometry3d random_view(std::mt19937_64& rng, std::uniform_real_distribution<double>& U) {
+  const auto& o = single().opening("m1");
+  Eigen::Isometry3d pose;
+  do {
+    pose = test::in_front_of(o, "c1", 1.0 + 2.0 * U(rng), -30.0 + 60.0 * U(rng), -30.0 + 60.0 * U(rng));
+  } while (!single().world->compartment_at(pose.translation()) || pose.translation().z() < 0.2 || pose.translation().z() > 2.8);
+  return pose;
+}
+
 std::string describe(const detection::DetectionResult& r) {
   std::string s;
   for (const auto& c : r.candidates)
@@ -438,11 +449,7 @@ TEST(DetectorQuality, DetectionRateOverSeededViewsWithin30DegreesAnd1To3m) {
   int found = 0;
   const int frames = 30;
   for (int i = 0; i < frames; ++i) {
-    Eigen::Isometry3d pose;
-    do {
-      pose = test::in_front_of(o, "c1", 1.0 + 2.0 * U(rng), -30.0 + 60.0 * U(rng), -30.0 + 60.0 * U(rng));
-    } while (!single().world->compartment_at(pose.translation()) || pose.translation().z() < 0.2 ||
-             pose.translation().z() > 2.8);
+    const Eigen::Isometry3d pose = random_view(rng, U);
     const auto r = run(single().frame(real1024(), pose, 100 + static_cast<std::uint64_t>(i)));
     for (const auto& d : r.detections)
       if ((d.position_m - o.rim_center_seen_from("c1")).norm() < 0.1) {
@@ -794,11 +801,7 @@ TEST(DetectorQuality, CalibratedSensorModelKeepsTheRateAndTheAccuracy) {
   int found = 0, found_without_fill = 0, filled_frames = 0;
   const int frames = 30;
   for (int i = 0; i < frames; ++i) {
-    Eigen::Isometry3d pose;
-    do {
-      pose = test::in_front_of(o, "c1", 1.0 + 2.0 * U(rng), -30.0 + 60.0 * U(rng), -30.0 + 60.0 * U(rng));
-    } while (!single().world->compartment_at(pose.translation()) || pose.translation().z() < 0.2 ||
-             pose.translation().z() > 2.8);
+    const Eigen::Isometry3d pose = random_view(rng, U);
     sim::SensorConfig sc;
     sc.model = sim::SensorModel::calibrated;
     sc.seed = 300 + static_cast<std::uint64_t>(i);

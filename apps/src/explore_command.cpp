@@ -94,16 +94,15 @@ FlightSetup load_flight_setup(const std::string& report_path, double drift, cons
     nlohmann::json manholes = nlohmann::json::array();
     for (const auto& m : v.value.scenario.manholes)
       manholes.push_back({{"id", m.id},
-                          {"center", {m.center_m.x(), m.center_m.y(), m.center_m.z()}},
+                          {"center", vec(m.center_m)},
                           {"width_m", m.width_m},
                           {"height_m", m.height_m},
                           {"corner_radius_m", m.corner_radius_m}});
-    const auto& st = v.value.scenario.start_m;
     out.variation = {{"seed", v.value.seed},
                      {"scale", {v.value.scale_x, v.value.scale_y, v.value.scale_z}},
                      {"attempt", v.value.attempt},
                      {"manholes", manholes},
-                     {"start", {st.x(), st.y(), st.z()}}};
+                     {"start", vec(v.value.scenario.start_m)}};
     scenario.value = std::move(v.value.scenario);
   }
   auto world = sim::World::make(scenario.value);

@@ -10,5 +10,6 @@ if(MANHOLE_BUILD_TESTS)
   manhole_add_gtest(geometry_tests
     SOURCES tests/plane_test.cpp tests/random_test.cpp tests/oriented_box_test.cpp tests/pose_test.cpp tests/clearance_test.cpp
             tests/degenerate_inputs_test.cpp tests/statistics_test.cpp tests/looking_at_test.cpp tests/status_test.cpp
+            tests/input_checks_test.cpp
     LIBS manhole::geometry)
 endif()

@@ -1,0 +1,408 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Bad configurations and bad arguments of the planning module (PLN-005): every config member out of
+// range is invalid_config with its name in the message, and every non-finite or out-of-range argument a
+// status (or the documented "not free" / empty answer), never an exception.
+#include <manhole/planning/exploration_planner.hpp>
+#include <manhole/planning/occupancy_grid.hpp>
+#include <manhole/planning/route.hpp>
+#include <manhole/planning/traversal.hpp>
+#include <manhole/planning/volumetric_map.hpp>
+
+#include "test_scenes.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <string>
+#include <tuple>
+#include <utility>
+#include <vector>
+
+namespace mp = manhole::planning;
+using manhole::planning::test::box_scan;
+using Eigen::Vector3d;
+
+namespace {
+
+constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+bool names(const std::string& message, const std::string& what) { return message.find(what) != std::string::npos; }
+
+// One bad value of one member: `set` changes a default config, `member` must be named by validate().
+template <class Config>
+struct Bad {
+  std::string member;
+  std::function<void(Config&)> set;
+};
+
+template <class Config>
+void expect_each_named(const std::vector<Bad<Config>>& cases) {
+  EXPECT_EQ(Config{}.validate(), "");
+  for (const auto& b : cases) {
+    Config c;
+    b.set(c);
+    const std::string why = c.validate();
+    EXPECT_TRUE(names(why, b.member)) << b.member << ": \"" << why << "\"";
+  }
+}
+
+// A 3 x 3.6 x 2.5 m room scanned from two points, with the robot's own sphere free.
+mp::VolumetricMap scanned_room() {
+  const Eigen::AlignedBox3d room(Vector3d(0, 0, 0), Vector3d(3.0, 3.6, 2.5));
+  mp::MapConfig c;
+  c.bounds_min_m = Vector3d::Constant(-0.5);
+  c.bounds_max_m = Vector3d(3.5, 4.1, 3.0);
+  auto m = mp::VolumetricMap::create(c);
+  EXPECT_TRUE(m.ok()) << m.message;
+  for (const Vector3d& v : {Vector3d(1.0, 1.0, 1.2), Vector3d(2.0, 2.6, 1.2)})
+    EXPECT_TRUE(m.value.integrate_points(v, box_scan(v, room, 180, 46, 45.0)).ok());
+  EXPECT_TRUE(m.value.set_free_sphere(Vector3d(1.0, 1.0, 1.2), 0.5).ok());
+  return std::move(m.value);
+}
+
+}  // namespace
+
+// REQ: PLN-005
+TEST(PlanningConfig, EveryMapConfigMemberIsNamed) {
+  using C = mp::MapConfig;
+  expect_each_named<C>({
+      {"resolution_m", [](C& c) { c.resolution_m = kNan; }},
+      {"resolution_m", [](C& c) { c.resolution_m = 0.04; }},
+      {"resolution_m", [](C& c) { c.resolution_m = 1.5; }},
+      {"max_range_m", [](C& c) { c.max_range_m = 0.0; }},
+      {"max_range_m", [](C& c) { c.max_range_m = kInf; }},
+      {"min_range_m", [](C& c) { c.min_range_m = kNan; }},
+      {"min_range_m", [](C& c) { c.min_range_m = -0.1; }},
+      {"min_range_m", [](C& c) { c.min_range_m = c.max_range_m; }},
+      {"bounds_min_m / bounds_max_m: must be finite", [](C& c) { c.bounds_min_m.y() = kNan; }},
+      {"bounds_min_m / bounds_max_m: must be finite", [](C& c) { c.bounds_max_m.z() = kInf; }},
+      {"every side must be at least one voxel", [](C& c) { c.bounds_max_m.y() = c.bounds_min_m.y() + 0.1; }},
+      {"every side must be at least one voxel", [](C& c) { c.bounds_max_m.z() = c.bounds_min_m.z() - 1.0; }},
+      {"beyond OctoMap's key range", [](C& c) { c.bounds_min_m.x() = -7000.0; }},
+      {"beyond OctoMap's key range", [](C& c) { c.bounds_max_m.z() = 6001.0; }},
+      {"probability_hit", [](C& c) { c.probability_hit = 0.5; }},
+      {"probability_hit", [](C& c) { c.probability_hit = 1.0; }},
+      {"probability_hit", [](C& c) { c.probability_hit = kNan; }},
+      {"probability_miss", [](C& c) { c.probability_miss = 0.0; }},
+      {"probability_miss", [](C& c) { c.probability_miss = 0.5; }},
+      {"clamping_min", [](C& c) { c.clamping_min = 0.0; }},
+      {"clamping_min", [](C& c) { c.clamping_min = kNan; }},
+      {"clamping_max", [](C& c) { c.clamping_max = 1.0; }},
+      {"clamping_max", [](C& c) { c.clamping_max = c.clamping_min; }},
+      {"occupied_threshold", [](C& c) { c.occupied_threshold = kNan; }},
+      {"occupied_threshold", [](C& c) { c.occupied_threshold = c.clamping_min; }},
+      {"occupied_threshold", [](C& c) { c.occupied_threshold = c.clamping_max; }},
+      {"insertion", [](C& c) { c.insertion = static_cast<mp::Insertion>(7); }},
+  });
+}
+
+// REQ: PLN-005
+TEST(PlanningConfig, EveryPlannerConfigMemberIsNamed) {
+  using C = mp::PlannerConfig;
+  expect_each_named<C>({
+      {"local_box_half_m", [](C& c) { c.local_box_half_m.x() = kNan; }},
+      {"local_box_half_m", [](C& c) { c.local_box_half_m.z() = 0.0; }},
+      {"edge_min_m", [](C& c) { c.edge_min_m = -0.1; }},
+      {"edge_min_m", [](C& c) { c.edge_min_m = kNan; }},
+      {"edge_max_m", [](C& c) { c.edge_max_m = kInf; }},
+      {"edge_max_m", [](C& c) { c.edge_max_m = c.edge_min_m; }},
+      {"rrg_radius_m", [](C& c) { c.rrg_radius_m = -1.0; }},
+      {"rrg_radius_m", [](C& c) { c.rrg_radius_m = kNan; }},
+      {"max_rrg_neighbours", [](C& c) { c.max_rrg_neighbours = -1; }},
+      {"max_vertices", [](C& c) { c.max_vertices = 1; }},
+      {"max_vertices", [](C& c) { c.max_vertices = 100001; }},
+      {"max_samples", [](C& c) { c.max_samples = 0; }},
+      {"max_samples", [](C& c) { c.max_samples = 10000001; }},
+      {"robot_radius_m", [](C& c) { c.robot_radius_m = kNan; }},
+      {"safety_margin_m", [](C& c) { c.safety_margin_m = -0.01; }},
+      {"safety_margin_m", [](C& c) { c.safety_margin_m = kInf; }},
+      {"gain_range_m", [](C& c) { c.gain_range_m = 0.0; }},
+      {"gain_azimuth_step_deg", [](C& c) { c.gain_azimuth_step_deg = 0.0; }},
+      {"gain_azimuth_step_deg", [](C& c) { c.gain_azimuth_step_deg = 361.0; }},
+      {"gain_elevation_step_deg", [](C& c) { c.gain_elevation_step_deg = kNan; }},
+      {"gain_elevation_step_deg", [](C& c) { c.gain_elevation_step_deg = 181.0; }},
+      {"gain_elevation_half_fov_deg", [](C& c) { c.gain_elevation_half_fov_deg = kNan; }},
+      {"gain_elevation_half_fov_deg", [](C& c) { c.gain_elevation_half_fov_deg = -1.0; }},
+      {"gain_elevation_half_fov_deg", [](C& c) { c.gain_elevation_half_fov_deg = 91.0; }},
+      {"distance_decay_per_m", [](C& c) { c.distance_decay_per_m = -0.01; }},
+      {"distance_decay_per_m", [](C& c) { c.distance_decay_per_m = kNan; }},
+      {"frontier_unknown_fraction", [](C& c) { c.frontier_unknown_fraction = kNan; }},
+      {"frontier_unknown_fraction", [](C& c) { c.frontier_unknown_fraction = 0.0; }},
+      {"frontier_unknown_fraction", [](C& c) { c.frontier_unknown_fraction = 1.0; }},
+      {"frontier_min_unknown", [](C& c) { c.frontier_min_unknown = -1; }},
+      {"max_path_length_m", [](C& c) { c.max_path_length_m = 0.0; }},
+      {"keep_out_margin_m", [](C& c) { c.keep_out_margin_m = -0.1; }},
+      {"keep_out_margin_m", [](C& c) { c.keep_out_margin_m = kNan; }},
+  });
+}
+
+// REQ: PLN-005
+TEST(PlanningConfig, EveryPointPlannerAndViewConfigMemberIsNamed) {
+  using P = mp::PointPlannerConfig;
+  expect_each_named<P>({
+      {"robot_radius_m", [](P& c) { c.robot_radius_m = 0.0; }},
+      {"robot_radius_m", [](P& c) { c.robot_radius_m = kNan; }},
+      {"safety_margin_m", [](P& c) { c.safety_margin_m = -0.1; }},
+      {"safety_margin_m", [](P& c) { c.safety_margin_m = kNan; }},
+      {"time_budget_s", [](P& c) { c.time_budget_s = kNan; }},
+      {"time_budget_s", [](P& c) { c.time_budget_s = 61.0; }},
+      {"range_m", [](P& c) { c.range_m = -1.0; }},
+      {"region_margin_m", [](P& c) { c.region_margin_m = -1.0; }},
+      {"region_margin_m", [](P& c) { c.region_margin_m = kInf; }},
+      {"shortcut_rounds", [](P& c) { c.shortcut_rounds = -1; }},
+      {"shortcut_rounds", [](P& c) { c.shortcut_rounds = 101; }},
+      {"algorithm", [](P& c) { c.algorithm = static_cast<mp::PointAlgorithm>(5); }},
+  });
+  using V = mp::ViewConfig;
+  expect_each_named<V>({
+      {"standoff_m", [](V& c) { c.standoff_m = 0.0; }},
+      {"standoff_m", [](V& c) { c.standoff_m = kNan; }},
+      {"min_elevation_deg", [](V& c) { c.min_elevation_deg = kNan; }},
+      {"min_elevation_deg", [](V& c) { c.min_elevation_deg = -91.0; }},
+      {"min_elevation_deg", [](V& c) { c.min_elevation_deg = 0.0; }},
+      {"max_elevation_deg", [](V& c) { c.max_elevation_deg = 0.0; }},
+      {"max_elevation_deg", [](V& c) { c.max_elevation_deg = 91.0; }},
+      {"fov_margin_deg", [](V& c) { c.fov_margin_deg = kNan; }},
+      {"fov_margin_deg", [](V& c) { c.fov_margin_deg = -1.0; }},
+      {"fov_margin_deg", [](V& c) { c.fov_margin_deg = 45.0; }},  // nothing left below the top beam
+      {"fov_margin_deg", [](V& c) {
+         c.min_elevation_deg = -10.0;  // the bottom beam's limit would reach 0
+         c.fov_margin_deg = 10.0;
+       }},
+      {"view_ranges_m: needs at least one range", [](V& c) { c.view_ranges_m.clear(); }},
+      {"view_ranges_m[]", [](V& c) { c.view_ranges_m = {2.0, 0.0}; }},
+      {"view_ranges_m[]", [](V& c) { c.view_ranges_m = {21.0}; }},
+      {"view_ranges_m[]", [](V& c) { c.view_ranges_m = {kNan}; }},
+      {"azimuths", [](V& c) { c.azimuths = 0; }},
+      {"azimuths", [](V& c) { c.azimuths = 361; }},
+  });
+}
+
+// REQ: PLN-005
+TEST(PlanningStatus, EveryEnumHasItsNameAndAnUnknownValueIsNamedUnknown) {
+  EXPECT_EQ(mp::to_string(mp::Status::ok), "ok");
+  EXPECT_EQ(mp::to_string(mp::Status::invalid_config), "invalid_config");
+  EXPECT_EQ(mp::to_string(mp::Status::invalid_frame), "invalid_frame");
+  EXPECT_EQ(mp::to_string(mp::Status::invalid_argument), "invalid_argument");
+  EXPECT_EQ(mp::to_string(mp::Status::start_not_free), "start_not_free");
+  EXPECT_EQ(mp::to_string(mp::Status::no_vertex), "no_vertex");
+  EXPECT_EQ(mp::to_string(mp::Status::no_path), "no_path");
+  EXPECT_EQ(mp::to_string(mp::Status::io_error), "io_error");
+  EXPECT_EQ(mp::to_string(static_cast<mp::Status>(42)), "unknown");
+  EXPECT_EQ(mp::to_string(mp::VoxelState::unknown), "unknown");
+  EXPECT_EQ(mp::to_string(mp::VoxelState::free), "free");
+  EXPECT_EQ(mp::to_string(mp::VoxelState::occupied), "occupied");
+  EXPECT_EQ(mp::to_string(static_cast<mp::VoxelState>(9)), "unknown");
+  EXPECT_EQ(mp::to_string(mp::Insertion::batched), "batched");
+  EXPECT_EQ(mp::to_string(mp::Insertion::point_cloud), "point_cloud");
+  EXPECT_EQ(mp::to_string(mp::Insertion::point_cloud_discrete), "point_cloud_discrete");
+  EXPECT_EQ(mp::to_string(static_cast<mp::Insertion>(9)), "unknown");
+  EXPECT_EQ(mp::to_string(mp::PointAlgorithm::rrt_connect), "rrt_connect");
+  EXPECT_EQ(mp::to_string(mp::PointAlgorithm::rrt_star), "rrt_star");
+  EXPECT_EQ(mp::to_string(static_cast<mp::PointAlgorithm>(9)), "unknown");
+}
+
+// REQ: PLN-005
+TEST(PlanningInputs, TheMapRefusesBadArguments) {
+  mp::VolumetricMap map;
+  for (double r : {-0.1, kNan, kInf}) {
+    auto s = map.set_free_sphere(Vector3d(1, 1, 1), r);
+    EXPECT_EQ(s.status, mp::Status::invalid_argument) << r;
+    EXPECT_TRUE(names(s.message, "set_free_sphere")) << s.message;
+  }
+  EXPECT_EQ(map.state(Vector3d(kNan, 0, 0)), mp::VoxelState::unknown);
+  EXPECT_FALSE(map.box_free(Vector3d(1, 1, 1), Vector3d(-0.1, 0.1, 0.1)));
+  EXPECT_FALSE(map.box_free(Vector3d(kNan, 1, 1), Vector3d::Constant(0.1)));
+  EXPECT_FALSE(map.segment_free(Vector3d(1, 1, 1), Vector3d(kInf, 1, 1), 0.1));
+  EXPECT_FALSE(map.segment_free(Vector3d(1, 1, 1), Vector3d(2, 1, 1), -0.1));
+  for (const auto& ray : {map.cast(Vector3d(kNan, 0, 0), Vector3d::UnitX(), 1.0), map.cast(Vector3d::Zero(), Vector3d::Zero(), 1.0),
+                          map.cast(Vector3d::Zero(), Vector3d::UnitX(), -1.0), map.cast(Vector3d::Zero(), Vector3d::UnitX(), kNan)}) {
+    EXPECT_EQ(ray.unknown + ray.free, 0);
+    EXPECT_FALSE(ray.hit);
+    EXPECT_FALSE(ray.left_bounds);
+  }
+  // A ray that starts outside the bounds has left them at once.
+  EXPECT_TRUE(map.cast(Vector3d(100, 0, 0), Vector3d::UnitX(), 1.0).left_bounds);
+  // Returns seen from an origin whose reach misses the bounds are counted, and change nothing.
+  const std::vector<Vector3d> pts = {{100.5, 0, 0}, {kNan, 0, 0}, {101.0, 0.5, 0}};
+  auto far = map.integrate_points(Vector3d(100, 0, 0), pts);
+  ASSERT_TRUE(far.ok()) << far.message;
+  EXPECT_EQ(far->returns, 2u);
+  EXPECT_EQ(far->beyond_range, 2u);
+  EXPECT_EQ(map.statistics().free_voxels + map.statistics().occupied_voxels, 0u);
+  // Snapshots of nothing are empty grids that answer unknown.
+  for (const Eigen::AlignedBox3d& region : {Eigen::AlignedBox3d(),  // empty box
+                                            Eigen::AlignedBox3d(Vector3d(kNan, 0, 0), Vector3d(1, 1, 1)),
+                                            Eigen::AlignedBox3d(Vector3d(50, 50, 50), Vector3d(60, 60, 60))}) {
+    const auto g = map.snapshot(region);
+    EXPECT_EQ(g.dims().prod(), 0);
+    EXPECT_EQ(g.state(Vector3d(55, 55, 55)), mp::VoxelState::unknown);
+  }
+}
+
+// REQ: PLN-005
+TEST(PlanningInputs, TheTopDownPictureRefusesBadSlabsAndScales) {
+  mp::MapConfig c;
+  c.resolution_m = 0.05;
+  c.bounds_min_m = Vector3d(-27.5, 0.0, 0.0);  // 1100 x 1 x 1 voxels: 17 600 pixels wide at scale 16
+  c.bounds_max_m = Vector3d(27.5, 0.05, 0.05);
+  auto wide = mp::VolumetricMap::create(c);
+  ASSERT_TRUE(wide.ok()) << wide.message;
+  const std::string path = "/nonexistent-dir/never-written.png";
+  auto big = wide->write_top_down_png(path, 0.0, 0.05, {}, {}, 16);
+  EXPECT_EQ(big.status, mp::Status::invalid_argument);
+  EXPECT_TRUE(names(big.message, "larger than 16384 pixels")) << big.message;
+  mp::VolumetricMap map;
+  for (const auto& [z0, z1, scale] : {std::tuple{kNan, 1.0, 4}, std::tuple{0.0, kInf, 4}, std::tuple{0.0, 1.0, 0},
+                                      std::tuple{0.0, 1.0, 17}}) {
+    auto r = map.write_top_down_png(path, z0, z1, {}, {}, scale);
+    EXPECT_EQ(r.status, mp::Status::invalid_argument);
+    EXPECT_TRUE(names(r.message, "scale in 1..16")) << r.message;
+  }
+  auto slab = map.write_top_down_png(path, 20.0, 30.0);  // above the default bounds (z up to 10 m)
+  EXPECT_EQ(slab.status, mp::Status::invalid_argument);
+  EXPECT_TRUE(names(slab.message, "misses the bounds")) << slab.message;
+}
+
+// REQ: PLN-005
+TEST(PlanningInputs, AnOccupancyGridOfTheWrongSizeIsEmptyAndAnswersNotFree) {
+  using S = mp::VoxelState;
+  const mp::OccupancyGrid short_states({0, 0, 0}, {2, 2, 2}, 0.2, std::vector<S>(7, S::free));
+  EXPECT_EQ(short_states.dims().prod(), 0);
+  EXPECT_TRUE(short_states.states().empty());
+  const mp::OccupancyGrid negative({0, 0, 0}, {-1, -1, 1}, 0.2, std::vector<S>(1, S::free));
+  EXPECT_EQ(negative.dims().prod(), 0);
+  mp::OccupancyGrid good({0, 0, 0}, {4, 4, 4}, 0.2, std::vector<S>(64, S::free));
+  ASSERT_EQ(good.dims().prod(), 64);
+  EXPECT_TRUE(good.box().isApprox(Eigen::AlignedBox3d(Vector3d::Zero(), Vector3d::Constant(0.8))));
+  EXPECT_EQ(good.state(Vector3d(kNan, 0.1, 0.1)), S::unknown);
+  EXPECT_EQ(good.state(Vector3d(0.1, 0.1, 0.1)), S::free);
+  // A refused accelerator radius leaves the exact answers.
+  for (double r : {kNan, -0.1}) {
+    good.prepare_clearance(r);
+    EXPECT_TRUE(good.sphere_free(Vector3d(0.4, 0.4, 0.4), 0.1));
+    EXPECT_FALSE(good.sphere_free(Vector3d(0.4, 0.4, 0.4), 0.5));  // reaches outside: unknown
+  }
+  mp::OccupancyGrid empty;
+  empty.prepare_clearance(0.3);
+  EXPECT_FALSE(empty.sphere_free(Vector3d(0.1, 0.1, 0.1), 0.0));
+  EXPECT_FALSE(good.box_free(Vector3d(0.4, 0.4, 0.4), Vector3d(0.1, -0.1, 0.1)));
+  EXPECT_TRUE(good.box_free(Vector3d(0.4, 0.4, 0.4), Vector3d::Constant(0.1)));
+  for (const auto& ray : {good.cast(Vector3d(kNan, 0, 0), Vector3d::UnitX(), 1.0), good.cast(Vector3d::Zero(), Vector3d::Zero(), 1.0),
+                          good.cast(Vector3d::Constant(0.1), Vector3d::UnitX(), -1.0)}) {
+    EXPECT_EQ(ray.unknown + ray.free, 0);
+    EXPECT_FALSE(ray.hit);
+  }
+  EXPECT_TRUE(good.cast(Vector3d(-1, 0.1, 0.1), Vector3d::UnitX(), 1.0).left_bounds);
+  // Along -y from inside: four free voxels, then the grid's edge before the range.
+  const auto out = good.cast(Vector3d(0.1, 0.7, 0.1), -Vector3d::UnitY(), 2.0);
+  EXPECT_EQ(out.free, 4);
+  EXPECT_TRUE(out.left_bounds);
+  EXPECT_FALSE(out.hit);
+}
+
+// REQ: PLN-005
+TEST(PlanningInputs, PlannersRefuseNonFiniteStatesAndGoals) {
+  auto map = scanned_room();
+  auto explorer = mp::ExplorationPlanner::create();
+  ASSERT_TRUE(explorer.ok());
+  auto yaw = explorer.value.plan(map, {Vector3d(1.0, 1.0, 1.2), kNan});
+  EXPECT_EQ(yaw.status, mp::Status::invalid_argument);
+  EXPECT_TRUE(names(yaw.message, "not finite")) << yaw.message;
+
+  auto points = mp::PointToPointPlanner::create();
+  ASSERT_TRUE(points.ok());
+  auto a = points.value.plan(map, Vector3d(kNan, 1, 1), Vector3d(2, 2, 1));
+  EXPECT_EQ(a.status, mp::Status::invalid_argument);
+  EXPECT_EQ(points.value.plan(map, Vector3d(1, 1, 1.2), Vector3d(2, kInf, 1)).status, mp::Status::invalid_argument);
+  // The start in an occupied or unknown voxel, the goal in the wall.
+  auto outside = points.value.plan(map, Vector3d(-0.3, 1.0, 1.2), Vector3d(1.5, 1.8, 1.2));
+  EXPECT_EQ(outside.status, mp::Status::start_not_free);
+  EXPECT_TRUE(names(outside.message, "not free")) << outside.message;
+  auto wall = points.value.plan(map, Vector3d(1.0, 1.0, 1.2), Vector3d(3.05, 1.8, 1.2));
+  EXPECT_EQ(wall.status, mp::Status::no_path);
+  EXPECT_TRUE(names(wall.message, "goal")) << wall.message;
+
+  mp::Opening o{{3.0, 1.8, 1.0}, {1.0, 0.0, 0.0}, 0.6, 0.8};
+  EXPECT_EQ(mp::plan_alignment(points.value, map, Vector3d(kNan, 1, 1), o).status, mp::Status::invalid_argument);
+  auto start_bad = mp::plan_alignment(points.value, map, Vector3d(-0.3, 1.0, 1.2), o);
+  EXPECT_EQ(start_bad.status, mp::Status::start_not_free);
+  mp::Opening flat = o;
+  flat.normal = Vector3d::Zero();
+  EXPECT_EQ(mp::plan_alignment(points.value, map, Vector3d(1, 1, 1.2), flat).status, mp::Status::invalid_argument);
+  mp::Opening lost = o;
+  lost.center_m.y() = kNan;
+  EXPECT_EQ(mp::alignment_points(lost, 1.0).status, mp::Status::invalid_argument);
+  EXPECT_EQ(mp::alignment_points(o, kInf).status, mp::Status::invalid_argument);
+
+  auto comps = mp::FreeSpaceComponents::build(map, 0.24);
+  ASSERT_TRUE(comps.ok());
+  EXPECT_EQ(mp::FreeSpaceComponents::build(map, kNan).status, mp::Status::invalid_argument);
+  EXPECT_EQ(mp::FreeSpaceComponents{}.at(Vector3d(1, 1, 1)), -1);  // no labels yet
+  auto route = mp::plan_route(points.value, map, comps.value, Vector3d(1, kNan, 1), Vector3d(2, 2, 1), {});
+  EXPECT_EQ(route.status, mp::Status::invalid_argument);
+  EXPECT_TRUE(names(route.message, "non-finite")) << route.message;
+  // A start the planner refuses is an error of the route, not an unreachable goal.
+  auto stuck = mp::plan_route(points.value, map, comps.value, Vector3d(-0.3, 1.0, 1.2), Vector3d(1.5, 1.8, 1.2), {});
+  EXPECT_EQ(stuck.status, mp::Status::start_not_free);
+}
+
+// REQ: PLN-005
+TEST(PlanningInputs, ViewsAndTraversalsRefuseBadOpeningsAndPoints) {
+  const mp::Opening o{{3.0, 1.8, 1.0}, {1.0, 0.0, 0.0}, 0.6, 0.8};
+  const mp::ViewConfig c;
+  mp::Opening zero = o;
+  zero.normal = Vector3d::Zero();
+  EXPECT_FALSE(mp::opening_in_view(zero, Vector3d(2.0, 1.8, 1.0), c));
+  EXPECT_FALSE(mp::opening_in_view(o, Vector3d(kNan, 1.8, 1.0), c));
+  auto v = mp::view_poses(zero, 0, c);
+  EXPECT_EQ(v.status, mp::Status::invalid_argument);
+  EXPECT_TRUE(names(v.message, "view poses")) << v.message;
+  EXPECT_EQ(mp::view_poses(o, -1, c).status, mp::Status::invalid_argument);
+  for (const auto& [w, h] : {std::pair{0.0, 0.8}, std::pair{0.6, kNan}, std::pair{kInf, 0.8}, std::pair{0.6, -0.1}}) {
+    mp::Opening s = o;
+    s.width_m = w;
+    s.height_m = h;
+    auto r = mp::view_poses(s, 0, c);
+    EXPECT_EQ(r.status, mp::Status::invalid_argument);
+    EXPECT_TRUE(names(r.message, "sizes must be finite and > 0")) << r.message;
+  }
+  const std::vector<Vector3d> rim = {{3.0, 1.4, 1.0}, {3.0, 2.2, 1.0}};
+  auto t = mp::check_traversal(Vector3d(2.0, 1.8, 1.0), o, 1.0, rim, 0.19, 0.03, Vector3d(kNan, 1.8, 1.0));
+  EXPECT_EQ(t.status, mp::Status::invalid_argument);
+  EXPECT_TRUE(names(t.message, "approach")) << t.message;
+  EXPECT_EQ(mp::check_traversal(Vector3d(kInf, 1.8, 1.0), o, 1.0, rim).status, mp::Status::invalid_argument);
+  EXPECT_EQ(mp::check_traversal(Vector3d(2.0, 1.8, 1.0), zero, 1.0, rim).status, mp::Status::invalid_argument);
+  // An approach point that is the start is not repeated in the path.
+  auto same = mp::check_traversal(Vector3d(2.0, 1.8, 1.0), o, 1.0, rim, 0.19, 0.03, Vector3d(2.0, 1.8, 1.0));
+  ASSERT_TRUE(same.ok()) << same.message;
+  EXPECT_EQ(same->path.size(), 3u);
+  EXPECT_TRUE(same->clear) << same->reason;
+}
+
+// REQ: PLN-005
+TEST(PlanningInputs, AKeepOutWithoutAPlaneIsSkippedAndAProperOneRefuses) {
+  auto p = mp::ExplorationPlanner::create();
+  ASSERT_TRUE(p.ok());
+  mp::KeepOut k;
+  k.center_m = {3.0, 1.8, 1.0};
+  k.normal = Vector3d::UnitX();
+  k.width_axis = Vector3d::UnitY();
+  const std::vector<mp::KeepOut> proper = {k};
+  EXPECT_FALSE(p->clear_of_keep_out(Vector3d(2.0, 1.8, 1.0), Vector3d(4.0, 1.8, 1.0), proper));  // through it
+  EXPECT_FALSE(p->clear_of_keep_out(Vector3d(2.0, 1.8, 1.0), Vector3d(2.9, 1.8, 1.0), proper));  // ends in front of it
+  EXPECT_TRUE(p->clear_of_keep_out(Vector3d(2.0, 1.8, 1.0), Vector3d(2.0, 0.2, 1.0), proper));   // along the wall, clear
+  // Backing away from inside the grown slab is allowed (a robot that came near before the opening was
+  // detected), and so is leaving the plane beside the opening, or flying on the far side.
+  EXPECT_TRUE(p->clear_of_keep_out(Vector3d(2.8, 1.8, 1.0), Vector3d(1.5, 1.8, 1.0), proper));
+  EXPECT_TRUE(p->clear_of_keep_out(Vector3d(3.0, 5.0, 1.0), Vector3d(4.0, 5.0, 1.0), proper));
+  EXPECT_TRUE(p->clear_of_keep_out(Vector3d(5.0, 1.8, 1.0), Vector3d(6.0, 1.8, 1.0), proper));
+  // A keep-out with a non-finite normal has no plane: it is skipped, not a NaN comparison.
+  k.normal = Vector3d(kNan, 0.0, 0.0);
+  const std::vector<mp::KeepOut> degenerate = {k};
+  EXPECT_TRUE(p->clear_of_keep_out(Vector3d(2.0, 1.8, 1.0), Vector3d(4.0, 1.8, 1.0), degenerate));
+  EXPECT_FALSE(p->clear_of_keep_out(Vector3d(2.0, 1.8, 1.0), Vector3d(4.0, 1.8, 1.0), std::vector<mp::KeepOut>{proper.front(), k}));
+}

@@ -185,3 +185,60 @@ TEST(ExplorationPlanner, KeepOutOpeningsAreNotCrossed) {
   for (const auto& [a, b] : r.value.graph_edges)
     EXPECT_TRUE(p.clear_of_keep_out(r.value.graph[a].position_m, r.value.graph[b].position_m, keep));
 }
+
+// REQ: PLN-001
+TEST(ExplorationPlanner, FarSamplesArePulledInToTheLongestEdge) {
+  auto map = room_map({Vector3d(0.8, 0.8, 1.2), Vector3d(2.2, 2.8, 1.2)}, 180, 46, 45.0);
+  mp::PlannerConfig c;
+  c.edge_max_m = 0.5;  // most samples of the 3 x 3.6 m room are farther than this from the graph
+  c.max_vertices = 60;
+  auto p = planner(c);
+  auto r = p.plan(map, {Vector3d(0.8, 0.8, 1.2), 0.0});
+  ASSERT_TRUE(r.ok()) << r.message;
+  EXPECT_GT(r.value.vertices, 10u);
+  for (const auto& [a, b] : r.value.graph_edges) {
+    const double len = (r.value.graph[a].position_m - r.value.graph[b].position_m).norm();
+    EXPECT_LE(len, c.edge_max_m + 1e-9);
+    EXPECT_GE(len, c.edge_min_m - 1e-9);
+  }
+  for (std::size_t i = 1; i < r.value.path.size(); ++i)
+    EXPECT_LE((r.value.path[i].position_m - r.value.path[i - 1].position_m).norm(), c.edge_max_m + 1e-9);
+}
+
+// REQ: PLN-001
+TEST(ExplorationPlanner, NoSampleJoiningTheRobotIsNoVertex) {
+  // Only a 0.3 m ball around the robot is known free: every free sample lies closer to it than the
+  // shortest edge, so the graph is the robot alone, which says nothing about the rest of the volume.
+  mp::MapConfig mc;
+  mc.bounds_min_m = Vector3d::Constant(-2.0);
+  mc.bounds_max_m = Vector3d::Constant(2.0);
+  auto m = mp::VolumetricMap::create(mc);
+  ASSERT_TRUE(m.ok());
+  ASSERT_TRUE(m.value.set_free_sphere(Vector3d::Zero(), 0.3).ok());
+  mp::PlannerConfig c;
+  c.edge_min_m = 1.0;
+  c.max_samples = 300;
+  auto p = planner(c);
+  auto r = p.plan(m.value, {Vector3d::Zero(), 0.0});
+  EXPECT_EQ(r.status, mp::Status::no_vertex);
+  EXPECT_NE(r.message.find("none of 300 samples"), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("robot sphere free"), std::string::npos) << r.message;
+}
+
+TEST(ExplorationPlanner, GainOnASnapshotIsTheGainOnTheMap) {
+  auto map = room_map({Vector3d(0.8, 0.8, 1.2)}, 90, 24, 40.0);
+  auto p = planner();
+  const auto grid = map.snapshot(map.bounds());
+  for (const Vector3d& q : {Vector3d(0.8, 0.8, 1.2), Vector3d(1.9, 2.5, 1.0)}) {
+    const auto a = p.gain_at(map, q), b = p.gain_at(grid, q);
+    EXPECT_EQ(a.unknown, b.unknown) << q.transpose();
+    EXPECT_EQ(a.gain, b.gain);
+    EXPECT_EQ(a.unknown_fraction, b.unknown_fraction);
+  }
+  // A planner moved into another keeps the moved one's configuration.
+  mp::PlannerConfig c;
+  c.edge_max_m = 1.5;
+  auto q = planner();
+  q = planner(c);
+  EXPECT_EQ(q.config().edge_max_m, 1.5);
+}

@@ -94,3 +94,52 @@ TEST(Route, PassesATraversedManholeAndOnlyThen) {
   EXPECT_TRUE(d.value.portals.empty());
   EXPECT_EQ(mp::plan_route(planner.value, t.map, comps.value, {std::nan(""), 0, 0}, goal, portals).status, mp::Status::invalid_argument);
 }
+
+// REQ: PLN-002
+TEST(PointPlanner, NoPathBetweenClosedRoomsIsAStatusAfterTheBudget) {
+  TwoRooms t;
+  mp::PointPlannerConfig c;
+  c.time_budget_s = 0.1;
+  auto planner = mp::PointToPointPlanner::create(c);
+  ASSERT_TRUE(planner.ok());
+  auto p = planner.value.plan(t.map, {1.5, 1.8, 1.2}, {4.6, 1.8, 1.2});  // both free, the plate between
+  EXPECT_EQ(p.status, mp::Status::no_path);
+  EXPECT_NE(p.message.find("within 0.1 s"), std::string::npos) << p.message;
+}
+
+// REQ: PLN-004
+TEST(Route, ALegThatCannotBePlannedMakesTheRouteUnreachable) {
+  TwoRooms t;
+  auto comps = mp::FreeSpaceComponents::build(t.map, 0.24);
+  ASSERT_TRUE(comps.ok());
+  mp::PointPlannerConfig c;
+  c.time_budget_s = 0.2;
+  auto planner = mp::PointToPointPlanner::create(c);
+  ASSERT_TRUE(planner.ok());
+  const Vector3d start(0.8, 0.8, 1.2);
+  const std::vector<mp::Portal> portal = {{{{3.05, 1.8, 1.0}, {-1.0, 0.0, 0.0}, 0.6, 0.8}, 1.0}};
+  // A goal in the plate lies in no component: the planner is asked directly, and refuses it.
+  auto plate = mp::plan_route(planner.value, t.map, comps.value, start, {3.05, 1.8, 1.2}, portal);
+  ASSERT_TRUE(plate.ok()) << plate.message;
+  EXPECT_FALSE(plate.value.reachable);
+  EXPECT_EQ(plate.value.reason.rfind("direct: ", 0), 0u) << plate.value.reason;
+  // 0.15 m from room b's far wall: its voxel's neighbour is in room b's component, but the robot
+  // sphere at the goal meets the wall. The route through the portal fails at its last leg.
+  const Vector3d near_wall(5.95, 1.8, 1.2);
+  ASSERT_GE(comps.value.at(near_wall), 0);
+  auto last = mp::plan_route(planner.value, t.map, comps.value, start, near_wall, portal);
+  ASSERT_TRUE(last.ok()) << last.message;
+  EXPECT_FALSE(last.value.reachable);
+  EXPECT_EQ(last.value.reason.rfind("route: last leg: ", 0), 0u) << last.value.reason;
+  EXPECT_TRUE(last.value.waypoints.empty());
+  EXPECT_TRUE(last.value.portals.empty());
+  // A portal 0.35 m from the y = 0 wall: its alignment points are in the rooms' components, but the
+  // robot sphere at them meets the wall, so the leg to it fails.
+  const std::vector<mp::Portal> low = {{{{3.05, 0.35, 1.0}, {-1.0, 0.0, 0.0}, 0.6, 0.8}, 1.0}};
+  ASSERT_GE(comps.value.at({2.05, 0.35, 1.0}), 0);
+  auto leg = mp::plan_route(planner.value, t.map, comps.value, start, {5.3, 2.9, 1.0}, low);
+  ASSERT_TRUE(leg.ok()) << leg.message;
+  EXPECT_FALSE(leg.value.reachable);
+  EXPECT_EQ(leg.value.reason.rfind("route leg to portal 0: ", 0), 0u) << leg.value.reason;
+  EXPECT_TRUE(leg.value.waypoints.empty());
+}

@@ -218,3 +218,71 @@ TEST(Traversal, FromTheSideThePathGoesOntoTheAxisFirst) {
   ASSERT_TRUE(diagonal.ok());
   EXPECT_FALSE(diagonal.value.clear);
 }
+
+namespace {
+
+// The room of Alignment.PlansToTheNearerReachablePointAroundAnObstacle with its pillar at x = 1.4.
+mp::VolumetricMap room_with_pillar() {
+  const Eigen::AlignedBox3d box(Vector3d(0, 0, 0), Vector3d(3.0, 3.6, 2.5));
+  auto map = room(box, {Vector3d(0.8, 0.8, 1.2), Vector3d(1.5, 2.8, 1.2), Vector3d(2.2, 1.8, 1.2)});
+  std::vector<Vector3d> pillar;
+  for (double z = 0.1; z < 2.4; z += 0.05)
+    for (double y = 1.3; y <= 2.3; y += 0.05) pillar.emplace_back(1.4, y, z);
+  for (int k = 0; k < 4; ++k) EXPECT_TRUE(map.integrate_points({0.5, 1.8, 1.2}, pillar).ok());
+  return map;
+}
+
+}  // namespace
+
+// REQ: PLN-002
+TEST(Alignment, TheFartherPointIsTakenWhenTheNearerIsInAnObstacle) {
+  auto map = room_with_pillar();
+  auto planner = mp::PointToPointPlanner::create();
+  ASSERT_TRUE(planner.ok());
+  mp::Opening o;  // p0 = (1.4, 1.8, 1.2) is inside the pillar, p1 = (2.4, 1.8, 1.2) behind it
+  o.center_m = {1.9, 1.8, 1.2};
+  o.normal = Vector3d::UnitX();
+  auto a = mp::plan_alignment(planner.value, map, {0.6, 1.8, 1.0}, o, 0.5);
+  ASSERT_TRUE(a.ok()) << a.message;
+  ASSERT_TRUE(a.value.reachable) << a.value.reason;
+  EXPECT_EQ(a.value.target, 1);
+  EXPECT_NE(a.value.reason.find("the nearer was not reachable: p0:"), std::string::npos) << a.value.reason;
+  EXPECT_TRUE(a.value.path.waypoints.back().isApprox(Vector3d(2.4, 1.8, 1.2)));
+}
+
+// REQ: PLN-002
+TEST(PointPlanner, RrtStarAndShortRangesGiveFreeShortcutPaths) {
+  auto map = room_with_pillar();
+  const Vector3d start(0.6, 1.8, 1.0), goal(2.2, 1.8, 1.2);  // the pillar in between
+  mp::PointPlannerConfig star;
+  star.algorithm = mp::PointAlgorithm::rrt_star;
+  star.time_budget_s = 0.2;
+  mp::PointPlannerConfig short_steps;
+  short_steps.range_m = 0.25;  // many small RRTConnect steps for the shortcutting to remove
+  for (const auto& c : {star, short_steps}) {
+    SCOPED_TRACE(mp::to_string(c.algorithm));
+    auto planner = mp::PointToPointPlanner::create(c);
+    ASSERT_TRUE(planner.ok()) << planner.message;
+    auto p = planner.value.plan(map, start, goal);
+    ASSERT_TRUE(p.ok()) << p.message;
+    ASSERT_GE(p.value.waypoints.size(), 3u);  // not the straight line
+    EXPECT_EQ(p.value.waypoints.front(), start);
+    EXPECT_EQ(p.value.waypoints.back(), goal);
+    EXPECT_LE(p.value.waypoints.size(), p.value.raw_waypoints);
+    if (c.range_m < 0.5) {
+      EXPECT_LT(p.value.waypoints.size(), p.value.raw_waypoints);  // the short steps were shortcut
+    }
+    const double r = c.robot_radius_m + c.safety_margin_m;
+    double len = 0.0;
+    for (std::size_t i = 1; i < p.value.waypoints.size(); ++i) {
+      EXPECT_TRUE(map.segment_free(p.value.waypoints[i - 1], p.value.waypoints[i], r)) << i;
+      len += (p.value.waypoints[i] - p.value.waypoints[i - 1]).norm();
+    }
+    EXPECT_NEAR(p.value.length_m, len, 1e-9);
+  }
+  // A planner moved into another keeps the moved one's configuration.
+  auto moved = mp::PointToPointPlanner::create();
+  ASSERT_TRUE(moved.ok());
+  moved.value = std::move(mp::PointToPointPlanner::create(star).value);
+  EXPECT_EQ(moved.value.config().algorithm, mp::PointAlgorithm::rrt_star);
+}

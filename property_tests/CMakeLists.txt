@@ -22,6 +22,9 @@
 
 set(MANHOLE_PROPERTY_RC_PARAMS "max_success=1000 seed=20240611"
     CACHE STRING "RapidCheck parameters of the property tests (RC_PARAMS given to ctest override them key by key)")
+# ctest's limit per property [s]. The coverage build (scripts/coverage: instrumented, nothing inlined)
+# runs CGAL's 3-D box optimiser ~25x slower than RelWithDebInfo and sets it higher.
+set(MANHOLE_PROPERTY_TIMEOUT 300 CACHE STRING "ctest TIMEOUT of each property test [s]")
 
 # manhole_add_property_test(NAME LIB SOURCES...): one RapidCheck program, its properties as ctest tests
 # "property.Suite.name" labelled `property`, with the default RC_PARAMS prepended. The trailing space
@@ -36,7 +39,7 @@ function(manhole_add_property_test name lib)
     PROPERTIES
       ENVIRONMENT_MODIFICATION "RC_PARAMS=string_prepend:${MANHOLE_PROPERTY_RC_PARAMS} "
       LABELS property
-      TIMEOUT 300)
+      TIMEOUT ${MANHOLE_PROPERTY_TIMEOUT})
 endfunction()
 
 manhole_add_property_test(geometry_property_tests manhole::geometry

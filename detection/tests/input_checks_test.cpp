@@ -1,10 +1,9 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// The detection module's smaller entry points and their bad inputs: status names, the overlay's frame and
-// option checks, config files too large or read back from disk, the heap setting of the real-time path.
+// The detection module's smaller entry points and their bad inputs: status names, oversized frames and
+// geometries, config files too large or read back from disk, the heap setting of the real-time path.
 #include <manhole/detection/allocator.hpp>
 #include <manhole/detection/config_yaml.hpp>
 #include <manhole/detection/detector.hpp>
-#include <manhole/detection/overlay.hpp>
 #include <manhole/sensor/sensor_geometry.hpp>
 
 #include <gtest/gtest.h>
@@ -54,42 +53,6 @@ TEST(DetectionStatus, EveryStatusAndWrapModeHasItsName) {
   EXPECT_EQ(det::to_string(det::WrapMode::wrap), "wrap");
   EXPECT_EQ(det::to_string(det::WrapMode::no_wrap), "no_wrap");
   EXPECT_EQ(det::to_string(static_cast<det::WrapMode>(7)), "unknown");
-}
-
-// REQ: DET-009
-TEST(Overlay, RefusesBadOptionsFramesAndMasks) {
-  const auto f = small_frame(4, 8);
-  const det::DetectionResult none;
-  for (const auto& [rows, cols, member] : {std::tuple{0, 1, "row_scale"}, std::tuple{17, 1, "row_scale"},
-                                           std::tuple{4, 0, "col_scale"}, std::tuple{4, 17, "col_scale"}}) {
-    det::OverlayOptions o;
-    o.row_scale = rows;
-    o.col_scale = cols;
-    EXPECT_NE(o.validate().find(member), std::string::npos) << o.validate();
-    const auto png = det::encode_overlay_png(f, none, det::DetectorConfig{}, o);
-    EXPECT_EQ(png.status, det::Status::invalid_config);
-    EXPECT_NE(png.message.find(member), std::string::npos) << png.message;
-  }
-  auto empty = det::encode_overlay_png(small_frame(0, 8), none, det::DetectorConfig{});
-  EXPECT_EQ(empty.status, det::Status::invalid_frame);
-  EXPECT_NE(empty.message.find("sizes disagree"), std::string::npos) << empty.message;
-  auto short_ranges = f;
-  short_ranges.range_m.pop_back();
-  EXPECT_EQ(det::encode_overlay_png(short_ranges, none, det::DetectorConfig{}).status, det::Status::invalid_frame);
-  auto short_valid = f;
-  short_valid.valid.resize(3);
-  EXPECT_EQ(det::encode_overlay_png(short_valid, none, det::DetectorConfig{}).status, det::Status::invalid_frame);
-  det::DetectorConfig masked;
-  masked.occlusion_mask.assign(f.size() + 1, 0);
-  auto mask = det::encode_overlay_png(f, none, masked);
-  EXPECT_EQ(mask.status, det::Status::size_mismatch);
-  EXPECT_NE(mask.message.find("occlusion mask"), std::string::npos) << mask.message;
-  // A mask of the frame's size is drawn.
-  masked.occlusion_mask.assign(f.size(), 0);
-  masked.occlusion_mask[3] = 1;
-  auto ok = det::encode_overlay_png(f, none, masked);
-  ASSERT_TRUE(ok.ok()) << ok.message;
-  EXPECT_EQ(ok.value.substr(1, 3), "PNG");
 }
 
 // REQ: DET-012

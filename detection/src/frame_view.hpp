@@ -25,7 +25,14 @@ struct FrameView {
 
   /// Column x brought into the frame: modulo the width across the seam, clamped otherwise.
   [[nodiscard]] int wrap_col(int x) const noexcept {
-    if (wraps) return ((x % cols) + cols) % cols;
+    if (wraps) {
+      // The callers step at most a frame's width past either end: one addition, not two divisions
+      // (measured: the two divisions were most of the cost of the per-candidate pixel loops).
+      if (x < 0) x += cols;
+      else if (x >= cols) x -= cols;
+      if (x >= 0 && x < cols) return x;
+      return ((x % cols) + cols) % cols;
+    }
     return std::clamp(x, 0, cols - 1);
   }
   /// Row-major index of pixel (y, x), x brought into the frame.
@@ -35,7 +42,8 @@ struct FrameView {
   }
   [[nodiscard]] bool masked(std::uint32_t i) const noexcept { return mask != nullptr && mask[i] != 0; }
   /// An isolated lost return among returns: says nothing of where an edge is.
-  [[nodiscard]] bool hole(std::uint32_t i) const noexcept { return filled != nullptr && filled[i] != 0; }
+  /// (`filled` is defined only for pixels without a usable return: prepare.hpp.)
+  [[nodiscard]] bool hole(std::uint32_t i) const noexcept { return filled != nullptr && usable[i] == 0 && filled[i] != 0; }
   /// Pixel i's return as a double point [m, sensor frame].
   [[nodiscard]] Eigen::Vector3d point(std::uint32_t i) const noexcept { return frame->xyz[i].cast<double>(); }
 

@@ -100,7 +100,12 @@ Prepared prepare_pixels(const sensor::Frame& f, const std::uint8_t* mask, const 
 int fill_isolated_holes(int rows, int cols, bool wraps, int pad, int min_neighbours, const std::uint8_t* usable,
                         std::uint8_t* filled, std::uint8_t* image, std::size_t image_step) noexcept {
   const auto W = static_cast<std::size_t>(cols);
-  std::memset(filled, 0, static_cast<std::size_t>(rows) * W);
+  // Only the entries of pixels without a usable return are written (FrameView::hole reads no other):
+  // the first and last rows are never filled, and a row whose every pixel returns is skipped whole.
+  if (rows > 0) {
+    std::memset(filled, 0, W);
+    std::memset(filled + (static_cast<std::size_t>(rows) - 1) * W, 0, W);
+  }
   int count = 0;
   for (int r = 1; r + 1 < rows; ++r) {
     const std::size_t base = static_cast<std::size_t>(r) * W;
@@ -112,6 +117,7 @@ int fill_isolated_holes(int rows, int cols, bool wraps, int pad, int min_neighbo
     const std::uint8_t* const use3[3] = {u - W, u, u + W};
     for (int c = 0; c < cols; ++c) {
       if (u[c] != 0) continue;
+      filled[base + static_cast<std::size_t>(c)] = 0;
       int left = c - 1, right = c + 1;
       if (wraps) {
         if (left < 0) left = cols - 1;

@@ -31,7 +31,8 @@ struct Prepared {
 /// image each is a far (255) dot in the plate, and Canny draws a ring round it that joins the rim's
 /// contour or becomes a candidate of its own. A pixel without a usable return of which at least
 /// `min_neighbours` of the 8 neighbours (across the seam when `wraps`) have one takes the median of
-/// their 8-bit values, and `filled[i]` = 1 (0 elsewhere); the pixel keeps no 3-D point. The edge of a
+/// their 8-bit values, and `filled[i]` = 1 (0 for every other pixel without a usable return; the entries
+/// of usable pixels are not written, so the buffer needs no clearing between frames); the pixel keeps no 3-D point. The edge of a
 /// region without returns (through an opening into nothing) has at most 5 usable neighbours and is
 /// not filled. Columns cols .. cols + pad - 1 are kept equal to 0 .. pad - 1. Returns the pixels filled.
 int fill_isolated_holes(int rows, int cols, bool wraps, int pad, int min_neighbours, const std::uint8_t* usable,

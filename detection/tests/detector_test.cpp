@@ -14,6 +14,7 @@
 #include <manhole/sim/occlusion.hpp>
 
 #include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
 
 #include <sys/resource.h>
 #include <unistd.h>
@@ -739,6 +740,31 @@ TEST(Detector, TallManholeSeenObliquelyIsCentredToOneCentimetre) {
   }
 }
 
+// REQ: DET-011
+TEST(EdgeStage, DerivativesInOnePassGiveCannyOnTheImage) {
+  // The detector feeds Canny with cv::spatialGradient's derivatives (one pass, replicated border):
+  // the edges must be those of Canny on the 8-bit image itself, as docs/detector.md says. A range image
+  // with noise, a bright opening, a step and a one-pixel-wide stripe, at a padded seam width.
+  cv::Mat img(64, 1280, CV_8UC1);
+  std::mt19937_64 rng(7);
+  for (int y = 0; y < img.rows; ++y) {
+    for (int x = 0; x < img.cols; ++x) {
+      int v = 90 + static_cast<int>((x / 7 + y) % 5) + static_cast<int>(rng() % 7);
+      if (x > 500 && x < 560 && y > 15 && y < 45) v = 230;
+      if (x > 900) v += 40;
+      if (x == 1100) v = 250;
+      img.at<std::uint8_t>(y, x) = static_cast<std::uint8_t>(std::min(v, 254));
+    }
+  }
+  cv::Mat dx, dy, ours, theirs;
+  cv::spatialGradient(img, dx, dy, 3, cv::BORDER_REPLICATE);
+  cv::Canny(dx, dy, ours, 20.0, 60.0, false);
+  cv::Canny(img, theirs, 20.0, 60.0, 3, false);
+  ASSERT_EQ(ours.size(), theirs.size());
+  EXPECT_GT(cv::countNonZero(theirs), 200);
+  EXPECT_EQ(cv::countNonZero(ours != theirs), 0);
+}
+
 // The fill of isolated missing returns, on a hand-made image: a lone hole in a plate takes its
 // neighbours' median, the edge of a region without returns keeps its 255, and the seam is one.
 TEST(FillIsolatedHoles, ALoneHoleIsFilledTheEdgeOfANoReturnRegionIsNot) {
@@ -756,6 +782,7 @@ TEST(FillIsolatedHoles, ALoneHoleIsFilledTheEdgeOfANoReturnRegionIsNot) {
   for (int r = 1; r < H; ++r) hole(r, 6);  // columns 6-7 rows 1-5: a region without returns
   for (int r = 1; r < H; ++r) hole(r, 7);
   hole(3, 0);  // next to the seam: its left neighbours are column 7's, holes too
+  hole(0, 1);  // in the first row: never filled (no row above), but its entry is written
   for (int r = 0; r < H; ++r)
     for (int c = 0; c < pad; ++c) at(r, W + c) = at(r, c);
   // Without the seam, column 0 has no left neighbour: nothing there is filled.
@@ -764,7 +791,8 @@ TEST(FillIsolatedHoles, ALoneHoleIsFilledTheEdgeOfANoReturnRegionIsNot) {
   EXPECT_EQ(n, 1);
   EXPECT_EQ(at(2, 3), 103);  // the median of 102, 103, 104 (above and below), 102, 104
   EXPECT_EQ(filled[static_cast<std::size_t>(2 * W + 3)], 1);
-  EXPECT_EQ(filled[static_cast<std::size_t>(0)], 0);  // every other entry is written 0
+  EXPECT_EQ(filled[static_cast<std::size_t>(1)], 0);  // every other pixel without a return is written 0
+  EXPECT_EQ(filled[static_cast<std::size_t>(W)], 7);  // a usable pixel's entry is not written (no clearing per frame)
   for (int r = 1; r < H; ++r) {
     EXPECT_EQ(at(r, 6), 255) << r;
     EXPECT_EQ(filled[static_cast<std::size_t>(r * W + 6)], 0) << r;

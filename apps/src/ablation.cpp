@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "ablation.hpp"
+#include "data_files.hpp"
 #include "json_text.hpp"
 
 #include <manhole/detection/config_yaml.hpp>
@@ -470,20 +471,6 @@ std::vector<YawSector> merge_yaw_sectors(const std::vector<YawSector>& lost) {
   }
   std::sort(out.begin(), out.end(), [](const YawSector& a, const YawSector& b) { return a.from_deg < b.from_deg; });
   return out;
-}
-
-std::string default_sensor_path() {
-  namespace fs = std::filesystem;
-  std::vector<std::string> tries;
-  if (const char* d = std::getenv("MANHOLE_SHARED_DIR")) tries.push_back(std::string(d) + "/sensors/os0-64-rmf-owl.json");
-#ifdef MANHOLE_SOURCE_SHARED_DIR
-  tries.push_back(std::string(MANHOLE_SOURCE_SHARED_DIR) + "/sensors/os0-64-rmf-owl.json");
-#endif
-  for (const auto& t : tries) {
-    std::error_code ec;
-    if (fs::is_regular_file(t, ec)) return t;
-  }
-  return {};
 }
 
 AblationOutcome run_viewing_angle_study(const AblationSetup& s, const ViewingAngleOptions& o, const std::string& out_dir,

@@ -106,8 +106,4 @@ AblationOutcome run_viewing_angle_study(const AblationSetup& setup, const Viewin
 AblationOutcome run_occlusion_study(const AblationSetup& setup, const OcclusionOptions& options,
                                     const std::string& out_dir, std::vector<OcclusionPose>* poses = nullptr);
 
-/// The sensor metadata used when none is given: $MANHOLE_SHARED_DIR/sensors/os0-64-rmf-owl.json, else the
-/// copy beside the source tree, else "" (the built-in nominal OS0-64).
-std::string default_sensor_path();
-
 }  // namespace manhole::apps

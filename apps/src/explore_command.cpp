@@ -2,7 +2,7 @@
 #include "explore_command.hpp"
 #include "json_text.hpp"
 
-#include "ablation.hpp"         // default_sensor_path
+#include "data_files.hpp"       // default_sensor_path
 #include "detect_command.hpp"   // summarize_latency
 
 #include <manhole/sensor/ouster.hpp>

@@ -17,7 +17,7 @@ namespace manhole::apps {
 struct ExploreOptions {
   std::string scenario = "builtin:single-manhole";  ///< builtin:NAME or a scenario YAML file.
   std::uint64_t seed = 1;                            ///< Planner, range noise and drift seed.
-  std::string sensor_path;   ///< Ouster metadata; empty = ../shared/sensors/os0-64-rmf-owl.json if found, else nominal OS0-64.
+  std::string sensor_path;   ///< Ouster metadata; empty = default_sensor_path() (data_files.hpp), else nominal OS0-64.
   double drift = 0.0;        ///< SLAM drift as a fraction of the distance flown (0.01 = 1 %).
   double time_limit_s = 900.0;  ///< Simulated seconds.
   std::string report_path;   ///< r.json (required).

@@ -225,7 +225,7 @@ int main(int argc, char** argv) {
   ablation->add_option("--scenario", ab.scenario, "builtin:NAME or a scenario YAML file")->capture_default_str();
   ablation->add_option("--manhole", ab.manhole_id, "Manhole id in the scenario (default: the first)");
   ablation->add_option("--sensor", ab.sensor_path,
-                       "Ouster metadata JSON (default: ../shared/sensors/os0-64-rmf-owl.json if present, else the nominal OS0-64)");
+                       "Ouster metadata JSON (default: $MANHOLE_SHARED_DIR/sensors/os0-64-rmf-owl.json, else the copy installed with the tool, else the nominal OS0-64)");
   ablation->add_option("--columns", ab.columns, "512, 1024 or 2048")->check(CLI::IsMember({512, 1024, 2048}))->capture_default_str();
   ablation->add_option("--config", ab.detector_config_path, "Detector YAML (default: built-in)");
   ablation->add_option("--frames", ab.frames, "Seeded noisy frames per cell or pose")->capture_default_str();
@@ -270,7 +270,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   explore->add_option("--seed", ex.seed, "Seed of the planner, the range noise and the drift")->check(seed_digits())->capture_default_str();
   explore->add_option("--sensor", ex.sensor_path,
-                      "Ouster metadata JSON (default: ../shared/sensors/os0-64-rmf-owl.json if present, else the nominal OS0-64)");
+                      "Ouster metadata JSON (default: $MANHOLE_SHARED_DIR/sensors/os0-64-rmf-owl.json, else the copy installed with the tool, else the nominal OS0-64)");
   explore->add_option("--drift", ex.drift, "SLAM drift as a fraction of the distance flown (0.01 = 1 %; default off)")
       ->capture_default_str();
   explore->add_option("--time-limit-s", ex.time_limit_s, "Simulated time limit [s]")->capture_default_str();

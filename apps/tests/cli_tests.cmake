@@ -476,3 +476,9 @@ add_test(NAME cli_campaign_error_bad_seeds
   COMMAND ${CMAKE_COMMAND} "-DARGS=campaign --scenario builtin:straight --seeds 5-1 --out ${_cp}/bad" "-DEXPECT_ERROR=--seeds: '5-1'" ${_cmd})
 add_test(NAME cli_campaign_error_bad_shard
   COMMAND ${CMAKE_COMMAND} "-DARGS=campaign --scenario builtin:straight --seeds 1 --shard 3/3 --out ${_cp}/bad" "-DEXPECT_ERROR=out of range" ${_cmd})
+
+# The installed tool, moved to another prefix, runs from any directory without the checkout.
+# REQ: BLD-002
+add_test(NAME package_installed_tool_is_relocatable
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/check_relocated_install.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(package_installed_tool_is_relocatable PROPERTIES PASS_REGULAR_EXPRESSION "relocated install OK")

@@ -1,6 +1,16 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 cmake_minimum_required(VERSION 3.22)
-project(manhole VERSION 0.1.0 LANGUAGES CXX
+# The version is written once, in geometry/include/manhole/version.hpp (MANHOLE_VERSION_MAJOR/MINOR/PATCH).
+file(STRINGS ${CMAKE_CURRENT_SOURCE_DIR}/geometry/include/manhole/version.hpp _manhole_version_lines
+     REGEX "^#define MANHOLE_VERSION_(MAJOR|MINOR|PATCH) [0-9]+$")
+foreach(_part MAJOR MINOR PATCH)
+  string(REGEX MATCH "MANHOLE_VERSION_${_part} ([0-9]+)" _m "${_manhole_version_lines}")
+  if(NOT _m)
+    message(FATAL_ERROR "geometry/include/manhole/version.hpp: no MANHOLE_VERSION_${_part}")
+  endif()
+  set(_manhole_version_${_part} ${CMAKE_MATCH_1})
+endforeach()
+project(manhole VERSION ${_manhole_version_MAJOR}.${_manhole_version_MINOR}.${_manhole_version_PATCH} LANGUAGES CXX
         DESCRIPTION "Manhole detection and traversal for ballast-tank exploration with aerial robots")
 
 # The build type is the user's choice; scripts/ pass RelWithDebInfo. Nothing is forced here.

@@ -12,6 +12,7 @@
 #include "simulate_command.hpp"
 
 #include <manhole/detection/allocator.hpp>
+#include <manhole/version.hpp>
 
 #include <CLI/CLI.hpp>
 
@@ -95,7 +96,7 @@ int fit_main(const std::string& in_path, const std::string& json_path, const man
 
 int main(int argc, char** argv) {
   CLI::App app{"manhole: detect, confirm and traverse ballast-tank manholes from 3-D LiDAR frames"};
-  app.set_version_flag("--version", std::string("manhole ") + MANHOLE_VERSION);
+  app.set_version_flag("--version", std::string("manhole ") + manhole::version_string());
   app.require_subcommand(1);
 
   std::string in_path, json_path;

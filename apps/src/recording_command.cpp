@@ -8,6 +8,7 @@
 #include <manhole/geometry/statistics.hpp>
 #include <manhole/io/pcd.hpp>
 #include <manhole/io/range_png.hpp>
+#include <manhole/version.hpp>
 
 #include <sched.h>
 
@@ -24,9 +25,6 @@
 
 #ifndef MANHOLE_BUILD_TYPE
 #define MANHOLE_BUILD_TYPE "unknown"
-#endif
-#ifndef MANHOLE_VERSION
-#define MANHOLE_VERSION "unknown"
 #endif
 
 namespace manhole::apps {
@@ -136,7 +134,7 @@ json platform_json() {
   return {{"cpu_model", cpu_model()},
           {"cores", std::thread::hardware_concurrency()},
           {"build_type", MANHOLE_BUILD_TYPE},
-          {"library_version", MANHOLE_VERSION}};
+          {"library_version", manhole::version_string()}};
 }
 
 RecordedFrame read_recorded_frame(const std::string& pcap_path, const std::string& sensor_path, int index) {

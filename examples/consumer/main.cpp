@@ -8,6 +8,7 @@
 #include <manhole/planning/exploration_planner.hpp>
 #include <manhole/planning/volumetric_map.hpp>
 #include <manhole/sensor/frame.hpp>
+#include <manhole/version.hpp>
 
 #include <cmath>
 #include <cstdio>
@@ -40,6 +41,13 @@ std::vector<Eigen::Vector3f> wall_with_opening(int rows, int cols) {
 }  // namespace
 
 int main() {
+  // The headers compiled against and the library linked must be the same release.
+  const manhole::Version v = manhole::version();
+  if (v.major != MANHOLE_VERSION_MAJOR || v.minor != MANHOLE_VERSION_MINOR || v.patch != MANHOLE_VERSION_PATCH) {
+    std::fprintf(stderr, "consumer: headers %s, library %s\n", MANHOLE_VERSION_STRING, manhole::version_string());
+    return 1;
+  }
+  std::printf("manhole %s (headers %s)\n", manhole::version_string(), MANHOLE_VERSION_STRING);
   manhole::geometry::Points3 rim;
   for (int i = 0; i < 20; ++i) {
     const double t = i / 20.0;

@@ -1,0 +1,37 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+/// @file
+/// The manhole package's version: the one place it is written. The top-level CMakeLists.txt reads the three
+/// macros below for `project(manhole VERSION ...)` (and so for the SOVERSION and the package version file).
+///
+/// The macros give the version of the headers a program was compiled against; `manhole::version()` gives
+/// the version of the library it runs with. While the major version is 0, a change of the minor
+/// version may break the interface (the shared libraries' SOVERSION is MAJOR.MINOR); a patch release
+/// never does. docs/integration.md states the policy.
+
+#define MANHOLE_VERSION_MAJOR 0
+#define MANHOLE_VERSION_MINOR 1
+#define MANHOLE_VERSION_PATCH 0
+#define MANHOLE_VERSION_STR_(x) #x
+#define MANHOLE_VERSION_STR(x) MANHOLE_VERSION_STR_(x)
+/// "MAJOR.MINOR.PATCH", from the three numbers above.
+#define MANHOLE_VERSION_STRING \
+  MANHOLE_VERSION_STR(MANHOLE_VERSION_MAJOR) "." MANHOLE_VERSION_STR(MANHOLE_VERSION_MINOR) "." MANHOLE_VERSION_STR(MANHOLE_VERSION_PATCH)
+
+namespace manhole {
+
+/// A version triple.
+struct Version {
+  int major = 0;  ///< Incompatible changes (from 1.0 on).
+  int minor = 0;  ///< New features; while major is 0, also incompatible changes.
+  int patch = 0;  ///< Fixes that keep the interface and the layout of every public type.
+};
+
+/// The version of the library linked at run time (compare with the MANHOLE_VERSION_* macros of the
+/// headers compiled against). Thread-safe, allocation-free.
+[[nodiscard]] Version version() noexcept;
+
+/// The version of the library linked at run time, "MAJOR.MINOR.PATCH" (static storage).
+[[nodiscard]] const char* version_string() noexcept;
+
+}  // namespace manhole

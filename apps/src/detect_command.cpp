@@ -7,6 +7,7 @@
 #include <manhole/detection/config_yaml.hpp>
 #include <manhole/detection/overlay.hpp>
 #include <manhole/geometry/statistics.hpp>
+#include <manhole/io/detector_frame.hpp>
 #include <manhole/io/occlusion_mask.hpp>
 #include <manhole/sensor/ouster.hpp>
 
@@ -41,7 +42,6 @@ json vec3(const Eigen::Vector3d& v) { return json::array({num(v.x()), num(v.y())
 
 json quat_wxyz(const Eigen::Quaterniond& q) { return json::array({num(q.w()), num(q.x()), num(q.y()), num(q.z())}); }
 
-std::string size_text(int rows, int cols) { return std::to_string(rows) + " x " + std::to_string(cols); }
 
 bool write_bytes(const std::string& path, std::string_view bytes) {
   std::ofstream f(path, std::ios::binary);
@@ -77,41 +77,6 @@ LatencySummary summarize_latency(std::vector<double> samples_ms) {
   s.p99_ms = geometry::percentile(samples_ms, 0.99);
   s.median_ms = geometry::median(samples_ms);
   return s;
-}
-
-sensor::Result<sensor::Frame> frame_for_detection(const io::PcdCloud& cloud, bool cloud_has_range,
-                                                  std::shared_ptr<const sensor::SensorGeometry> geometry) {
-  using R = sensor::Result<sensor::Frame>;
-  const sensor::Frame& f = cloud.frame;
-  if (f.rows <= 1)
-    return R::failure(sensor::Status::invalid_argument,
-                      "the detector needs an organized cloud (HEIGHT > 1); this one is HEIGHT " + std::to_string(f.rows) +
-                          ", WIDTH " + std::to_string(f.cols));
-  if (!geometry) return sensor::frame_from_organized_points(f.rows, f.cols, f.xyz, f.pose, f.timestamp_ns);
-  if (geometry->rows != f.rows || geometry->cols != f.cols)
-    return R::failure(sensor::Status::size_mismatch, "the sensor is " + size_text(geometry->rows, geometry->cols) +
-                                                         " pixels but the cloud is " + size_text(f.rows, f.cols));
-  const std::size_t n = f.size();
-  if (f.xyz.size() != n || f.valid.size() != n || f.range_m.size() != n || geometry->rays.size() != n)
-    return R::failure(sensor::Status::size_mismatch, "the cloud's arrays do not have rows x cols entries");
-  std::vector<float> ranges(n, 0.0f);
-  for (std::size_t i = 0; i < n; ++i) {
-    if (f.valid[i] == 0) continue;
-    ranges[i] = cloud_has_range ? f.range_m[i]
-                                : static_cast<float>((f.xyz[i].cast<double>() - geometry->rays[i].origin).norm());
-  }
-  auto built = sensor::frame_from_ranges(geometry, std::move(ranges), f.pose, f.timestamp_ns);
-  if (!built) return built;
-  // The cloud's own points must lie on the rays at those ranges, or the metadata is another sensor's
-  // (or another column count, or the cloud is not destaggered).
-  sensor::Frame as_read = built.value;
-  for (std::size_t i = 0; i < n; ++i)
-    if (as_read.valid[i] != 0) as_read.xyz[i] = f.xyz[i];
-  const auto agrees = sensor::check_frame(as_read);
-  if (!agrees)
-    return R::failure(sensor::Status::invalid_field,
-                      "the cloud does not match the sensor metadata (" + agrees.message + ")");
-  return built;
 }
 
 json config_to_json(const detection::DetectorConfig& c) {
@@ -255,23 +220,11 @@ DetectOutcome run_detect(const DetectOptions& o) {
     if (!o.sensor_path.empty()) {
       auto meta = sensor::load_ouster_metadata(o.sensor_path);
       if (!meta) return failure(meta.status == sensor::Status::io_error ? 2 : 1, "--sensor: " + meta.message);
-      if (meta.value.pixels_per_column != rows)
-        return failure(1, "--sensor " + o.sensor_path + ": the sensor has " + std::to_string(meta.value.pixels_per_column) +
-                              " rows (beams) but the cloud " + o.cloud_path + " is " + size_text(rows, cols));
-      if (meta.value.columns_per_frame != cols) {
-        auto resampled = sensor::with_columns(meta.value, cols);
-        if (!resampled)
-          return failure(1, "--sensor " + o.sensor_path + ": cannot resample its " +
-                                std::to_string(meta.value.columns_per_frame) + " columns to the cloud's " +
-                                std::to_string(cols) + ": " + resampled.message);
-        meta = std::move(resampled);
-      }
-      auto made = sensor::make_geometry(meta.value);
-      if (!made) return failure(1, "--sensor " + o.sensor_path + ": " + made.message);
+      auto made = io::geometry_for_cloud(meta.value, rows, cols);  // the beams must match; columns resampled
+      if (!made) return failure(1, "--sensor " + o.sensor_path + ": " + made.message + " (" + o.cloud_path + ")");
       geometry = std::move(made.value);
     }
-    const bool has_range = geometry && cloud.value.has_range;  // from the header io already read
-    frame = frame_for_detection(cloud.value, has_range, geometry);
+    frame = io::frame_for_detection(cloud.value, geometry);
     if (!frame)
       return failure(1, o.cloud_path + (geometry ? " with --sensor " + o.sensor_path : std::string()) + ": " + frame.message);
   }

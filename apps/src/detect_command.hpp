@@ -50,14 +50,8 @@ struct LatencySummary {
 /// The nearest-rank percentile of `samples` (p in (0, 100]): the ceil(p/100 · N)-th smallest value; 0 when empty.
 [[nodiscard]] double nearest_rank_percentile(std::vector<double> samples, double p);
 
-/// The frame the detector sees, from a cloud read by io::load_pcd.
-///  - No geometry: sensor::frame_from_organized_points (range = |xyz|, no rays).
-///  - With a geometry of the cloud's size: sensor::frame_from_ranges with the PCD's `range` field when
-///    `cloud_has_range`, else the distance from each pixel's ray origin to its point; the cloud's points
-///    must lie on those rays (sensor::check_frame), else invalid_argument "does not match the sensor".
-/// Errors: HEIGHT 1 (the detector needs an organized cloud), a geometry of another size (both sizes).
-[[nodiscard]] sensor::Result<sensor::Frame> frame_for_detection(const io::PcdCloud& cloud, bool cloud_has_range,
-                                                                std::shared_ptr<const sensor::SensorGeometry> geometry);
+/// (The frame the detector sees from a PCD, with or without Ouster metadata, is io::frame_for_detection,
+/// io/detector_frame.hpp.)
 
 /// The configuration as JSON: one member per to_yaml key, same names and values (no mask; its
 /// presence is "occlusion_mask_pixels", the count of masked pixels).

@@ -4,6 +4,7 @@
 
 #include <manhole/detection/config_members.hpp>
 #include <manhole/detection/config_yaml.hpp>
+#include <manhole/io/detector_frame.hpp>
 #include <manhole/io/range_png.hpp>
 #include <manhole/sensor/ouster.hpp>
 
@@ -90,50 +91,10 @@ TEST(DetectCommand, ConfigJsonHasEveryMemberOfTheTable) {
   EXPECT_EQ(json["min_open_pixels"].get<int>(), config.min_open_pixels);
 }
 
-TEST(DetectCommand, FrameFromTheCloudAloneOrWithItsSensor) {
-  const auto g = nominal(512);
-  const auto cloud = sphere_cloud(g);
-
-  auto alone = apps::frame_for_detection(cloud, false, nullptr);
-  ASSERT_TRUE(alone.ok()) << alone.message;
-  EXPECT_EQ(alone.value.geometry, nullptr);
-  EXPECT_NEAR(alone.value.range_m[10], 3.0f, 1e-5f);
-  EXPECT_EQ(alone.value.valid[5], 0);
-  EXPECT_EQ(alone.value.valid[77], 0);
-
-  for (bool has_range : {false, true}) {
-    auto with = apps::frame_for_detection(cloud, has_range, g);
-    ASSERT_TRUE(with.ok()) << with.message;
-    EXPECT_EQ(with.value.geometry, g);
-    EXPECT_TRUE(sensor::check_frame(with.value).ok());
-    EXPECT_NEAR(with.value.range_m[10], 3.0f, 1e-5f);
-  }
-
-  // Rays of another sensor (the columns turned by 90°): the points do not lie on them.
-  auto rotated = std::make_shared<sensor::SensorGeometry>(*g);
-  for (auto& ray : rotated->rays) ray.direction = Eigen::Vector3d(-ray.direction.y(), ray.direction.x(), ray.direction.z());
-  auto wrong = apps::frame_for_detection(cloud, true, rotated);
-  ASSERT_FALSE(wrong.ok());
-  EXPECT_NE(wrong.message.find("does not match the sensor metadata"), std::string::npos) << wrong.message;
-
-  auto other_size = apps::frame_for_detection(cloud, true, nominal(1024));
-  ASSERT_FALSE(other_size.ok());
-  EXPECT_NE(other_size.message.find("64 x 1024"), std::string::npos) << other_size.message;
-  EXPECT_NE(other_size.message.find("64 x 512"), std::string::npos) << other_size.message;
-
-  manhole::io::PcdCloud flat;
-  flat.frame.rows = 1;
-  flat.frame.cols = 3;
-  flat.frame.xyz.assign(3, Eigen::Vector3f::UnitX());
-  auto unorganized = apps::frame_for_detection(flat, false, nullptr);
-  ASSERT_FALSE(unorganized.ok());
-  EXPECT_NE(unorganized.message.find("needs an organized cloud (HEIGHT > 1)"), std::string::npos) << unorganized.message;
-}
-
 // REQ: APP-005
 TEST(DetectCommand, JsonWritesNullForNonFiniteNumbersAndLatencyStatistics) {
   const auto g = nominal(512);
-  auto frame = apps::frame_for_detection(sphere_cloud(g), false, nullptr);
+  auto frame = manhole::io::frame_for_detection(sphere_cloud(g), nullptr);
   ASSERT_TRUE(frame.ok()) << frame.message;
   manhole::detection::DetectionResult result;
   manhole::detection::Candidate c;

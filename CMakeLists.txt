@@ -61,6 +61,7 @@ add_subdirectory(sim)
 # the include path and lz4 (FLANN's index serialisation calls it). Not pkg-config flann: that adds HDF5 and MPI.
 find_package(flann 1.9 REQUIRED CONFIG)
 add_subdirectory(detection)
+add_subdirectory(overlay)  # the detector's picture (image codecs), apart from the flight library
 # The volumetric map (Debian liboctomap-dev: imported targets octomap, octomath) and the planner's
 # Dijkstra (Boost.Graph, header-only in use).
 find_package(octomap 1.9 REQUIRED CONFIG)

@@ -3,7 +3,7 @@
 find_package(Threads REQUIRED)
 add_library(manhole_apps_core STATIC src/data_files.cpp src/point_text.cpp src/fit_command.cpp src/simulate_command.cpp src/detect_command.cpp src/ablation.cpp src/explore_command.cpp src/mission_command.cpp src/mission_picture.cpp src/recording_command.cpp src/campaign_command.cpp)
 target_include_directories(manhole_apps_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(manhole_apps_core PUBLIC manhole::geometry manhole::sim manhole::io manhole::detection manhole::closedloop nlohmann_json::nlohmann_json
+target_link_libraries(manhole_apps_core PUBLIC manhole::geometry manhole::sim manhole::io manhole::detection manhole::overlay manhole::closedloop nlohmann_json::nlohmann_json
                       PRIVATE opencv_core opencv_imgproc opencv_imgcodecs Threads::Threads)
 # The studies and the closed loop default to the real OS0-64 calibration. It ships with the tool in
 # <prefix>/share/manhole/sensors/ and is found relative to the executable (data_files.cpp): the installed

@@ -5,7 +5,8 @@ set(_rules
   "geometry|manhole/(sensor|sim|io|detection|planning|mission|closedloop)/"
   "planning|manhole/(sim|io|closedloop|mission)/"
   "mission|manhole/(sim|closedloop)/"
-  "detection|manhole/(sim|io|closedloop|planning|mission)/")
+  "detection|manhole/(sim|io|closedloop|planning|mission|overlay)/"
+  "overlay|manhole/(sim|io|closedloop|planning|mission)/")
 set(_bad "")
 foreach(rule IN LISTS _rules)
   string(REPLACE "|" ";" parts "${rule}")

@@ -9,7 +9,7 @@
 option(MANHOLE_FUZZ "Build the libFuzzer targets (clang only; see scripts/fuzz)" OFF)
 set(MANHOLE_FUZZ_TARGETS pcd ply range_png detect_range_image detector_config ouster_pcap)
 # The library each target exercises (default manhole::io).
-set(_manhole_fuzz_lib_detect_range_image manhole::detection)
+set(_manhole_fuzz_lib_detect_range_image manhole::detection manhole::overlay)
 set(_manhole_fuzz_lib_detector_config manhole::detection)
 
 if(MANHOLE_FUZZ)
@@ -18,7 +18,7 @@ if(MANHOLE_FUZZ)
                         "configure with -DCMAKE_CXX_COMPILER=clang++-14 (scripts/fuzz does)")
   endif()
   set(_manhole_fuzz_san -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
-  foreach(_lib IN ITEMS manhole_io manhole_sensor manhole_geometry manhole_detection)
+  foreach(_lib IN ITEMS manhole_io manhole_sensor manhole_geometry manhole_detection manhole_overlay)
     target_compile_options(${_lib} PRIVATE -fsanitize=fuzzer-no-link ${_manhole_fuzz_san})
     target_link_options(${_lib} PUBLIC ${_manhole_fuzz_san})
   endforeach()

@@ -21,7 +21,7 @@
 // 128 x 3585 frame took 70 s (over libFuzzer's 10 s timeout); frames of 2048 columns are the unit tests'.
 
 #include <manhole/detection/detector.hpp>
-#include <manhole/detection/overlay.hpp>
+#include <manhole/overlay/overlay.hpp>
 #include <manhole/sensor/frame.hpp>
 
 #include "fuzz_check.hpp"
@@ -133,9 +133,9 @@ bool run(const sensor::Frame& frame, const det::DetectorConfig& config) {
   const auto second = detector.value.detect(frame);
   MANHOLE_FUZZ_CHECK(second.ok());
   MANHOLE_FUZZ_CHECK(same_detections(first.value, second.value));
-  det::OverlayOptions overlay;
+  manhole::overlay::OverlayOptions overlay;
   overlay.row_scale = 1;  // the pictures are never looked at; keep each run cheap
-  const auto png = det::encode_overlay_png(frame, first.value, detector.value.config(), overlay);
+  const auto png = manhole::overlay::encode_overlay_png(frame, first.value, detector.value.config(), overlay);
   if (!png.ok()) std::fprintf(stderr, "overlay: %s\n", png.message.c_str());
   MANHOLE_FUZZ_CHECK(png.ok() && !png.value.empty());
   return true;

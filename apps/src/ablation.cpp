@@ -4,7 +4,7 @@
 #include "json_text.hpp"
 
 #include <manhole/detection/config_yaml.hpp>
-#include <manhole/detection/overlay.hpp>
+#include <manhole/overlay/overlay.hpp>
 #include <manhole/geometry/pose.hpp>
 #include <manhole/geometry/rigid_pose.hpp>
 #include <manhole/geometry/statistics.hpp>
@@ -709,7 +709,7 @@ AblationOutcome run_occlusion_study(const AblationSetup& s, const OcclusionOptio
       run_frame(L, s, det.value, pose_of(p), frame_seed(s.seed, n + static_cast<std::size_t>(y), 0), 0, &r, &f);
       if (f.size() == 0) continue;
       const std::string path = out_dir + "/occlusion_range_yaw" + std::to_string(static_cast<int>(y)) + ".png";
-      auto png = detection::encode_overlay_png(f, r, L.detector);
+      auto png = overlay::encode_overlay_png(f, r, L.detector);
       if (!png) return failure(2, path + ": " + png.message);
       if (!write_text(path, png.value)) return failure(2, "cannot write " + path);
       files.push_back(path);

@@ -5,7 +5,7 @@
 
 #include <manhole/detection/config_members.hpp>
 #include <manhole/detection/config_yaml.hpp>
-#include <manhole/detection/overlay.hpp>
+#include <manhole/overlay/overlay.hpp>
 #include <manhole/geometry/statistics.hpp>
 #include <manhole/io/detector_frame.hpp>
 #include <manhole/io/occlusion_mask.hpp>
@@ -256,7 +256,7 @@ DetectOutcome run_detect(const DetectOptions& o) {
 
   // Overlay first, JSON last: a JSON file on disk means every requested output was written.
   if (!o.overlay_path.empty()) {
-    auto png = detection::encode_overlay_png(frame.value, result, detector.config());
+    auto png = overlay::encode_overlay_png(frame.value, result, detector.config());
     if (!png) return failure(png.status == detection::Status::io_error ? 2 : 1, "--overlay: " + png.message);
     if (!write_bytes(o.overlay_path, png.value)) return failure(2, o.overlay_path + ": cannot write");
   }

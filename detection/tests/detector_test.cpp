@@ -7,7 +7,7 @@
 #include "../src/stamps.hpp"
 
 #include <manhole/detection/detector.hpp>
-#include <manhole/detection/overlay.hpp>
+#include <manhole/overlay/overlay.hpp>
 #include <manhole/detection/tracker.hpp>
 #include <manhole/geometry/pose.hpp>
 #include <manhole/geometry/rigid_pose.hpp>
@@ -416,7 +416,7 @@ TEST(Overlay, PngOfTheExpectedSize) {
   const auto& o = single().opening("m1");
   const auto f = single().frame(real1024(), test::in_front_of(o, "c1", 1.5), 1);
   const auto r = run(f);
-  auto png = detection::encode_overlay_png(f, r, {});
+  auto png = overlay::encode_overlay_png(f, r, {});
   ASSERT_TRUE(png) << png.message;
   ASSERT_GT(png.value.size(), 24u);
   EXPECT_EQ(png.value.substr(1, 3), "PNG");
@@ -431,14 +431,14 @@ TEST(Overlay, PngOfTheExpectedSize) {
   EXPECT_EQ(legend % 22, 0);
   // A 512-column frame: the legend wraps onto more lines instead of running off the picture.
   const auto f512 = single().frame(test::real_geometry(512), test::in_front_of(o, "c1", 1.5), 1);
-  auto png512 = detection::encode_overlay_png(f512, run(f512), {});
+  auto png512 = overlay::encode_overlay_png(f512, run(f512), {});
   ASSERT_TRUE(png512) << png512.message;
   const auto* b512 = reinterpret_cast<const unsigned char*>(png512.value.data());
   EXPECT_EQ((b512[16] << 24) | (b512[17] << 16) | (b512[18] << 8) | b512[19], 512);
   EXPECT_GE(((b512[20] << 24) | (b512[21] << 16) | (b512[22] << 8) | b512[23]) - 64 * 4, 44);
-  detection::OverlayOptions bad;
+  overlay::OverlayOptions bad;
   bad.row_scale = 0;
-  EXPECT_EQ(detection::encode_overlay_png(f, r, {}, bad).status, detection::Status::invalid_config);
+  EXPECT_EQ(overlay::encode_overlay_png(f, r, {}, bad).status, detection::Status::invalid_config);
 }
 
 // The rate of docs/detector.md's table on fewer frames, with a looser bound (measured: 99 of 100).

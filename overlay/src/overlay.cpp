@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-#include <manhole/detection/overlay.hpp>
+#include <manhole/overlay/overlay.hpp>
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -10,7 +10,7 @@
 #include <exception>
 #include <vector>
 
-namespace manhole::detection {
+namespace manhole::overlay {
 
 std::string OverlayOptions::validate() const {
   if (row_scale < 1 || row_scale > 16) return "row_scale: must be in [1, 16] (" + std::to_string(row_scale) + ")";
@@ -76,7 +76,7 @@ Result<std::string> encode_overlay_png(const sensor::Frame& f, const DetectionRe
           row[c] = cv::Vec3b(40, 0, 90);  // BGR: the robot's own frame, dark red
           continue;
         }
-        const std::uint8_t v = f.valid[i] ? range_to_u8(f.range_m[i], config.image_min_range_m, config.image_max_range_m)
+        const std::uint8_t v = f.valid[i] ? detection::range_to_u8(f.range_m[i], config.image_min_range_m, config.image_max_range_m)
                                           : std::uint8_t{255};
         const auto g = static_cast<std::uint8_t>(f.valid[i] ? 255 - v : 0);  // near = bright, none = black
         row[c] = cv::Vec3b(g, g, g);
@@ -149,4 +149,4 @@ Result<std::string> encode_overlay_png(const sensor::Frame& f, const DetectionRe
   }
 }
 
-}  // namespace manhole::detection
+}  // namespace manhole::overlay

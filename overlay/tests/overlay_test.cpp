@@ -1,12 +1,12 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // The overlay PNG's encoder failures are errors with and without the legend, never an empty PNG as success.
-#include <manhole/detection/overlay.hpp>
+#include <manhole/overlay/overlay.hpp>
 
 #include <gtest/gtest.h>
 
 #include <string>
 
-namespace det = manhole::detection;
+namespace det = manhole::overlay;  // (re-exports the detection types it draws)
 
 namespace {
 

@@ -4,6 +4,9 @@
 /// A picture of what the detector did on one frame (like the paper's Fig. 3 and Fig. 6): the 8-bit range
 /// image Canny saw, in grey, every closed contour coloured by its outcome, accepted rims outlined, and a
 /// legend. For people; nothing reads it back.
+///
+/// Its own component (`manhole::overlay`), apart from the flight library `manhole::detection`: drawing
+/// needs OpenCV's image codecs, which flight software that only detects never links.
 
 #include <manhole/detection/detector.hpp>
 #include <manhole/detection/status.hpp>
@@ -13,7 +16,13 @@
 #include <cstdint>
 #include <string>
 
-namespace manhole::detection {
+namespace manhole::overlay {
+
+using detection::DetectionResult;
+using detection::DetectorConfig;
+using detection::Reason;
+using detection::Result;
+using detection::Status;
 
 struct OverlayOptions {
   int row_scale = 4;        ///< Each frame row becomes this many image rows (64 beams are flat otherwise), 1-16.
@@ -32,4 +41,4 @@ struct OverlayOptions {
 [[nodiscard]] Result<std::string> encode_overlay_png(const sensor::Frame& frame, const DetectionResult& result,
                                                      const DetectorConfig& config, const OverlayOptions& options = {});
 
-}  // namespace manhole::detection
+}  // namespace manhole::overlay

@@ -95,7 +95,9 @@ get_property(MANHOLE_COMPONENTS GLOBAL PROPERTY MANHOLE_COMPONENTS)
 set(MANHOLE_COMPONENT_DEP_LINES "")
 foreach(_c IN LISTS MANHOLE_COMPONENTS)
   get_property(_deps GLOBAL PROPERTY MANHOLE_COMPONENT_DEPS_${_c})
+  get_property(_pkgs GLOBAL PROPERTY MANHOLE_COMPONENT_PACKAGES_${_c})
   string(APPEND MANHOLE_COMPONENT_DEP_LINES "set(_manhole_deps_${_c} \"${_deps}\")\n")
+  string(APPEND MANHOLE_COMPONENT_DEP_LINES "set(_manhole_packages_${_c} \"${_pkgs}\")\n")
 endforeach()
 configure_package_config_file(cmake/manholeConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/manholeConfig.cmake

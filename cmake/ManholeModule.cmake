@@ -1,10 +1,13 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-# manhole_add_module(NAME SOURCES ... [PUBLIC_DEPS ...] [PRIVATE_DEPS ...])
+# manhole_add_module(NAME SOURCES ... [PUBLIC_DEPS ...] [PRIVATE_DEPS ...] [COMPONENT_DEPS ...] [PACKAGES ...])
+# PACKAGES: the packages behind PRIVATE_DEPS (keys of manholeConfig.cmake.in's _manhole_find_package:
+# CGAL nlohmann_json OpenCV PCAP yaml-cpp flann octomap Boost ompl embree). A static install's consumer
+# must link them too; the package config finds only those of the components asked for.
 # One library per module: target manhole_NAME, alias and export name manhole::NAME, headers in
 # NAME/include/manhole/NAME, installed with its own export set manhole_NAMETargets.cmake so that the
 # package config can tell a known component from an unknown one.
 function(manhole_add_module name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS;COMPONENT_DEPS" ${ARGN})
+  cmake_parse_arguments(ARG "" "" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS;COMPONENT_DEPS;PACKAGES" ${ARGN})
   set(target manhole_${name})
   add_library(${target} ${ARG_SOURCES})
   add_library(manhole::${name} ALIAS ${target})
@@ -30,6 +33,7 @@ function(manhole_add_module name)
     DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/manhole)
   set_property(GLOBAL APPEND PROPERTY MANHOLE_COMPONENTS ${name})
   set_property(GLOBAL PROPERTY MANHOLE_COMPONENT_DEPS_${name} "${ARG_COMPONENT_DEPS}")
+  set_property(GLOBAL PROPERTY MANHOLE_COMPONENT_PACKAGES_${name} "${ARG_PACKAGES}")
 endfunction()
 
 # -Wall -Wextra -Wpedantic -Wconversion on our code only; third-party headers come in as SYSTEM.

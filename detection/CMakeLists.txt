@@ -7,6 +7,7 @@ manhole_add_module(detection
   SOURCES src/status.cpp src/allocator.cpp src/detector.cpp src/edges.cpp src/prepare.cpp src/config_yaml.cpp src/tracker.cpp
   PUBLIC_DEPS manhole::sensor manhole::geometry
   PRIVATE_DEPS opencv_core opencv_imgproc yaml-cpp flann::flann_cpp_s
+  PACKAGES OpenCV yaml-cpp flann
   COMPONENT_DEPS sensor geometry)
 
 if(MANHOLE_BUILD_TESTS)

@@ -2,7 +2,8 @@
 manhole_add_module(geometry
   SOURCES src/version.cpp src/status.cpp src/plane.cpp src/oriented_box.cpp src/obb3.cpp src/pose.cpp src/clearance.cpp
   PUBLIC_DEPS Eigen3::Eigen
-  PRIVATE_DEPS CGAL::CGAL)
+  PRIVATE_DEPS CGAL::CGAL
+  PACKAGES CGAL)
 # <manhole/version.hpp> (include/manhole/version.hpp, the project's version) ships with the lowest module:
 # every component depends on geometry, so any of them gives manhole::version().
 # CGAL's optimal bounding box needs its Eigen support switched on.

@@ -6,6 +6,7 @@ manhole_add_module(io
   SOURCES src/status.cpp src/detector_frame.cpp src/file.cpp src/lzf.cpp src/frame_support.cpp src/pcd.cpp src/ply.cpp src/png_check.cpp src/range_png.cpp src/occlusion_mask.cpp src/ouster_packets.cpp src/ouster_pcap.cpp
   PUBLIC_DEPS manhole::sensor
   PRIVATE_DEPS opencv_core opencv_imgcodecs opencv_imgproc PkgConfig::PCAP
+  PACKAGES OpenCV PCAP
   COMPONENT_DEPS sensor geometry)
 
 if(MANHOLE_BUILD_TESTS)

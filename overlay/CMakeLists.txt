@@ -5,6 +5,7 @@ manhole_add_module(overlay
   SOURCES src/overlay.cpp
   PUBLIC_DEPS manhole::detection manhole::sensor
   PRIVATE_DEPS opencv_core opencv_imgproc opencv_imgcodecs
+  PACKAGES OpenCV
   COMPONENT_DEPS detection sensor geometry)
 
 if(MANHOLE_BUILD_TESTS)

@@ -5,6 +5,7 @@ manhole_add_module(planning
   SOURCES src/status.cpp src/volumetric_map.cpp src/occupancy_grid.cpp src/exploration_planner.cpp src/traversal.cpp src/route.cpp
   PUBLIC_DEPS manhole::sensor manhole::geometry
   PRIVATE_DEPS octomap octomath opencv_core opencv_imgproc opencv_imgcodecs flann::flann_cpp_s Boost::boost ${OMPL_LIBRARIES}
+  PACKAGES octomap OpenCV flann Boost ompl
   COMPONENT_DEPS sensor geometry)
 # OMPL 1.5's CMake config gives variables, not targets.
 target_include_directories(manhole_planning SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})

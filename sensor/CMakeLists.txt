@@ -5,6 +5,7 @@ manhole_add_module(sensor
   SOURCES src/status.cpp src/file.cpp src/sensor_geometry.cpp src/frame.cpp src/ouster.cpp src/pinhole.cpp
   PUBLIC_DEPS manhole::geometry Eigen3::Eigen
   PRIVATE_DEPS nlohmann_json::nlohmann_json
+  PACKAGES nlohmann_json
   COMPONENT_DEPS geometry)
 
 if(MANHOLE_BUILD_TESTS)

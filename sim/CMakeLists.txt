@@ -37,15 +37,18 @@ set(_sim_sources
   src/ray_caster.cpp src/ray_caster_cgal.cpp src/surface_distance.cpp src/sensor_config.cpp src/occlusion.cpp src/simulator.cpp src/vary.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/builtin_scenarios.cpp)
 set(_sim_private CGAL::CGAL yaml-cpp)
+set(_sim_packages CGAL yaml-cpp)
 if(_sim_embree)
   list(APPEND _sim_sources src/ray_caster_embree.cpp)
   list(APPEND _sim_private embree)
+  list(APPEND _sim_packages embree)
 endif()
 
 manhole_add_module(sim
   SOURCES ${_sim_sources}
   PUBLIC_DEPS manhole::sensor manhole::io  # io: the occlusion mask (RobotOcclusion holds an io::OcclusionMask)
   PRIVATE_DEPS ${_sim_private}
+  PACKAGES ${_sim_packages}
   COMPONENT_DEPS io sensor geometry)
 target_include_directories(manhole_sim PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 if(_sim_embree)

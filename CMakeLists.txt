@@ -99,6 +99,28 @@ foreach(_c IN LISTS MANHOLE_COMPONENTS)
   string(APPEND MANHOLE_COMPONENT_DEP_LINES "set(_manhole_deps_${_c} \"${_deps}\")\n")
   string(APPEND MANHOLE_COMPONENT_DEP_LINES "set(_manhole_packages_${_c} \"${_pkgs}\")\n")
 endforeach()
+# Public structs hold fixed-size vectorizable Eigen members (Frame::pose, Detection::orientation, the
+# metadata matrices): their layout follows EIGEN_MAX_STATIC_ALIGN_BYTES, which the compiler flags decide
+# (-mavx gives 32 on x86-64, the default 16). The value the library is built with goes into the package
+# config, which checks at find_package time that the consumer's flags give the same (docs/integration.md).
+set(MANHOLE_EIGEN_MAX_STATIC_ALIGN_BYTES "")
+foreach(MANHOLE_PROBE_ALIGN IN ITEMS 16 32 64 8 0)
+  configure_file(cmake/eigen_align_probe.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/eigen_align_probe/probe_${MANHOLE_PROBE_ALIGN}.cpp @ONLY)
+  try_compile(_manhole_align_ok ${CMAKE_CURRENT_BINARY_DIR}/eigen_align_probe/build_${MANHOLE_PROBE_ALIGN}
+    SOURCES ${CMAKE_CURRENT_BINARY_DIR}/eigen_align_probe/probe_${MANHOLE_PROBE_ALIGN}.cpp
+    LINK_LIBRARIES Eigen3::Eigen CXX_STANDARD 20)
+  if(_manhole_align_ok)
+    set(MANHOLE_EIGEN_MAX_STATIC_ALIGN_BYTES ${MANHOLE_PROBE_ALIGN})
+    break()
+  endif()
+endforeach()
+if(MANHOLE_EIGEN_MAX_STATIC_ALIGN_BYTES STREQUAL "")
+  message(FATAL_ERROR "manhole: cannot tell EIGEN_MAX_STATIC_ALIGN_BYTES for these compiler flags")
+endif()
+message(STATUS "manhole: Eigen's EIGEN_MAX_STATIC_ALIGN_BYTES is ${MANHOLE_EIGEN_MAX_STATIC_ALIGN_BYTES}")
+set(MANHOLE_PROBE_ALIGN "@MANHOLE_EIGEN_MAX_STATIC_ALIGN_BYTES@")  # the consumer's probe expects the built value
+configure_file(cmake/eigen_align_probe.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/eigen_align_probe.cpp.in @ONLY)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/eigen_align_probe.cpp.in DESTINATION ${MANHOLE_INSTALL_CMAKEDIR})
 configure_package_config_file(cmake/manholeConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/manholeConfig.cmake
   INSTALL_DESTINATION ${MANHOLE_INSTALL_CMAKEDIR})
@@ -117,6 +139,10 @@ if(MANHOLE_BUILD_TESTS)
   # REQ: MIS-005
   add_test(NAME layering_flight_code_has_no_simulator
     COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/check_layering.cmake)
+  # REQ: BLD-005
+  add_test(NAME package_refuses_another_eigen_alignment
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cmake/check_eigen_align.sh ${CMAKE_CURRENT_BINARY_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
+  set_tests_properties(package_refuses_another_eigen_alignment PROPERTIES PASS_REGULAR_EXPRESSION "eigen alignment check OK")
   # REQ: BLD-001
   add_test(NAME package_unknown_component_fails
     COMMAND ${CMAKE_COMMAND} -DMANHOLE_BUILD_DIR=${CMAKE_CURRENT_BINARY_DIR}

@@ -26,7 +26,8 @@ set(CMAKE_EXE_LINKER_FLAGS_INIT "-Wl,-rpath-link,${_manhole_arm64_lib} -Wl,-rpat
 set(CMAKE_SHARED_LINKER_FLAGS_INIT "${CMAKE_EXE_LINKER_FLAGS_INIT}")
 # No fused multiply-add contraction: GCC contracts a*b+c into fmadd on aarch64 by default
 # (-ffp-contract=fast), x86-64 without -mfma cannot; off on both, the same frame gives the same bits.
-set(CMAKE_CXX_FLAGS_INIT "-ffp-contract=off")
+# -Wno-psabi: GCC notes that pair<double, double> is passed as in C++14 since GCC 10.1 (in CGAL); only a note.
+set(CMAKE_CXX_FLAGS_INIT "-ffp-contract=off -Wno-psabi")
 set(CMAKE_C_FLAGS_INIT "-ffp-contract=off")
 # pkg-config (libpcap) looks in the root.
 set(ENV{PKG_CONFIG_SYSROOT_DIR} "${MANHOLE_ARM64_ROOT}")

@@ -13,14 +13,12 @@ manhole_warnings(sim_bench)
 
 # detect() and its stages on simulated frames of the real calibration, and the memory floor (docs/detector.md).
 add_executable(detection_bench detection_bench.cpp)
-target_link_libraries(detection_bench PRIVATE manhole::detection manhole::sim opencv_core opencv_imgproc benchmark::benchmark)
-target_compile_definitions(detection_bench PRIVATE MANHOLE_BENCH_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+target_link_libraries(detection_bench PRIVATE manhole::detection manhole::sim_testing opencv_core opencv_imgproc benchmark::benchmark)
 manhole_warnings(detection_bench)
 
 # Measured detection quality (not timed; writes JSON + CSV and prints the table of docs/detector.md).
 add_executable(detection_quality detection_quality.cpp)
-target_link_libraries(detection_quality PRIVATE manhole::detection manhole::sim nlohmann_json::nlohmann_json)
-target_compile_definitions(detection_quality PRIVATE MANHOLE_BENCH_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+target_link_libraries(detection_quality PRIVATE manhole::detection manhole::sim_testing nlohmann_json::nlohmann_json)
 manhole_warnings(detection_quality)
 
 # The volumetric map (integration per insertion mode and resolution, sphere queries, gain) and one

@@ -9,9 +9,8 @@
 #include <manhole/geometry/plane.hpp>
 #include <manhole/geometry/statistics.hpp>
 #include <manhole/sensor/ouster.hpp>
-#include <manhole/sim/scenario.hpp>
 #include <manhole/sim/simulator.hpp>
-#include <manhole/sim/world.hpp>
+#include <manhole/sim_testing/sim_frames.hpp>
 
 #include <benchmark/benchmark.h>
 #include <opencv2/core/utility.hpp>
@@ -39,28 +38,17 @@ namespace {
   std::exit(1);
 }
 
-/// The frame for (columns, with manhole), simulated once.
+/// The frame for (columns, with manhole), simulated once (the tests' set-up, sim/testing/), at the world's start.
 const sensor::Frame& frame(int columns, bool manhole) {
   static std::map<std::pair<int, bool>, sensor::Frame> cache;
   auto key = std::make_pair(columns, manhole);
   if (auto it = cache.find(key); it != cache.end()) return it->second;
-  const std::string shared = std::getenv("MANHOLE_SHARED_DIR") ? std::getenv("MANHOLE_SHARED_DIR") : MANHOLE_BENCH_SHARED_DIR;
-  auto meta = sensor::load_ouster_metadata(shared + "/sensors/os0-64-rmf-owl.json");
-  if (!meta) die(meta.message);
-  auto m = sensor::with_columns(meta.value, columns);
-  if (!m) die(m.message);
-  auto g = sensor::make_geometry(m.value);
-  if (!g) die(g.message);
-  auto sc = manhole ? sim::load_scenario("builtin:single-manhole") : sim::load_scenario("builtin:manhole-free");
-  if (!sc) die(sc.message);
-  auto w = sim::World::make(sc.value);
-  if (!w) die(w.message);
-  auto world = std::make_shared<const sim::World>(std::move(w.value));
-  auto s = sim::Simulator::create(world);
-  if (!s) die(s.message);
-  auto f = s.value.simulate(g.value, world->start_pose(), sim::SensorConfig{}, 0);
-  if (!f) die(f.message);
-  return cache.emplace(key, std::move(f.value)).first->second;
+  try {
+    const auto w = sim_testing::SimWorld::from(manhole ? "builtin:single-manhole" : "builtin:manhole-free");
+    return cache.emplace(key, w.frame(sim_testing::real_geometry(columns), w.world->start_pose(), sim::SensorConfig{})).first->second;
+  } catch (const std::exception& e) {
+    die(e.what());
+  }
 }
 
 // The per-call distribution the target is stated in (median <= 1 ms, p99 <= 2 ms at 1024 x 64): each

@@ -29,6 +29,7 @@
 #include <manhole/sensor/frame.hpp>
 #include <manhole/sim/scenario.hpp>
 #include <manhole/sim/simulator.hpp>
+#include <manhole/sim_testing/sim_frames.hpp>
 #include <manhole/sim/world.hpp>
 
 #include <nlohmann/json.hpp>
@@ -57,24 +58,10 @@ constexpr double kDeg = 180.0 / std::numbers::pi;
   std::exit(1);
 }
 
-struct Sim {
-  std::shared_ptr<const sim::World> world;
-  sim::Simulator simulator;
-};
-
-Sim make_sim(const std::string& yaml_or_builtin) {
-  auto sc = yaml_or_builtin.rfind("builtin:", 0) == 0 ? sim::load_scenario(yaml_or_builtin)
-                                                       : sim::parse_scenario(yaml_or_builtin, "<quality>");
-  if (!sc) die(sc.message);
-  auto w = sim::World::make(sc.value);
-  if (!w) die(w.message);
-  Sim s;
-  s.world = std::make_shared<const sim::World>(std::move(w.value));
-  auto simr = sim::Simulator::create(s.world);
-  if (!simr) die(simr.message);
-  s.simulator = std::move(simr.value);
-  return s;
-}
+// The tests' simulated-frame setup (sim/testing/): a world and its simulator, the real calibration. Its
+// failures throw; main() turns them into one line and exit 1.
+using Sim = sim_testing::SimWorld;
+Sim make_sim(const std::string& yaml_or_builtin) { return Sim::from(yaml_or_builtin); }
 
 // A level sensor (as on the robot) yawed towards `target`: the project's one looking_at, yaw only.
 Eigen::Isometry3d looking_at(const Eigen::Vector3d& p, const Eigen::Vector3d& target) {
@@ -111,21 +98,8 @@ void accuracy_study(const std::shared_ptr<const sensor::SensorGeometry>& g, dete
                     int frames_per_cell, const std::string& out_dir) {
   Sim single = make_sim("builtin:single-manhole");
   Sim realistic = make_sim("builtin:realistic");
-  Sim tall = make_sim(R"(version: 1
-name: tall
-plate_thickness_m: 0.01
-compartments:
-  - {id: c1, min: [0.0, 0.0, 0.0], max: [4.0, 4.0, 3.0]}
-  - {id: c2, min: [4.0, 0.0, 0.0], max: [8.0, 4.0, 3.0]}
-manholes:
-  - {id: m1, between: [c1, c2], center: [4.0, 2.0, 1.3], width_m: 0.6, height_m: 1.2, corner_radius_m: 0.1}
-start: [2.0, 2.0, 1.2]
-)");
-  auto find = [](const Sim& s, const std::string& id) -> const sim::OpeningTruth* {
-    for (const auto& o : s.world->openings())
-      if (o.id == id) return &o;
-    die("accuracy: no opening " + id);
-  };
+  Sim tall = make_sim(sim_testing::tall_manhole_yaml());
+  auto find = [](const Sim& s, const std::string& id) { return &s.opening(id); };
   const std::vector<double> distances{1.0, 1.5, 2.0, 2.5, 3.0};
   const std::vector<double> fine{1.0, 1.25, 1.5, 1.75, 2.0, 2.25, 2.5, 2.75, 3.0};  // frontal: the beams' phase at each edge
   // A level sensor at `p` yawed towards `target`, `extra_yaw` more (the seam).
@@ -266,12 +240,11 @@ start: [2.0, 2.0, 1.2]
 
 }  // namespace
 
-int main(int argc, char** argv) {
+static int run(int argc, char** argv) {
   std::string out_dir = "build/quality";
   int frames_rate = 100, frames_fp = 500, frames_behind = 120, frames_accuracy = 3;
   std::string parts = "all";
   std::uint64_t seed = 1;
-  std::string shared = std::getenv("MANHOLE_SHARED_DIR") ? std::getenv("MANHOLE_SHARED_DIR") : MANHOLE_BENCH_SHARED_DIR;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string k = argv[i];
     if (k == "--out") out_dir = argv[i + 1];
@@ -284,13 +257,7 @@ int main(int argc, char** argv) {
     else die("unknown option " + k);
   }
   std::filesystem::create_directories(out_dir);
-  auto meta = sensor::load_ouster_metadata(shared + "/sensors/os0-64-rmf-owl.json");
-  if (!meta) die(meta.message);
-  auto m1024 = sensor::with_columns(meta.value, 1024);
-  if (!m1024) die(m1024.message);
-  auto geom = sensor::make_geometry(m1024.value);
-  if (!geom) die(geom.message);
-  const auto g = geom.value;
+  const auto g = sim_testing::real_geometry(1024);  // MANHOLE_SHARED_DIR or the folder beside the source tree
   auto det = detection::Detector::create();
   if (!det) die(det.message);
   auto& detector = det.value;
@@ -432,15 +399,8 @@ int main(int argc, char** argv) {
     if (kind == 0) object = "{id: pipe, min: [" + std::to_string(x0) + ", 1.96, 0.0], max: [" + std::to_string(x0 + 0.08) + ", 2.04, 3.0]}";
     else if (kind == 1) object = "{id: pipe, min: [" + std::to_string(x0) + ", 0.0, 1.16], max: [" + std::to_string(x0 + 0.08) + ", 4.0, 1.24]}";
     else object = "{id: girder, min: [" + std::to_string(x0) + ", 0.0, 1.05], max: [" + std::to_string(x0 + 0.2) + ", 4.0, 1.2]}";
-    Sim b = make_sim(std::string("version: 1\nname: behind\nplate_thickness_m: 0.01\ncompartments:\n"
-                                 "  - {id: c1, min: [0.0, 0.0, 0.0], max: [4.0, 4.0, 3.0]}\n"
-                                 "  - {id: c2, min: [4.0, 0.0, 0.0], max: [8.0, 4.0, 3.0]}\n"
-                                 "manholes:\n  - {id: m1, between: [c1, c2], center: [4.0, 2.0, 1.2], width_m: 0.6, height_m: 0.8}\n"
-                                 "obstacles:\n  - ") + object + "\nstart: [2.5, 2.0, 1.2]\n");
-    const sim::OpeningTruth* om = nullptr;
-    for (const auto& op : b.world->openings())
-      if (op.id == "m1") om = &op;
-    if (om == nullptr) die("behind: no m1");
+    Sim b = make_sim(sim_testing::obstacle_behind_manhole_yaml(object));
+    const sim::OpeningTruth* om = &b.opening("m1");
     const Eigen::Vector3d rim = om->rim_center_seen_from("c1");
     const double dist = 1.0 + 2.0 * U(rng), az = (-30.0 + 60.0 * U(rng)) / kDeg, el = (-30.0 + 60.0 * U(rng)) / kDeg;
     const Eigen::Vector3d dir(-std::cos(el) * std::cos(az), -std::cos(el) * std::sin(az), std::sin(el));
@@ -519,4 +479,12 @@ int main(int argc, char** argv) {
   std::cerr << "written: " << out_dir << "/detection_quality.json, " << out_dir << "/detection_quality.csv\n";
   accuracy_study(g, detector, seed, frames_accuracy, out_dir);
   return 0;
+}
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& e) {  // the set-up's failures (sim/testing/ throws): one line, exit 1
+    die(e.what());
+  }
 }

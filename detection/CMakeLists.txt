@@ -12,7 +12,5 @@ if(MANHOLE_BUILD_TESTS)
   manhole_add_gtest(detection_tests
     SOURCES tests/detector_test.cpp tests/config_test.cpp tests/tracker_test.cpp tests/overlay_test.cpp
             tests/real_frames_test.cpp
-    LIBS manhole::detection manhole::sim manhole::io)
-  # Where ../shared is when the binary runs outside ctest (ctest sets MANHOLE_SHARED_DIR).
-  target_compile_definitions(detection_tests PRIVATE MANHOLE_DETECTION_TEST_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+    LIBS manhole::detection manhole::sim_testing manhole::io)
 endif()

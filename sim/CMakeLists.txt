@@ -53,6 +53,17 @@ if(_sim_embree)
 endif()
 install(DIRECTORY scenarios/ DESTINATION ${CMAKE_INSTALL_DATADIR}/manhole/scenarios FILES_MATCHING PATTERN "*.yaml")
 
+# The simulated-frame setup that the tests and benchmarks of every module share (sim/testing/): header-only,
+# not installed, linked only by test and benchmark programs (flight libraries never link it).
+if(MANHOLE_BUILD_TESTS OR MANHOLE_BUILD_BENCHMARKS)
+  add_library(manhole_sim_testing INTERFACE)
+  add_library(manhole::sim_testing ALIAS manhole_sim_testing)
+  target_include_directories(manhole_sim_testing INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/testing/include)
+  target_link_libraries(manhole_sim_testing INTERFACE manhole::sim)
+  # Where ../shared is when a program runs outside ctest (ctest sets MANHOLE_SHARED_DIR).
+  target_compile_definitions(manhole_sim_testing INTERFACE MANHOLE_TESTING_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+endif()
+
 if(MANHOLE_BUILD_TESTS)
   manhole_add_gtest(sim_tests
     SOURCES tests/scenario_test.cpp tests/world_test.cpp tests/ray_caster_test.cpp tests/simulator_test.cpp

@@ -2,7 +2,6 @@
 // The detector on simulated frames of the real OS0-64 calibration (../shared/sensors/), and on bad input.
 // Bounds here are looser than the measured quality in docs/detector.md, so that the tests are not flaky.
 
-#include "sim_frames.hpp"
 #include "../src/prepare.hpp"
 #include "../src/stamps.hpp"
 
@@ -12,6 +11,7 @@
 #include <manhole/geometry/pose.hpp>
 #include <manhole/geometry/rigid_pose.hpp>
 #include <manhole/sim/occlusion.hpp>
+#include <manhole/sim_testing/sim_frames.hpp>
 
 #include <gtest/gtest.h>
 
@@ -27,6 +27,7 @@
 
 using namespace manhole;
 using detection::Reason;
+namespace test = manhole::sim_testing;  // the shared simulated-frame setup (sim/testing/)
 using test::SimWorld;
 
 namespace {
@@ -187,15 +188,7 @@ TEST(Detector, OrganizedCloudWithoutSensorModelGivesTheSameManhole) {
 
 // REQ: DET-005
 TEST(Detector, TallManholeAndSeveralSizes) {
-  const SimWorld w = SimWorld::from(R"(version: 1
-name: tall
-compartments:
-  - {id: c1, min: [0.0, 0.0, 0.0], max: [4.0, 4.0, 3.0]}
-  - {id: c2, min: [4.0, 0.0, 0.0], max: [8.0, 4.0, 3.0]}
-manholes:
-  - {id: m1, between: [c1, c2], center: [4.0, 2.0, 1.3], width_m: 0.6, height_m: 1.2, corner_radius_m: 0.1}
-start: [2.0, 2.0, 1.2]
-)");
+  const SimWorld w = SimWorld::from(test::tall_manhole_yaml());
   const auto& o = w.opening("m1");
   const auto f = w.frame(real1024(), test::in_front_of(o, "c1", 1.8), 4);
   const auto r = run(f);
@@ -578,18 +571,7 @@ TEST(DetectorStamps, ANewGenerationNeverMatchesAStaleStamp) {
 TEST(Detector, APipeBehindTheOpeningGivesTheManholeAndNoPhantom) {
   for (const char* pipe : {"{id: pipe, min: [4.26, 1.96, 0.0], max: [4.34, 2.04, 3.0]}",     // vertical, 8 cm
                            "{id: pipe, min: [4.26, 0.0, 1.16], max: [4.34, 4.0, 1.24]}"}) {  // horizontal
-    const SimWorld w = SimWorld::from(std::string(R"(version: 1
-name: pipe-behind
-plate_thickness_m: 0.01
-compartments:
-  - {id: c1, min: [0.0, 0.0, 0.0], max: [4.0, 4.0, 3.0]}
-  - {id: c2, min: [4.0, 0.0, 0.0], max: [8.0, 4.0, 3.0]}
-manholes:
-  - {id: m1, between: [c1, c2], center: [4.0, 2.0, 1.2], width_m: 0.6, height_m: 0.8}
-obstacles:
-  - )") + pipe + R"(
-start: [2.5, 2.0, 1.2]
-)");
+    const SimWorld w = SimWorld::from(test::obstacle_behind_manhole_yaml(pipe));
     const auto& o = w.opening("m1");
     const Eigen::Vector3d truth = o.rim_center_seen_from("c1");
     for (double d : {1.0, 1.5, 2.0}) {
@@ -661,16 +643,7 @@ const SimWorld& realistic_tank() {
 }
 
 const SimWorld& tall_manhole() {
-  static const SimWorld w = SimWorld::from(R"(version: 1
-name: tall
-plate_thickness_m: 0.01
-compartments:
-  - {id: c1, min: [0.0, 0.0, 0.0], max: [4.0, 4.0, 3.0]}
-  - {id: c2, min: [4.0, 0.0, 0.0], max: [8.0, 4.0, 3.0]}
-manholes:
-  - {id: m1, between: [c1, c2], center: [4.0, 2.0, 1.3], width_m: 0.6, height_m: 1.2, corner_radius_m: 0.1}
-start: [2.0, 2.0, 1.2]
-)");
+  static const SimWorld w = SimWorld::from(test::tall_manhole_yaml());
   return w;
 }
 

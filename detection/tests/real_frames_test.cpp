@@ -6,19 +6,16 @@
 #include <manhole/io/ouster_pcap.hpp>
 #include <manhole/io/pcd.hpp>
 #include <manhole/sensor/ouster.hpp>
+#include <manhole/sim_testing/sim_frames.hpp>  // shared_dir()
 
 #include <gtest/gtest.h>
 
-#include <cstdlib>
 #include <string>
 
 namespace manhole::detection {
 namespace {
 
-std::string shared() {
-  const char* d = std::getenv("MANHOLE_SHARED_DIR");
-  return d != nullptr ? d : "../shared";
-}
+std::string shared() { return sim_testing::shared_dir(); }
 
 class RealOusterFrames : public ::testing::TestWithParam<const char*> {};
 

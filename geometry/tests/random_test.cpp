@@ -76,6 +76,45 @@ TEST(UniformIndex, RejectionKeepsExactUniformity) {
   EXPECT_EQ(e.calls, 13);
 }
 
+/// Always returns the same word.
+struct ConstantEngine {
+  using result_type = std::uint64_t;
+  static constexpr result_type min() { return 0; }
+  static constexpr result_type max() { return ~result_type{0}; }
+  result_type word = 0;
+  result_type operator()() const { return word; }
+};
+
+// The doubles' mapping (x >> 11) · 2^-53: the top 53 bits of each word, computed for these seeds by the
+// same independent mt19937_64 as above. Every value is exact (a 53-bit integer times a power of two).
+TEST(UniformUnit, KnownAnswersForFixedSeeds) {
+  std::mt19937_64 one(1), forty_two(42);
+  for (const std::uint64_t k : {1205853608176909u, 1228645356299039u, 4064182545636552u, 189369414526648u}) {
+    EXPECT_EQ(mg::uniform_unit(one), static_cast<double>(k) * 0x1.0p-53);
+  }
+  for (const std::uint64_t k : {6801836353641660u, 5755883094484128u, 6774721691634639u, 1227435214455642u}) {
+    EXPECT_EQ(mg::uniform_unit(forty_two), static_cast<double>(k) * 0x1.0p-53);
+  }
+  // uniform_real is lo + (hi - lo) · uniform_unit, one word per value, in the engine's order.
+  std::mt19937_64 a(1), b(1);
+  for (int i = 0; i < 4; ++i) {
+    const double u = mg::uniform_unit(b);
+    EXPECT_EQ(mg::uniform_real(a, -0.25, 0.75), -0.25 + 1.0 * u);
+  }
+  EXPECT_EQ(a(), b());
+}
+
+TEST(UniformUnit, TheEndsOfTheRange) {
+  ConstantEngine zero{0}, low_bits{(std::uint64_t{1} << 11) - 1}, all_ones{~std::uint64_t{0}};
+  EXPECT_EQ(mg::uniform_unit(zero), 0.0);
+  EXPECT_EQ(mg::uniform_unit(low_bits), 0.0);  // the low 11 bits are dropped
+  const double top = mg::uniform_unit(all_ones);
+  EXPECT_LT(top, 1.0);
+  EXPECT_EQ(top, 1.0 - 0x1.0p-53);
+  EXPECT_EQ(mg::uniform_real(all_ones, 2.0, 2.0), 2.0);
+  EXPECT_LT(mg::uniform_real(all_ones, -1.0, 3.0), 3.0);
+}
+
 // RANSAC draws its triplets through uniform_index: with one iteration, seed 5 and 20 points the triplet
 // is indices {13, 0, 4} on every platform. The points lie on the twisted cubic (t, t^2, t^3), t = 0..19,
 // where no four are coplanar (every other point is > 5 mm off a triplet's plane), so with d_thp = 1 mm

@@ -13,10 +13,6 @@ namespace {
 
 bool finite_nonneg(double v) { return std::isfinite(v) && v >= 0.0; }
 
-/// [0, 1) from one 64-bit output, fixed here (not by a library's distribution).
-double unit(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
-double uniform(std::mt19937_64& rng, double lo, double hi) { return lo + (hi - lo) * unit(rng); }
-
 /// The axis along which boxes a and b touch (their shared face's normal), or -1.
 int touching_axis(const CompartmentSpec& a, const CompartmentSpec& b) {
   for (int k = 0; k < 3; ++k)
@@ -56,9 +52,9 @@ Result<Variation> vary_scenario(const Scenario& base, std::uint64_t seed, const 
       Variation v;
       v.seed = seed;
       v.attempt = attempt;
-      v.scale_x = uniform(rng, config.scale_min, config.scale_max);
-      v.scale_y = uniform(rng, config.scale_min, config.scale_max);
-      v.scale_z = uniform(rng, config.scale_min, config.scale_max);
+      v.scale_x = geometry::uniform_real(rng, config.scale_min, config.scale_max);
+      v.scale_y = geometry::uniform_real(rng, config.scale_min, config.scale_max);
+      v.scale_z = geometry::uniform_real(rng, config.scale_min, config.scale_max);
       const Eigen::Vector3d k(v.scale_x, v.scale_y, v.scale_z);
       Scenario s = base;
       s.name = base.name + "~v" + std::to_string(seed);
@@ -78,8 +74,8 @@ Result<Variation> vary_scenario(const Scenario& base, std::uint64_t seed, const 
         m.height_m = size.height_m;
         m.corner_radius_m = size.corner_radius_m;
         m.center_m = m.center_m.cwiseProduct(k);
-        const double shift[2] = {uniform(rng, -config.manhole_shift_m, config.manhole_shift_m),
-                                 uniform(rng, -config.manhole_shift_m, config.manhole_shift_m)};
+        const double shift[2] = {geometry::uniform_real(rng, -config.manhole_shift_m, config.manhole_shift_m),
+                                 geometry::uniform_real(rng, -config.manhole_shift_m, config.manhole_shift_m)};
         const CompartmentSpec* a = find(s, m.between[0]);
         const CompartmentSpec* b = find(s, m.between[1]);
         const int axis = a != nullptr && b != nullptr ? touching_axis(*a, *b) : -1;
@@ -96,9 +92,13 @@ Result<Variation> vary_scenario(const Scenario& base, std::uint64_t seed, const 
         }
       }
       s.start_m = s.start_m.cwiseProduct(k);
-      const Eigen::Vector3d start_shift(uniform(rng, -config.start_shift_m, config.start_shift_m),
-                                        uniform(rng, -config.start_shift_m, config.start_shift_m),
-                                        uniform(rng, -config.start_shift_z_m, config.start_shift_z_m));
+      // One statement per draw: the order of a constructor's arguments is unspecified, so three draws in
+      // one call would differ between compilers. z, y, x is the order GCC gave the three arguments when they
+      // were one call, kept so that every seed still makes the tank it made before.
+      Eigen::Vector3d start_shift;
+      start_shift.z() = geometry::uniform_real(rng, -config.start_shift_z_m, config.start_shift_z_m);
+      start_shift.y() = geometry::uniform_real(rng, -config.start_shift_m, config.start_shift_m);
+      start_shift.x() = geometry::uniform_real(rng, -config.start_shift_m, config.start_shift_m);
       for (const auto& c : s.compartments) {
         if (!((s.start_m.array() > c.min_m.array()).all() && (s.start_m.array() < c.max_m.array()).all())) continue;
         const Eigen::Vector3d moved = s.start_m + start_shift;

@@ -1,11 +1,12 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
 /// \file
-/// Random integers whose sequence is fixed by this file, not by the standard library. std::mt19937_64's
-/// output is specified by the C++ standard, but std::uniform_int_distribution's mapping of it to a range
-/// is each library's choice (libstdc++, libc++ and MSVC draw different indices from the same engine), so
-/// "same seed, same result" would hold on one platform only. Every seeded sampler here maps the engine's
-/// 64-bit outputs through uniform_index.
+/// Random integers and doubles whose sequence is fixed by this file, not by the standard library.
+/// std::mt19937_64's output is specified by the C++ standard, but std::uniform_int_distribution's mapping
+/// of it to a range is each library's choice (libstdc++, libc++ and MSVC draw different indices from the
+/// same engine; std::uniform_real_distribution likewise), so "same seed, same result" would hold on one
+/// platform only. The project's seeded samplers map the engine's 64-bit outputs through
+/// uniform_index (integers) or uniform_unit / uniform_real (doubles).
 
 #include <cstdint>
 #include <limits>
@@ -42,6 +43,23 @@ template <class Engine>
     while (m.low < threshold) m = multiply_64x64(static_cast<std::uint64_t>(engine()), n);
   }
   return m.high;
+}
+
+/// A uniformly distributed double in [0, 1) from one output x of `engine` (a generator of full 64-bit words):
+/// (x >> 11) · 2^-53, the top 53 bits as the significand, so every value is a multiple of 2^-53 and 1 is
+/// never reached. One engine output per call.
+template <class Engine>
+[[nodiscard]] double uniform_unit(Engine& engine) {
+  static_assert(Engine::min() == 0 && Engine::max() == std::numeric_limits<std::uint64_t>::max(),
+                "uniform_unit needs an engine of full 64-bit words");
+  return static_cast<double>(static_cast<std::uint64_t>(engine()) >> 11) * 0x1.0p-53;
+}
+
+/// lo + (hi − lo) · uniform_unit(engine): uniform in [lo, hi) (lo itself when lo == hi), except that the
+/// rounding of the sum can give hi itself when |lo| is much larger than hi − lo. One engine output.
+template <class Engine>
+[[nodiscard]] double uniform_real(Engine& engine, double lo, double hi) {
+  return lo + (hi - lo) * uniform_unit(engine);
 }
 
 }  // namespace manhole::geometry

@@ -47,8 +47,9 @@ struct Variation {
 };
 
 /// The variation of `base` for `seed` (the same on every platform: std::mt19937_64 seeded with `seed`,
-/// mapped to [0, 1) as (x >> 11) · 2^-53, the size index by geometry::uniform_index). Draw order per
-/// attempt: the three scales, then per manhole (in file order) its size index and its two shifts, then the start's three shifts. invalid_argument
+/// mapped to [0, 1) by geometry::uniform_real ((x >> 11) · 2^-53), the size index by geometry::uniform_index).
+/// Draw order per attempt: the three scales (x, y, z), then per manhole (in file order) its size index and
+/// its two shifts, then the start's three shifts (z, y, x). invalid_argument
 /// for a bad config; invalid_scenario when `base` is invalid or no attempt validates.
 [[nodiscard]] Result<Variation> vary_scenario(const Scenario& base, std::uint64_t seed, const VaryConfig& config = {});
 

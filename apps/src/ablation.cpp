@@ -310,8 +310,6 @@ Eigen::Isometry3d viewing_pose(const Loaded& L, double az_deg, double el_deg, do
   return geometry::looking_at(p, L.truth_m, aim ? geometry::LookPitch::toward_target : geometry::LookPitch::level);
 }
 
-nlohmann::json num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
-
 cv::Scalar rate_colour(double rate) {
   cv::Mat one(1, 1, CV_8UC1, cv::Scalar(static_cast<int>(std::lround(255.0 * std::clamp(rate, 0.0, 1.0)))));
   cv::Mat bgr;
@@ -544,7 +542,7 @@ AblationOutcome run_viewing_angle_study(const AblationSetup& s, const ViewingAng
       if (r < 0.9) break;
       largest = a;
     }
-    per_distance.push_back({{"distance_m", d}, {"largest_angle_deg_with_rate_ge_90pct", num(largest)}, {"cells", by_angle.size()}});
+    per_distance.push_back({{"distance_m", d}, {"largest_angle_deg_with_rate_ge_90pct", json_number(largest)}, {"cells", by_angle.size()}});
   }
   const Tally within = tally(cells, [](const ViewingCell& c) {
     return std::abs(c.azimuth_deg) <= 30.0 && std::abs(c.elevation_deg) <= 30.0 && c.distance_m <= 3.0;
@@ -569,7 +567,7 @@ AblationOutcome run_viewing_angle_study(const AblationSetup& s, const ViewingAng
   j["noise_sigma_m"] = s.noise_sigma_m;
   j["cells"] = n;
   j["sensor_aimed_at_manhole"] = o.aim_sensor;
-  j["rate_within_30deg_and_3m"] = within.frames ? num(within.fraction()) : nlohmann::json(nullptr);
+  j["rate_within_30deg_and_3m"] = within.frames ? json_number(within.fraction()) : nlohmann::json(nullptr);
   j["frames_within_30deg_and_3m"] = within.frames;
   j["per_distance"] = per_distance;
   j["position_error_m"] = stats(pos);
@@ -641,7 +639,7 @@ AblationOutcome run_occlusion_study(const AblationSetup& s, const OcclusionOptio
   for (double d : dist) {
     const Tally t = tally(poses, [d](const OcclusionPose& p) { return p.distance_m == d; });
     const double fr = t.fraction();
-    per_distance.push_back({{"distance_m", d}, {"frames", t.frames}, {"fraction_detected", num(fr)}});
+    per_distance.push_back({{"distance_m", d}, {"frames", t.frames}, {"fraction_detected", json_number(fr)}});
     if (t.frames && fr > best_fraction + 1e-12) {
       best_fraction = fr;
       best_distance = d;
@@ -652,7 +650,7 @@ AblationOutcome run_occlusion_study(const AblationSetup& s, const OcclusionOptio
   for (double y : yaw) {
     const Tally t = tally(poses, [y](const OcclusionPose& p) { return p.yaw_deg == y; });
     const double fr = t.fraction();
-    per_yaw.push_back({{"yaw_deg", y}, {"fraction_detected", num(fr)}});
+    per_yaw.push_back({{"yaw_deg", y}, {"fraction_detected", json_number(fr)}});
     if (t.frames && fr < 0.5) lost.push_back({y - 0.5 * o.yaw_step_deg, y + 0.5 * o.yaw_step_deg, o.yaw_step_deg});
   }
   nlohmann::json merged = nlohmann::json::array();
@@ -668,8 +666,8 @@ AblationOutcome run_occlusion_study(const AblationSetup& s, const OcclusionOptio
   j["per_yaw"] = per_yaw;
   j["yaw_sectors_lost"] = merged;
   j["yaw_sector_rule"] = "a yaw is lost when fewer than 50 % of its frames (all positions) detect the manhole";
-  j["recommended_alignment_distance_m"] = num(best_distance);
-  j["recommended_alignment_distance_fraction"] = num(best_fraction);
+  j["recommended_alignment_distance_m"] = json_number(best_distance);
+  j["recommended_alignment_distance_fraction"] = json_number(best_fraction);
 
   // Top-down picture (the paper's Fig. 5): the manhole at the top, an arrow at every detected pose along the
   // robot's heading, a grey dot where it was not.

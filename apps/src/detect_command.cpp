@@ -34,12 +34,9 @@ DetectOutcome failure(int exit_code, std::string message) {
   return out;
 }
 
-/// JSON has no NaN or infinity: write null rather than an invalid document.
-json num(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
-
-json vec3(const Eigen::Vector3d& v) { return json::array({num(v.x()), num(v.y()), num(v.z())}); }
-
-json quat_wxyz(const Eigen::Quaterniond& q) { return json::array({num(q.w()), num(q.x()), num(q.y()), num(q.z())}); }
+json quat_wxyz(const Eigen::Quaterniond& q) {
+  return json::array({json_number(q.w()), json_number(q.x()), json_number(q.y()), json_number(q.z())});
+}
 
 std::string size_text(int rows, int cols) { return std::to_string(rows) + " x " + std::to_string(cols); }
 
@@ -52,11 +49,11 @@ bool write_bytes(const std::string& path, std::string_view bytes) {
 }
 
 json stages_json(const detection::StageTimings& t) {
-  return {{"prepare", num(t.prepare_ms)},
-          {"canny", num(t.canny_ms)},
-          {"contours", num(t.contours_ms)},
-          {"candidates", num(t.candidates_ms)},
-          {"total", num(t.total_ms)}};
+  return {{"prepare", json_number(t.prepare_ms)},
+          {"canny", json_number(t.canny_ms)},
+          {"contours", json_number(t.contours_ms)},
+          {"candidates", json_number(t.candidates_ms)},
+          {"total", json_number(t.total_ms)}};
 }
 
 double median_of(std::vector<double> v) { return summarize_latency(std::move(v)).median_ms; }
@@ -116,14 +113,14 @@ sensor::Result<sensor::Frame> frame_for_detection(const io::PcdCloud& cloud, boo
 
 json config_to_json(const detection::DetectorConfig& c) {
   json sizes = json::array();
-  for (const auto& s : c.sizes) sizes.push_back(json::array({num(s.width_m), num(s.height_m)}));
+  for (const auto& s : c.sizes) sizes.push_back(json::array({json_number(s.width_m), json_number(s.height_m)}));
   const auto masked = std::count_if(c.occlusion_mask.begin(), c.occlusion_mask.end(), [](auto v) { return v != 0; });
   // From the one table of members (detection/config_members.hpp): the same keys as to_yaml.
   json j = json::object();
   for (const auto& m : detection::kConfigMembers) {
     const std::string key(m.name);
     switch (m.kind) {
-      case detection::MemberKind::real: j[key] = num(c.*m.real); break;
+      case detection::MemberKind::real: j[key] = json_number(c.*m.real); break;
       case detection::MemberKind::integer: j[key] = c.*m.integer; break;
       case detection::MemberKind::boolean: j[key] = c.*m.boolean; break;
       case detection::MemberKind::seed: j[key] = c.seed; break;
@@ -140,18 +137,18 @@ json detection_json(const sensor::Frame& frame, const detection::DetectionResult
                     const std::vector<detection::StageTimings>& timings) {
   json detections = json::array();
   for (const auto& d : result.detections) {
-    detections.push_back({{"position", vec3(d.position_m)},
-                          {"normal", vec3(d.normal)},
+    detections.push_back({{"position", json_vector(d.position_m)},
+                          {"normal", json_vector(d.normal)},
                           {"orientation", quat_wxyz(d.orientation)},
-                          {"width_m", num(d.width_m)},
-                          {"height_m", num(d.height_m)},
-                          {"matched_width_m", num(d.matched_width_m)},
-                          {"matched_height_m", num(d.matched_height_m)},
+                          {"width_m", json_number(d.width_m)},
+                          {"height_m", json_number(d.height_m)},
+                          {"matched_width_m", json_number(d.matched_width_m)},
+                          {"matched_height_m", json_number(d.matched_height_m)},
                           {"inliers", d.inliers},
-                          {"plane_rms_m", num(d.plane_rms_m)},
-                          {"confidence", num(d.confidence)},
-                          {"open_fraction", num(d.open_fraction)},
-                          {"range_m", num(d.range_m)},
+                          {"plane_rms_m", json_number(d.plane_rms_m)},
+                          {"confidence", json_number(d.confidence)},
+                          {"open_fraction", json_number(d.open_fraction)},
+                          {"range_m", json_number(d.range_m)},
                           {"candidate", d.candidate_index}});
   }
   json candidates = json::array();
@@ -163,11 +160,11 @@ json detection_json(const sensor::Frame& frame, const detection::DetectionResult
                           {"contour_pixels", c.contour_pixels},
                           {"rim_points", c.rim_points},
                           {"inliers", c.inliers},
-                          {"plane_rms_m", num(c.plane_rms_m)},
-                          {"size_m", json::array({num(c.size_m.x()), num(c.size_m.y())})},
-                          {"raw_size_m", json::array({num(c.raw_size_m.x()), num(c.raw_size_m.y())})},
+                          {"plane_rms_m", json_number(c.plane_rms_m)},
+                          {"size_m", json::array({json_number(c.size_m.x()), json_number(c.size_m.y())})},
+                          {"raw_size_m", json::array({json_number(c.raw_size_m.x()), json_number(c.raw_size_m.y())})},
                           {"edge_pairs", c.edge_pairs},
-                          {"open_fraction", num(c.open_fraction)},
+                          {"open_fraction", json_number(c.open_fraction)},
                           {"inside_pixels", c.inside_pixels},
                           {"rows", json::array({c.row_min, c.row_max})},
                           {"cols", json::array({c.col_min, c.col_max})}});
@@ -177,11 +174,14 @@ json detection_json(const sensor::Frame& frame, const detection::DetectionResult
   doc["candidates"] = std::move(candidates);
   doc["runs"] = latencies_ms.size();
   if (latencies_ms.size() == 1) {
-    doc["latency_ms"] = num(latencies_ms.front());
+    doc["latency_ms"] = json_number(latencies_ms.front());
     doc["stages_ms"] = stages_json(timings.back());
   } else {
     const auto s = summarize_latency(latencies_ms);
-    doc["latency_ms"] = {{"min", num(s.min_ms)}, {"median", num(s.median_ms)}, {"p99", num(s.p99_ms)}, {"max", num(s.max_ms)}};
+    doc["latency_ms"] = {{"min", json_number(s.min_ms)},
+                         {"median", json_number(s.median_ms)},
+                         {"p99", json_number(s.p99_ms)},
+                         {"max", json_number(s.max_ms)}};
     std::vector<double> prepare, canny, contours, cands, total;
     for (const auto& t : timings) {
       prepare.push_back(t.prepare_ms);
@@ -210,7 +210,7 @@ json detection_json(const sensor::Frame& frame, const detection::DetectionResult
                   {"wrapped", result.wrapped},
                   {"timestamp_ns", frame.timestamp_ns},
                   {"geometry", frame.geometry ? json(frame.geometry->name) : json(nullptr)},
-                  {"pose", {{"position", vec3(frame.pose.translation())}, {"orientation", quat_wxyz(q)}}}};
+                  {"pose", {{"position", json_vector(frame.pose.translation())}, {"orientation", quat_wxyz(q)}}}};
   doc["config"] = config_to_json(config);
   return doc;
 }

@@ -20,8 +20,6 @@ namespace manhole::apps {
 
 namespace {
 
-nlohmann::json vec(const Eigen::Vector3d& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); }
-
 nlohmann::json timing(const std::vector<double>& samples) {
   const auto s = summarize_latency(samples);
   return {{"count", samples.size()}, {"median", s.median_ms}, {"p99", s.p99_ms}, {"max", s.max_ms}};
@@ -33,7 +31,7 @@ nlohmann::json explore_report_json(const closedloop::ExploreReport& r, const std
                                    std::uint64_t seed, double drift) {
   nlohmann::json manholes = nlohmann::json::array();
   for (const auto& m : r.manholes)
-    manholes.push_back({{"position", vec(m.position_m)}, {"normal", vec(m.normal)}, {"detections", m.detections},
+    manholes.push_back({{"position", json_vector(m.position_m)}, {"normal", json_vector(m.normal)}, {"detections", m.detections},
                         {"truth", m.truth_id}, {"error_m", m.error_m}});
   return {
       {"scenario", scenario},
@@ -58,7 +56,7 @@ nlohmann::json explore_report_json(const closedloop::ExploreReport& r, const std
       {"min_clearance_m", r.min_clearance_m},
       {"collisions", r.collisions},
       {"left_start_compartment", r.left_start_compartment},
-      {"final_drift_m", vec(r.final_drift_m)},
+      {"final_drift_m", json_vector(r.final_drift_m)},
       {"timings_ms",
        {{"integrate", timing(r.integrate_ms)}, {"plan", timing(r.plan_ms)}, {"simulate", timing(r.simulate_ms)}, {"detect", timing(r.detect_ms)},
         {"plan_graph", timing(r.plan_graph_ms)}, {"plan_gain", timing(r.plan_gain_ms)}}},
@@ -94,7 +92,7 @@ FlightSetup load_flight_setup(const std::string& report_path, double drift, cons
     nlohmann::json manholes = nlohmann::json::array();
     for (const auto& m : v.value.scenario.manholes)
       manholes.push_back({{"id", m.id},
-                          {"center", vec(m.center_m)},
+                          {"center", json_vector(m.center_m)},
                           {"width_m", m.width_m},
                           {"height_m", m.height_m},
                           {"corner_radius_m", m.corner_radius_m}});
@@ -102,7 +100,7 @@ FlightSetup load_flight_setup(const std::string& report_path, double drift, cons
                      {"scale", {v.value.scale_x, v.value.scale_y, v.value.scale_z}},
                      {"attempt", v.value.attempt},
                      {"manholes", manholes},
-                     {"start", vec(v.value.scenario.start_m)}};
+                     {"start", json_vector(v.value.scenario.start_m)}};
     scenario.value = std::move(v.value.scenario);
   }
   auto world = sim::World::make(scenario.value);

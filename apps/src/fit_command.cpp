@@ -1,15 +1,12 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "fit_command.hpp"
+#include "json_text.hpp"
 
 #include <manhole/geometry/oriented_box.hpp>
 
 #include <cmath>
 
 namespace manhole::apps {
-
-namespace {
-nlohmann::json vec(const Eigen::Vector3d& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); }
-}  // namespace
 
 FitOutcome run_fit(const geometry::Points3& points, const FitOptions& options) {
   namespace mg = manhole::geometry;
@@ -49,11 +46,11 @@ FitOutcome run_fit(const geometry::Points3& points, const FitOptions& options) {
   for (int r = 0; r < 3; ++r) rot.push_back(nlohmann::json::array({box->box.rotation(r, 0), box->box.rotation(r, 1), box->box.rotation(r, 2)}));
   out.json = {
       {"method", options.robust ? "ransac" : "tls"},
-      {"plane", {{"normal", vec(fit.plane.normal)}, {"offset", fit.plane.offset}, {"rms_m", fit.rms_m}}},
+      {"plane", {{"normal", json_vector(fit.plane.normal)}, {"offset", fit.plane.offset}, {"rms_m", fit.rms_m}}},
       {"inliers", inliers.size()},
       {"outliers", points.size() - inliers.size()},
       {"plane_distance_m", options.plane_distance_m},
-      {"box", {{"center", vec(box->box.center)}, {"rotation", rot}, {"extents_m", vec(box->box.extents_m)}}},
+      {"box", {{"center", json_vector(box->box.center)}, {"rotation", rot}, {"extents_m", json_vector(box->box.extents_m)}}},
   };
   out.ok = true;
   return out;

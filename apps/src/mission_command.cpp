@@ -20,8 +20,6 @@
 namespace manhole::apps {
 
 namespace {
-nlohmann::json vec(const Eigen::Vector3d& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); }
-
 // "0.6x0.8,0.5x0.7" → sizes; an empty optional names the bad entry in `why`.
 std::optional<std::vector<detection::ManholeSize>> parse_sizes(const std::string& text, std::string& why) {
   std::vector<detection::ManholeSize> out;
@@ -88,7 +86,9 @@ MissionOutcome run_mission_command(const MissionOptions& o) {
   const auto& r = run.value.report;
   nlohmann::json manholes = nlohmann::json::array(), transitions = nlohmann::json::array(), phases = nlohmann::json::object();
   for (const auto& m : r.manholes)
-    manholes.push_back({{"truth", m.truth_id}, {"position", vec(m.manhole.opening.center_m)}, {"normal", vec(m.manhole.opening.normal)},
+    manholes.push_back({{"truth", m.truth_id},
+                        {"position", json_vector(m.manhole.opening.center_m)},
+                        {"normal", json_vector(m.manhole.opening.normal)},
                         {"error_cm", m.error_cm}, {"angle_error_deg", m.angle_error_deg},
                         {"status", std::string(mission::to_string(m.manhole.status))}, {"clearance_m", m.manhole.clearance_m},
                         {"verify_detections", m.manhole.verify_detections}, {"reason", m.manhole.reason}});
@@ -100,7 +100,7 @@ MissionOutcome run_mission_command(const MissionOptions& o) {
   out.report = {{"scenario", o.scenario}, {"sensor", setup.sensor_name}, {"seed", o.seed}, {"vary", o.vary}, {"drift", o.drift}, {"result", r.result}, {"reason", r.reason},
                 {"compartments_visited", r.compartments_visited}, {"manholes", manholes}, {"collisions", r.collisions},
                 {"min_clearance_m", r.min_clearance_m}, {"path_length_m", r.path_length_m}, {"sim_time_s", r.sim_time_s},
-                {"wall_time_s", r.wall_time_s}, {"phase_time_s", phases}, {"final_drift_m", vec(r.final_drift_m)},
+                {"wall_time_s", r.wall_time_s}, {"phase_time_s", phases}, {"final_drift_m", json_vector(r.final_drift_m)},
                 {"timings_ms", {{"mission_step", {{"median", step.median_ms}, {"p99", step.p99_ms}}},
                                 {"simulate", {{"median", simt.median_ms}, {"p99", simt.p99_ms}}}}},
                 {"transitions", transitions}};

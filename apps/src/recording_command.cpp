@@ -37,7 +37,6 @@ using Clock = std::chrono::steady_clock;
 
 CommandOutcome failure(int code, std::string message) { return CommandOutcome::failure(code, std::move(message)); }
 
-json num(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 
 std::string numbered(const std::string& path, int k) {
   const std::filesystem::path p(path);
@@ -293,20 +292,22 @@ CommandOutcome run_replay(const ReplayOptions& o) {
               {"sensor", o.sensor_path},
               {"profile", meta.udp_profile_lidar},
               {"frame_size", {meta.pixels_per_column, meta.columns_per_frame}},
-              {"rate_hz", num(o.rate_hz)},
+              {"rate_hz", json_number(o.rate_hz)},
               {"passes", o.passes},
               {"track", o.track},
               {"pinned_cpu", pinned ? json(cpu) : json(nullptr)},
               {"frames", frames},
               {"frames_incomplete", incomplete},
               {"latency_ms",
-               {{"min", num(*std::min_element(latency.begin(), latency.end()))},
-                {"p50", num(pct(0.5))},
-                {"p95", num(pct(0.95))},
-                {"p99", num(pct(0.99))},
-                {"max", num(*std::max_element(latency.begin(), latency.end()))}}},
+               {{"min", json_number(*std::min_element(latency.begin(), latency.end()))},
+                {"p50", json_number(pct(0.5))},
+                {"p95", json_number(pct(0.95))},
+                {"p99", json_number(pct(0.99))},
+                {"max", json_number(*std::max_element(latency.begin(), latency.end()))}}},
               {"deadline_misses", {{"10hz_100ms", miss10}, {"20hz_50ms", miss20}}},
-              {"detections_per_frame", {{"mean", num(det_sum / frames)}, {"max", static_cast<int>(*std::max_element(detections_per_frame.begin(), detections_per_frame.end()))}}},
+              {"detections_per_frame",
+               {{"mean", json_number(det_sum / frames)},
+                {"max", static_cast<int>(*std::max_element(detections_per_frame.begin(), detections_per_frame.end()))}}},
               {"confirmed_manholes", o.track ? json(confirmed) : json(nullptr)},
               {"failures", fails},
               {"last_pass_reader", stats_json(stats)},

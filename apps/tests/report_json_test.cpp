@@ -10,6 +10,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -43,6 +44,15 @@ TEST(JsonText, InvalidUtf8IsReplacedNotThrown) {
   std::string text;
   EXPECT_NO_THROW(text = json_text(j));
   EXPECT_EQ(text, "{\n  \"file\": \"a" + kReplacement + "b\"\n}\n");
+}
+
+// The commands' one number and vector writer: finite values as numbers, NaN and infinity as null.
+TEST(JsonText, NumbersAndVectorsWithoutNanOrInfinity) {
+  EXPECT_EQ(json_number(0.25), nlohmann::json(0.25));
+  EXPECT_TRUE(json_number(std::nan("")).is_null());
+  EXPECT_TRUE(json_number(-HUGE_VAL).is_null());
+  EXPECT_EQ(json_vector(Eigen::Vector3d(1.0, -2.5, 0.0)).dump(), "[1.0,-2.5,0.0]");
+  EXPECT_EQ(json_vector(Eigen::Vector3d(1.0, std::nan(""), HUGE_VAL)).dump(), "[1.0,null,null]");
 }
 
 TEST(ReportJson, ViewingAngleSummaryWithANonUtf8ScenarioPath) {

@@ -61,35 +61,34 @@ inline std::shared_ptr<const sensor::SensorGeometry> nominal_geometry(int column
   return g.value;
 }
 
-/// Two 4 x 4 x 3 m compartments joined by one tall 0.6 x 1.2 m manhole (corner radius 0.1 m) in the wall
-/// x = 4, centre 1.3 m high; the start in c1.
-inline const char* tall_manhole_yaml() {
-  return R"(version: 1
-name: tall
+/// Two 4 x 4 x 3 m compartments, c1 and c2 sharing the wall x = 4 (plates 0.01 m): a scenario's YAML up to
+/// its manholes, for the worlds below.
+inline std::string two_compartments_yaml(const std::string& name) {
+  return "version: 1\nname: " + name + R"(
 plate_thickness_m: 0.01
 compartments:
   - {id: c1, min: [0.0, 0.0, 0.0], max: [4.0, 4.0, 3.0]}
   - {id: c2, min: [4.0, 0.0, 0.0], max: [8.0, 4.0, 3.0]}
-manholes:
+)";
+}
+
+/// Two compartments joined by one tall 0.6 x 1.2 m manhole m1 (corner radius 0.1 m) in the wall x = 4,
+/// centre 1.3 m high; the start in c1.
+inline std::string tall_manhole_yaml() {
+  return two_compartments_yaml("tall") + R"(manholes:
   - {id: m1, between: [c1, c2], center: [4.0, 2.0, 1.3], width_m: 0.6, height_m: 1.2, corner_radius_m: 0.1}
 start: [2.0, 2.0, 1.2]
 )";
 }
 
-/// The same two compartments with a 0.6 x 0.8 m manhole (square corners) centred at (4, 2, 1.2) and one
+/// Two compartments joined by a 0.6 x 0.8 m manhole m1 (square corners) centred at (4, 2, 1.2), and one
 /// obstacle, `obstacle` a YAML flow map ("{id: pipe, min: [...], max: [...]}"), typically in c2 just behind
 /// the opening (issue 11 §3: what is seen through a manhole); the start in c1 at (2.5, 2, 1.2).
 inline std::string obstacle_behind_manhole_yaml(const std::string& obstacle) {
-  return std::string(R"(version: 1
-name: behind
-plate_thickness_m: 0.01
-compartments:
-  - {id: c1, min: [0.0, 0.0, 0.0], max: [4.0, 4.0, 3.0]}
-  - {id: c2, min: [4.0, 0.0, 0.0], max: [8.0, 4.0, 3.0]}
-manholes:
+  return two_compartments_yaml("behind") + R"(manholes:
   - {id: m1, between: [c1, c2], center: [4.0, 2.0, 1.2], width_m: 0.6, height_m: 0.8}
 obstacles:
-  - )") + obstacle + R"(
+  - )" + obstacle + R"(
 start: [2.5, 2.0, 1.2]
 )";
 }

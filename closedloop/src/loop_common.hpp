@@ -2,6 +2,8 @@
 #pragma once
 // What the exploration and the mission loops share: wall-time measurement (reported only), and the
 // seeded SLAM drift model.
+#include <manhole/geometry/random.hpp>
+
 #include <Eigen/Core>
 
 #include <chrono>
@@ -16,11 +18,23 @@ inline double ms_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
-/// Box-Muller on 53-bit uniforms: the same numbers on every standard library.
+/// Box-Muller on geometry::uniform_unit's 53-bit uniforms: the same numbers on every standard library.
+/// u1 is moved to (0, 1] (exactly, one step of 2^-53) so that log(u1) is finite.
 inline double gaussian(std::mt19937_64& rng) {
-  const double u1 = (static_cast<double>(rng() >> 11) + 1.0) * 0x1.0p-53;
-  const double u2 = static_cast<double>(rng() >> 11) * 0x1.0p-53;
+  const double u1 = geometry::uniform_unit(rng) + 0x1.0p-53;
+  const double u2 = geometry::uniform_unit(rng);
   return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
+}
+
+/// Three standard normal draws as a vector, drawn z, y, x: one statement per draw, because the order in
+/// which a constructor's arguments are evaluated is unspecified. z, y, x is the order GCC evaluated
+/// Vector3d(gaussian(rng), gaussian(rng), gaussian(rng)) in, kept so that a seed keeps its drift.
+inline Eigen::Vector3d gaussian_vector(std::mt19937_64& rng) {
+  Eigen::Vector3d v;
+  v.z() = gaussian(rng);
+  v.y() = gaussian(rng);
+  v.x() = gaussian(rng);
+  return v;
 }
 
 /// The estimate moves away from the truth by `fraction` of the distance flown, in a direction that
@@ -28,11 +42,11 @@ inline double gaussian(std::mt19937_64& rng) {
 class Drift {
  public:
   Drift(std::uint64_t seed, double fraction) : rng_(seed ^ 0x9e3779b97f4a7c15ULL), fraction_(fraction) {
-    dir_ = Eigen::Vector3d(gaussian(rng_), gaussian(rng_), gaussian(rng_)).normalized();
+    dir_ = gaussian_vector(rng_).normalized();
   }
   void advance(double distance_m) {
     if (!(fraction_ > 0.0) || !(distance_m > 0.0)) return;
-    dir_ += 0.3 * std::sqrt(distance_m) * Eigen::Vector3d(gaussian(rng_), gaussian(rng_), gaussian(rng_));
+    dir_ += 0.3 * std::sqrt(distance_m) * gaussian_vector(rng_);
     dir_.normalize();
     offset_ += fraction_ * distance_m * dir_;
   }

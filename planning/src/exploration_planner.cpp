@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // FLANN (vertex neighbourhoods) and Boost.Graph (Dijkstra) stay in this file.
 #include <manhole/planning/exploration_planner.hpp>
+#include <manhole/geometry/random.hpp>
 #include <manhole/geometry/rigid_pose.hpp>
 
 #include "voxel_queries.hpp"
@@ -34,9 +35,9 @@ double ms_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
-// Uniform in [0, 1) from the top 53 bits: the same numbers on every standard library (unlike
+// Uniform in [0, 1): geometry::uniform_unit, the same numbers on every standard library (unlike
 // std::uniform_real_distribution, whose mapping is implementation-defined).
-double unit(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
+double unit(std::mt19937_64& rng) { return geometry::uniform_unit(rng); }
 
 // Exact nearest and radius queries over the vertices: a FLANN kd-tree over the first `built_` ones,
 // rebuilt every `batch` additions, plus a linear scan of the few added since (FLANN 1.9's
@@ -349,7 +350,13 @@ Result<PlanResult> ExplorationPlanner::plan(const VolumetricMap& map, const Robo
   const Eigen::Vector3d lo = sample_box.min(), span = sample_box.sizes();
   for (int s = 0; s < c.max_samples && static_cast<int>(index.size()) < c.max_vertices; ++s) {
     ++out.samples;
-    Eigen::Vector3d p(lo.x() + span.x() * unit(m.rng), lo.y() + span.y() * unit(m.rng), lo.z() + span.z() * unit(m.rng));
+    // One statement per draw: a constructor's arguments are evaluated in an unspecified order, so three
+    // draws in one call differ between compilers. z, y, x is the order GCC evaluated them in when they were
+    // one call, kept so that a seed still samples the vertices it sampled before.
+    Eigen::Vector3d p;
+    p.z() = lo.z() + span.z() * unit(m.rng);
+    p.y() = lo.y() + span.y() * unit(m.rng);
+    p.x() = lo.x() + span.x() * unit(m.rng);
     if (!grid.sphere_free(p, rc)) {
       ++out.rejected_not_free;
       continue;

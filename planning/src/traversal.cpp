@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // OMPL stays in this file.
 #include <manhole/planning/traversal.hpp>
+#include <manhole/geometry/random.hpp>
 #include <manhole/geometry/rigid_pose.hpp>
 
 #include "voxel_queries.hpp"
@@ -175,7 +176,7 @@ class SeededSampler final : public ob::StateSampler {
   }
 
  private:
-  double unit() { return static_cast<double>(gen_() >> 11) * 0x1.0p-53; }
+  double unit() { return geometry::uniform_unit(gen_); }  // the same numbers on every standard library
   std::mt19937_64 gen_;
 };
 

@@ -7,8 +7,7 @@ manhole_warnings(geometry_bench)
 
 # One simulated frame per scenario, frame size, backend and thread count (docs/simulator.md).
 add_executable(sim_bench sim_bench.cpp)
-target_link_libraries(sim_bench PRIVATE manhole::sim benchmark::benchmark)
-target_compile_definitions(sim_bench PRIVATE MANHOLE_BENCH_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+target_link_libraries(sim_bench PRIVATE manhole::sim_testing benchmark::benchmark)
 manhole_warnings(sim_bench)
 
 # detect() and its stages on simulated frames of the real calibration, and the memory floor (docs/detector.md).
@@ -24,8 +23,7 @@ manhole_warnings(detection_quality)
 # The volumetric map (integration per insertion mode and resolution, sphere queries, gain) and one
 # exploration-planner iteration (docs/planning.md).
 add_executable(planning_bench planning_bench.cpp)
-target_link_libraries(planning_bench PRIVATE manhole::planning manhole::sim benchmark::benchmark)
-target_compile_definitions(planning_bench PRIVATE MANHOLE_BENCH_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+target_link_libraries(planning_bench PRIVATE manhole::planning manhole::sim_testing benchmark::benchmark)
 manhole_warnings(planning_bench)
 
 # The sensor's noise, missing returns and mixed pixels measured on the real Ouster recordings: the defaults of

@@ -20,9 +20,8 @@
 #include <manhole/planning/route.hpp>
 #include <manhole/planning/traversal.hpp>
 #include <manhole/planning/volumetric_map.hpp>
-#include <manhole/sensor/ouster.hpp>
-#include <manhole/sim/scenario.hpp>
 #include <manhole/sim/simulator.hpp>
+#include <manhole/sim_testing/sim_frames.hpp>
 
 #include <benchmark/benchmark.h>
 
@@ -42,24 +41,22 @@ struct Scene {
   std::shared_ptr<const sensor::SensorGeometry> geometry;
 };
 
+/// The tests' simulated-frame setup (sim/testing/); its failures throw: one line and exit 2.
+template <class F>
+auto or_exit(F&& set_up) {
+  try {
+    return set_up();
+  } catch (const std::exception& e) {
+    std::cerr << "planning_bench: " << e.what() << " (set MANHOLE_SHARED_DIR)\n";
+    std::exit(2);
+  }
+}
+
 const Scene& scene() {
-  static Scene s = [] {
-    const char* shared = std::getenv("MANHOLE_SHARED_DIR");
-    auto meta = sensor::load_ouster_metadata(std::string(shared ? shared : MANHOLE_BENCH_SHARED_DIR) + "/sensors/os0-64-rmf-owl.json");
-    if (!meta) {
-      std::cerr << "planning_bench: " << meta.message << " (set MANHOLE_SHARED_DIR)\n";
-      std::exit(2);
-    }
-    auto scaled = sensor::with_columns(meta.value, 1024);
-    auto g = sensor::make_geometry(scaled.value);
-    auto sc = sim::load_scenario("builtin:straight");
-    auto w = sim::World::make(sc.value);
-    if (!g || !w) std::exit(2);
-    auto world = std::make_shared<const sim::World>(std::move(w.value));
-    auto simr = sim::Simulator::create(world);
-    if (!simr) std::exit(2);
-    return Scene{world, std::move(simr.value), g.value};
-  }();
+  static Scene s = or_exit([] {
+    auto w = manhole::sim_testing::SimWorld::from("builtin:straight");
+    return Scene{w.world, std::move(w.simulator), manhole::sim_testing::real_geometry(1024)};
+  });
   return s;
 }
 
@@ -188,37 +185,27 @@ struct PartitionRoom {
 };
 const PartitionRoom& partition_room() {
   static PartitionRoom room = [] {
-    const char* yaml = R"(version: 1
+    const auto room_world = or_exit([] {
+      return manhole::sim_testing::SimWorld::from(R"(version: 1
 name: partition
 compartments:
   - {id: r, min: [0, 0, 0], max: [5, 4, 2.5]}
 obstacles:
   - {id: partition, min: [2.4, 1.0, 0], max: [2.6, 3.0, 2.5]}
 start: [1.0, 2.0, 1.2]
-)";
-    auto sc = sim::parse_scenario(yaml, "partition");
-    if (!sc) {
-      std::cerr << "planning_bench: " << sc.message << "\n";
-      std::exit(2);
-    }
-    auto w = sim::World::make(sc.value);
-    if (!w) {
-      std::cerr << "planning_bench: " << w.message << "\n";
-      std::exit(2);
-    }
-    auto world = std::make_shared<const sim::World>(std::move(w.value));
-    auto simr = sim::Simulator::create(world);
+)");
+    });
     mp::MapConfig c;
     c.bounds_min_m = {-0.5, -0.5, -0.5};
     c.bounds_max_m = {5.5, 4.5, 3.0};
     auto m = mp::VolumetricMap::create(c);
-    if (!simr || !m) std::exit(2);
+    if (!m) std::exit(2);
     std::uint64_t i = 0;
     for (const Eigen::Vector3d& v : {Eigen::Vector3d(1.0, 2.0, 1.2), Eigen::Vector3d(1.2, 0.5, 1.2), Eigen::Vector3d(1.2, 3.5, 1.2),
                                     Eigen::Vector3d(3.8, 0.5, 1.2), Eigen::Vector3d(3.8, 3.5, 1.2), Eigen::Vector3d(4.0, 2.0, 1.2)}) {
       Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
       pose.translation() = v;
-      auto f = simr.value.simulate(scene().geometry, pose, {}, i++);
+      auto f = room_world.simulator.simulate(scene().geometry, pose, {}, i++);
       if (!f || !m.value.integrate(f.value)) std::exit(2);
     }
     (void)m.value.set_free_sphere({1.0, 2.0, 1.2}, 0.5);

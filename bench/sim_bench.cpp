@@ -10,10 +10,10 @@
 /// Time is wall time per frame [ms], CPU the CPU time of all threads per frame. Counters: rays_per_s, valid (fraction of pixels with a return) and the
 /// mesh size, so that the JSON says what was measured.
 
-#include <manhole/sensor/ouster.hpp>
 #include <manhole/sim/scenario.hpp>
 #include <manhole/sim/simulator.hpp>
 #include <manhole/sim/world.hpp>
+#include <manhole/sim_testing/sim_frames.hpp>
 
 #include <benchmark/benchmark.h>
 
@@ -31,26 +31,16 @@ namespace {
 namespace sim = manhole::sim;
 namespace sensor = manhole::sensor;
 
-std::string calibration_path() {
-  const char* shared = std::getenv("MANHOLE_SHARED_DIR");
-  return std::string(shared ? shared : MANHOLE_BENCH_SHARED_DIR) + "/sensors/os0-64-rmf-owl.json";
-}
-
+/// The real calibration at `columns` (the tests' set-up, sim/testing/), loaded once per column count.
 std::shared_ptr<const sensor::SensorGeometry> geometry(int columns) {
   static std::map<int, std::shared_ptr<const sensor::SensorGeometry>> cache;
   if (auto it = cache.find(columns); it != cache.end()) return it->second;
-  auto meta = sensor::load_ouster_metadata(calibration_path());
-  if (!meta) {
-    std::cerr << "sim_bench: " << meta.message << " (set MANHOLE_SHARED_DIR)\n";
+  try {
+    return cache[columns] = manhole::sim_testing::real_geometry(columns);
+  } catch (const std::exception& e) {
+    std::cerr << "sim_bench: " << e.what() << " (set MANHOLE_SHARED_DIR)\n";
     std::exit(2);
   }
-  auto scaled = sensor::with_columns(meta.value, columns);
-  auto g = sensor::make_geometry(scaled.value);
-  if (!scaled || !g) {
-    std::cerr << "sim_bench: " << scaled.message << g.message << "\n";
-    std::exit(2);
-  }
-  return cache[columns] = g.value;
 }
 
 std::shared_ptr<const sim::World> world(const std::string& name) {

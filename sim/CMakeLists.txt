@@ -68,6 +68,6 @@ if(MANHOLE_BUILD_TESTS)
   manhole_add_gtest(sim_tests
     SOURCES tests/scenario_test.cpp tests/world_test.cpp tests/ray_caster_test.cpp tests/simulator_test.cpp
             tests/occlusion_test.cpp tests/sensor_model_test.cpp tests/vary_test.cpp
-    LIBS manhole::sim opencv_core opencv_imgcodecs)  # the occlusion tests write mask PNGs
+    LIBS manhole::sim_testing opencv_core opencv_imgcodecs)  # the occlusion tests write mask PNGs
   target_compile_definitions(sim_tests PRIVATE MANHOLE_SIM_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()

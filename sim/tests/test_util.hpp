@@ -1,10 +1,12 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
-// Shared helpers of the sim tests: built worlds, sensors and the paths ctest passes in.
+// Shared helpers of the sim tests: built worlds, sensors and the paths ctest passes in. The sensors and
+// ../shared are the project's one test set-up (sim/testing/, manhole::sim_testing).
 
 #include <manhole/sensor/ouster.hpp>
 #include <manhole/sim/scenario.hpp>
 #include <manhole/sim/world.hpp>
+#include <manhole/sim_testing/sim_frames.hpp>
 
 #include <gtest/gtest.h>
 
@@ -19,8 +21,9 @@ inline std::string env_dir(const char* name, const char* fallback) {
   return v ? std::string(v) : std::string(fallback);
 }
 inline std::string source_dir() { return env_dir("MANHOLE_SOURCE_DIR", MANHOLE_SIM_TEST_SOURCE_DIR); }
-inline std::string shared_dir() { return env_dir("MANHOLE_SHARED_DIR", MANHOLE_SIM_TEST_SOURCE_DIR "/../shared"); }
-inline std::string real_calibration() { return shared_dir() + "/sensors/os0-64-rmf-owl.json"; }
+using sim_testing::nominal_geometry;
+using sim_testing::real_geometry;
+using sim_testing::shared_dir;
 
 inline std::shared_ptr<const World> world_from_yaml(const std::string& yaml) {
   auto s = parse_scenario(yaml, "test.yaml");
@@ -43,26 +46,6 @@ inline const char* box_world_yaml() {
   return "version: 1\nname: box\nplate_thickness_m: 0.02\n"
          "compartments:\n  - {id: c1, min: [0, 0, 0], max: [4, 3, 2.5]}\n"
          "start: [1.0, 1.5, 1.2]\n";
-}
-
-inline std::shared_ptr<const sensor::SensorGeometry> nominal_geometry(int columns = 1024) {
-  auto meta = sensor::nominal_os0_64(columns);
-  EXPECT_TRUE(meta.ok()) << meta.message;
-  auto g = sensor::make_geometry(meta.value);
-  EXPECT_TRUE(g.ok()) << g.message;
-  return g.value;
-}
-
-inline std::shared_ptr<const sensor::SensorGeometry> real_geometry(int columns = 1024) {
-  auto meta = sensor::load_ouster_metadata(real_calibration());
-  EXPECT_TRUE(meta.ok()) << meta.message;
-  if (meta.value.columns_per_frame != columns) {
-    meta = sensor::with_columns(meta.value, columns);
-    EXPECT_TRUE(meta.ok()) << meta.message;
-  }
-  auto g = sensor::make_geometry(meta.value);
-  EXPECT_TRUE(g.ok()) << g.message;
-  return g.value;
 }
 
 /// A geometry of single rays (1 x n), all from `origin`.

@@ -18,6 +18,6 @@ set_target_properties(manhole PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTA
 install(TARGETS manhole RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 if(MANHOLE_BUILD_TESTS)
-  manhole_add_gtest(apps_tests SOURCES tests/point_text_test.cpp tests/fit_command_test.cpp tests/detect_command_test.cpp tests/ablation_test.cpp tests/report_json_test.cpp tests/campaign_test.cpp LIBS manhole_apps_core)
+  manhole_add_gtest(apps_tests SOURCES tests/point_text_test.cpp tests/fit_command_test.cpp tests/detect_command_test.cpp tests/ablation_test.cpp tests/report_json_test.cpp tests/campaign_test.cpp LIBS manhole_apps_core manhole::sim_testing)
   include(${CMAKE_CURRENT_SOURCE_DIR}/tests/cli_tests.cmake)
 endif()

@@ -9,5 +9,5 @@ manhole_add_module(closedloop
 if(MANHOLE_BUILD_TESTS)
   manhole_add_gtest(closedloop_tests
     SOURCES tests/vehicle_test.cpp tests/explore_test.cpp tests/planner_truth_test.cpp tests/mission_run_test.cpp
-    LIBS manhole::closedloop)
+    LIBS manhole::closedloop manhole::sim_testing)
 endif()

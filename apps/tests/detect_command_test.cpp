@@ -6,6 +6,7 @@
 #include <manhole/detection/config_yaml.hpp>
 #include <manhole/io/range_png.hpp>
 #include <manhole/sensor/ouster.hpp>
+#include <manhole/sim_testing/sim_frames.hpp>
 
 #include <gtest/gtest.h>
 
@@ -21,13 +22,7 @@ namespace {
 namespace apps = manhole::apps;
 namespace sensor = manhole::sensor;
 
-std::shared_ptr<const sensor::SensorGeometry> nominal(int columns) {
-  auto meta = sensor::nominal_os0_64(columns);
-  EXPECT_TRUE(meta.ok()) << meta.message;
-  auto g = sensor::make_geometry(meta.value);
-  EXPECT_TRUE(g.ok()) << g.message;
-  return g.value;
-}
+std::shared_ptr<const sensor::SensorGeometry> nominal(int columns) { return manhole::sim_testing::nominal_geometry(columns); }
 
 /// A cloud as io::load_pcd gives it: a 3 m sphere seen by `g`, a few pixels without a return.
 manhole::io::PcdCloud sphere_cloud(const std::shared_ptr<const sensor::SensorGeometry>& g) {

@@ -183,15 +183,9 @@ Result<ExploreOutput> run_exploration(std::shared_ptr<const sim::World> world, s
     const Eigen::Vector3d estimate = s.position_m + drift;
 
     if (k % cfg.control_steps_per_frame == 0) {
-      Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
-      pose.linear() = Eigen::AngleAxisd(s.yaw_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-      pose.translation() = s.position_m;
-      auto t0 = std::chrono::steady_clock::now();
-      auto frame = simulator.value.simulate(geometry, pose, cfg.sensor, frame_index++);
-      rep.simulate_ms.push_back(ms_since(t0));
+      auto frame = detail::frame_at(simulator.value, geometry, s, estimate, cfg.sensor, frame_index++, rep.simulate_ms);
       if (!frame) return R::failure(Status::sim_error, "explore: " + frame.message);
-      frame.value.pose.translation() = estimate;  // what SLAM believes
-      t0 = std::chrono::steady_clock::now();
+      auto t0 = std::chrono::steady_clock::now();
       auto integrated = map.value.integrate(frame.value);
       rep.integrate_ms.push_back(ms_since(t0));
       if (!integrated) return R::failure(Status::sim_error, "explore: " + integrated.message);

@@ -1,16 +1,21 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
-// What the exploration and the mission loops share: wall-time measurement (reported only), and the
-// seeded SLAM drift model.
+// What the exploration and the mission loops share: wall-time measurement (reported only), the seeded
+// SLAM drift model and the frame the sensor takes at the vehicle's pose.
+#include <manhole/closedloop/vehicle.hpp>
 #include <manhole/geometry/random.hpp>
+#include <manhole/sim/simulator.hpp>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <memory>
 #include <numbers>
 #include <random>
+#include <vector>
 
 namespace manhole::closedloop::detail {
 
@@ -58,5 +63,21 @@ class Drift {
   Eigen::Vector3d dir_ = Eigen::Vector3d::UnitX();
   Eigen::Vector3d offset_ = Eigen::Vector3d::Zero();
 };
+
+/// The frame the sensor takes at the vehicle's true state `s` (level, yawed by its heading; frame number
+/// `index`), carrying the pose SLAM believes: translation `estimate`. The simulation's wall time [ms] is
+/// appended to `simulate_ms`, also when it fails.
+inline sim::Result<sensor::Frame> frame_at(const sim::Simulator& simulator, const std::shared_ptr<const sensor::SensorGeometry>& geometry,
+                                           const VehicleState& s, const Eigen::Vector3d& estimate, const sim::SensorConfig& sensor_config,
+                                           std::uint64_t index, std::vector<double>& simulate_ms) {
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.linear() = Eigen::AngleAxisd(s.yaw_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  pose.translation() = s.position_m;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto frame = simulator.simulate(geometry, pose, sensor_config, index);
+  simulate_ms.push_back(ms_since(t0));
+  if (frame) frame.value.pose.translation() = estimate;
+  return frame;
+}
 
 }  // namespace manhole::closedloop::detail

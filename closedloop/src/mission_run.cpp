@@ -86,21 +86,15 @@ Result<MissionOutput> run_mission(std::shared_ptr<const sim::World> world, std::
     const Eigen::Vector3d drift = drift_model.offset();
     const Eigen::Vector3d estimate = s.position_m + drift;
     if (k % cfg.control_steps_per_frame == 0) {
-      Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
-      pose.linear() = Eigen::AngleAxisd(s.yaw_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-      pose.translation() = s.position_m;
-      auto t0 = std::chrono::steady_clock::now();
-      auto frame = simulator.value.simulate(geometry, pose, cfg.sensor, frame_index++);
-      rep.simulate_ms.push_back(ms_since(t0));
+      auto frame = detail::frame_at(simulator.value, geometry, s, estimate, cfg.sensor, frame_index++, rep.simulate_ms);
       if (!frame) return R::failure(Status::sim_error, "mission run: " + frame.message);
-      frame.value.pose.translation() = estimate;
       mission::StepInput in;
       in.time_ns = static_cast<std::int64_t>(std::llround(t * 1e9));
       in.position_m = estimate;
       in.yaw_rad = s.yaw_rad;
       in.path_done = vehicle.idle();
       in.frame = &frame.value;
-      t0 = std::chrono::steady_clock::now();
+      auto t0 = std::chrono::steady_clock::now();
       auto cmd = mission.value.step(in);
       rep.step_ms.push_back(ms_since(t0));
       if (cmd) {

@@ -1,9 +1,10 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "ablation.hpp"
+#include "data_files.hpp"
 #include "json_text.hpp"
 
 #include <manhole/detection/config_yaml.hpp>
-#include <manhole/detection/overlay.hpp>
+#include <manhole/overlay/overlay.hpp>
 #include <manhole/geometry/pose.hpp>
 #include <manhole/geometry/rigid_pose.hpp>
 #include <manhole/geometry/statistics.hpp>
@@ -470,20 +471,6 @@ std::vector<YawSector> merge_yaw_sectors(const std::vector<YawSector>& lost) {
   return out;
 }
 
-std::string default_sensor_path() {
-  namespace fs = std::filesystem;
-  std::vector<std::string> tries;
-  if (const char* d = std::getenv("MANHOLE_SHARED_DIR")) tries.push_back(std::string(d) + "/sensors/os0-64-rmf-owl.json");
-#ifdef MANHOLE_SOURCE_SHARED_DIR
-  tries.push_back(std::string(MANHOLE_SOURCE_SHARED_DIR) + "/sensors/os0-64-rmf-owl.json");
-#endif
-  for (const auto& t : tries) {
-    std::error_code ec;
-    if (fs::is_regular_file(t, ec)) return t;
-  }
-  return {};
-}
-
 AblationOutcome run_viewing_angle_study(const AblationSetup& s, const ViewingAngleOptions& o, const std::string& out_dir,
                                         std::vector<ViewingCell>* cells_out) {
   Loaded L;
@@ -720,7 +707,7 @@ AblationOutcome run_occlusion_study(const AblationSetup& s, const OcclusionOptio
       run_frame(L, s, det.value, pose_of(p), frame_seed(s.seed, n + static_cast<std::size_t>(y), 0), 0, &r, &f);
       if (f.size() == 0) continue;
       const std::string path = out_dir + "/occlusion_range_yaw" + std::to_string(static_cast<int>(y)) + ".png";
-      auto png = detection::encode_overlay_png(f, r, L.detector);
+      auto png = overlay::encode_overlay_png(f, r, L.detector);
       if (!png) return failure(2, path + ": " + png.message);
       if (!write_text(path, png.value)) return failure(2, "cannot write " + path);
       files.push_back(path);

@@ -37,15 +37,18 @@ set(_sim_sources
   src/ray_caster.cpp src/ray_caster_cgal.cpp src/surface_distance.cpp src/sensor_config.cpp src/occlusion.cpp src/simulator.cpp src/vary.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/builtin_scenarios.cpp)
 set(_sim_private CGAL::CGAL yaml-cpp)
+set(_sim_packages CGAL yaml-cpp)
 if(_sim_embree)
   list(APPEND _sim_sources src/ray_caster_embree.cpp)
   list(APPEND _sim_private embree)
+  list(APPEND _sim_packages embree)
 endif()
 
 manhole_add_module(sim
   SOURCES ${_sim_sources}
   PUBLIC_DEPS manhole::sensor manhole::io  # io: the occlusion mask (RobotOcclusion holds an io::OcclusionMask)
   PRIVATE_DEPS ${_sim_private}
+  PACKAGES ${_sim_packages}
   COMPONENT_DEPS io sensor geometry)
 target_include_directories(manhole_sim PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 if(_sim_embree)
@@ -53,10 +56,21 @@ if(_sim_embree)
 endif()
 install(DIRECTORY scenarios/ DESTINATION ${CMAKE_INSTALL_DATADIR}/manhole/scenarios FILES_MATCHING PATTERN "*.yaml")
 
+# The simulated-frame setup that the tests and benchmarks of every module share (sim/testing/): header-only,
+# not installed, linked only by test and benchmark programs (flight libraries never link it).
+if(MANHOLE_BUILD_TESTS OR MANHOLE_BUILD_BENCHMARKS)
+  add_library(manhole_sim_testing INTERFACE)
+  add_library(manhole::sim_testing ALIAS manhole_sim_testing)
+  target_include_directories(manhole_sim_testing INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/testing/include)
+  target_link_libraries(manhole_sim_testing INTERFACE manhole::sim)
+  # Where ../shared is when a program runs outside ctest (ctest sets MANHOLE_SHARED_DIR).
+  target_compile_definitions(manhole_sim_testing INTERFACE MANHOLE_TESTING_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+endif()
+
 if(MANHOLE_BUILD_TESTS)
   manhole_add_gtest(sim_tests
     SOURCES tests/scenario_test.cpp tests/world_test.cpp tests/ray_caster_test.cpp tests/simulator_test.cpp
             tests/occlusion_test.cpp tests/sensor_model_test.cpp tests/vary_test.cpp
-    LIBS manhole::sim opencv_core opencv_imgcodecs)  # the occlusion tests write mask PNGs
+    LIBS manhole::sim_testing opencv_core opencv_imgcodecs)  # the occlusion tests write mask PNGs
   target_compile_definitions(sim_tests PRIVATE MANHOLE_SIM_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()

@@ -1,13 +1,13 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // The overlay PNG's checks of its options, the frame and the occlusion mask: a status each, never a picture.
-#include <manhole/detection/overlay.hpp>
+#include <manhole/overlay/overlay.hpp>
 
 #include <gtest/gtest.h>
 
 #include <string>
 #include <tuple>
 
-namespace det = manhole::detection;
+namespace det = manhole::overlay;  // (re-exports the detection types it draws)
 
 namespace {
 

@@ -86,8 +86,11 @@ TEST(DetectorConfigYaml, ConfigFilesAreReadBackAndTooLargeOnesRefused) {
 }
 
 // mallopt changes only when freed memory goes back to the system, not what any test computes.
+// AddressSanitizer's allocator replaces glibc's and refuses mallopt: there the call must say false.
 TEST(Allocator, TheRealTimeHeapSettingIsAcceptedOnGlibc) {
-#if defined(__GLIBC__)
+#if defined(__SANITIZE_ADDRESS__)
+  EXPECT_FALSE(det::keep_heap_for_realtime());
+#elif defined(__GLIBC__)
   EXPECT_TRUE(det::keep_heap_for_realtime());
   EXPECT_TRUE(det::keep_heap_for_realtime());  // idempotent
 #else

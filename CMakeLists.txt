@@ -60,6 +60,8 @@ add_subdirectory(sim)
 # FLANN (the tracker's kd-tree) is header-only in use: flann::flann_cpp_s is an empty archive that carries
 # the include path and lz4 (FLANN's index serialisation calls it). Not pkg-config flann: that adds HDF5 and MPI.
 find_package(flann 1.9 REQUIRED CONFIG)
+include(cmake/reroot_imported.cmake)
+manhole_reroot_imported(flann::flann flann::flann_cpp flann::flann_s flann::flann_cpp_s)
 add_subdirectory(detection)
 add_subdirectory(overlay)  # the detector's picture (image codecs), apart from the flight library
 # The volumetric map (Debian liboctomap-dev: imported targets octomap, octomath) and the planner's

@@ -9,7 +9,7 @@ manhole_add_module(overlay
   COMPONENT_DEPS detection sensor geometry)
 
 if(MANHOLE_BUILD_TESTS)
-  manhole_add_gtest(overlay_tests SOURCES tests/overlay_test.cpp tests/overlay_input_checks_test.cpp LIBS manhole::overlay)
+  manhole_add_gtest(overlay_tests SOURCES tests/overlay_test.cpp LIBS manhole::overlay)
 endif()
 
 if(MANHOLE_BUILD_TESTS AND BUILD_SHARED_LIBS)

@@ -96,11 +96,33 @@ FlightSetup load_flight_setup(const std::string& report_path, double drift, cons
                           {"width_m", m.width_m},
                           {"height_m", m.height_m},
                           {"corner_radius_m", m.corner_radius_m}});
+    // The drawn stiffener rows (per compartment and wall) and their boxes, so that a report shows the tank.
+    nlohmann::json rows = nlohmann::json::array(), boxes = nlohmann::json::array();
+    for (const auto& row : v.value.stiffener_walls)
+      rows.push_back({{"compartment", row.compartment},
+                      {"wall", row.wall},
+                      {"drawn", row.drawn},
+                      {"placed", row.placed},
+                      {"pieces", row.pieces},
+                      {"spacing_m", row.spacing_m},
+                      {"first_m", row.first_m},
+                      {"depth_m", row.depth_m},
+                      {"thickness_m", row.thickness_m}});
+    if (v.value.stiffeners_drawn)
+      for (const auto& o : v.value.scenario.obstacles)
+        if (o.id.find("-stiffener") != std::string::npos)
+          boxes.push_back({{"id", o.id}, {"min", json_vector(o.min_m)}, {"max", json_vector(o.max_m)}});
     out.variation = {{"seed", v.value.seed},
                      {"scale", {v.value.scale_x, v.value.scale_y, v.value.scale_z}},
                      {"attempt", v.value.attempt},
                      {"manholes", manholes},
-                     {"start", json_vector(v.value.scenario.start_m)}};
+                     {"start", json_vector(v.value.scenario.start_m)},
+                     {"stiffeners",
+                      {{"drawn", v.value.stiffeners_drawn},
+                       {"base_removed", v.value.base_stiffeners_removed},
+                       {"count", boxes.size()},
+                       {"walls", rows},
+                       {"boxes", boxes}}}};
     scenario.value = std::move(v.value.scenario);
   }
   auto world = sim::World::make(scenario.value);

@@ -284,6 +284,13 @@ TEST(VaryScenario, StiffenerLayoutsAreDrawnPerSeedNotScaled) {
       }
   }
   EXPECT_EQ(kept, (std::set<std::string>{"c2-deck-girder", "c2-pipe"}));
+  // manhole-free: its 7 flat bars go, its deck girder (0.2 m wide) stays.
+  const auto free_tank = sim::vary_scenario(builtin("manhole-free"), 7);
+  ASSERT_TRUE(free_tank) << free_tank.message;
+  EXPECT_EQ(free_tank.value.base_stiffeners_removed, 7);
+  int girders = 0;
+  for (const auto& o : free_tank.value.scenario.obstacles) girders += o.id == "deck-girder" ? 1 : 0;
+  EXPECT_EQ(girders, 1);
 }
 
 // REQ: SIM-006

@@ -201,11 +201,12 @@ Result<Detector> Detector::create(DetectorConfig config) {
   // 1 mm bins up to image_max_range_m (20 000 entries at the default: 20 kB, stays in cache).
   s.lut_scale = std::min(1000.0, 1.0e6 / d.config_.image_max_range_m);
   const auto n = static_cast<std::size_t>(std::ceil(d.config_.image_max_range_m * s.lut_scale)) + 2;
-  s.lut.resize(n);
+  s.lut.resize(n + 1);
   for (std::size_t i = 0; i < n; ++i) {
     const double r = std::max(static_cast<double>(i) / s.lut_scale, 1e-9);
     s.lut[i] = range_to_u8(static_cast<float>(r), d.config_.image_min_range_m, d.config_.image_max_range_m);
   }
+  s.lut[n] = 255;  // no usable return (prepare_pixels looks it up like a range)
   // OpenCV initialises its dispatch tables on the first Canny call (measured: 30+ ms once); do it here,
   // not on the first frame.
   cv::Mat warm(8, 8, CV_8UC1, cv::Scalar(0)), warm_edges;

@@ -30,37 +30,119 @@ std::string describe_first_problem(const sensor::Frame& f) {
   return "frame: a pixel is not well formed";  // not reached: the fast pass found one
 }
 
-// One row. A plain loop with a branch per pixel measured faster here than a branch-free one that GCC
-// vectorises at -O3 (0.33 against 0.52 ms in one run of a 64 x 1024 frame on a loaded machine): the
-// table lookup is a gather either way, and the vector version pays for de-interleaving the points.
-// `Masked` picks the mask test at compile time.
-template <bool Masked>
-void prepare_row(std::size_t base, int W, const std::uint8_t* valid, const float* ranges, const Eigen::Vector3f* points,
-                 const std::uint8_t* mask, const std::uint8_t* lut, float lut_scale, float last, std::uint8_t* row,
-                 std::uint8_t* usable, std::uint32_t& bad, int& count) noexcept {
-  for (int col = 0; col < W; ++col) {
-    const std::size_t i = base + static_cast<std::size_t>(col);
-    const std::uint8_t vld = valid[i];
-    std::uint8_t v = 255;
-    std::uint8_t use = 0;
-    if (vld != 0) {
-      const float range = ranges[i];
-      const Eigen::Vector3f& p = points[i];
-      // One test for all four values: a NaN or inf in any makes the sum non-finite.
-      if (vld != 1 || !(range > 0.0f) || !std::isfinite(range + p.x() + p.y() + p.z())) {
-        bad = 1;
-        return;
-      }
-      if (!Masked || mask[i] == 0) {
-        use = 1;
-        const float q = range * lut_scale;
-        v = q >= last ? lut[static_cast<std::size_t>(last)] : lut[static_cast<std::size_t>(q)];
-      }
+// Four lanes of 32 bits or floats, sixteen of bytes: GCC's vector extensions, which compile to SSE2 on
+// x86-64 and to NEON on aarch64 (the same results: integer and IEEE single operations only).
+using U32x4 = std::uint32_t __attribute__((vector_size(16)));
+using I32x4 = std::int32_t __attribute__((vector_size(16)));
+using F32x4 = float __attribute__((vector_size(16)));
+using U8x16 = std::uint8_t __attribute__((vector_size(16)));
+
+// For four valid flags (bit k of the index = pixel k's flag is 1), the lane masks of their twelve point
+// coordinates as they lie in memory: x0 y0 z0 x1 | y1 z1 x2 y2 | z2 x3 y3 z3.
+struct PointLaneMasks {
+  U32x4 a[16], b[16], c[16];
+  U32x4 pixel[16];  ///< Lane k = pixel k's flag.
+  PointLaneMasks() noexcept {
+    for (unsigned m = 0; m < 16; ++m) {
+      std::uint32_t v[4];
+      for (unsigned k = 0; k < 4; ++k) v[k] = (m >> k & 1u) != 0 ? ~0u : 0u;
+      a[m] = U32x4{v[0], v[0], v[0], v[1]};
+      b[m] = U32x4{v[1], v[1], v[2], v[2]};
+      c[m] = U32x4{v[2], v[3], v[3], v[3]};
+      pixel[m] = U32x4{v[0], v[1], v[2], v[3]};
     }
-    usable[i] = use;
-    count += use;
-    row[col] = v;
   }
+};
+const PointLaneMasks kPointLanes;
+static_assert(sizeof(Eigen::Vector3f) == 3 * sizeof(float), "the points are read as packed floats");
+
+constexpr int kChunk = 256;  // columns per pass pair: the index buffer stays in L1
+
+// One row in chunks of kChunk columns, each in two passes:
+// 1. four pixels at a time: the valid flags and the mask give `usable`; a valid pixel's range must be
+//    finite and positive and its point finite (exponent bits not all ones, masked by the flags); the
+//    range becomes a table index, clamped, and a pixel without a usable return gets index `blank`
+//    (the table's 255 entry);
+// 2. the table lookup (the only gather), one byte per pixel.
+// Measured against the one-pixel-at-a-time loop it replaced: docs/detector.md. Returns false when a
+// valid flag is neither 0 nor 1 or a valid pixel's range or point is bad; the caller then describes
+// the first such pixel. `usable`, `row` and the count are meaningful only when it returns true.
+template <bool Masked>
+bool prepare_row(std::size_t base, int W, const std::uint8_t* valid, const float* ranges, const Eigen::Vector3f* points,
+                 const std::uint8_t* mask, const std::uint8_t* lut, std::int32_t blank, float lut_scale, float last,
+                 std::uint8_t* row, std::uint8_t* usable, int& count) noexcept {
+  const std::uint8_t* const vr = valid + base;
+  const float* const rr = ranges + base;
+  const float* const pr = points[base].data();  // Eigen::Vector3f is three packed floats
+  const std::uint8_t* const mr = Masked ? mask + base : nullptr;
+  std::uint8_t* const ur = usable + base;
+  const U32x4 exponent = {0x7f800000u, 0x7f800000u, 0x7f800000u, 0x7f800000u};
+  const F32x4 zero = {0.0f, 0.0f, 0.0f, 0.0f};
+  const F32x4 largest = {3.0e38f, 3.0e38f, 3.0e38f, 3.0e38f};  // +inf and NaN fail `<=`
+  const F32x4 scale = {lut_scale, lut_scale, lut_scale, lut_scale};
+  const F32x4 top = {last, last, last, last};
+  const I32x4 blanks = {blank, blank, blank, blank};
+  U32x4 bad = {0, 0, 0, 0};
+  std::uint32_t flags = 0;
+  int n_use = 0;
+  alignas(16) std::int32_t index[kChunk];
+  for (int c0 = 0; c0 < W; c0 += kChunk) {
+    const int c1 = std::min(W, c0 + kChunk);
+    int col = c0;
+    for (; col + 4 <= c1; col += 4) {
+      std::uint32_t v4;
+      std::memcpy(&v4, vr + col, 4);
+      flags |= v4;
+      std::uint32_t u4 = v4 & 0x01010101u;
+      if constexpr (Masked) {
+        std::uint32_t m4;
+        std::memcpy(&m4, mr + col, 4);
+        // The top bit of each byte of `nz` is set exactly when that mask byte is non-zero (no carry
+        // crosses a byte: each byte sum is at most 0x7f + 0x7f).
+        const std::uint32_t nz = (((m4 & 0x7f7f7f7fu) + 0x7f7f7f7fu) | m4) >> 7 & 0x01010101u;
+        u4 &= ~nz;
+      }
+      std::memcpy(ur + col, &u4, 4);
+      n_use += static_cast<int>((u4 * 0x01010101u) >> 24);  // the byte sum (each 0 or 1); no popcnt on baseline x86-64
+      const unsigned vbits = (v4 & 1u) | (v4 >> 7 & 2u) | (v4 >> 14 & 4u) | (v4 >> 21 & 8u);
+      const unsigned ubits = (u4 & 1u) | (u4 >> 7 & 2u) | (u4 >> 14 & 4u) | (u4 >> 21 & 8u);
+      U32x4 p0, p1, p2;
+      std::memcpy(&p0, pr + 3 * col, 16);
+      std::memcpy(&p1, pr + 3 * col + 4, 16);
+      std::memcpy(&p2, pr + 3 * col + 8, 16);
+      bad |= (reinterpret_cast<U32x4>((p0 & exponent) == exponent) & kPointLanes.a[vbits]) |
+             (reinterpret_cast<U32x4>((p1 & exponent) == exponent) & kPointLanes.b[vbits]) |
+             (reinterpret_cast<U32x4>((p2 & exponent) == exponent) & kPointLanes.c[vbits]);
+      F32x4 r;
+      std::memcpy(&r, rr + col, 16);
+      bad |= ~reinterpret_cast<U32x4>((r > zero) & (r <= largest)) & kPointLanes.pixel[vbits];
+      F32x4 q = r * scale;
+      q = q > zero ? q : zero;  // NaN and negative → 0 (such a pixel is unused or a problem)
+      q = q < top ? q : top;
+      const I32x4 qi = __builtin_convertvector(q, I32x4);
+      const I32x4 idx = kPointLanes.pixel[ubits] != 0u ? qi : blanks;
+      std::memcpy(index + (col - c0), &idx, 16);
+    }
+    for (; col < c1; ++col) {  // the tail of a width that is not a multiple of 4
+      const std::uint32_t vld = vr[col];
+      flags |= vld;
+      const float range = rr[col];
+      const float* p = pr + 3 * static_cast<std::size_t>(col);
+      const bool point_bad = !std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2]);
+      if (vld != 0 && (point_bad || !(range > 0.0f && range <= 3.0e38f))) bad[0] |= 1u;
+      std::uint32_t use = vld & 1u;
+      if constexpr (Masked) use &= static_cast<std::uint32_t>(mr[col] == 0);
+      ur[col] = static_cast<std::uint8_t>(use);
+      n_use += static_cast<int>(use);
+      float q = range * lut_scale;
+      q = q > 0.0f ? q : 0.0f;
+      q = q < last ? q : last;
+      index[col - c0] = use != 0 ? static_cast<std::int32_t>(q) : blank;
+    }
+    for (int k = c0; k < c1; ++k) row[k] = lut[index[k - c0]];
+  }
+  count += n_use;
+  return (bad[0] | bad[1] | bad[2] | bad[3]) == 0 && (flags & 0xfefefefeu) == 0;
 }
 
 }  // namespace
@@ -68,21 +150,26 @@ void prepare_row(std::size_t base, int W, const std::uint8_t* valid, const float
 Prepared prepare_pixels(const sensor::Frame& f, const std::uint8_t* mask, const std::uint8_t* lut, std::size_t lut_size,
                         float lut_scale, int pad, std::uint8_t* image, std::size_t image_step,
                         std::uint8_t* usable) noexcept {
+  // The table's last entry is 255 (no return); the range entries are the ones before it.
   Prepared out;
   const int H = f.rows;
   const int W = f.cols;
   const Eigen::Vector3f* const xyz = f.xyz.data();
-  const float last = static_cast<float>(lut_size - 1);
+  const float last = static_cast<float>(lut_size - 2);
+  const auto blank = static_cast<std::int32_t>(lut_size - 1);
   std::uint32_t bad = 0;
   int count = 0;
   for (int r = 0; r < H; ++r) {
     std::uint8_t* const row = image + static_cast<std::size_t>(r) * image_step;
     const std::size_t base = static_cast<std::size_t>(r) * static_cast<std::size_t>(W);
-    if (mask != nullptr)
-      prepare_row<true>(base, W, f.valid.data(), f.range_m.data(), xyz, mask, lut, lut_scale, last, row, usable, bad, count);
-    else
-      prepare_row<false>(base, W, f.valid.data(), f.range_m.data(), xyz, mask, lut, lut_scale, last, row, usable, bad, count);
-    if (bad != 0) break;
+    const bool ok = mask != nullptr ? prepare_row<true>(base, W, f.valid.data(), f.range_m.data(), xyz, mask, lut,
+                                                        blank, lut_scale, last, row, usable, count)
+                                    : prepare_row<false>(base, W, f.valid.data(), f.range_m.data(), xyz, mask, lut,
+                                                         blank, lut_scale, last, row, usable, count);
+    if (!ok) {
+      bad = 1;
+      break;
+    }
     if (pad > 0) std::memcpy(row + W, row, static_cast<std::size_t>(pad));
   }
   if (bad != 0) {

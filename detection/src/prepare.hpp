@@ -18,8 +18,8 @@ struct Prepared {
 
 /// One pass over the frame (sizes already checked by the caller): `usable[i]` = 1 for a valid return
 /// that is not masked, and row r of the 8-bit image (`image`, `image_step` bytes per row, `cols + pad`
-/// wide) = lut[range · lut_scale] (the last entry for ranges beyond the table), 255 where there is no
-/// usable return; columns cols .. cols + pad - 1 repeat columns 0 .. pad - 1. A valid flag other than
+/// wide) = lut[range · lut_scale] (the last range entry for ranges beyond it), 255 where there is no
+/// usable return (the table's last entry, `lut[lut_size - 1]`, must be 255); columns cols .. cols + pad - 1 repeat columns 0 .. pad - 1. A valid flag other than
 /// 0 or 1, or a valid pixel whose range or point is not finite (or whose range is not positive), is a
 /// problem: the pass stops and says which. `mask` (non-zero = robot) may be null.
 [[nodiscard]] Prepared prepare_pixels(const sensor::Frame& frame, const std::uint8_t* mask, const std::uint8_t* lut,

@@ -738,6 +738,91 @@ TEST(EdgeStage, DerivativesInOnePassGiveCannyOnTheImage) {
   EXPECT_EQ(cv::countNonZero(ours != theirs), 0);
 }
 
+// REQ: DET-009
+// The preparation pass works four pixels at a time (vector lanes) with a scalar tail: on random frames
+// of odd widths, with masks of arbitrary non-zero bytes, NaN points where there is no return and one
+// bad pixel anywhere (a lane or the tail), it gives what a plain pixel-by-pixel reference gives.
+TEST(PreparePixels, TheVectorPassEqualsAPlainReference) {
+  std::mt19937_64 rng(20261218);
+  auto draw = [&rng](std::uint64_t n) { return static_cast<int>(rng() % n); };
+  const float lut_scale = 100.0f;
+  std::vector<std::uint8_t> lut(2002);
+  for (std::size_t i = 0; i + 1 < lut.size(); ++i) lut[i] = static_cast<std::uint8_t>(i * 254 / (lut.size() - 2));
+  lut.back() = 255;
+  int bad_frames = 0, masked_frames = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    const int H = 1 + draw(4);
+    const int W = 1 + draw(23);  // every remainder of 4, tails of 0-3 pixels
+    const int pad = draw(2) == 0 ? 0 : std::max(1, W / 4);
+    sensor::Frame f;
+    f.rows = H;
+    f.cols = W;
+    const auto n = static_cast<std::size_t>(H * W);
+    f.valid.resize(n);
+    f.range_m.resize(n);
+    f.xyz.resize(n);
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    for (std::size_t i = 0; i < n; ++i) {
+      f.valid[i] = draw(5) == 0 ? 0 : 1;
+      // ranges beyond the table (20 m at 100 per metre) clamp to its last range entry
+      f.range_m[i] = f.valid[i] != 0 ? 0.05f + static_cast<float>(draw(2500)) * 0.01f : (draw(2) == 0 ? 0.0f : nan);
+      f.xyz[i] = f.valid[i] != 0 ? Eigen::Vector3f(f.range_m[i], 0.5f, -0.25f) : Eigen::Vector3f(nan, nan, nan);
+    }
+    std::vector<std::uint8_t> mask;
+    if (draw(2) == 0) {
+      ++masked_frames;
+      mask.resize(n);
+      for (auto& m : mask) m = draw(3) == 0 ? static_cast<std::uint8_t>(1 + draw(255)) : 0;  // any non-zero byte
+    }
+    if (draw(3) == 0) {  // one bad valid pixel: a NaN or inf coordinate, a bad range, or a flag of 2
+      ++bad_frames;
+      const auto i = static_cast<std::size_t>(draw(n));
+      f.valid[i] = 1;
+      f.range_m[i] = 1.0f;
+      f.xyz[i] = Eigen::Vector3f(1.0f, 0.0f, 0.0f);
+      switch (draw(6)) {
+        case 0: f.xyz[i].x() = nan; break;
+        case 1: f.xyz[i].y() = std::numeric_limits<float>::infinity(); break;
+        case 2: f.xyz[i].z() = -std::numeric_limits<float>::infinity(); break;
+        case 3: f.range_m[i] = 0.0f; break;
+        case 4: f.range_m[i] = std::numeric_limits<float>::infinity(); break;
+        default: f.valid[i] = 2; break;
+      }
+    }
+    // The reference.
+    bool ref_bad = false;
+    int ref_count = 0;
+    std::vector<std::uint8_t> ref_usable(n), ref_image(static_cast<std::size_t>(H * (W + pad)));
+    for (std::size_t i = 0; i < n; ++i) {
+      const bool v = f.valid[i] != 0;
+      if (v && (f.valid[i] != 1 || !(f.range_m[i] > 0.0f) || !std::isfinite(f.range_m[i]) || !f.xyz[i].allFinite()))
+        ref_bad = true;
+      const bool use = f.valid[i] == 1 && (mask.empty() || mask[i] == 0);
+      ref_usable[i] = use ? 1 : 0;
+      ref_count += use ? 1 : 0;
+      const auto q = std::min(static_cast<std::size_t>(f.range_m[i] * lut_scale), lut.size() - 2);
+      const std::size_t r = i / static_cast<std::size_t>(W), c = i % static_cast<std::size_t>(W);
+      ref_image[r * static_cast<std::size_t>(W + pad) + c] = use ? lut[q] : 255;
+    }
+    for (int r = 0; r < H; ++r)
+      for (int c = 0; c < pad; ++c) {
+        const auto row = static_cast<std::size_t>(r * (W + pad));
+        ref_image[row + static_cast<std::size_t>(W + c)] = ref_image[row + static_cast<std::size_t>(c)];
+      }
+    std::vector<std::uint8_t> usable(n, 9), image(ref_image.size(), 9);
+    const auto got = detection::detail::prepare_pixels(f, mask.empty() ? nullptr : mask.data(), lut.data(), lut.size(),
+                                                       lut_scale, pad, image.data(), static_cast<std::size_t>(W + pad),
+                                                       usable.data());
+    ASSERT_EQ(!got.problem.empty(), ref_bad) << "trial " << trial << ": " << got.problem;
+    if (ref_bad) continue;
+    EXPECT_EQ(got.usable, ref_count) << "trial " << trial;
+    EXPECT_EQ(usable, ref_usable) << "trial " << trial;
+    EXPECT_EQ(image, ref_image) << "trial " << trial;
+  }
+  EXPECT_GT(bad_frames, 50);
+  EXPECT_GT(masked_frames, 100);
+}
+
 // The fill of isolated missing returns, on a hand-made image: a lone hole in a plate takes its
 // neighbours' median, the edge of a region without returns keeps its 255, and the seam is one.
 TEST(FillIsolatedHoles, ALoneHoleIsFilledTheEdgeOfANoReturnRegionIsNot) {

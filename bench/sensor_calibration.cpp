@@ -24,6 +24,7 @@
 // Writes DIR/sensor_calibration.json and DIR/noise.csv, DIR/dropout.csv, DIR/mixed.csv; progress on stderr.
 
 #include <manhole/geometry/plane.hpp>
+#include <manhole/geometry/statistics.hpp>
 #include <manhole/io/ouster_pcap.hpp>
 #include <manhole/sensor/frame.hpp>
 #include <manhole/sensor/ouster.hpp>
@@ -53,13 +54,12 @@ constexpr double kDeg = 180.0 / std::numbers::pi;
   std::exit(1);
 }
 
+// 1.4826 x the median absolute deviation from the median (geometry::median: the project's one median).
 double robust_sigma(std::vector<double> v) {
   if (v.size() < 2) return 0.0;
-  std::sort(v.begin(), v.end());
-  const double med = v[v.size() / 2];
+  const double med = geometry::median(v);
   for (auto& x : v) x = std::abs(x - med);
-  std::sort(v.begin(), v.end());
-  return 1.4826 * v[v.size() / 2];
+  return 1.4826 * geometry::median(v);
 }
 
 // Bin edges.
@@ -457,8 +457,7 @@ int main(int argc, char** argv) {
       M["edges_with_other_between"] = m.other_between;
       M["t_histogram"] = m.t_hist;
       std::vector<double> sp = m.spacing_rad;
-      std::sort(sp.begin(), sp.end());
-      M["median_pixel_spacing_deg"] = sp.empty() ? 0.0 : sp[sp.size() / 2] * kDeg;
+      M["median_pixel_spacing_deg"] = sp.empty() ? 0.0 : geometry::median(sp) * kDeg;
       nlohmann::json jt = nlohmann::json::array();
       for (std::size_t b = 0; b < 5; ++b) {
         jt.push_back({{"jump_m", {jlo[b], jhi[b] > 1e8 ? -1.0 : jhi[b]}}, {"edges", m.jump_edges[b]},
@@ -499,9 +498,8 @@ int main(int argc, char** argv) {
             }
           if (v.size() < 30) continue;
           const double sg = robust_sigma(v);
-          std::sort(rr.begin(), rr.end());
-          std::sort(tt.begin(), tt.end());
-          bins.push_back({rr[rr.size() / 2], tt[tt.size() / 2], std::sqrt(std::max(1e-8, sg * sg - q2)), std::sqrt(static_cast<double>(v.size()))});
+          bins.push_back({geometry::median(rr), geometry::median(tt), std::sqrt(std::max(1e-8, sg * sg - q2)),
+                          std::sqrt(static_cast<double>(v.size()))});
         }
     }
     double best = 1e300, b0 = 0, br = 0, bt = 0;

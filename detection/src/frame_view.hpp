@@ -47,26 +47,58 @@ struct FrameView {
   /// Pixel i's return as a double point [m, sensor frame].
   [[nodiscard]] Eigen::Vector3d point(std::uint32_t i) const noexcept { return frame->xyz[i].cast<double>(); }
 
-  /// Where pixel i's ray meets `plane` in front of the sensor. The ray comes from the sensor model, or
-  /// without one from the pixel's own return (origin at 0); false for a pixel with neither, or a ray
-  /// (nearly) parallel to the plane.
-  [[nodiscard]] bool plane_hit(std::uint32_t i, const geometry::Plane& plane, Eigen::Vector3d& hit) const noexcept {
-    Eigen::Vector3d o = Eigen::Vector3d::Zero(), d;
+  /// Pixel i's ray: from the sensor model, or without one from the pixel's own return (origin at 0,
+  /// unit direction). False for a pixel with neither.
+  [[nodiscard]] bool ray(std::uint32_t i, Eigen::Vector3d& o, Eigen::Vector3d& d) const noexcept {
     if (frame->geometry) {
       o = frame->geometry->rays[i].origin;
       d = frame->geometry->rays[i].direction;
-    } else {
-      if (frame->valid[i] == 0) return false;
-      d = frame->xyz[i].cast<double>();
-      const double len = d.norm();
-      if (!(len > 0.0)) return false;
-      d /= len;
+      return true;
     }
+    if (frame->valid[i] == 0) return false;
+    o = Eigen::Vector3d::Zero();
+    d = frame->xyz[i].cast<double>();
+    const double len = d.norm();
+    if (!(len > 0.0)) return false;
+    d /= len;
+    return true;
+  }
+  /// How far along the ray (o, d) it meets `plane` in front of the sensor [m]; false for a ray (nearly)
+  /// parallel to the plane or a plane behind it. The one ray-plane formula of the detector.
+  [[nodiscard]] static bool along_to(const geometry::Plane& plane, const Eigen::Vector3d& o, const Eigen::Vector3d& d,
+                                     double& t) noexcept {
     const double den = plane.normal.dot(d);
     if (std::abs(den) < 1e-6) return false;
-    const double along = -plane.signed_distance(o) / den;
-    if (!(along > 0.0) || !std::isfinite(along)) return false;
-    hit = o + along * d;
+    t = -plane.signed_distance(o) / den;
+    return t > 0.0 && std::isfinite(t);
+  }
+  /// Where pixel i's ray meets `plane` in front of the sensor (false as `ray` and `along_to`).
+  [[nodiscard]] bool plane_hit(std::uint32_t i, const geometry::Plane& plane, Eigen::Vector3d& hit) const noexcept {
+    Eigen::Vector3d o, d;
+    double t = 0.0;
+    if (!ray(i, o, d) || !along_to(plane, o, d, t)) return false;
+    hit = o + t * d;
+    return true;
+  }
+
+  /// An opening's plane and in-plane axes, with the centre's coordinates along them computed once.
+  struct OpeningAxes {
+    geometry::Plane plane;
+    Eigen::Vector3d u = Eigen::Vector3d::UnitY(), v = Eigen::Vector3d::UnitZ();  ///< Unit, in the plane.
+    double center_u = 0.0, center_v = 0.0;  ///< The centre's coordinates along u and v [m].
+  };
+  [[nodiscard]] static OpeningAxes opening_axes(const geometry::Plane& plane, const Eigen::Vector3d& center,
+                                                const Eigen::Vector3d& u, const Eigen::Vector3d& v) noexcept {
+    return OpeningAxes{plane, u, v, center.dot(u), center.dot(v)};
+  }
+  /// plane_hit in the opening's coordinates: the hit's offsets from the centre along u and v [m]
+  /// (the per-pixel loops of steps 5b and 6).
+  [[nodiscard]] bool plane_hit_uv(std::uint32_t i, const OpeningAxes& a, double& pu, double& pv) const noexcept {
+    Eigen::Vector3d o, d;
+    double t = 0.0;
+    if (!ray(i, o, d) || !along_to(a.plane, o, d, t)) return false;
+    pu = o.dot(a.u) + t * d.dot(a.u) - a.center_u;
+    pv = o.dot(a.v) + t * d.dot(a.v) - a.center_v;
     return true;
   }
 };

@@ -12,6 +12,7 @@
 #include <manhole/sensor/ouster.hpp>
 
 #include <Eigen/Geometry>
+#include <opencv2/core/utility.hpp>
 
 #include <algorithm>
 #include <chrono>
@@ -138,6 +139,7 @@ json detection_json(const sensor::Frame& frame, const detection::DetectionResult
   doc["detections"] = std::move(detections);
   doc["candidates"] = std::move(candidates);
   doc["runs"] = latencies_ms.size();
+  doc["opencv_threads"] = cv::getNumThreads();
   if (latencies_ms.size() == 1) {
     doc["latency_ms"] = json_number(latencies_ms.front());
     doc["stages_ms"] = stages_json(timings.back());
@@ -198,6 +200,7 @@ DetectOutcome run_detect(const DetectOptions& o) {
     return failure(1, "one of --cloud or --pcap is required (or --print-config)");
   if (o.json_path.empty()) return failure(1, "--json is required");
   if (o.repeat < 1) return failure(1, "--repeat: must be >= 1, not " + std::to_string(o.repeat));
+  if (o.threads < 0 || o.threads > 256) return failure(1, "--threads: must be 1-256, not " + std::to_string(o.threads));
 
   sensor::Result<sensor::Frame> frame = sensor::Result<sensor::Frame>::failure(sensor::Status::invalid_argument, "no frame");
   int rows = 0, cols = 0;
@@ -237,6 +240,8 @@ DetectOutcome run_detect(const DetectOptions& o) {
     config.occlusion_mask = std::move(mask.value.occluded);
   }
 
+  // Process-wide: OpenCV's pool serves every later call. The library never sets it (docs/detector.md).
+  if (o.threads > 0) cv::setNumThreads(o.threads);
   auto created = detection::Detector::create(config);
   if (!created) return failure(1, "--config: " + created.message);
   detection::Detector detector = std::move(created.value);

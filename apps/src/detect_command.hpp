@@ -25,6 +25,8 @@ struct DetectOptions {
   std::string json_path;      ///< Output JSON.
   std::string overlay_path;   ///< Output overlay PNG; empty = none.
   int repeat = 1;             ///< Runs of the detector on the frame (one Detector), for latency statistics; >= 1.
+  int threads = 0;            ///< OpenCV's threads (cv::setNumThreads) for Canny's parallel body: 0 = OpenCV's
+                              ///< default (every core), 1 = one core as flight software pins it; 1-256.
   bool print_config = false;  ///< Only write the effective configuration as YAML to stdout.
 };
 

@@ -169,6 +169,10 @@ int main(int argc, char** argv) {
   detect->add_option("--overlay", detect_options.overlay_path, "Also write the overlay PNG (range image, contours by outcome)");
   detect->add_option("--repeat", detect_options.repeat, "Run the detector N times on the frame: latency min/median/p99/max")
       ->capture_default_str();
+  detect->add_option("--threads", detect_options.threads,
+                     "OpenCV threads inside Canny (cv::setNumThreads): 1 = one core, as flight software should set it "
+                     "(docs/detector.md); default: OpenCV's own (every core)")
+      ->check(CLI::Range(1, 256));
   detect->add_flag("--print-config", detect_options.print_config,
                    "Write the effective configuration (defaults + --config) as YAML to stdout and exit");
 

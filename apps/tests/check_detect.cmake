@@ -5,7 +5,8 @@
 #  - Otherwise: OUT must hold DETECTIONS detections (default 1), the first within TOLERANCE_M (default
 #    0.05) of POSITION ("x;y;z", world frame [m]) if given; OVERLAY (a path) must exist if given;
 #    RUNS > 1 needs latency_ms {min, median, p99, max} with min <= median <= p99 <= max, else a number;
-#    CONFIG "key=value;..." entries must be the values of the JSON's "config".
+#    CONFIG "key=value;..." entries must be the values of the JSON's "config"; THREADS must be its
+#    "opencv_threads".
 include(${CMAKE_CURRENT_LIST_DIR}/expect_one_line.cmake)
 set(json_arg --json ${OUT})
 if(DEFINED NO_JSON_ARG)
@@ -52,6 +53,12 @@ foreach(stage prepare canny contours candidates total)
   endif()
 endforeach()
 
+if(DEFINED THREADS)
+  string(JSON t ERROR_VARIABLE e GET "${doc}" opencv_threads)
+  if(e OR NOT t EQUAL THREADS)
+    message(FATAL_ERROR "${OUT}: opencv_threads is '${t}', expected ${THREADS} ${e}")
+  endif()
+endif()
 if(NOT DEFINED DETECTIONS)
   set(DETECTIONS 1)
 endif()

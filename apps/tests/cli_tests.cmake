@@ -143,13 +143,18 @@ add_test(NAME cli_detect_single_manhole_with_sensor
 add_test(NAME cli_detect_repeat
   COMMAND ${CMAKE_COMMAND} -DMANHOLE=$<TARGET_FILE:manhole> -DOUT=${_det}/repeat.json
           "-DARGS=--cloud ${_det}/single.pcd --repeat 5" -DRUNS=5 "-DPOSITION=3.995;2.0;1.2" -P ${_check_det})
+# --threads 1: one OpenCV thread (the flight setting), said in the JSON, the same detection.
+add_test(NAME cli_detect_one_thread
+  COMMAND ${CMAKE_COMMAND} -DMANHOLE=$<TARGET_FILE:manhole> -DOUT=${_det}/one_thread.json
+          "-DARGS=--cloud ${_det}/single.pcd --threads 1 --repeat 3" -DRUNS=3 -DTHREADS=1 "-DPOSITION=3.995;2.0;1.2"
+          -P ${_check_det})
 file(WRITE ${_det}/plane_distance.yaml "plane_distance_m: 0.12\nwrap: wrap\n")
 add_test(NAME cli_detect_config
   COMMAND ${CMAKE_COMMAND} -DMANHOLE=$<TARGET_FILE:manhole> -DOUT=${_det}/config.json
           "-DARGS=--cloud ${_det}/single.pcd --config ${_det}/plane_distance.yaml"
           "-DCONFIG=plane_distance_m=0.12;wrap=wrap;occlusion_mask_pixels=0" -P ${_check_det})
 set_tests_properties(cli_detect_single_manhole cli_detect_single_manhole_with_sensor cli_detect_repeat cli_detect_config
-  PROPERTIES FIXTURES_REQUIRED detect_single_manhole)
+  cli_detect_one_thread PROPERTIES FIXTURES_REQUIRED detect_single_manhole)
 add_test(NAME cli_detect_print_config COMMAND manhole detect --print-config --config ${_det}/plane_distance.yaml)
 set_tests_properties(cli_detect_print_config PROPERTIES PASS_REGULAR_EXPRESSION "plane_distance_m: 0.12[0-9]*\nmin_inlier_fraction: ")
 add_test(NAME cli_detect_help COMMAND manhole detect --help)
@@ -164,6 +169,7 @@ foreach(case IN ITEMS "missing_cloud|--cloud /nonexistent/frame.pcd|2|/nonexiste
                       "mask_wrong_size|--cloud ${_det}/single.pcd --mask ${_det}/nominal512.png|1|64 x 512 pixels but the frame is 64 x 1024"
                       "missing_mask|--cloud ${_det}/single.pcd --mask /nonexistent/mask.png|2|--mask: /nonexistent/mask.png"
                       "repeat_zero|--cloud ${_det}/single.pcd --repeat 0|1|--repeat: must be >= 1, not 0"
+                      "threads_zero|--cloud ${_det}/single.pcd --threads 0|1|--threads: Value 0 not in range 1 to 256"
                       "sensor_mismatch|--cloud ${_det}/nominal512.pcd --sensor ${_owl}|1|does not match the sensor metadata"
                       "missing_sensor|--cloud ${_det}/single.pcd --sensor /nonexistent/meta.json|2|/nonexistent/meta.json"
                       "unwritable_overlay|--cloud ${_det}/single.pcd --overlay /nonexistent/overlay.png|2|/nonexistent/overlay.png: cannot write")

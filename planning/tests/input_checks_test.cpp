@@ -405,4 +405,37 @@ TEST(PlanningInputs, AKeepOutWithoutAPlaneIsSkippedAndAProperOneRefuses) {
   const std::vector<mp::KeepOut> degenerate = {k};
   EXPECT_TRUE(p->clear_of_keep_out(Vector3d(2.0, 1.8, 1.0), Vector3d(4.0, 1.8, 1.0), degenerate));
   EXPECT_FALSE(p->clear_of_keep_out(Vector3d(2.0, 1.8, 1.0), Vector3d(4.0, 1.8, 1.0), std::vector<mp::KeepOut>{proper.front(), k}));
+  // A zero normal has no plane either (Eigen's normalized() keeps it zero): skipped.
+  k.normal = Vector3d::Zero();
+  EXPECT_TRUE(p->clear_of_keep_out(Vector3d(2.9, 1.8, 1.0), Vector3d(2.95, 1.8, 1.0), std::vector<mp::KeepOut>{k}));
+}
+
+// REQ: PLN-005
+// A keep-out whose width axis is zero or along its normal has no orientation in its plane: it keeps out
+// the disc that holds the opening in any orientation, not the whole plane (before: every edge across
+// the plane anywhere was refused). And a robot exactly on the plane inside the opening may leave it.
+TEST(PlanningInputs, AKeepOutWithoutAWidthAxisKeepsOutADiscNotThePlane) {
+  auto p = mp::ExplorationPlanner::create();
+  ASSERT_TRUE(p.ok());
+  const double R = p->check_radius_m() + p->config().keep_out_margin_m;
+  mp::KeepOut k;
+  k.center_m = {3.0, 1.8, 1.0};
+  k.normal = Vector3d::UnitX();
+  for (const Vector3d& axis : {Vector3d(0.0, 0.0, 0.0), Vector3d(2.0, 0.0, 0.0)}) {
+    k.width_axis = axis;
+    const std::vector<mp::KeepOut> keep = {k};
+    EXPECT_FALSE(p->clear_of_keep_out(Vector3d(2.0, 1.8, 1.0), Vector3d(4.0, 1.8, 1.0), keep)) << axis.transpose();  // through it
+    const double disc = 0.5 * std::hypot(k.width_m, k.height_m) + R;
+    // Across the plane just outside the disc (in y and in z): allowed; just inside: refused.
+    EXPECT_TRUE(p->clear_of_keep_out(Vector3d(2.0, 1.8 + disc + 0.05, 1.0), Vector3d(4.0, 1.8 + disc + 0.05, 1.0), keep));
+    EXPECT_TRUE(p->clear_of_keep_out(Vector3d(2.0, 1.8, 1.0 - disc - 0.05), Vector3d(4.0, 1.8, 1.0 - disc - 0.05), keep));
+    EXPECT_FALSE(p->clear_of_keep_out(Vector3d(2.0, 1.8, 1.0 + disc - 0.05), Vector3d(4.0, 1.8, 1.0 + disc - 0.05), keep));
+  }
+  // On the plane, inside the opening: backing away either way is allowed; moving along the plane to
+  // another point within R of it, inside the rectangle, is not.
+  k.width_axis = Vector3d::UnitY();
+  const std::vector<mp::KeepOut> keep = {k};
+  EXPECT_TRUE(p->clear_of_keep_out(Vector3d(3.0, 1.8, 1.0), Vector3d(1.5, 1.8, 1.0), keep));
+  EXPECT_TRUE(p->clear_of_keep_out(Vector3d(3.0, 1.8, 1.0), Vector3d(4.5, 1.8, 1.0), keep));
+  EXPECT_FALSE(p->clear_of_keep_out(Vector3d(3.0, 1.8, 1.0), Vector3d(3.0, 1.9, 1.0), keep));
 }

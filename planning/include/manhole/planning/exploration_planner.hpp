@@ -147,8 +147,9 @@ class ExplorationPlanner {
 
   /// With R = robot radius + safety margin + keep_out_margin_m: false when a→b crosses a keep-out
   /// opening's plane inside its rectangle grown by R, or ends within R of that grown rectangle's plane
-  /// (inside its outline). A start inside is allowed, so that a robot that came near an opening before
-  /// it was detected can back away.
+  /// (inside its outline). A start inside is allowed (on the plane too), so that a robot that came near
+  /// an opening before it was detected can back away. A keep-out whose normal has no length is skipped;
+  /// one whose width axis has none in the plane keeps out the disc of half its diagonal (+ R).
   [[nodiscard]] bool clear_of_keep_out(const Eigen::Vector3d& a_m, const Eigen::Vector3d& b_m,
                                        std::span<const KeepOut> keep_out) const noexcept;
 

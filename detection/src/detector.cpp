@@ -500,6 +500,7 @@ class FrameRun {
     // one of each: seen from above or below, the closest return of a window is often a row away from
     // the opening.
     double center_a = 0.0, center_b = 0.0;
+    std::array<int, 4> side_pairs{};
     if (c_.refine_edges) {
       const bool use_support = c_.refit_plane_to_windows && !s_.support_pixel.empty();
       const auto& plate_pixels = use_support ? s_.support_pixel : s_.inlier_pixel;
@@ -512,6 +513,7 @@ class FrameRun {
       center_a = e.center_a;  // the matched catalogue rectangle's centre, when it matched one
       center_b = e.center_b;
       cand.edge_pairs = e.pairs;
+      side_pairs = e.side_pairs;
     }
     o.len_a = a_hi - a_lo;
     o.len_b = b_hi - b_lo;
@@ -537,6 +539,17 @@ class FrameRun {
     o.size_deviation_m = best_dev;
     if (best_dev <= c_.size_tolerance_m) {
       cand.matched_size_m = Eigen::Vector2d(best_L, best_S);
+      // Every side of an opening is an edge between plate and what is seen through it. A side without
+      // two such brackets is where the rim points end, not an edge: an outer border that runs on along
+      // the plate (measured: a deck frame at 2 m, 45°, 25° gave 1.22 x 0.57 m, 21 cm off, matched as
+      // 0.6 x 1.2, beside the true 0.6 x 0.8).
+      for (int k = 0; k < 4 && c_.refine_edges; ++k)
+        if (side_pairs[static_cast<std::size_t>(k)] < 2) {
+          finish(cand, Reason::size_mismatch,
+                 fmt("opening %.3f x %.3f m: side %.0f has %.0f plate/through brackets (< 2), no edge of an opening", o.long_m,
+                     o.short_m, k, side_pairs[static_cast<std::size_t>(k)]));
+          return false;
+        }
       return true;
     }
     if (fragment && !s_.inliers.empty()) keep_fragment(cand, pl, pb);  // a part of an opening split by something behind it?

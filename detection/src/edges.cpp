@@ -83,6 +83,7 @@ Edges refine_edges(const FrameView& view, std::span<const Eigen::Vector3d> plate
   // the straight edge. A side with fewer than two central brackets uses all of its own.
   std::array<int, 4> count{};
   for (const auto& br : s.brackets) ++count[static_cast<std::size_t>(br.side)];
+  out.side_pairs = count;
   std::array<int, 4> central{};
   for (auto& br : s.brackets) {
     const double half = br.side < 2 ? hb : ha;

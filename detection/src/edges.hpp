@@ -39,6 +39,7 @@ struct Edges {
   double center_a = 0.0, center_b = 0.0;
   bool catalogue_centre = false;  ///< The centre is the fit of the matched catalogue size (else mid-sides).
   int pairs = 0;                  ///< Plate/through brackets found.
+  std::array<int, 4> side_pairs{};  ///< Of them, on each side (a_lo, a_hi, b_lo, b_hi).
 };
 
 /// Refines the rim box `box` (in plane `plane`, normal facing the sensor) to the opening's edges. Each
@@ -50,8 +51,7 @@ struct Edges {
 /// that estimate (a rounded corner's stay out); a side without two brackets keeps the box's edge. When
 /// the sides match one of `sizes` within `size_tolerance_m`, the centre is the same median over both
 /// opposite sides' brackets, each shifted by half the catalogue length, so that it is constrained from
-/// both sides; on the side the rays look past, only the through ends count (the plate's thickness
-/// hides part of the opening from there). Never throws for lack of memory beyond the scratch's growth
+/// both sides (every bracket's both ends). Never throws for lack of memory beyond the scratch's growth
 /// (the caller catches bad_alloc).
 [[nodiscard]] Edges refine_edges(const FrameView& view, std::span<const Eigen::Vector3d> plate_points,
                                  std::span<const std::uint32_t> plate_pixels, const geometry::Plane& plane,

@@ -692,6 +692,30 @@ TEST(Detector, DeckManholeSeenFromTheSideAt30DegreesIsCentredToTwoCentimetres) {
   }
 }
 
+// REQ: DET-004
+// A deck frame of the accuracy study (m3 from 2 m, the viewpoint at azimuth -45°, the line of sight 25°
+// above the horizontal; its seed) where the rim's outer border ran on along the deck for three more
+// rows: its box, 1.22 x 0.57 m, matched 0.6 x 1.2 and was accepted 21 cm from the manhole. A side of the
+// box without plate/through brackets is where the rim points end, not an edge of an opening.
+TEST(Detector, ARimThatRunsOnAlongThePlateIsNoOpening) {
+  const auto& w = realistic_tank();
+  const auto& o = w.opening("m3");
+  const Eigen::Vector3d c = o.rim_center_seen_from("c2");
+  const double az = -45.0 / kDeg, el = 25.0 / kDeg;
+  const Eigen::Vector3d p = c + 2.0 * (std::cos(el) * Eigen::Vector3d(std::cos(az), std::sin(az), 0.0) - std::sin(el) * Eigen::Vector3d::UnitZ());
+  sim::SensorConfig sc;
+  sc.seed = 1302805;  // detection_quality's seed of that frame
+  const auto r = run(w.frame(real1024(), geometry::looking_at(p, c, geometry::LookPitch::level), sc));
+  for (const auto& d : r.detections) {
+    if (std::abs(d.normal.dot(o.normal)) < 0.9) continue;  // another manhole of the tank, on a wall
+    EXPECT_LT((d.position_m - c).norm(), 0.1) << d.width_m << " x " << d.height_m << " at " << d.position_m.transpose() << "\n" << describe(r);
+  }
+  int refused = 0;
+  for (const auto& cand : r.candidates)
+    if (cand.reason == Reason::size_mismatch && cand.detail.find("plate/through brackets") != std::string::npos) ++refused;
+  EXPECT_GE(refused, 1) << describe(r);
+}
+
 // A 0.6 x 1.2 m wall manhole (corner radius 0.1 m) seen obliquely at 2-3 m. Before: 1.7-3.0 cm.
 // REQ: DET-005
 TEST(Detector, TallManholeSeenObliquelyIsCentredToOneCentimetre) {

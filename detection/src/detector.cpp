@@ -505,7 +505,8 @@ class FrameRun {
       const bool use_support = c_.refit_plane_to_windows && !s_.support_pixel.empty();
       const auto& plate_pixels = use_support ? s_.support_pixel : s_.inlier_pixel;
       const auto& plate_points = use_support ? s_.support : s_.inliers;
-      const Edges e = refine_edges(view_, plate_points, plate_pixels, pl, b, c_.plane_distance_m, c_.sizes, c_.size_tolerance_m, s_.edge);
+      const Edges e = refine_edges(view_, plate_points, plate_pixels, pl, b, c_.plane_distance_m, c_.plate_thickness_m, c_.sizes,
+                                    c_.size_tolerance_m, s_.edge);
       a_lo = e.a_lo;
       a_hi = e.a_hi;
       b_lo = e.b_lo;

@@ -22,7 +22,8 @@ constexpr double kLengthSlack = 1.5;
 
 Edges refine_edges(const FrameView& view, std::span<const Eigen::Vector3d> plate_points,
                    std::span<const std::uint32_t> plate_pixels, const geometry::Plane& plane,
-                   const geometry::OrientedBox& box, double plane_distance_m, std::span<const ManholeSize> sizes,
+                   const geometry::OrientedBox& box, double plane_distance_m, double plate_thickness_m,
+                   std::span<const ManholeSize> sizes,
                    double size_tolerance_m, EdgeScratch& s) {
   const Eigen::Vector3d u = box.axis(1);
   const Eigen::Vector3d v = box.axis(2);
@@ -71,6 +72,14 @@ Edges refine_edges(const FrameView& view, std::span<const Eigen::Vector3d> plate
         const Eigen::Vector3d d = pp.normalized();  // from the sensor origin (the beam origins are cm off it)
         const double out_dir = (br.side % 2 == 1 ? 1.0 : -1.0) * d.dot(along_a ? u : v);
         br.slant = out_dir / std::max(1e-6, std::abs(d.dot(nrm)));
+      }
+      if (br.slant > 0.0 && plate_thickness_m > 0.0) {
+        // The side the rays look past: the opening's side face hides t · slant of it (see edges.hpp).
+        // Measured on the accuracy study (docs/detector.md): deck position 1.03 → 0.59 cm, oblique
+        // 0.60 → 0.35 cm; the plate in the study is 10-12 mm.
+        const double shift = (br.side % 2 == 1 ? 1.0 : -1.0) * plate_thickness_m * br.slant;
+        br.inner += shift;
+        br.outer += shift;
       }
       s.brackets.push_back(br);
     }
@@ -160,10 +169,7 @@ Edges refine_edges(const FrameView& view, std::span<const Eigen::Vector3d> plate
       continue;
     }
     const double half = 0.5 * cat;
-    // Every bracket's both ends count. (Keeping only the through end on the side the rays look past,
-    // for the plate's thickness, measured better on single deck frames at 1-1.5 m, 0.9 against 1.2 cm,
-    // but moved the mission's re-estimate of the realistic tank's deck manhole, viewed from 2 m at 30°,
-    // from 2.6 to 3.2 cm: not used; docs/detector.md.)
+    // Every bracket's both ends count (the far sides' already moved out for the plate's thickness).
     s.values.clear();
     for (const auto& br : s.brackets) {
       if (!br.used || (br.side != lo && br.side != hi)) continue;

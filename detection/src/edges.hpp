@@ -51,11 +51,15 @@ struct Edges {
 /// that estimate (a rounded corner's stay out); a side without two brackets keeps the box's edge. When
 /// the sides match one of `sizes` within `size_tolerance_m`, the centre is the same median over both
 /// opposite sides' brackets, each shifted by half the catalogue length, so that it is constrained from
-/// both sides (every bracket's both ends). Never throws for lack of memory beyond the scratch's growth
+/// both sides (every bracket's both ends). The plate's thickness t (`plate_thickness_m`): where a
+/// pixel's ray travels outward past a side (the side the rays look past, `Bracket::slant` > 0), a ray
+/// that crosses the near surface less than t · slant inside the edge meets the opening's side face and
+/// returns as plate, and one that passes it is at least that far inside: both ends of such a bracket are
+/// moved out by t · slant. Never throws for lack of memory beyond the scratch's growth
 /// (the caller catches bad_alloc).
 [[nodiscard]] Edges refine_edges(const FrameView& view, std::span<const Eigen::Vector3d> plate_points,
                                  std::span<const std::uint32_t> plate_pixels, const geometry::Plane& plane,
-                                 const geometry::OrientedBox& box, double plane_distance_m,
+                                 const geometry::OrientedBox& box, double plane_distance_m, double plate_thickness_m,
                                  std::span<const ManholeSize> sizes, double size_tolerance_m, EdgeScratch& scratch);
 
 }  // namespace manhole::detection::detail

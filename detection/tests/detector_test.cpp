@@ -693,6 +693,47 @@ TEST(Detector, DeckManholeSeenFromTheSideAt30DegreesIsCentredToTwoCentimetres) {
 }
 
 // REQ: DET-004
+// The plate's thickness (plate_thickness_m): seen from below at 25-35°, the 12 mm deck's side face hides
+// t · tan(incidence) (2-2.6 cm) of the far side, and the opening looked 1.7-2.4 cm short with the centre
+// pulled towards the sensor (the accuracy study, docs/detector.md). With the far sides' brackets moved
+// out by that much, the sizes are unbiased and the centre is within 1 cm on average.
+TEST(Detector, ThePlatesThicknessNoLongerShortensTheDeckOpening) {
+  const auto& w = realistic_tank();
+  const auto& o = w.opening("m3");
+  const Eigen::Vector3d c = o.rim_center_seen_from("c2");
+  auto measure = [&](double thickness_m, double& size_bias_m, double& position_mean_m) {
+    detection::DetectorConfig config;
+    config.plate_thickness_m = thickness_m;
+    double bias = 0.0, pos = 0.0;
+    int n = 0;
+    std::uint64_t seed = 4100;
+    for (double d : {1.0, 1.5, 2.0})
+      for (double e : {25.0, 30.0, 35.0})
+        for (double a : {-45.0, -135.0}) {
+          const double az = a / kDeg, el = e / kDeg;
+          const Eigen::Vector3d p =
+              c + d * (std::cos(el) * Eigen::Vector3d(std::cos(az), std::sin(az), 0.0) - std::sin(el) * Eigen::Vector3d::UnitZ());
+          const auto r = run(w.frame(real1024(), geometry::looking_at(p, c, geometry::LookPitch::level), seed++), config);
+          const auto* det = closest(r, c, o.normal);
+          if (det == nullptr || (det->position_m - c).norm() > 0.1) continue;
+          bias += (std::min(det->width_m, det->height_m) - 0.6) + (std::max(det->width_m, det->height_m) - 0.8);
+          pos += (det->position_m - c).norm();
+          n += 2;
+        }
+    ASSERT_GE(n, 2 * 16);
+    size_bias_m = bias / n;
+    position_mean_m = 2.0 * pos / n;
+  };
+  double bias_thin = 0.0, pos_thin = 0.0, bias = 0.0, pos = 0.0;
+  measure(0.0, bias_thin, pos_thin);
+  measure(detection::DetectorConfig{}.plate_thickness_m, bias, pos);
+  EXPECT_LT(bias_thin, -0.01) << "as a thin plate: the opening looks short";
+  EXPECT_LT(std::abs(bias), 0.006) << "mean signed size error " << bias;
+  EXPECT_LT(pos, 0.005) << "as a thin plate: " << pos_thin;
+  EXPECT_LT(pos, pos_thin);
+}
+
+// REQ: DET-004
 // A deck frame of the accuracy study (m3 from 2 m, the viewpoint at azimuth -45°, the line of sight 25°
 // above the horizontal; its seed) where the rim's outer border ran on along the deck for three more
 // rows: its box, 1.22 x 0.57 m, matched 0.6 x 1.2 and was accepted 21 cm from the manhole. A side of the

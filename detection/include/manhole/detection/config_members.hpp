@@ -48,7 +48,7 @@ struct ConfigMember {
 
 
 /// Every member, in to_yaml's order.
-inline constexpr std::array<ConfigMember, 29> kConfigMembers{{
+inline constexpr std::array<ConfigMember, 30> kConfigMembers{{
     {.name = "image_min_range_m", .unit = "m", .real = &DetectorConfig::image_min_range_m, .lo = 0.0, .lo_open = true, .rule = "must be > 0"},
     {.name = "image_max_range_m", .unit = "m", .real = &DetectorConfig::image_max_range_m, .lo_open = true, .hi = 1000.0,
      .lo_real = &DetectorConfig::image_min_range_m, .rule = "must be > image_min_range_m and <= 1000"},
@@ -79,6 +79,8 @@ inline constexpr std::array<ConfigMember, 29> kConfigMembers{{
      .hi_open = true, .rule = "must be in (0, 1)"},
     {.name = "max_thickness_m", .unit = "m", .real = &DetectorConfig::max_thickness_m, .lo = 0.0, .lo_open = true, .rule = "must be > 0"},
     {.name = "refine_edges", .kind = MemberKind::boolean, .boolean = &DetectorConfig::refine_edges},
+    {.name = "plate_thickness_m", .unit = "m", .real = &DetectorConfig::plate_thickness_m, .lo = 0.0, .hi = 0.05,
+     .rule = "must be in [0, 0.05]"},
     {.name = "max_plate_around_angle_deg", .unit = "deg", .real = &DetectorConfig::max_plate_around_angle_deg, .lo = 0.0, .hi = 90.0,
      .hi_open = true, .rule = "must be in [0, 90)"},
     {.name = "max_incidence_deg", .unit = "deg", .real = &DetectorConfig::max_incidence_deg, .lo = 0.0, .lo_open = true, .hi = 90.0,

@@ -75,6 +75,11 @@ struct DetectorConfig {
   double max_thickness_m = 0.25;     ///< Largest extent of the rim inliers along the normal [m].
   bool refine_edges = true;          ///< Estimate the edge between the last plate return and the first
                                      ///< return through the opening (else: the raw box of the rim).
+  double plate_thickness_m = 0.012;  ///< Thickness of the plates the manholes are cut in [m] (ballast tank
+                                     ///< plates: 10-20 mm). A ray that crosses the near surface within
+                                     ///< t · tan(incidence) of the far edge meets the opening's side face and
+                                     ///< returns as plate: the edge refinement moves the far sides' brackets
+                                     ///< out by that much. 0 = a thin plate; in [0, 0.05].
 
   // Step 5b: the rim lies on the plate around it.
   /// The returns whose rays meet the rim plane 3-12 cm outside the estimated opening are the plate

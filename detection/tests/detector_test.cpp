@@ -692,6 +692,71 @@ TEST(Detector, DeckManholeSeenFromTheSideAt30DegreesIsCentredToTwoCentimetres) {
   }
 }
 
+// REQ: DET-004
+// The plate's thickness (plate_thickness_m): seen from below at 25-35°, the 12 mm deck's side face hides
+// t · tan(incidence) (2-2.6 cm) of the far side, and the opening looked 1.7-2.4 cm short with the centre
+// pulled towards the sensor (the accuracy study, docs/detector.md). With the far sides' brackets moved
+// out by that much, the sizes are unbiased and the centre is within 1 cm on average.
+TEST(Detector, ThePlatesThicknessNoLongerShortensTheDeckOpening) {
+  const auto& w = realistic_tank();
+  const auto& o = w.opening("m3");
+  const Eigen::Vector3d c = o.rim_center_seen_from("c2");
+  auto measure = [&](double thickness_m, double& size_bias_m, double& position_mean_m) {
+    detection::DetectorConfig config;
+    config.plate_thickness_m = thickness_m;
+    double bias = 0.0, pos = 0.0;
+    int n = 0;
+    std::uint64_t seed = 4100;
+    for (double d : {1.0, 1.5, 2.0})
+      for (double e : {25.0, 30.0, 35.0})
+        for (double a : {-45.0, -135.0}) {
+          const double az = a / kDeg, el = e / kDeg;
+          const Eigen::Vector3d p =
+              c + d * (std::cos(el) * Eigen::Vector3d(std::cos(az), std::sin(az), 0.0) - std::sin(el) * Eigen::Vector3d::UnitZ());
+          const auto r = run(w.frame(real1024(), geometry::looking_at(p, c, geometry::LookPitch::level), seed++), config);
+          const auto* det = closest(r, c, o.normal);
+          if (det == nullptr || (det->position_m - c).norm() > 0.1) continue;
+          bias += (std::min(det->width_m, det->height_m) - 0.6) + (std::max(det->width_m, det->height_m) - 0.8);
+          pos += (det->position_m - c).norm();
+          n += 2;
+        }
+    ASSERT_GE(n, 2 * 16);
+    size_bias_m = bias / n;
+    position_mean_m = 2.0 * pos / n;
+  };
+  double bias_thin = 0.0, pos_thin = 0.0, bias = 0.0, pos = 0.0;
+  measure(0.0, bias_thin, pos_thin);
+  measure(detection::DetectorConfig{}.plate_thickness_m, bias, pos);
+  EXPECT_LT(bias_thin, -0.01) << "as a thin plate: the opening looks short";
+  EXPECT_LT(std::abs(bias), 0.006) << "mean signed size error " << bias;
+  EXPECT_LT(pos, 0.005) << "as a thin plate: " << pos_thin;
+  EXPECT_LT(pos, pos_thin);
+}
+
+// REQ: DET-004
+// A deck frame of the accuracy study (m3 from 2 m, the viewpoint at azimuth -45°, the line of sight 25°
+// above the horizontal; its seed) where the rim's outer border ran on along the deck for three more
+// rows: its box, 1.22 x 0.57 m, matched 0.6 x 1.2 and was accepted 21 cm from the manhole. A side of the
+// box without plate/through brackets is where the rim points end, not an edge of an opening.
+TEST(Detector, ARimThatRunsOnAlongThePlateIsNoOpening) {
+  const auto& w = realistic_tank();
+  const auto& o = w.opening("m3");
+  const Eigen::Vector3d c = o.rim_center_seen_from("c2");
+  const double az = -45.0 / kDeg, el = 25.0 / kDeg;
+  const Eigen::Vector3d p = c + 2.0 * (std::cos(el) * Eigen::Vector3d(std::cos(az), std::sin(az), 0.0) - std::sin(el) * Eigen::Vector3d::UnitZ());
+  sim::SensorConfig sc;
+  sc.seed = 1302805;  // detection_quality's seed of that frame
+  const auto r = run(w.frame(real1024(), geometry::looking_at(p, c, geometry::LookPitch::level), sc));
+  for (const auto& d : r.detections) {
+    if (std::abs(d.normal.dot(o.normal)) < 0.9) continue;  // another manhole of the tank, on a wall
+    EXPECT_LT((d.position_m - c).norm(), 0.1) << d.width_m << " x " << d.height_m << " at " << d.position_m.transpose() << "\n" << describe(r);
+  }
+  int refused = 0;
+  for (const auto& cand : r.candidates)
+    if (cand.reason == Reason::size_mismatch && cand.detail.find("plate/through brackets") != std::string::npos) ++refused;
+  EXPECT_GE(refused, 1) << describe(r);
+}
+
 // A 0.6 x 1.2 m wall manhole (corner radius 0.1 m) seen obliquely at 2-3 m. Before: 1.7-3.0 cm.
 // REQ: DET-005
 TEST(Detector, TallManholeSeenObliquelyIsCentredToOneCentimetre) {
@@ -736,6 +801,91 @@ TEST(EdgeStage, DerivativesInOnePassGiveCannyOnTheImage) {
   ASSERT_EQ(ours.size(), theirs.size());
   EXPECT_GT(cv::countNonZero(theirs), 200);
   EXPECT_EQ(cv::countNonZero(ours != theirs), 0);
+}
+
+// REQ: DET-009
+// The preparation pass works four pixels at a time (vector lanes) with a scalar tail: on random frames
+// of odd widths, with masks of arbitrary non-zero bytes, NaN points where there is no return and one
+// bad pixel anywhere (a lane or the tail), it gives what a plain pixel-by-pixel reference gives.
+TEST(PreparePixels, TheVectorPassEqualsAPlainReference) {
+  std::mt19937_64 rng(20261218);
+  auto draw = [&rng](std::uint64_t n) { return static_cast<int>(rng() % n); };
+  const float lut_scale = 100.0f;
+  std::vector<std::uint8_t> lut(2002);
+  for (std::size_t i = 0; i + 1 < lut.size(); ++i) lut[i] = static_cast<std::uint8_t>(i * 254 / (lut.size() - 2));
+  lut.back() = 255;
+  int bad_frames = 0, masked_frames = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    const int H = 1 + draw(4);
+    const int W = 1 + draw(23);  // every remainder of 4, tails of 0-3 pixels
+    const int pad = draw(2) == 0 ? 0 : std::max(1, W / 4);
+    sensor::Frame f;
+    f.rows = H;
+    f.cols = W;
+    const auto n = static_cast<std::size_t>(H * W);
+    f.valid.resize(n);
+    f.range_m.resize(n);
+    f.xyz.resize(n);
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    for (std::size_t i = 0; i < n; ++i) {
+      f.valid[i] = draw(5) == 0 ? 0 : 1;
+      // ranges beyond the table (20 m at 100 per metre) clamp to its last range entry
+      f.range_m[i] = f.valid[i] != 0 ? 0.05f + static_cast<float>(draw(2500)) * 0.01f : (draw(2) == 0 ? 0.0f : nan);
+      f.xyz[i] = f.valid[i] != 0 ? Eigen::Vector3f(f.range_m[i], 0.5f, -0.25f) : Eigen::Vector3f(nan, nan, nan);
+    }
+    std::vector<std::uint8_t> mask;
+    if (draw(2) == 0) {
+      ++masked_frames;
+      mask.resize(n);
+      for (auto& m : mask) m = draw(3) == 0 ? static_cast<std::uint8_t>(1 + draw(255)) : 0;  // any non-zero byte
+    }
+    if (draw(3) == 0) {  // one bad valid pixel: a NaN or inf coordinate, a bad range, or a flag of 2
+      ++bad_frames;
+      const auto i = static_cast<std::size_t>(draw(n));
+      f.valid[i] = 1;
+      f.range_m[i] = 1.0f;
+      f.xyz[i] = Eigen::Vector3f(1.0f, 0.0f, 0.0f);
+      switch (draw(6)) {
+        case 0: f.xyz[i].x() = nan; break;
+        case 1: f.xyz[i].y() = std::numeric_limits<float>::infinity(); break;
+        case 2: f.xyz[i].z() = -std::numeric_limits<float>::infinity(); break;
+        case 3: f.range_m[i] = 0.0f; break;
+        case 4: f.range_m[i] = std::numeric_limits<float>::infinity(); break;
+        default: f.valid[i] = 2; break;
+      }
+    }
+    // The reference.
+    bool ref_bad = false;
+    int ref_count = 0;
+    std::vector<std::uint8_t> ref_usable(n), ref_image(static_cast<std::size_t>(H * (W + pad)));
+    for (std::size_t i = 0; i < n; ++i) {
+      const bool v = f.valid[i] != 0;
+      if (v && (f.valid[i] != 1 || !(f.range_m[i] > 0.0f) || !std::isfinite(f.range_m[i]) || !f.xyz[i].allFinite()))
+        ref_bad = true;
+      const bool use = f.valid[i] == 1 && (mask.empty() || mask[i] == 0);
+      ref_usable[i] = use ? 1 : 0;
+      ref_count += use ? 1 : 0;
+      const auto q = std::min(static_cast<std::size_t>(f.range_m[i] * lut_scale), lut.size() - 2);
+      const std::size_t r = i / static_cast<std::size_t>(W), c = i % static_cast<std::size_t>(W);
+      ref_image[r * static_cast<std::size_t>(W + pad) + c] = use ? lut[q] : 255;
+    }
+    for (int r = 0; r < H; ++r)
+      for (int c = 0; c < pad; ++c) {
+        const auto row = static_cast<std::size_t>(r * (W + pad));
+        ref_image[row + static_cast<std::size_t>(W + c)] = ref_image[row + static_cast<std::size_t>(c)];
+      }
+    std::vector<std::uint8_t> usable(n, 9), image(ref_image.size(), 9);
+    const auto got = detection::detail::prepare_pixels(f, mask.empty() ? nullptr : mask.data(), lut.data(), lut.size(),
+                                                       lut_scale, pad, image.data(), static_cast<std::size_t>(W + pad),
+                                                       usable.data());
+    ASSERT_EQ(!got.problem.empty(), ref_bad) << "trial " << trial << ": " << got.problem;
+    if (ref_bad) continue;
+    EXPECT_EQ(got.usable, ref_count) << "trial " << trial;
+    EXPECT_EQ(usable, ref_usable) << "trial " << trial;
+    EXPECT_EQ(image, ref_image) << "trial " << trial;
+  }
+  EXPECT_GT(bad_frames, 50);
+  EXPECT_GT(masked_frames, 100);
 }
 
 // The fill of isolated missing returns, on a hand-made image: a lone hole in a plate takes its

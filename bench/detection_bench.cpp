@@ -65,7 +65,7 @@ void latency_distribution(benchmark::State& state, bool keep_heap) {
   for (auto _ : state) {
     for (auto& m : ms) {
       const auto t0 = std::chrono::steady_clock::now();
-      auto r = d.value.detect(f);
+      auto r = d.value().detect(f);
       benchmark::DoNotOptimize(r);
       m = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     }
@@ -144,12 +144,12 @@ int peer_detect(const sensor::Frame& f, PeerScratch& s) {
     rc.seed = ci + 1;
     auto plane = manhole::geometry::fit_plane_ransac(s.rim, rc);
     if (!plane) continue;
-    const Eigen::Vector3d n = plane.value.fit.plane.normal;
+    const Eigen::Vector3d n = plane.value().fit.plane.normal;
     if (std::abs(std::asin(std::clamp(n.z(), -1.0, 1.0))) >= 0.6) continue;  // walls only
     // Rotate the inliers so that the normal is x; the extents along x, y, z of the rotated points.
     const Eigen::Matrix3d R = Eigen::Quaterniond::FromTwoVectors(n, Eigen::Vector3d::UnitX()).toRotationMatrix();
     Eigen::Vector3d mn = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity()), mx = -mn;
-    for (std::size_t k : plane.value.inliers) {
+    for (std::size_t k : plane.value().inliers) {
       const Eigen::Vector3d q = R * s.rim[k];
       mn = mn.cwiseMin(q);
       mx = mx.cwiseMax(q);
@@ -180,9 +180,9 @@ void BM_DetectAgainstThePublishedMethod(benchmark::State& state) {
     for (int block = 0; block < 10; ++block) {
       for (int k = 0; k < 100; ++k) {
         const auto t0 = std::chrono::steady_clock::now();
-        auto r = d.value.detect(f);
+        auto r = d.value().detect(f);
         ours.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
-        our_found = r ? r.value.detections.size() : 0;
+        our_found = r ? r.value().detections.size() : 0;
         benchmark::DoNotOptimize(r);
       }
       for (int k = 0; k < 100; ++k) {
@@ -230,14 +230,14 @@ void BM_Detect(benchmark::State& state) {
   double prepare = 0, canny = 0, contours = 0, candidates = 0;
   std::size_t detections = 0, cands = 0;
   for (auto _ : state) {
-    auto r = d.value.detect(f);
+    auto r = d.value().detect(f);
     benchmark::DoNotOptimize(r);
-    prepare += r.value.timings.prepare_ms;
-    canny += r.value.timings.canny_ms;
-    contours += r.value.timings.contours_ms;
-    candidates += r.value.timings.candidates_ms;
-    detections = r.value.detections.size();
-    cands = r.value.candidates.size();
+    prepare += r.value().timings.prepare_ms;
+    canny += r.value().timings.canny_ms;
+    contours += r.value().timings.contours_ms;
+    candidates += r.value().timings.candidates_ms;
+    detections = r.value().detections.size();
+    cands = r.value().candidates.size();
   }
   const double n = static_cast<double>(state.iterations());
   state.counters["prepare_ms"] = prepare / n;

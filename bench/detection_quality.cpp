@@ -181,11 +181,11 @@ void accuracy_study(const std::shared_ptr<const sensor::SensorGeometry>& g, dete
         sc.seed = seed * 1000003 + ci * 100000 + k * 100 + static_cast<std::uint64_t>(fi);
         auto f = cs.sim->simulator.simulate(g, cell.pose, sc, 0);
         if (!f) die(f.message);
-        auto r = detector.detect(f.value);
+        auto r = detector.detect(f.value());
         if (!r) die(r.message);
         ++frames;
         const detection::Detection* best = nullptr;
-        for (const auto& d : r.value.detections) {
+        for (const auto& d : r.value().detections) {
           if (std::abs(d.normal.dot(o.normal)) < 0.9) continue;
           if (!best || (d.position_m - truth).norm() < (best->position_m - truth).norm()) best = &d;
         }
@@ -260,7 +260,7 @@ static int run(int argc, char** argv) {
   const auto g = sim_testing::real_geometry(1024);  // MANHOLE_SHARED_DIR or the folder beside the source tree
   auto det = detection::Detector::create();
   if (!det) die(det.message);
-  auto& detector = det.value;
+  auto& detector = det.value();
   if (parts == "accuracy") {
     accuracy_study(g, detector, seed, frames_accuracy, out_dir);
     return 0;
@@ -289,23 +289,23 @@ static int run(int argc, char** argv) {
     auto f = single.simulator.simulate(g, pose, sc, 0);
     if (!f) die(f.message);
     raw_ok = false;
-    if (auto raw = raw_det.value.detect(f.value); raw) {
-      for (const auto& d : raw.value.detections)
+    if (auto raw = raw_det.value().detect(f.value()); raw) {
+      for (const auto& d : raw.value().detections)
         if ((d.position_m - c).norm() < 0.3) {
           raw_ok = true;
           raw_w = d.width_m - o.width_m;
           raw_h = d.height_m - o.height_m;
         }
     }
-    auto r = detector.detect(f.value);
+    auto r = detector.detect(f.value());
     if (!r) die(r.message);
     const detection::Detection* best = nullptr;
-    for (const auto& d : r.value.detections)
+    for (const auto& d : r.value().detections)
       if (!best || (d.position_m - c).norm() < (best->position_m - c).norm()) best = &d;
     if (!best || (best->position_m - c).norm() > 0.3) return false;
     pos_err = (best->position_m - c).norm();
-    const auto& cand = r.value.candidates[static_cast<std::size_t>(best->candidate_index)];
-    centroid_err = (f.value.pose * cand.inlier_centroid_sensor_m - c).norm();
+    const auto& cand = r.value().candidates[static_cast<std::size_t>(best->candidate_index)];
+    centroid_err = (f.value().pose * cand.inlier_centroid_sensor_m - c).norm();
     n_err = geometry::angle_rad(best->normal, -o.normal) * kDeg;
     w_err = best->width_m - o.width_m;
     h_err = best->height_m - o.height_m;
@@ -379,9 +379,9 @@ static int run(int argc, char** argv) {
     sc.seed = seed * 104729 + static_cast<std::uint64_t>(i);
     auto f = free.simulator.simulate(g, pose, sc, 0);
     if (!f) die(f.message);
-    auto r = detector.detect(f.value);
+    auto r = detector.detect(f.value());
     if (!r) die(r.message);
-    const int n = static_cast<int>(r.value.detections.size());
+    const int n = static_cast<int>(r.value().detections.size());
     fp_total += n;
     fp_frames_with += n > 0;
     csv << "manhole_free," << i << ",,,," << (n > 0) << ",,,,," << n << "\n";
@@ -409,11 +409,11 @@ static int run(int argc, char** argv) {
     sc.seed = seed * 7919 + static_cast<std::uint64_t>(i);
     auto f = b.simulator.simulate(g, looking_at(p, rim), sc, 0);
     if (!f) die(f.message);
-    auto r = detector.detect(f.value);
+    auto r = detector.detect(f.value());
     if (!r) die(r.message);
     bool found = false;
     int phantoms = 0;
-    for (const auto& d : r.value.detections) {
+    for (const auto& d : r.value().detections) {
       const double e = (d.position_m - rim).norm();
       const double ang = std::acos(std::min(1.0, std::abs(d.normal.dot(om->normal)))) * kDeg;
       if (e < 0.05 && ang < 5.0 && !found) {

@@ -66,7 +66,7 @@ sensor::Frame frame_at(const Eigen::Vector3d& p, double yaw, std::uint64_t index
   pose.translation() = p;
   auto f = scene().simulator.simulate(scene().geometry, pose, {}, index);
   if (!f) std::exit(2);
-  return std::move(f.value);
+  return std::move(f).value();
 }
 
 mp::MapConfig tank_config(double res = 0.2) {
@@ -83,11 +83,11 @@ mp::VolumetricMap half_explored() {
   auto c = tank_config();
   c.max_range_m = 1.6;
   auto m = mp::VolumetricMap::create(c);
-  (void)m.value.set_free_sphere({1.0, 1.8, 1.2}, 0.5);
+  (void)m.value().set_free_sphere({1.0, 1.8, 1.2}, 0.5);
   const Eigen::Vector3d views[] = {{1.0, 1.8, 1.2}, {1.2, 1.2, 1.0}};
   std::uint64_t i = 0;
-  for (const auto& v : views) (void)m.value.integrate(frame_at(v, 0.3 * static_cast<double>(i), i)), ++i;
-  return std::move(m.value);
+  for (const auto& v : views) (void)m.value().integrate(frame_at(v, 0.3 * static_cast<double>(i), i)), ++i;
+  return std::move(m).value();
 }
 
 void integrate(benchmark::State& state, double res, mp::Insertion mode) {
@@ -99,10 +99,10 @@ void integrate(benchmark::State& state, double res, mp::Insertion mode) {
     state.PauseTiming();
     auto map = mp::VolumetricMap::create(c);
     state.ResumeTiming();
-    auto st = map.value.integrate(frame);
-    benchmark::DoNotOptimize(st.value.returns);
-    end_voxels = st.value.end_voxels;
-    free_updates = st.value.free_updates;
+    auto st = map.value().integrate(frame);
+    benchmark::DoNotOptimize(st.value().returns);
+    end_voxels = st.value().end_voxels;
+    free_updates = st.value().free_updates;
   }
   state.counters["end_voxels"] = static_cast<double>(end_voxels);
   state.counters["free_updates"] = static_cast<double>(free_updates);
@@ -133,7 +133,7 @@ void gain(benchmark::State& state, bool grid) {
   auto planner = mp::ExplorationPlanner::create();
   mp::GraphVertex g;
   for (auto _ : state) {
-    g = grid ? planner.value.gain_at(snap, {1.5, 1.8, 1.2}) : planner.value.gain_at(map, {1.5, 1.8, 1.2});
+    g = grid ? planner.value().gain_at(snap, {1.5, 1.8, 1.2}) : planner.value().gain_at(map, {1.5, 1.8, 1.2});
     benchmark::DoNotOptimize(g.unknown);  // (an int: libbenchmark 1.7's "+r,m" asm can corrupt a double lvalue)
   }
   state.counters["gain_m3"] = g.gain;
@@ -148,17 +148,17 @@ void plan_iteration(benchmark::State& state) {
   double snapshot = 0, graph = 0, gain_ms = 0, search = 0;
   int n = 0;
   for (auto _ : state) {
-    auto r = planner.value.plan(map, {{1.0, 1.8, 1.2}, 0.0});
+    auto r = planner.value().plan(map, {{1.0, 1.8, 1.2}, 0.0});
     if (!r) {
       state.SkipWithError(r.message.c_str());
       return;
     }
-    snapshot += r.value.snapshot_ms;
-    graph += r.value.graph_ms;
-    gain_ms += r.value.gain_ms;
-    search += r.value.search_ms;
+    snapshot += r.value().snapshot_ms;
+    graph += r.value().graph_ms;
+    gain_ms += r.value().gain_ms;
+    search += r.value().search_ms;
     ++n;
-    last = std::move(r.value);
+    last = std::move(r).value();
   }
   const Eigen::AlignedBox3d c1(Eigen::Vector3d(0.005, 0.005, 0.005), Eigen::Vector3d(2.995, 3.595, 2.495));
   const auto g = map.snapshot(c1);
@@ -206,10 +206,10 @@ start: [1.0, 2.0, 1.2]
       Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
       pose.translation() = v;
       auto f = room_world.simulator.simulate(scene().geometry, pose, {}, i++);
-      if (!f || !m.value.integrate(f.value)) std::exit(2);
+      if (!f || !m.value().integrate(f.value())) std::exit(2);
     }
-    (void)m.value.set_free_sphere({1.0, 2.0, 1.2}, 0.5);
-    PartitionRoom r{std::move(m.value)};
+    (void)m.value().set_free_sphere({1.0, 2.0, 1.2}, 0.5);
+    PartitionRoom r{std::move(m).value()};
     const Eigen::Vector3d corner(2.5, 1.0, 1.2);
     r.shortest_m = (corner - r.start).norm() + (r.goal - corner).norm();
     return r;
@@ -227,14 +227,14 @@ void point_plan(benchmark::State& state, mp::PointAlgorithm algorithm, double bu
     c.time_budget_s = budget_s;
     c.seed = static_cast<std::uint64_t>(n + failed + 1);
     auto planner = mp::PointToPointPlanner::create(c);
-    auto p = planner.value.plan(room.map, room.start, room.goal);
+    auto p = planner.value().plan(room.map, room.start, room.goal);
     if (!p) {
       if (failed++ == 0) std::cerr << "point_plan: " << p.message << "\n";
       continue;
     }
-    sum += p.value.length_m;
-    worst = std::max(worst, p.value.length_m);
-    ompl_ms += p.value.plan_ms;
+    sum += p.value().length_m;
+    worst = std::max(worst, p.value().length_m);
+    ompl_ms += p.value().plan_ms;
     ++n;
   }
   state.counters["length_m"] = n > 0 ? sum / n : 0.0;
@@ -253,7 +253,7 @@ void free_space_components(benchmark::State& state) {
       state.SkipWithError(c.message.c_str());
       return;
     }
-    count = c.value.count();
+    count = c.value().count();
     benchmark::DoNotOptimize(count);
   }
   state.counters["components"] = count;

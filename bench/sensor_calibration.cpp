@@ -130,7 +130,7 @@ std::vector<Segment> segment_planes(const sensor::Frame& f, std::uint64_t seed) 
     if (!r) break;
     // Inlier image, then its largest 4-connected component.
     std::vector<std::uint8_t> in(f.size(), 0);
-    for (std::size_t k : r.value.inliers) in[idx[k]] = 1;
+    for (std::size_t k : r.value().inliers) in[idx[k]] = 1;
     std::vector<int> comp(f.size(), -1);
     std::vector<std::size_t> best, cur, stack;
     int label = 0;
@@ -158,15 +158,15 @@ std::vector<Segment> segment_planes(const sensor::Frame& f, std::uint64_t seed) 
       ++label;
     }
     // The RANSAC inliers are taken whatever happens (so the next round finds another plane).
-    for (std::size_t k : r.value.inliers) taken[idx[k]] = 1;
+    for (std::size_t k : r.value().inliers) taken[idx[k]] = 1;
     if (best.size() < 1500) continue;
     std::vector<Eigen::Vector3d> bp;
     for (std::size_t p : best) bp.push_back(f.xyz[p].cast<double>());
     auto fit = geometry::fit_plane(bp);
     if (!fit) continue;
-    out.push_back({fit.value.plane, best});
-    std::cerr << "  plane " << out.size() << ": " << best.size() << " px, normal " << fit.value.plane.normal.transpose()
-              << ", rms " << fit.value.rms_m << " m\n";
+    out.push_back({fit.value().plane, best});
+    std::cerr << "  plane " << out.size() << ": " << best.size() << " px, normal " << fit.value().plane.normal.transpose()
+              << ", rms " << fit.value().rms_m << " m\n";
   }
   return out;
 }
@@ -203,10 +203,10 @@ int main(int argc, char** argv) {
     std::cerr << rec.name << ": reading " << rec.pcap << "\n";
     auto meta = sensor::load_ouster_metadata(rec.meta);
     if (!meta) die(meta.message);
-    auto scans = io::read_ouster_pcap(rec.pcap, meta.value);
+    auto scans = io::read_ouster_pcap(rec.pcap, meta.value());
     if (!scans) die(scans.message);
-    if (scans.value.empty()) die(rec.pcap + ": no frame");
-    const sensor::Frame& f = scans.value.front().frame;
+    if (scans.value().empty()) die(rec.pcap + ": no frame");
+    const sensor::Frame& f = scans.value().front().frame;
     const int H = f.rows, W = f.cols;
     const auto& rays = f.geometry->rays;
     std::size_t n_valid = 0;
@@ -237,9 +237,9 @@ int main(int argc, char** argv) {
         auto lp = geometry::fit_plane(nb);
         if (!lp) continue;
         const auto& ray = rays[p];
-        const double nd = lp.value.plane.normal.dot(ray.direction);
+        const double nd = lp.value().plane.normal.dot(ray.direction);
         if (std::abs(nd) < 0.02) continue;
-        const double expected = -(lp.value.plane.normal.dot(ray.origin) + lp.value.plane.offset) / nd;
+        const double expected = -(lp.value().plane.normal.dot(ray.origin) + lp.value().plane.offset) / nd;
         const double inc = std::acos(std::min(1.0, std::abs(n.dot(ray.direction)))) * kDeg;
         noise.push_back({f.range_m[p], inc, f.range_m[p] - expected, &rec - recs.data()});
       }

@@ -47,12 +47,12 @@ std::shared_ptr<const sim::World> world(const std::string& name) {
   static std::map<std::string, std::shared_ptr<const sim::World>> cache;
   if (auto it = cache.find(name); it != cache.end()) return it->second;
   auto s = sim::load_scenario("builtin:" + name);
-  auto w = sim::World::make(s.value);
+  auto w = sim::World::make(s.value());
   if (!s || !w) {
     std::cerr << "sim_bench: " << s.message << w.message << "\n";
     std::exit(2);
   }
-  return cache[name] = std::make_shared<const sim::World>(std::move(w.value));
+  return cache[name] = std::make_shared<const sim::World>(std::move(w).value());
 }
 
 void simulate_frame(benchmark::State& state, std::string scenario, int columns, sim::Backend backend, int threads) {
@@ -70,14 +70,14 @@ void simulate_frame(benchmark::State& state, std::string scenario, int columns, 
   double valid = 0.0;
   for (auto _ : state) {
     auto frame = simulator->simulate(g, pose, config, frame_index++);
-    benchmark::DoNotOptimize(frame.value.range_m.data());
+    benchmark::DoNotOptimize(frame.value().range_m.data());
     if (!frame) {
       state.SkipWithError(frame.message.c_str());
       return;
     }
     std::size_t n = 0;
-    for (auto v : frame.value.valid) n += v;
-    valid = static_cast<double>(n) / static_cast<double>(frame.value.size());
+    for (auto v : frame.value().valid) n += v;
+    valid = static_cast<double>(n) / static_cast<double>(frame.value().size());
   }
   const double rays = static_cast<double>(g->rays.size());
   state.counters["rays_per_s"] = benchmark::Counter(rays, benchmark::Counter::kIsIterationInvariantRate);

@@ -116,28 +116,28 @@ constexpr std::size_t heavy_pixels = 65536;
 bool run(const sensor::Frame& frame, const det::DetectorConfig& config) {
   auto detector = det::Detector::create(config);
   MANHOLE_FUZZ_CHECK(detector.ok());
-  const auto first = detector.value.detect(frame);
+  const auto first = detector.value().detect(frame);
   if (!first.ok()) {
     MANHOLE_FUZZ_CHECK(!first.message.empty());
     MANHOLE_FUZZ_CHECK(first.status == det::Status::invalid_frame || first.status == det::Status::size_mismatch);
     return false;
   }
-  check_result(frame, first.value);
+  check_result(frame, first.value());
   // MANHOLE_FUZZ_VERBOSE=1: what each input gave (to see that a seed reaches the later stages).
   static const bool verbose = std::getenv("MANHOLE_FUZZ_VERBOSE") != nullptr;
   if (verbose)
     std::fprintf(stderr, "  %d x %d, wrap %d: %zu candidates, %zu detections, %.1f ms (candidates %.1f ms)\n",
-                 frame.rows, frame.cols, static_cast<int>(config.wrap), first.value.candidates.size(),
-                 first.value.detections.size(), first.value.timings.total_ms, first.value.timings.candidates_ms);
+                 frame.rows, frame.cols, static_cast<int>(config.wrap), first.value().candidates.size(),
+                 first.value().detections.size(), first.value().timings.total_ms, first.value().timings.candidates_ms);
   if (frame.size() > heavy_pixels) return true;
-  const auto second = detector.value.detect(frame);
+  const auto second = detector.value().detect(frame);
   MANHOLE_FUZZ_CHECK(second.ok());
-  MANHOLE_FUZZ_CHECK(same_detections(first.value, second.value));
+  MANHOLE_FUZZ_CHECK(same_detections(first.value(), second.value()));
   manhole::overlay::OverlayOptions overlay;
   overlay.row_scale = 1;  // the pictures are never looked at; keep each run cheap
-  const auto png = manhole::overlay::encode_overlay_png(frame, first.value, detector.value.config(), overlay);
+  const auto png = manhole::overlay::encode_overlay_png(frame, first.value(), detector.value().config(), overlay);
   if (!png.ok()) std::fprintf(stderr, "overlay: %s\n", png.message.c_str());
-  MANHOLE_FUZZ_CHECK(png.ok() && !png.value.empty());
+  MANHOLE_FUZZ_CHECK(png.ok() && !png.value().empty());
   return true;
 }
 
@@ -173,7 +173,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   pose.linear() = Eigen::AngleAxisd(0.5, Eigen::Vector3d(0.2, -0.3, 1.0).normalized()).toRotationMatrix();
   pose.translation() = Eigen::Vector3d(1.0, 2.0, -3.0);
 
-  sensor::Result<sensor::Frame> frame;
+  // Built by one of the two makers below (a Result has no empty state).
+  auto frame = sensor::Result<sensor::Frame>::failure(sensor::Status::invalid_argument, "no frame");
   if ((flags & 4) == 0) {
     frame = sensor::frame_from_ranges(geometry, ranges, pose, 42);
   } else {
@@ -204,10 +205,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     config.require_open_behind = false;
     config.close_edge_gaps = false;
   }
-  const bool ran = run(frame.value, config);
-  if (ran && config.wrap != det::WrapMode::wrap && frame.value.size() <= heavy_pixels) {
+  const bool ran = run(frame.value(), config);
+  if (ran && config.wrap != det::WrapMode::wrap && frame.value().size() <= heavy_pixels) {
     config.wrap = det::WrapMode::wrap;
-    run(frame.value, config);
+    run(frame.value(), config);
   }
   return 0;
 }

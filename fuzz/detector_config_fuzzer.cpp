@@ -21,17 +21,17 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     MANHOLE_FUZZ_CHECK(!parsed.message.empty());
     return 0;
   }
-  MANHOLE_FUZZ_CHECK(parsed.value.validate().empty());
-  MANHOLE_FUZZ_CHECK(parsed.value.occlusion_mask.empty());
-  const std::string yaml = det::to_yaml(parsed.value);
+  MANHOLE_FUZZ_CHECK(parsed.value().validate().empty());
+  MANHOLE_FUZZ_CHECK(parsed.value().occlusion_mask.empty());
+  const std::string yaml = det::to_yaml(parsed.value());
   const auto again = det::parse_detector_config(yaml, "<to_yaml>");
   if (!again.ok()) std::fprintf(stderr, "to_yaml output does not parse: %s\n%s", again.message.c_str(), yaml.c_str());
   MANHOLE_FUZZ_CHECK(again.ok());
-  MANHOLE_FUZZ_CHECK(det::to_yaml(again.value) == yaml);
+  MANHOLE_FUZZ_CHECK(det::to_yaml(again.value()) == yaml);
   // Parsing on top of a non-default base keeps the text's values: the same text over the parsed
   // configuration gives it again (every key the text sets is set once more, the rest stay).
-  const auto over = det::parse_detector_config(text, "<fuzz>", parsed.value);
+  const auto over = det::parse_detector_config(text, "<fuzz>", parsed.value());
   MANHOLE_FUZZ_CHECK(over.ok());
-  MANHOLE_FUZZ_CHECK(det::to_yaml(over.value) == yaml);
+  MANHOLE_FUZZ_CHECK(det::to_yaml(over.value()) == yaml);
   return 0;
 }

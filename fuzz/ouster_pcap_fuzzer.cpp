@@ -28,7 +28,7 @@ const manhole::sensor::OusterMetadata& metadata(int k) {
     for (std::size_t i = 0; i < m.size(); ++i) {
       auto nominal = manhole::sensor::nominal_os0_64(1024);
       MANHOLE_FUZZ_CHECK(nominal);
-      m[i] = nominal.value;
+      m[i] = nominal.value();
       const int h = beams[i];
       m[i].pixels_per_column = h;
       m[i].beam_altitude_angles_deg.resize(static_cast<std::size_t>(h));
@@ -55,8 +55,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   config.udp_port = (data[0] & 0x10) != 0 ? 0 : -1;  // any port, or the metadata's
   auto r = mio::read_ouster_pcap_bytes(bytes, m, config, &stats);
   if (r) {
-    MANHOLE_FUZZ_CHECK(stats.frames == r.value.size());
-    for (const auto& s : r.value) {
+    MANHOLE_FUZZ_CHECK(stats.frames == r.value().size());
+    for (const auto& s : r.value()) {
       MANHOLE_FUZZ_CHECK(s.frame.rows == m.pixels_per_column && s.frame.cols == m.columns_per_frame);
       MANHOLE_FUZZ_CHECK(s.range_mm.size() == static_cast<std::size_t>(m.pixels_per_column * m.columns_per_frame));
       MANHOLE_FUZZ_CHECK(s.columns_received <= s.columns_expected);
@@ -69,14 +69,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     auto L = mio::make_packet_layout(metadata(k));
     MANHOLE_FUZZ_CHECK(L);
     mio::StaggeredScan scan;
-    scan.reset(L.value);
-    auto d = mio::decode_lidar_packet(std::span<const std::uint8_t>(data + 1, size - 1), L.value, scan);
+    scan.reset(L.value());
+    auto d = mio::decode_lidar_packet(std::span<const std::uint8_t>(data + 1, size - 1), L.value(), scan);
     if (!d) {
-      MANHOLE_FUZZ_CHECK(size - 1 != L.value.packet_bytes());
+      MANHOLE_FUZZ_CHECK(size - 1 != L.value().packet_bytes());
       continue;
     }
-    MANHOLE_FUZZ_CHECK(d.value.columns_valid + d.value.columns_invalid + d.value.columns_bad_id + d.value.columns_other_frame ==
-                       L.value.columns_per_packet);
+    MANHOLE_FUZZ_CHECK(d.value().columns_valid + d.value().columns_invalid + d.value().columns_bad_id + d.value().columns_other_frame ==
+                       L.value().columns_per_packet);
   }
   return 0;
 }

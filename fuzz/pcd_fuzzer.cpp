@@ -42,25 +42,25 @@ void check_consistent(const mio::PcdCloud& c) {
 void check_round_trip(const mio::PcdCloud& c, mio::PcdEncoding encoding) {
   const auto bytes = mio::encode_pcd(c, {.encoding = encoding});
   MANHOLE_FUZZ_CHECK(bytes.ok());
-  const auto back = mio::parse_pcd(bytes.value);
+  const auto back = mio::parse_pcd(bytes.value());
   MANHOLE_FUZZ_CHECK(back.ok());
   const auto& a = c.frame;
-  const auto& b = back.value.frame;
+  const auto& b = back.value().frame;
   MANHOLE_FUZZ_CHECK(a.rows == b.rows && a.cols == b.cols);
   MANHOLE_FUZZ_CHECK(same_bits(a.valid, b.valid));
   MANHOLE_FUZZ_CHECK(std::memcmp(a.pose.matrix().data(), b.pose.matrix().data(), 16 * sizeof(double)) == 0);
   MANHOLE_FUZZ_CHECK(a.timestamp_ns == b.timestamp_ns);
-  MANHOLE_FUZZ_CHECK(c.ring == back.value.ring);
-  MANHOLE_FUZZ_CHECK(c.intensity.size() == back.value.intensity.size());
+  MANHOLE_FUZZ_CHECK(c.ring == back.value().ring);
+  MANHOLE_FUZZ_CHECK(c.intensity.size() == back.value().intensity.size());
   const std::size_t n = a.size();
   if (encoding == mio::PcdEncoding::ascii) {
     MANHOLE_FUZZ_CHECK(same_or_both_nan(a.range_m.data(), b.range_m.data(), n));
     MANHOLE_FUZZ_CHECK(same_or_both_nan(a.xyz.data()->data(), b.xyz.data()->data(), 3 * n));
-    MANHOLE_FUZZ_CHECK(same_or_both_nan(c.intensity.data(), back.value.intensity.data(), c.intensity.size()));
+    MANHOLE_FUZZ_CHECK(same_or_both_nan(c.intensity.data(), back.value().intensity.data(), c.intensity.size()));
   } else {
     MANHOLE_FUZZ_CHECK(same_bits(a.range_m, b.range_m));
     MANHOLE_FUZZ_CHECK(std::memcmp(a.xyz.data(), b.xyz.data(), n * sizeof(a.xyz[0])) == 0);
-    MANHOLE_FUZZ_CHECK(same_bits(c.intensity, back.value.intensity));
+    MANHOLE_FUZZ_CHECK(same_bits(c.intensity, back.value().intensity));
   }
 }
 
@@ -73,9 +73,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     MANHOLE_FUZZ_CHECK(!r.message.empty());
     return 0;
   }
-  check_consistent(r.value);
+  check_consistent(r.value());
   for (const auto e : {mio::PcdEncoding::ascii, mio::PcdEncoding::binary, mio::PcdEncoding::binary_compressed}) {
-    check_round_trip(r.value, e);
+    check_round_trip(r.value(), e);
   }
   return 0;
 }

@@ -33,7 +33,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     MANHOLE_FUZZ_CHECK(!r.message.empty());
     return 0;
   }
-  const auto& f = r.value;
+  const auto& f = r.value();
   MANHOLE_FUZZ_CHECK(f.rows == 1 && f.cols > 0);
   MANHOLE_FUZZ_CHECK(f.xyz.size() == f.size() && f.range_m.size() == f.size() && f.valid.size() == f.size());
   const auto points = valid_points(f);
@@ -45,9 +45,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       continue;
     }
     MANHOLE_FUZZ_CHECK(out.ok());
-    const auto back = mio::parse_ply(out.value);
+    const auto back = mio::parse_ply(out.value());
     MANHOLE_FUZZ_CHECK(back.ok());
-    const auto again = valid_points(back.value);
+    const auto again = valid_points(back.value());
     MANHOLE_FUZZ_CHECK(again.size() == points.size());
     MANHOLE_FUZZ_CHECK(std::memcmp(again.data(), points.data(), points.size() * sizeof(points[0])) == 0);
   }

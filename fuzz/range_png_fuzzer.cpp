@@ -56,7 +56,7 @@ void check(std::string_view bytes) {
     MANHOLE_FUZZ_CHECK(!r.message.empty());
     return;
   }
-  const auto& img = r.value;
+  const auto& img = r.value();
   MANHOLE_FUZZ_CHECK(img.rows > 0 && img.cols > 0);
   MANHOLE_FUZZ_CHECK(img.range_m.size() == static_cast<std::size_t>(img.rows) * static_cast<std::size_t>(img.cols));
   for (const float m : img.range_m) {
@@ -66,10 +66,10 @@ void check(std::string_view bytes) {
   }
   const auto png = mio::encode_range_png(img);
   MANHOLE_FUZZ_CHECK(png.ok());
-  const auto back = mio::parse_range_png(png.value);
+  const auto back = mio::parse_range_png(png.value());
   MANHOLE_FUZZ_CHECK(back.ok());
-  MANHOLE_FUZZ_CHECK(back.value.rows == img.rows && back.value.cols == img.cols);
-  MANHOLE_FUZZ_CHECK(manhole::fuzz::same_bits(back.value.range_m, img.range_m));
+  MANHOLE_FUZZ_CHECK(back.value().rows == img.rows && back.value().cols == img.cols);
+  MANHOLE_FUZZ_CHECK(manhole::fuzz::same_bits(back.value().range_m, img.range_m));
 }
 
 }  // namespace

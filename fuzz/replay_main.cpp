@@ -43,7 +43,7 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "replay: cannot read %s\n", read.message.c_str());
       return 2;
     }
-    const std::string& bytes = read.value;
+    const std::string& bytes = read.value();
     std::fprintf(stderr, "replay: %s (%zu bytes)\n", f.string().c_str(), bytes.size());
     LLVMFuzzerTestOneInput(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size());
   }

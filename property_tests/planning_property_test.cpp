@@ -41,7 +41,7 @@ mp::VolumetricMap make_map(double res) {
   c.resolution_m = res;
   auto m = mp::VolumetricMap::create(c);
   RC_ASSERT(m.ok());
-  return std::move(m.value);
+  return std::move(m).value();
 }
 
 }  // namespace
@@ -109,6 +109,6 @@ RC_GTEST_PROP(PlanningProperty, a_segment_through_a_keep_out_opening_is_always_r
   if (std::abs(d.dot(k.normal)) < 0.1) d = (d + k.normal).normalized();
   const Vector3d a = q - d * (0.01 + 2 * unit(rng)), b = q + d * (0.01 + 2 * unit(rng));
   const mp::KeepOut keep[] = {k};
-  RC_ASSERT(!planner.value.clear_of_keep_out(a, b, keep));
-  RC_ASSERT(planner.value.clear_of_keep_out(a, b, {}));
+  RC_ASSERT(!planner.value().clear_of_keep_out(a, b, keep));
+  RC_ASSERT(planner.value().clear_of_keep_out(a, b, {}));
 }

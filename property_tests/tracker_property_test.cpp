@@ -60,7 +60,7 @@ Vector3d tilt(const Vector3d& n, double angle_rad, std::mt19937_64& rng) {
 Tracker make_tracker(const TrackerConfig& c) {
   auto t = Tracker::create(c);
   RC_ASSERT(t.ok());
-  return std::move(t.value);
+  return std::move(t).value();
 }
 
 /// Members' timestamps → set index; timestamps are unique input indices in these properties.

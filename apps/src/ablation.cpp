@@ -71,7 +71,7 @@ std::vector<double> steps(double lo, double hi, double step) {
 /// occlusion study needs the sensor's frame size for its mask before it can build it).
 struct Loaded {
   std::shared_ptr<const sim::World> world;
-  sim::Simulator simulator;
+  std::optional<sim::Simulator> simulator;  ///< Built by make_simulator.
   std::shared_ptr<const sensor::SensorGeometry> geometry;
   detection::DetectorConfig detector;
   sim::OpeningTruth manhole;
@@ -90,9 +90,9 @@ std::string load(const AblationSetup& s, Loaded& L, int& code) {
     code = scenario.status == sim::Status::io_error ? 2 : 1;
     return scenario.message;
   }
-  auto world = sim::World::make(scenario.value);
+  auto world = sim::World::make(std::move(scenario).value());
   if (!world) return world.message;
-  L.world = std::make_shared<const sim::World>(std::move(world.value));
+  L.world = std::make_shared<const sim::World>(std::move(world).value());
   const sim::OpeningTruth* m = nullptr;
   for (const auto& o : L.world->openings())
     if (!o.blind && (s.manhole_id.empty() || o.id == s.manhole_id)) {
@@ -105,29 +105,27 @@ std::string load(const AblationSetup& s, Loaded& L, int& code) {
   L.truth_m = m->rim_center_seen_from(L.compartment);
   L.toward_robot = -m->normal;
   const std::string path = s.sensor_path.empty() ? default_sensor_path() : s.sensor_path;
-  sensor::Result<sensor::OusterMetadata> meta;
+  auto meta = path.empty() ? sensor::nominal_os0_64(s.columns) : sensor::load_ouster_metadata(path);
   if (path.empty()) {
-    meta = sensor::nominal_os0_64(s.columns);
     L.sensor_name = "nominal OS0-64";
   } else {
-    meta = sensor::load_ouster_metadata(path);
-    if (meta && meta.value.columns_per_frame != s.columns) meta = sensor::with_columns(meta.value, s.columns);
+    if (meta && meta.value().columns_per_frame != s.columns) meta = sensor::with_columns(meta.value(), s.columns);
     L.sensor_name = path;
   }
   if (!meta) {
     code = meta.status == sensor::Status::io_error ? 2 : 1;
     return "--sensor: " + meta.message;
   }
-  auto g = sensor::make_geometry(meta.value);
+  auto g = sensor::make_geometry(meta.value());
   if (!g) return g.message;
-  L.geometry = g.value;
+  L.geometry = g.value();
   if (!s.detector_config_path.empty()) {
     auto c = detection::load_detector_config(s.detector_config_path);
     if (!c) {
       code = c.status == detection::Status::io_error ? 2 : 1;
       return "--config: " + c.message;
     }
-    L.detector = c.value;
+    L.detector = c.value();
   }
   return {};
 }
@@ -138,7 +136,7 @@ std::string make_simulator(Loaded& L, sim::RobotOcclusion occlusion) {
   sc.threads = 1;  // parallel over frames instead
   auto simr = sim::Simulator::create(L.world, std::move(occlusion), sc);
   if (!simr) return simr.message;
-  L.simulator = std::move(simr.value);
+  L.simulator.emplace(std::move(simr).value());
   return {};
 }
 
@@ -158,21 +156,21 @@ FrameOutcome run_frame(const Loaded& L, const AblationSetup& s, detection::Detec
   sc.seed = seed;
   sc.range_noise_sigma_m = s.noise_sigma_m;
   sc.model = s.sensor_model;  // calibrated: σ(range, incidence), grazing dropouts, mixed pixels (docs/simulator.md)
-  auto f = L.simulator.simulate(L.geometry, pose, sc, index);
+  auto f = L.simulator->simulate(L.geometry, pose, sc, index);
   if (!f) return out;
   out.simulated = true;
-  auto r = detector.detect(f.value);
+  auto r = detector.detect(f.value());
   if (!r) return out;
   const detection::Detection* best = nullptr;
-  for (const auto& d : r.value.detections)
+  for (const auto& d : r.value().detections)
     if (!best || (d.position_m - L.truth_m).norm() < (best->position_m - L.truth_m).norm()) best = &d;
   if (best && (best->position_m - L.truth_m).norm() <= s.match_radius_m) {
     out.detected = true;
     out.position_error_m = (best->position_m - L.truth_m).norm();
     out.normal_error_deg = geometry::angle_mod_flip_rad(best->normal, L.manhole.normal) * kDeg;
   }
-  if (keep) *keep = std::move(r.value);
-  if (keep_frame) *keep_frame = std::move(f.value);
+  if (keep) *keep = std::move(r).value();
+  if (keep_frame) *keep_frame = std::move(f).value();
   return out;
 }
 
@@ -189,7 +187,7 @@ void parallel_for(std::size_t n, int jobs, bool progress, const detection::Detec
       auto d = detection::Detector::create(config);
       if (d) {
         for (std::size_t i = next++; i < n; i = next++) {
-          work(i, d.value);
+          work(i, d.value());
           ++done;
         }
       }
@@ -583,8 +581,8 @@ AblationOutcome run_occlusion_study(const AblationSetup& s, const OcclusionOptio
     // The mask needs the sensor's frame size, known once the sensor is loaded.
     auto mask = io::load_occlusion_mask(o.mask_path, L.geometry->rows, L.geometry->cols);
     if (!mask) return failure(mask.status == io::Status::io_error ? 2 : 1, "--mask: " + mask.message);
-    L.detector.occlusion_mask = mask.value.occluded;
-    occ.mask = std::move(mask.value);
+    L.detector.occlusion_mask = mask.value().occluded;
+    occ.mask = std::move(mask).value();
   }
   if (auto why = make_simulator(L, std::move(occ)); !why.empty()) return failure(1, why);
   const auto dist = steps(o.distance_min_m, o.distance_max_m, o.distance_step_m);
@@ -704,12 +702,12 @@ AblationOutcome run_occlusion_study(const AblationSetup& s, const OcclusionOptio
       p.position_m = L.truth_m + best_distance * L.toward_robot;
       detection::DetectionResult r;
       sensor::Frame f;
-      run_frame(L, s, det.value, pose_of(p), frame_seed(s.seed, n + static_cast<std::size_t>(y), 0), 0, &r, &f);
+      run_frame(L, s, det.value(), pose_of(p), frame_seed(s.seed, n + static_cast<std::size_t>(y), 0), 0, &r, &f);
       if (f.size() == 0) continue;
       const std::string path = out_dir + "/occlusion_range_yaw" + std::to_string(static_cast<int>(y)) + ".png";
       auto png = overlay::encode_overlay_png(f, r, L.detector);
       if (!png) return failure(2, path + ": " + png.message);
-      if (!write_text(path, png.value)) return failure(2, "cannot write " + path);
+      if (!write_text(path, png.value())) return failure(2, "cannot write " + path);
       files.push_back(path);
       j["range_images"].push_back({{"file", path}, {"distance_m", best_distance}, {"yaw_deg", y}, {"detections", r.detections.size()}});
     }

@@ -104,7 +104,7 @@ json read_json(const fs::path& p, std::string& why) {
     why = text.message;
     return nullptr;
   }
-  auto j = json::parse(text.value, nullptr, false);
+  auto j = json::parse(text.value(), nullptr, false);
   if (j.is_discarded()) why = p.string() + ": not JSON";
   return j;
 }

@@ -185,7 +185,7 @@ DetectOutcome run_detect(const DetectOptions& o) {
   if (!o.config_path.empty()) {
     auto loaded = detection::load_detector_config(o.config_path);
     if (!loaded) return failure(loaded.status == detection::Status::io_error ? 2 : 1, "--config: " + loaded.message);
-    config = std::move(loaded.value);
+    config = std::move(loaded).value();
   }
   if (o.print_config) {
     DetectOutcome out;
@@ -210,8 +210,8 @@ DetectOutcome run_detect(const DetectOptions& o) {
   } else {
     auto cloud = io::load_pcd(o.cloud_path);
     if (!cloud) return failure(cloud.status == io::Status::io_error ? 2 : 1, cloud.message);
-    rows = cloud.value.frame.rows;
-    cols = cloud.value.frame.cols;
+    rows = cloud.value().frame.rows;
+    cols = cloud.value().frame.cols;
     if (rows <= 1)
       return failure(1, o.cloud_path + ": the detector needs an organized cloud (HEIGHT > 1); this one is HEIGHT " +
                             std::to_string(rows) + ", WIDTH " + std::to_string(cols));
@@ -220,11 +220,11 @@ DetectOutcome run_detect(const DetectOptions& o) {
     if (!o.sensor_path.empty()) {
       auto meta = sensor::load_ouster_metadata(o.sensor_path);
       if (!meta) return failure(meta.status == sensor::Status::io_error ? 2 : 1, "--sensor: " + meta.message);
-      auto made = io::geometry_for_cloud(meta.value, rows, cols);  // the beams must match; columns resampled
+      auto made = io::geometry_for_cloud(meta.value(), rows, cols);  // the beams must match; columns resampled
       if (!made) return failure(1, "--sensor " + o.sensor_path + ": " + made.message + " (" + o.cloud_path + ")");
-      geometry = std::move(made.value);
+      geometry = std::move(made).value();
     }
-    frame = io::frame_for_detection(cloud.value, geometry);
+    frame = io::frame_for_detection(cloud.value(), geometry);
     if (!frame)
       return failure(1, o.cloud_path + (geometry ? " with --sensor " + o.sensor_path : std::string()) + ": " + frame.message);
   }
@@ -234,33 +234,33 @@ DetectOutcome run_detect(const DetectOptions& o) {
     // 16 bits: a non-zero colour sample = occluded; see io/occlusion_mask.hpp).
     auto mask = io::load_occlusion_mask(o.mask_path, rows, cols);
     if (!mask) return failure(mask.status == io::Status::io_error ? 2 : 1, "--mask: " + mask.message);
-    config.occlusion_mask = std::move(mask.value.occluded);
+    config.occlusion_mask = std::move(mask.value().occluded);
   }
 
   auto created = detection::Detector::create(config);
   if (!created) return failure(1, "--config: " + created.message);
-  detection::Detector detector = std::move(created.value);
+  detection::Detector detector = std::move(created).value();
 
   std::vector<double> latencies_ms;
   std::vector<detection::StageTimings> timings;
   detection::DetectionResult result;
   for (int run = 0; run < o.repeat; ++run) {
     const auto t0 = std::chrono::steady_clock::now();
-    auto r = detector.detect(frame.value);
+    auto r = detector.detect(frame.value());
     const auto t1 = std::chrono::steady_clock::now();
     if (!r) return failure(1, o.cloud_path + ": " + r.message);
     latencies_ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
-    timings.push_back(r.value.timings);
-    result = std::move(r.value);
+    timings.push_back(r.value().timings);
+    result = std::move(r).value();
   }
 
   // Overlay first, JSON last: a JSON file on disk means every requested output was written.
   if (!o.overlay_path.empty()) {
-    auto png = overlay::encode_overlay_png(frame.value, result, detector.config());
+    auto png = overlay::encode_overlay_png(frame.value(), result, detector.config());
     if (!png) return failure(png.status == detection::Status::io_error ? 2 : 1, "--overlay: " + png.message);
-    if (!write_bytes(o.overlay_path, png.value)) return failure(2, o.overlay_path + ": cannot write");
+    if (!write_bytes(o.overlay_path, png.value())) return failure(2, o.overlay_path + ": cannot write");
   }
-  const json doc = detection_json(frame.value, result, detector.config(), latencies_ms, timings);
+  const json doc = detection_json(frame.value(), result, detector.config(), latencies_ms, timings);
   if (!write_bytes(o.json_path, json_text(doc))) return failure(2, o.json_path + ": cannot write");
 
   std::ostringstream os;

@@ -84,26 +84,26 @@ FlightSetup load_flight_setup(const std::string& report_path, double drift, cons
     return out;
   }
   if (vary_seed) {
-    auto v = sim::vary_scenario(scenario.value, *vary_seed);
+    auto v = sim::vary_scenario(scenario.value(), *vary_seed);
     if (!v) {
       out.message = "--vary: " + v.message;
       return out;
     }
     nlohmann::json manholes = nlohmann::json::array();
-    for (const auto& m : v.value.scenario.manholes)
+    for (const auto& m : v.value().scenario.manholes)
       manholes.push_back({{"id", m.id},
                           {"center", json_vector(m.center_m)},
                           {"width_m", m.width_m},
                           {"height_m", m.height_m},
                           {"corner_radius_m", m.corner_radius_m}});
-    out.variation = {{"seed", v.value.seed},
-                     {"scale", {v.value.scale_x, v.value.scale_y, v.value.scale_z}},
-                     {"attempt", v.value.attempt},
+    out.variation = {{"seed", v.value().seed},
+                     {"scale", {v.value().scale_x, v.value().scale_y, v.value().scale_z}},
+                     {"attempt", v.value().attempt},
                      {"manholes", manholes},
-                     {"start", json_vector(v.value.scenario.start_m)}};
-    scenario.value = std::move(v.value.scenario);
+                     {"start", json_vector(v.value().scenario.start_m)}};
+    scenario.value() = std::move(v.value().scenario);
   }
-  auto world = sim::World::make(scenario.value);
+  auto world = sim::World::make(std::move(scenario).value());
   if (!world) {
     out.message = "--scenario: " + world.message;
     return out;
@@ -115,14 +115,14 @@ FlightSetup load_flight_setup(const std::string& report_path, double drift, cons
     out.message = "--sensor: " + meta.message;
     return out;
   }
-  auto geometry = sensor::make_geometry(meta.value);
+  auto geometry = sensor::make_geometry(meta.value());
   if (!geometry) {
     out.message = "--sensor: " + geometry.message;
     return out;
   }
   out.exit_code = 0;
-  out.world = std::make_shared<const sim::World>(std::move(world.value));
-  out.geometry = geometry.value;
+  out.world = std::make_shared<const sim::World>(std::move(world).value());
+  out.geometry = geometry.value();
   out.sensor_name = sensor_path.empty() ? "builtin:nominal-os0-64" : sensor_path;
   return out;
 }
@@ -170,14 +170,14 @@ ExploreOutcome run_explore(const ExploreOptions& o) {
     out.message = run.message;
     return out;
   }
-  const auto& r = run.value.report;
+  const auto& r = run.value().report;
   out.report = explore_report_json(r, o.scenario, setup.sensor_name, o.seed, o.drift);
-  if (auto why = write_report_and_trajectory(o.report_path, out.report, o.trajectory_path, run.value.trajectory); !why.empty()) {
+  if (auto why = write_report_and_trajectory(o.report_path, out.report, o.trajectory_path, run.value().trajectory); !why.empty()) {
     out.exit_code = 2;
     out.message = why;
     return out;
   }
-  const auto& map = run.value.map;
+  const auto& map = run.value().map;
   auto wrote = [&](const planning::Result<bool>& w) {
     if (w) return true;
     out.exit_code = w.status == planning::Status::io_error ? 2 : 1;
@@ -188,7 +188,7 @@ ExploreOutcome run_explore(const ExploreOptions& o) {
   if (!o.map_ply_path.empty() && !wrote(map.write_occupied_ply(o.map_ply_path))) return out;
   if (!o.map_png_path.empty()) {
     std::vector<Eigen::Vector3d> path, marks;
-    for (std::size_t i = 0; i < run.value.trajectory.size(); i += 5) path.push_back(run.value.trajectory[i].position_m);
+    for (std::size_t i = 0; i < run.value().trajectory.size(); i += 5) path.push_back(run.value().trajectory[i].position_m);
     for (const auto& m : r.manholes) marks.push_back(m.position_m);
     // The slab between the start compartment's floor and ceiling voxels (0.3 m off each): a column is
     // dark where a wall, obstacle or rim stands, not because every column has a floor.

@@ -83,7 +83,7 @@ MissionOutcome run_mission_command(const MissionOptions& o) {
     out.message = run.message;
     return out;
   }
-  const auto& r = run.value.report;
+  const auto& r = run.value().report;
   nlohmann::json manholes = nlohmann::json::array(), transitions = nlohmann::json::array(), phases = nlohmann::json::object();
   for (const auto& m : r.manholes)
     manholes.push_back({{"truth", m.truth_id},
@@ -105,12 +105,12 @@ MissionOutcome run_mission_command(const MissionOptions& o) {
                                 {"simulate", {{"median", simt.median_ms}, {"p99", simt.p99_ms}}}}},
                 {"transitions", transitions}};
   if (o.vary) out.report["variation"] = setup.variation;
-  if (auto why = write_report_and_trajectory(o.report_path, out.report, o.trajectory_path, run.value.trajectory); !why.empty()) {
+  if (auto why = write_report_and_trajectory(o.report_path, out.report, o.trajectory_path, run.value().trajectory); !why.empty()) {
     out.exit_code = 2;
     out.message = why;
     return out;
   }
-  const auto& map = run.value.mission.map();
+  const auto& map = run.value().mission.map();
   if (!o.map_bt_path.empty()) {
     if (auto b = map.write_bt(o.map_bt_path); !b) {
       out.exit_code = 2;
@@ -122,7 +122,7 @@ MissionOutcome run_mission_command(const MissionOptions& o) {
     std::ostringstream title;
     title << o.scenario << "  seed " << o.seed << "  drift " << o.drift << "  -> " << r.result << ", " << r.compartments_visited.size()
           << " compartments, " << std::setprecision(3) << r.path_length_m << " m, " << r.collisions << " collisions";
-    if (auto why = write_mission_picture(o.map_png_path, *w, run.value, title.str()); !why.empty()) {
+    if (auto why = write_mission_picture(o.map_png_path, *w, run.value(), title.str()); !why.empty()) {
       out.exit_code = 2;
       out.message = why;
       return out;

@@ -68,7 +68,7 @@ PointTextResult read_point_text_file(const std::string& path) {
     out.message = std::move(text.message);  // "<path>: cannot open: ...", "<path>: is a directory", ...
     return out;
   }
-  std::istringstream in(std::move(text.value));
+  std::istringstream in(std::move(text).value());
   return read_point_text(in, path);
 }
 

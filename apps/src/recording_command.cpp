@@ -20,6 +20,7 @@
 #include <iomanip>
 #include <iostream>
 #include <map>
+#include <optional>
 #include <sstream>
 #include <thread>
 
@@ -47,7 +48,7 @@ struct Opened {
   int exit_code = 0;
   std::string message;
   sensor::OusterMetadata metadata;
-  io::OusterPcapReader reader;
+  std::optional<io::OusterPcapReader> reader;  ///< Set when exit_code is 0.
 };
 
 Opened open_recording(const std::string& pcap_path, const std::string& sensor_path) {
@@ -68,14 +69,14 @@ Opened open_recording(const std::string& pcap_path, const std::string& sensor_pa
     o.message = "--sensor: " + meta.message;
     return o;
   }
-  auto r = io::OusterPcapReader::open(pcap_path, meta.value);
+  auto r = io::OusterPcapReader::open(pcap_path, meta.value());
   if (!r) {
     o.exit_code = r.status == io::Status::io_error ? 2 : 1;
     o.message = "--pcap: " + r.message;
     return o;
   }
-  o.metadata = std::move(meta.value);
-  o.reader = std::move(r.value);
+  o.metadata = std::move(meta).value();
+  o.reader.emplace(std::move(r).value());
   return o;
 }
 
@@ -149,19 +150,19 @@ RecordedFrame read_recorded_frame(const std::string& pcap_path, const std::strin
     return out;
   }
   for (int k = 0;; ++k) {
-    auto s = rec.reader.next();
+    auto s = rec.reader->next();
     if (!s) {
       out.message = pcap_path + ": " + s.message;
       return out;
     }
-    if (!s.value) {
+    if (!s.value()) {
       out.message = pcap_path + ": no frame " + std::to_string(index) + " (the recording has " + std::to_string(k) +
-                    (k == 1 ? " frame: " : " frames: ") + stats_text(rec.reader.stats()) + ")";
+                    (k == 1 ? " frame: " : " frames: ") + stats_text(rec.reader->stats()) + ")";
       return out;
     }
     if (k == index) {
       out.exit_code = 0;
-      out.scan = std::move(*s.value);
+      out.scan = std::move(*s.value());
       out.metadata = std::move(rec.metadata);
       return out;
     }
@@ -175,28 +176,28 @@ CommandOutcome run_convert(const ConvertOptions& o) {
   if (rec.exit_code != 0) return failure(rec.exit_code, rec.message);
   int written = 0;
   for (int k = 0;; ++k) {
-    auto s = rec.reader.next();
+    auto s = rec.reader->next();
     if (!s) return failure(1, o.pcap_path + ": " + s.message);
-    if (!s.value) break;
+    if (!s.value()) break;
     if (!o.all && k != o.frame) continue;
     const std::string pcd = o.all ? numbered(o.out_path, k) : o.out_path;
-    auto saved = io::save_pcd(pcd, s.value->frame);
+    auto saved = io::save_pcd(pcd, s.value()->frame);
     if (!saved) return failure(saved.status == io::Status::io_error ? 2 : 1, pcd + ": " + saved.message);
     if (!o.range_png_path.empty()) {
       const std::string png = o.all ? numbered(o.range_png_path, k) : o.range_png_path;
-      auto p = io::save_range_png(png, s.value->frame);
+      auto p = io::save_range_png(png, s.value()->frame);
       if (!p) return failure(p.status == io::Status::io_error ? 2 : 1, png + ": " + p.message);
     }
     ++written;
     if (!o.all) break;
   }
   if (written == 0) {
-    return failure(1, o.pcap_path + ": no frame " + std::to_string(o.frame) + " (" + stats_text(rec.reader.stats()) + ")");
+    return failure(1, o.pcap_path + ": no frame " + std::to_string(o.frame) + " (" + stats_text(rec.reader->stats()) + ")");
   }
   CommandOutcome out;
   out.exit_code = 0;
   out.summary = "convert: " + std::to_string(written) + (written == 1 ? " frame" : " frames") + " -> " +
-                (o.all ? numbered(o.out_path, 0) + " ..." : o.out_path) + " (" + stats_text(rec.reader.stats()) + ")";
+                (o.all ? numbered(o.out_path, 0) + " ..." : o.out_path) + " (" + stats_text(rec.reader->stats()) + ")";
   return out;
 }
 
@@ -208,7 +209,7 @@ CommandOutcome run_replay(const ReplayOptions& o) {
   if (!o.config_path.empty()) {
     auto loaded = detection::load_detector_config(o.config_path);
     if (!loaded) return failure(loaded.status == detection::Status::io_error ? 2 : 1, "--config: " + loaded.message);
-    config = std::move(loaded.value);
+    config = std::move(loaded).value();
   }
   auto detector = detection::Detector::create(config);
   if (!detector) return failure(1, "--config: " + detector.message);
@@ -248,20 +249,20 @@ CommandOutcome run_replay(const ReplayOptions& o) {
     if (rec.exit_code != 0) return failure(rec.exit_code, rec.message);
     meta = rec.metadata;
     for (;;) {
-      auto s = rec.reader.next();
+      auto s = rec.reader->next();
       if (!s) return failure(1, o.pcap_path + ": " + s.message);
-      if (!s.value) break;
+      if (!s.value()) break;
       if (o.rate_hz > 0) {
         std::this_thread::sleep_until(next_release);
         next_release += std::chrono::duration_cast<Clock::duration>(period);
       }
       ++frames;
-      if (!s.value->complete) ++incomplete;
+      if (!s.value()->complete) ++incomplete;
       const auto t0 = Clock::now();
-      auto r = detector.value.detect(s.value->frame);
+      auto r = detector.value().detect(s.value()->frame);
       if (r && o.track) {
-        for (auto& a : tracker.add_all(r.value.detections))
-          if (a && a.value.confirmed_now) ++confirmed;
+        for (auto& a : tracker.add_all(r.value().detections))
+          if (a && a.value().confirmed_now) ++confirmed;
       }
       const auto t1 = Clock::now();
       latency.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
@@ -269,11 +270,11 @@ CommandOutcome run_replay(const ReplayOptions& o) {
         ++failures[std::string(detection::to_string(r.status)) + ": " + r.message];
         detections_per_frame.push_back(0);
       } else {
-        detections_per_frame.push_back(static_cast<double>(r.value.detections.size()));
+        detections_per_frame.push_back(static_cast<double>(r.value().detections.size()));
       }
       if (o.progress && frames % 10 == 0) std::cerr << "\rreplay: " << frames << " frames" << std::flush;
     }
-    stats = rec.reader.stats();
+    stats = rec.reader->stats();
   }
   if (o.progress) std::cerr << "\rreplay: " << frames << " frames\n";
   if (frames == 0) return failure(1, o.pcap_path + ": no frame to replay (" + stats_text(stats) + ")");

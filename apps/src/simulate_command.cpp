@@ -71,32 +71,30 @@ SimulateOutcome run_simulate(const SimulateOptions& o) {
 
   auto scenario = sim::load_scenario(o.scenario);
   if (!scenario) return failure(scenario.status == sim::Status::io_error ? 2 : 1, scenario.message);
-  auto world = sim::World::make(scenario.value);
+  auto world = sim::World::make(std::move(scenario).value());
   if (!world) return failure(1, world.message);
-  auto shared_world = std::make_shared<const sim::World>(std::move(world.value));
+  auto shared_world = std::make_shared<const sim::World>(std::move(world).value());
 
-  sensor::Result<sensor::OusterMetadata> meta;
+  auto meta = o.sensor_path.empty() ? sensor::nominal_os0_64(o.columns == 0 ? 1024 : o.columns)
+                                    : sensor::load_ouster_metadata(o.sensor_path);
   bool resampled = false;  // --columns other than the file's: a recording would not match the file
-  if (o.sensor_path.empty()) {
-    meta = sensor::nominal_os0_64(o.columns == 0 ? 1024 : o.columns);
-  } else {
-    meta = sensor::load_ouster_metadata(o.sensor_path);
-    if (meta && o.columns != 0 && o.columns != meta.value.columns_per_frame) {
-      meta = sensor::with_columns(meta.value, o.columns);
+  if (!o.sensor_path.empty()) {
+    if (meta && o.columns != 0 && o.columns != meta.value().columns_per_frame) {
+      meta = sensor::with_columns(meta.value(), o.columns);
       resampled = true;
     }
   }
   if (!meta)
     return failure(meta.status == sensor::Status::io_error ? 2 : 1,
                    (o.columns != 0 && meta.status == sensor::Status::invalid_argument ? "--columns: " : "") + meta.message);
-  auto geometry = sensor::make_geometry(meta.value);
+  auto geometry = sensor::make_geometry(meta.value());
   if (!geometry) return failure(1, geometry.message);
 
   Eigen::Isometry3d pose = shared_world->start_pose();
   if (!o.pose.empty()) {
     auto p = parse_pose_xyz_rpy_deg(o.pose);
     if (!p) return failure(1, p.message);
-    pose = p.value;
+    pose = p.value();
   }
   if (!shared_world->compartment_at(pose.translation())) {
     std::ostringstream os;
@@ -114,9 +112,9 @@ SimulateOutcome run_simulate(const SimulateOptions& o) {
 
   sim::RobotOcclusion occlusion;
   if (!o.mask_path.empty()) {
-    auto mask = io::load_occlusion_mask(o.mask_path, geometry.value->rows, geometry.value->cols);
+    auto mask = io::load_occlusion_mask(o.mask_path, geometry.value()->rows, geometry.value()->cols);
     if (!mask) return failure(mask.status == io::Status::io_error ? 2 : 1, "--mask: " + mask.message);
-    occlusion.mask = std::move(mask.value);
+    occlusion.mask = std::move(mask).value();
   }
   if (o.cage_struts < 0) return failure(1, "--cage: the strut count must be >= 0");
   if (o.cage_struts > 0) {
@@ -133,12 +131,12 @@ SimulateOutcome run_simulate(const SimulateOptions& o) {
   config.dropout_probability = o.dropout_probability;
   if (auto why = config.validate(); !why.empty()) return failure(1, why);
 
-  auto frame = simulator->simulate(geometry.value, pose, config);
+  auto frame = simulator->simulate(geometry.value(), pose, config);
   if (!frame) return failure(1, frame.message);
-  auto written = io::save_pcd(o.out_path, frame.value);
+  auto written = io::save_pcd(o.out_path, frame.value());
   if (!written) return failure(written.status == io::Status::io_error ? 2 : 1, written.message);
   if (!o.range_png_path.empty()) {
-    auto png = io::save_range_png(o.range_png_path, frame.value);
+    auto png = io::save_range_png(o.range_png_path, frame.value());
     if (!png) return failure(png.status == io::Status::io_error ? 2 : 1, png.message);
   }
   std::string pcap_note;
@@ -147,26 +145,26 @@ SimulateOutcome run_simulate(const SimulateOptions& o) {
     if (o.sensor_path.empty()) return failure(1, "--pcap-out needs --sensor (the recording is read back with that metadata)");
     if (resampled) return failure(1, "--pcap-out: --columns must be the sensor file's own column count (or left out)");
     if (o.pcap_frames < 1 || o.pcap_frames > 100000) return failure(1, "--pcap-frames: must be in 1..100000");
-    std::vector<sensor::Frame> frames{frame.value};
+    std::vector<sensor::Frame> frames{frame.value()};
     for (int k = 1; k < o.pcap_frames; ++k) {
       sim::SensorConfig ck = config;
       ck.seed = config.seed + static_cast<std::uint64_t>(k);
-      auto fk = simulator->simulate(geometry.value, pose, ck);
+      auto fk = simulator->simulate(geometry.value(), pose, ck);
       if (!fk) return failure(1, fk.message);
-      fk.value.timestamp_ns = frame.value.timestamp_ns + 100'000'000LL * k;
-      frames.push_back(std::move(fk.value));
+      fk.value().timestamp_ns = frame.value().timestamp_ns + 100'000'000LL * k;
+      frames.push_back(std::move(fk).value());
     }
     io::PcapWriteOptions wo;
-    wo.profile = o.pcap_profile.empty() ? meta.value.udp_profile_lidar : o.pcap_profile;
-    auto w = io::write_ouster_pcap(o.pcap_out_path, frames, meta.value, wo);
+    wo.profile = o.pcap_profile.empty() ? meta.value().udp_profile_lidar : o.pcap_profile;
+    auto w = io::write_ouster_pcap(o.pcap_out_path, frames, meta.value(), wo);
     if (!w) return failure(w.status == io::Status::io_error ? 2 : 1, "--pcap-out: " + w.message);
-    pcap_note = ", " + std::to_string(w.value) + " " + wo.profile + " packets to " + o.pcap_out_path;
-    if (wo.profile != meta.value.udp_profile_lidar) {
+    pcap_note = ", " + std::to_string(w.value()) + " " + wo.profile + " packets to " + o.pcap_out_path;
+    if (wo.profile != meta.value().udp_profile_lidar) {
       // The metadata the recording needs: the sensor's file with its profile changed.
       auto text = sensor::read_file(o.sensor_path);
       if (!text) return failure(2, "--sensor: " + text.message);
       try {
-        auto j = nlohmann::json::parse(text.value);
+        auto j = nlohmann::json::parse(text.value());
         if (j.contains("lidar_data_format")) j["lidar_data_format"]["udp_profile_lidar"] = wo.profile;
         else j["data_format"]["udp_profile_lidar"] = wo.profile;
         std::ofstream mf(o.pcap_out_path + ".json");
@@ -180,10 +178,10 @@ SimulateOutcome run_simulate(const SimulateOptions& o) {
     }
   }
   std::size_t returns = 0;
-  for (auto v : frame.value.valid) returns += v;
+  for (auto v : frame.value().valid) returns += v;
   std::ostringstream os;
-  os << "simulate: " << shared_world->scenario().name << " (" << o.scenario << "), " << geometry.value->name << ", "
-     << frame.value.rows << " x " << frame.value.cols << ", " << returns << " returns, backend "
+  os << "simulate: " << shared_world->scenario().name << " (" << o.scenario << "), " << geometry.value()->name << ", "
+     << frame.value().rows << " x " << frame.value().cols << ", " << returns << " returns, backend "
      << sim::to_string(simulator->backend()) << ", wrote " << o.out_path;
   if (!o.range_png_path.empty()) os << " and " << o.range_png_path;
   os << pcap_note;

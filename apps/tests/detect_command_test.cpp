@@ -33,7 +33,7 @@ manhole::io::PcdCloud sphere_cloud(const std::shared_ptr<const sensor::SensorGeo
   auto f = sensor::frame_from_ranges(g, ranges);
   EXPECT_TRUE(f.ok()) << f.message;
   manhole::io::PcdCloud cloud;
-  cloud.frame = f.value;
+  cloud.frame = f.value();
   cloud.frame.geometry = nullptr;  // a PCD has none
   return cloud;
 }
@@ -100,7 +100,7 @@ TEST(DetectCommand, JsonWritesNullForNonFiniteNumbersAndLatencyStatistics) {
   manhole::detection::StageTimings t;
   t.total_ms = 1.0;
 
-  const auto one = apps::detection_json(frame.value, result, {}, {0.5}, {t});
+  const auto one = apps::detection_json(frame.value(), result, {}, {0.5}, {t});
   EXPECT_TRUE(one["candidates"][0]["plane_rms_m"].is_null());
   EXPECT_TRUE(one["candidates"][0]["size_m"][0].is_null());
   EXPECT_EQ(one["candidates"][0]["reason"], "not_planar");
@@ -112,7 +112,7 @@ TEST(DetectCommand, JsonWritesNullForNonFiniteNumbersAndLatencyStatistics) {
 
   auto t2 = t;
   t2.total_ms = 3.0;
-  const auto three = apps::detection_json(frame.value, result, {}, {0.5, 0.2, 0.9}, {t, t2, t2});
+  const auto three = apps::detection_json(frame.value(), result, {}, {0.5, 0.2, 0.9}, {t, t2, t2});
   EXPECT_EQ(three["latency_ms"]["median"].get<double>(), 0.5);
   EXPECT_EQ(three["latency_ms"]["p99"].get<double>(), 0.9);
   EXPECT_EQ(three["stages_ms"]["total"].get<double>(), 3.0);
@@ -164,7 +164,7 @@ TEST(DetectCommand, MaskOverTheManholeHidesIt) {
     const auto png = manhole::io::encode_range_png(mask);
     EXPECT_TRUE(png.ok()) << png.message;
     const std::string path = dir + "/" + name;
-    std::ofstream(path, std::ios::binary) << png.value;
+    std::ofstream(path, std::ios::binary) << png.value();
     return path;
   };
 

@@ -148,7 +148,7 @@ Result<ExploreOutput> run_exploration(std::shared_ptr<const sim::World> world, s
 
   const Eigen::Vector3d start = world->start_pose().translation();
   const double r = cfg.vehicle.robot_radius_m;
-  const double start_clear = distance.value.query(start).distance_m;
+  const double start_clear = distance.value().query(start).distance_m;
   if (start_clear < r) {
     std::ostringstream s;
     s << "explore: the start (" << start.transpose() << ") is " << start_clear << " m from a surface: the robot sphere (r = " << r
@@ -159,7 +159,7 @@ Result<ExploreOutput> run_exploration(std::shared_ptr<const sim::World> world, s
   ExploreOutput out;
   ExploreReport& rep = out.report;
   rep.start_compartment = world->compartment_id_at(start);
-  if (auto f = map.value.set_free_sphere(start, std::min(cfg.start_free_radius_m, start_clear)); !f)
+  if (auto f = map.value().set_free_sphere(start, std::min(cfg.start_free_radius_m, start_clear)); !f)
     return R::failure(Status::invalid_argument, "explore: " + f.message);
 
   Vehicle vehicle(cfg.vehicle, VehicleState{start, Eigen::Vector3d::Zero(), 0.0});
@@ -183,40 +183,40 @@ Result<ExploreOutput> run_exploration(std::shared_ptr<const sim::World> world, s
     const Eigen::Vector3d estimate = s.position_m + drift;
 
     if (k % cfg.control_steps_per_frame == 0) {
-      auto frame = detail::frame_at(simulator.value, geometry, s, estimate, cfg.sensor, frame_index++, rep.simulate_ms);
+      auto frame = detail::frame_at(simulator.value(), geometry, s, estimate, cfg.sensor, frame_index++, rep.simulate_ms);
       if (!frame) return R::failure(Status::sim_error, "explore: " + frame.message);
       auto t0 = std::chrono::steady_clock::now();
-      auto integrated = map.value.integrate(frame.value);
+      auto integrated = map.value().integrate(frame.value());
       rep.integrate_ms.push_back(ms_since(t0));
       if (!integrated) return R::failure(Status::sim_error, "explore: " + integrated.message);
       ++rep.frames;
       if (cfg.detect) {
         t0 = std::chrono::steady_clock::now();
-        auto found = detector.value.detect(frame.value);
+        auto found = detector.value().detect(frame.value());
         rep.detect_ms.push_back(ms_since(t0));
         if (found)
-          for (const auto& d : found.value.detections) (void)tracker.add(d);
+          for (const auto& d : found.value().detections) (void)tracker.add(d);
       }
     }
 
     if (vehicle.idle() && t >= hover_until) {
       const auto keep_out = mission::keep_outs(tracker, static_cast<std::size_t>(cfg.keep_out_min_detections));
       auto t0 = std::chrono::steady_clock::now();
-      auto plan = planner.value.plan(map.value, {estimate, s.yaw_rad}, keep_out);
+      auto plan = planner.value().plan(map.value(), {estimate, s.yaw_rad}, keep_out);
       rep.plan_ms.push_back(ms_since(t0));
       ++rep.planner_iterations;
       if (plan.ok()) {
-        rep.plan_graph_ms.push_back(plan.value.graph_ms);
-        rep.plan_gain_ms.push_back(plan.value.gain_ms);
-        rep.plan_vertices.push_back(static_cast<double>(plan.value.vertices));
+        rep.plan_graph_ms.push_back(plan.value().graph_ms);
+        rep.plan_gain_ms.push_back(plan.value().gain_ms);
+        rep.plan_vertices.push_back(static_cast<double>(plan.value().vertices));
       }
-      if (plan.ok() && plan.value.explored) {
+      if (plan.ok() && plan.value().explored) {
         ++rounds;
-        rep.decisions.push_back(fmt_t(t) + plan.value.reason + " (round " + std::to_string(rounds) + " of " +
+        rep.decisions.push_back(fmt_t(t) + plan.value().reason + " (round " + std::to_string(rounds) + " of " +
                                 std::to_string(cfg.completion_rounds) + ")");
         if (rounds >= cfg.completion_rounds) {
           rep.result = "explored";
-          rep.reason = plan.value.reason;
+          rep.reason = plan.value().reason;
           rep.sim_time_s = t;
           break;
         }
@@ -225,9 +225,9 @@ Result<ExploreOutput> run_exploration(std::shared_ptr<const sim::World> world, s
       } else if (plan.ok()) {
         rounds = 0;
         consecutive_failures = 0;
-        vehicle.set_path(plan.value.path);
+        vehicle.set_path(plan.value().path);
         std::ostringstream d;
-        d << fmt_t(t) << "explore: " << plan.value.reason << "; path " << plan.value.path_length_m << " m";
+        d << fmt_t(t) << "explore: " << plan.value().reason << "; path " << plan.value().path_length_m << " m";
         rep.decisions.push_back(d.str());
       } else {
         ++rep.planner_failures;
@@ -246,7 +246,7 @@ Result<ExploreOutput> run_exploration(std::shared_ptr<const sim::World> world, s
 
     // The true trajectory, the clearance and the compartment at this step.
     out.trajectory.push_back({t, s.position_m, s.yaw_rad, "explore"});
-    const double clearance = distance.value.query(s.position_m).distance_m - r;
+    const double clearance = distance.value().query(s.position_m).distance_m - r;
     rep.min_clearance_m = std::min(rep.min_clearance_m, clearance);
     if (clearance < 0.0 && !in_collision) ++rep.collisions;
     in_collision = clearance < 0.0;
@@ -260,16 +260,16 @@ Result<ExploreOutput> run_exploration(std::shared_ptr<const sim::World> world, s
     rep.path_length_m += ds;
     rep.sim_time_s = t;
     if (progress && t >= next_progress) {
-      progress(t, rep.planner_iterations, map.value.statistics().known_volume_m3);
+      progress(t, rep.planner_iterations, map.value().statistics().known_volume_m3);
       next_progress = t + 1.0;
     }
   }
 
   rep.final_drift_m = drift_model.offset();
-  rep.explored_volume_m3 = map.value.statistics().known_volume_m3;
+  rep.explored_volume_m3 = map.value().statistics().known_volume_m3;
   if (auto id = world->compartment_at(start)) {
     const Eigen::AlignedBox3d box = world->free_box(*id);
-    const auto grid = map.value.snapshot(box);
+    const auto grid = map.value().snapshot(box);
     std::size_t known = 0, total = 0;
     for (int z = 0; z < grid.dims().z(); ++z)
       for (int y = 0; y < grid.dims().y(); ++y)
@@ -281,7 +281,7 @@ Result<ExploreOutput> run_exploration(std::shared_ptr<const sim::World> world, s
         }
     rep.compartment_known_fraction = total > 0 ? static_cast<double>(known) / static_cast<double>(total) : 0.0;
   }
-  rep.wall_coverage = wall_coverage(map.value, *world, rep.start_compartment);
+  rep.wall_coverage = wall_coverage(map.value(), *world, rep.start_compartment);
   for (const auto& m : tracker.confirmed()) {
     ConfirmedManhole c;
     c.position_m = m.position_m;
@@ -299,7 +299,7 @@ Result<ExploreOutput> run_exploration(std::shared_ptr<const sim::World> world, s
     rep.manholes.push_back(c);
   }
   rep.wall_time_s = ms_since(wall0) / 1000.0;
-  out.map = std::move(map.value);
+  out.map = std::move(map).value();
   return R::success(std::move(out));
 }
 

@@ -76,7 +76,7 @@ inline sim::Result<sensor::Frame> frame_at(const sim::Simulator& simulator, cons
   const auto t0 = std::chrono::steady_clock::now();
   auto frame = simulator.simulate(geometry, pose, sensor_config, index);
   simulate_ms.push_back(ms_since(t0));
-  if (frame) frame.value.pose.translation() = estimate;
+  if (frame) frame.value().pose.translation() = estimate;
   return frame;
 }
 

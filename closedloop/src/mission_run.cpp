@@ -62,14 +62,14 @@ Result<MissionOutput> run_mission(std::shared_ptr<const sim::World> world, std::
 
   const Eigen::Vector3d start = world->start_pose().translation();
   const double r = cfg.vehicle.robot_radius_m;
-  const double start_clear = distance.value.query(start).distance_m;
+  const double start_clear = distance.value().query(start).distance_m;
   if (start_clear < r) {
     std::ostringstream s;
     s << "mission run: the start is " << start_clear << " m from a surface: the robot sphere (r = " << r << " m) does not fit there";
     return R::failure(Status::invalid_argument, s.str());
   }
-  MissionOutput out;
-  MissionReport& rep = out.report;
+  MissionReport rep;
+  std::vector<TrajectoryRow> trajectory;
   Vehicle vehicle(cfg.vehicle, VehicleState{start, Eigen::Vector3d::Zero(), 0.0});
   detail::Drift drift_model(cfg.seed, cfg.drift_fraction);
   const double dt = cfg.control_period_s;
@@ -86,30 +86,30 @@ Result<MissionOutput> run_mission(std::shared_ptr<const sim::World> world, std::
     const Eigen::Vector3d drift = drift_model.offset();
     const Eigen::Vector3d estimate = s.position_m + drift;
     if (k % cfg.control_steps_per_frame == 0) {
-      auto frame = detail::frame_at(simulator.value, geometry, s, estimate, cfg.sensor, frame_index++, rep.simulate_ms);
+      auto frame = detail::frame_at(simulator.value(), geometry, s, estimate, cfg.sensor, frame_index++, rep.simulate_ms);
       if (!frame) return R::failure(Status::sim_error, "mission run: " + frame.message);
       mission::StepInput in;
       in.time_ns = static_cast<std::int64_t>(std::llround(t * 1e9));
       in.position_m = estimate;
       in.yaw_rad = s.yaw_rad;
       in.path_done = vehicle.idle();
-      in.frame = &frame.value;
+      in.frame = &frame.value();
       auto t0 = std::chrono::steady_clock::now();
-      auto cmd = mission.value.step(in);
+      auto cmd = mission.value().step(in);
       rep.step_ms.push_back(ms_since(t0));
       if (cmd) {
-        if (cmd.value.kind == mission::Command::Kind::follow && cmd.value.new_path) vehicle.set_path(cmd.value.path);
-        if (cmd.value.kind != mission::Command::Kind::follow) vehicle.stop();
+        if (cmd.value().kind == mission::Command::Kind::follow && cmd.value().new_path) vehicle.set_path(cmd.value().path);
+        if (cmd.value().kind != mission::Command::Kind::follow) vehicle.stop();
       }
-      if (mission.value.landed()) {
+      if (mission.value().landed()) {
         rep.sim_time_s = t;
         break;
       }
     }
-    const std::string phase(mission::to_string(mission.value.phase()));
-    out.trajectory.push_back({t, s.position_m, s.yaw_rad, phase});
+    const std::string phase(mission::to_string(mission.value().phase()));
+    trajectory.push_back({t, s.position_m, s.yaw_rad, phase});
     rep.phase_time_s[phase] += dt;
-    const double clearance = distance.value.query(s.position_m).distance_m - r;
+    const double clearance = distance.value().query(s.position_m).distance_m - r;
     rep.min_clearance_m = std::min(rep.min_clearance_m, clearance);
     if (clearance < 0.0 && !in_collision) ++rep.collisions;
     in_collision = clearance < 0.0;
@@ -128,8 +128,8 @@ Result<MissionOutput> run_mission(std::shared_ptr<const sim::World> world, std::
     }
   }
   rep.final_drift_m = drift_model.offset();
-  rep.transitions = mission.value.transitions();
-  for (const auto& m : mission.value.manholes()) {
+  rep.transitions = mission.value().transitions();
+  for (const auto& m : mission.value().manholes()) {
     MissionManholeReport mr;
     mr.manhole = m;
     double best = 0.5;
@@ -146,15 +146,14 @@ Result<MissionOutput> run_mission(std::shared_ptr<const sim::World> world, std::
     rep.manholes.push_back(mr);
   }
   const std::size_t reachable = world->scenario().compartments.size();
-  if (mission.value.landed()) {
+  if (mission.value().landed()) {
     const bool all = rep.compartments_visited.size() == reachable;
     rep.result = all ? "complete" : "incomplete";
     rep.reason = (all ? "landed after visiting every compartment: " : "landed with compartments not visited: ") +
                  (rep.transitions.empty() ? std::string() : rep.transitions.back().reason);
   }
   rep.wall_time_s = ms_since(wall0) / 1000.0;
-  out.mission = std::move(mission.value);
-  return R::success(std::move(out));
+  return R::success(MissionOutput{std::move(rep), std::move(trajectory), std::move(mission).value()});
 }
 
 }  // namespace manhole::closedloop

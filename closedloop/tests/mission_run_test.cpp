@@ -15,13 +15,13 @@ using manhole::closedloop::test::real_sensor;
 TEST(MissionRun, StraightLayoutIsCompleted) {
   auto s = manhole::sim::load_scenario("builtin:straight");
   ASSERT_TRUE(s.ok());
-  auto w = manhole::sim::World::make(s.value);
+  auto w = manhole::sim::World::make(s.value());
   ASSERT_TRUE(w.ok());
   mc::MissionRunConfig c;
   c.seed = 1;
-  auto out = mc::run_mission(std::make_shared<const manhole::sim::World>(std::move(w.value)), real_sensor(), c);
+  auto out = mc::run_mission(std::make_shared<const manhole::sim::World>(std::move(w).value()), real_sensor(), c);
   ASSERT_TRUE(out.ok()) << out.message;
-  const auto& r = out.value.report;
+  const auto& r = out.value().report;
   std::string log;
   for (const auto& t : r.transitions) log += std::to_string(t.t_s) + ": " + t.reason + "\n";
   EXPECT_EQ(r.result, "complete") << r.reason << "\n" << log;
@@ -37,18 +37,18 @@ TEST(MissionRun, StraightLayoutIsCompleted) {
     EXPECT_GT(m.manhole.clearance_m, 0.22) << m.truth_id;
   }
   EXPECT_EQ(traversed, 3) << log;
-  EXPECT_TRUE(out.value.mission.landed());
+  EXPECT_TRUE(out.value().mission.landed());
 }
 
 namespace {
 mc::MissionOutput fly(const std::string& scenario, mc::MissionRunConfig c) {
   auto s = manhole::sim::load_scenario(scenario);
   EXPECT_TRUE(s.ok()) << s.message;
-  auto w = manhole::sim::World::make(s.value);
+  auto w = manhole::sim::World::make(s.value());
   EXPECT_TRUE(w.ok()) << w.message;
-  auto out = mc::run_mission(std::make_shared<const manhole::sim::World>(std::move(w.value)), real_sensor(), c);
+  auto out = mc::run_mission(std::make_shared<const manhole::sim::World>(std::move(w).value()), real_sensor(), c);
   EXPECT_TRUE(out.ok()) << out.message;
-  return std::move(out.value);
+  return std::move(out).value();
 }
 std::string log_of(const mc::MissionReport& r) {
   std::string log;

@@ -194,7 +194,7 @@ Result<DetectorConfig> load_detector_config(const std::string& path, const Detec
   auto text = sensor::read_file(path, kMaxConfigBytes);
   if (text.status == sensor::FileStatus::too_large) return R::failure(Status::parse_error, path + ": larger than 1 MiB");
   if (!text) return R::failure(Status::io_error, text.message);
-  return parse_detector_config(text.value, path, base);
+  return parse_detector_config(text.value(), path, base);
 }
 
 std::string to_yaml(const DetectorConfig& c) {

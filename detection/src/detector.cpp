@@ -219,7 +219,7 @@ Result<Detector> Detector::create(DetectorConfig config) {
 Result<DetectionResult> detect(const sensor::Frame& frame, const DetectorConfig& config) {
   auto d = Detector::create(config);
   if (!d) return R::failure(d.status, d.message);
-  return d.value.detect(frame);
+  return d.value().detect(frame);
 }
 
 Result<DetectionResult> Detector::detect(const sensor::Frame& frame) noexcept {
@@ -390,7 +390,7 @@ Result<DetectionResult> Detector::detect_frame(const sensor::Frame& f) {
         finish_into(cand, Reason::degenerate, "box: " + box.message);
         return;
       }
-      const auto& b = box.value.box;
+      const auto& b = box.value().box;
       cand.raw_size_m = Eigen::Vector2d(b.extents_m[1], b.extents_m[2]);
       if (b.extents_m[0] > c.max_thickness_m) {
         finish_into(cand, Reason::too_thick, fmt("rim thickness %.3f m > max_thickness_m %.3f m", b.extents_m[0], c.max_thickness_m));
@@ -559,7 +559,7 @@ Result<DetectionResult> Detector::detect_frame(const sensor::Frame& f) {
           s.ring.resize(keep);
           auto around = geometry::fit_plane_ransac(s.ring, ransac_config(0xD1B54A32D192ED03ull, ci, 0.99));
           if (around) {
-            const geometry::Plane& ap = around.value.fit.plane;
+            const geometry::Plane& ap = around.value().fit.plane;
             const double angle = std::acos(std::min(1.0, std::abs(ap.normal.dot(nrm)))) * 180.0 / std::numbers::pi;
             const double offset = std::abs(ap.signed_distance(center));
             cand.plate_around_angle_deg = angle;
@@ -592,7 +592,7 @@ Result<DetectionResult> Detector::detect_frame(const sensor::Frame& f) {
         finish_into(cand, Reason::degenerate, "orientation: " + q0.message);
         return;
       }
-      const Eigen::Vector3d z0 = q0.value.toRotationMatrix().col(2);
+      const Eigen::Vector3d z0 = q0.value().toRotationMatrix().col(2);
       Eigen::Vector3d uw = R_ws * u;
       Eigen::Vector3d vw = R_ws * v;
       double ext_u = len_a, ext_v = len_b;
@@ -746,16 +746,16 @@ Result<DetectionResult> Detector::detect_frame(const sensor::Frame& f) {
              "plane: " + plane.message);
       continue;
     }
-    geometry::Plane pl = plane.value.fit.plane;
+    geometry::Plane pl = plane.value().fit.plane;
     s.inliers.clear();
     s.inlier_pixel.clear();
-    for (std::size_t k : plane.value.inliers) {
+    for (std::size_t k : plane.value().inliers) {
       s.inliers.push_back(s.rim[k]);
       s.inlier_pixel.push_back(s.rim_pixel[k]);
     }
     cand.inliers = static_cast<int>(s.inliers.size());
-    cand.plane_rms_m = plane.value.fit.rms_m;
-    cand.inlier_centroid_sensor_m = plane.value.fit.centroid;
+    cand.plane_rms_m = plane.value().fit.rms_m;
+    cand.inlier_centroid_sensor_m = plane.value().fit.centroid;
     const double inlier_fraction = static_cast<double>(cand.inliers) / static_cast<double>(cand.rim_points);
     if (inlier_fraction < c.min_inlier_fraction || cand.inliers < c.min_rim_points) {
       finish(Reason::not_planar, fmt("%.0f of %.0f rim points within d_thp (%.2f < min_inlier_fraction %.2f)",
@@ -793,9 +793,9 @@ Result<DetectionResult> Detector::detect_frame(const sensor::Frame& f) {
         }
       }
       auto refit = geometry::fit_plane(s.support);
-      if (refit && refit.value.plane.normal.dot(pl.normal) > 0.9) {
-        pl = refit.value.plane;
-        cand.support_rms_m = refit.value.rms_m;
+      if (refit && refit.value().plane.normal.dot(pl.normal) > 0.9) {
+        pl = refit.value().plane;
+        cand.support_rms_m = refit.value().rms_m;
         if (cand.support_rms_m > c.max_support_rms_m) {
           finish(Reason::not_planar, fmt("plate RMS %.4f m (every return of the rim's windows) > max_support_rms_m %.4f m",
                                          cand.support_rms_m, c.max_support_rms_m));
@@ -838,15 +838,15 @@ Result<DetectionResult> Detector::detect_frame(const sensor::Frame& f) {
       unite(s.support, s.support_pixel, &Fragment::support_begin, &Fragment::end);
       auto fit = geometry::fit_plane(s.support.empty() ? s.inliers : s.support);
       if (!fit) continue;
-      geometry::Plane pl = fit.value.plane;
+      geometry::Plane pl = fit.value().plane;
       if (pl.normal.dot(fa.plane.normal) < 0.0) pl = {-pl.normal, -pl.offset};
       auto rms = geometry::fit_plane(s.inliers);
       Candidate cand;
       cand.contour_pixels = fa.contour_pixels + fb.contour_pixels;
       cand.rim_points = static_cast<int>(s.inliers.size());
       cand.inliers = static_cast<int>(s.inliers.size());
-      cand.plane_rms_m = rms ? rms.value.rms_m : fit.value.rms_m;
-      cand.support_rms_m = fit.value.rms_m;
+      cand.plane_rms_m = rms ? rms.value().rms_m : fit.value().rms_m;
+      cand.support_rms_m = fit.value().rms_m;
       cand.row_min = std::min(fa.y0, fb.y0);
       cand.row_max = std::max(fa.y1, fb.y1);
       cand.col_min = std::min(fa.x0, fb.x0);

@@ -257,7 +257,7 @@ Result<AddResult> Tracker::add(const Detection& d) {
     s.count = 1;
     s.position_m = d.position_m;
     s.normal = n;
-    s.orientation = geometry::orientation_from_normal(n).value;  // n is finite and unit
+    s.orientation = geometry::orientation_from_normal(n).value();  // n is finite and unit
     s.width_m = d.width_m;
     s.height_m = d.height_m;
     s.first_seen_ns = s.last_seen_ns = d.timestamp_ns;
@@ -289,7 +289,7 @@ Result<AddResult> Tracker::add(const Detection& d) {
   m.m2_normal += df.dot(f - m.mean_flipped);
   // |f̄| ≥ 1/count: each f is within θ_th < 90° of the previous mean, so ‖Σ f_i‖ grows with every member.
   s.normal = m.mean_flipped.normalized();
-  s.orientation = geometry::orientation_from_normal(s.normal).value;
+  s.orientation = geometry::orientation_from_normal(s.normal).value();
   s.width_m += (d.width_m - s.width_m) / c;
   s.height_m += (d.height_m - s.height_m) / c;
 

@@ -36,7 +36,7 @@ TEST(DetectorConfig, ValidateNamesTheMember) {
 TEST(DetectorConfigYaml, EmptyTextGivesTheDefaults) {
   auto c = parse_detector_config("");
   ASSERT_TRUE(c) << c.message;
-  EXPECT_EQ(to_yaml(c.value), to_yaml(DetectorConfig{}));
+  EXPECT_EQ(to_yaml(c.value()), to_yaml(DetectorConfig{}));
 }
 
 TEST(DetectorConfigYaml, RoundTripsEveryKey) {
@@ -51,10 +51,10 @@ TEST(DetectorConfigYaml, RoundTripsEveryKey) {
   const auto text = to_yaml(c);
   auto back = parse_detector_config(text);
   ASSERT_TRUE(back) << back.message;
-  EXPECT_EQ(to_yaml(back.value), text);
-  EXPECT_EQ(back.value.wrap, WrapMode::no_wrap);
-  ASSERT_EQ(back.value.sizes.size(), 2u);
-  EXPECT_DOUBLE_EQ(back.value.sizes[1].height_m, 1.0);
+  EXPECT_EQ(to_yaml(back.value()), text);
+  EXPECT_EQ(back.value().wrap, WrapMode::no_wrap);
+  ASSERT_EQ(back.value().sizes.size(), 2u);
+  EXPECT_DOUBLE_EQ(back.value().sizes[1].height_m, 1.0);
 }
 
 // REQ: DET-012
@@ -68,14 +68,14 @@ TEST(DetectorConfigYaml, EveryUint64SeedRoundTripsExactly) {
     EXPECT_NE(text.find("seed: " + std::to_string(seed) + "\n"), std::string::npos) << text;
     auto back = parse_detector_config(text);
     ASSERT_TRUE(back) << seed << ": " << back.message;
-    EXPECT_EQ(back.value.seed, seed);
+    EXPECT_EQ(back.value().seed, seed);
   }
   auto hex = parse_detector_config("seed: 0xffffffffffffffff\n");
   ASSERT_TRUE(hex) << hex.message;
-  EXPECT_EQ(hex.value.seed, std::uint64_t{18446744073709551615u});
+  EXPECT_EQ(hex.value().seed, std::uint64_t{18446744073709551615u});
   auto plus = parse_detector_config("seed: +9007199254740993\n");
   ASSERT_TRUE(plus) << plus.message;
-  EXPECT_EQ(plus.value.seed, (std::uint64_t{1} << 53) + 1);
+  EXPECT_EQ(plus.value().seed, (std::uint64_t{1} << 53) + 1);
   // 2^64 and beyond, negative, fractional and inexact (1e19 is not written digit for digit) seeds are refused.
   for (const char* bad : {"seed: 18446744073709551616\n", "seed: -1\n", "seed: 2.5\n", "seed: 1e19\n",
                           "seed: 0x1ffffffffffffffff\n", "seed: abc\n", "seed: [1]\n"}) {
@@ -86,14 +86,14 @@ TEST(DetectorConfigYaml, EveryUint64SeedRoundTripsExactly) {
   // Small integers in other YAML spellings still read as before.
   auto e = parse_detector_config("seed: 1e3\n");
   ASSERT_TRUE(e) << e.message;
-  EXPECT_EQ(e.value.seed, 1000u);
+  EXPECT_EQ(e.value().seed, 1000u);
 }
 
 TEST(DetectorConfigYaml, SizesAsMaps) {
   auto c = parse_detector_config("sizes:\n  - {width_m: 0.6, height_m: 0.9}\n");
   ASSERT_TRUE(c) << c.message;
-  ASSERT_EQ(c.value.sizes.size(), 1u);
-  EXPECT_DOUBLE_EQ(c.value.sizes[0].height_m, 0.9);
+  ASSERT_EQ(c.value().sizes.size(), 1u);
+  EXPECT_DOUBLE_EQ(c.value().sizes[0].height_m, 0.9);
 }
 
 struct BadCase {
@@ -158,17 +158,17 @@ TEST(DetectorConfigMembers, EveryMemberOfTheTableRoundTripsThroughYaml) {
     EXPECT_NE(text.find(std::string(m.name) + ":"), std::string::npos) << m.name;
     auto back = parse_detector_config(text);
     ASSERT_TRUE(back) << m.name << ": " << back.message;
-    EXPECT_EQ(to_yaml(back.value), text) << m.name;
+    EXPECT_EQ(to_yaml(back.value()), text) << m.name;
     EXPECT_NE(text, to_yaml(DetectorConfig{})) << m.name << " did not change the text";
     switch (m.kind) {
-      case MemberKind::real: EXPECT_EQ(back.value.*m.real, c.*m.real) << m.name; break;
-      case MemberKind::integer: EXPECT_EQ(back.value.*m.integer, c.*m.integer) << m.name; break;
-      case MemberKind::boolean: EXPECT_EQ(back.value.*m.boolean, c.*m.boolean) << m.name; break;
-      case MemberKind::seed: EXPECT_EQ(back.value.seed, c.seed); break;
-      case MemberKind::wrap: EXPECT_EQ(back.value.wrap, WrapMode::no_wrap); break;
+      case MemberKind::real: EXPECT_EQ(back.value().*m.real, c.*m.real) << m.name; break;
+      case MemberKind::integer: EXPECT_EQ(back.value().*m.integer, c.*m.integer) << m.name; break;
+      case MemberKind::boolean: EXPECT_EQ(back.value().*m.boolean, c.*m.boolean) << m.name; break;
+      case MemberKind::seed: EXPECT_EQ(back.value().seed, c.seed); break;
+      case MemberKind::wrap: EXPECT_EQ(back.value().wrap, WrapMode::no_wrap); break;
       case MemberKind::sizes: {
-        ASSERT_EQ(back.value.sizes.size(), 1u);
-        EXPECT_EQ(back.value.sizes[0].height_m, 0.65);
+        ASSERT_EQ(back.value().sizes.size(), 1u);
+        EXPECT_EQ(back.value().sizes[0].height_m, 0.65);
         break;
       }
     }

@@ -48,7 +48,7 @@ const std::shared_ptr<const sensor::SensorGeometry>& real1024() {
 detection::DetectionResult run(const sensor::Frame& f, const detection::DetectorConfig& c = {}) {
   auto r = detection::detect(f, c);
   EXPECT_TRUE(r) << r.message;
-  return r.value;
+  return r.value();
 }
 
 // A seeded view of single-manhole's m1 from c1: 1-3 m, azimuth and elevation within ±30°, the sensor
@@ -180,7 +180,7 @@ TEST(Detector, OrganizedCloudWithoutSensorModelGivesTheSameManhole) {
   auto cloud = sensor::frame_from_organized_points(f.rows, f.cols, f.xyz, f.pose, f.timestamp_ns);
   ASSERT_TRUE(cloud) << cloud.message;
   const auto a = run(f);
-  const auto b = run(cloud.value);
+  const auto b = run(cloud.value());
   ASSERT_EQ(a.detections.size(), 1u) << describe(a);
   ASSERT_EQ(b.detections.size(), 1u) << describe(b);
   EXPECT_TRUE(b.wrapped);  // decided from the points' azimuths
@@ -384,7 +384,7 @@ TEST(Detector, InvalidFramesAreErrorsNotCrashes) {
       std::vector<Eigen::Vector3f> pts(static_cast<std::size_t>(rows * cols), Eigen::Vector3f(1, 0, 0));
       auto f = sensor::frame_from_organized_points(rows, cols, pts);
       ASSERT_TRUE(f);
-      auto r = detection::detect(f.value);
+      auto r = detection::detect(f.value());
       EXPECT_TRUE(r) << r.message;
     }
   }
@@ -411,11 +411,11 @@ TEST(Overlay, PngOfTheExpectedSize) {
   const auto r = run(f);
   auto png = overlay::encode_overlay_png(f, r, {});
   ASSERT_TRUE(png) << png.message;
-  ASSERT_GT(png.value.size(), 24u);
-  EXPECT_EQ(png.value.substr(1, 3), "PNG");
+  ASSERT_GT(png.value().size(), 24u);
+  EXPECT_EQ(png.value().substr(1, 3), "PNG");
   // IHDR: width and height, big endian, at bytes 16 and 20.
   auto be32 = [&](std::size_t at) {
-    const auto* b = reinterpret_cast<const unsigned char*>(png.value.data() + at);
+    const auto* b = reinterpret_cast<const unsigned char*>(png.value().data() + at);
     return (b[0] << 24) | (b[1] << 16) | (b[2] << 8) | b[3];
   };
   EXPECT_EQ(be32(16), 1024);
@@ -426,7 +426,7 @@ TEST(Overlay, PngOfTheExpectedSize) {
   const auto f512 = single().frame(test::real_geometry(512), test::in_front_of(o, "c1", 1.5), 1);
   auto png512 = overlay::encode_overlay_png(f512, run(f512), {});
   ASSERT_TRUE(png512) << png512.message;
-  const auto* b512 = reinterpret_cast<const unsigned char*>(png512.value.data());
+  const auto* b512 = reinterpret_cast<const unsigned char*>(png512.value().data());
   EXPECT_EQ((b512[16] << 24) | (b512[17] << 16) | (b512[18] << 8) | b512[19], 512);
   EXPECT_GE(((b512[20] << 24) | (b512[21] << 16) | (b512[22] << 8) | b512[23]) - 64 * 4, 44);
   overlay::OverlayOptions bad;
@@ -467,13 +467,13 @@ TEST(DetectorAndTracker, AFlightConfirmsTheManholeAheadOnce) {
     pose.translation() = Eigen::Vector3d(0.8 + 0.15 * i, 1.6 + 0.04 * i, 1.1);
     pose.linear() = Eigen::AngleAxisd((10.0 - 2.0 * i) / kDeg, Eigen::Vector3d::UnitZ()).toRotationMatrix();
     const auto f = w.frame(real1024(), pose, 40 + static_cast<std::uint64_t>(i), 0.015, static_cast<std::uint64_t>(i));
-    auto r = detector.value.detect(f);
+    auto r = detector.value().detect(f);
     ASSERT_TRUE(r) << r.message;
-    for (const auto& d : r.value.detections) ASSERT_TRUE(tracker.value.add(d));
+    for (const auto& d : r.value().detections) ASSERT_TRUE(tracker.value().add(d));
   }
   const Eigen::Vector3d m1 = w.opening("m1").rim_center_seen_from("c1");
   int at_m1 = 0;
-  for (const auto& s : tracker.value.confirmed()) {
+  for (const auto& s : tracker.value().confirmed()) {
     bool real = false;
     for (const auto& o : w.world->openings())
       for (const auto& side : {o.from_compartment, o.to_compartment})
@@ -482,9 +482,9 @@ TEST(DetectorAndTracker, AFlightConfirmsTheManholeAheadOnce) {
     if ((s.position_m - m1).norm() < 0.05) {
       ++at_m1;
       EXPECT_GE(s.count, 8u);
-      auto in_window = tracker.value.count_in_window(s.id, 0, 1'000'000'000);
+      auto in_window = tracker.value().count_in_window(s.id, 0, 1'000'000'000);
       ASSERT_TRUE(in_window);
-      EXPECT_EQ(in_window.value, s.count);  // all ten frames lie within the first second
+      EXPECT_EQ(in_window.value(), s.count);  // all ten frames lie within the first second
     }
   }
   EXPECT_EQ(at_m1, 1);
@@ -542,7 +542,7 @@ TEST(Detector, PlaneRmsIsTheRimInliersWhetherOrNotThePlaneIsRefit) {
   const rlim_t cap = static_cast<rlim_t>(pages) * static_cast<rlim_t>(sysconf(_SC_PAGESIZE)) + (4u << 20);
   const rlimit lim{cap, cap};
   if (setrlimit(RLIMIT_AS, &lim) != 0) std::_Exit(5);
-  auto r = d.value.detect(f.value);
+  auto r = d.value().detect(f.value());
   std::_Exit(r.status == detection::Status::internal_error ? 0 : 6);
 }
 

@@ -15,6 +15,8 @@
 #include <memory>
 #include <string>
 #include <tuple>
+#include <type_traits>
+#include <utility>
 
 namespace det = manhole::detection;
 
@@ -67,9 +69,9 @@ TEST(DetectorConfigYaml, ConfigFilesAreReadBackAndTooLargeOnesRefused) {
   }
   auto back = det::load_detector_config(path.string());
   ASSERT_TRUE(back.ok()) << back.message;
-  EXPECT_EQ(back.value.wrap, det::WrapMode::wrap);
-  EXPECT_EQ(back.value.plane_distance_m, 0.125);
-  EXPECT_EQ(det::to_yaml(back.value), det::to_yaml(c));
+  EXPECT_EQ(back.value().wrap, det::WrapMode::wrap);
+  EXPECT_EQ(back.value().plane_distance_m, 0.125);
+  EXPECT_EQ(det::to_yaml(back.value()), det::to_yaml(c));
   // Over 1 MiB, as text and as a file: refused before YAML sees it.
   const std::string big = "# " + std::string((std::size_t{1} << 20), 'x') + "\n";
   auto text = det::parse_detector_config(big, "big.yaml");
@@ -107,7 +109,7 @@ TEST(Detector, OversizedFramesAndDisagreeingGeometriesAreInvalidFrames) {
     manhole::sensor::Frame f;
     f.rows = rows;
     f.cols = cols;
-    auto r = d.value.detect(f);
+    auto r = d.value().detect(f);
     EXPECT_EQ(r.status, det::Status::invalid_frame) << rows << " x " << cols;
     EXPECT_NE(r.message.find("more than 2^26 pixels"), std::string::npos) << r.message;
   }
@@ -120,15 +122,17 @@ TEST(Detector, OversizedFramesAndDisagreeingGeometriesAreInvalidFrames) {
     g->rays.resize(static_cast<std::size_t>(rays));
     auto with = f;
     with.geometry = g;
-    auto r = d.value.detect(with);
+    auto r = d.value().detect(with);
     EXPECT_EQ(r.status, det::Status::invalid_frame);
     EXPECT_NE(r.message.find("frame: geometry is"), std::string::npos) << r.message;
   }
-  // A detector that was not made by create() says so instead of crashing; one moved into it works.
-  det::Detector blank;
-  auto none = blank.detect(f);
+  // A moved-from detector (the only one without buffers: there is no public default constructor) says
+  // so instead of crashing; one moved back into it works.
+  static_assert(!std::is_default_constructible_v<det::Detector>);
+  det::Detector kept = std::move(d).value();
+  auto none = d.value().detect(f);
   EXPECT_EQ(none.status, det::Status::invalid_config);
   EXPECT_NE(none.message.find("not created"), std::string::npos) << none.message;
-  blank = std::move(d.value);
-  EXPECT_TRUE(blank.detect(f).ok());
+  d.value() = std::move(kept);
+  EXPECT_TRUE(d.value().detect(f).ok());
 }

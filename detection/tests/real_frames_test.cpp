@@ -25,18 +25,18 @@ TEST_P(RealOusterFrames, NoManholeIsFound) {
   auto meta = sensor::load_ouster_metadata(base + ".json");
   ASSERT_TRUE(meta) << meta.message;
   io::PcapStats stats;
-  auto scans = io::read_ouster_pcap(base + ".pcap", meta.value, {}, &stats);
+  auto scans = io::read_ouster_pcap(base + ".pcap", meta.value(), {}, &stats);
   ASSERT_TRUE(scans) << scans.message;
-  ASSERT_FALSE(scans.value.empty());
+  ASSERT_FALSE(scans.value().empty());
   auto detector = Detector::create();
   ASSERT_TRUE(detector) << detector.message;
-  for (const auto& s : scans.value) {
+  for (const auto& s : scans.value()) {
     EXPECT_TRUE(s.complete) << GetParam() << " frame " << s.index;
-    auto r = detector.value.detect(s.frame);
+    auto r = detector.value().detect(s.frame);
     ASSERT_TRUE(r) << r.message;
-    EXPECT_TRUE(r.value.wrapped);  // a 360° sensor: the seam is handled
-    EXPECT_EQ(r.value.detections.size(), 0u) << GetParam() << " frame " << s.index << ": "
-                                              << (r.value.detections.empty() ? "" : r.value.candidates[static_cast<std::size_t>(r.value.detections[0].candidate_index)].detail);
+    EXPECT_TRUE(r.value().wrapped);  // a 360° sensor: the seam is handled
+    EXPECT_EQ(r.value().detections.size(), 0u) << GetParam() << " frame " << s.index << ": "
+                                              << (r.value().detections.empty() ? "" : r.value().candidates[static_cast<std::size_t>(r.value().detections[0].candidate_index)].detail);
   }
 }
 
@@ -55,14 +55,14 @@ INSTANTIATE_TEST_SUITE_P(Samples, RealOusterFrames,
 TEST(RealDepthFrame, NoManholeOnPclsTableScene) {
   auto c = io::load_pcd(shared() + "/data/pcl-samples/table-scene-mug-640x480.pcd");
   ASSERT_TRUE(c) << c.message;
-  const auto& f = c.value.frame;
+  const auto& f = c.value().frame;
   auto frame = sensor::frame_from_organized_points(f.rows, f.cols, f.xyz);
   ASSERT_TRUE(frame) << frame.message;
-  auto r = detect(frame.value);
+  auto r = detect(frame.value());
   ASSERT_TRUE(r) << r.message;
-  EXPECT_FALSE(r.value.wrapped);
-  EXPECT_EQ(r.value.detections.size(), 0u);
-  EXPECT_GT(r.value.valid_pixels, 100000);
+  EXPECT_FALSE(r.value().wrapped);
+  EXPECT_EQ(r.value().detections.size(), 0u);
+  EXPECT_GT(r.value().valid_pixels, 100000);
 }
 
 }  // namespace

@@ -38,7 +38,7 @@ md::Detection det(const Vector3d& p, const Vector3d& n, std::int64_t t_ns = 0, d
 md::Tracker make(md::TrackerConfig c = {}) {
   auto t = md::Tracker::create(c);
   EXPECT_TRUE(t.ok()) << t.message;
-  return std::move(t.value);
+  return std::move(t).value();
 }
 
 /// `n` rotated by `angle_rad` about an axis perpendicular to it.

@@ -90,7 +90,7 @@ int main() {
     std::fprintf(stderr, "consumer: %s%s\n", cloud.message.c_str(), detector.message.c_str());
     return 1;
   }
-  auto result = detector.value.detect(cloud.value);
+  auto result = detector.value().detect(cloud.value());
   if (!result || result->detections.size() != 1) {
     std::fprintf(stderr, "consumer: detection failed: %s (%zu detections)\n", result.message.c_str(),
                  result ? result->detections.size() : 0);
@@ -105,9 +105,9 @@ int main() {
   auto map = manhole::planning::VolumetricMap::create();
   auto planner = manhole::planning::ExplorationPlanner::create();
   if (!map || !planner) return 1;
-  auto integrated = map.value.integrate(cloud.value);
-  (void)map.value.set_free_sphere(Eigen::Vector3d::Zero(), 0.4);  // where the robot stands
-  auto plan = planner.value.plan(map.value, {Eigen::Vector3d::Zero(), 0.0});
+  auto integrated = map.value().integrate(cloud.value());
+  (void)map.value().set_free_sphere(Eigen::Vector3d::Zero(), 0.4);  // where the robot stands
+  auto plan = planner.value().plan(map.value(), {Eigen::Vector3d::Zero(), 0.0});
   if (!integrated || !plan) {
     std::fprintf(stderr, "consumer: planning failed: %s%s\n", integrated.message.c_str(), plan.message.c_str());
     return 1;

@@ -120,7 +120,7 @@ Result<PlanarBox> planar_min_box(PointSpan points, const PlaneFitConfig& config)
   auto fit = fit_plane(points, config);
   if (!fit) return Result<PlanarBox>::failure(fit.status, fit.message);
   auto box = planar_min_box_in_plane(points, fit->plane, config.degeneracy);
-  if (box) box.value.fit = *fit;
+  if (box) box.value().fit = *fit;
   return box;
 }
 

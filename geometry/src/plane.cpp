@@ -225,7 +225,7 @@ Result<FitWithOutliersResult> fit_plane_remove_outliers(PointSpan points, double
     return R::failure(refit.status, "after removing " + std::to_string(removal->removed) + " outliers beyond d_thp = " +
                                         fmt(d_thp_m) + " m: " + refit.message);
   }
-  return R::success(FitWithOutliersResult{*refit, std::move(removal.value)});
+  return R::success(FitWithOutliersResult{*refit, std::move(removal).value()});
 }
 
 Result<RansacResult> fit_plane_ransac(PointSpan points, const RansacConfig& config) {

@@ -26,7 +26,7 @@ namespace manhole::io::detail {
 /// The same failure with another value type.
 template <class T, class U>
 Result<T> forward_failure(const Result<U>& r, const std::string& prefix = {}) {
-  return Result<T>{r.status, prefix + r.message, T{}};
+  return Result<T>::failure(r.status, prefix + r.message);
 }
 
 /// Runs `body` (returning Result<T>) and turns any exception into a value: readers and writers never
@@ -40,16 +40,16 @@ Result<T> guarded(std::string_view what, F&& body, Status on_exception = Status:
     try {
       return fail<T>(Status::too_large, std::string(what) + ": out of memory");
     } catch (...) {
-      return Result<T>{Status::too_large, {}, T{}};
+      return Result<T>::failure(Status::too_large, {});
     }
   } catch (const std::exception& e) {
     try {
       return fail<T>(on_exception, std::string(what) + ": " + e.what());
     } catch (...) {
-      return Result<T>{on_exception, {}, T{}};
+      return Result<T>::failure(on_exception, {});
     }
   } catch (...) {
-    return Result<T>{on_exception, {}, T{}};
+    return Result<T>::failure(on_exception, {});
   }
 }
 
@@ -183,7 +183,7 @@ inline const unsigned char* bytes_of(std::string_view s, std::size_t offset = 0)
 /// allocation failure in io), every other file failure io_error.
 template <class T>
 Result<T> file_failure(const geometry::Result<std::string, sensor::FileStatus>& r) {
-  return Result<T>{r.status == sensor::FileStatus::out_of_memory ? Status::too_large : Status::io_error, r.message, T{}};
+  return Result<T>::failure(r.status == sensor::FileStatus::out_of_memory ? Status::too_large : Status::io_error, r.message);
 }
 /// Writes `bytes` to `path` (truncating); io_error naming the path otherwise. The value is the size.
 Result<std::size_t> write_file(const std::string& path, std::string_view bytes);

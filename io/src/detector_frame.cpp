@@ -49,7 +49,7 @@ sensor::Result<sensor::Frame> frame_for_detection(const PcdCloud& cloud, std::sh
   if (!built) return built;
   // The cloud's own points must lie on the rays at those ranges, or the metadata is another sensor's
   // (or another column count, or the cloud is not destaggered).
-  sensor::Frame as_read = built.value;
+  sensor::Frame as_read = built.value();
   for (std::size_t i = 0; i < n; ++i)
     if (as_read.valid[i] != 0) as_read.xyz[i] = f.xyz[i];
   const auto agrees = sensor::check_frame(as_read);
@@ -69,28 +69,28 @@ sensor::Result<std::shared_ptr<const sensor::SensorGeometry>> geometry_for_cloud
   if (!resampled)
     return R::failure(resampled.status, "cannot resample its " + std::to_string(metadata.columns_per_frame) +
                                             " columns to the cloud's " + std::to_string(cols) + ": " + resampled.message);
-  return sensor::make_geometry(resampled.value);
+  return sensor::make_geometry(resampled.value());
 }
 
 Result<sensor::Frame> load_detector_frame(const std::string& pcd_path, const std::string& metadata_path) {
   auto cloud = load_pcd(pcd_path);
   if (!cloud) return fail<sensor::Frame>(cloud.status, cloud.message);
-  const int rows = cloud.value.frame.rows, cols = cloud.value.frame.cols;
+  const int rows = cloud.value().frame.rows, cols = cloud.value().frame.cols;
   std::shared_ptr<const sensor::SensorGeometry> geometry;
   if (!metadata_path.empty()) {
     auto meta = sensor::load_ouster_metadata(metadata_path);
     if (!meta) return fail<sensor::Frame>(from_sensor(meta.status), metadata_path + ": " + meta.message);
     if (rows > 1) {  // an unorganized cloud is refused below, with its own message
-      auto made = geometry_for_cloud(meta.value, rows, cols);
+      auto made = geometry_for_cloud(meta.value(), rows, cols);
       if (!made) return fail<sensor::Frame>(from_sensor(made.status), metadata_path + ": " + made.message + " (" + pcd_path + ")");
-      geometry = std::move(made.value);
+      geometry = std::move(made).value();
     }
   }
-  auto frame = frame_for_detection(cloud.value, geometry);
+  auto frame = frame_for_detection(cloud.value(), geometry);
   if (!frame)
     return fail<sensor::Frame>(from_sensor(frame.status),
                                pcd_path + (geometry ? " with " + metadata_path : std::string()) + ": " + frame.message);
-  return succeed(std::move(frame.value));
+  return succeed(std::move(frame).value());
 }
 
 }  // namespace manhole::io

@@ -72,7 +72,7 @@ Result<Eigen::Isometry3d> pose_from_viewpoint(const std::array<double, 7>& vp) {
   }
   auto pose = geometry::make_pose(Eigen::Vector3d(vp[0], vp[1], vp[2]), q);
   if (!pose) return fail<Eigen::Isometry3d>(Status::invalid_value, pose.message);
-  return succeed(pose.value);
+  return succeed(pose.value());
 }
 
 std::optional<Eigen::Isometry3d> pose_from_matrix_comment(const std::array<double, 12>& matrix,

@@ -61,7 +61,7 @@ Result<OcclusionMask> parse(std::string_view bytes, int rows, int cols) {
                                                           std::to_string(header->width) + " pixels but the frame is " +
                                                           std::to_string(rows) + " x " + std::to_string(cols));
   }
-  if (auto fits = detail::png_chunks_fit(bytes, header.value, kWhat); !fits) {
+  if (auto fits = detail::png_chunks_fit(bytes, header.value(), kWhat); !fits) {
     return detail::forward_failure<OcclusionMask>(fits);
   }
   // IMREAD_UNCHANGED keeps the file's depth and samples: no colour-to-grey weighting, which turned a dim
@@ -102,7 +102,7 @@ Result<OcclusionMask> parse_occlusion_mask(std::string_view bytes, int rows, int
 Result<OcclusionMask> load_occlusion_mask(const std::string& path, int rows, int cols) {
   auto bytes = sensor::read_file(path);
   if (!bytes) return detail::file_failure<OcclusionMask>(bytes);
-  auto r = parse_occlusion_mask(bytes.value, rows, cols);
+  auto r = parse_occlusion_mask(bytes.value(), rows, cols);
   if (!r) r.message = path + ": " + r.message;
   return r;
 }

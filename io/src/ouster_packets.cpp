@@ -127,7 +127,7 @@ Result<PacketLayout> make_packet_layout(const sensor::OusterMetadata& m) {
                                      std::to_string(m.columns_per_frame) + ": out of range");
   }
   PacketLayout L;
-  L.profile = profile.value;
+  L.profile = profile.value();
   L.pixels_per_column = m.pixels_per_column;
   L.columns_per_packet = m.columns_per_packet;
   L.columns_per_frame = m.columns_per_frame;
@@ -185,7 +185,7 @@ Result<PacketDecode> decode_lidar_packet(std::span<const std::uint8_t> packet, c
     return fail<PacketDecode>(Status::invalid_argument, "scan buffer not sized for the layout (call reset)");
   }
   PacketDecode out;
-  out.frame_id = fid.value;
+  out.frame_id = fid.value();
   const PixelFields pf = fields_of(L.profile);
   const std::size_t cb = L.column_bytes();
   for (int c = 0; c < L.columns_per_packet; ++c) {

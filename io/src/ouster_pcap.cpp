@@ -138,11 +138,11 @@ struct OusterPcapReader::Impl {
       ++stats.wrong_size;
       return;
     }
-    if (have_frame && fid.value != frame_id) finish();
+    if (have_frame && fid.value() != frame_id) finish();
     if (!have_frame) {
       scan.reset(layout);
       have_frame = true;
-      frame_id = fid.value;
+      frame_id = fid.value();
       if (have_previous_id && frame_id != static_cast<std::uint16_t>(previous_id + 1)) ++stats.frame_id_jumps;
       have_previous_id = true;
       previous_id = frame_id;
@@ -153,9 +153,9 @@ struct OusterPcapReader::Impl {
       return;
     }
     ++stats.lidar_packets;
-    stats.invalid_columns += static_cast<std::uint64_t>(dec.value.columns_invalid);
-    stats.bad_measurement_id += static_cast<std::uint64_t>(dec.value.columns_bad_id);
-    stats.other_frame_columns += static_cast<std::uint64_t>(dec.value.columns_other_frame);
+    stats.invalid_columns += static_cast<std::uint64_t>(dec.value().columns_invalid);
+    stats.bad_measurement_id += static_cast<std::uint64_t>(dec.value().columns_bad_id);
+    stats.other_frame_columns += static_cast<std::uint64_t>(dec.value().columns_other_frame);
   }
 
   void ipv4(const std::uint8_t* ip, std::size_t n) {
@@ -279,7 +279,7 @@ struct OusterPcapReader::Impl {
     for (std::size_t c = 0; c < scan.column_state.size(); ++c)
       if (scan.column_state[c] == 1 && (t0 == 0 || scan.column_timestamp_ns[c] < t0)) t0 = scan.column_timestamp_ns[c];
     auto f = sensor::frame_from_ranges(geometry, std::move(range_m), Eigen::Isometry3d::Identity(), t0);
-    if (f) out.frame = std::move(f.value);
+    if (f) out.frame = std::move(f).value();
     out.staggered = std::move(scan);
     scan = StaggeredScan{};
     ready = std::move(out);
@@ -376,8 +376,8 @@ Result<OusterPcapReader> OusterPcapReader::open_impl(const std::string& what, co
     impl->port = config.udp_port < 0 ? metadata.udp_port_lidar : config.udp_port;
     impl->max_pending = config.max_pending_datagrams;
     impl->meta = metadata;
-    impl->geometry = geometry.value;
-    impl->layout = layout.value;
+    impl->geometry = geometry.value();
+    impl->layout = layout.value();
     OusterPcapReader r;
     r.impl_ = std::move(impl);
     return R::success(std::move(r));
@@ -417,15 +417,15 @@ Result<std::vector<OusterScan>> read_all(Result<OusterPcapReader> reader, PcapSt
   std::vector<OusterScan> out;
   try {
     for (;;) {
-      auto s = reader.value.next();
+      auto s = reader.value().next();
       if (!s) return R::failure(s.status, s.message);
-      if (!s.value) break;
-      out.push_back(std::move(*s.value));
+      if (!s.value()) break;
+      out.push_back(std::move(*s.value()));
     }
   } catch (const std::bad_alloc&) {
     return R::failure(Status::too_large, "pcap reader: out of memory");
   }
-  if (stats != nullptr) *stats = reader.value.stats();
+  if (stats != nullptr) *stats = reader.value().stats();
   return R::success(std::move(out));
 }
 
@@ -464,7 +464,7 @@ Result<std::uint64_t> write_ouster_pcap(const std::string& path, const std::vect
   m.udp_profile_lidar = options.profile;
   auto layout = make_packet_layout(m);
   if (!layout) return R::failure(layout.status, layout.message);
-  const PacketLayout& L = layout.value;
+  const PacketLayout& L = layout.value();
   const int H = L.pixels_per_column, W = L.columns_per_frame;
   if (W % L.columns_per_packet != 0)
     return R::failure(Status::invalid_argument, "columns_per_frame is not a multiple of columns_per_packet");
@@ -544,7 +544,7 @@ Result<std::uint64_t> write_ouster_pcap(const std::string& path, const std::vect
           pcap_close(dead);
           return R::failure(p.status, p.message);
         }
-        emit(p.value, s.column_timestamp_ns[static_cast<std::size_t>(c0)]);
+        emit(p.value(), s.column_timestamp_ns[static_cast<std::size_t>(c0)]);
       }
     }
   } catch (const std::bad_alloc&) {

@@ -238,7 +238,7 @@ Result<Header> parse_header(std::string_view bytes) {
       if (!t || tokens.next()) return fail<Header>(Status::invalid_field, at_line(ln) + kw + " needs exactly one value");
       auto v = parse_count(*t, kw, ln);
       if (!v) return detail::forward_failure<Header>(v);
-      value = v.value;
+      value = v.value();
     } else if (kw == "VIEWPOINT") {
       if (!once(seen_viewpoint)) return duplicate();
       std::size_t k = 0;
@@ -316,8 +316,8 @@ Result<Header> parse_header(std::string_view bytes) {
     if (seen_count) {
       auto c = parse_count(counts[k], "COUNT", 0);
       if (!c) return fail<Header>(c.status, where + "COUNT " + quote(counts[k]) + " is not a non-negative integer");
-      if (c.value == 0) return fail<Header>(Status::invalid_field, where + "COUNT 0");
-      f.count = c.value;
+      if (c.value() == 0) return fail<Header>(Status::invalid_field, where + "COUNT 0");
+      f.count = c.value();
     }
     const Known kind = known_field(f.name);
     if (kind != Known::other) {
@@ -365,7 +365,7 @@ Result<Header> parse_header(std::string_view bytes) {
   // The pose: VIEWPOINT, or our exact matrix when VIEWPOINT is what we write for it.
   auto vp_pose = detail::pose_from_viewpoint(viewpoint);
   if (!vp_pose) return fail<Header>(vp_pose.status, "pcd: VIEWPOINT: " + vp_pose.message);
-  h.pose = vp_pose.value;
+  h.pose = vp_pose.value();
   if (pose_comment) {
     if (const auto exact = detail::pose_from_matrix_comment(*pose_comment, viewpoint)) h.pose = *exact;
   }
@@ -491,7 +491,7 @@ Result<Columns> read_compressed(const Header& h, std::string_view data) {
   Columns c;
   Sink sink(h, c);
   // Field-major, as PCL writes it: all values of field 0, then all of field 1, ...
-  const auto* base = detail::bytes_of(raw.value);
+  const auto* base = detail::bytes_of(raw.value());
   for (const Known k : kKnown) {
     const Field* f = h.get(k);
     if (f == nullptr) continue;
@@ -581,7 +581,7 @@ Result<PcdCloud> make_cloud(const Header& h, Columns c) {
   if (c.range.empty()) {
     auto f = sensor::frame_from_organized_points(rows, cols, std::move(c.xyz), h.pose, h.timestamp_ns);
     if (!f) return fail<PcdCloud>(Status::invalid_value, "pcd: " + f.message);
-    cloud.frame = std::move(f.value);
+    cloud.frame = std::move(f).value();
   } else {
     sensor::Frame& f = cloud.frame;
     f.rows = rows;
@@ -739,22 +739,24 @@ Result<PcdCloud> parse_pcd(std::string_view bytes) {
   return detail::guarded<PcdCloud>("pcd", [&]() -> Result<PcdCloud> {
     auto h = parse_header(bytes);
     if (!h) return detail::forward_failure<PcdCloud>(h);
-    const Header& header = h.value;
-    Result<Columns> c;
-    switch (header.encoding) {
-      case Encoding::ascii: c = read_ascii(header, bytes); break;
-      case Encoding::binary: c = read_binary(header, bytes.substr(header.data_offset)); break;
-      case Encoding::binary_compressed: c = read_compressed(header, bytes.substr(header.data_offset)); break;
-    }
+    const Header& header = h.value();
+    auto c = [&]() -> Result<Columns> {
+      switch (header.encoding) {
+        case Encoding::ascii: return read_ascii(header, bytes);
+        case Encoding::binary: return read_binary(header, bytes.substr(header.data_offset));
+        case Encoding::binary_compressed: return read_compressed(header, bytes.substr(header.data_offset));
+      }
+      return fail<Columns>(Status::parse_error, "pcd: unknown DATA encoding");
+    }();
     if (!c) return detail::forward_failure<PcdCloud>(c);
-    return make_cloud(header, std::move(c.value));
+    return make_cloud(header, std::move(c).value());
   });
 }
 
 Result<PcdCloud> load_pcd(const std::string& path) {
   auto bytes = sensor::read_file(path);
   if (!bytes) return detail::file_failure<PcdCloud>(bytes);
-  auto r = parse_pcd(bytes.value);
+  auto r = parse_pcd(bytes.value());
   if (!r) r.message = path + ": " + r.message;
   return r;
 }
@@ -771,13 +773,13 @@ Result<std::string> encode_pcd(const PcdCloud& cloud, const PcdWriteOptions& opt
 Result<std::size_t> save_pcd(const std::string& path, const sensor::Frame& frame, const PcdWriteOptions& options) {
   auto bytes = encode_pcd(frame, options);
   if (!bytes) return detail::forward_failure<std::size_t>(bytes, path + ": ");
-  return detail::write_file(path, bytes.value);
+  return detail::write_file(path, bytes.value());
 }
 
 Result<std::size_t> save_pcd(const std::string& path, const PcdCloud& cloud, const PcdWriteOptions& options) {
   auto bytes = encode_pcd(cloud, options);
   if (!bytes) return detail::forward_failure<std::size_t>(bytes, path + ": ");
-  return detail::write_file(path, bytes.value);
+  return detail::write_file(path, bytes.value());
 }
 
 }  // namespace manhole::io

@@ -316,7 +316,7 @@ Result<bool> read_element(Reader& in, const Element& e, std::vector<Eigen::Vecto
 Result<sensor::Frame> parse(std::string_view bytes) {
   auto h = parse_header(bytes);
   if (!h) return detail::forward_failure<sensor::Frame>(h);
-  const Header& header = h.value;
+  const Header& header = h.value();
   const Element* vertex = nullptr;
   for (const Element& e : header.elements) {
     if (e.name == "vertex") vertex = &e;
@@ -364,7 +364,7 @@ Result<sensor::Frame> parse(std::string_view bytes) {
   }
   auto f = sensor::frame_from_organized_points(1, static_cast<int>(vertex->count), std::move(xyz));
   if (!f) return fail<sensor::Frame>(Status::invalid_value, "ply: " + f.message);
-  return succeed(std::move(f.value));
+  return succeed(std::move(f).value());
 }
 
 }  // namespace
@@ -376,7 +376,7 @@ Result<sensor::Frame> parse_ply(std::string_view bytes) {
 Result<sensor::Frame> load_ply(const std::string& path) {
   auto bytes = sensor::read_file(path);
   if (!bytes) return detail::file_failure<sensor::Frame>(bytes);
-  auto r = parse_ply(bytes.value);
+  auto r = parse_ply(bytes.value());
   if (!r) r.message = path + ": " + r.message;
   return r;
 }
@@ -419,7 +419,7 @@ Result<std::string> encode_ply(const sensor::Frame& frame, const PlyWriteOptions
 Result<std::size_t> save_ply(const std::string& path, const sensor::Frame& frame, const PlyWriteOptions& options) {
   auto bytes = encode_ply(frame, options);
   if (!bytes) return detail::forward_failure<std::size_t>(bytes, path + ": ");
-  return detail::write_file(path, bytes.value);
+  return detail::write_file(path, bytes.value());
 }
 
 }  // namespace manhole::io

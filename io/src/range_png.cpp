@@ -56,7 +56,7 @@ Result<RangeImage> parse(std::string_view bytes) {
                                                      detail::png_colour_name(header->colour) +
                                                      "; a range PNG is 16-bit greyscale [mm]");
   }
-  if (auto fits = detail::png_chunks_fit(bytes, header.value, "range png"); !fits) {
+  if (auto fits = detail::png_chunks_fit(bytes, header.value(), "range png"); !fits) {
     return detail::forward_failure<RangeImage>(fits);
   }
   const std::uint64_t pixels = std::uint64_t{width} * height;
@@ -129,7 +129,7 @@ Result<RangeImage> parse_range_png(std::string_view bytes) {
 Result<RangeImage> load_range_png(const std::string& path) {
   auto bytes = sensor::read_file(path);
   if (!bytes) return detail::file_failure<RangeImage>(bytes);
-  auto r = parse_range_png(bytes.value);
+  auto r = parse_range_png(bytes.value());
   if (!r) r.message = path + ": " + r.message;
   return r;
 }
@@ -137,7 +137,7 @@ Result<RangeImage> load_range_png(const std::string& path) {
 Result<std::size_t> save_range_png(const std::string& path, const sensor::Frame& frame) {
   auto bytes = encode_range_png(frame);
   if (!bytes) return detail::forward_failure<std::size_t>(bytes, path + ": ");
-  return detail::write_file(path, bytes.value);
+  return detail::write_file(path, bytes.value());
 }
 
 Result<std::string> encode_range_colour_png(const sensor::Frame& frame, const RangeColourMap& map) {
@@ -176,7 +176,7 @@ Result<std::string> encode_range_colour_png(const sensor::Frame& frame, const Ra
 Result<std::size_t> save_range_colour_png(const std::string& path, const sensor::Frame& frame, const RangeColourMap& map) {
   auto bytes = encode_range_colour_png(frame, map);
   if (!bytes) return detail::forward_failure<std::size_t>(bytes, path + ": ");
-  return detail::write_file(path, bytes.value);
+  return detail::write_file(path, bytes.value());
 }
 
 }  // namespace manhole::io

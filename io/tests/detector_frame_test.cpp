@@ -21,9 +21,9 @@ namespace sensor = manhole::sensor;
 std::shared_ptr<const sensor::SensorGeometry> nominal(int columns) {
   auto meta = sensor::nominal_os0_64(columns);
   EXPECT_TRUE(meta.ok()) << meta.message;
-  auto g = sensor::make_geometry(meta.value);
+  auto g = sensor::make_geometry(meta.value());
   EXPECT_TRUE(g.ok()) << g.message;
-  return g.value;
+  return g.value();
 }
 
 /// A cloud as io::load_pcd gives it: a 3 m sphere seen by `g`, a few pixels without a return.
@@ -34,7 +34,7 @@ io::PcdCloud sphere_cloud(const std::shared_ptr<const sensor::SensorGeometry>& g
   auto f = sensor::frame_from_ranges(g, ranges);
   EXPECT_TRUE(f.ok()) << f.message;
   io::PcdCloud cloud;
-  cloud.frame = f.value;
+  cloud.frame = f.value();
   cloud.frame.geometry = nullptr;  // a PCD has none
   cloud.has_range = has_range;
   return cloud;
@@ -48,17 +48,17 @@ TEST(DetectorFrame, FromTheCloudAloneOrWithItsSensor) {
 
   auto alone = io::frame_for_detection(sphere_cloud(g, false), nullptr);
   ASSERT_TRUE(alone.ok()) << alone.message;
-  EXPECT_EQ(alone.value.geometry, nullptr);
-  EXPECT_NEAR(alone.value.range_m[10], 3.0f, 1e-5f);
-  EXPECT_EQ(alone.value.valid[5], 0);
-  EXPECT_EQ(alone.value.valid[77], 0);
+  EXPECT_EQ(alone.value().geometry, nullptr);
+  EXPECT_NEAR(alone.value().range_m[10], 3.0f, 1e-5f);
+  EXPECT_EQ(alone.value().valid[5], 0);
+  EXPECT_EQ(alone.value().valid[77], 0);
 
   for (bool has_range : {false, true}) {
     auto with = io::frame_for_detection(sphere_cloud(g, has_range), g);
     ASSERT_TRUE(with.ok()) << with.message;
-    EXPECT_EQ(with.value.geometry, g);
-    EXPECT_TRUE(sensor::check_frame(with.value).ok());
-    EXPECT_NEAR(with.value.range_m[10], 3.0f, 1e-5f);
+    EXPECT_EQ(with.value().geometry, g);
+    EXPECT_TRUE(sensor::check_frame(with.value()).ok());
+    EXPECT_NEAR(with.value().range_m[10], 3.0f, 1e-5f);
   }
 
   // Rays of another sensor (the columns turned by 90°): the points do not lie on them.
@@ -88,11 +88,11 @@ TEST(DetectorFrame, FromTheCloudAloneOrWithItsSensor) {
 TEST(DetectorFrame, MetadataIsResampledToTheCloudsColumnsAndMustMatchItsBeams) {
   auto meta = sensor::nominal_os0_64(1024);
   ASSERT_TRUE(meta.ok()) << meta.message;
-  auto at512 = io::geometry_for_cloud(meta.value, 64, 512);
+  auto at512 = io::geometry_for_cloud(meta.value(), 64, 512);
   ASSERT_TRUE(at512.ok()) << at512.message;
-  EXPECT_EQ(at512.value->cols, 512);
-  EXPECT_EQ(at512.value->rows, 64);
-  auto beams = io::geometry_for_cloud(meta.value, 32, 512);
+  EXPECT_EQ(at512.value()->cols, 512);
+  EXPECT_EQ(at512.value()->rows, 64);
+  auto beams = io::geometry_for_cloud(meta.value(), 32, 512);
   ASSERT_FALSE(beams.ok());
   EXPECT_EQ(beams.status, sensor::Status::size_mismatch);
   EXPECT_NE(beams.message.find("64 rows (beams)"), std::string::npos) << beams.message;
@@ -112,8 +112,8 @@ TEST(DetectorFrame, FromFilesWithAndWithoutTheSensorsMetadata) {
 
   auto alone = io::load_detector_frame(pcd);
   ASSERT_TRUE(alone.ok()) << alone.message;
-  EXPECT_EQ(alone.value.rows, 64);
-  EXPECT_EQ(alone.value.geometry, nullptr);
+  EXPECT_EQ(alone.value().rows, 64);
+  EXPECT_EQ(alone.value().geometry, nullptr);
 
   if (fs::exists(owl)) {
     auto other = io::load_detector_frame(pcd, owl);

@@ -29,7 +29,7 @@ const std::string kText = "manhole manhole manhole rim rim rim 0123456789 012345
 TEST(Lzf, DecompressesAStreamWrittenByLiblzf) {
   const auto r = mio::lzf_decompress(kLiblzfText, kText.size());
   ASSERT_TRUE(r.ok()) << r.message;
-  EXPECT_EQ(r.value, kText);
+  EXPECT_EQ(r.value(), kText);
 }
 
 TEST(Lzf, HandWrittenTokens) {
@@ -39,11 +39,11 @@ TEST(Lzf, HandWrittenTokens) {
   //  0x00 'x'             literal run of 1
   const auto r = mio::lzf_decompress(bytes({0x01, 'a', 'b', 0x20, 0x00, 0x00, 'x'}), 6);
   ASSERT_TRUE(r.ok()) << r.message;
-  EXPECT_EQ(r.value, "abbbbx");
+  EXPECT_EQ(r.value(), "abbbbx");
   // Long reference: c >> 5 == 7 takes the next byte: L = 7 + 10 + 2 = 19, D = 1.
   const auto run = mio::lzf_decompress(bytes({0x00, 'z', 0xe0, 10, 0x00}), 20);
   ASSERT_TRUE(run.ok()) << run.message;
-  EXPECT_EQ(run.value, std::string(20, 'z'));
+  EXPECT_EQ(run.value(), std::string(20, 'z'));
 }
 
 TEST(Lzf, RoundTripsAnyBytes) {
@@ -64,7 +64,7 @@ TEST(Lzf, RoundTripsAnyBytes) {
       }
       const auto r = mio::lzf_decompress(c, n);
       ASSERT_TRUE(r.ok()) << "n " << n << " mode " << mode << ": " << r.message;
-      EXPECT_EQ(r.value, in);
+      EXPECT_EQ(r.value(), in);
     }
   }
 }

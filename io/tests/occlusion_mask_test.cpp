@@ -75,7 +75,7 @@ std::vector<std::uint8_t> load(const std::string& path, int rows, int cols) {
   auto mask = mio::load_occlusion_mask(path, rows, cols);
   EXPECT_TRUE(mask.ok()) << mio::to_string(mask.status) << ": " << mask.message;
   std::filesystem::remove(path);
-  return mask.value.occluded;
+  return mask.value().occluded;
 }
 
 }  // namespace

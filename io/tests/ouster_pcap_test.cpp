@@ -33,7 +33,7 @@ std::string samples() {
 sensor::OusterMetadata meta(const std::string& name) {
   auto m = sensor::load_ouster_metadata(samples() + name + ".json");
   EXPECT_TRUE(m) << m.message;
-  return m.value;
+  return m.value();
 }
 
 template <class T>
@@ -55,7 +55,7 @@ std::string golden(const std::string& name, const std::string& field) {
 std::vector<OusterScan> read_all(const std::string& pcap, const sensor::OusterMetadata& m, PcapStats* stats = nullptr) {
   auto r = read_ouster_pcap(samples() + pcap, m, {}, stats);
   EXPECT_TRUE(r) << r.message;
-  return r.value;
+  return r.value();
 }
 
 struct Golden {
@@ -197,8 +197,8 @@ TEST(OusterPcap, ATruncatedFileEndsWithWhatWasRead) {
     EXPECT_TRUE(stats.truncated) << cut;
     EXPECT_FALSE(stats.last_error.empty());
     if (cut > 1000) {
-      ASSERT_EQ(r.value.size(), 1u);
-      EXPECT_FALSE(r.value[0].complete);
+      ASSERT_EQ(r.value().size(), 1u);
+      EXPECT_FALSE(r.value()[0].complete);
     }
   }
 }
@@ -210,7 +210,7 @@ TEST(OusterPcap, APacketOfTheWrongSizeIsCountedAndSkipped) {
   PcapStats stats;
   auto r = read_ouster_pcap(samples() + "os0-32-hall-1024x10.pcap", m, {}, &stats);
   ASSERT_TRUE(r) << r.message;
-  EXPECT_TRUE(r.value.empty());
+  EXPECT_TRUE(r.value().empty());
   EXPECT_EQ(stats.wrong_size, 64u);
   EXPECT_EQ(stats.lidar_packets, 0u);
 }
@@ -220,17 +220,17 @@ TEST(OusterPackets, DecodeRefusesEveryWrongLengthWithoutReading) {
   auto L = make_packet_layout(meta("os0-32-hall-1024x10"));
   ASSERT_TRUE(L) << L.message;
   StaggeredScan s;
-  s.reset(L.value);
-  std::vector<std::uint8_t> p(L.value.packet_bytes() + 1, 0xFF);
-  for (std::size_t n : {std::size_t{0}, std::size_t{1}, L.value.packet_bytes() - 1, L.value.packet_bytes() + 1}) {
-    auto d = decode_lidar_packet(std::span<const std::uint8_t>(p.data(), n), L.value, s);
+  s.reset(L.value());
+  std::vector<std::uint8_t> p(L.value().packet_bytes() + 1, 0xFF);
+  for (std::size_t n : {std::size_t{0}, std::size_t{1}, L.value().packet_bytes() - 1, L.value().packet_bytes() + 1}) {
+    auto d = decode_lidar_packet(std::span<const std::uint8_t>(p.data(), n), L.value(), s);
     EXPECT_FALSE(d);
     EXPECT_EQ(d.status, Status::size_mismatch);
   }
   // Measurement ids beyond W (all bytes 0xFF) are counted, nothing written.
-  auto d = decode_lidar_packet(std::span<const std::uint8_t>(p.data(), L.value.packet_bytes()), L.value, s);
+  auto d = decode_lidar_packet(std::span<const std::uint8_t>(p.data(), L.value().packet_bytes()), L.value(), s);
   ASSERT_TRUE(d) << d.message;
-  EXPECT_EQ(d.value.columns_bad_id, 16);
+  EXPECT_EQ(d.value().columns_bad_id, 16);
   for (auto v : s.range_mm) ASSERT_EQ(v, 0u);
 }
 
@@ -263,20 +263,20 @@ TEST_P(WrittenRecording, RoundTripsTheRanges) {
   o.first_frame_id = 65535;  // wraps to 0 on the second frame
   auto w = write_ouster_pcap(path, frames, m, o);
   ASSERT_TRUE(w) << w.message;
-  EXPECT_EQ(w.value, 2u * 1024u / 16u);
+  EXPECT_EQ(w.value(), 2u * 1024u / 16u);
   auto m2 = m;
   m2.udp_profile_lidar = profile;
   PcapStats stats;
   auto r = read_ouster_pcap(path, m2, {}, &stats);
   ASSERT_TRUE(r) << r.message;
-  ASSERT_EQ(r.value.size(), 2u);
+  ASSERT_EQ(r.value().size(), 2u);
   EXPECT_EQ(stats.frame_id_jumps, 0u);
-  EXPECT_EQ(r.value[1].frame_id, 0);
+  EXPECT_EQ(r.value()[1].frame_id, 0);
   if (fragment) {
     EXPECT_GT(stats.reassembled, 0u);
   }
   const std::uint32_t step = profile == "RNG15_RFL8_NIR8" ? 8 : 1;
-  for (const auto& s : r.value) {
+  for (const auto& s : r.value()) {
     EXPECT_TRUE(s.complete);
     for (std::size_t i = 0; i < s.range_mm.size(); ++i) {
       const auto want = scans[0].range_mm[i];

@@ -55,14 +55,14 @@ TEST(PcdRoundTrip, OrganizedFrameIsReadBackBitForBit) {
   for (const auto e : kEncodings) {
     const auto bytes = mio::encode_pcd(frame, {.encoding = e});
     ASSERT_TRUE(bytes.ok()) << bytes.message;
-    const auto back = mio::parse_pcd(bytes.value);
+    const auto back = mio::parse_pcd(bytes.value());
     ASSERT_TRUE(back.ok()) << name(e) << ": " << back.message;
     SCOPED_TRACE(name(e));
-    expect_same_frame(frame, back.value.frame);
-    EXPECT_EQ(back.value.frame.geometry, nullptr);
-    EXPECT_TRUE(back.value.intensity.empty());
-    EXPECT_TRUE(back.value.ring.empty());
-    EXPECT_TRUE(back.value.has_range);
+    expect_same_frame(frame, back.value().frame);
+    EXPECT_EQ(back.value().frame.geometry, nullptr);
+    EXPECT_TRUE(back.value().intensity.empty());
+    EXPECT_TRUE(back.value().ring.empty());
+    EXPECT_TRUE(back.value().has_range);
   }
 }
 
@@ -84,12 +84,12 @@ TEST(PcdRoundTrip, AnyFloatBitsSurviveEveryEncoding) {
   for (const auto e : kEncodings) {
     const auto bytes = mio::encode_pcd(f, {.encoding = e}, intensity, ring);
     ASSERT_TRUE(bytes.ok()) << bytes.message;
-    const auto back = mio::parse_pcd(bytes.value);
+    const auto back = mio::parse_pcd(bytes.value());
     ASSERT_TRUE(back.ok()) << name(e) << ": " << back.message;
     SCOPED_TRACE(name(e));
-    expect_same_frame(f, back.value.frame);
-    EXPECT_TRUE(manhole::io::test::same_bits(back.value.intensity, intensity)) << "intensity differs";
-    EXPECT_EQ(back.value.ring, ring);
+    expect_same_frame(f, back.value().frame);
+    EXPECT_TRUE(manhole::io::test::same_bits(back.value().intensity, intensity)) << "intensity differs";
+    EXPECT_EQ(back.value().ring, ring);
   }
 }
 
@@ -98,10 +98,10 @@ TEST(PcdRoundTrip, FilesOnDisk) {
   const std::string path = manhole::io::test::temp_path("frame.pcd");
   const auto written = mio::save_pcd(path, frame, {.encoding = mio::PcdEncoding::binary_compressed});
   ASSERT_TRUE(written.ok()) << written.message;
-  EXPECT_GT(written.value, 0u);
+  EXPECT_GT(written.value(), 0u);
   const auto back = mio::load_pcd(path);
   ASSERT_TRUE(back.ok()) << back.message;
-  expect_same_frame(frame, back.value.frame);
+  expect_same_frame(frame, back.value().frame);
   std::filesystem::remove(path);
   const auto missing = mio::load_pcd(path + ".does-not-exist");
   EXPECT_EQ(missing.status, mio::Status::io_error);
@@ -115,9 +115,9 @@ TEST(PcdRoundTrip, ValidOnlyWritesAnUnorganizedCloud) {
   const ms::Frame frame = lidar_frame(512);
   const auto bytes = mio::encode_pcd(frame, {.encoding = mio::PcdEncoding::binary, .valid_only = true});
   ASSERT_TRUE(bytes.ok()) << bytes.message;
-  const auto back = mio::parse_pcd(bytes.value);
+  const auto back = mio::parse_pcd(bytes.value());
   ASSERT_TRUE(back.ok()) << back.message;
-  const ms::Frame& u = back.value.frame;
+  const ms::Frame& u = back.value().frame;
   EXPECT_EQ(u.rows, 1);
   std::size_t k = 0;
   for (std::size_t i = 0; i < frame.size(); ++i) {
@@ -136,14 +136,14 @@ TEST(PcdRoundTrip, WithoutRangeTheRangeIsTheDistance) {
   const ms::Frame frame = lidar_frame(512);
   const auto bytes = mio::encode_pcd(frame, {.encoding = mio::PcdEncoding::binary, .write_range = false});
   ASSERT_TRUE(bytes.ok()) << bytes.message;
-  EXPECT_EQ(bytes.value.find("range"), std::string::npos);
-  const auto back = mio::parse_pcd(bytes.value);
+  EXPECT_EQ(bytes.value().find("range"), std::string::npos);
+  const auto back = mio::parse_pcd(bytes.value());
   ASSERT_TRUE(back.ok()) << back.message;
   const auto expected = ms::frame_from_organized_points(frame.rows, frame.cols, frame.xyz, frame.pose, frame.timestamp_ns);
   ASSERT_TRUE(expected.ok());
-  expect_same_frame(expected.value, back.value.frame);
-  EXPECT_EQ(back.value.frame.valid, frame.valid);
-  EXPECT_FALSE(back.value.has_range);  // manhole detect --sensor then measures ranges from the rays' origins
+  expect_same_frame(expected.value(), back.value().frame);
+  EXPECT_EQ(back.value().frame.valid, frame.valid);
+  EXPECT_FALSE(back.value().has_range);  // manhole detect --sensor then measures ranges from the rays' origins
 }
 
 TEST(PcdWrite, BadFramesAreRefused) {
@@ -188,7 +188,7 @@ TEST(PcdRead, PclStyleAsciiWithPaddingAndUnknownFields) {
       "4.2e-38 0.5 0 0 0 0 0 0 0.5 0.5 866 63 7 0";
   const auto r = mio::parse_pcd(pcd);
   ASSERT_TRUE(r.ok()) << r.message;
-  const ms::Frame& f = r.value.frame;
+  const ms::Frame& f = r.value().frame;
   EXPECT_EQ(f.rows, 2);
   EXPECT_EQ(f.cols, 3);
   EXPECT_EQ(f.xyz[0], Eigen::Vector3f(1.0f, 2.0f, 3.0f));
@@ -200,8 +200,8 @@ TEST(PcdRead, PclStyleAsciiWithPaddingAndUnknownFields) {
   EXPECT_EQ(f.xyz[2], Eigen::Vector3f(-2.0f, -1.0f, 1.5f));
   // Range 0 with a finite point is no return: the point becomes NaN.
   EXPECT_TRUE(f.xyz[3].array().isNaN().all());
-  EXPECT_EQ(r.value.ring, (std::vector<std::uint16_t>{0, 1, 2, 3, 4, 63}));
-  EXPECT_EQ(r.value.intensity[2], 1000.0f);
+  EXPECT_EQ(r.value().ring, (std::vector<std::uint16_t>{0, 1, 2, 3, 4, 63}));
+  EXPECT_EQ(r.value().intensity[2], 1000.0f);
   EXPECT_TRUE(ms::check_frame(f).ok()) << ms::check_frame(f).message;
   EXPECT_TRUE(f.pose.isApprox(Eigen::Isometry3d::Identity(), 0.0));
 }
@@ -211,7 +211,7 @@ TEST(PcdRead, OrganizedWithoutRangeUsesFrameFromOrganizedPointsSemantics) {
                           "DATA ascii\n3 4 0\n0 0 0\nnan nan nan\ninf 1 1\n";
   const auto r = mio::parse_pcd(pcd);
   ASSERT_TRUE(r.ok()) << r.message;
-  const ms::Frame& f = r.value.frame;
+  const ms::Frame& f = r.value().frame;
   EXPECT_EQ(f.valid, (std::vector<std::uint8_t>{1, 0, 0, 0}));
   EXPECT_EQ(f.range_m, (std::vector<float>{5.0f, 0.0f, 0.0f, 0.0f}));
   EXPECT_TRUE(f.xyz[1].array().isNaN().all()) << "a point at the origin is no return";
@@ -235,8 +235,8 @@ TEST(PcdRead, BinaryWithMixedTypes) {
                           "COUNT 1 2 1 1 1\nWIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA binary\n" + data;
   const auto r = mio::parse_pcd(pcd);
   ASSERT_TRUE(r.ok()) << r.message;
-  EXPECT_EQ(r.value.frame.xyz[0], Eigen::Vector3f(1.5f, -3.0f, 7.0f));
-  EXPECT_FLOAT_EQ(r.value.frame.range_m[0], 7.8f);
+  EXPECT_EQ(r.value().frame.xyz[0], Eigen::Vector3f(1.5f, -3.0f, 7.0f));
+  EXPECT_FLOAT_EQ(r.value().frame.range_m[0], 7.8f);
 }
 
 TEST(PcdRead, BinaryCompressedWrittenByLiblzf) {
@@ -250,9 +250,9 @@ TEST(PcdRead, BinaryCompressedWrittenByLiblzf) {
                           le32(static_cast<std::uint32_t>(block.size())) + le32(48) + block;
   const auto r = mio::parse_pcd(pcd);
   ASSERT_TRUE(r.ok()) << r.message;
-  ASSERT_EQ(r.value.frame.size(), 4u);
-  for (const auto& p : r.value.frame.xyz) EXPECT_EQ(p, Eigen::Vector3f(1.0f, 2.0f, 0.5f));
-  EXPECT_FLOAT_EQ(r.value.frame.range_m[0], std::sqrt(5.25f));
+  ASSERT_EQ(r.value().frame.size(), 4u);
+  for (const auto& p : r.value().frame.xyz) EXPECT_EQ(p, Eigen::Vector3f(1.0f, 2.0f, 0.5f));
+  EXPECT_FLOAT_EQ(r.value().frame.range_m[0], std::sqrt(5.25f));
 }
 
 // ---- VIEWPOINT ----
@@ -262,17 +262,17 @@ TEST(PcdViewpoint, IsReadIntoThePose) {
                           "VIEWPOINT 1 2 3 0.7071067811865476 0 0 0.7071067811865476\nDATA ascii\n1 0 0\n0 1 0\n";
   const auto r = mio::parse_pcd(pcd);
   ASSERT_TRUE(r.ok()) << r.message;
-  const Eigen::Isometry3d& pose = r.value.frame.pose;
+  const Eigen::Isometry3d& pose = r.value().frame.pose;
   EXPECT_TRUE(pose.translation().isApprox(Eigen::Vector3d(1, 2, 3)));
   EXPECT_TRUE((pose.linear() * Eigen::Vector3d::UnitX()).isApprox(Eigen::Vector3d::UnitY(), 1e-12)) << "90° about z";
-  EXPECT_TRUE(ms::check_frame(r.value.frame).ok());
+  EXPECT_TRUE(ms::check_frame(r.value().frame).ok());
 }
 
 TEST(PcdViewpoint, NonUnitQuaternionWithinToleranceIsNormalised) {
   const std::string pcd = std::string("VERSION 0.7\n") + kHeader3 + "VIEWPOINT 0 0 0 0.9999 0 0 0\nDATA ascii\n1 0 0\n0 1 0\n";
   const auto r = mio::parse_pcd(pcd);
   ASSERT_TRUE(r.ok()) << r.message;
-  EXPECT_TRUE(r.value.frame.pose.isApprox(Eigen::Isometry3d::Identity(), 1e-15));
+  EXPECT_TRUE(r.value().frame.pose.isApprox(Eigen::Isometry3d::Identity(), 1e-15));
 }
 
 TEST(PcdViewpoint, IsWrittenFromThePoseAndReadableWithoutOurComment) {
@@ -281,27 +281,27 @@ TEST(PcdViewpoint, IsWrittenFromThePoseAndReadableWithoutOurComment) {
   ASSERT_TRUE(bytes.ok());
   // Drop our comments: what another program's file would have. The pose comes from VIEWPOINT alone.
   std::string other;
-  std::istringstream lines(bytes.value);
+  std::istringstream lines(bytes.value());
   for (std::string line; std::getline(lines, line);) {
     if (line.rfind("# manhole", 0) != 0) other += line + "\n";
   }
   const auto r = mio::parse_pcd(other);
   ASSERT_TRUE(r.ok()) << r.message;
-  EXPECT_TRUE(r.value.frame.pose.isApprox(frame.pose, 1e-14));
-  EXPECT_EQ(r.value.frame.timestamp_ns, 0);
+  EXPECT_TRUE(r.value().frame.pose.isApprox(frame.pose, 1e-14));
+  EXPECT_EQ(r.value().frame.timestamp_ns, 0);
 }
 
 TEST(PcdViewpoint, AnEditedViewpointWinsOverAStalePoseComment) {
   const ms::Frame frame = lidar_frame(512);
   auto bytes = mio::encode_pcd(frame, {.encoding = mio::PcdEncoding::ascii});
   ASSERT_TRUE(bytes.ok());
-  const std::size_t at = bytes.value.find("VIEWPOINT ");
-  const std::size_t end = bytes.value.find('\n', at);
-  bytes.value.replace(at, end - at, "VIEWPOINT 5 6 7 1 0 0 0");
-  const auto r = mio::parse_pcd(bytes.value);
+  const std::size_t at = bytes.value().find("VIEWPOINT ");
+  const std::size_t end = bytes.value().find('\n', at);
+  bytes.value().replace(at, end - at, "VIEWPOINT 5 6 7 1 0 0 0");
+  const auto r = mio::parse_pcd(bytes.value());
   ASSERT_TRUE(r.ok()) << r.message;
-  EXPECT_TRUE(r.value.frame.pose.linear().isIdentity(0.0));
-  EXPECT_EQ(r.value.frame.pose.translation(), Eigen::Vector3d(5, 6, 7));
+  EXPECT_TRUE(r.value().frame.pose.linear().isIdentity(0.0));
+  EXPECT_EQ(r.value().frame.pose.translation(), Eigen::Vector3d(5, 6, 7));
 }
 
 TEST(PcdViewpoint, BadViewpointsAreErrors) {
@@ -415,7 +415,7 @@ TEST(PcdMalformed, BinaryData) {
   // PCL's writers pad with zero bytes: read as PCL reads them.
   const auto padded = mio::parse_pcd(h + two + std::string(4096, '\0'));
   ASSERT_TRUE(padded.ok()) << padded.message;
-  EXPECT_EQ(padded.value.frame.xyz[1], Eigen::Vector3f(4, 5, 6));
+  EXPECT_EQ(padded.value().frame.xyz[1], Eigen::Vector3f(4, 5, 6));
   expect_error(h + two + std::string(100, '\0') + "x", mio::Status::size_mismatch, "not all zero");
   // A header that claims many points over a few bytes: refused before allocating.
   expect_error("VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 8000\nHEIGHT 8000\nDATA binary\n" + two,
@@ -438,14 +438,14 @@ TEST(PcdMalformed, BinaryCompressedData) {
   const std::string good = h + le32(static_cast<std::uint32_t>(block.size())) + le32(24) + block;
   const auto ok = mio::parse_pcd(good);
   ASSERT_TRUE(ok.ok()) << ok.message;
-  EXPECT_EQ(ok.value.frame.xyz[1], Eigen::Vector3f(4, 5, 6));
+  EXPECT_EQ(ok.value().frame.xyz[1], Eigen::Vector3f(4, 5, 6));
   expect_error(h + "abc", mio::Status::truncated, "fewer than the 8-byte block header");
   expect_error(h + le32(static_cast<std::uint32_t>(block.size()) + 1) + le32(24) + block, mio::Status::truncated,
                "compressed bytes");
   expect_error(good + "x", mio::Status::size_mismatch, "1 bytes after the compressed block, not all zero");
   const auto padded = mio::parse_pcd(good + std::string(3000, '\0'));
   ASSERT_TRUE(padded.ok()) << padded.message;
-  EXPECT_EQ(padded.value.frame.xyz[1], Eigen::Vector3f(4, 5, 6));
+  EXPECT_EQ(padded.value().frame.xyz[1], Eigen::Vector3f(4, 5, 6));
   expect_error(h + le32(static_cast<std::uint32_t>(block.size())) + le32(25) + block, mio::Status::size_mismatch,
                "declares 25 uncompressed bytes, but 2 points of 12 bytes are 24");
   expect_error(h + le32(4) + le32(24) + std::string("\x20\x00\x00\x00", 4), mio::Status::parse_error, "before the start");
@@ -466,7 +466,7 @@ TEST(PcdMalformed, EveryTruncationOfAValidFileIsAnError) {
   for (const auto e : kEncodings) {
     const auto bytes = mio::encode_pcd(f, {.encoding = e});
     ASSERT_TRUE(bytes.ok());
-    const std::string& s = bytes.value;
+    const std::string& s = bytes.value();
     for (std::size_t k = 0; k < s.size(); ++k) {
       const auto prefix = std::string_view(s).substr(0, k);
       // Cutting an ascii file inside its last value leaves a shorter number ("3.5" -> "3."): undetectable.
@@ -488,13 +488,13 @@ TEST(PcdMalformed, EveryByteFlipIsHandled) {
   for (const auto e : kEncodings) {
     const auto bytes = mio::encode_pcd(f, {.encoding = e});
     ASSERT_TRUE(bytes.ok()) << bytes.message;
-    for (std::size_t k = 0; k < bytes.value.size(); ++k) {
+    for (std::size_t k = 0; k < bytes.value().size(); ++k) {
       for (const unsigned x : {0x01u, 0x80u, 0xffu}) {
-        std::string s = bytes.value;
+        std::string s = bytes.value();
         s[k] = static_cast<char>(static_cast<unsigned char>(static_cast<unsigned char>(s[k]) ^ x));
         const auto r = mio::parse_pcd(s);
         if (r.ok()) {
-          EXPECT_EQ(r.value.frame.xyz.size(), r.value.frame.size());
+          EXPECT_EQ(r.value().frame.xyz.size(), r.value().frame.size());
         } else {
           EXPECT_FALSE(r.message.empty());
         }

@@ -28,32 +28,32 @@ std::size_t finite_points(const sensor::Frame& f) {
 TEST(PclSamples, VersionPoint5Ascii) {
   auto c = load_pcd(sample("bunny-v0.5.pcd"));
   ASSERT_TRUE(c) << c.message;
-  EXPECT_EQ(c.value.frame.rows, 1);
-  EXPECT_EQ(c.value.frame.cols, 397);
-  EXPECT_NEAR(c.value.frame.xyz[0].x(), 0.0054216f, 1e-7f);
-  EXPECT_TRUE(c.value.frame.pose.isApprox(Eigen::Isometry3d::Identity()));  // no VIEWPOINT: identity
+  EXPECT_EQ(c.value().frame.rows, 1);
+  EXPECT_EQ(c.value().frame.cols, 397);
+  EXPECT_NEAR(c.value().frame.xyz[0].x(), 0.0054216f, 1e-7f);
+  EXPECT_TRUE(c.value().frame.pose.isApprox(Eigen::Isometry3d::Identity()));  // no VIEWPOINT: identity
 }
 
 TEST(PclSamples, BinaryWithZeroPadding) {
   auto c = load_pcd(sample("curve-binary-padded.pcd"));
   ASSERT_TRUE(c) << c.message;
-  EXPECT_EQ(c.value.frame.cols, 110);
-  EXPECT_EQ(finite_points(c.value.frame), 110u);
+  EXPECT_EQ(c.value().frame.cols, 110);
+  EXPECT_EQ(finite_points(c.value().frame), 110u);
 }
 
 // REQ: IO-001
 TEST(PclSamples, BinaryCompressedWithZeroPadding) {
   auto c = load_pcd(sample("milk-binary-compressed.pcd"));
   ASSERT_TRUE(c) << c.message;
-  EXPECT_EQ(c.value.frame.cols, 13704);
-  EXPECT_EQ(finite_points(c.value.frame), 13704u);
+  EXPECT_EQ(c.value().frame.cols, 13704);
+  EXPECT_EQ(finite_points(c.value().frame), 13704u);
 }
 
 // REQ: IO-001
 TEST(PclSamples, OrganizedDepthFrame) {
   auto c = load_pcd(sample("table-scene-mug-640x480.pcd"));
   ASSERT_TRUE(c) << c.message;
-  const auto& f = c.value.frame;
+  const auto& f = c.value().frame;
   EXPECT_EQ(f.rows, 480);
   EXPECT_EQ(f.cols, 640);
   const auto n = finite_points(f);

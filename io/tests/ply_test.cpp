@@ -52,18 +52,18 @@ TEST(PlyRoundTrip, ValidPointsBitForBitInBothEncodings) {
   for (const auto e : {mio::PlyEncoding::ascii, mio::PlyEncoding::binary_little_endian}) {
     const auto bytes = mio::encode_ply(frame, {.encoding = e});
     ASSERT_TRUE(bytes.ok()) << bytes.message;
-    const auto back = mio::parse_ply(bytes.value);
+    const auto back = mio::parse_ply(bytes.value());
     ASSERT_TRUE(back.ok()) << back.message;
-    EXPECT_EQ(back.value.rows, 1);
-    ASSERT_EQ(back.value.size(), expected.size());
-    EXPECT_EQ(back.value.xyz, expected);
-    EXPECT_TRUE(ms::check_frame(back.value).ok()) << ms::check_frame(back.value).message;
+    EXPECT_EQ(back.value().rows, 1);
+    ASSERT_EQ(back.value().size(), expected.size());
+    EXPECT_EQ(back.value().xyz, expected);
+    EXPECT_TRUE(ms::check_frame(back.value()).ok()) << ms::check_frame(back.value()).message;
   }
   const std::string path = manhole::io::test::temp_path("cloud.ply");
   ASSERT_TRUE(mio::save_ply(path, frame).ok());
   const auto loaded = mio::load_ply(path);
   ASSERT_TRUE(loaded.ok()) << loaded.message;
-  EXPECT_EQ(loaded.value.xyz, expected);
+  EXPECT_EQ(loaded.value().xyz, expected);
   std::filesystem::remove(path);
 }
 
@@ -90,10 +90,10 @@ TEST(PlyRead, DoublesOtherPropertiesAndOtherElements) {
       "element edge 1\r\nproperty short a\r\nproperty short b\r\nend_header\r\n" + data;
   const auto r = mio::parse_ply(ply);
   ASSERT_TRUE(r.ok()) << r.message;
-  ASSERT_EQ(r.value.size(), 3u);
-  EXPECT_EQ(r.value.xyz[0], Eigen::Vector3f(0.5f, 0.0f, 3.0f));
-  EXPECT_EQ(r.value.xyz[2], Eigen::Vector3f(2.5f, -2.5f, 3.0f));
-  EXPECT_FLOAT_EQ(r.value.range_m[0], std::sqrt(9.25f));
+  ASSERT_EQ(r.value().size(), 3u);
+  EXPECT_EQ(r.value().xyz[0], Eigen::Vector3f(0.5f, 0.0f, 3.0f));
+  EXPECT_EQ(r.value().xyz[2], Eigen::Vector3f(2.5f, -2.5f, 3.0f));
+  EXPECT_FLOAT_EQ(r.value().range_m[0], std::sqrt(9.25f));
 }
 
 TEST(PlyRead, AsciiWithFacesAfterTheVertices) {
@@ -102,7 +102,7 @@ TEST(PlyRead, AsciiWithFacesAfterTheVertices) {
                           "end_header\n1 0 0 255\n0 1 0 255\n0 0 0 1\n3 0 1 2\n";
   const auto r = mio::parse_ply(ply);
   ASSERT_TRUE(r.ok()) << r.message;
-  EXPECT_EQ(r.value.valid, (std::vector<std::uint8_t>{1, 1, 0})) << "a vertex at the origin is not a return";
+  EXPECT_EQ(r.value().valid, (std::vector<std::uint8_t>{1, 1, 0})) << "a vertex at the origin is not a return";
 }
 
 TEST(PlyWrite, BadFramesAreRefused) {
@@ -204,7 +204,7 @@ TEST(PlyMalformed, EveryTruncationOfAValidFileIsAnError) {
   for (const auto e : {mio::PlyEncoding::ascii, mio::PlyEncoding::binary_little_endian}) {
     const auto bytes = mio::encode_ply(f, {.encoding = e});
     ASSERT_TRUE(bytes.ok()) << bytes.message;
-    const std::string& s = bytes.value;
+    const std::string& s = bytes.value();
     for (std::size_t k = 0; k < s.size(); ++k) {
       if (e == mio::PlyEncoding::ascii && k > s.rfind(' ')) continue;  // inside the last number
       EXPECT_FALSE(mio::parse_ply(std::string_view(s).substr(0, k)).ok()) << "prefix of " << k << " bytes";

@@ -54,13 +54,13 @@ TEST(RangePng, EveryMillimetreValueRoundTripsExactly) {
   for (std::size_t mm = 0; mm < r.size(); ++mm) r[mm] = static_cast<float>(static_cast<double>(mm) / 1000.0);
   const auto png = mio::encode_range_png(image_of(r, 256, 256));
   ASSERT_TRUE(png.ok()) << png.message;
-  const auto back = mio::parse_range_png(png.value);
+  const auto back = mio::parse_range_png(png.value());
   ASSERT_TRUE(back.ok()) << back.message;
-  EXPECT_EQ(back.value.rows, 256);
-  EXPECT_EQ(back.value.cols, 256);
-  EXPECT_EQ(back.value.range_m, r);
+  EXPECT_EQ(back.value().rows, 256);
+  EXPECT_EQ(back.value().cols, 256);
+  EXPECT_EQ(back.value().range_m, r);
   // The PNG itself holds the millimetres.
-  const cv::Mat raw = decode(png.value);
+  const cv::Mat raw = decode(png.value());
   ASSERT_EQ(raw.type(), CV_16UC1);
   EXPECT_EQ(raw.at<std::uint16_t>(0, 0), 0);
   EXPECT_EQ(raw.at<std::uint16_t>(12, 34), 12 * 256 + 34);
@@ -70,12 +70,12 @@ TEST(RangePng, QuantisationRoundsSaturatesAndKeepsReturns) {
   const std::vector<float> r{1.2344f, 1.2346f, 0.0004f, 0.0f, kNaN, -2.0f, 65.535f, 70.0f, INFINITY, 3.0006f};
   const auto png = mio::encode_range_png(image_of(r, 2, 5));
   ASSERT_TRUE(png.ok()) << png.message;
-  const auto back = mio::parse_range_png(png.value);
+  const auto back = mio::parse_range_png(png.value());
   ASSERT_TRUE(back.ok()) << back.message;
   const std::vector<float> expected{1.234f, 1.235f, 0.001f, 0.0f, 0.0f, 0.0f, 65.535f, 65.535f, 0.0f, 3.001f};
-  ASSERT_EQ(back.value.range_m.size(), expected.size());
+  ASSERT_EQ(back.value().range_m.size(), expected.size());
   for (std::size_t i = 0; i < expected.size(); ++i) {
-    EXPECT_EQ(back.value.range_m[i], expected[i]) << "pixel " << i << " written as " << r[i];
+    EXPECT_EQ(back.value().range_m[i], expected[i]) << "pixel " << i << " written as " << r[i];
   }
 }
 
@@ -87,19 +87,19 @@ TEST(RangePng, FrameRoundTripWithinHalfAMillimetre) {
   const auto back = mio::load_range_png(path);
   ASSERT_TRUE(back.ok()) << back.message;
   std::filesystem::remove(path);
-  ASSERT_EQ(back.value.rows, frame.rows);
-  ASSERT_EQ(back.value.cols, frame.cols);
+  ASSERT_EQ(back.value().rows, frame.rows);
+  ASSERT_EQ(back.value().cols, frame.cols);
   for (std::size_t i = 0; i < frame.size(); ++i) {
     if (frame.valid[i] == 0) {
-      EXPECT_EQ(back.value.range_m[i], 0.0f);
+      EXPECT_EQ(back.value().range_m[i], 0.0f);
     } else {
-      EXPECT_NEAR(back.value.range_m[i], frame.range_m[i], 0.0005 + 1e-6);
+      EXPECT_NEAR(back.value().range_m[i], frame.range_m[i], 0.0005 + 1e-6);
     }
   }
   // Back to a frame through the same geometry.
-  const auto f = ms::frame_from_ranges(frame.geometry, back.value.range_m, frame.pose);
+  const auto f = ms::frame_from_ranges(frame.geometry, back.value().range_m, frame.pose);
   ASSERT_TRUE(f.ok()) << f.message;
-  EXPECT_EQ(f.value.valid, frame.valid);
+  EXPECT_EQ(f.value().valid, frame.valid);
 }
 
 TEST(RangePng, WritersRefuseBadFrames) {
@@ -126,7 +126,7 @@ TEST(RangePng, ColourMapUsesAFixedScale) {
   const mio::RangeColourMap map{.near_m = 0.0, .far_m = 10.0};
   const auto png = mio::encode_range_colour_png(f, map);
   ASSERT_TRUE(png.ok()) << png.message;
-  const cv::Mat bgr = decode(png.value);
+  const cv::Mat bgr = decode(png.value());
   ASSERT_EQ(bgr.type(), CV_8UC3);
   EXPECT_EQ(bgr.at<cv::Vec3b>(0, 0), cv::Vec3b(0, 0, 0)) << "no return is black";
   EXPECT_EQ(bgr.at<cv::Vec3b>(0, 1), turbo(64)) << "2.5 m of 0..10 m: index round(255 * 0.25) = 64";
@@ -138,7 +138,7 @@ TEST(RangePng, ColourMapUsesAFixedScale) {
   f.xyz[3] = {3, 0, 0};
   const auto other = mio::encode_range_colour_png(f, map);
   ASSERT_TRUE(other.ok());
-  const cv::Mat bgr2 = decode(other.value);
+  const cv::Mat bgr2 = decode(other.value());
   EXPECT_EQ(bgr2.at<cv::Vec3b>(0, 1), bgr.at<cv::Vec3b>(0, 1));
   for (int i = 0; i < 256; ++i) EXPECT_NE(turbo(i), cv::Vec3b(0, 0, 0)) << "Turbo never draws black";
   const std::string path = manhole::io::test::temp_path("colour.png");
@@ -189,7 +189,7 @@ TEST(RangePngMalformed, HeaderLiesAndCorruption) {
     flipped[k] = static_cast<char>(static_cast<unsigned char>(flipped[k]) ^ 0x21);
     const auto f = mio::parse_range_png(flipped);
     if (f.ok()) {
-      EXPECT_EQ(f.value.range_m.size(), static_cast<std::size_t>(f.value.rows) * static_cast<std::size_t>(f.value.cols));
+      EXPECT_EQ(f.value().range_m.size(), static_cast<std::size_t>(f.value().rows) * static_cast<std::size_t>(f.value().cols));
     }
   }
 }

@@ -38,18 +38,18 @@ inline Eigen::Isometry3d skew_pose() {
 inline sensor::Frame lidar_frame(int columns = 512, unsigned seed = 7) {
   auto meta = sensor::nominal_os0_64(columns);
   EXPECT_TRUE(meta.ok()) << meta.message;
-  auto geometry = sensor::make_geometry(meta.value);
+  auto geometry = sensor::make_geometry(meta.value());
   EXPECT_TRUE(geometry.ok()) << geometry.message;
   std::mt19937 rng(seed);
   std::uniform_real_distribution<float> range(0.3f, 12.0f);
-  std::vector<float> r(geometry.value->rays.size());
+  std::vector<float> r(geometry.value()->rays.size());
   for (std::size_t i = 0; i < r.size(); ++i) {
     const auto k = rng() % 10;
     r[i] = k == 0 ? 0.0f : k == 1 ? kNaN : range(rng);
   }
-  auto f = sensor::frame_from_ranges(geometry.value, std::move(r), skew_pose(), 1'700'000'000'123'456'789);
+  auto f = sensor::frame_from_ranges(geometry.value(), std::move(r), skew_pose(), 1'700'000'000'123'456'789);
   EXPECT_TRUE(f.ok()) << f.message;
-  return f.value;
+  return f.value();
 }
 
 template <class T>

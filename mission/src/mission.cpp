@@ -82,6 +82,7 @@ std::vector<planning::KeepOut> keep_outs(const detection::Tracker& tracker, std:
 }
 
 struct Mission::Impl {
+  explicit Impl(detection::Detector d) : detector(std::move(d)) {}
   MissionConfig config;
   planning::VolumetricMap map;
   planning::ExplorationPlanner explorer;
@@ -138,7 +139,7 @@ struct Mission::Impl {
     auto v = planning::view_poses(pm.opening, side, config.view);
     if (!v) return std::nullopt;
     int attempts = 0;
-    for (const auto& pose : v.value) {
+    for (const auto& pose : v.value()) {
       if (!pose.on_axis && !map.sphere_free(pose.position_m, config.aligner.robot_radius_m + config.aligner.safety_margin_m)) continue;
       if (attempts++ >= config.max_route_attempts) break;
       auto p = aligner.plan(map, in.position_m, pose.position_m);
@@ -147,10 +148,10 @@ struct Mission::Impl {
       view = pose;
       passing = true;
       transit_target = goal;
-      path = with_yaw(p.value.waypoints, in.yaw_rad, &pm.opening.center_m);
+      path = with_yaw(p.value().waypoints, in.yaw_rad, &pm.opening.center_m);
       std::ostringstream s;
       s << why << "; manhole " << manholes[static_cast<std::size_t>(goal)].tracker_id << " is the closest candidate, beyond traversed manhole "
-        << pm.tracker_id << ": align in front of it to pass it again (" << p.value.length_m << " m)";
+        << pm.tracker_id << ": align in front of it to pass it again (" << p.value().length_m << " m)";
       go(Phase::align, in.time_ns, s.str());
       return follow(true);
     }
@@ -174,7 +175,7 @@ struct Mission::Impl {
     planning::FreeSpaceComponents comps;
     if (!order.empty()) {
       const auto& a = config.aligner;
-      if (auto c = planning::FreeSpaceComponents::build(map, a.robot_radius_m + a.safety_margin_m)) comps = std::move(c.value);
+      if (auto c = planning::FreeSpaceComponents::build(map, a.robot_radius_m + a.safety_margin_m)) comps = std::move(c).value();
     }
     const int here = comps.at(in.position_m);
     for (int i : order) {
@@ -186,7 +187,7 @@ struct Mission::Impl {
       auto pts = planning::alignment_points(m.opening, config.standoff_m);
       int first = robot_side;
       if (pts && here >= 0) {  // the side whose alignment point shares the robot's free space, if one does
-        const bool in0 = comps.at(pts.value.p0) == here, in1 = comps.at(pts.value.p1) == here;
+        const bool in0 = comps.at(pts.value().p0) == here, in1 = comps.at(pts.value().p1) == here;
         if (in0 != in1) first = in0 ? 0 : 1;
       }
       for (int side : {first, 1 - first}) {
@@ -202,11 +203,11 @@ struct Mission::Impl {
             if (std::abs(r[k] - p.range_m) < 1e-9) return k;
           return r.size();
         };
-        std::stable_sort(v.value.begin(), v.value.end(), [&](const planning::ViewPose& a, const planning::ViewPose& b) {
+        std::stable_sort(v.value().begin(), v.value().end(), [&](const planning::ViewPose& a, const planning::ViewPose& b) {
           if (rank(a) != rank(b)) return rank(a) < rank(b);
           return (a.position_m - in.position_m).squaredNorm() < (b.position_m - in.position_m).squaredNorm();
         });
-        poses.insert(poses.end(), v.value.begin(), v.value.end());
+        poses.insert(poses.end(), v.value().begin(), v.value().end());
       }
       int attempts = 0;
       for (const auto& pose : poses) {
@@ -217,13 +218,13 @@ struct Mission::Impl {
           why_not += (why_not.empty() ? "" : "; ") + route.message;
           break;  // the start is not free: no pose will do
         }
-        if (!route.value.reachable) {
-          why_not += (why_not.empty() ? "" : "; ") + route.value.reason;
+        if (!route.value().reachable) {
+          why_not += (why_not.empty() ? "" : "; ") + route.value().reason;
           continue;
         }
-        if (!route.value.portals.empty()) {
+        if (!route.value().portals.empty()) {
           // Through a traversed manhole first: align in front of it, re-detect, check, pass, then on.
-          const auto k = route.value.portals.front();
+          const auto k = route.value().portals.front();
           if (auto through = align_to_portal(in, k, i, why); through) return *through;
           why_not += (why_not.empty() ? "" : "; ") + std::string("cannot align in front of traversed manhole ") +
                      std::to_string(manholes[static_cast<std::size_t>(portal_manhole[k])].tracker_id) + " on the route";
@@ -232,12 +233,12 @@ struct Mission::Impl {
         target = i;
         view = pose;
         m.view_on_axis = pose.on_axis;
-        path = with_yaw(route.value.waypoints, in.yaw_rad, &m.opening.center_m);
+        path = with_yaw(route.value().waypoints, in.yaw_rad, &m.opening.center_m);
         std::ostringstream s;
         s << why << "; manhole " << m.tracker_id << " is the closest candidate: view it from "
           << (pose.on_axis ? "its alignment point p" + std::to_string(pose.side)
                            : "the side of p" + std::to_string(pose.side) + " (the axis is outside the sensor's beams)")
-          << " at " << pose.range_m << " m, elevation " << pose.elevation_deg << " deg; route " << route.value.reason;
+          << " at " << pose.range_m << " m, elevation " << pose.elevation_deg << " deg; route " << route.value().reason;
         go(Phase::align, in.time_ns, s.str());
         return follow(true);
       }
@@ -255,11 +256,11 @@ struct Mission::Impl {
     if (in.time_ns < retry_until_ns) return {};
     const auto keep = keep_outs(tracker, static_cast<std::size_t>(config.keep_out_min_detections));
     auto plan = explorer.plan(map, {in.position_m, in.yaw_rad}, keep);
-    if (plan && plan.value.explored) {
+    if (plan && plan.value().explored) {
       failures = 0;
       if (++rounds >= config.completion_rounds) {
         rounds = 0;
-        return select_next(in, plan.value.reason);
+        return select_next(in, plan.value().reason);
       }
       retry_until_ns = in.time_ns + static_cast<std::int64_t>(0.2e9);  // new frames before asking again
       return {};
@@ -267,7 +268,7 @@ struct Mission::Impl {
     rounds = 0;
     if (plan) {
       failures = 0;
-      path = plan.value.path;
+      path = plan.value().path;
       return follow(true);
     }
     retry_until_ns = in.time_ns + static_cast<std::int64_t>(config.retry_after_s * 1e9);
@@ -324,8 +325,8 @@ struct Mission::Impl {
     }
     const planning::Opening o = fresh_estimate();
     auto check = traversal_check(in, o);
-    if (!check || !check.value.clear) {
-      s << "passing manhole " << m.tracker_id << " " << (check ? check.value.reason : "blocked: " + check.message) << "; manhole "
+    if (!check || !check.value().clear) {
+      s << "passing manhole " << m.tracker_id << " " << (check ? check.value().reason : "blocked: " + check.message) << "; manhole "
         << goal.tracker_id << " is unreachable this way";
       goal.status = ManholeStatus::unreachable;
       goal.reason = s.str();
@@ -336,9 +337,9 @@ struct Mission::Impl {
     for (std::size_t k = 0; k < portals.size(); ++k)
       if (portal_manhole[k] == target) portals[k].opening = o;
     passing = true;  // the traverse phase ends in a selection, not an exploration
-    path = with_yaw(check.value.path, in.yaw_rad, nullptr);
+    path = with_yaw(check.value().path, in.yaw_rad, nullptr);
     s << "passing manhole " << m.tracker_id << " again on the way to manhole " << goal.tracker_id << ": re-detected " << fresh.size()
-      << " times in " << config.verify_time_s << " s; traversal " << check.value.reason;
+      << " times in " << config.verify_time_s << " s; traversal " << check.value().reason;
     go(Phase::traverse, in.time_ns, s.str());
     return follow(true);
   }
@@ -359,24 +360,23 @@ struct Mission::Impl {
     }
     m.opening = fresh_estimate();
     auto check = traversal_check(in, m.opening);
-    if (!check || !check.value.clear) {
+    if (!check || !check.value().clear) {
       m.status = ManholeStatus::blocked;
-      m.clearance_m = check ? check.value.sweep.clearance.distance_m : 0.0;
-      s << "manhole " << m.tracker_id << " " << (check ? check.value.reason : "blocked: " + check.message);
+      m.clearance_m = check ? check.value().sweep.clearance.distance_m : 0.0;
+      s << "manhole " << m.tracker_id << " " << (check ? check.value().reason : "blocked: " + check.message);
       m.reason = s.str();
       return select_next(in, m.reason);
     }
-    m.clearance_m = check.value.sweep.clearance.distance_m;
-    path = with_yaw(check.value.path, in.yaw_rad, nullptr);
+    m.clearance_m = check.value().sweep.clearance.distance_m;
+    path = with_yaw(check.value().path, in.yaw_rad, nullptr);
     s << "manhole " << m.tracker_id << " confirmed by " << fresh.size() << " detections in " << config.verify_time_s
-      << " s; traversal " << check.value.reason;
+      << " s; traversal " << check.value().reason;
     m.reason = s.str();
     go(Phase::traverse, in.time_ns, m.reason);
     return follow(true);
   }
 };
 
-Mission::Mission() : impl_(std::make_unique<Impl>()) {}
 Mission::Mission(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 Mission::~Mission() = default;
 Mission::Mission(Mission&&) noexcept = default;
@@ -387,7 +387,6 @@ Result<Mission> Mission::create(MissionConfig config) {
   config.aligner.robot_radius_m = config.explorer.robot_radius_m;
   config.view.standoff_m = config.standoff_m;
   if (auto why = config.validate(); !why.empty()) return R::failure(Status::invalid_config, "mission: " + why);
-  auto impl = std::make_unique<Impl>();
   auto map = planning::VolumetricMap::create(config.map);
   auto explorer = planning::ExplorationPlanner::create(config.explorer);
   auto aligner = planning::PointToPointPlanner::create(config.aligner);
@@ -395,12 +394,12 @@ Result<Mission> Mission::create(MissionConfig config) {
   auto tracker = detection::Tracker::create(config.tracker);
   if (!map || !explorer || !aligner || !detector || !tracker)
     return R::failure(Status::invalid_config, "mission: " + map.message + explorer.message + aligner.message + detector.message + tracker.message);
+  auto impl = std::make_unique<Impl>(std::move(detector).value());
   impl->config = config;
-  impl->map = std::move(map.value);
-  impl->explorer = std::move(explorer.value);
-  impl->aligner = std::move(aligner.value);
-  impl->detector = std::move(detector.value);
-  impl->tracker = std::move(tracker.value);
+  impl->map = std::move(map).value();
+  impl->explorer = std::move(explorer).value();
+  impl->aligner = std::move(aligner).value();
+  impl->tracker = std::move(tracker).value();
   return R::success(Mission(std::move(impl)));
 }
 
@@ -419,7 +418,7 @@ Result<Command> Mission::step(const StepInput& in) {
     if (!found) return R::failure(Status::invalid_input, "mission: " + found.message);
     auto integrated = m.map.integrate(*in.frame);
     if (!integrated) return R::failure(Status::invalid_input, "mission: " + integrated.message);
-    detections = std::move(found.value.detections);
+    detections = std::move(found.value().detections);
     // The robot's own returns (its cage) are not obstacles to the traversal: they move with it.
     const double min_range = m.config.own_returns_radius_m;
     for (std::size_t i = 0; i < in.frame->size(); ++i)
@@ -458,7 +457,7 @@ Result<Command> Mission::step(const StepInput& in) {
   for (const auto& d : detections) {
     auto added = m.tracker.add(d);
     if (added && m.phase == Phase::verify && m.target >= 0 &&
-        added.value.id == m.manholes[static_cast<std::size_t>(m.target)].tracker_id)
+        added.value().id == m.manholes[static_cast<std::size_t>(m.target)].tracker_id)
       m.fresh.push_back(d);
   }
   for (const auto& set : m.tracker.confirmed()) {

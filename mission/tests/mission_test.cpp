@@ -59,7 +59,7 @@ manhole::detection::Detection seen(const Vector3d& c, const Vector3d& n, std::in
 }
 
 struct Script {
-  mm::Mission mission;
+  mm::Mission mission = created(config());
   Vector3d position{1.5, 1.8, 1.2};
   std::int64_t t_ns = 0;
   std::vector<std::pair<Vector3d, Vector3d>> holes;
@@ -69,10 +69,12 @@ struct Script {
   bool first_verification_fails = false;  // nothing is re-detected until one manhole was found false
   bool traversed_not_redetected = false;  // a traversed manhole is not seen again when it is to be passed
 
-  explicit Script(mm::MissionConfig c = config()) {
+  Script() = default;
+  explicit Script(const mm::MissionConfig& c) : mission(created(c)) {}
+  static mm::Mission created(const mm::MissionConfig& c) {
     auto m = mm::Mission::create(c);
-    EXPECT_TRUE(m.ok()) << m.message;
-    mission = std::move(m.value);
+    if (!m.ok()) ADD_FAILURE() << m.message;  // value() below then aborts with the message
+    return std::move(m).value();
   }
   static mm::MissionConfig config() {
     mm::MissionConfig c;
@@ -110,7 +112,7 @@ struct Script {
       in.points_origin_m = position;
       auto cmd = mission.step(in);
       ASSERT_TRUE(cmd.ok()) << cmd.message;
-      if (cmd.value.kind == mm::Command::Kind::follow && cmd.value.new_path) position = cmd.value.path.back().position_m;
+      if (cmd.value().kind == mm::Command::Kind::follow && cmd.value().new_path) position = cmd.value().path.back().position_m;
       t_ns += 100'000'000;
     }
   }

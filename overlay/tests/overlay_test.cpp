@@ -37,7 +37,6 @@ TEST(Overlay, EncoderFailureIsAnErrorWithAndWithoutLegend) {
     const auto png = det::encode_overlay_png(f, none, det::DetectorConfig{}, o);
     EXPECT_FALSE(png.ok()) << "legend " << legend;
     EXPECT_EQ(png.status, det::Status::io_error) << "legend " << legend;
-    EXPECT_TRUE(png.value.empty());
     EXPECT_NE(png.message.find("1000016 x "), std::string::npos) << png.message;
     EXPECT_EQ(png.message.find('\n'), std::string::npos) << png.message;
   }
@@ -47,7 +46,7 @@ TEST(Overlay, EncoderFailureIsAnErrorWithAndWithoutLegend) {
   fits.legend = false;
   const auto ok = det::encode_overlay_png(f, none, det::DetectorConfig{}, fits);
   ASSERT_TRUE(ok.ok()) << ok.message;
-  EXPECT_EQ(ok.value.substr(1, 3), "PNG");
+  EXPECT_EQ(ok.value().substr(1, 3), "PNG");
 }
 
 // REQ: DET-009
@@ -83,5 +82,5 @@ TEST(Overlay, RefusesBadOptionsFramesAndMasks) {
   masked.occlusion_mask[3] = 1;
   auto ok = det::encode_overlay_png(f, none, masked);
   ASSERT_TRUE(ok.ok()) << ok.message;
-  EXPECT_EQ(ok.value.substr(1, 3), "PNG");
+  EXPECT_EQ(ok.value().substr(1, 3), "PNG");
 }

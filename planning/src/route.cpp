@@ -110,8 +110,8 @@ Result<Route> plan_route(PointToPointPlanner& planner, const VolumetricMap& map,
       return R::success(std::move(out));
     }
     out.reachable = true;
-    out.waypoints = std::move(p.value.waypoints);
-    out.length_m = p.value.length_m;
+    out.waypoints = std::move(p.value().waypoints);
+    out.length_m = p.value().length_m;
     std::ostringstream s;
     s << "direct, " << out.length_m << " m";
     out.reason = s.str();
@@ -129,7 +129,7 @@ Result<Route> plan_route(PointToPointPlanner& planner, const VolumetricMap& map,
   for (std::size_t i = 0; i < portals.size(); ++i) {
     auto pts = alignment_points(portals[i].opening, portals[i].standoff_m);
     if (!pts) continue;
-    const int a = comps.at(pts.value.p0), b = comps.at(pts.value.p1);
+    const int a = comps.at(pts.value().p0), b = comps.at(pts.value().p1);
     if (a < 0 || b < 0 || a == b) continue;
     adj[static_cast<std::size_t>(a)].push_back({b, i, 0});
     adj[static_cast<std::size_t>(b)].push_back({a, i, 1});
@@ -162,7 +162,7 @@ Result<Route> plan_route(PointToPointPlanner& planner, const VolumetricMap& map,
   std::ostringstream s;
   s << "via manhole portal";
   for (const auto& e : seq) {
-    const auto pts = alignment_points(portals[e.portal].opening, portals[e.portal].standoff_m).value;
+    const auto pts = alignment_points(portals[e.portal].opening, portals[e.portal].standoff_m).value();
     const Eigen::Vector3d entry = e.enter_side == 0 ? pts.p0 : pts.p1, exit = e.enter_side == 0 ? pts.p1 : pts.p0;
     auto leg = planner.plan(map, at, entry);
     if (leg.status == Status::start_not_free && out.waypoints.empty()) return R::failure(leg.status, "route: " + leg.message);
@@ -171,7 +171,7 @@ Result<Route> plan_route(PointToPointPlanner& planner, const VolumetricMap& map,
       out.reason = "route leg to portal " + std::to_string(e.portal) + ": " + leg.message;
       return R::success(std::move(out));
     }
-    append(out.waypoints, leg.value.waypoints);
+    append(out.waypoints, leg.value().waypoints);
     append(out.waypoints, {portals[e.portal].opening.center_m, exit});
     out.portals.push_back(e.portal);
     s << " " << e.portal;
@@ -184,7 +184,7 @@ Result<Route> plan_route(PointToPointPlanner& planner, const VolumetricMap& map,
     out.reason = "route: last leg: " + last.message;
     return R::success(std::move(out));
   }
-  append(out.waypoints, last.value.waypoints);
+  append(out.waypoints, last.value().waypoints);
   out.reachable = true;
   for (std::size_t i = 1; i < out.waypoints.size(); ++i) out.length_m += (out.waypoints[i] - out.waypoints[i - 1]).norm();
   s << ": " << out.length_m << " m";

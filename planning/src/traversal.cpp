@@ -124,7 +124,7 @@ Result<std::vector<ViewPose>> view_poses(const Opening& o, int side, const ViewC
     return R::failure(Status::invalid_argument, "view poses: the opening's sizes must be finite and > 0");
   const Eigen::Vector3d u = o.normal.normalized();
   const double s = side == 0 ? -1.0 : 1.0;
-  const Eigen::Vector3d approach = side == 0 ? pts.value.p0 : pts.value.p1;
+  const Eigen::Vector3d approach = side == 0 ? pts.value().p0 : pts.value().p1;
   auto facing = [&](const Eigen::Vector3d& p) { return geometry::heading_rad(o.center_m - p); };
   std::vector<ViewPose> out;
   if (opening_in_view(o, approach, c)) {
@@ -360,8 +360,8 @@ Result<AlignmentPlan> plan_alignment(PointToPointPlanner& planner, const Volumet
   if (!pts) return R::failure(pts.status, pts.message);
   if (!start.allFinite()) return R::failure(Status::invalid_argument, "alignment: non-finite start");
   AlignmentPlan out;
-  out.points = pts.value;
-  const Eigen::Vector3d goals[2] = {pts.value.p0, pts.value.p1};
+  out.points = pts.value();
+  const Eigen::Vector3d goals[2] = {pts.value().p0, pts.value().p1};
   const int first = (goals[0] - start).squaredNorm() <= (goals[1] - start).squaredNorm() ? 0 : 1;
   std::string why;
   for (int k : {first, 1 - first}) {
@@ -370,7 +370,7 @@ Result<AlignmentPlan> plan_alignment(PointToPointPlanner& planner, const Volumet
     if (p) {
       out.reachable = true;
       out.target = k;
-      out.path = std::move(p.value);
+      out.path = std::move(p).value();
       out.reason = "align at p" + std::to_string(k) + (k == first ? " (the nearer)" : " (the nearer was not reachable: " + why + ")");
       return R::success(std::move(out));
     }
@@ -393,17 +393,17 @@ Result<TraversalCheck> check_traversal(const Eigen::Vector3d& start, const Openi
   const double side = n.dot(from - opening.center_m);
   if (std::abs(side) < 1e-6) return R::failure(Status::invalid_argument, "traversal: the start lies on the opening's plane");
   TraversalCheck out;
-  const Eigen::Vector3d beyond = side < 0.0 ? pts.value.p1 : pts.value.p0;
+  const Eigen::Vector3d beyond = side < 0.0 ? pts.value().p1 : pts.value().p0;
   out.path = {start};
   if (approach && (*approach - start).norm() > 1e-6) out.path.push_back(*approach);
   out.path.push_back(opening.center_m);
   out.path.push_back(beyond);
   auto sweep = geometry::sphere_sweep_clear(out.path, points, robot_radius_m, margin_m);
   if (!sweep) return R::failure(Status::invalid_argument, "traversal: " + sweep.message);
-  out.sweep = sweep.value;
-  out.clear = sweep.value.clear;
+  out.sweep = sweep.value();
+  out.clear = sweep.value().clear;
   std::ostringstream s;
-  const auto& cl = sweep.value.clearance;
+  const auto& cl = sweep.value().clearance;
   s << (out.clear ? "clear" : "blocked") << ": clearance " << cl.distance_m << " m " << (out.clear ? ">=" : "<") << " "
     << robot_radius_m << " + " << margin_m << " m, closest point (" << cl.closest_point.x() << ", " << cl.closest_point.y()
     << ", " << cl.closest_point.z() << ")";

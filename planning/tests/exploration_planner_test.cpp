@@ -22,18 +22,18 @@ mp::VolumetricMap room_map(const std::vector<Vector3d>& views, int n_az = 180, i
   c.bounds_max_m = {3.6, 4.2, 3.1};
   auto m = mp::VolumetricMap::create(c);
   EXPECT_TRUE(m.ok());
-  for (const auto& v : views) EXPECT_TRUE(m.value.integrate_points(v, box_scan(v, room, n_az, n_el, el_deg)).ok());
+  for (const auto& v : views) EXPECT_TRUE(m.value().integrate_points(v, box_scan(v, room, n_az, n_el, el_deg)).ok());
   // The robot stands in free space (its sensor's minimum range cannot see it), as the closed loop says at take-off.
   if (!views.empty()) {
-    EXPECT_TRUE(m.value.set_free_sphere(views.front(), 0.5).ok());
+    EXPECT_TRUE(m.value().set_free_sphere(views.front(), 0.5).ok());
   }
-  return std::move(m.value);
+  return std::move(m).value();
 }
 
 mp::ExplorationPlanner planner(mp::PlannerConfig c = {}) {
   auto p = mp::ExplorationPlanner::create(c);
   EXPECT_TRUE(p.ok()) << p.message;
-  return std::move(p.value);
+  return std::move(p).value();
 }
 
 // Distance from segment a-b to the walls of `room`, sampled every cm (the walls are planes: the minimum
@@ -82,15 +82,15 @@ TEST(ExplorationPlanner, PlansIntoTheUnknownAndNeverThroughOccupiedVoxels) {
   const Vector3d start(0.8, 0.8, 1.2);
   auto r = p.plan(map, {start, 0.0});
   ASSERT_TRUE(r.ok()) << r.message;
-  EXPECT_FALSE(r.value.explored);
-  ASSERT_GE(r.value.path.size(), 2u);
-  EXPECT_EQ(r.value.path.front().position_m, start);
-  EXPECT_LE(r.value.path_length_m, p.config().max_path_length_m + 1e-9);
-  EXPECT_GT(r.value.vertices, 20u);
-  EXPECT_GT(r.value.frontier_vertices, 0u);
+  EXPECT_FALSE(r.value().explored);
+  ASSERT_GE(r.value().path.size(), 2u);
+  EXPECT_EQ(r.value().path.front().position_m, start);
+  EXPECT_LE(r.value().path_length_m, p.config().max_path_length_m + 1e-9);
+  EXPECT_GT(r.value().vertices, 20u);
+  EXPECT_GT(r.value().frontier_vertices, 0u);
   const double rc = p.check_radius_m();
-  for (const auto& [a, b] : r.value.graph_edges) {
-    const Vector3d pa = r.value.graph[a].position_m, pb = r.value.graph[b].position_m;
+  for (const auto& [a, b] : r.value().graph_edges) {
+    const Vector3d pa = r.value().graph[a].position_m, pb = r.value().graph[b].position_m;
     EXPECT_TRUE(map.segment_free(pa, pb, a == 0 || b == 0 ? 0.0 : rc));  // the robot's own edges: its radius ladder
     // Against the true room: the robot sphere never touches a wall.
     EXPECT_GE(segment_wall_distance(pa, pb), p.config().robot_radius_m) << pa.transpose() << " -> " << pb.transpose();
@@ -98,9 +98,9 @@ TEST(ExplorationPlanner, PlansIntoTheUnknownAndNeverThroughOccupiedVoxels) {
     EXPECT_GE(len, p.config().edge_min_m - 1e-9);
     EXPECT_LE(len, p.config().edge_max_m + 1e-9);
   }
-  for (std::size_t i = 1; i < r.value.path.size(); ++i)
-    EXPECT_TRUE(map.segment_free(r.value.path[i - 1].position_m, r.value.path[i].position_m, p.config().robot_radius_m));
-  for (const auto& v : r.value.graph) {
+  for (std::size_t i = 1; i < r.value().path.size(); ++i)
+    EXPECT_TRUE(map.segment_free(r.value().path[i - 1].position_m, r.value().path[i].position_m, p.config().robot_radius_m));
+  for (const auto& v : r.value().graph) {
     EXPECT_GE(v.unknown_fraction, 0.0);
     EXPECT_LE(v.unknown_fraction, 1.0);
   }
@@ -113,10 +113,10 @@ TEST(ExplorationPlanner, ARobotPushedNearAWallBacksAway) {
   ASSERT_FALSE(map.sphere_free(start, p.config().robot_radius_m));
   auto r = p.plan(map, {start, 0.0});
   ASSERT_TRUE(r.ok()) << r.message;
-  ASSERT_FALSE(r.value.path.empty());
-  EXPECT_GT(r.value.path.back().position_m.x(), start.x() + 0.1);
-  for (std::size_t i = 2; i < r.value.path.size(); ++i)
-    EXPECT_TRUE(map.segment_free(r.value.path[i - 1].position_m, r.value.path[i].position_m, p.check_radius_m()));
+  ASSERT_FALSE(r.value().path.empty());
+  EXPECT_GT(r.value().path.back().position_m.x(), start.x() + 0.1);
+  for (std::size_t i = 2; i < r.value().path.size(); ++i)
+    EXPECT_TRUE(map.segment_free(r.value().path[i - 1].position_m, r.value().path[i].position_m, p.check_radius_m()));
   // A centre in an occupied voxel is a status.
   EXPECT_EQ(p.plan(map, {Vector3d(0.1, 1.8, 1.2), 0.0}).status, mp::Status::start_not_free);
 }
@@ -132,15 +132,15 @@ TEST(ExplorationPlanner, SameSeedSamePath) {
   for (int it = 0; it < 2; ++it) {
     auto ra = a.plan(map, s), rb = b.plan(map, s), ro = other.plan(map, s);
     ASSERT_TRUE(ra.ok() && rb.ok() && ro.ok());
-    ASSERT_EQ(ra.value.path.size(), rb.value.path.size());
-    for (std::size_t i = 0; i < ra.value.path.size(); ++i) {
-      EXPECT_EQ(ra.value.path[i].position_m, rb.value.path[i].position_m);
-      EXPECT_EQ(ra.value.path[i].yaw_rad, rb.value.path[i].yaw_rad);
+    ASSERT_EQ(ra.value().path.size(), rb.value().path.size());
+    for (std::size_t i = 0; i < ra.value().path.size(); ++i) {
+      EXPECT_EQ(ra.value().path[i].position_m, rb.value().path[i].position_m);
+      EXPECT_EQ(ra.value().path[i].yaw_rad, rb.value().path[i].yaw_rad);
     }
-    EXPECT_EQ(ra.value.vertices, rb.value.vertices);
-    bool same_graph = ra.value.graph.size() == ro.value.graph.size();
-    for (std::size_t i = 1; same_graph && i < ra.value.graph.size(); ++i)
-      same_graph = ra.value.graph[i].position_m == ro.value.graph[i].position_m;
+    EXPECT_EQ(ra.value().vertices, rb.value().vertices);
+    bool same_graph = ra.value().graph.size() == ro.value().graph.size();
+    for (std::size_t i = 1; same_graph && i < ra.value().graph.size(); ++i)
+      same_graph = ra.value().graph[i].position_m == ro.value().graph[i].position_m;
     EXPECT_FALSE(same_graph);  // another seed samples other vertices
   }
 }
@@ -156,14 +156,14 @@ TEST(ExplorationPlanner, AClosedEmptyRoomReachesCompletion) {
   auto p = planner();
   auto r = p.plan(map, {Vector3d(1.5, 1.8, 1.25), 0.0});
   ASSERT_TRUE(r.ok()) << r.message;
-  EXPECT_TRUE(r.value.explored) << r.value.reason;
-  EXPECT_TRUE(r.value.path.empty());
-  EXPECT_EQ(r.value.frontier_vertices, 0u);
-  EXPECT_NE(r.value.reason.find("exploration complete"), std::string::npos);
+  EXPECT_TRUE(r.value().explored) << r.value().reason;
+  EXPECT_TRUE(r.value().path.empty());
+  EXPECT_EQ(r.value().frontier_vertices, 0u);
+  EXPECT_NE(r.value().reason.find("exploration complete"), std::string::npos);
   // The room's 3.0 x 3.6 x 2.5 m = 27 m³ is known, and some of its walls' voxels outside it.
-  EXPECT_GT(r.value.explored_volume_m3, 27.0);
-  EXPECT_LT(r.value.explored_volume_m3, 45.0);
-  EXPECT_GT(r.value.vertices, 100u);
+  EXPECT_GT(r.value().explored_volume_m3, 27.0);
+  EXPECT_LT(r.value().explored_volume_m3, 45.0);
+  EXPECT_GT(r.value().vertices, 100u);
 }
 
 TEST(ExplorationPlanner, KeepOutOpeningsAreNotCrossed) {
@@ -182,8 +182,8 @@ TEST(ExplorationPlanner, KeepOutOpeningsAreNotCrossed) {
   ASSERT_TRUE(map.set_free_sphere({3.0, 1.8, 1.0}, 0.5).ok());  // pretend the opening's voxels are free
   auto r = p.plan(map, {Vector3d(1.5, 1.8, 1.2), 0.0}, keep);
   ASSERT_TRUE(r.ok()) << r.message;
-  for (const auto& [a, b] : r.value.graph_edges)
-    EXPECT_TRUE(p.clear_of_keep_out(r.value.graph[a].position_m, r.value.graph[b].position_m, keep));
+  for (const auto& [a, b] : r.value().graph_edges)
+    EXPECT_TRUE(p.clear_of_keep_out(r.value().graph[a].position_m, r.value().graph[b].position_m, keep));
 }
 
 // REQ: PLN-001
@@ -195,14 +195,14 @@ TEST(ExplorationPlanner, FarSamplesArePulledInToTheLongestEdge) {
   auto p = planner(c);
   auto r = p.plan(map, {Vector3d(0.8, 0.8, 1.2), 0.0});
   ASSERT_TRUE(r.ok()) << r.message;
-  EXPECT_GT(r.value.vertices, 10u);
-  for (const auto& [a, b] : r.value.graph_edges) {
-    const double len = (r.value.graph[a].position_m - r.value.graph[b].position_m).norm();
+  EXPECT_GT(r.value().vertices, 10u);
+  for (const auto& [a, b] : r.value().graph_edges) {
+    const double len = (r.value().graph[a].position_m - r.value().graph[b].position_m).norm();
     EXPECT_LE(len, c.edge_max_m + 1e-9);
     EXPECT_GE(len, c.edge_min_m - 1e-9);
   }
-  for (std::size_t i = 1; i < r.value.path.size(); ++i)
-    EXPECT_LE((r.value.path[i].position_m - r.value.path[i - 1].position_m).norm(), c.edge_max_m + 1e-9);
+  for (std::size_t i = 1; i < r.value().path.size(); ++i)
+    EXPECT_LE((r.value().path[i].position_m - r.value().path[i - 1].position_m).norm(), c.edge_max_m + 1e-9);
 }
 
 // REQ: PLN-001
@@ -214,12 +214,12 @@ TEST(ExplorationPlanner, NoSampleJoiningTheRobotIsNoVertex) {
   mc.bounds_max_m = Vector3d::Constant(2.0);
   auto m = mp::VolumetricMap::create(mc);
   ASSERT_TRUE(m.ok());
-  ASSERT_TRUE(m.value.set_free_sphere(Vector3d::Zero(), 0.3).ok());
+  ASSERT_TRUE(m.value().set_free_sphere(Vector3d::Zero(), 0.3).ok());
   mp::PlannerConfig c;
   c.edge_min_m = 1.0;
   c.max_samples = 300;
   auto p = planner(c);
-  auto r = p.plan(m.value, {Vector3d::Zero(), 0.0});
+  auto r = p.plan(m.value(), {Vector3d::Zero(), 0.0});
   EXPECT_EQ(r.status, mp::Status::no_vertex);
   EXPECT_NE(r.message.find("none of 300 samples"), std::string::npos) << r.message;
   EXPECT_NE(r.message.find("robot sphere free"), std::string::npos) << r.message;

@@ -58,9 +58,9 @@ mp::VolumetricMap scanned_room() {
   auto m = mp::VolumetricMap::create(c);
   EXPECT_TRUE(m.ok()) << m.message;
   for (const Vector3d& v : {Vector3d(1.0, 1.0, 1.2), Vector3d(2.0, 2.6, 1.2)})
-    EXPECT_TRUE(m.value.integrate_points(v, box_scan(v, room, 180, 46, 45.0)).ok());
-  EXPECT_TRUE(m.value.set_free_sphere(Vector3d(1.0, 1.0, 1.2), 0.5).ok());
-  return std::move(m.value);
+    EXPECT_TRUE(m.value().integrate_points(v, box_scan(v, room, 180, 46, 45.0)).ok());
+  EXPECT_TRUE(m.value().set_free_sphere(Vector3d(1.0, 1.0, 1.2), 0.5).ok());
+  return std::move(m).value();
 }
 
 }  // namespace
@@ -309,30 +309,30 @@ TEST(PlanningInputs, PlannersRefuseNonFiniteStatesAndGoals) {
   auto map = scanned_room();
   auto explorer = mp::ExplorationPlanner::create();
   ASSERT_TRUE(explorer.ok());
-  auto yaw = explorer.value.plan(map, {Vector3d(1.0, 1.0, 1.2), kNan});
+  auto yaw = explorer.value().plan(map, {Vector3d(1.0, 1.0, 1.2), kNan});
   EXPECT_EQ(yaw.status, mp::Status::invalid_argument);
   EXPECT_TRUE(names(yaw.message, "not finite")) << yaw.message;
 
   auto points = mp::PointToPointPlanner::create();
   ASSERT_TRUE(points.ok());
-  auto a = points.value.plan(map, Vector3d(kNan, 1, 1), Vector3d(2, 2, 1));
+  auto a = points.value().plan(map, Vector3d(kNan, 1, 1), Vector3d(2, 2, 1));
   EXPECT_EQ(a.status, mp::Status::invalid_argument);
-  EXPECT_EQ(points.value.plan(map, Vector3d(1, 1, 1.2), Vector3d(2, kInf, 1)).status, mp::Status::invalid_argument);
+  EXPECT_EQ(points.value().plan(map, Vector3d(1, 1, 1.2), Vector3d(2, kInf, 1)).status, mp::Status::invalid_argument);
   // The start in an occupied or unknown voxel, the goal in the wall.
-  auto outside = points.value.plan(map, Vector3d(-0.3, 1.0, 1.2), Vector3d(1.5, 1.8, 1.2));
+  auto outside = points.value().plan(map, Vector3d(-0.3, 1.0, 1.2), Vector3d(1.5, 1.8, 1.2));
   EXPECT_EQ(outside.status, mp::Status::start_not_free);
   EXPECT_TRUE(names(outside.message, "not free")) << outside.message;
-  auto wall = points.value.plan(map, Vector3d(1.0, 1.0, 1.2), Vector3d(3.05, 1.8, 1.2));
+  auto wall = points.value().plan(map, Vector3d(1.0, 1.0, 1.2), Vector3d(3.05, 1.8, 1.2));
   EXPECT_EQ(wall.status, mp::Status::no_path);
   EXPECT_TRUE(names(wall.message, "goal")) << wall.message;
 
   mp::Opening o{{3.0, 1.8, 1.0}, {1.0, 0.0, 0.0}, 0.6, 0.8};
-  EXPECT_EQ(mp::plan_alignment(points.value, map, Vector3d(kNan, 1, 1), o).status, mp::Status::invalid_argument);
-  auto start_bad = mp::plan_alignment(points.value, map, Vector3d(-0.3, 1.0, 1.2), o);
+  EXPECT_EQ(mp::plan_alignment(points.value(), map, Vector3d(kNan, 1, 1), o).status, mp::Status::invalid_argument);
+  auto start_bad = mp::plan_alignment(points.value(), map, Vector3d(-0.3, 1.0, 1.2), o);
   EXPECT_EQ(start_bad.status, mp::Status::start_not_free);
   mp::Opening flat = o;
   flat.normal = Vector3d::Zero();
-  EXPECT_EQ(mp::plan_alignment(points.value, map, Vector3d(1, 1, 1.2), flat).status, mp::Status::invalid_argument);
+  EXPECT_EQ(mp::plan_alignment(points.value(), map, Vector3d(1, 1, 1.2), flat).status, mp::Status::invalid_argument);
   mp::Opening lost = o;
   lost.center_m.y() = kNan;
   EXPECT_EQ(mp::alignment_points(lost, 1.0).status, mp::Status::invalid_argument);
@@ -342,11 +342,11 @@ TEST(PlanningInputs, PlannersRefuseNonFiniteStatesAndGoals) {
   ASSERT_TRUE(comps.ok());
   EXPECT_EQ(mp::FreeSpaceComponents::build(map, kNan).status, mp::Status::invalid_argument);
   EXPECT_EQ(mp::FreeSpaceComponents{}.at(Vector3d(1, 1, 1)), -1);  // no labels yet
-  auto route = mp::plan_route(points.value, map, comps.value, Vector3d(1, kNan, 1), Vector3d(2, 2, 1), {});
+  auto route = mp::plan_route(points.value(), map, comps.value(), Vector3d(1, kNan, 1), Vector3d(2, 2, 1), {});
   EXPECT_EQ(route.status, mp::Status::invalid_argument);
   EXPECT_TRUE(names(route.message, "non-finite")) << route.message;
   // A start the planner refuses is an error of the route, not an unreachable goal.
-  auto stuck = mp::plan_route(points.value, map, comps.value, Vector3d(-0.3, 1.0, 1.2), Vector3d(1.5, 1.8, 1.2), {});
+  auto stuck = mp::plan_route(points.value(), map, comps.value(), Vector3d(-0.3, 1.0, 1.2), Vector3d(1.5, 1.8, 1.2), {});
   EXPECT_EQ(stuck.status, mp::Status::start_not_free);
 }
 

@@ -23,7 +23,7 @@ struct TwoRooms {
     c.bounds_max_m = Vector3d(6.6, 4.1, 3.0);
     auto m = mp::VolumetricMap::create(c);
     EXPECT_TRUE(m.ok());
-    map = std::move(m.value);
+    map = std::move(m).value();
     for (const auto& v : {Vector3d(1.0, 1.0, 1.2), Vector3d(2.0, 2.6, 1.2)})
       EXPECT_TRUE(map.integrate_points(v, box_scan(v, a, 360, 91, 45.0)).ok());
     for (const auto& v : {Vector3d(4.1, 1.0, 1.2), Vector3d(5.1, 2.6, 1.2)})
@@ -38,13 +38,13 @@ TEST(Route, ComponentsSeparateRoomsAPlateDivides) {
   TwoRooms t;
   auto comps = mp::FreeSpaceComponents::build(t.map, 0.24);
   ASSERT_TRUE(comps.ok()) << comps.message;
-  const int a = comps.value.at({1.5, 1.8, 1.2}), b = comps.value.at({4.6, 1.8, 1.2});
+  const int a = comps.value().at({1.5, 1.8, 1.2}), b = comps.value().at({4.6, 1.8, 1.2});
   EXPECT_GE(a, 0);
   EXPECT_GE(b, 0);
   EXPECT_NE(a, b);
-  EXPECT_EQ(comps.value.at({1.0, 2.8, 0.8}), a);
-  EXPECT_EQ(comps.value.at({3.05, 1.8, 1.2}), -1);  // in the plate
-  EXPECT_EQ(comps.value.at({std::nan(""), 0.0, 0.0}), -1);
+  EXPECT_EQ(comps.value().at({1.0, 2.8, 0.8}), a);
+  EXPECT_EQ(comps.value().at({3.05, 1.8, 1.2}), -1);  // in the plate
+  EXPECT_EQ(comps.value().at({std::nan(""), 0.0, 0.0}), -1);
   EXPECT_EQ(mp::FreeSpaceComponents::build(t.map, -1.0).status, mp::Status::invalid_argument);
 }
 
@@ -57,42 +57,42 @@ TEST(Route, PassesATraversedManholeAndOnlyThen) {
   ASSERT_TRUE(planner.ok());
   const Vector3d start(0.8, 0.8, 1.2), goal(5.3, 2.9, 1.0);
   // Without a portal: no route, found at once from the components (no planner time spent).
-  auto none = mp::plan_route(planner.value, t.map, comps.value, start, goal, {});
+  auto none = mp::plan_route(planner.value(), t.map, comps.value(), start, goal, {});
   ASSERT_TRUE(none.ok()) << none.message;
-  EXPECT_FALSE(none.value.reachable);
-  EXPECT_NE(none.value.reason.find("no route"), std::string::npos) << none.value.reason;
+  EXPECT_FALSE(none.value().reachable);
+  EXPECT_NE(none.value().reason.find("no route"), std::string::npos) << none.value().reason;
   // Through the traversed manhole at x = 3.05 (normal either way).
   const std::vector<mp::Portal> portals = {{{{3.05, 1.8, 1.0}, {-1.0, 0.0, 0.0}, 0.6, 0.8}, 1.0}};
-  auto r = mp::plan_route(planner.value, t.map, comps.value, start, goal, portals);
+  auto r = mp::plan_route(planner.value(), t.map, comps.value(), start, goal, portals);
   ASSERT_TRUE(r.ok()) << r.message;
-  ASSERT_TRUE(r.value.reachable) << r.value.reason;
-  EXPECT_EQ(r.value.portals, std::vector<std::size_t>{0});
-  EXPECT_TRUE(r.value.waypoints.front().isApprox(start));
-  EXPECT_TRUE(r.value.waypoints.back().isApprox(goal));
+  ASSERT_TRUE(r.value().reachable) << r.value().reason;
+  EXPECT_EQ(r.value().portals, std::vector<std::size_t>{0});
+  EXPECT_TRUE(r.value().waypoints.front().isApprox(start));
+  EXPECT_TRUE(r.value().waypoints.back().isApprox(goal));
   // The portal is crossed straight: near alignment point, centre, far alignment point in a row.
   bool straight = false;
-  for (std::size_t i = 1; i + 1 < r.value.waypoints.size(); ++i)
-    straight = straight || (r.value.waypoints[i - 1].isApprox(Vector3d(2.05, 1.8, 1.0)) && r.value.waypoints[i].isApprox(Vector3d(3.05, 1.8, 1.0)) &&
-                            r.value.waypoints[i + 1].isApprox(Vector3d(4.05, 1.8, 1.0)));
+  for (std::size_t i = 1; i + 1 < r.value().waypoints.size(); ++i)
+    straight = straight || (r.value().waypoints[i - 1].isApprox(Vector3d(2.05, 1.8, 1.0)) && r.value().waypoints[i].isApprox(Vector3d(3.05, 1.8, 1.0)) &&
+                            r.value().waypoints[i + 1].isApprox(Vector3d(4.05, 1.8, 1.0)));
   EXPECT_TRUE(straight);
   // Every other leg stays in free space.
-  for (std::size_t i = 1; i < r.value.waypoints.size(); ++i) {
-    const Vector3d& p = r.value.waypoints[i - 1];
-    const Vector3d& q = r.value.waypoints[i];
+  for (std::size_t i = 1; i < r.value().waypoints.size(); ++i) {
+    const Vector3d& p = r.value().waypoints[i - 1];
+    const Vector3d& q = r.value().waypoints[i];
     const bool through = std::abs(p.x() - 3.05) < 1.01 && std::abs(q.x() - 3.05) < 1.01 && std::abs(p.y() - 1.8) < 1e-9 && std::abs(q.y() - 1.8) < 1e-9;
     if (!through) {
       EXPECT_TRUE(t.map.segment_free(p, q, 0.19)) << i;
     }
   }
   double len = 0.0;
-  for (std::size_t i = 1; i < r.value.waypoints.size(); ++i) len += (r.value.waypoints[i] - r.value.waypoints[i - 1]).norm();
-  EXPECT_NEAR(r.value.length_m, len, 1e-9);
+  for (std::size_t i = 1; i < r.value().waypoints.size(); ++i) len += (r.value().waypoints[i] - r.value().waypoints[i - 1]).norm();
+  EXPECT_NEAR(r.value().length_m, len, 1e-9);
   // Within one room: direct.
-  auto d = mp::plan_route(planner.value, t.map, comps.value, start, {2.2, 2.8, 1.0}, portals);
+  auto d = mp::plan_route(planner.value(), t.map, comps.value(), start, {2.2, 2.8, 1.0}, portals);
   ASSERT_TRUE(d.ok());
-  EXPECT_TRUE(d.value.reachable);
-  EXPECT_TRUE(d.value.portals.empty());
-  EXPECT_EQ(mp::plan_route(planner.value, t.map, comps.value, {std::nan(""), 0, 0}, goal, portals).status, mp::Status::invalid_argument);
+  EXPECT_TRUE(d.value().reachable);
+  EXPECT_TRUE(d.value().portals.empty());
+  EXPECT_EQ(mp::plan_route(planner.value(), t.map, comps.value(), {std::nan(""), 0, 0}, goal, portals).status, mp::Status::invalid_argument);
 }
 
 // REQ: PLN-002
@@ -102,7 +102,7 @@ TEST(PointPlanner, NoPathBetweenClosedRoomsIsAStatusAfterTheBudget) {
   c.time_budget_s = 0.1;
   auto planner = mp::PointToPointPlanner::create(c);
   ASSERT_TRUE(planner.ok());
-  auto p = planner.value.plan(t.map, {1.5, 1.8, 1.2}, {4.6, 1.8, 1.2});  // both free, the plate between
+  auto p = planner.value().plan(t.map, {1.5, 1.8, 1.2}, {4.6, 1.8, 1.2});  // both free, the plate between
   EXPECT_EQ(p.status, mp::Status::no_path);
   EXPECT_NE(p.message.find("within 0.1 s"), std::string::npos) << p.message;
 }
@@ -119,27 +119,27 @@ TEST(Route, ALegThatCannotBePlannedMakesTheRouteUnreachable) {
   const Vector3d start(0.8, 0.8, 1.2);
   const std::vector<mp::Portal> portal = {{{{3.05, 1.8, 1.0}, {-1.0, 0.0, 0.0}, 0.6, 0.8}, 1.0}};
   // A goal in the plate lies in no component: the planner is asked directly, and refuses it.
-  auto plate = mp::plan_route(planner.value, t.map, comps.value, start, {3.05, 1.8, 1.2}, portal);
+  auto plate = mp::plan_route(planner.value(), t.map, comps.value(), start, {3.05, 1.8, 1.2}, portal);
   ASSERT_TRUE(plate.ok()) << plate.message;
-  EXPECT_FALSE(plate.value.reachable);
-  EXPECT_EQ(plate.value.reason.rfind("direct: ", 0), 0u) << plate.value.reason;
+  EXPECT_FALSE(plate.value().reachable);
+  EXPECT_EQ(plate.value().reason.rfind("direct: ", 0), 0u) << plate.value().reason;
   // 0.15 m from room b's far wall: its voxel's neighbour is in room b's component, but the robot
   // sphere at the goal meets the wall. The route through the portal fails at its last leg.
   const Vector3d near_wall(5.95, 1.8, 1.2);
-  ASSERT_GE(comps.value.at(near_wall), 0);
-  auto last = mp::plan_route(planner.value, t.map, comps.value, start, near_wall, portal);
+  ASSERT_GE(comps.value().at(near_wall), 0);
+  auto last = mp::plan_route(planner.value(), t.map, comps.value(), start, near_wall, portal);
   ASSERT_TRUE(last.ok()) << last.message;
-  EXPECT_FALSE(last.value.reachable);
-  EXPECT_EQ(last.value.reason.rfind("route: last leg: ", 0), 0u) << last.value.reason;
-  EXPECT_TRUE(last.value.waypoints.empty());
-  EXPECT_TRUE(last.value.portals.empty());
+  EXPECT_FALSE(last.value().reachable);
+  EXPECT_EQ(last.value().reason.rfind("route: last leg: ", 0), 0u) << last.value().reason;
+  EXPECT_TRUE(last.value().waypoints.empty());
+  EXPECT_TRUE(last.value().portals.empty());
   // A portal 0.35 m from the y = 0 wall: its alignment points are in the rooms' components, but the
   // robot sphere at them meets the wall, so the leg to it fails.
   const std::vector<mp::Portal> low = {{{{3.05, 0.35, 1.0}, {-1.0, 0.0, 0.0}, 0.6, 0.8}, 1.0}};
-  ASSERT_GE(comps.value.at({2.05, 0.35, 1.0}), 0);
-  auto leg = mp::plan_route(planner.value, t.map, comps.value, start, {5.3, 2.9, 1.0}, low);
+  ASSERT_GE(comps.value().at({2.05, 0.35, 1.0}), 0);
+  auto leg = mp::plan_route(planner.value(), t.map, comps.value(), start, {5.3, 2.9, 1.0}, low);
   ASSERT_TRUE(leg.ok()) << leg.message;
-  EXPECT_FALSE(leg.value.reachable);
-  EXPECT_EQ(leg.value.reason.rfind("route leg to portal 0: ", 0), 0u) << leg.value.reason;
-  EXPECT_TRUE(leg.value.waypoints.empty());
+  EXPECT_FALSE(leg.value().reachable);
+  EXPECT_EQ(leg.value().reason.rfind("route leg to portal 0: ", 0), 0u) << leg.value().reason;
+  EXPECT_TRUE(leg.value().waypoints.empty());
 }

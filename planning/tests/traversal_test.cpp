@@ -20,8 +20,8 @@ mp::VolumetricMap room(const Eigen::AlignedBox3d& box, const std::vector<Vector3
   c.bounds_max_m = box.max() + Vector3d::Constant(0.5);
   auto m = mp::VolumetricMap::create(c);
   EXPECT_TRUE(m.ok());
-  for (const auto& v : views) EXPECT_TRUE(m.value.integrate_points(v, box_scan(v, box, 360, 91, 45.0)).ok());
-  return std::move(m.value);
+  for (const auto& v : views) EXPECT_TRUE(m.value().integrate_points(v, box_scan(v, box, 360, 91, 45.0)).ok());
+  return std::move(m).value();
 }
 
 // The rim of a w x h opening in the plane x = x0, sampled every 2 cm (what the LiDAR returns there).
@@ -45,8 +45,8 @@ TEST(Alignment, PointsOnTheNormalLine) {
   o.normal = {-2.0, 0.0, 0.0};  // not unit, either sign
   auto p = mp::alignment_points(o, 1.0);
   ASSERT_TRUE(p.ok());
-  EXPECT_TRUE(p.value.p0.isApprox(Vector3d(4.0, 1.8, 1.0)));
-  EXPECT_TRUE(p.value.p1.isApprox(Vector3d(2.0, 1.8, 1.0)));
+  EXPECT_TRUE(p.value().p0.isApprox(Vector3d(4.0, 1.8, 1.0)));
+  EXPECT_TRUE(p.value().p1.isApprox(Vector3d(2.0, 1.8, 1.0)));
   o.normal = Vector3d::Zero();
   EXPECT_EQ(mp::alignment_points(o, 1.0).status, mp::Status::invalid_argument);
   o.normal = Vector3d::UnitX();
@@ -62,31 +62,31 @@ TEST(Alignment, PlansToTheNearerReachablePointAroundAnObstacle) {
   mp::Opening o;  // a manhole in the x = 3 wall: p1 would be in the next (unknown) compartment
   o.center_m = {3.0, 1.8, 1.0};
   o.normal = Vector3d::UnitX();
-  auto a = mp::plan_alignment(planner.value, map, {0.8, 0.8, 1.2}, o, 1.0);
+  auto a = mp::plan_alignment(planner.value(), map, {0.8, 0.8, 1.2}, o, 1.0);
   ASSERT_TRUE(a.ok()) << a.message;
-  ASSERT_TRUE(a.value.reachable) << a.value.reason;
-  EXPECT_EQ(a.value.target, 0);
-  EXPECT_TRUE(a.value.path.waypoints.back().isApprox(Vector3d(2.0, 1.8, 1.0)));
-  const double r = planner.value.config().robot_radius_m + planner.value.config().safety_margin_m;
-  for (std::size_t i = 1; i < a.value.path.waypoints.size(); ++i)
-    EXPECT_TRUE(map.segment_free(a.value.path.waypoints[i - 1], a.value.path.waypoints[i], r));
+  ASSERT_TRUE(a.value().reachable) << a.value().reason;
+  EXPECT_EQ(a.value().target, 0);
+  EXPECT_TRUE(a.value().path.waypoints.back().isApprox(Vector3d(2.0, 1.8, 1.0)));
+  const double r = planner.value().config().robot_radius_m + planner.value().config().safety_margin_m;
+  for (std::size_t i = 1; i < a.value().path.waypoints.size(); ++i)
+    EXPECT_TRUE(map.segment_free(a.value().path.waypoints[i - 1], a.value().path.waypoints[i], r));
   // Around an obstacle between start and goal: an occupied pillar in the middle of the room.
   std::vector<Vector3d> pillar;
   for (double z = 0.1; z < 2.4; z += 0.05)
     for (double y = 1.3; y <= 2.3; y += 0.05) pillar.emplace_back(1.4, y, z);
   for (int k = 0; k < 4; ++k) ASSERT_TRUE(map.integrate_points({0.5, 1.8, 1.2}, pillar).ok());
-  auto b = mp::plan_alignment(planner.value, map, {0.6, 1.8, 1.0}, o, 1.0);
+  auto b = mp::plan_alignment(planner.value(), map, {0.6, 1.8, 1.0}, o, 1.0);
   ASSERT_TRUE(b.ok()) << b.message;
-  ASSERT_TRUE(b.value.reachable) << b.value.reason;
-  EXPECT_GE(b.value.path.waypoints.size(), 3u);  // not the straight line
-  for (std::size_t i = 1; i < b.value.path.waypoints.size(); ++i)
-    EXPECT_TRUE(map.segment_free(b.value.path.waypoints[i - 1], b.value.path.waypoints[i], r));
+  ASSERT_TRUE(b.value().reachable) << b.value().reason;
+  EXPECT_GE(b.value().path.waypoints.size(), 3u);  // not the straight line
+  for (std::size_t i = 1; i < b.value().path.waypoints.size(); ++i)
+    EXPECT_TRUE(map.segment_free(b.value().path.waypoints[i - 1], b.value().path.waypoints[i], r));
   // The same seed gives the same path.
   auto again = mp::PointToPointPlanner::create();
-  auto c = mp::plan_alignment(again.value, map, {0.6, 1.8, 1.0}, o, 1.0);
-  ASSERT_TRUE(c.ok() && c.value.reachable);
-  ASSERT_EQ(c.value.path.waypoints.size(), b.value.path.waypoints.size());
-  for (std::size_t i = 0; i < c.value.path.waypoints.size(); ++i) EXPECT_EQ(c.value.path.waypoints[i], b.value.path.waypoints[i]);
+  auto c = mp::plan_alignment(again.value(), map, {0.6, 1.8, 1.0}, o, 1.0);
+  ASSERT_TRUE(c.ok() && c.value().reachable);
+  ASSERT_EQ(c.value().path.waypoints.size(), b.value().path.waypoints.size());
+  for (std::size_t i = 0; i < c.value().path.waypoints.size(); ++i) EXPECT_EQ(c.value().path.waypoints[i], b.value().path.waypoints[i]);
 }
 
 // REQ: PLN-002
@@ -97,11 +97,11 @@ TEST(Alignment, NeitherPointReachableIsUnreachable) {
   mp::Opening o;  // both alignment points outside the known room
   o.center_m = {8.0, 1.8, 1.0};
   o.normal = Vector3d::UnitX();
-  auto a = mp::plan_alignment(planner.value, map, {1.0, 1.8, 1.2}, o, 1.0);
+  auto a = mp::plan_alignment(planner.value(), map, {1.0, 1.8, 1.2}, o, 1.0);
   ASSERT_TRUE(a.ok()) << a.message;
-  EXPECT_FALSE(a.value.reachable);
-  EXPECT_NE(a.value.reason.find("unreachable"), std::string::npos);
-  EXPECT_NE(a.value.reason.find("not free"), std::string::npos);
+  EXPECT_FALSE(a.value().reachable);
+  EXPECT_NE(a.value().reason.find("unreachable"), std::string::npos);
+  EXPECT_NE(a.value().reason.find("not free"), std::string::npos);
 }
 
 // REQ: PLN-003
@@ -112,20 +112,20 @@ TEST(Traversal, AManholeWideEnoughIsClearANarrowOneIsBlocked) {
   const Vector3d start(2.0, 1.8, 1.0);
   auto wide = mp::check_traversal(start, o, 1.0, rim(3.0, o.center_m, 0.6, 0.8));
   ASSERT_TRUE(wide.ok()) << wide.message;
-  EXPECT_TRUE(wide.value.clear) << wide.value.reason;
-  EXPECT_NEAR(wide.value.sweep.clearance.distance_m, 0.3, 0.011);
-  ASSERT_EQ(wide.value.path.size(), 3u);
-  EXPECT_TRUE(wide.value.path.back().isApprox(Vector3d(4.0, 1.8, 1.0)));  // beyond, on the far side
+  EXPECT_TRUE(wide.value().clear) << wide.value().reason;
+  EXPECT_NEAR(wide.value().sweep.clearance.distance_m, 0.3, 0.011);
+  ASSERT_EQ(wide.value().path.size(), 3u);
+  EXPECT_TRUE(wide.value().path.back().isApprox(Vector3d(4.0, 1.8, 1.0)));  // beyond, on the far side
   // 0.4 m wide: 0.2 m from the centre line < 0.19 + 0.03.
   auto narrow = mp::check_traversal(start, o, 1.0, rim(3.0, o.center_m, 0.4, 0.8));
   ASSERT_TRUE(narrow.ok());
-  EXPECT_FALSE(narrow.value.clear);
-  EXPECT_NEAR(narrow.value.sweep.clearance.distance_m, 0.2, 0.011);
-  EXPECT_NE(narrow.value.reason.find("blocked: clearance 0.2"), std::string::npos) << narrow.value.reason;
+  EXPECT_FALSE(narrow.value().clear);
+  EXPECT_NEAR(narrow.value().sweep.clearance.distance_m, 0.2, 0.011);
+  EXPECT_NE(narrow.value().reason.find("blocked: clearance 0.2"), std::string::npos) << narrow.value().reason;
   // From the far side the path goes the other way.
   auto back = mp::check_traversal({4.0, 1.8, 1.0}, o, 1.0, rim(3.0, o.center_m, 0.6, 0.8));
   ASSERT_TRUE(back.ok());
-  EXPECT_TRUE(back.value.path.back().isApprox(Vector3d(2.0, 1.8, 1.0)));
+  EXPECT_TRUE(back.value().path.back().isApprox(Vector3d(2.0, 1.8, 1.0)));
   // Bad input is a status.
   EXPECT_EQ(mp::check_traversal({3.0, 1.0, 1.0}, o, 1.0, rim(3.0, o.center_m, 0.6, 0.8)).status, mp::Status::invalid_argument);
   EXPECT_EQ(mp::check_traversal(start, o, 1.0, {}).status, mp::Status::invalid_argument);
@@ -145,14 +145,14 @@ TEST(ViewPoses, AWallManholeIsViewedFromItsAlignmentPoint) {
   mp::ViewConfig c;
   auto v = mp::view_poses(o, 0, c);
   ASSERT_TRUE(v.ok()) << v.message;
-  ASSERT_EQ(v.value.size(), 1u);
-  EXPECT_TRUE(v.value[0].on_axis);
-  EXPECT_TRUE(v.value[0].position_m.isApprox(Vector3d(2.0, 1.8, 1.0)));
-  EXPECT_TRUE(v.value[0].approach_m.isApprox(v.value[0].position_m));
-  EXPECT_NEAR(v.value[0].yaw_rad, 0.0, 1e-12);  // facing +x, the opening
+  ASSERT_EQ(v.value().size(), 1u);
+  EXPECT_TRUE(v.value()[0].on_axis);
+  EXPECT_TRUE(v.value()[0].position_m.isApprox(Vector3d(2.0, 1.8, 1.0)));
+  EXPECT_TRUE(v.value()[0].approach_m.isApprox(v.value()[0].position_m));
+  EXPECT_NEAR(v.value()[0].yaw_rad, 0.0, 1e-12);  // facing +x, the opening
   auto w = mp::view_poses(o, 1, c);
   ASSERT_TRUE(w.ok());
-  EXPECT_NEAR(std::abs(w.value[0].yaw_rad), M_PI, 1e-12);
+  EXPECT_NEAR(std::abs(w.value()[0].yaw_rad), M_PI, 1e-12);
   // The rim (±0.4 m at 1 m: ±21.8°) leaves a ±15° sensor's beams: viewed from farther, off the axis.
   c.min_elevation_deg = -15.0;
   c.max_elevation_deg = 15.0;
@@ -160,8 +160,8 @@ TEST(ViewPoses, AWallManholeIsViewedFromItsAlignmentPoint) {
   EXPECT_FALSE(mp::opening_in_view(o, Vector3d(2.0, 1.8, 1.0), c));
   auto narrow = mp::view_poses(o, 0, c);
   ASSERT_TRUE(narrow.ok());
-  ASSERT_FALSE(narrow.value.empty());
-  for (const auto& p : narrow.value) {
+  ASSERT_FALSE(narrow.value().empty());
+  for (const auto& p : narrow.value()) {
     EXPECT_FALSE(p.on_axis);
     EXPECT_TRUE(mp::opening_in_view(o, p.position_m, c));
     EXPECT_LT(p.position_m.x(), 3.0);  // on the p0 side
@@ -175,8 +175,8 @@ TEST(ViewPoses, ADeckManholeIsViewedFromTheSideWithTheWholeRimInTheBeams) {
   EXPECT_FALSE(mp::opening_in_view(o, Vector3d(4.5, 2.4, 1.5), c));
   auto v = mp::view_poses(o, 0, c);
   ASSERT_TRUE(v.ok()) << v.message;
-  ASSERT_EQ(v.value.size(), c.view_ranges_m.size() * static_cast<std::size_t>(c.azimuths));
-  for (const auto& p : v.value) {
+  ASSERT_EQ(v.value().size(), c.view_ranges_m.size() * static_cast<std::size_t>(c.azimuths));
+  for (const auto& p : v.value()) {
     EXPECT_FALSE(p.on_axis);
     EXPECT_TRUE(mp::opening_in_view(o, p.position_m, c));
     EXPECT_LT(p.position_m.z(), 2.5);                      // below the deck
@@ -190,7 +190,7 @@ TEST(ViewPoses, ADeckManholeIsViewedFromTheSideWithTheWholeRimInTheBeams) {
   // From above the deck, looking down.
   auto up = mp::view_poses(o, 1, c);
   ASSERT_TRUE(up.ok());
-  for (const auto& p : up.value) EXPECT_GT(p.position_m.z(), 2.5);
+  for (const auto& p : up.value()) EXPECT_GT(p.position_m.z(), 2.5);
   EXPECT_EQ(mp::view_poses(o, 2, c).status, mp::Status::invalid_argument);
   mp::ViewConfig bad;
   bad.view_ranges_m.clear();
@@ -209,14 +209,14 @@ TEST(Traversal, FromTheSideThePathGoesOntoTheAxisFirst) {
   const Vector3d view(4.5, 0.67, 1.5), approach(4.5, 2.4, 1.5);
   auto t = mp::check_traversal(view, o, 1.0, deck, 0.19, 0.03, approach);
   ASSERT_TRUE(t.ok()) << t.message;
-  ASSERT_EQ(t.value.path.size(), 4u);
-  EXPECT_TRUE(t.value.path[1].isApprox(approach));
-  EXPECT_TRUE(t.value.path[3].isApprox(Vector3d(4.5, 2.4, 3.5)));  // ℓ above: the side is the approach's
-  EXPECT_TRUE(t.value.clear) << t.value.reason;
+  ASSERT_EQ(t.value().path.size(), 4u);
+  EXPECT_TRUE(t.value().path[1].isApprox(approach));
+  EXPECT_TRUE(t.value().path[3].isApprox(Vector3d(4.5, 2.4, 3.5)));  // ℓ above: the side is the approach's
+  EXPECT_TRUE(t.value().clear) << t.value().reason;
   // Straight from the view pose the diagonal would cut the rim.
   auto diagonal = mp::check_traversal(view, o, 1.0, deck, 0.19, 0.03);
   ASSERT_TRUE(diagonal.ok());
-  EXPECT_FALSE(diagonal.value.clear);
+  EXPECT_FALSE(diagonal.value().clear);
 }
 
 namespace {
@@ -242,12 +242,12 @@ TEST(Alignment, TheFartherPointIsTakenWhenTheNearerIsInAnObstacle) {
   mp::Opening o;  // p0 = (1.4, 1.8, 1.2) is inside the pillar, p1 = (2.4, 1.8, 1.2) behind it
   o.center_m = {1.9, 1.8, 1.2};
   o.normal = Vector3d::UnitX();
-  auto a = mp::plan_alignment(planner.value, map, {0.6, 1.8, 1.0}, o, 0.5);
+  auto a = mp::plan_alignment(planner.value(), map, {0.6, 1.8, 1.0}, o, 0.5);
   ASSERT_TRUE(a.ok()) << a.message;
-  ASSERT_TRUE(a.value.reachable) << a.value.reason;
-  EXPECT_EQ(a.value.target, 1);
-  EXPECT_NE(a.value.reason.find("the nearer was not reachable: p0:"), std::string::npos) << a.value.reason;
-  EXPECT_TRUE(a.value.path.waypoints.back().isApprox(Vector3d(2.4, 1.8, 1.2)));
+  ASSERT_TRUE(a.value().reachable) << a.value().reason;
+  EXPECT_EQ(a.value().target, 1);
+  EXPECT_NE(a.value().reason.find("the nearer was not reachable: p0:"), std::string::npos) << a.value().reason;
+  EXPECT_TRUE(a.value().path.waypoints.back().isApprox(Vector3d(2.4, 1.8, 1.2)));
 }
 
 // REQ: PLN-002
@@ -263,26 +263,26 @@ TEST(PointPlanner, RrtStarAndShortRangesGiveFreeShortcutPaths) {
     SCOPED_TRACE(mp::to_string(c.algorithm));
     auto planner = mp::PointToPointPlanner::create(c);
     ASSERT_TRUE(planner.ok()) << planner.message;
-    auto p = planner.value.plan(map, start, goal);
+    auto p = planner.value().plan(map, start, goal);
     ASSERT_TRUE(p.ok()) << p.message;
-    ASSERT_GE(p.value.waypoints.size(), 3u);  // not the straight line
-    EXPECT_EQ(p.value.waypoints.front(), start);
-    EXPECT_EQ(p.value.waypoints.back(), goal);
-    EXPECT_LE(p.value.waypoints.size(), p.value.raw_waypoints);
+    ASSERT_GE(p.value().waypoints.size(), 3u);  // not the straight line
+    EXPECT_EQ(p.value().waypoints.front(), start);
+    EXPECT_EQ(p.value().waypoints.back(), goal);
+    EXPECT_LE(p.value().waypoints.size(), p.value().raw_waypoints);
     if (c.range_m < 0.5) {
-      EXPECT_LT(p.value.waypoints.size(), p.value.raw_waypoints);  // the short steps were shortcut
+      EXPECT_LT(p.value().waypoints.size(), p.value().raw_waypoints);  // the short steps were shortcut
     }
     const double r = c.robot_radius_m + c.safety_margin_m;
     double len = 0.0;
-    for (std::size_t i = 1; i < p.value.waypoints.size(); ++i) {
-      EXPECT_TRUE(map.segment_free(p.value.waypoints[i - 1], p.value.waypoints[i], r)) << i;
-      len += (p.value.waypoints[i] - p.value.waypoints[i - 1]).norm();
+    for (std::size_t i = 1; i < p.value().waypoints.size(); ++i) {
+      EXPECT_TRUE(map.segment_free(p.value().waypoints[i - 1], p.value().waypoints[i], r)) << i;
+      len += (p.value().waypoints[i] - p.value().waypoints[i - 1]).norm();
     }
-    EXPECT_NEAR(p.value.length_m, len, 1e-9);
+    EXPECT_NEAR(p.value().length_m, len, 1e-9);
   }
   // A planner moved into another keeps the moved one's configuration.
   auto moved = mp::PointToPointPlanner::create();
   ASSERT_TRUE(moved.ok());
-  moved.value = std::move(mp::PointToPointPlanner::create(star).value);
-  EXPECT_EQ(moved.value.config().algorithm, mp::PointAlgorithm::rrt_star);
+  moved.value() = std::move(mp::PointToPointPlanner::create(star)).value();
+  EXPECT_EQ(moved.value().config().algorithm, mp::PointAlgorithm::rrt_star);
 }

@@ -23,7 +23,7 @@ namespace {
 mp::VolumetricMap make_map(mp::MapConfig c = {}) {
   auto m = mp::VolumetricMap::create(c);
   EXPECT_TRUE(m.ok()) << m.message;
-  return std::move(m.value);
+  return std::move(m).value();
 }
 
 std::string shared_dir() {
@@ -74,7 +74,7 @@ TEST(VolumetricMap, StatesAfterOneWall) {
       for (double z = -1.0; z <= 1.0; z += 0.02) wall.emplace_back(2.05, y, z);
     auto st = map.integrate_points(o, wall);
     ASSERT_TRUE(st.ok()) << st.message;
-    EXPECT_EQ(st.value.returns, wall.size());
+    EXPECT_EQ(st.value().returns, wall.size());
     EXPECT_EQ(map.state({2.05, 0.1, 0.1}), mp::VoxelState::occupied);
     EXPECT_EQ(map.state({1.0, 0.1, 0.1}), mp::VoxelState::free);
     EXPECT_EQ(map.state({0.5, 0.3, 0.1}), mp::VoxelState::free);
@@ -93,9 +93,9 @@ TEST(VolumetricMap, RangeLimits) {
   std::vector<Vector3d> pts = {{8.1, 0.1, 0.1}, {0.1, 0.3, 0.1}};  // past max range; closer than min range
   auto st = map.integrate_points(o, pts);
   ASSERT_TRUE(st.ok());
-  EXPECT_EQ(st.value.too_close, 1u);
-  EXPECT_EQ(st.value.beyond_range, 1u);
-  EXPECT_EQ(st.value.occupied_updates, 0u);
+  EXPECT_EQ(st.value().too_close, 1u);
+  EXPECT_EQ(st.value().beyond_range, 1u);
+  EXPECT_EQ(st.value().occupied_updates, 0u);
   EXPECT_EQ(map.state({4.5, 0.1, 0.1}), mp::VoxelState::free);     // free up to 5 m
   EXPECT_EQ(map.state({6.0, 0.1, 0.1}), mp::VoxelState::unknown);  // past it
   EXPECT_EQ(map.state({8.1, 0.1, 0.1}), mp::VoxelState::unknown);
@@ -110,7 +110,7 @@ TEST(VolumetricMap, BoundsClipRays) {
   std::vector<Vector3d> pts = {{3.0, 0.1, 0.1}};
   auto st = map.integrate_points({0.1, 0.1, 0.1}, pts);
   ASSERT_TRUE(st.ok());
-  EXPECT_EQ(st.value.occupied_updates, 0u);
+  EXPECT_EQ(st.value().occupied_updates, 0u);
   EXPECT_EQ(map.state({0.9, 0.1, 0.1}), mp::VoxelState::free);
   EXPECT_EQ(map.state({1.1, 0.1, 0.1}), mp::VoxelState::unknown);
   EXPECT_EQ(map.state({3.0, 0.1, 0.1}), mp::VoxelState::unknown);
@@ -126,7 +126,7 @@ TEST(VolumetricMap, UnknownIsNotFree) {
   EXPECT_FALSE(map.segment_free(p, p + Vector3d::UnitX(), 0.19));
   auto n = map.set_free_sphere(p, 0.6);
   ASSERT_TRUE(n.ok());
-  EXPECT_GT(n.value, 27u);
+  EXPECT_GT(n.value(), 27u);
   EXPECT_TRUE(map.sphere_free(p, 0.19));
   EXPECT_TRUE(map.box_free(p, Vector3d::Constant(0.1)));
   EXPECT_FALSE(map.sphere_free(p, 0.7));  // reaches unknown voxels
@@ -199,16 +199,16 @@ TEST(VolumetricMap, SnapshotAgreesWithTheOctree) {
 TEST(VolumetricMap, IntegratesARealCalibrationFrame) {
   auto scenario = manhole::sim::load_scenario("builtin:single-manhole");
   ASSERT_TRUE(scenario.ok()) << scenario.message;
-  auto world = manhole::sim::World::make(scenario.value);
+  auto world = manhole::sim::World::make(scenario.value());
   ASSERT_TRUE(world.ok());
-  auto sim = manhole::sim::Simulator::create(std::make_shared<const manhole::sim::World>(std::move(world.value)));
+  auto sim = manhole::sim::Simulator::create(std::make_shared<const manhole::sim::World>(std::move(world).value()));
   ASSERT_TRUE(sim.ok()) << sim.message;
   auto meta = manhole::sensor::load_ouster_metadata(shared_dir() + "/sensors/os0-64-rmf-owl.json");
   ASSERT_TRUE(meta.ok()) << meta.message;
-  auto geometry = manhole::sensor::make_geometry(meta.value);
+  auto geometry = manhole::sensor::make_geometry(meta.value());
   ASSERT_TRUE(geometry.ok()) << geometry.message;
-  const Eigen::Isometry3d pose = sim.value.world().start_pose();
-  auto frame = sim.value.simulate(geometry.value, pose, {});
+  const Eigen::Isometry3d pose = sim.value().world().start_pose();
+  auto frame = sim.value().simulate(geometry.value(), pose, {});
   ASSERT_TRUE(frame.ok()) << frame.message;
   std::set<std::tuple<int, int, int>> occupied[3];
   int k = 0;
@@ -216,9 +216,9 @@ TEST(VolumetricMap, IntegratesARealCalibrationFrame) {
     mp::MapConfig c;
     c.insertion = mode;
     auto map = make_map(c);
-    auto st = map.integrate(frame.value);
+    auto st = map.integrate(frame.value());
     ASSERT_TRUE(st.ok()) << st.message;
-    EXPECT_GT(st.value.returns, 20000u);
+    EXPECT_GT(st.value().returns, 20000u);
     // The wall with the manhole 2 m ahead (x = 4, inner surface 3.995) is occupied, the air between free.
     EXPECT_EQ(map.state({3.99, 1.0, 1.2}), mp::VoxelState::occupied);
     EXPECT_EQ(map.state({3.0, 1.0, 1.2}), mp::VoxelState::free);
@@ -250,7 +250,7 @@ TEST(VolumetricMap, RefusesABadFrame) {
   std::vector<Vector3d> pts = {{std::nan(""), 0, 0}, {1.05, 0.05, 0.05}};
   auto ok = map.integrate_points({0.05, 0.05, 0.05}, pts);
   ASSERT_TRUE(ok.ok());
-  EXPECT_EQ(ok.value.returns, 1u);
+  EXPECT_EQ(ok.value().returns, 1u);
 }
 
 TEST(VolumetricMap, WritesBtPlyAndPng) {
@@ -288,11 +288,11 @@ TEST(VolumetricMap, GainFallsAsTheMapFills) {
   ASSERT_TRUE(planner.ok());
   const Eigen::AlignedBox3d room(Vector3d(0, 0, 0), Vector3d(3, 3.6, 2.5));
   const Vector3d p(1.5, 1.8, 1.2);
-  const auto g0 = planner.value.gain_at(map, p);
+  const auto g0 = planner.value().gain_at(map, p);
   ASSERT_TRUE(map.integrate_points({0.8, 0.8, 1.0}, box_scan({0.8, 0.8, 1.0}, room, 90, 30, 45)).ok());
-  const auto g1 = planner.value.gain_at(map, p);
+  const auto g1 = planner.value().gain_at(map, p);
   ASSERT_TRUE(map.integrate_points({2.2, 2.8, 1.4}, box_scan({2.2, 2.8, 1.4}, room, 360, 90, 45)).ok());
-  const auto g2 = planner.value.gain_at(map, p);
+  const auto g2 = planner.value().gain_at(map, p);
   EXPECT_GT(g0.gain, g1.gain);
   EXPECT_GT(g1.gain, g2.gain);
   EXPECT_NEAR(g0.unknown_fraction, 1.0, 1e-12);

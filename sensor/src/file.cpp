@@ -89,9 +89,7 @@ geometry::Result<std::string, FileStatus> read_file(const std::string& path, std
       return geometry::fail<std::string>(FileStatus::read_error, path + ": read error: " + e.what());
     }
   } catch (...) {
-    FileResult r;
-    r.status = FileStatus::out_of_memory;
-    return r;
+    return FileResult::failure(FileStatus::out_of_memory, {});
   }
 }
 

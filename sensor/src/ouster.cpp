@@ -626,7 +626,7 @@ Result<OusterMetadata> load_ouster_metadata(const std::string& path) {
     return fail<OusterMetadata>(Status::io_error, path + ": more than an Ouster metadata file can be (64 MiB)");
   }
   if (!text) return fail<OusterMetadata>(Status::io_error, text.message);
-  return parse_ouster_metadata(text.value, path);
+  return parse_ouster_metadata(text.value(), path);
 }
 
 Result<OusterMetadata> nominal_os0_64(int columns) {

@@ -42,12 +42,12 @@ TEST(ReadFile, ReadsEveryByteOfAFile) {
   const auto path = write(scratch_dir() / "bytes.bin", bytes);
   const auto r = ms::read_file(path.string());
   ASSERT_TRUE(r.ok()) << r.message;
-  EXPECT_EQ(r.value, bytes);
+  EXPECT_EQ(r.value(), bytes);
   EXPECT_TRUE(r.message.empty());
 
   const auto empty = ms::read_file(write(scratch_dir() / "empty.bin", "").string());
   ASSERT_TRUE(empty.ok()) << empty.message;
-  EXPECT_TRUE(empty.value.empty());
+  EXPECT_TRUE(empty.value().empty());
 }
 
 // REQ: SEN-004

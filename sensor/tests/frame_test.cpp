@@ -24,17 +24,17 @@ constexpr float kInf = std::numeric_limits<float>::infinity();
 std::shared_ptr<const ms::SensorGeometry> nominal(int columns = 512) {
   auto m = ms::nominal_os0_64(columns);
   EXPECT_TRUE(m.ok()) << m.message;
-  auto g = ms::make_geometry(m.value);
+  auto g = ms::make_geometry(m.value());
   EXPECT_TRUE(g.ok()) << g.message;
-  return g.value;
+  return g.value();
 }
 
 std::shared_ptr<const ms::SensorGeometry> real() {
   auto m = ms::load_ouster_metadata(mt::rmf_owl_path());
   EXPECT_TRUE(m.ok()) << m.message;
-  auto g = ms::make_geometry(m.value);
+  auto g = ms::make_geometry(m.value());
   EXPECT_TRUE(g.ok()) << g.message;
-  return g.value;
+  return g.value();
 }
 
 /// A consistent frame: every pixel at 2 m except a few no-returns.
@@ -45,7 +45,7 @@ ms::Frame good_frame() {
   r[4] = kNaN;
   auto f = ms::frame_from_ranges(g, std::move(r));
   EXPECT_TRUE(f.ok()) << f.message;
-  return f.value;
+  return f.value();
 }
 
 void expect_bad(const ms::Frame& f, ms::Status status, const std::string& names) {
@@ -76,7 +76,7 @@ TEST(FrameFromRanges, PointsLieOnTheRays) {
     const Vector3d expected = g->rays[i].origin + static_cast<double>(r[i]) * g->rays[i].direction;
     ASSERT_LT((f->xyz[i].cast<double>() - expected).norm(), 1e-5);
   }
-  EXPECT_TRUE(ms::check_frame(f.value).ok()) << ms::check_frame(f.value).message;
+  EXPECT_TRUE(ms::check_frame(f.value()).ok()) << ms::check_frame(f.value()).message;
   // index() and point() agree with the layout.
   EXPECT_EQ(f->index(2, 5), 2u * 512u + 5u);
   EXPECT_LT((g->point(2, 5, r[f->index(2, 5)]) - f->xyz[f->index(2, 5)].cast<double>()).norm(), 1e-5);
@@ -99,11 +99,11 @@ TEST(FrameFromRanges, NoReturnsAreInvalidWithNaNPoints) {
   EXPECT_EQ(f->range_m[0], 0.0f);  // 0 stays 0; the other no-returns become NaN
   for (std::size_t i = 1; i < 5; ++i) EXPECT_TRUE(std::isnan(f->range_m[i])) << i;
   EXPECT_EQ(f->valid[5], 1);
-  EXPECT_TRUE(ms::check_frame(f.value).ok());
+  EXPECT_TRUE(ms::check_frame(f.value()).ok());
   // A frame with no return at all is still a frame.
   const auto empty = ms::frame_from_ranges(g, std::vector<float>(g->rays.size(), 0.0f));
   ASSERT_TRUE(empty.ok());
-  EXPECT_TRUE(ms::check_frame(empty.value).ok());
+  EXPECT_TRUE(ms::check_frame(empty.value()).ok());
 }
 
 TEST(FrameFromRanges, BadInputsAreErrors) {
@@ -142,7 +142,7 @@ TEST(FrameFromOrganizedPoints, RangeIsTheDistanceFromTheOrigin) {
     EXPECT_EQ(f->range_m[i], 0.0f);
     EXPECT_TRUE(f->xyz[i].array().isNaN().all()) << i;
   }
-  EXPECT_TRUE(ms::check_frame(f.value).ok()) << ms::check_frame(f.value).message;
+  EXPECT_TRUE(ms::check_frame(f.value()).ok()) << ms::check_frame(f.value()).message;
 }
 
 TEST(FrameFromOrganizedPoints, BadSizesAreErrors) {

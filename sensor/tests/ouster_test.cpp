@@ -35,13 +35,13 @@ double angle_diff(double a, double b) { return std::remainder(a - b, 2.0 * kPi);
 ms::OusterMetadata load(const std::string& path) {
   auto m = ms::load_ouster_metadata(path);
   EXPECT_TRUE(m.ok()) << path << ": " << m.message;
-  return m.value;
+  return m.value();
 }
 
 std::shared_ptr<const ms::SensorGeometry> geometry_of(const ms::OusterMetadata& m) {
   auto g = ms::make_geometry(m);
   EXPECT_TRUE(g.ok()) << g.message;
-  return g.value;
+  return g.value();
 }
 
 /// Largest spread over the rows of the azimuth of destaggered column c, over all c [columns].
@@ -286,9 +286,9 @@ TEST_P(OusterMalformed, RefusedWithTheFieldOrLoadedConsistently) {
   EXPECT_EQ(m.status, c.status) << c.file << ": " << m.message;
   if (m.ok()) {
     EXPECT_EQ(m->validate(), "");
-    const auto g = ms::make_geometry(m.value);
+    const auto g = ms::make_geometry(m.value());
     ASSERT_TRUE(g.ok()) << g.message;
-    EXPECT_EQ(g.value->validate(), "");
+    EXPECT_EQ(g.value()->validate(), "");
   } else {
     EXPECT_EQ(m.message.rfind(path, 0), 0u) << "message starts with the file: " << m.message;
     EXPECT_NE(m.message.find(c.names), std::string::npos) << "message does not name " << c.names << ": " << m.message;
@@ -497,7 +497,7 @@ TEST(OusterParse, BeamToLidarZOffsetFollowsTheSdk) {
   j["beam_intrinsics"]["beam_to_lidar_transform"][11] = 4.0;  // row 2, column 3
   const auto r = parse(j);
   ASSERT_TRUE(r.ok()) << r.message;
-  const auto g = geometry_of(r.value);
+  const auto g = geometry_of(r.value());
   ASSERT_TRUE(g);
   const double n_m = std::hypot(15.806, 4.0) * 1e-3;
   for (const auto& ray : g->rays) {
@@ -527,7 +527,7 @@ TEST(OusterParse, AnyFieldOfAnyTypeNeverCrashes) {
             k[key][inner] = rep;
             const auto q = parse(k);
             if (q.ok()) {
-              EXPECT_EQ(q.value.validate(), "") << key << "." << inner;
+              EXPECT_EQ(q.value().validate(), "") << key << "." << inner;
             } else {
               EXPECT_FALSE(q.message.empty()) << key << "." << inner;
             }
@@ -589,7 +589,7 @@ TEST(OusterNominal, UniformBeamsOverPlusMinus45Degrees) {
   EXPECT_EQ(m->pixels_per_column, 64);
   EXPECT_EQ(m->source, "builtin:nominal-os0-64");
   EXPECT_EQ(m->validate(), "");
-  const auto g = geometry_of(m.value);
+  const auto g = geometry_of(m.value());
   ASSERT_TRUE(g);
   ASSERT_EQ(g->rows, 64);
   ASSERT_EQ(g->cols, 1024);
@@ -603,7 +603,7 @@ TEST(OusterNominal, UniformBeamsOverPlusMinus45Degrees) {
 
 TEST(OusterNominal, ColumnsFaceLikeARealOuster) {
   // Column W/2 looks forward (+x), W/4 left (+y), 0 backwards, 3W/4 right: as the real file's do.
-  const auto g = geometry_of(ms::nominal_os0_64(1024).value);
+  const auto g = geometry_of(ms::nominal_os0_64(1024).value());
   ASSERT_TRUE(g);
   const double c45 = std::cos(kPi / 4);
   EXPECT_LT((g->ray(0, 256).direction - Vector3d(0, c45, c45)).norm(), 1e-12);
@@ -622,7 +622,7 @@ TEST(OusterNominal, ColumnCountsAreSelectable) {
     ASSERT_TRUE(m.ok()) << m.message;
     EXPECT_EQ(m->columns_per_frame, w);
     EXPECT_EQ(m->column_window_last, w - 1);
-    const auto g = geometry_of(m.value);
+    const auto g = geometry_of(m.value());
     ASSERT_TRUE(g);
     EXPECT_EQ(g->cols, w);
   }
@@ -647,13 +647,13 @@ TEST(OusterColumns, RealFileAt1024And2048StaysAligned) {
     for (std::size_t r = 0; r < 64; ++r) {
       EXPECT_EQ(m2->pixel_shift_by_row[r], std::lround(m.beam_azimuth_angles_deg[r] * w / 360.0)) << r;
     }
-    const auto g = geometry_of(m2.value);
+    const auto g = geometry_of(m2.value());
     ASSERT_TRUE(g);
     EXPECT_EQ(g->cols, w);
     EXPECT_LT(worst_column_spread(*g), 1.0);
   }
   // Back to 512: the file's own table.
-  const auto back = ms::with_columns(ms::with_columns(m, 2048).value, 512);
+  const auto back = ms::with_columns(ms::with_columns(m, 2048).value(), 512);
   ASSERT_TRUE(back.ok());
   EXPECT_EQ(back->pixel_shift_by_row, m.pixel_shift_by_row);
 }
@@ -666,7 +666,7 @@ TEST(OusterColumns, OffsetTablesKeepTheirOffsetAndOtherTablesScale) {
   for (std::size_t r = 0; r < 128; ++r) {
     EXPECT_EQ(half->pixel_shift_by_row[r], std::lround(street.beam_azimuth_angles_deg[r] * 512 / 360.0) + 16) << r;
   }
-  const auto g = geometry_of(half.value);
+  const auto g = geometry_of(half.value());
   ASSERT_TRUE(g);
   EXPECT_LT(worst_column_spread(*g), 1.0);
   // The firmware-1.x defaults are not of that form: scaled, 18 → 36 at 2048.
@@ -803,7 +803,7 @@ json with_unused_channels(json j, int step) {
 TEST(OusterFirmware1, NestedErrorReplyAsDataFormatGetsTheDefaultsOfLidarMode) {
   const auto r = parse(nested_fw112());
   ASSERT_TRUE(r.ok()) << r.message;
-  expect_firmware1_format(r.value);
+  expect_firmware1_format(r.value());
   EXPECT_EQ(r->prod_line, "OS-1-64");
   EXPECT_DOUBLE_EQ(r->lidar_origin_to_beam_origin_mm, 15.806);  // Neither n nor B given: OS-1's default.
   EXPECT_DOUBLE_EQ(r->beam_to_lidar_transform(0, 3), 15.806);
@@ -823,7 +823,7 @@ TEST(OusterFirmware1, FlatErrorReplyAsDataFormatGetsTheDefaultsOfLidarMode) {
   j["data_format"] = "error: Command not recognized.";
   const auto r = parse(j);
   ASSERT_TRUE(r.ok()) << r.message;
-  expect_firmware1_format(r.value);
+  expect_firmware1_format(r.value());
   j["lidar_mode"] = "640x10";
   expect_failure(parse(j), ms::Status::invalid_field, "lidar_mode");
 }
@@ -834,7 +834,7 @@ TEST(OusterFirmware1, SixteenAndThirtyTwoBeamSensorsListingZeroForUnusedChannels
     const json j = with_unused_channels(flat_fw113(prod_line), step);
     const auto r = parse(j);
     ASSERT_TRUE(r.ok()) << prod_line << ": " << r.message;
-    const ms::OusterMetadata& m = r.value;
+    const ms::OusterMetadata& m = r.value();
     EXPECT_EQ(m.pixels_per_column, 64) << prod_line;  // The packets of firmware 1.x carry 64 channels.
     ASSERT_EQ(m.unused_beams.size(), static_cast<std::size_t>(64 - 64 / step)) << prod_line;
     for (int row : m.unused_beams) {
@@ -851,7 +851,7 @@ TEST(OusterFirmware1, SixteenAndThirtyTwoBeamSensorsListingZeroForUnusedChannels
     EXPECT_EQ(m.validate(), "") << prod_line;
     const auto g = ms::make_geometry(m);
     ASSERT_TRUE(g.ok()) << g.message;
-    EXPECT_EQ(g.value->validate(), "");
+    EXPECT_EQ(g.value()->validate(), "");
   }
   // The last rows unused: they take the beam above.
   json j = flat_fw113("OS-1-32-U0");
@@ -872,7 +872,7 @@ TEST(OusterFirmware1, ZeroBeamsThatTheProductLineDoesNotExplainAreStillRefused) 
   j["prod_line"] = "OS-1-64";
   expect_failure(parse(j), ms::Status::invalid_field, "is above");
   // validate() checks the rows.
-  auto m = parse(with_unused_channels(flat_fw113("OS-1-16-A0"), 4)).value;
+  auto m = parse(with_unused_channels(flat_fw113("OS-1-16-A0"), 4)).value();
   m.unused_beams.push_back(2);
   EXPECT_NE(m.validate().find("unused_beams[48] = 2"), std::string::npos) << m.validate();
 }
@@ -891,7 +891,7 @@ TEST(OusterReducedConfig, MissingLidarToSensorTransformIsTheSdkDefault) {
   EXPECT_EQ(r->udp_port_lidar, 7502);
   EXPECT_EQ(r->udp_profile_lidar, "LEGACY");
   EXPECT_DOUBLE_EQ(r->lidar_origin_to_beam_origin_mm, 12.163);  // No product line: the SDK's Gen-1 default.
-  EXPECT_TRUE(ms::make_geometry(r.value).ok());
+  EXPECT_TRUE(ms::make_geometry(r.value()).ok());
   // The nested layout defaults it the same way.
   json n = nested_fw112();
   n["lidar_intrinsics"].erase("lidar_to_sensor_transform");
@@ -939,7 +939,7 @@ TEST(OusterSdkFiles, EveryFileInTheDirectoryLoads) {
     if (!m.ok()) continue;
     ++loaded;
     EXPECT_EQ(m->validate(), "") << file;
-    const auto g = ms::make_geometry(m.value);
+    const auto g = ms::make_geometry(m.value());
     EXPECT_TRUE(g.ok()) << file << ": " << g.message;
   }
   std::cout << loaded << " of " << files.size() << " files in " << dir << " load\n";

@@ -32,7 +32,7 @@ ms::PinholeIntrinsics small_camera() {
 std::shared_ptr<const ms::SensorGeometry> geometry_of(const ms::PinholeIntrinsics& k) {
   auto g = ms::make_geometry(k);
   EXPECT_TRUE(g.ok()) << g.message;
-  return g.value;
+  return g.value();
 }
 
 }  // namespace
@@ -99,7 +99,6 @@ TEST(Pinhole, ValidateNamesTheMember) {
   const auto g = ms::make_geometry(k);
   EXPECT_EQ(g.status, ms::Status::invalid_argument);
   EXPECT_NE(g.message.find("fx_px"), std::string::npos) << g.message;
-  EXPECT_EQ(g.value, nullptr);
 }
 
 TEST(Pinhole, ZDepthBecomesRangeAlongTheRay) {
@@ -118,7 +117,7 @@ TEST(Pinhole, ZDepthBecomesRangeAlongTheRay) {
   for (std::size_t i : {1u, 2u, 3u}) EXPECT_TRUE(std::isnan(range->at(i))) << i;
   const auto g = geometry_of(k);
   ASSERT_TRUE(g);
-  const auto f = ms::frame_from_ranges(g, range.value);
+  const auto f = ms::frame_from_ranges(g, range.value());
   ASSERT_TRUE(f.ok()) << f.message;
   for (std::size_t i = 4; i < n; ++i) {
     ASSERT_EQ(f->valid[i], 1);
@@ -139,7 +138,7 @@ TEST(Pinhole, RangeImagesPassThrough) {
   EXPECT_EQ(range->at(0), 3.5f);
   EXPECT_EQ(range->at(img.size() - 1), 3.5f);
   EXPECT_TRUE(std::isnan(range->at(5)));
-  const auto f = ms::frame_from_ranges(geometry_of(k), range.value);
+  const auto f = ms::frame_from_ranges(geometry_of(k), range.value());
   ASSERT_TRUE(f.ok());
   EXPECT_NEAR(f->xyz[0].norm(), 3.5f, 1e-6f);
 }

@@ -227,9 +227,7 @@ Result<Scenario> guarded(const std::string& source, F&& body) noexcept {
     try {
       return fail<Scenario>(status, head + ": " + what);
     } catch (...) {
-      Result<Scenario> r;
-      r.status = status;
-      return r;
+      return Result<Scenario>::failure(status, {});
     }
   };
   try {
@@ -272,7 +270,7 @@ Result<Scenario> load_scenario_file(const std::string& path) {
     constexpr std::size_t max_bytes = std::size_t{16} << 20;  // scenario files are a few KiB
     auto text = sensor::read_file(path, max_bytes);
     switch (text.status) {
-      case sensor::FileStatus::ok: return parse_unguarded(text.value, path);
+      case sensor::FileStatus::ok: return parse_unguarded(text.value(), path);
       case sensor::FileStatus::too_large: return fail<Scenario>(Status::io_error, path + ": larger than 16 MiB");
       case sensor::FileStatus::out_of_memory:
         return fail<Scenario>(Status::internal_error, path + ": out of memory reading the scenario");

@@ -88,11 +88,11 @@ Result<Simulator> Simulator::create(std::shared_ptr<const World> world, RobotOcc
     return fail<Simulator>(Status::size_mismatch, "simulator: occlusion mask entries do not match rows x cols");
   auto world_caster = RayCaster::create(world->mesh(), config.backend);
   if (!world_caster) return fail<Simulator>(world_caster.status, world_caster.message);
-  auto occluder_caster = RayCaster::create(occlusion.frame_model.triangulate(), world_caster.value.backend());
+  auto occluder_caster = RayCaster::create(occlusion.frame_model.triangulate(), world_caster.value().backend());
   if (!occluder_caster) return fail<Simulator>(occluder_caster.status, occluder_caster.message);
   int threads = config.threads;
   if (threads == 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  return succeed(Simulator(std::move(world), std::move(world_caster.value), std::move(occluder_caster.value),
+  return succeed(Simulator(std::move(world), std::move(world_caster).value(), std::move(occluder_caster).value(),
                               std::move(occlusion.mask), threads));
 }
 
@@ -251,7 +251,7 @@ Result<sensor::Frame> Simulator::simulate(const std::shared_ptr<const sensor::Se
   const auto timestamp = static_cast<std::int64_t>(frame_index) * config.frame_period_ns;
   auto frame = sensor::frame_from_ranges(geometry, std::move(range), pose, timestamp);
   if (!frame) return fail<sensor::Frame>(Status::invalid_argument, "simulate: " + frame.message);
-  return succeed(std::move(frame.value));
+  return succeed(std::move(frame).value());
 }
 
 }  // namespace manhole::sim

@@ -32,7 +32,7 @@ TEST(Occlusion, MaskPngBlanksItsPixels) {
   EXPECT_EQ(occluded, 1000u);
 
   auto world = test::builtin_world("straight");
-  auto sim = Simulator::create(world, RobotOcclusion{mask.value, {}});
+  auto sim = Simulator::create(world, RobotOcclusion{mask.value(), {}});
   ASSERT_TRUE(sim.ok()) << sim.message;
   auto f = sim->simulate(geometry, world->start_pose(), SensorConfig{});
   ASSERT_TRUE(f.ok()) << f.message;

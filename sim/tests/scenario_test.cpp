@@ -28,8 +28,8 @@ TEST(Scenario, EveryBuiltinLoadsAndValidates) {
     ASSERT_TRUE(s.ok()) << name << ": " << s.message;
     EXPECT_EQ(s->name, name);
     EXPECT_EQ(s->source, "builtin:" + name);
-    EXPECT_EQ(validate_scenario(s.value), "");
-    auto w = World::make(s.value);
+    EXPECT_EQ(validate_scenario(s.value()), "");
+    auto w = World::make(s.value());
     ASSERT_TRUE(w.ok()) << w.message;
     EXPECT_EQ(w->mesh().validate(), "");
     EXPECT_TRUE(w->compartment_at(s->start_m).has_value()) << name;
@@ -68,7 +68,7 @@ TEST(Scenario, BuiltinContents) {
   ASSERT_EQ(right->manholes.size(), 3u);
   for (const auto& c : right->compartments)
     EXPECT_TRUE((c.max_m - c.min_m).isApprox(Eigen::Vector3d(3.0, 2.4, 2.5), 1e-12)) << c.id;
-  auto w = World::make(right.value);
+  auto w = World::make(right.value());
   ASSERT_TRUE(w.ok());
   EXPECT_EQ(w->compartment_id_at(right->start_m), "c1");  // not joined to c4, the last
   auto realistic = load_scenario("builtin:realistic");
@@ -76,7 +76,7 @@ TEST(Scenario, BuiltinContents) {
   EXPECT_GE(realistic->obstacles.size(), 10u);
   EXPECT_EQ(realistic->recesses.size(), 1u);
   bool wide = false, deck = false;
-  auto rw = World::make(realistic.value);
+  auto rw = World::make(realistic.value());
   ASSERT_TRUE(rw.ok());
   for (const auto& o : rw->openings()) {
     wide = wide || (!o.blind && o.width_m == 1.2 && o.height_m == 0.6);

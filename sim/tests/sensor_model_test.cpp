@@ -22,7 +22,7 @@ constexpr double kDeg = std::numbers::pi / 180.0;
 Simulator make_sim(std::shared_ptr<const World> w, int threads = 2) {
   auto s = Simulator::create(std::move(w), RobotOcclusion{}, SimulatorConfig{Backend::automatic, threads});
   EXPECT_TRUE(s.ok()) << s.message;
-  return std::move(s.value);
+  return std::move(s).value();
 }
 
 SensorConfig calibrated() {
@@ -55,11 +55,11 @@ Draws draws(const Simulator& sim, const std::shared_ptr<const sensor::SensorGeom
   Draws d;
   double s2 = 0.0;
   int n = 0, hits = 0;
-  for (std::size_t i = 0; i < f.value.size(); ++i) {
+  for (std::size_t i = 0; i < f.value().size(); ++i) {
     if (!std::isfinite(px.true_range_m[i])) continue;
     ++hits;
-    if (!f.value.valid[i]) continue;
-    const double e = f.value.range_m[i] - px.true_range_m[i];
+    if (!f.value().valid[i]) continue;
+    const double e = f.value().range_m[i] - px.true_range_m[i];
     s2 += e * e;
     ++n;
   }
@@ -150,15 +150,15 @@ TEST(SensorModel, MixedPixelsOnlyAtDepthEdges) {
         }
         const bool edge = step > c.calibrated.edge_min_step_m;
         edge_pixels += edge && frame == 0;
-        ASSERT_TRUE(f.value.valid[i]) << "pixel " << i;
-        const double e = f.value.range_m[i] - r;
+        ASSERT_TRUE(f.value().valid[i]) << "pixel " << i;
+        const double e = f.value().range_m[i] - r;
         if (std::abs(e) < 1e-4) continue;  // float rounding
         ++mixed;
         ASSERT_TRUE(edge) << "a mixed pixel away from any depth edge: pixel " << i << " (" << r << " m, measured "
-                          << f.value.range_m[i] << ")";
+                          << f.value().range_m[i] << ")";
         // Between its own surface and the other, at most half-way (the footprint's share).
-        EXPECT_GT((f.value.range_m[i] - r) / (other - r), 0.0) << i;
-        EXPECT_LE((f.value.range_m[i] - r) / (other - r), 0.5 + 1e-3) << i;
+        EXPECT_GT((f.value().range_m[i] - r) / (other - r), 0.0) << i;
+        EXPECT_LE((f.value().range_m[i] - r) / (other - r), 0.5 + 1e-3) << i;
       }
   }
   ASSERT_GT(edge_pixels, 200);
@@ -171,9 +171,9 @@ TEST(SensorModel, MixedPixelsOnlyAtDepthEdges) {
   SimulatedPixels px;
   auto f = box.simulate(g, at({1.0, 1.5, 1.2}), c, 0, &px);
   ASSERT_TRUE(f.ok());
-  for (std::size_t i = 0; i < f.value.size(); ++i)
+  for (std::size_t i = 0; i < f.value().size(); ++i)
     if (std::isfinite(px.true_range_m[i])) {
-      EXPECT_NEAR(f.value.range_m[i], px.true_range_m[i], 1e-4) << i;
+      EXPECT_NEAR(f.value().range_m[i], px.true_range_m[i], 1e-4) << i;
     }
   // The uniform model without noise: no mixed pixel at the rim either.
   SensorConfig u;
@@ -182,8 +182,8 @@ TEST(SensorModel, MixedPixelsOnlyAtDepthEdges) {
   auto fu = sim.simulate(g, world->start_pose(), u, 0, &pu);
   ASSERT_TRUE(fu.ok());
   int mixed_uniform = 0;
-  for (std::size_t i = 0; i < fu.value.size(); ++i)
-    if (std::isfinite(pu.true_range_m[i]) && std::abs(fu.value.range_m[i] - pu.true_range_m[i]) > 1e-4) ++mixed_uniform;
+  for (std::size_t i = 0; i < fu.value().size(); ++i)
+    if (std::isfinite(pu.true_range_m[i]) && std::abs(fu.value().range_m[i] - pu.true_range_m[i]) > 1e-4) ++mixed_uniform;
   EXPECT_EQ(mixed_uniform, 0);
 }
 
@@ -196,20 +196,20 @@ TEST(SensorModel, SameSeedSameFrame) {
   auto b = two.simulate(g, world->start_pose(), c, 4);
   auto again = two.simulate(g, world->start_pose(), c, 4);
   ASSERT_TRUE(a.ok() && b.ok() && again.ok());
-  EXPECT_EQ(a.value.range_m, b.value.range_m);
-  EXPECT_EQ(b.value.range_m, again.value.range_m);
-  EXPECT_EQ(a.value.valid, b.value.valid);
+  EXPECT_EQ(a.value().range_m, b.value().range_m);
+  EXPECT_EQ(b.value().range_m, again.value().range_m);
+  EXPECT_EQ(a.value().valid, b.value().valid);
   SensorConfig other = c;
   other.seed = 2;
   auto d = one.simulate(g, world->start_pose(), other, 4);
   auto e = one.simulate(g, world->start_pose(), c, 5);
   ASSERT_TRUE(d.ok() && e.ok());
-  EXPECT_NE(a.value.range_m, d.value.range_m);
-  EXPECT_NE(a.value.range_m, e.value.range_m);
+  EXPECT_NE(a.value().range_m, d.value().range_m);
+  EXPECT_NE(a.value().range_m, e.value().range_m);
   // The calibrated frame differs from the uniform one of the same seed.
   auto u = one.simulate(g, world->start_pose(), SensorConfig{}, 4);
   ASSERT_TRUE(u.ok());
-  EXPECT_NE(a.value.range_m, u.value.range_m);
+  EXPECT_NE(a.value().range_m, u.value().range_m);
 }
 
 TEST(SensorModel, ValidateNamesTheBadMember) {

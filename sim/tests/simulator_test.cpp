@@ -34,7 +34,7 @@ Simulator make_sim(std::shared_ptr<const World> w, Backend b = Backend::automati
                    RobotOcclusion occlusion = {}) {
   auto s = Simulator::create(std::move(w), std::move(occlusion), SimulatorConfig{b, threads});
   EXPECT_TRUE(s.ok()) << s.message;
-  return std::move(s.value);
+  return std::move(s).value();
 }
 
 Eigen::Isometry3d pose_rpy(const Eigen::Vector3d& t, double roll_deg, double pitch_deg, double yaw_deg) {
@@ -59,7 +59,7 @@ TEST(Simulator, NoiseFreePointsLieOnTheBoxPlanes) {
     SimulatedPixels px;
     auto f = sim.simulate(geometry, pose, exact(), 0, &px);
     ASSERT_TRUE(f.ok()) << f.message;
-    ASSERT_TRUE(sensor::check_frame(f.value).ok()) << sensor::check_frame(f.value).message;
+    ASSERT_TRUE(sensor::check_frame(f.value()).ok()) << sensor::check_frame(f.value()).message;
     std::size_t valid = 0;
     for (std::size_t i = 0; i < f->size(); ++i) {
       if (!f->valid[i]) continue;
@@ -81,7 +81,7 @@ TEST(Simulator, PinholeCameraFramesToo) {
   auto geometry = sensor::make_geometry(sensor::PinholeIntrinsics{});
   ASSERT_TRUE(geometry.ok()) << geometry.message;
   const auto pose = pose_rpy({1.0, 1.5, 1.2}, 0, 10, 5);
-  auto f = sim.simulate(geometry.value, pose, exact());
+  auto f = sim.simulate(geometry.value(), pose, exact());
   ASSERT_TRUE(f.ok()) << f.message;
   EXPECT_EQ(f->rows, 480);
   EXPECT_EQ(f->cols, 640);
@@ -181,7 +181,7 @@ TEST(Simulator, RealCalibrationHitsAreConsistent) {
     SimulatedPixels px;
     auto f = sim.simulate(geometry, pose, exact(), 0, &px);
     ASSERT_TRUE(f.ok()) << f.message;
-    ASSERT_TRUE(sensor::check_frame(f.value).ok()) << sensor::check_frame(f.value).message;
+    ASSERT_TRUE(sensor::check_frame(f.value()).ok()) << sensor::check_frame(f.value()).message;
     std::size_t valid = 0;
     for (std::size_t i = 0; i < f->size(); ++i) {
       if (!f->valid[i]) continue;

@@ -28,17 +28,17 @@ using sim_testing::shared_dir;
 inline std::shared_ptr<const World> world_from_yaml(const std::string& yaml) {
   auto s = parse_scenario(yaml, "test.yaml");
   EXPECT_TRUE(s.ok()) << s.message;
-  auto w = World::make(s.value);
+  auto w = World::make(s.value());
   EXPECT_TRUE(w.ok()) << w.message;
-  return std::make_shared<const World>(std::move(w.value));
+  return std::make_shared<const World>(std::move(w).value());
 }
 
 inline std::shared_ptr<const World> builtin_world(const std::string& name) {
   auto s = load_scenario("builtin:" + name);
   EXPECT_TRUE(s.ok()) << s.message;
-  auto w = World::make(s.value);
+  auto w = World::make(s.value());
   EXPECT_TRUE(w.ok()) << w.message;
-  return std::make_shared<const World>(std::move(w.value));
+  return std::make_shared<const World>(std::move(w).value());
 }
 
 /// One closed 4 x 3 x 2.5 m box, plate 0.02 m: the inner surfaces are x = 0.01, 3.99, y = 0.01, 2.99, z = 0.01, 2.49.

@@ -125,8 +125,6 @@ TEST(World, FreeBoxOfAnUnknownCompartmentIsEmptyNotAThrow) {
   EXPECT_FALSE(box.contains(w->scenario().start_m));
   EXPECT_NO_THROW(box = w->free_box(static_cast<std::size_t>(-1)));
   EXPECT_TRUE(box.isEmpty());
-  const World none;
-  EXPECT_TRUE(none.free_box(0).isEmpty());
 }
 
 }  // namespace

@@ -183,12 +183,12 @@ class Detector {
 
   [[nodiscard]] const DetectorConfig& config() const noexcept { return config_; }
 
-  Detector();
   ~Detector();
   Detector(Detector&&) noexcept;
   Detector& operator=(Detector&&) noexcept;
 
  private:
+  Detector();  // create() fills it; a moved-from detector has no buffers either (detect() says so)
   struct Scratch;
   [[nodiscard]] Result<DetectionResult> detect_frame(const sensor::Frame& frame);
   DetectorConfig config_;

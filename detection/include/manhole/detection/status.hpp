@@ -11,7 +11,7 @@ namespace manhole::detection {
 
 /// Why a detection-module call did or did not produce a value.
 enum class Status {
-  ok,                ///< `value` holds the result.
+  ok,                ///< `value()` holds the result.
   invalid_frame,     ///< The frame is malformed (zero size, array sizes disagree, non-finite values, ...).
   invalid_config,    ///< A config member is out of range; the message names it.
   size_mismatch,     ///< An image (e.g. the occlusion mask) does not have the frame's size.

@@ -96,11 +96,10 @@ class OusterPcapReader {
   [[nodiscard]] const PcapStats& stats() const noexcept;
   [[nodiscard]] const PacketLayout& layout() const noexcept;
 
-  OusterPcapReader();  ///< An unusable reader (for Result); use open().
-
  struct Impl;  ///< Internal (libpcap handle, assembly state).
 
  private:
+  OusterPcapReader();  // open_impl() fills it
   [[nodiscard]] static Result<OusterPcapReader> open_impl(const std::string& what, const sensor::OusterMetadata& metadata,
                                                           const PcapReaderConfig& config,
                                                           const std::function<::pcap*(char*)>& open_pcap);

@@ -14,7 +14,7 @@ namespace manhole::io {
 
 /// Why a read or write did or did not produce a value.
 enum class Status {
-  ok,                ///< `value` holds the result.
+  ok,                ///< `value()` holds the result.
   io_error,          ///< A file could not be opened, read or written (or exceeds max_file_bytes).
   parse_error,       ///< Not the format, or a header line or data value that cannot be parsed.
   unsupported,       ///< A well-formed file using a feature these readers do not implement

@@ -119,7 +119,6 @@ struct MissionManhole {
 class Mission {
  public:
   [[nodiscard]] static Result<Mission> create(MissionConfig config);
-  Mission();
   ~Mission();
   Mission(Mission&&) noexcept;
   Mission& operator=(Mission&&) noexcept;

@@ -12,7 +12,7 @@ namespace manhole::planning {
 
 /// Why a planning-module call did or did not produce a value.
 enum class Status {
-  ok,                ///< `value` holds the result.
+  ok,                ///< `value()` holds the result.
   invalid_config,    ///< A config member is out of range; the message names it.
   invalid_frame,     ///< The frame is malformed (sensor::check_frame's message).
   invalid_argument,  ///< A non-finite position, a negative radius, an empty region, ...

@@ -16,7 +16,7 @@ namespace manhole::sensor {
 
 /// Why a whole-file read did or did not give the file's bytes.
 enum class FileStatus {
-  ok,             ///< `value` holds every byte of the file.
+  ok,             ///< `value()` holds every byte of the file.
   not_found,      ///< No file at the path (or an empty path).
   is_directory,   ///< The path names a directory.
   cannot_open,    ///< The file exists but cannot be opened (permissions, ...); the message has the OS reason.

@@ -11,7 +11,7 @@ namespace manhole::sensor {
 
 /// Why a sensor operation did or did not produce a value.
 enum class Status {
-  ok,                ///< `value` holds the result.
+  ok,                ///< `value()` holds the result.
   io_error,          ///< A file could not be opened or read.
   parse_error,       ///< A file is not valid JSON (or not the format it claims).
   missing_field,     ///< A required field is absent; the message names it.

@@ -50,8 +50,6 @@ class RayCaster {
   /// never hits); unsupported when `backend` is not in this build.
   [[nodiscard]] static Result<RayCaster> create(TriangleMesh mesh, Backend backend = Backend::automatic);
 
-  /// A caster over nothing: every cast misses (Result<RayCaster> needs it). Use create().
-  RayCaster();
   RayCaster(RayCaster&&) noexcept;
   RayCaster& operator=(RayCaster&&) noexcept;
   ~RayCaster();
@@ -72,6 +70,7 @@ class RayCaster {
   struct Impl;
 
  private:
+  RayCaster();  // create() fills it
   std::unique_ptr<Impl> impl_;
 };
 

@@ -39,9 +39,6 @@ class Simulator {
  public:
   /// Builds the indices. invalid_argument for an invalid frame model or config, unsupported for a
   /// missing backend.
-  /// Not usable (no world); Result<Simulator> needs it. Use create().
-  Simulator() = default;
-
   [[nodiscard]] static Result<Simulator> create(std::shared_ptr<const World> world, RobotOcclusion occlusion = {},
                                                 SimulatorConfig config = {});
 

@@ -11,7 +11,7 @@ namespace manhole::sim {
 
 /// Why a simulator operation did or did not produce a value.
 enum class Status {
-  ok,                ///< `value` holds the result.
+  ok,                ///< `value()` holds the result.
   io_error,          ///< A file could not be opened or read.
   parse_error,       ///< Not YAML (the message has the line and column), or a PNG that cannot be decoded.
   unknown_key,       ///< A scenario key that the format does not have (typos are errors, not ignored).

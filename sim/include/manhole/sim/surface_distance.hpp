@@ -27,7 +27,6 @@ class SurfaceDistance {
  public:
   /// invalid_argument for a mesh that does not validate.
   [[nodiscard]] static Result<SurfaceDistance> create(const TriangleMesh& mesh);
-  SurfaceDistance();
   ~SurfaceDistance();
   SurfaceDistance(SurfaceDistance&&) noexcept;
   SurfaceDistance& operator=(SurfaceDistance&&) noexcept;
@@ -38,6 +37,7 @@ class SurfaceDistance {
   struct Impl;
 
  private:
+  SurfaceDistance();  // create() fills it
   std::unique_ptr<Impl> impl_;
 };
 

@@ -68,10 +68,8 @@ class World {
   /// The scenario start as a pose: translation start_m, identity rotation (sensor x along world x).
   [[nodiscard]] Eigen::Isometry3d start_pose() const;
 
- /// An empty world (no compartments, no triangles); Result<World> needs it. Use make().
-  World() = default;
-
  private:
+  World() = default;  // make() fills it; there is no public empty world
   Scenario scenario_;
   TriangleMesh mesh_;
   std::vector<OpeningTruth> openings_;

@@ -42,23 +42,23 @@ inline std::string real_calibration_path() { return shared_dir() + "/sensors/os0
 inline std::shared_ptr<const sensor::SensorGeometry> real_geometry(int columns = 1024) {
   auto meta = sensor::load_ouster_metadata(real_calibration_path());
   if (!meta) throw std::runtime_error(meta.message);
-  if (meta.value.columns_per_frame != columns) {
-    auto m = sensor::with_columns(meta.value, columns);
+  if (meta.value().columns_per_frame != columns) {
+    auto m = sensor::with_columns(meta.value(), columns);
     if (!m) throw std::runtime_error(m.message);
     meta = std::move(m);
   }
-  auto g = sensor::make_geometry(meta.value);
+  auto g = sensor::make_geometry(meta.value());
   if (!g) throw std::runtime_error(g.message);
-  return g.value;
+  return g.value();
 }
 
 /// The data sheet's OS0-64 (uniform beams), at `columns`.
 inline std::shared_ptr<const sensor::SensorGeometry> nominal_geometry(int columns = 1024) {
   auto meta = sensor::nominal_os0_64(columns);
   if (!meta) throw std::runtime_error(meta.message);
-  auto g = sensor::make_geometry(meta.value);
+  auto g = sensor::make_geometry(meta.value());
   if (!g) throw std::runtime_error(g.message);
-  return g.value;
+  return g.value();
 }
 
 /// Two 4 x 4 x 3 m compartments, c1 and c2 sharing the wall x = 4 (plates 0.01 m): a scenario's YAML up to
@@ -102,14 +102,12 @@ struct SimWorld {
     auto scenario = spec_or_yaml.rfind("builtin:", 0) == 0 ? sim::load_scenario(spec_or_yaml)
                                                             : sim::parse_scenario(spec_or_yaml, "<test>");
     if (!scenario) throw std::runtime_error(scenario.message);
-    auto world = sim::World::make(scenario.value);
+    auto world = sim::World::make(std::move(scenario).value());
     if (!world) throw std::runtime_error(world.message);
-    SimWorld w;
-    w.world = std::make_shared<const sim::World>(std::move(world.value));
-    auto s = sim::Simulator::create(w.world, std::move(occlusion));
+    auto shared = std::make_shared<const sim::World>(std::move(world).value());
+    auto s = sim::Simulator::create(shared, std::move(occlusion));
     if (!s) throw std::runtime_error(s.message);
-    w.simulator = std::move(s.value);
-    return w;
+    return SimWorld{std::move(shared), std::move(s).value()};
   }
 
   /// The opening `id` of the world (throws if there is none).
@@ -131,7 +129,7 @@ struct SimWorld {
                       const sim::SensorConfig& sc, std::uint64_t index = 0) const {
     auto f = simulator.simulate(g, pose, sc, index);
     if (!f) throw std::runtime_error(f.message);
-    return std::move(f.value);
+    return std::move(f).value();
   }
 };
 

@@ -1,4 +1,5 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
+include(GenerateExportHeader)
 # manhole_add_module(NAME SOURCES ... [PUBLIC_DEPS ...] [PRIVATE_DEPS ...] [COMPONENT_DEPS ...] [PACKAGES ...])
 # PACKAGES: the packages behind PRIVATE_DEPS (keys of manholeConfig.cmake.in's _manhole_find_package:
 # CGAL nlohmann_json OpenCV PCAP yaml-cpp flann octomap Boost ompl embree). A static install's consumer
@@ -18,8 +19,22 @@ function(manhole_add_module name)
     SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR}
     # Installed libraries find each other (io -> sensor -> geometry) without LD_LIBRARY_PATH.
     INSTALL_RPATH "$ORIGIN")
+  # Only the public API is exported (MANHOLE_<NAME>_EXPORT from the generated <manhole/NAME/export.hpp>):
+  # internals, inline functions and template instantiations (CGAL's, OpenCV's, yaml-cpp's, Eigen's)
+  # stay inside the library. Static libraries define MANHOLE_<NAME>_STATIC_DEFINE, PUBLIC so that the
+  # library and every consumer (also of the static install) see the macros empty.
+  string(TOUPPER ${name} _upper)
+  set_target_properties(${target} PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+  generate_export_header(${target}
+    BASE_NAME MANHOLE_${_upper}
+    EXPORT_FILE_NAME ${CMAKE_CURRENT_BINARY_DIR}/include/manhole/${name}/export.hpp)
+  get_target_property(_type ${target} TYPE)
+  if(_type STREQUAL "STATIC_LIBRARY")
+    target_compile_definitions(${target} PUBLIC MANHOLE_${_upper}_STATIC_DEFINE)
+  endif()
   target_include_directories(${target} PUBLIC
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_compile_features(${target} PUBLIC cxx_std_20)
   target_link_libraries(${target} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
@@ -29,6 +44,8 @@ function(manhole_add_module name)
     ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
     RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
   install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/include/manhole/${name}/export.hpp
+    DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/manhole/${name})
   install(EXPORT manhole_${name}Targets NAMESPACE manhole::
     DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/manhole)
   set_property(GLOBAL APPEND PROPERTY MANHOLE_COMPONENTS ${name})

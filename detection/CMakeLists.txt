@@ -16,3 +16,18 @@ if(MANHOLE_BUILD_TESTS)
             tests/real_frames_test.cpp tests/input_checks_test.cpp
     LIBS manhole::detection manhole::overlay manhole::sim_testing manhole::io opencv_core opencv_imgproc)
 endif()
+
+if(MANHOLE_BUILD_TESTS AND BUILD_SHARED_LIBS)
+  # Hidden visibility: libmanhole_detection.so exports the public API (Detector, Tracker, the config
+  # reader), not the detector's internals (detail::, src/ helpers; fill_isolated_holes is the one
+  # exception, for detection_tests) nor the template instantiations of OpenCV, yaml-cpp, FLANN or Eigen
+  # it uses (as code: the typeinfo of exception types stays visible, as it must). It exported 357
+  # symbols before hidden visibility, 57 after (docs/integration.md).
+  # REQ: BLD-006
+  add_test(NAME package_detection_exports_only_its_api
+    COMMAND bash ${PROJECT_SOURCE_DIR}/cmake/check_exports.sh $<TARGET_FILE:manhole_detection> 100
+            "+manhole::detection::Detector::create(" "+manhole::detection::Detector::detect(" "+manhole::detection::Tracker::add("
+            "+manhole::detection::parse_detector_config(" "+manhole::detection::keep_heap_for_realtime("
+            "-manhole::detection::detail::(prepare_pixels|refine_edges)" "-^[0-9a-f]+ [TW] ([A-Za-z_:*&]+ )?(YAML|cv|flann|Eigen)::")
+  set_tests_properties(package_detection_exports_only_its_api PROPERTIES PASS_REGULAR_EXPRESSION "exports OK")
+endif()

@@ -2,6 +2,7 @@
 #pragma once
 // Steps 1-2's per-pixel pass: check every pixel's values, mark the usable returns, and write the 8-bit
 // range image with its seam pad. Internal to the detector.
+#include <manhole/detection/export.hpp>
 #include <manhole/sensor/frame.hpp>
 
 #include <cstddef>
@@ -35,7 +36,8 @@ struct Prepared {
 /// of usable pixels are not written, so the buffer needs no clearing between frames); the pixel keeps no 3-D point. The edge of a
 /// region without returns (through an opening into nothing) has at most 5 usable neighbours and is
 /// not filled. Columns cols .. cols + pad - 1 are kept equal to 0 .. pad - 1. Returns the pixels filled.
-int fill_isolated_holes(int rows, int cols, bool wraps, int pad, int min_neighbours, const std::uint8_t* usable,
+/// Exported although internal (not in the installed headers): detection_tests checks it directly.
+MANHOLE_DETECTION_EXPORT int fill_isolated_holes(int rows, int cols, bool wraps, int pad, int min_neighbours, const std::uint8_t* usable,
                         std::uint8_t* filled, std::uint8_t* image, std::size_t image_step) noexcept;
 
 }  // namespace manhole::detection::detail

@@ -9,6 +9,8 @@
 /// version may break the interface (the shared libraries' SOVERSION is MAJOR.MINOR); a patch release
 /// never does. docs/integration.md states the policy.
 
+#include <manhole/geometry/export.hpp>
+
 #define MANHOLE_VERSION_MAJOR 0
 #define MANHOLE_VERSION_MINOR 1
 #define MANHOLE_VERSION_PATCH 0
@@ -21,7 +23,7 @@
 namespace manhole {
 
 /// A version triple.
-struct Version {
+struct MANHOLE_GEOMETRY_EXPORT Version {
   int major = 0;  ///< Incompatible changes (from 1.0 on).
   int minor = 0;  ///< New features; while major is 0, also incompatible changes.
   int patch = 0;  ///< Fixes that keep the interface and the layout of every public type.
@@ -29,9 +31,9 @@ struct Version {
 
 /// The version of the library linked at run time (compare with the MANHOLE_VERSION_* macros of the
 /// headers compiled against). Thread-safe, allocation-free.
-[[nodiscard]] Version version() noexcept;
+[[nodiscard]] MANHOLE_GEOMETRY_EXPORT Version version() noexcept;
 
 /// The version of the library linked at run time, "MAJOR.MINOR.PATCH" (static storage).
-[[nodiscard]] const char* version_string() noexcept;
+[[nodiscard]] MANHOLE_GEOMETRY_EXPORT const char* version_string() noexcept;
 
 }  // namespace manhole

@@ -7,6 +7,7 @@
 /// every frame; manholes seen at least twice become keep-out rectangles for the planner, so the
 /// exploration never passes one. This is the only code that joins sim/ with planning/ and detection/.
 
+#include <manhole/closedloop/export.hpp>
 #include <manhole/closedloop/vehicle.hpp>
 #include <manhole/detection/detector.hpp>
 #include <manhole/detection/tracker.hpp>
@@ -34,12 +35,12 @@ enum class Status {
   invalid_argument,  ///< No world or geometry, or a start the robot does not fit in (inside a wall).
   sim_error,         ///< The simulator refused a frame (its message).
 };
-[[nodiscard]] std::string_view to_string(Status status) noexcept;
+[[nodiscard]] MANHOLE_CLOSEDLOOP_EXPORT std::string_view to_string(Status status) noexcept;
 template <class T>
 using Result = geometry::Result<T, Status>;
 
 /// Everything the loop owns: clock, seeds, vehicle, sensor model.
-struct ExploreConfig {
+struct MANHOLE_CLOSEDLOOP_EXPORT ExploreConfig {
   std::uint64_t seed = 1;            ///< Seeds the planner, the range noise and the drift.
   /// SLAM drift: the estimate moves away from the truth by this fraction of the distance flown, in a
   /// direction that wanders (random walk of 0.3 rad per √m); 0 = perfect localisation.
@@ -68,7 +69,7 @@ struct ExploreConfig {
 };
 
 /// One control step of the true trajectory.
-struct TrajectoryRow {
+struct MANHOLE_CLOSEDLOOP_EXPORT TrajectoryRow {
   double t_s = 0.0;
   Eigen::Vector3d position_m = Eigen::Vector3d::Zero();  ///< True position, world [m].
   double yaw_rad = 0.0;
@@ -76,7 +77,7 @@ struct TrajectoryRow {
 };
 
 /// A manhole the tracker confirmed, with its error against the truth.
-struct ConfirmedManhole {
+struct MANHOLE_CLOSEDLOOP_EXPORT ConfirmedManhole {
   Eigen::Vector3d position_m = Eigen::Vector3d::Zero();
   Eigen::Vector3d normal = Eigen::Vector3d::UnitX();
   std::size_t detections = 0;
@@ -85,7 +86,7 @@ struct ConfirmedManhole {
 };
 
 /// Wall-area coverage of one compartment.
-struct Coverage {
+struct MANHOLE_CLOSEDLOOP_EXPORT Coverage {
   std::size_t samples = 0;     ///< Points on the compartment's inner wall surfaces (5 cm grid).
   std::size_t covered = 0;     ///< Those with an occupied voxel at or just either side of them.
   double fraction = 0.0;
@@ -93,7 +94,7 @@ struct Coverage {
   std::array<double, 6> face_fraction{};
 };
 
-struct ExploreReport {
+struct MANHOLE_CLOSEDLOOP_EXPORT ExploreReport {
   std::string result;          ///< "explored", "time_limit" or "failed".
   std::string reason;          ///< The last decision, in words.
   std::string start_compartment;
@@ -117,7 +118,7 @@ struct ExploreReport {
   std::vector<ConfirmedManhole> manholes;
 };
 
-struct ExploreOutput {
+struct MANHOLE_CLOSEDLOOP_EXPORT ExploreOutput {
   ExploreReport report;
   std::vector<TrajectoryRow> trajectory;
   planning::VolumetricMap map;
@@ -128,12 +129,12 @@ using Progress = std::function<void(double t_s, int iterations, double known_m3)
 
 /// Flies one exploration of the start compartment. Errors: invalid_config, invalid_argument (null
 /// world or geometry; a start where the robot sphere meets a surface), sim_error.
-[[nodiscard]] Result<ExploreOutput> run_exploration(std::shared_ptr<const sim::World> world,
+[[nodiscard]] MANHOLE_CLOSEDLOOP_EXPORT Result<ExploreOutput> run_exploration(std::shared_ptr<const sim::World> world,
                                                     std::shared_ptr<const sensor::SensorGeometry> geometry,
                                                     const ExploreConfig& config, const Progress& progress = {});
 
 /// Coverage of compartment `id`'s wall surfaces by occupied voxels (samples every `spacing_m`).
-[[nodiscard]] Coverage wall_coverage(const planning::VolumetricMap& map, const sim::World& world, const std::string& id,
+[[nodiscard]] MANHOLE_CLOSEDLOOP_EXPORT Coverage wall_coverage(const planning::VolumetricMap& map, const sim::World& world, const std::string& id,
                                      double spacing_m = 0.05);
 
 }  // namespace manhole::closedloop

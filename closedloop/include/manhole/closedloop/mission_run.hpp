@@ -6,6 +6,7 @@
 /// until the mission lands or the time limit; judged against the scenario's truth.
 
 #include <manhole/closedloop/explore.hpp>
+#include <manhole/closedloop/export.hpp>
 #include <manhole/mission/mission.hpp>
 
 #include <map>
@@ -14,7 +15,7 @@
 
 namespace manhole::closedloop {
 
-struct MissionRunConfig {
+struct MANHOLE_CLOSEDLOOP_EXPORT MissionRunConfig {
   std::uint64_t seed = 1;
   double drift_fraction = 0.0;         ///< As ExploreConfig.
   double time_limit_s = 1800.0;        ///< Simulated [s].
@@ -28,14 +29,14 @@ struct MissionRunConfig {
 };
 
 /// A manhole of the mission with its truth.
-struct MissionManholeReport {
+struct MANHOLE_CLOSEDLOOP_EXPORT MissionManholeReport {
   mission::MissionManhole manhole;
   std::string truth_id;        ///< Nearest true opening within 0.5 m ("" when none: a false detection).
   double error_cm = 0.0;       ///< Centre error against the truth's plate centre [cm].
   double angle_error_deg = 0.0;  ///< Normal error, modulo the flip [deg].
 };
 
-struct MissionReport {
+struct MANHOLE_CLOSEDLOOP_EXPORT MissionReport {
   std::string result;          ///< "complete", "incomplete" or "failed".
   std::string reason;
   std::vector<std::string> compartments_visited;  ///< Truth ids, in the order first entered.
@@ -51,13 +52,13 @@ struct MissionReport {
   Eigen::Vector3d final_drift_m = Eigen::Vector3d::Zero();
 };
 
-struct MissionOutput {
+struct MANHOLE_CLOSEDLOOP_EXPORT MissionOutput {
   MissionReport report;
   std::vector<TrajectoryRow> trajectory;   ///< phase ∈ explore, align, verify, traverse, land.
   mission::Mission mission;                ///< At the end: its map, tracker, transitions.
 };
 
-[[nodiscard]] Result<MissionOutput> run_mission(std::shared_ptr<const sim::World> world,
+[[nodiscard]] MANHOLE_CLOSEDLOOP_EXPORT Result<MissionOutput> run_mission(std::shared_ptr<const sim::World> world,
                                                 std::shared_ptr<const sensor::SensorGeometry> geometry,
                                                 const MissionRunConfig& config, const Progress& progress = {});
 

@@ -5,6 +5,7 @@
 /// along a commanded waypoint path by a look-ahead path follower. Simulation only (the real robot has
 /// its own controller): it lives in closedloop/, above planning/ and sim/.
 
+#include <manhole/closedloop/export.hpp>
 #include <manhole/planning/exploration_planner.hpp>
 
 #include <Eigen/Core>
@@ -16,7 +17,7 @@
 namespace manhole::closedloop {
 
 /// Limits of a small inspection drone (RMF-Owl-like) and the follower's gains.
-struct VehicleConfig {
+struct MANHOLE_CLOSEDLOOP_EXPORT VehicleConfig {
   double max_speed_mps = 0.5;          ///< [m/s]: a cautious inspection speed in a dark, narrow tank.
   double max_accel_mps2 = 0.5;         ///< [m/s²].
   double max_yaw_rate_deg_s = 45.0;    ///< [deg/s].
@@ -28,7 +29,7 @@ struct VehicleConfig {
 };
 
 /// True state (world frame).
-struct VehicleState {
+struct MANHOLE_CLOSEDLOOP_EXPORT VehicleState {
   Eigen::Vector3d position_m = Eigen::Vector3d::Zero();
   Eigen::Vector3d velocity_mps = Eigen::Vector3d::Zero();
   double yaw_rad = 0.0;
@@ -36,7 +37,7 @@ struct VehicleState {
 
 /// Follows one path at a time. The follower works in the frame the path is given in (the SLAM frame):
 /// step() takes the estimated position and applies the command to the true state.
-class Vehicle {
+class MANHOLE_CLOSEDLOOP_EXPORT Vehicle {
  public:
   explicit Vehicle(VehicleConfig config = {}, VehicleState initial = {});
 

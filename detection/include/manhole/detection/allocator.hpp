@@ -10,11 +10,13 @@
 /// the defaults and 0.40 ms with the heap kept (bench/detection_bench, BM_DetectLatency*). Real-time
 /// programs usually keep their heap anyway (with mlockall).
 
+#include <manhole/detection/export.hpp>
+
 namespace manhole::detection {
 
 /// Sets glibc's M_TRIM_THRESHOLD to 256 MiB and M_MMAP_THRESHOLD to 16 MiB (mallopt), so that buffers of
 /// up to 16 MiB come from the heap and the heap is not shrunk after each frame. Call once at start-up,
 /// before the threads that detect. Returns false (and changes nothing) where the C library is not glibc.
-bool keep_heap_for_realtime() noexcept;
+MANHOLE_DETECTION_EXPORT bool keep_heap_for_realtime() noexcept;
 
 }  // namespace manhole::detection

@@ -6,6 +6,7 @@
 /// mask is not a member of the table (it is a frame-sized image, not a setting; `--mask` gives it).
 
 #include <manhole/detection/detector.hpp>
+#include <manhole/detection/export.hpp>
 
 #include <array>
 #include <cstdint>
@@ -28,7 +29,7 @@ enum class MemberKind {
 /// lo < v (lo <= v when !lo_open), v < hi (v <= hi when !hi_open) and, where lo_real / lo_int names
 /// another member, v > that member (v >= it when !lo_open); a real must also be finite. `rule` is the
 /// text validate() reports: "name: rule (value)".
-struct ConfigMember {
+struct MANHOLE_DETECTION_EXPORT ConfigMember {
   std::string_view name{};                       ///< The YAML / JSON key, the C++ member's name.
   MemberKind kind = MemberKind::real;
   std::string_view unit{};                       ///< "m", "deg", "px", "" (none).

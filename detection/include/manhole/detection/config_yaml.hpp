@@ -6,6 +6,7 @@
 /// the wrong type or out of range is an error that names the key. Never throws.
 
 #include <manhole/detection/detector.hpp>
+#include <manhole/detection/export.hpp>
 #include <manhole/detection/status.hpp>
 
 #include <string>
@@ -17,16 +18,16 @@ namespace manhole::detection {
 /// wrong type; with line and column), unknown_key, invalid_config (DetectorConfig::validate's message).
 /// At most 1 MiB of text and 64 levels of flow nesting (deeper input is refused, not recursed into).
 /// `occlusion_mask` is not a key: it is an image (the command line's --mask).
-[[nodiscard]] Result<DetectorConfig> parse_detector_config(std::string_view yaml_text, const std::string& source = "<string>",
+[[nodiscard]] MANHOLE_DETECTION_EXPORT Result<DetectorConfig> parse_detector_config(std::string_view yaml_text, const std::string& source = "<string>",
                                                            const DetectorConfig& base = {});
 
 /// Reads a file (io_error if unreadable, at most 1 MiB) and parses it.
-[[nodiscard]] Result<DetectorConfig> load_detector_config(const std::string& path, const DetectorConfig& base = {});
+[[nodiscard]] MANHOLE_DETECTION_EXPORT Result<DetectorConfig> load_detector_config(const std::string& path, const DetectorConfig& base = {});
 
 /// The configuration as YAML that parse_detector_config reads back to the same values (no mask).
-[[nodiscard]] std::string to_yaml(const DetectorConfig& config);
+[[nodiscard]] MANHOLE_DETECTION_EXPORT std::string to_yaml(const DetectorConfig& config);
 
 /// "automatic", "wrap" or "no_wrap".
-[[nodiscard]] std::string_view to_string(WrapMode mode) noexcept;
+[[nodiscard]] MANHOLE_DETECTION_EXPORT std::string_view to_string(WrapMode mode) noexcept;
 
 }  // namespace manhole::detection

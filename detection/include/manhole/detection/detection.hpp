@@ -3,6 +3,8 @@
 /// \file
 /// One detected manhole in one frame: what the detector reports and what the tracker consumes.
 
+#include <manhole/detection/export.hpp>
+
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
@@ -17,7 +19,7 @@ namespace manhole::detection {
 /// (into the compartment the robot is in); y and z run along the opening's edges, z being the edge
 /// closest to orientation_from_normal(normal)'s z axis (for a wall manhole: up), so `width_m` is the
 /// extent along y (horizontal on a wall) and `height_m` the extent along z.
-struct Detection {
+struct MANHOLE_DETECTION_EXPORT Detection {
   Eigen::Vector3d position_m = Eigen::Vector3d::Zero();   ///< Centre of the opening on the rim plane, world [m].
   Eigen::Vector3d normal = Eigen::Vector3d::UnitX();      ///< Unit plate normal, facing the sensor, world.
   Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();  ///< Detection frame in the world (w ≥ 0).

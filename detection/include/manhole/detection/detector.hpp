@@ -8,6 +8,7 @@
 /// docs/detector.md.
 
 #include <manhole/detection/detection.hpp>
+#include <manhole/detection/export.hpp>
 #include <manhole/detection/status.hpp>
 #include <manhole/sensor/frame.hpp>
 
@@ -25,7 +26,7 @@ namespace manhole::detection {
 
 /// One accepted manhole size (the opening, not the rim). Order of the two sides does not matter: a
 /// rim matches when its shorter side matches the shorter of the two and its longer the longer.
-struct ManholeSize {
+struct MANHOLE_DETECTION_EXPORT ManholeSize {
   double width_m = 0.6;    ///< One side [m].
   double height_m = 0.8;   ///< The other side [m].
 };
@@ -38,7 +39,7 @@ enum class WrapMode {
 };
 
 /// Every parameter of the detector. Units in the names; defaults and why: docs/detector.md.
-struct DetectorConfig {
+struct MANHOLE_DETECTION_EXPORT DetectorConfig {
   // Step 1: robot-frame occlusion.
   std::vector<std::uint8_t> occlusion_mask;  ///< rows · cols entries (frame layout), non-zero = the robot; empty = none.
 
@@ -116,10 +117,10 @@ enum class Reason {
   duplicate,           ///< Another accepted contour is the same manhole (kept: the more confident).
 };
 
-[[nodiscard]] std::string_view to_string(Reason reason) noexcept;
+[[nodiscard]] MANHOLE_DETECTION_EXPORT std::string_view to_string(Reason reason) noexcept;
 
 /// One closed contour considered by the detector, whatever became of it.
-struct Candidate {
+struct MANHOLE_DETECTION_EXPORT Candidate {
   Reason reason = Reason::accepted;  ///< Outcome.
   std::string detail;                ///< Measured values behind the outcome, e.g. "0.83 x 0.41 m".
   bool hole = false;                 ///< The contour is a hole of an edge component (else its outer border).
@@ -150,7 +151,7 @@ struct Candidate {
 };
 
 /// Wall-clock time of each step of one detect() call [ms].
-struct StageTimings {
+struct MANHOLE_DETECTION_EXPORT StageTimings {
   double prepare_ms = 0.0;     ///< Frame check, mask, range → 8-bit image (with the seam padding).
   double canny_ms = 0.0;       ///< cv::Canny.
   double contours_ms = 0.0;    ///< cv::findContours and the seam de-duplication.
@@ -159,7 +160,7 @@ struct StageTimings {
 };
 
 /// What one frame gave.
-struct DetectionResult {
+struct MANHOLE_DETECTION_EXPORT DetectionResult {
   std::vector<Detection> detections;   ///< Accepted manholes, world frame, most confident first.
   std::vector<Candidate> candidates;   ///< Every closed contour, in image order.
   StageTimings timings;                ///< Where the time went.
@@ -170,7 +171,7 @@ struct DetectionResult {
 
 /// A detector with its buffers: reuse one across frames (no allocation after the first frame of a size,
 /// apart from the result). Not thread-safe; use one per thread.
-class Detector {
+class MANHOLE_DETECTION_EXPORT Detector {
  public:
   /// invalid_config (the message names the member) unless config.validate() is empty.
   [[nodiscard]] static Result<Detector> create(DetectorConfig config = {});
@@ -196,10 +197,10 @@ class Detector {
 };
 
 /// One-shot convenience: Detector::create(config) then detect(frame).
-[[nodiscard]] Result<DetectionResult> detect(const sensor::Frame& frame, const DetectorConfig& config = {});
+[[nodiscard]] MANHOLE_DETECTION_EXPORT Result<DetectionResult> detect(const sensor::Frame& frame, const DetectorConfig& config = {});
 
 /// The documented range → 8-bit mapping of step 2 (fixed, so one far return changes nothing):
 /// 255 for no return; otherwise round(254 · ln(r / r_min) / ln(r_max / r_min)) clamped to [0, 254].
-[[nodiscard]] std::uint8_t range_to_u8(float range_m, double min_range_m, double max_range_m) noexcept;
+[[nodiscard]] MANHOLE_DETECTION_EXPORT std::uint8_t range_to_u8(float range_m, double min_range_m, double max_range_m) noexcept;
 
 }  // namespace manhole::detection

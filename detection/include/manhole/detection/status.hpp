@@ -3,6 +3,7 @@
 /// \file
 /// Outcomes of the detection module as values (OMPL-style status results; nothing throws per frame).
 
+#include <manhole/detection/export.hpp>
 #include <manhole/geometry/status.hpp>
 
 #include <string_view>
@@ -23,7 +24,7 @@ enum class Status {
   internal_error,    ///< Memory ran out or a library (OpenCV) failed inside a call; the input was not processed.
 };
 
-[[nodiscard]] std::string_view to_string(Status status) noexcept;
+[[nodiscard]] MANHOLE_DETECTION_EXPORT std::string_view to_string(Status status) noexcept;
 
 template <class T>
 using Result = geometry::Result<T, Status>;

@@ -31,6 +31,7 @@
 /// Same detections in the same order → same sets, bit for bit (the tree only proposes candidates).
 
 #include <manhole/detection/detection.hpp>
+#include <manhole/detection/export.hpp>
 #include <manhole/detection/status.hpp>
 
 #include <Eigen/Core>
@@ -46,7 +47,7 @@
 namespace manhole::detection {
 
 /// Parameters of the association step. Every member has a default; validate() names a bad one.
-struct TrackerConfig {
+struct MANHOLE_DETECTION_EXPORT TrackerConfig {
   /// λ_th: largest distance from a set's mean position for a detection to join it [m]. 0.6 m as the
   /// published detector: the narrowest standard opening is 0.6 m wide, so two distinct manholes in
   /// one plate have centres farther apart than that (opening plus the steel between them), while
@@ -73,7 +74,7 @@ struct TrackerConfig {
 };
 
 /// One element H^i of the set H: the detections of one (candidate) manhole, summarised.
-struct TrackedManhole {
+struct MANHOLE_DETECTION_EXPORT TrackedManhole {
   std::uint64_t id = 0;      ///< Stable; ids increase with creation and are never reused by a Tracker.
   std::size_t count = 0;     ///< Members (detections that joined, the first included).
   Eigen::Vector3d position_m = Eigen::Vector3d::Zero();  ///< μ: mean of the members' positions, world [m].
@@ -96,7 +97,7 @@ struct TrackedManhole {
 };
 
 /// What add() did with one detection.
-struct AddResult {
+struct MANHOLE_DETECTION_EXPORT AddResult {
   std::uint64_t id = 0;          ///< The set the detection joined or started.
   bool created = false;          ///< It started a new set.
   bool confirmed_now = false;    ///< The set reached n_min members with this detection.
@@ -111,7 +112,7 @@ struct AddResult {
 
 /// The association step. Not thread-safe; copyable (a copy rebuilds its own kd-tree and associates
 /// exactly as the original would).
-class Tracker {
+class MANHOLE_DETECTION_EXPORT Tracker {
  public:
   /// invalid_config (the message names the member) unless config.validate() is empty.
   [[nodiscard]] static Result<Tracker> create(TrackerConfig config = {});

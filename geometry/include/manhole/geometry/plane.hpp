@@ -5,6 +5,7 @@
 /// RANSAC variant, outlier removal by perpendicular distance d_thp, and the exact degeneracy test
 /// that decides whether a point set spans a plane at all (see docs/degeneracy.md).
 
+#include <manhole/geometry/export.hpp>
 #include <manhole/geometry/points.hpp>
 #include <manhole/geometry/status.hpp>
 
@@ -18,7 +19,7 @@
 namespace manhole::geometry {
 
 /// A plane n·x + offset = 0 with |n| = 1 (the paper's k_c = [α, β, γ, δ] = [n, offset]).
-struct Plane {
+struct MANHOLE_GEOMETRY_EXPORT Plane {
   Eigen::Vector3d normal = Eigen::Vector3d::UnitX();  ///< Unit normal.
   double offset = 0.0;                                ///< δ: signed distance of the origin is `offset` [m].
 
@@ -27,7 +28,7 @@ struct Plane {
 };
 
 /// A plane fitted to points, with how well it fits.
-struct PlaneFit {
+struct MANHOLE_GEOMETRY_EXPORT PlaneFit {
   Plane plane;                                     ///< The fitted plane.
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();  ///< Mean of the points used [m].
   double rms_m = 0.0;                              ///< RMS perpendicular residual of the points used [m].
@@ -42,7 +43,7 @@ struct PlaneFit {
 /// sensor resolves 1 µm, so a set that narrow (or narrower than 1e-6 of its length) has a "normal" chosen
 /// by noise or by the decimals a file was written with (docs/degeneracy.md). For exact inputs (synthetic
 /// sets, integer grids) set both to 0: the exact predicate and the rounding term alone decide.
-struct DegeneracyConfig {
+struct MANHOLE_GEOMETRY_EXPORT DegeneracyConfig {
   double absolute_tolerance_m = 1e-6;  ///< Width below which a set is a line whatever its size [m] (1 µm).
   double relative_tolerance = 1e-6;    ///< Width below which a set is a line, relative to its diameter [-].
 
@@ -54,7 +55,7 @@ struct DegeneracyConfig {
 /// deterministic: the normal points towards `viewpoint` (for sensor-frame data the origin, i.e. the
 /// normal faces the sensor). If the viewpoint lies on the plane, the largest-magnitude component of
 /// the normal is made positive (first such component on ties).
-struct PlaneFitConfig {
+struct MANHOLE_GEOMETRY_EXPORT PlaneFitConfig {
   Eigen::Vector3d viewpoint = Eigen::Vector3d::Zero();  ///< The normal faces this point [m].
   DegeneracyConfig degeneracy{};                        ///< When a set does not span a plane.
 
@@ -64,31 +65,31 @@ struct PlaneFitConfig {
 /// Checks that `points` is non-empty, finite and spans a plane (not all on one line), using CGAL's
 /// exact predicates on three extreme points. Returns ok or the reason (empty_input, non_finite_input,
 /// too_few_points for fewer than 3 distinct points, collinear).
-[[nodiscard]] Result<bool> check_spans_plane(PointSpan points, const DegeneracyConfig& config = {});
+[[nodiscard]] MANHOLE_GEOMETRY_EXPORT Result<bool> check_spans_plane(PointSpan points, const DegeneracyConfig& config = {});
 
 /// Total least squares plane: the normal is the eigenvector of the smallest eigenvalue of the
 /// covariance of the points (Eigen's self-adjoint solver); never a NaN normal.
-[[nodiscard]] Result<PlaneFit> fit_plane(PointSpan points, const PlaneFitConfig& config = {});
+[[nodiscard]] MANHOLE_GEOMETRY_EXPORT Result<PlaneFit> fit_plane(PointSpan points, const PlaneFitConfig& config = {});
 
 /// Indices of the points within `d_thp_m` of `plane` (perpendicular distance ≤ d_thp).
-[[nodiscard]] std::vector<std::size_t> inlier_indices(PointSpan points, const Plane& plane, double d_thp_m);
+[[nodiscard]] MANHOLE_GEOMETRY_EXPORT std::vector<std::size_t> inlier_indices(PointSpan points, const Plane& plane, double d_thp_m);
 
 /// The points of `points` at perpendicular distance ≤ d_thp_m from `plane` (Algorithm 1, removeOutliers).
-struct OutlierRemoval {
+struct MANHOLE_GEOMETRY_EXPORT OutlierRemoval {
   Points3 inliers;                  ///< Points kept, in input order [m].
   std::vector<std::size_t> kept;    ///< Their indices in the input.
   std::size_t removed = 0;          ///< How many were farther than d_thp.
 };
 /// Algorithm 1, removeOutliers: keeps the points within `d_thp_m` of `plane`. Errors for a negative or
 /// non-finite threshold, or non-finite input.
-[[nodiscard]] Result<OutlierRemoval> remove_outliers(PointSpan points, const Plane& plane, double d_thp_m);
+[[nodiscard]] MANHOLE_GEOMETRY_EXPORT Result<OutlierRemoval> remove_outliers(PointSpan points, const Plane& plane, double d_thp_m);
 
 /// Fit, remove outliers beyond d_thp, refit on the inliers: the paper's fitPlane + removeOutliers.
-struct FitWithOutliersResult {
+struct MANHOLE_GEOMETRY_EXPORT FitWithOutliersResult {
   PlaneFit fit;                     ///< Plane refitted to the inliers.
   OutlierRemoval outliers;          ///< Which points were kept.
 };
-[[nodiscard]] Result<FitWithOutliersResult> fit_plane_remove_outliers(PointSpan points, double d_thp_m,
+[[nodiscard]] MANHOLE_GEOMETRY_EXPORT Result<FitWithOutliersResult> fit_plane_remove_outliers(PointSpan points, double d_thp_m,
                                                                       const PlaneFitConfig& config = {});
 
 /// Seeded RANSAC (MSAC scoring) followed by a total-least-squares refit on the consensus set.
@@ -97,7 +98,7 @@ struct FitWithOutliersResult {
 /// plate plus returns through the opening on a wall metres behind. The TLS start of a reweighting scheme
 /// is pulled towards the far surface and IRLS converges to that biased plane when the outlier fraction
 /// is above ~30 %. RANSAC needs no starting estimate; the TLS refit then removes its sampling noise.
-struct RansacConfig {
+struct MANHOLE_GEOMETRY_EXPORT RansacConfig {
   double inlier_distance_m = 0.10;   ///< d_thp: points within this distance support a model [m].
   std::uint64_t seed = 1;            ///< Seed of the sampler (no clock, no random_device).
   int max_iterations = 1000;         ///< Upper bound on sampled triplets.
@@ -109,11 +110,11 @@ struct RansacConfig {
 };
 
 /// Result of `fit_plane_ransac`.
-struct RansacResult {
+struct MANHOLE_GEOMETRY_EXPORT RansacResult {
   PlaneFit fit;                     ///< TLS refit on the consensus set.
   std::vector<std::size_t> inliers; ///< Indices of the consensus set (within d_thp of the final plane).
   int iterations = 0;               ///< Triplets drawn.
 };
-[[nodiscard]] Result<RansacResult> fit_plane_ransac(PointSpan points, const RansacConfig& config = {});
+[[nodiscard]] MANHOLE_GEOMETRY_EXPORT Result<RansacResult> fit_plane_ransac(PointSpan points, const RansacConfig& config = {});
 
 }  // namespace manhole::geometry

@@ -4,6 +4,8 @@
 /// Point containers shared by the geometry functions. Coordinates are metres in whatever frame the
 /// caller uses; the functions are equivariant under rigid transforms of that frame.
 
+#include <manhole/geometry/export.hpp>
+
 #include <Eigen/Core>
 
 #include <span>
@@ -16,6 +18,6 @@ using Points3 = std::vector<Eigen::Vector3d>;   ///< An owning point set [m].
 using PointSpan = std::span<const Eigen::Vector3d>;  ///< A non-owning view of a point set [m].
 
 /// True when every coordinate of every point is finite (no NaN, no inf).
-[[nodiscard]] bool all_finite(PointSpan points) noexcept;
+[[nodiscard]] MANHOLE_GEOMETRY_EXPORT bool all_finite(PointSpan points) noexcept;
 
 }  // namespace manhole::geometry

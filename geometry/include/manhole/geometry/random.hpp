@@ -8,13 +8,15 @@
 /// platform only. The project's seeded samplers map the engine's 64-bit outputs through
 /// uniform_index (integers) or uniform_unit / uniform_real (doubles).
 
+#include <manhole/geometry/export.hpp>
+
 #include <cstdint>
 #include <limits>
 
 namespace manhole::geometry {
 
 /// The 128-bit product a · b as its high and low 64-bit halves, in 32-bit limbs (portable: no __int128).
-struct Product128 {
+struct MANHOLE_GEOMETRY_EXPORT Product128 {
   std::uint64_t high = 0;
   std::uint64_t low = 0;
 };

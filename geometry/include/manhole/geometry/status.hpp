@@ -5,6 +5,8 @@
 /// whose `status` says whether it holds a value and whose `message` says, for a person, why not.
 /// Nothing in this module throws on bad input.
 
+#include <manhole/geometry/export.hpp>
+
 #include <cstdio>
 #include <cstdlib>
 #include <optional>
@@ -28,7 +30,7 @@ enum class Status {
 };
 
 /// Stable lower-case name of a status, e.g. "too_few_points" (used in JSON and messages).
-[[nodiscard]] std::string_view to_string(Status status) noexcept;
+[[nodiscard]] MANHOLE_GEOMETRY_EXPORT std::string_view to_string(Status status) noexcept;
 
 namespace detail {
 /// What `Result::value()` does on a result without a value: a programming error (the caller did not

@@ -10,6 +10,7 @@
 /// of a palette PNG. Alpha is ignored: a transparent pixel painted in a colour is the robot, an opaque
 /// black pixel is free. 1-, 2- and 4-bit greyscale are non-zero where the sample is.
 
+#include <manhole/io/export.hpp>
 #include <manhole/io/status.hpp>
 
 #include <cstdint>
@@ -21,7 +22,7 @@ namespace manhole::io {
 
 /// A per-pixel occlusion mask in the frame layout (destaggered, row 0 = top beam): 1 = occluded
 /// (the robot, no return), 0 = free.
-struct OcclusionMask {
+struct MANHOLE_IO_EXPORT OcclusionMask {
   int rows = 0;                        ///< H (0 = no mask).
   int cols = 0;                        ///< W.
   std::vector<std::uint8_t> occluded;  ///< rows · cols entries, 0 or 1, row-major.
@@ -34,9 +35,9 @@ struct OcclusionMask {
 /// invalid_argument (rows or cols not positive), parse_error (not a PNG, or the decoder rejects it),
 /// truncated / invalid_field / too_large (the PNG's structure), unsupported (a depth and colour type
 /// PNG does not define), size_mismatch (another size; the message has both sizes). Never throws.
-[[nodiscard]] Result<OcclusionMask> parse_occlusion_mask(std::string_view bytes, int rows, int cols);
+[[nodiscard]] MANHOLE_IO_EXPORT Result<OcclusionMask> parse_occlusion_mask(std::string_view bytes, int rows, int cols);
 
 /// Reads the file at `path` and decodes it; io_error if it cannot be read, other errors prefixed with the path.
-[[nodiscard]] Result<OcclusionMask> load_occlusion_mask(const std::string& path, int rows, int cols);
+[[nodiscard]] MANHOLE_IO_EXPORT Result<OcclusionMask> load_occlusion_mask(const std::string& path, int rows, int cols);
 
 }  // namespace manhole::io

@@ -6,6 +6,7 @@
 /// them), decoding one packet into a staggered scan buffer, and encoding one (for simulated recordings).
 /// Pure functions of bytes: no file, no network, never throws, never reads outside the given span.
 
+#include <manhole/io/export.hpp>
 #include <manhole/io/status.hpp>
 #include <manhole/sensor/ouster.hpp>
 
@@ -27,11 +28,11 @@ enum class OusterProfile : std::uint8_t {
 };
 
 /// The profile named `name` (the metadata's udp_profile_lidar), or unsupported naming it.
-[[nodiscard]] Result<OusterProfile> parse_ouster_profile(std::string_view name);
-[[nodiscard]] std::string_view to_string(OusterProfile profile) noexcept;
+[[nodiscard]] MANHOLE_IO_EXPORT Result<OusterProfile> parse_ouster_profile(std::string_view name);
+[[nodiscard]] MANHOLE_IO_EXPORT std::string_view to_string(OusterProfile profile) noexcept;
 
 /// Byte layout of one lidar packet.
-struct PacketLayout {
+struct MANHOLE_IO_EXPORT PacketLayout {
   OusterProfile profile = OusterProfile::legacy;
   int pixels_per_column = 64;        ///< H.
   int columns_per_packet = 16;
@@ -54,11 +55,11 @@ struct PacketLayout {
 
 /// The layout the metadata describes (profile, H, W, columns per packet); unsupported for a
 /// profile this library does not decode, invalid_argument for sizes out of range.
-[[nodiscard]] Result<PacketLayout> make_packet_layout(const sensor::OusterMetadata& metadata);
+[[nodiscard]] MANHOLE_IO_EXPORT Result<PacketLayout> make_packet_layout(const sensor::OusterMetadata& metadata);
 
 /// One frame's fields as measured (staggered: column = measurement id), row-major H x W. Fields the
 /// profile lacks stay empty. Zero range = no return (as Ouster reports it).
-struct StaggeredScan {
+struct MANHOLE_IO_EXPORT StaggeredScan {
   int rows = 0;
   int cols = 0;
   std::vector<std::uint32_t> range_mm;        ///< First return [mm].
@@ -74,7 +75,7 @@ struct StaggeredScan {
 };
 
 /// What one packet brought.
-struct PacketDecode {
+struct MANHOLE_IO_EXPORT PacketDecode {
   std::uint16_t frame_id = 0;   ///< The packet's frame id (LEGACY: the first column's).
   int columns_valid = 0;        ///< Columns written with their pixels.
   int columns_invalid = 0;      ///< Columns whose status says not valid (their pixels stay zero).
@@ -84,19 +85,19 @@ struct PacketDecode {
 
 /// The frame id of a lidar packet (the packet header's, or LEGACY's first column's); size_mismatch for a
 /// span of the wrong size.
-[[nodiscard]] Result<std::uint16_t> packet_frame_id(std::span<const std::uint8_t> packet, const PacketLayout& layout);
+[[nodiscard]] MANHOLE_IO_EXPORT Result<std::uint16_t> packet_frame_id(std::span<const std::uint8_t> packet, const PacketLayout& layout);
 
 /// Decodes one lidar packet into `scan` (sized for `layout` with StaggeredScan::reset): each valid
 /// column's pixels and timestamp at its measurement id. size_mismatch when the packet is not exactly
 /// layout.packet_bytes() long (nothing written).
-[[nodiscard]] Result<PacketDecode> decode_lidar_packet(std::span<const std::uint8_t> packet, const PacketLayout& layout,
+[[nodiscard]] MANHOLE_IO_EXPORT Result<PacketDecode> decode_lidar_packet(std::span<const std::uint8_t> packet, const PacketLayout& layout,
                                                        StaggeredScan& scan);
 
 /// Encodes columns first .. first + columns_per_packet - 1 of `scan` (measurement ids taken mod W) as one
 /// lidar packet of `layout` with frame id `frame_id`; ranges are clamped to the profile's field (and
 /// rounded down to 8 mm for RNG15_RFL8_NIR8); columns whose column_state is not 1 are written invalid.
 /// invalid_argument when the scan's size does not match the layout.
-[[nodiscard]] Result<std::vector<std::uint8_t>> encode_lidar_packet(const StaggeredScan& scan, const PacketLayout& layout,
+[[nodiscard]] MANHOLE_IO_EXPORT Result<std::vector<std::uint8_t>> encode_lidar_packet(const StaggeredScan& scan, const PacketLayout& layout,
                                                                     int first_column, std::uint16_t frame_id);
 
 }  // namespace manhole::io

@@ -10,6 +10,7 @@
 /// are counted in `PcapStats` and skipped; a truncated file ends the stream with what was read. Nothing
 /// throws; nothing is read out of bounds.
 
+#include <manhole/io/export.hpp>
 #include <manhole/io/ouster_packets.hpp>
 #include <manhole/io/status.hpp>
 #include <manhole/sensor/frame.hpp>
@@ -28,7 +29,7 @@ struct pcap;  // libpcap's handle (pcap_t), opaque here
 namespace manhole::io {
 
 /// What a reader saw, summed over the recording so far.
-struct PcapStats {
+struct MANHOLE_IO_EXPORT PcapStats {
   std::uint64_t records = 0;             ///< pcap records read.
   std::uint64_t lidar_packets = 0;       ///< UDP payloads to the lidar port of the right size, decoded.
   std::uint64_t other_port = 0;          ///< UDP datagrams to another port (IMU packets among them).
@@ -50,7 +51,7 @@ struct PcapStats {
 };
 
 /// One assembled frame of a recording.
-struct OusterScan {
+struct MANHOLE_IO_EXPORT OusterScan {
   sensor::Frame frame;                        ///< Destaggered ranges [m], points, valid; rays from the metadata.
   std::vector<std::uint32_t> range_mm;        ///< Destaggered first-return range [mm] (0 = no return).
   std::vector<std::uint16_t> signal;          ///< Destaggered; empty when the profile has none.
@@ -66,7 +67,7 @@ struct OusterScan {
 };
 
 /// Options of a recording reader.
-struct PcapReaderConfig {
+struct MANHOLE_IO_EXPORT PcapReaderConfig {
   int udp_port = -1;                   ///< Lidar port; -1 = the metadata's udp_port_lidar; 0 = any port.
   int max_pending_datagrams = 64;      ///< Fragmented datagrams kept while waiting for their other fragments.
   [[nodiscard]] std::string validate() const;
@@ -74,7 +75,7 @@ struct PcapReaderConfig {
 
 /// Reads a recording frame by frame. Holds one frame in assembly and the pending fragments: memory
 /// does not grow with the recording's length.
-class OusterPcapReader {
+class MANHOLE_IO_EXPORT OusterPcapReader {
  public:
   /// Opens `path` for `metadata` (whose profile, sizes, shifts and rays are used). io_error when the file
   /// cannot be opened or is not a pcap (libpcap's message), unsupported for a link type other than
@@ -107,12 +108,12 @@ class OusterPcapReader {
 };
 
 /// Every frame of a recording (for tests and small files; use OusterPcapReader for long recordings).
-[[nodiscard]] Result<std::vector<OusterScan>> read_ouster_pcap(const std::string& path, const sensor::OusterMetadata& metadata,
+[[nodiscard]] MANHOLE_IO_EXPORT Result<std::vector<OusterScan>> read_ouster_pcap(const std::string& path, const sensor::OusterMetadata& metadata,
                                                                PcapReaderConfig config = {}, PcapStats* stats = nullptr);
 
 /// The same from the bytes of a pcap file in memory (for the fuzz target and for callers that hold the
 /// file already); io_error when the bytes are not a pcap.
-[[nodiscard]] Result<std::vector<OusterScan>> read_ouster_pcap_bytes(std::string_view bytes, const sensor::OusterMetadata& metadata,
+[[nodiscard]] MANHOLE_IO_EXPORT Result<std::vector<OusterScan>> read_ouster_pcap_bytes(std::string_view bytes, const sensor::OusterMetadata& metadata,
                                                                      PcapReaderConfig config = {}, PcapStats* stats = nullptr);
 
 /// Writes `frames` (their range_m, in the sensor's destaggered layout W x H of `metadata`) as a pcap of
@@ -121,13 +122,13 @@ class OusterPcapReader {
 /// (`frame_period_ns` per frame spread over the columns). Packets larger than the Ethernet MTU (1500)
 /// are written as IPv4 fragments when `fragment` is true, as one large datagram otherwise.
 /// invalid_argument for frames of another size, io_error when the file cannot be written.
-struct PcapWriteOptions {
+struct MANHOLE_IO_EXPORT PcapWriteOptions {
   std::string profile = "RNG19_RFL8_SIG16_NIR16";
   std::uint16_t first_frame_id = 1;
   std::int64_t frame_period_ns = 100'000'000;
   bool fragment = false;
 };
-[[nodiscard]] Result<std::uint64_t> write_ouster_pcap(const std::string& path, const std::vector<sensor::Frame>& frames,
+[[nodiscard]] MANHOLE_IO_EXPORT Result<std::uint64_t> write_ouster_pcap(const std::string& path, const std::vector<sensor::Frame>& frames,
                                                       const sensor::OusterMetadata& metadata, const PcapWriteOptions& options = {});
 
 }  // namespace manhole::io

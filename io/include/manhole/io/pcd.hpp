@@ -26,6 +26,7 @@
 /// bytes, ascii POINTS non-empty lines of sum(COUNT) values, binary_compressed one block whose declared
 /// uncompressed size is POINTS * point size.
 
+#include <manhole/io/export.hpp>
 #include <manhole/io/status.hpp>
 #include <manhole/sensor/frame.hpp>
 
@@ -38,7 +39,7 @@
 namespace manhole::io {
 
 /// A frame read from a PCD with the per-point attributes that the frame type does not carry.
-struct PcdCloud {
+struct MANHOLE_IO_EXPORT PcdCloud {
   sensor::Frame frame;                ///< Points, ranges, validity, pose, timestamp; geometry null.
   std::vector<float> intensity;       ///< Per pixel (frame index), empty when the file has no `intensity`.
   std::vector<std::uint16_t> ring;    ///< Per pixel beam index, empty when the file has no `ring`.
@@ -53,35 +54,35 @@ enum class PcdEncoding {
 };
 
 /// What encode_pcd writes.
-struct PcdWriteOptions {
+struct MANHOLE_IO_EXPORT PcdWriteOptions {
   PcdEncoding encoding = PcdEncoding::binary;  ///< Data section layout.
   bool write_range = true;   ///< Adds the F4 `range` field [m] (range_m as is); without it, readers use |xyz|.
   bool valid_only = false;   ///< Unorganized output: only the valid pixels, HEIGHT 1, WIDTH = their count.
 };
 
 /// Parses a whole PCD file held in memory; never throws, never reads outside `bytes`.
-[[nodiscard]] Result<PcdCloud> parse_pcd(std::string_view bytes);
+[[nodiscard]] MANHOLE_IO_EXPORT Result<PcdCloud> parse_pcd(std::string_view bytes);
 
 /// Reads the file at `path` (io_error if it cannot be read or exceeds max_file_bytes) and parses it;
 /// messages start with the path.
-[[nodiscard]] Result<PcdCloud> load_pcd(const std::string& path);
+[[nodiscard]] MANHOLE_IO_EXPORT Result<PcdCloud> load_pcd(const std::string& path);
 
 /// Encodes a frame: fields x y z [range] [intensity] [ring] (F4, F4, F4, U2), VIEWPOINT from the pose
 /// (canonical quaternion with qw >= 0) and the two `# manhole` comments. `intensity` and `ring`, when
 /// not empty, must have one entry per pixel. Errors: invalid_argument for a frame whose array sizes
 /// disagree with rows * cols, a non-positive size, a non-finite or non-rigid pose (tolerance 1e-6), or
 /// attribute arrays of the wrong size; empty when `valid_only` and no pixel is valid.
-[[nodiscard]] Result<std::string> encode_pcd(const sensor::Frame& frame, const PcdWriteOptions& options = {},
+[[nodiscard]] MANHOLE_IO_EXPORT Result<std::string> encode_pcd(const sensor::Frame& frame, const PcdWriteOptions& options = {},
                                              std::span<const float> intensity = {},
                                              std::span<const std::uint16_t> ring = {});
 /// encode_pcd of a cloud with its attributes.
-[[nodiscard]] Result<std::string> encode_pcd(const PcdCloud& cloud, const PcdWriteOptions& options = {});
+[[nodiscard]] MANHOLE_IO_EXPORT Result<std::string> encode_pcd(const PcdCloud& cloud, const PcdWriteOptions& options = {});
 
 /// encode_pcd, then writes the bytes to `path` (io_error if that fails). The value is the byte count.
-[[nodiscard]] Result<std::size_t> save_pcd(const std::string& path, const sensor::Frame& frame,
+[[nodiscard]] MANHOLE_IO_EXPORT Result<std::size_t> save_pcd(const std::string& path, const sensor::Frame& frame,
                                            const PcdWriteOptions& options = {});
 /// save_pcd of a cloud with its attributes.
-[[nodiscard]] Result<std::size_t> save_pcd(const std::string& path, const PcdCloud& cloud,
+[[nodiscard]] MANHOLE_IO_EXPORT Result<std::size_t> save_pcd(const std::string& path, const PcdCloud& cloud,
                                            const PcdWriteOptions& options = {});
 
 }  // namespace manhole::io

@@ -13,6 +13,7 @@
 /// Limits, checked before allocating: N at most max_points, and N vertices must fit in the bytes given
 /// (binary: N * vertex size; ascii: at least 2 bytes per value).
 
+#include <manhole/io/export.hpp>
 #include <manhole/io/status.hpp>
 #include <manhole/sensor/frame.hpp>
 
@@ -28,23 +29,23 @@ enum class PlyEncoding {
 };
 
 /// What encode_ply writes.
-struct PlyWriteOptions {
+struct MANHOLE_IO_EXPORT PlyWriteOptions {
   PlyEncoding encoding = PlyEncoding::binary_little_endian;  ///< Vertex data layout.
 };
 
 /// Parses a whole PLY file held in memory; never throws, never reads outside `bytes`.
-[[nodiscard]] Result<sensor::Frame> parse_ply(std::string_view bytes);
+[[nodiscard]] MANHOLE_IO_EXPORT Result<sensor::Frame> parse_ply(std::string_view bytes);
 
 /// Reads the file at `path` (io_error if it cannot be read or exceeds max_file_bytes) and parses it.
-[[nodiscard]] Result<sensor::Frame> load_ply(const std::string& path);
+[[nodiscard]] MANHOLE_IO_EXPORT Result<sensor::Frame> load_ply(const std::string& path);
 
 /// Encodes the valid pixels of a frame (sensor-frame xyz, float x y z, in frame index order) as
 /// `element vertex`. Errors: invalid_argument for a frame whose array sizes disagree with rows * cols;
 /// empty when no pixel is valid.
-[[nodiscard]] Result<std::string> encode_ply(const sensor::Frame& frame, const PlyWriteOptions& options = {});
+[[nodiscard]] MANHOLE_IO_EXPORT Result<std::string> encode_ply(const sensor::Frame& frame, const PlyWriteOptions& options = {});
 
 /// encode_ply, then writes the bytes to `path` (io_error if that fails). The value is the byte count.
-[[nodiscard]] Result<std::size_t> save_ply(const std::string& path, const sensor::Frame& frame,
+[[nodiscard]] MANHOLE_IO_EXPORT Result<std::size_t> save_ply(const std::string& path, const sensor::Frame& frame,
                                            const PlyWriteOptions& options = {});
 
 }  // namespace manhole::io

@@ -5,6 +5,7 @@
 /// throws: a malformed file gives a status and a one-line message naming the line, field or byte.
 
 #include <manhole/geometry/status.hpp>
+#include <manhole/io/export.hpp>
 #include <manhole/sensor/file.hpp>
 
 #include <cstddef>
@@ -33,7 +34,7 @@ enum class Status {
 };
 
 /// Stable lower-case name of a status, e.g. "truncated".
-[[nodiscard]] std::string_view to_string(Status status) noexcept;
+[[nodiscard]] MANHOLE_IO_EXPORT std::string_view to_string(Status status) noexcept;
 
 template <class T>
 using Result = geometry::Result<T, Status>;

@@ -11,6 +11,7 @@
 #include <manhole/detection/detection.hpp>
 #include <manhole/detection/detector.hpp>
 #include <manhole/detection/tracker.hpp>
+#include <manhole/mission/export.hpp>
 #include <manhole/planning/exploration_planner.hpp>
 #include <manhole/planning/route.hpp>
 #include <manhole/planning/traversal.hpp>
@@ -33,19 +34,19 @@ enum class Status {
   invalid_config,    ///< A member is out of range (named).
   invalid_input,     ///< A bad frame, pose or time (the mission kept its state).
 };
-[[nodiscard]] std::string_view to_string(Status status) noexcept;
+[[nodiscard]] MANHOLE_MISSION_EXPORT std::string_view to_string(Status status) noexcept;
 template <class T>
 using Result = geometry::Result<T, Status>;
 
 /// The states of Fig. 2.
 enum class Phase { explore, align, verify, traverse, land };
-[[nodiscard]] std::string_view to_string(Phase phase) noexcept;
+[[nodiscard]] MANHOLE_MISSION_EXPORT std::string_view to_string(Phase phase) noexcept;
 
 /// What became of a confirmed manhole.
 enum class ManholeStatus { candidate, traversed, false_manhole, blocked, unreachable };
-[[nodiscard]] std::string_view to_string(ManholeStatus status) noexcept;
+[[nodiscard]] MANHOLE_MISSION_EXPORT std::string_view to_string(ManholeStatus status) noexcept;
 
-struct MissionConfig {
+struct MANHOLE_MISSION_EXPORT MissionConfig {
   planning::MapConfig map;                 ///< Set its bounds to the tank's envelope.
   planning::PlannerConfig explorer;        ///< Exploration (robot radius shared with `aligner`).
   planning::PointPlannerConfig aligner;    ///< Paths to the alignment points.
@@ -77,7 +78,7 @@ struct MissionConfig {
 /// One step's input: the time, the SLAM pose and, when a frame arrived, either the frame (the mission
 /// runs the detector) or its detections and world points (an integrator with its own detector, or a
 /// test). `path_done`: the vehicle finished the last commanded path.
-struct StepInput {
+struct MANHOLE_MISSION_EXPORT StepInput {
   std::int64_t time_ns = 0;
   Eigen::Vector3d position_m = Eigen::Vector3d::Zero();
   double yaw_rad = 0.0;
@@ -89,20 +90,20 @@ struct StepInput {
 };
 
 /// What the vehicle should do now.
-struct Command {
+struct MANHOLE_MISSION_EXPORT Command {
   enum class Kind { hover, follow, land } kind = Kind::hover;
   std::vector<planning::Waypoint> path;   ///< For follow.
   bool new_path = false;                  ///< This step commanded a new path.
 };
 
-struct Transition {
+struct MANHOLE_MISSION_EXPORT Transition {
   double t_s = 0.0;
   Phase from = Phase::explore;
   Phase to = Phase::explore;
   std::string reason;
 };
 
-struct MissionManhole {
+struct MANHOLE_MISSION_EXPORT MissionManhole {
   std::uint64_t tracker_id = 0;
   planning::Opening opening;              ///< Re-estimated from the re-detection when verified.
   ManholeStatus status = ManholeStatus::candidate;
@@ -114,9 +115,9 @@ struct MissionManhole {
 
 /// The exploration's keep-outs: every tracker set with at least `min_detections` members, as a square
 /// of its larger side (a set has no width axis), so the exploration never passes a manhole.
-[[nodiscard]] std::vector<planning::KeepOut> keep_outs(const detection::Tracker& tracker, std::size_t min_detections);
+[[nodiscard]] MANHOLE_MISSION_EXPORT std::vector<planning::KeepOut> keep_outs(const detection::Tracker& tracker, std::size_t min_detections);
 
-class Mission {
+class MANHOLE_MISSION_EXPORT Mission {
  public:
   [[nodiscard]] static Result<Mission> create(MissionConfig config);
   ~Mission();

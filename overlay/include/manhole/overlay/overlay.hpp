@@ -10,6 +10,7 @@
 
 #include <manhole/detection/detector.hpp>
 #include <manhole/detection/status.hpp>
+#include <manhole/overlay/export.hpp>
 #include <manhole/sensor/frame.hpp>
 
 #include <array>
@@ -24,7 +25,7 @@ using detection::Reason;
 using detection::Result;
 using detection::Status;
 
-struct OverlayOptions {
+struct MANHOLE_OVERLAY_EXPORT OverlayOptions {
   int row_scale = 4;        ///< Each frame row becomes this many image rows (64 beams are flat otherwise), 1-16.
   int col_scale = 1;        ///< Each column becomes this many image columns, 1-16.
   bool legend = true;       ///< A strip at the bottom naming the colours.
@@ -33,12 +34,12 @@ struct OverlayOptions {
 };
 
 /// RGB colour used for a candidate outcome.
-[[nodiscard]] std::array<std::uint8_t, 3> reason_colour(Reason reason) noexcept;
+[[nodiscard]] MANHOLE_OVERLAY_EXPORT std::array<std::uint8_t, 3> reason_colour(Reason reason) noexcept;
 
 /// PNG bytes of the overlay. `config` must be the one that produced `result` (its range mapping and
 /// mask). Errors: invalid_config (options), invalid_frame (sizes disagree with the frame), io_error
 /// (the encoder failed). Candidates without kept pixels are drawn as their pixel bounds.
-[[nodiscard]] Result<std::string> encode_overlay_png(const sensor::Frame& frame, const DetectionResult& result,
+[[nodiscard]] MANHOLE_OVERLAY_EXPORT Result<std::string> encode_overlay_png(const sensor::Frame& frame, const DetectionResult& result,
                                                      const DetectorConfig& config, const OverlayOptions& options = {});
 
 }  // namespace manhole::overlay

@@ -7,6 +7,7 @@
 /// and the path of highest accumulated, distance-discounted gain. When every vertex's gain is below
 /// Γ_L,th the compartment is explored. docs/planning.md gives every default and its reason.
 
+#include <manhole/planning/export.hpp>
 #include <manhole/planning/status.hpp>
 #include <manhole/planning/volumetric_map.hpp>
 
@@ -22,7 +23,7 @@
 namespace manhole::planning {
 
 /// The planner's parameters; defaults from the published ballast-tank configuration where it has one.
-struct PlannerConfig {
+struct MANHOLE_PLANNING_EXPORT PlannerConfig {
   /// Half extents of the local sampling box around the robot [m] (published: ±7.5 x ±7.5 x ±7); it is
   /// clipped to the map's bounds.
   Eigen::Vector3d local_box_half_m = Eigen::Vector3d(7.5, 7.5, 7.0);
@@ -66,7 +67,7 @@ struct PlannerConfig {
 
 /// A rectangle the exploration must not pass (a detected manhole): centre, unit normal, unit width axis
 /// (the height axis is normal × width axis), full width and height.
-struct KeepOut {
+struct MANHOLE_PLANNING_EXPORT KeepOut {
   Eigen::Vector3d center_m = Eigen::Vector3d::Zero();
   Eigen::Vector3d normal = Eigen::Vector3d::UnitX();
   Eigen::Vector3d width_axis = Eigen::Vector3d::UnitY();
@@ -75,19 +76,19 @@ struct KeepOut {
 };
 
 /// Where the robot is, in the map's (SLAM) frame.
-struct RobotState {
+struct MANHOLE_PLANNING_EXPORT RobotState {
   Eigen::Vector3d position_m = Eigen::Vector3d::Zero();
   double yaw_rad = 0.0;
 };
 
 /// One waypoint of a commanded path.
-struct Waypoint {
+struct MANHOLE_PLANNING_EXPORT Waypoint {
   Eigen::Vector3d position_m = Eigen::Vector3d::Zero();
   double yaw_rad = 0.0;  ///< Heading to keep on arrival (along the path's last segment).
 };
 
 /// A vertex of the last graph, for inspection and pictures.
-struct GraphVertex {
+struct MANHOLE_PLANNING_EXPORT GraphVertex {
   Eigen::Vector3d position_m = Eigen::Vector3d::Zero();
   double gain = 0.0;              ///< Γ_L: unknown ray-voxels x voxel volume [m³].
   int unknown = 0;                ///< Unknown ray-voxels.
@@ -98,7 +99,7 @@ struct GraphVertex {
 };
 
 /// What one planning iteration decided, and the numbers behind it.
-struct PlanResult {
+struct MANHOLE_PLANNING_EXPORT PlanResult {
   bool explored = false;         ///< No frontier vertex: the local volume is explored (path empty).
   std::string reason;            ///< E.g. "exploration complete: max unknown fraction 0.0031 < 0.005".
   std::vector<Waypoint> path;    ///< From the robot's position to the chosen vertex, cut at max_path_length_m.
@@ -122,7 +123,7 @@ struct PlanResult {
 /// Built once from a validated config; plan() is called once per iteration. Not thread-safe (it keeps
 /// its sampler and gain-ray tables); use one per thread. Deterministic: the same
 /// config (seed), the same sequence of maps, states and keep-outs give the same paths.
-class ExplorationPlanner {
+class MANHOLE_PLANNING_EXPORT ExplorationPlanner {
  public:
   /// invalid_config (the message names the member) unless config.validate() is empty.
   [[nodiscard]] static Result<ExplorationPlanner> create(PlannerConfig config = {});

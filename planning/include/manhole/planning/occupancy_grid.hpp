@@ -5,6 +5,7 @@
 /// millions of lookups per iteration (robot spheres, edges, gain rays) are array reads instead of
 /// octree descents. Same voxel layout and the same query semantics as VolumetricMap.
 
+#include <manhole/planning/export.hpp>
 #include <manhole/planning/voxel.hpp>
 
 #include <Eigen/Core>
@@ -16,7 +17,7 @@
 
 namespace manhole::planning {
 
-class OccupancyGrid {
+class MANHOLE_PLANNING_EXPORT OccupancyGrid {
  public:
   /// An empty grid: every query says unknown / not free.
   OccupancyGrid() = default;

@@ -8,6 +8,7 @@
 /// portals, then planned leg by leg with the point-to-point planner and passed straight through each
 /// portal: a candidate left in an earlier compartment stays reachable.
 
+#include <manhole/planning/export.hpp>
 #include <manhole/planning/occupancy_grid.hpp>
 #include <manhole/planning/traversal.hpp>
 #include <manhole/planning/volumetric_map.hpp>
@@ -22,7 +23,7 @@
 namespace manhole::planning {
 
 /// Connected components (6-neighbour) of the voxels whose centre holds a free robot sphere.
-class FreeSpaceComponents {
+class MANHOLE_PLANNING_EXPORT FreeSpaceComponents {
  public:
   FreeSpaceComponents() = default;
   /// Labels the whole map with spheres of `radius_m` (the point planner's radius plus its margin).
@@ -43,12 +44,12 @@ class FreeSpaceComponents {
 };
 
 /// A traversed manhole: its straight corridor p0 ↔ centre ↔ p1 may be flown again.
-struct Portal {
+struct MANHOLE_PLANNING_EXPORT Portal {
   Opening opening;
   double standoff_m = 1.0;  ///< ℓ it was traversed with [m].
 };
 
-struct Route {
+struct MANHOLE_PLANNING_EXPORT Route {
   bool reachable = false;
   std::vector<Eigen::Vector3d> waypoints;   ///< Start first, goal last [m].
   std::vector<std::size_t> portals;         ///< Indices into the portals passed, in order.
@@ -61,7 +62,7 @@ struct Route {
 /// each leg planned to the portal's near alignment point, then straight through it to the far one.
 /// `reachable` is false with the reason when no portal sequence joins them or a leg fails. Errors:
 /// invalid_argument (non-finite input), start_not_free.
-[[nodiscard]] Result<Route> plan_route(PointToPointPlanner& planner, const VolumetricMap& map,
+[[nodiscard]] MANHOLE_PLANNING_EXPORT Result<Route> plan_route(PointToPointPlanner& planner, const VolumetricMap& map,
                                        const FreeSpaceComponents& components, const Eigen::Vector3d& start_m,
                                        const Eigen::Vector3d& goal_m, std::span<const Portal> portals);
 

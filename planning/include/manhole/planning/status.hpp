@@ -5,6 +5,7 @@
 /// per planning iteration).
 
 #include <manhole/geometry/status.hpp>
+#include <manhole/planning/export.hpp>
 
 #include <string_view>
 
@@ -23,7 +24,7 @@ enum class Status {
 };
 
 /// Stable lower-case name, e.g. "start_not_free" (used in JSON and messages).
-[[nodiscard]] std::string_view to_string(Status status) noexcept;
+[[nodiscard]] MANHOLE_PLANNING_EXPORT std::string_view to_string(Status status) noexcept;
 
 template <class T>
 using Result = geometry::Result<T, Status>;

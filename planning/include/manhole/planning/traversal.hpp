@@ -7,6 +7,7 @@
 /// clearance (the map's 0.2 m voxels do not resolve the rim). OMPL stays in the .cpp.
 
 #include <manhole/geometry/clearance.hpp>
+#include <manhole/planning/export.hpp>
 #include <manhole/planning/status.hpp>
 #include <manhole/planning/volumetric_map.hpp>
 
@@ -23,7 +24,7 @@
 namespace manhole::planning {
 
 /// A manhole as the mission knows it: a confirmed tracker set, world frame.
-struct Opening {
+struct MANHOLE_PLANNING_EXPORT Opening {
   Eigen::Vector3d center_m = Eigen::Vector3d::Zero();  ///< Centre of the opening on the rim plane [m].
   Eigen::Vector3d normal = Eigen::Vector3d::UnitX();   ///< Plate normal (either sign; normalised here).
   double width_m = 0.6;                                ///< [m].
@@ -31,7 +32,7 @@ struct Opening {
 };
 
 /// p0 = c − ℓ·n and p1 = c + ℓ·n.
-struct AlignmentPoints {
+struct MANHOLE_PLANNING_EXPORT AlignmentPoints {
   Eigen::Vector3d p0 = Eigen::Vector3d::Zero();
   Eigen::Vector3d p1 = Eigen::Vector3d::Zero();
 };
@@ -39,7 +40,7 @@ struct AlignmentPoints {
 /// The alignment points at ℓ = `standoff_m` (the paper's ℓ; 1.0 m by default in the mission, the
 /// occlusion study's recommendation and the published planner's value). invalid_argument for a
 /// non-finite or zero normal, a non-finite centre or ℓ ≤ 0.
-[[nodiscard]] Result<AlignmentPoints> alignment_points(const Opening& opening, double standoff_m);
+[[nodiscard]] MANHOLE_PLANNING_EXPORT Result<AlignmentPoints> alignment_points(const Opening& opening, double standoff_m);
 
 /// The point-to-point planner's parameters.
 /// OMPL planners the point-to-point planner can run (docs/planning.md compares them).
@@ -47,9 +48,9 @@ enum class PointAlgorithm {
   rrt_connect,  ///< Bidirectional RRT, stops at its first solution (the default: see docs/planning.md).
   rrt_star,     ///< Asymptotically optimal RRT*: runs for the whole time budget, then the best path.
 };
-[[nodiscard]] std::string_view to_string(PointAlgorithm algorithm) noexcept;
+[[nodiscard]] MANHOLE_PLANNING_EXPORT std::string_view to_string(PointAlgorithm algorithm) noexcept;
 
-struct PointPlannerConfig {
+struct MANHOLE_PLANNING_EXPORT PointPlannerConfig {
   PointAlgorithm algorithm = PointAlgorithm::rrt_connect;
   double robot_radius_m = 0.19;     ///< RMF-Owl [m].
   /// Added to the radius in the map checks [m]: less than exploration's 0.10 m, because alignment points
@@ -65,7 +66,7 @@ struct PointPlannerConfig {
 };
 
 /// A collision-free path in the map.
-struct PointPath {
+struct MANHOLE_PLANNING_EXPORT PointPath {
   std::vector<Eigen::Vector3d> waypoints;  ///< Start first, goal last [m].
   double length_m = 0.0;
   double plan_ms = 0.0;                    ///< OMPL's solve time (reported only).
@@ -74,7 +75,7 @@ struct PointPath {
 
 /// OMPL RRTConnect in R³ (position; the yaw is free for a 360° LiDAR), validity = the robot sphere free
 /// in a snapshot of the map (unknown is not free), motions checked with the map's swept-sphere test.
-class PointToPointPlanner {
+class MANHOLE_PLANNING_EXPORT PointToPointPlanner {
  public:
   [[nodiscard]] static Result<PointToPointPlanner> create(PointPlannerConfig config = {});
   PointToPointPlanner();
@@ -95,7 +96,7 @@ class PointToPointPlanner {
 };
 
 /// Where to align, or why nowhere.
-struct AlignmentPlan {
+struct MANHOLE_PLANNING_EXPORT AlignmentPlan {
   bool reachable = false;      ///< False: the manhole is `unreachable` (reason says why for each point).
   int target = -1;             ///< 0 (p0) or 1 (p1).
   AlignmentPoints points;
@@ -105,7 +106,7 @@ struct AlignmentPlan {
 
 /// Plans to the nearer of p0 / p1 (straight-line distance), and to the other when the nearer cannot be
 /// reached. Errors: invalid_argument (bad opening or ℓ), start_not_free.
-[[nodiscard]] Result<AlignmentPlan> plan_alignment(PointToPointPlanner& planner, const VolumetricMap& map,
+[[nodiscard]] MANHOLE_PLANNING_EXPORT Result<AlignmentPlan> plan_alignment(PointToPointPlanner& planner, const VolumetricMap& map,
                                                    const Eigen::Vector3d& start_m, const Opening& opening,
                                                    double standoff_m = 1.0);
 
@@ -113,7 +114,7 @@ struct AlignmentPlan {
 /// sensor's beams. A level OS0 sees ±45° in elevation: a wall manhole is in view from its alignment
 /// point (on the axis, 1 m away: the rim at ±22°), a deck manhole straight above or below is not, so
 /// it is viewed from the side and the robot then moves onto the axis to pass.
-struct ViewConfig {
+struct MANHOLE_PLANNING_EXPORT ViewConfig {
   double standoff_m = 1.0;            ///< ℓ: the alignment points and the end of the traversal [m].
   double min_elevation_deg = -45.0;   ///< The sensor's lowest beam, level sensor [deg] (OS0-64: −45°).
   double max_elevation_deg = 45.0;    ///< Its highest beam [deg].
@@ -127,7 +128,7 @@ struct ViewConfig {
 };
 
 /// One candidate verification pose.
-struct ViewPose {
+struct MANHOLE_PLANNING_EXPORT ViewPose {
   Eigen::Vector3d position_m = Eigen::Vector3d::Zero();
   double yaw_rad = 0.0;                                   ///< Facing the opening's centre.
   Eigen::Vector3d approach_m = Eigen::Vector3d::Zero();   ///< The alignment point on the same side: the straight traversal starts here.
@@ -139,16 +140,16 @@ struct ViewPose {
 
 /// True when every point of the opening's rim (a circle of the larger side's half-length in its plane,
 /// 16 points) is inside [min + margin, max − margin] in elevation from a level sensor at `position_m`.
-[[nodiscard]] bool opening_in_view(const Opening& opening, const Eigen::Vector3d& position_m, const ViewConfig& config);
+[[nodiscard]] MANHOLE_PLANNING_EXPORT bool opening_in_view(const Opening& opening, const Eigen::Vector3d& position_m, const ViewConfig& config);
 
 /// Candidate verification poses on `side` (0 or 1), best first: the alignment point when the opening is
 /// in view from it; otherwise, for each range in `view_ranges_m`, `azimuths` poses around the axis at
 /// the steepest line of sight (5° steps) that keeps the opening in view. Errors: invalid_argument (bad
 /// opening, side or config).
-[[nodiscard]] Result<std::vector<ViewPose>> view_poses(const Opening& opening, int side, const ViewConfig& config);
+[[nodiscard]] MANHOLE_PLANNING_EXPORT Result<std::vector<ViewPose>> view_poses(const Opening& opening, int side, const ViewConfig& config);
 
 /// The straight traversal and its check.
-struct TraversalCheck {
+struct MANHOLE_PLANNING_EXPORT TraversalCheck {
   std::vector<Eigen::Vector3d> path;  ///< start → (approach →) centre → the point ℓ beyond, on the far side.
   geometry::SweepCheck sweep;         ///< Closest approach to the points and the slack.
   bool clear = false;                 ///< The robot sphere clears every point by the margin.
@@ -161,7 +162,7 @@ struct TraversalCheck {
 /// the opening's plane), and the geometry core's (empty_input for no points, non_finite_input).
 /// With `approach_m` (a view pose off the axis), the path is start → approach → centre → beyond and the
 /// side is the approach's.
-[[nodiscard]] Result<TraversalCheck> check_traversal(const Eigen::Vector3d& start_m, const Opening& opening,
+[[nodiscard]] MANHOLE_PLANNING_EXPORT Result<TraversalCheck> check_traversal(const Eigen::Vector3d& start_m, const Opening& opening,
                                                      double standoff_m, std::span<const Eigen::Vector3d> points_m,
                                                      double robot_radius_m = 0.19, double margin_m = 0.03,
                                                      const std::optional<Eigen::Vector3d>& approach_m = std::nullopt);

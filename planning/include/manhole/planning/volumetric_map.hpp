@@ -6,6 +6,7 @@
 /// and for exploration gain, and written as .bt (octovis), PLY and a top-down PNG. OctoMap's headers
 /// stay in the .cpp (pimpl).
 
+#include <manhole/planning/export.hpp>
 #include <manhole/planning/occupancy_grid.hpp>
 #include <manhole/planning/status.hpp>
 #include <manhole/planning/voxel.hpp>
@@ -31,10 +32,10 @@ enum class Insertion {
 };
 
 /// "batched", "point_cloud", "point_cloud_discrete".
-[[nodiscard]] std::string_view to_string(Insertion insertion) noexcept;
+[[nodiscard]] MANHOLE_PLANNING_EXPORT std::string_view to_string(Insertion insertion) noexcept;
 
 /// The map's parameters. Probabilities are OctoMap's defaults, which its authors tuned for LiDAR.
-struct MapConfig {
+struct MANHOLE_PLANNING_EXPORT MapConfig {
   /// Voxel edge [m]. 0.2 as the paper's Voxblox map: at it a 0.6 x 0.8 m manhole is mostly not free
   /// space (the paper's premise for detecting it explicitly). 0.05 ≤ res ≤ 1.
   double resolution_m = 0.2;
@@ -59,7 +60,7 @@ struct MapConfig {
 };
 
 /// What one integrate() call did.
-struct IntegrationStats {
+struct MANHOLE_PLANNING_EXPORT IntegrationStats {
   std::size_t returns = 0;          ///< Valid returns in the frame.
   std::size_t too_close = 0;        ///< Skipped: closer than min_range_m (the robot itself).
   std::size_t beyond_range = 0;     ///< Past max_range_m or leaving the bounds: free up to there only.
@@ -69,7 +70,7 @@ struct IntegrationStats {
 };
 
 /// Counts over the bounded volume.
-struct MapStatistics {
+struct MANHOLE_PLANNING_EXPORT MapStatistics {
   std::size_t free_voxels = 0;       ///< Leaf voxels at full resolution (pruned nodes counted by volume).
   std::size_t occupied_voxels = 0;
   double free_volume_m3 = 0.0;
@@ -79,7 +80,7 @@ struct MapStatistics {
 };
 
 /// Not thread-safe for writes; const queries may run concurrently with each other.
-class VolumetricMap {
+class MANHOLE_PLANNING_EXPORT VolumetricMap {
  public:
   /// invalid_config (message names the member) unless config.validate() is empty.
   [[nodiscard]] static Result<VolumetricMap> create(MapConfig config = {});

@@ -7,6 +7,8 @@
 /// Voxel i along an axis covers [i · res, (i + 1) · res) in world metres (OctoMap's key layout), so
 /// both views agree voxel for voxel.
 
+#include <manhole/planning/export.hpp>
+
 #include <Eigen/Core>
 
 #include <cmath>
@@ -23,11 +25,11 @@ enum class VoxelState : std::uint8_t {
 };
 
 /// "unknown", "free", "occupied".
-[[nodiscard]] std::string_view to_string(VoxelState state) noexcept;
+[[nodiscard]] MANHOLE_PLANNING_EXPORT std::string_view to_string(VoxelState state) noexcept;
 
 /// One ray walked voxel by voxel (exact traversal) from its origin to its range or to the first
 /// occupied voxel, whichever comes first.
-struct RayCount {
+struct MANHOLE_PLANNING_EXPORT RayCount {
   int unknown = 0;        ///< Unknown voxels passed before the first occupied one.
   int free = 0;           ///< Free voxels passed.
   bool hit = false;       ///< The ray ended on an occupied voxel.

@@ -7,6 +7,7 @@
 /// way everywhere. It lives in `sensor/`, the lowest module that reads files (`geometry/` does no I/O).
 
 #include <manhole/geometry/status.hpp>
+#include <manhole/sensor/export.hpp>
 
 #include <cstddef>
 #include <string>
@@ -26,7 +27,7 @@ enum class FileStatus {
 };
 
 /// Stable lower-case name of a file status, e.g. "is_directory".
-[[nodiscard]] std::string_view to_string(FileStatus status) noexcept;
+[[nodiscard]] MANHOLE_SENSOR_EXPORT std::string_view to_string(FileStatus status) noexcept;
 
 /// The one size limit of a whole-file read: 2 GiB [bytes]. The largest files read whole are PCD frames
 /// (a 128 x 4096 binary cloud with every field is ~30 MiB), so the limit only refuses what is surely
@@ -39,7 +40,7 @@ inline constexpr std::size_t max_file_bytes = std::size_t{1} << 31;
 /// throws. Messages start with the path: "<path>: cannot open file: Permission denied",
 /// "<path>: is a directory", "<path>: larger than the limit of N bytes", "<path>: read error: ...",
 /// "<path>: out of memory"; not_found: "<path>: cannot open file: No such file or directory".
-[[nodiscard]] geometry::Result<std::string, FileStatus> read_file(const std::string& path,
+[[nodiscard]] MANHOLE_SENSOR_EXPORT geometry::Result<std::string, FileStatus> read_file(const std::string& path,
                                                                   std::size_t max_bytes = max_file_bytes) noexcept;
 
 }  // namespace manhole::sensor

@@ -3,6 +3,7 @@
 /// \file
 /// The frame: one range image with its points, for the detector and everyone else.
 
+#include <manhole/sensor/export.hpp>
 #include <manhole/sensor/sensor_geometry.hpp>
 #include <manhole/sensor/status.hpp>
 
@@ -19,7 +20,7 @@ namespace manhole::sensor {
 /// One H x W frame in the destaggered layout of its SensorGeometry (row 0 = highest beam, columns
 /// adjacent in azimuth). Pixel (row, col) is at index row * cols + col in every array.
 /// A pixel with no return has range 0 or NaN, valid = 0 and xyz = NaN.
-struct Frame {
+struct MANHOLE_SENSOR_EXPORT Frame {
   int rows = 0;                                 ///< H.
   int cols = 0;                                 ///< W.
   std::vector<float> range_m;                   ///< Range along the pixel's ray [m]; 0 or NaN = no return.
@@ -44,12 +45,12 @@ struct Frame {
 /// (size_mismatch) and whose rays give the valid points: |xyz − (origin + range · direction)| ≤
 /// 1 mm + 1e-5 · range (invalid_field). Pixels with valid = 0 are not inspected further. The message
 /// names the first problem found and its pixel.
-[[nodiscard]] Result<bool> check_frame(const Frame& frame);
+[[nodiscard]] MANHOLE_SENSOR_EXPORT Result<bool> check_frame(const Frame& frame);
 
 /// Builds a frame from ranges along the geometry's rays: xyz = origin + r * direction, valid where
 /// r is finite and > 0. Other pixels get valid = 0, xyz = NaN and range 0 (if it was 0) or NaN.
 /// Errors: invalid_argument for a null or invalid geometry, size_mismatch for a wrong-size range image.
-[[nodiscard]] Result<Frame> frame_from_ranges(std::shared_ptr<const SensorGeometry> geometry,
+[[nodiscard]] MANHOLE_SENSOR_EXPORT Result<Frame> frame_from_ranges(std::shared_ptr<const SensorGeometry> geometry,
                                               std::vector<float> range_m,
                                               const Eigen::Isometry3d& pose = Eigen::Isometry3d::Identity(),
                                               std::int64_t timestamp_ns = 0);
@@ -58,7 +59,7 @@ struct Frame {
 /// (the distance from the sensor origin), valid where the point is finite and not at the origin;
 /// other pixels get xyz = NaN and range 0. No geometry. Errors: invalid_argument for rows or cols
 /// ≤ 0, size_mismatch unless xyz.size() == rows * cols.
-[[nodiscard]] Result<Frame> frame_from_organized_points(int rows, int cols, std::vector<Eigen::Vector3f> xyz,
+[[nodiscard]] MANHOLE_SENSOR_EXPORT Result<Frame> frame_from_organized_points(int rows, int cols, std::vector<Eigen::Vector3f> xyz,
                                                         const Eigen::Isometry3d& pose = Eigen::Isometry3d::Identity(),
                                                         std::int64_t timestamp_ns = 0);
 

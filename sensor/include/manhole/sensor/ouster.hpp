@@ -5,6 +5,7 @@
 /// defines, exactly as Ouster's XYZ lookup table does (encoder angle, beam azimuth offset, beam-origin
 /// offset, lidar-to-sensor transform), plus staggering.
 
+#include <manhole/sensor/export.hpp>
 #include <manhole/sensor/sensor_geometry.hpp>
 #include <manhole/sensor/status.hpp>
 
@@ -19,7 +20,7 @@ namespace manhole::sensor {
 /// What the rays and the destaggering need from an Ouster metadata file.
 /// make_geometry() uses `beam_to_lidar_transform` (as the Ouster SDK does); `lidar_origin_to_beam_origin_mm`
 /// is what the file says and is informational once the metadata is built.
-struct OusterMetadata {
+struct MANHOLE_SENSOR_EXPORT OusterMetadata {
   std::string prod_line;                        ///< E.g. "OS-0-64-U13"; informational.
   std::string source;                           ///< File it was read from ("builtin:nominal-os0-64" for the default).
   std::vector<double> beam_altitude_angles_deg; ///< Per beam elevation, top beam first (non-increasing) [deg].
@@ -80,16 +81,16 @@ struct OusterMetadata {
 ///    other out-of-order tables are refused;
 ///  - missing fields give missing_field, wrong types or values invalid_field, and disagreeing counts
 ///    size_mismatch; every message starts with `source` and names the field by its JSON path.
-[[nodiscard]] Result<OusterMetadata> parse_ouster_metadata(const std::string& json_text, const std::string& source = "<string>");
+[[nodiscard]] MANHOLE_SENSOR_EXPORT Result<OusterMetadata> parse_ouster_metadata(const std::string& json_text, const std::string& source = "<string>");
 /// Reads a file (at most 64 MiB; io_error if it cannot be read) and parses it.
-[[nodiscard]] Result<OusterMetadata> load_ouster_metadata(const std::string& path);
+[[nodiscard]] MANHOLE_SENSOR_EXPORT Result<OusterMetadata> load_ouster_metadata(const std::string& path);
 
 /// The built-in nominal OS0-64: 64 beams uniform over +45°..-45° (row i at 45 − 90·i/63 deg), no azimuth
 /// offsets, no shifts, no beam offset, and the lidar-to-sensor rotation of a real Ouster (180° about z,
 /// no translation), so that its columns face the same way as a real file's: column W/2 looks along +x,
 /// W/4 along +y, 0 along −x. Every ray starts at the sensor origin. `columns` ∈ {512, 1024, 2048},
 /// otherwise invalid_argument.
-[[nodiscard]] Result<OusterMetadata> nominal_os0_64(int columns = 1024);
+[[nodiscard]] MANHOLE_SENSOR_EXPORT Result<OusterMetadata> nominal_os0_64(int columns = 1024);
 
 /// Same metadata with another column count. The angles are per beam and do not change; the column
 /// window scales (its start rounded down, its end up). The shifts: Ouster's tables follow
@@ -98,7 +99,7 @@ struct OusterMetadata {
 /// is the one the firmware would report. Any other table is scaled: round(shift · new / old).
 /// invalid_argument for a column count not in {512, 1024, 2048, 4096}; the metadata's own validation
 /// error if it is inconsistent.
-[[nodiscard]] Result<OusterMetadata> with_columns(const OusterMetadata& metadata, int columns);
+[[nodiscard]] MANHOLE_SENSOR_EXPORT Result<OusterMetadata> with_columns(const OusterMetadata& metadata, int columns);
 
 /// The rays of every pixel, destaggered, in the sensor frame, in metres; wraps horizontally.
 /// Exactly Ouster's XYZ lookup table (ouster-sdk ouster_client/src/xyzlut.cpp, make_xyz_lut), applied
@@ -110,7 +111,7 @@ struct OusterMetadata {
 ///   direction = R·d_L, origin = (R·o_L + t)/1000       (R, t = lidar_to_sensor_transform),
 /// so that the SDK's point r·d_L + o_L (r = the reported range) is origin + r·direction. Errors: the
 /// metadata's validation error.
-[[nodiscard]] Result<std::shared_ptr<const SensorGeometry>> make_geometry(const OusterMetadata& metadata);
+[[nodiscard]] MANHOLE_SENSOR_EXPORT Result<std::shared_ptr<const SensorGeometry>> make_geometry(const OusterMetadata& metadata);
 
 /// Staggered (as measured: column = measurement) → destaggered (column = azimuth), per row shifted by
 /// pixel_shift_by_row, as Ouster's destagger (ouster-sdk lidar_scan.h: the row is rolled right by

@@ -5,6 +5,7 @@
 /// in the sensor frame. One type for the Ouster LiDAR and the pinhole depth camera, so the detector
 /// and the simulator never ask which sensor they have.
 
+#include <manhole/sensor/export.hpp>
 #include <manhole/sensor/status.hpp>
 
 #include <Eigen/Core>
@@ -17,7 +18,7 @@ namespace manhole::sensor {
 
 /// Where a pixel's measurement starts and which way it points, in the sensor frame.
 /// The measured point is `origin + range * direction` with the range exactly as the sensor reports it.
-struct Ray {
+struct MANHOLE_SENSOR_EXPORT Ray {
   /// The point at range 0, sensor frame [m]. Pinhole: the optical centre. Ouster: NOT the physical beam
   /// origin but the beam origin moved back along the ray by the beam-origin distance (Ouster's ranges
   /// include it); see make_geometry(const OusterMetadata&).
@@ -28,7 +29,7 @@ struct Ray {
 /// Per-pixel rays of a sensor, in the destaggered layout: row 0 = the highest beam (top of the image),
 /// adjacent columns adjacent in azimuth, and for a 360° sensor column W-1 adjacent to column 0.
 /// A point at range r along pixel (row, col) is `origin + r * direction` [m].
-struct SensorGeometry {
+struct MANHOLE_SENSOR_EXPORT SensorGeometry {
   std::string name;                 ///< E.g. "OS0-64 os0-64-rmf-owl.json" or "pinhole 640x480".
   int rows = 0;                     ///< H.
   int cols = 0;                     ///< W.

@@ -4,6 +4,7 @@
 /// Outcomes of the sensor module (metadata loading, frame checks) as values.
 
 #include <manhole/geometry/status.hpp>
+#include <manhole/sensor/export.hpp>
 
 #include <string_view>
 
@@ -20,7 +21,7 @@ enum class Status {
   invalid_argument,  ///< A parameter is out of range.
 };
 
-[[nodiscard]] std::string_view to_string(Status status) noexcept;
+[[nodiscard]] MANHOLE_SENSOR_EXPORT std::string_view to_string(Status status) noexcept;
 
 template <class T>
 using Result = geometry::Result<T, Status>;

@@ -4,6 +4,8 @@
 /// Triangle soups: the one representation every ray-casting backend works on (the world's walls,
 /// openings, obstacles and the robot's own occluders are all triangulated).
 
+#include <manhole/sim/export.hpp>
+
 #include <Eigen/Core>
 
 #include <array>
@@ -24,16 +26,16 @@ enum class SurfaceKind : std::uint8_t {
 };
 
 /// Stable lower-case name, e.g. "recess_back".
-[[nodiscard]] const char* to_string(SurfaceKind kind) noexcept;
+[[nodiscard]] MANHOLE_SIM_EXPORT const char* to_string(SurfaceKind kind) noexcept;
 
 /// One labelled surface: a group of triangles.
-struct Surface {
+struct MANHOLE_SIM_EXPORT Surface {
   SurfaceKind kind = SurfaceKind::wall;
   std::string owner;   ///< Compartment id (wall), manhole / recess / obstacle id, or occluder name.
 };
 
 /// Triangles with one surface index each. Vertices in metres, in the frame of whoever built it.
-struct TriangleMesh {
+struct MANHOLE_SIM_EXPORT TriangleMesh {
   std::vector<Eigen::Vector3d> vertices;               ///< [m].
   std::vector<std::array<std::uint32_t, 3>> triangles;  ///< Vertex indices, counter-clockwise seen from
                                                         ///< the side the normal points to.

@@ -5,6 +5,7 @@
 /// per-pixel mask (io::OcclusionMask) or a frame model of cylinders and boxes in the sensor frame that is ray-cast.
 
 #include <manhole/io/occlusion_mask.hpp>
+#include <manhole/sim/export.hpp>
 #include <manhole/sim/mesh.hpp>
 #include <manhole/sim/status.hpp>
 
@@ -22,7 +23,7 @@ namespace manhole::sim {
 using OcclusionMask = io::OcclusionMask;
 
 /// A strut of the robot: a finite cylinder in the sensor frame.
-struct OccluderCylinder {
+struct MANHOLE_SIM_EXPORT OccluderCylinder {
   std::string name;                                   ///< E.g. "cage strut 1".
   Eigen::Vector3d a_m = Eigen::Vector3d::Zero();      ///< Centre of one end cap [m].
   Eigen::Vector3d b_m = Eigen::Vector3d::UnitZ();     ///< Centre of the other end cap [m].
@@ -30,7 +31,7 @@ struct OccluderCylinder {
 };
 
 /// A box-shaped part (battery, arm) in the sensor frame.
-struct OccluderBox {
+struct MANHOLE_SIM_EXPORT OccluderBox {
   std::string name;                                           ///< E.g. "arm front-left".
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();     ///< Box centre and axes in the sensor frame.
   Eigen::Vector3d size_m = Eigen::Vector3d::Constant(0.05);   ///< Full extents along its axes [m].
@@ -38,7 +39,7 @@ struct OccluderBox {
 
 /// Parts of the robot seen by the sensor. Their returns are real (the occluder's range), as the cage
 /// struts appear in the real robot's frames.
-struct FrameModel {
+struct MANHOLE_SIM_EXPORT FrameModel {
   std::vector<OccluderCylinder> cylinders;
   std::vector<OccluderBox> boxes;
   int cylinder_sides = 16;   ///< Polygon sides of each triangulated cylinder (≥ 3).
@@ -52,7 +53,7 @@ struct FrameModel {
 };
 
 /// The robot's occlusion: both parts are optional and may be combined.
-struct RobotOcclusion {
+struct MANHOLE_SIM_EXPORT RobotOcclusion {
   OcclusionMask mask;       ///< Masked pixels have no return.
   FrameModel frame_model;   ///< Ray-cast in the sensor frame; the nearer of occluder and world wins.
 };
@@ -60,7 +61,7 @@ struct RobotOcclusion {
 /// A cage of `struts` vertical cylinders of `radius_m` on a circle of `cage_radius_m` around the
 /// sensor, from z = −half_height_m to +half_height_m (sensor frame), the first at azimuth
 /// `first_azimuth_deg`. A convenience for tests and the CLI.
-[[nodiscard]] FrameModel cage_frame_model(int struts = 4, double cage_radius_m = 0.25, double radius_m = 0.006,
+[[nodiscard]] MANHOLE_SIM_EXPORT FrameModel cage_frame_model(int struts = 4, double cage_radius_m = 0.25, double radius_m = 0.006,
                                           double half_height_m = 0.2, double first_azimuth_deg = 45.0);
 
 }  // namespace manhole::sim

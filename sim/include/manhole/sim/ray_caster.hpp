@@ -7,6 +7,7 @@
 /// in double precision from that triangle's plane by the same code, so they differ at most on a ray
 /// that grazes an edge shared by two triangles (where either triangle is a correct answer).
 
+#include <manhole/sim/export.hpp>
 #include <manhole/sim/mesh.hpp>
 #include <manhole/sim/status.hpp>
 
@@ -28,14 +29,14 @@ enum class Backend {
 };
 
 /// Stable lower-case name: "automatic", "cgal", "embree".
-[[nodiscard]] std::string_view to_string(Backend backend) noexcept;
+[[nodiscard]] MANHOLE_SIM_EXPORT std::string_view to_string(Backend backend) noexcept;
 /// True when this build can use `backend` (automatic and cgal always).
-[[nodiscard]] bool backend_available(Backend backend) noexcept;
+[[nodiscard]] MANHOLE_SIM_EXPORT bool backend_available(Backend backend) noexcept;
 /// The backend `automatic` resolves to in this build.
-[[nodiscard]] Backend default_backend() noexcept;
+[[nodiscard]] MANHOLE_SIM_EXPORT Backend default_backend() noexcept;
 
 /// The first surface a ray meets.
-struct RayHit {
+struct MANHOLE_SIM_EXPORT RayHit {
   double distance_m = std::numeric_limits<double>::infinity();  ///< Along the unit direction [m]; ∞ = no hit.
   std::uint32_t triangle = std::numeric_limits<std::uint32_t>::max();  ///< Index in the mesh.
   std::uint32_t surface = std::numeric_limits<std::uint32_t>::max();   ///< Mesh surface index.
@@ -44,7 +45,7 @@ struct RayHit {
 };
 
 /// A built spatial index over a copy of a mesh. Thread-safe for concurrent cast() calls.
-class RayCaster {
+class MANHOLE_SIM_EXPORT RayCaster {
  public:
   /// Builds the index. invalid_argument for a mesh that does not validate (an empty mesh is fine and
   /// never hits); unsupported when `backend` is not in this build.

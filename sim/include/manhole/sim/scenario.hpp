@@ -8,6 +8,7 @@
 /// are the mid-planes of the plates around them; every plate is `plate_thickness_m` thick, so the
 /// surface seen from inside a compartment is its box shrunk by plate_thickness_m / 2 on every side.
 
+#include <manhole/sim/export.hpp>
 #include <manhole/sim/status.hpp>
 
 #include <Eigen/Core>
@@ -20,7 +21,7 @@
 namespace manhole::sim {
 
 /// An interior box (plate mid-planes), world frame [m].
-struct CompartmentSpec {
+struct MANHOLE_SIM_EXPORT CompartmentSpec {
   std::string id;                                     ///< Unique name, e.g. "c1".
   Eigen::Vector3d min_m = Eigen::Vector3d::Zero();    ///< Lower corner [m].
   Eigen::Vector3d max_m = Eigen::Vector3d::Ones();    ///< Upper corner [m]; every coordinate > min_m's.
@@ -30,7 +31,7 @@ struct CompartmentSpec {
 /// On a vertical plate `width_m` is horizontal and `height_m` vertical; on a horizontal plate (deck or
 /// floor) `width_m` runs along world x and `height_m` along world y. `rotation_deg` turns the opening
 /// about the plate normal (right hand about the normal from between[0] to between[1]).
-struct ManholeSpec {
+struct MANHOLE_SIM_EXPORT ManholeSpec {
   std::string id;                        ///< Unique name among manholes and recesses, e.g. "m1".
   std::array<std::string, 2> between;    ///< The two compartments whose shared face holds the opening.
   Eigen::Vector3d center_m = Eigen::Vector3d::Zero();  ///< Centre, on the shared plate mid-plane [m].
@@ -41,7 +42,7 @@ struct ManholeSpec {
 };
 
 /// A solid axis-aligned box: stiffener, bracket, pipe run.
-struct ObstacleSpec {
+struct MANHOLE_SIM_EXPORT ObstacleSpec {
   std::string id;                                     ///< Optional name ("obstacles[i]" when empty).
   Eigen::Vector3d min_m = Eigen::Vector3d::Zero();    ///< Lower corner [m].
   Eigen::Vector3d max_m = Eigen::Vector3d::Ones();    ///< Upper corner [m].
@@ -49,7 +50,7 @@ struct ObstacleSpec {
 
 /// A blind, manhole-shaped pocket in a wall of one compartment: it looks like a manhole from afar but
 /// is closed `depth_m` behind the wall surface, and must not be detected as one.
-struct RecessSpec {
+struct MANHOLE_SIM_EXPORT RecessSpec {
   std::string id;                                       ///< Unique name among manholes and recesses.
   std::string compartment;                              ///< The compartment the pocket opens into.
   Eigen::Vector3d center_m = Eigen::Vector3d::Zero();   ///< Centre, on the compartment's box face [m].
@@ -62,7 +63,7 @@ struct RecessSpec {
 };
 
 /// A whole scenario file.
-struct Scenario {
+struct MANHOLE_SIM_EXPORT Scenario {
   int version = 1;                       ///< Format version; only 1 exists.
   std::string name;                      ///< E.g. "straight".
   std::string source;                    ///< Where it came from ("builtin:straight", a path, "<string>").
@@ -79,20 +80,20 @@ struct Scenario {
 /// parse_error (not YAML; line and column), unknown_key, missing_field, invalid_field (type, size,
 /// non-finite, version) and invalid_scenario (every rule of validate_scenario()); internal_error when
 /// any other exception is raised inside (std::bad_alloc: out of memory), also for the two loaders below.
-[[nodiscard]] Result<Scenario> parse_scenario(std::string_view yaml_text, const std::string& source = "<string>");
+[[nodiscard]] MANHOLE_SIM_EXPORT Result<Scenario> parse_scenario(std::string_view yaml_text, const std::string& source = "<string>");
 
 /// Reads a file (io_error if it cannot be read; at most 16 MiB) and parses it.
-[[nodiscard]] Result<Scenario> load_scenario_file(const std::string& path);
+[[nodiscard]] MANHOLE_SIM_EXPORT Result<Scenario> load_scenario_file(const std::string& path);
 
 /// "builtin:NAME" gives a built-in scenario, anything else is a file path.
-[[nodiscard]] Result<Scenario> load_scenario(const std::string& spec);
+[[nodiscard]] MANHOLE_SIM_EXPORT Result<Scenario> load_scenario(const std::string& spec);
 
 /// Names of the built-in scenarios: straight, right-angle, single-manhole, realistic, manhole-free.
-[[nodiscard]] std::vector<std::string> builtin_scenario_names();
+[[nodiscard]] MANHOLE_SIM_EXPORT std::vector<std::string> builtin_scenario_names();
 
 /// The YAML text of a built-in scenario (the same bytes as sim/scenarios/NAME.yaml, compiled in), or
 /// an empty view for an unknown name.
-[[nodiscard]] std::string_view builtin_scenario_yaml(std::string_view name);
+[[nodiscard]] MANHOLE_SIM_EXPORT std::string_view builtin_scenario_yaml(std::string_view name);
 
 /// Empty when the scenario makes a world; otherwise the first problem, naming the entry:
 ///  - version 1, 0 < plate_thickness_m ≤ 0.5, at least one compartment, ids unique and non-empty;
@@ -107,6 +108,6 @@ struct Scenario {
 ///    pocket does not reach into another compartment;
 ///  - openings (manholes and recesses) on the same plate do not overlap (bounding rectangles);
 ///  - the start lies inside a compartment (inside its wall surfaces) and not inside an obstacle.
-[[nodiscard]] std::string validate_scenario(const Scenario& scenario);
+[[nodiscard]] MANHOLE_SIM_EXPORT std::string validate_scenario(const Scenario& scenario);
 
 }  // namespace manhole::sim

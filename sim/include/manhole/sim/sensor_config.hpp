@@ -4,6 +4,8 @@
 /// What the simulator adds to the ideal ray cast: range noise, range limits, dropouts and (calibrated
 /// model) mixed pixels at depth edges, all seeded.
 
+#include <manhole/sim/export.hpp>
+
 #include <cstdint>
 #include <string>
 
@@ -20,12 +22,12 @@ enum class SensorModel : std::uint8_t {
 };
 
 /// Stable lower-case name: "uniform", "calibrated".
-[[nodiscard]] const char* to_string(SensorModel model) noexcept;
+[[nodiscard]] MANHOLE_SIM_EXPORT const char* to_string(SensorModel model) noexcept;
 
 /// Parameters of SensorModel::calibrated. Defaults: fitted by bench/sensor_calibration.cpp to the real
 /// OS0-32 hall and OS0-128 street recordings (../shared/data/ouster-samples/; docs/simulator.md).
 /// θ is the incidence angle: between the ray and the hit surface's normal (0 = frontal).
-struct CalibratedSensor {
+struct MANHOLE_SIM_EXPORT CalibratedSensor {
   /// Range noise σ(r, θ) = sqrt(σ0² + (k_r r)²) · (1 + k_θ (1/cos θ' − 1)), θ' = min(θ, max_incidence).
   double sigma0_m = 0.0075;                   ///< σ0: frontal σ at range 0 [m].
   double sigma_per_range = 0.0013;            ///< k_r: frontal σ growth per metre of range [m/m].
@@ -62,7 +64,7 @@ struct CalibratedSensor {
 /// Measurement model of a simulated range sensor. Defaults: an Ouster OS0 in a steel tank.
 /// Randomness is per pixel: pixel i of frame f draws from a counter-based hash of (seed, f, i), so a
 /// frame is the same whatever the thread count or the order the pixels are computed in.
-struct SensorConfig {
+struct MANHOLE_SIM_EXPORT SensorConfig {
   double range_noise_sigma_m = 0.015;   ///< σ of the Gaussian noise added along the ray [m] (0 = exact).
   double min_range_m = 0.3;             ///< Returns closer than this (true range) are dropped [m].
   double max_range_m = 50.0;            ///< Returns farther than this (true range) are dropped [m].
@@ -79,12 +81,12 @@ struct SensorConfig {
 };
 
 /// The random numbers of one pixel: deterministic in (seed, frame_index, pixel_index).
-struct PixelRandom {
+struct MANHOLE_SIM_EXPORT PixelRandom {
   double normal = 0.0;    ///< Standard normal (inverse CDF of a hash uniform, Acklam's approximation).
   double uniform = 0.0;   ///< Uniform in [0, 1) (dropout decision), independent of `normal`.
 };
 
 /// Counter-based per-pixel draw (SplitMix64 finaliser over the three counters).
-[[nodiscard]] PixelRandom pixel_random(std::uint64_t seed, std::uint64_t frame_index, std::uint64_t pixel_index) noexcept;
+[[nodiscard]] MANHOLE_SIM_EXPORT PixelRandom pixel_random(std::uint64_t seed, std::uint64_t frame_index, std::uint64_t pixel_index) noexcept;
 
 }  // namespace manhole::sim

@@ -6,6 +6,7 @@
 
 #include <manhole/sensor/frame.hpp>
 #include <manhole/sensor/sensor_geometry.hpp>
+#include <manhole/sim/export.hpp>
 #include <manhole/sim/occlusion.hpp>
 #include <manhole/sim/ray_caster.hpp>
 #include <manhole/sim/sensor_config.hpp>
@@ -21,13 +22,13 @@
 namespace manhole::sim {
 
 /// How the simulator computes (not what it simulates: results never depend on these).
-struct SimulatorConfig {
+struct MANHOLE_SIM_EXPORT SimulatorConfig {
   Backend backend = Backend::automatic;  ///< Ray-casting index.
   int threads = 0;                       ///< Worker threads per frame (rows split in blocks); 0 = all cores.
 };
 
 /// Per-pixel details of one simulated frame, for tests and ground truth.
-struct SimulatedPixels {
+struct MANHOLE_SIM_EXPORT SimulatedPixels {
   std::vector<double> true_range_m;       ///< Noise-free range of the first hit [m]; ∞ = nothing hit.
   std::vector<std::uint32_t> surface;     ///< Hit surface (world mesh index; occluder hits are
                                           ///< world().mesh().surfaces.size() + occluder surface); max = none.
@@ -35,7 +36,7 @@ struct SimulatedPixels {
 
 /// A world with its spatial index and the robot's occlusion. Immutable; simulate() is const and may
 /// be called from several threads.
-class Simulator {
+class MANHOLE_SIM_EXPORT Simulator {
  public:
   /// Builds the indices. invalid_argument for an invalid frame model or config, unsupported for a
   /// missing backend.

@@ -4,6 +4,7 @@
 /// Outcomes of the simulator (scenario loading and validation, ray casting, frame simulation) as values.
 
 #include <manhole/geometry/status.hpp>
+#include <manhole/sim/export.hpp>
 
 #include <string_view>
 
@@ -27,7 +28,7 @@ enum class Status {
 };
 
 /// Stable lower-case name of a status, e.g. "invalid_scenario".
-[[nodiscard]] std::string_view to_string(Status status) noexcept;
+[[nodiscard]] MANHOLE_SIM_EXPORT std::string_view to_string(Status status) noexcept;
 
 template <class T>
 using Result = geometry::Result<T, Status>;

@@ -5,6 +5,7 @@
 /// walls, rims and obstacles), through a CGAL AABB tree. The closed loop measures the robot's true
 /// clearance with it.
 
+#include <manhole/sim/export.hpp>
 #include <manhole/sim/mesh.hpp>
 #include <manhole/sim/status.hpp>
 
@@ -16,14 +17,14 @@
 namespace manhole::sim {
 
 /// The nearest surface point of a mesh.
-struct SurfacePoint {
+struct MANHOLE_SIM_EXPORT SurfacePoint {
   double distance_m = 0.0;                              ///< [m]; ∞ for an empty mesh.
   Eigen::Vector3d point_m = Eigen::Vector3d::Zero();    ///< The closest point on the mesh [m].
   std::uint32_t surface = 0;                            ///< Its mesh surface index.
 };
 
 /// Immutable; query() may be called from several threads.
-class SurfaceDistance {
+class MANHOLE_SIM_EXPORT SurfaceDistance {
  public:
   /// invalid_argument for a mesh that does not validate.
   [[nodiscard]] static Result<SurfaceDistance> create(const TriangleMesh& mesh);

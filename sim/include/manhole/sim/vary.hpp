@@ -5,6 +5,7 @@
 /// base scenario (e.g. the paper's two layouts) becomes as many different tanks as there are seeds.
 /// docs/verification.md lists the ranges.
 
+#include <manhole/sim/export.hpp>
 #include <manhole/sim/scenario.hpp>
 #include <manhole/sim/status.hpp>
 
@@ -15,7 +16,7 @@
 namespace manhole::sim {
 
 /// One catalogue manhole the variation may put in place of each manhole.
-struct VaryManholeSize {
+struct MANHOLE_SIM_EXPORT VaryManholeSize {
   double width_m = 0.6;          ///< [m]
   double height_m = 0.8;         ///< [m]
   double corner_radius_m = 0.0;  ///< [m]
@@ -23,7 +24,7 @@ struct VaryManholeSize {
 
 /// The ranges a variation draws from, every one uniform. Defaults: the spread of the ballast tanks the
 /// paper describes, with manholes the default robot (0.5 m wide with its margin) passes.
-struct VaryConfig {
+struct MANHOLE_SIM_EXPORT VaryConfig {
   double scale_min = 0.85;            ///< Each axis of the whole tank is scaled by a factor in
   double scale_max = 1.15;            ///< [scale_min, scale_max] (compartments, obstacles, positions) [1].
   double manhole_shift_m = 0.3;       ///< Each manhole moves by up to this along each axis of its plate [m],
@@ -39,7 +40,7 @@ struct VaryConfig {
 };
 
 /// What was drawn, for the report (enough to see what tank a seed made).
-struct Variation {
+struct MANHOLE_SIM_EXPORT Variation {
   std::uint64_t seed = 0;
   double scale_x = 1.0, scale_y = 1.0, scale_z = 1.0;  ///< [1]
   int attempt = 0;                                     ///< Which draw (0-based) passed validation.
@@ -51,6 +52,6 @@ struct Variation {
 /// Draw order per attempt: the three scales (x, y, z), then per manhole (in file order) its size index and
 /// its two shifts, then the start's three shifts (z, y, x). invalid_argument
 /// for a bad config; invalid_scenario when `base` is invalid or no attempt validates.
-[[nodiscard]] Result<Variation> vary_scenario(const Scenario& base, std::uint64_t seed, const VaryConfig& config = {});
+[[nodiscard]] MANHOLE_SIM_EXPORT Result<Variation> vary_scenario(const Scenario& base, std::uint64_t seed, const VaryConfig& config = {});
 
 }  // namespace manhole::sim

@@ -5,6 +5,7 @@
 /// (walls with rectangular or rounded openings split into rectangles and triangles, opening sides,
 /// recess pockets, obstacle boxes) and the analytic description it came from, as ground truth.
 
+#include <manhole/sim/export.hpp>
 #include <manhole/sim/mesh.hpp>
 #include <manhole/sim/scenario.hpp>
 #include <manhole/sim/status.hpp>
@@ -22,7 +23,7 @@ namespace manhole::sim {
 /// Ground truth of one opening (a manhole, or a blind recess that must not be detected as one).
 /// Its frame: x = normal, y = width axis, z = height axis = normal × width axis (right-handed; on a
 /// vertical plate z points up).
-struct OpeningTruth {
+struct MANHOLE_SIM_EXPORT OpeningTruth {
   std::string id;                    ///< Manhole or recess id.
   bool blind = false;                ///< True for a recess (closed at depth_m), false for a manhole.
   std::string from_compartment;      ///< Manhole: between[0]; recess: its compartment.
@@ -45,7 +46,7 @@ struct OpeningTruth {
 };
 
 /// A valid scenario as geometry. Immutable once made.
-class World {
+class MANHOLE_SIM_EXPORT World {
  public:
   /// Validates (validate_scenario) and triangulates. invalid_scenario with the validation message.
   [[nodiscard]] static Result<World> make(Scenario scenario);

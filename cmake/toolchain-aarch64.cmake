@@ -33,4 +33,6 @@ set(CMAKE_C_FLAGS_INIT "-ffp-contract=off")
 set(ENV{PKG_CONFIG_SYSROOT_DIR} "${MANHOLE_ARM64_ROOT}")
 set(ENV{PKG_CONFIG_LIBDIR} "${_manhole_arm64_lib}/pkgconfig:${MANHOLE_ARM64_ROOT}/usr/share/pkgconfig")
 # ctest (and gtest_discover_tests) run the aarch64 programs under emulation with the root's libraries.
-set(CMAKE_CROSSCOMPILING_EMULATOR "qemu-aarch64;-L;${MANHOLE_ARM64_ROOT}")
+# MANHOLE_UNDER_EMULATION=1 (qemu passes the environment on to the program) lets a test that cannot
+# hold under emulation skip itself (the detector's RLIMIT_AS test).
+set(CMAKE_CROSSCOMPILING_EMULATOR "env;MANHOLE_UNDER_EMULATION=1;qemu-aarch64;-L;${MANHOLE_ARM64_ROOT}")

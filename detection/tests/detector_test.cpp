@@ -22,9 +22,12 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
 #include <limits>
 #include <numbers>
 #include <random>
+#include <string>
+#include <string_view>
 
 using namespace manhole;
 using detection::Reason;
@@ -522,6 +525,27 @@ TEST(Detector, PlaneRmsIsTheRimInliersWhetherOrNotThePlaneIsRefit) {
 }
 
 #if !defined(__SANITIZE_ADDRESS__)
+// Whether this program runs under a user-mode emulator (qemu-user: scripts/test-arm64) instead of on a
+// CPU of its own architecture. RLIMIT_AS then caps the emulator's own reservation of the guest's
+// address space, not the detector's allocations. uname() cannot tell (qemu-user reports the guest's
+// machine), so: MANHOLE_UNDER_EMULATION (set by cmake/toolchain-aarch64.cmake's emulator command),
+// QEMU_LD_PREFIX (qemu's own root variable), or a /proc/cpuinfo of another architecture's kernel
+// (qemu-user passes the host's through: an aarch64 program reading x86's vendor_id is emulated).
+bool under_emulation() {
+  if (const char* e = std::getenv("MANHOLE_UNDER_EMULATION"); e != nullptr && *e != '\0' && std::string_view(e) != "0")
+    return true;
+  if (std::getenv("QEMU_LD_PREFIX") != nullptr) return true;
+  std::ifstream cpuinfo("/proc/cpuinfo");
+  for (std::string line; std::getline(cpuinfo, line);) {
+#if defined(__x86_64__) || defined(__i386__)
+    if (line.rfind("CPU implementer", 0) == 0) return true;  // an ARM kernel's field
+#elif defined(__aarch64__) || defined(__arm__)
+    if (line.rfind("vendor_id", 0) == 0) return true;  // an x86 kernel's field
+#endif
+  }
+  return false;
+}
+
 // Out of memory inside detect() is a status, never an exception out of the library: in a child process
 // whose address space is capped just above what it uses, a 2048 x 2048 frame's buffers cannot be had.
 [[noreturn]] void detect_with_capped_memory() {
@@ -548,6 +572,10 @@ TEST(Detector, PlaneRmsIsTheRimInliersWhetherOrNotThePlaneIsRefit) {
 
 // REQ: DET-009
 TEST(DetectorDeathTest, OutOfMemoryIsAStatusNotATermination) {
+  if (under_emulation()) {
+    GTEST_SKIP() << "under emulation (qemu-user): RLIMIT_AS would cap the emulator's own reservation of the "
+                    "guest address space, not the detector's allocations; run natively (on the board)";
+  }
   GTEST_FLAG_SET(death_test_style, "threadsafe");
   EXPECT_EXIT(detect_with_capped_memory(), ::testing::ExitedWithCode(0), "");
 }

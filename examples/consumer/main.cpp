@@ -13,6 +13,7 @@
 #include <cmath>
 #include <cstdio>
 #include <numbers>
+#include <string_view>
 #include <vector>
 
 namespace {
@@ -75,7 +76,7 @@ int main() {
     return 1;
   }
   auto bytes = manhole::io::encode_pcd(*frame);
-  auto back = bytes ? manhole::io::parse_pcd(*bytes) : decltype(manhole::io::parse_pcd("")){};
+  auto back = manhole::io::parse_pcd(bytes ? std::string_view(*bytes) : std::string_view());  // empty: a failure
   if (!bytes || !back) {
     std::fprintf(stderr, "consumer: PCD round trip failed\n");
     return 1;

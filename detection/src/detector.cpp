@@ -401,16 +401,16 @@ class FrameRun {
       finish(cand, plane.status == geometry::Status::collinear ? Reason::degenerate : Reason::not_planar, "plane: " + plane.message);
       return false;
     }
-    pl = plane.value.fit.plane;
+    pl = plane.value().fit.plane;
     s_.inliers.clear();
     s_.inlier_pixel.clear();
-    for (std::size_t k : plane.value.inliers) {
+    for (std::size_t k : plane.value().inliers) {
       s_.inliers.push_back(s_.rim[k]);
       s_.inlier_pixel.push_back(s_.rim_pixel[k]);
     }
     cand.inliers = static_cast<int>(s_.inliers.size());
-    cand.plane_rms_m = plane.value.fit.rms_m;
-    cand.inlier_centroid_sensor_m = plane.value.fit.centroid;
+    cand.plane_rms_m = plane.value().fit.rms_m;
+    cand.inlier_centroid_sensor_m = plane.value().fit.centroid;
     inlier_fraction = static_cast<double>(cand.inliers) / static_cast<double>(cand.rim_points);
     if (inlier_fraction < c_.min_inlier_fraction || cand.inliers < c_.min_rim_points) {
       finish(cand, Reason::not_planar, fmt("%.0f of %.0f rim points within d_thp (%.2f < min_inlier_fraction %.2f)", cand.inliers,
@@ -452,9 +452,9 @@ class FrameRun {
       }
     }
     auto refit = geometry::fit_plane(s_.support);
-    if (refit && refit.value.plane.normal.dot(pl.normal) > 0.9) {
-      pl = refit.value.plane;
-      cand.support_rms_m = refit.value.rms_m;
+    if (refit && refit.value().plane.normal.dot(pl.normal) > 0.9) {
+      pl = refit.value().plane;
+      cand.support_rms_m = refit.value().rms_m;
       if (cand.support_rms_m > c_.max_support_rms_m) {
         finish(cand, Reason::not_planar, fmt("plate RMS %.4f m (every return of the rim's windows) > max_support_rms_m %.4f m",
                                              cand.support_rms_m, c_.max_support_rms_m));
@@ -484,7 +484,7 @@ class FrameRun {
       finish(cand, Reason::degenerate, "box: " + box.message);
       return false;
     }
-    const auto& b = box.value.box;
+    const auto& b = box.value().box;
     cand.raw_size_m = Eigen::Vector2d(b.extents_m[1], b.extents_m[2]);
     if (b.extents_m[0] > c_.max_thickness_m) {
       finish(cand, Reason::too_thick, fmt("rim thickness %.3f m > max_thickness_m %.3f m", b.extents_m[0], c_.max_thickness_m));
@@ -658,7 +658,7 @@ class FrameRun {
       s_.ring.resize(keep);
       auto around = geometry::fit_plane_ransac(s_.ring, ransac_config(0xD1B54A32D192ED03ull, ci, 0.99));
       if (around) {
-        const geometry::Plane& ap = around.value.fit.plane;
+        const geometry::Plane& ap = around.value().fit.plane;
         const double angle = std::acos(std::min(1.0, std::abs(ap.normal.dot(pl.normal)))) * 180.0 / std::numbers::pi;
         const double offset = std::abs(ap.signed_distance(o.center));
         cand.plate_around_angle_deg = angle;
@@ -694,7 +694,7 @@ class FrameRun {
       finish(cand, Reason::degenerate, "orientation: " + q0.message);
       return;
     }
-    const Eigen::Vector3d z0 = q0.value.toRotationMatrix().col(2);
+    const Eigen::Vector3d z0 = q0.value().toRotationMatrix().col(2);
     const Eigen::Vector3d uw = R_ws * o.u;
     const Eigen::Vector3d vw = R_ws * o.v;
     const double match_u = o.len_a >= o.len_b ? cand.matched_size_m.x() : cand.matched_size_m.y();
@@ -765,15 +765,15 @@ class FrameRun {
     unite(s_.support, s_.support_pixel, &Fragment::support_begin, &Fragment::end);
     auto fit = geometry::fit_plane(s_.support.empty() ? s_.inliers : s_.support);
     if (!fit) return;
-    geometry::Plane pl = fit.value.plane;
+    geometry::Plane pl = fit.value().plane;
     if (pl.normal.dot(fa.plane.normal) < 0.0) pl = {-pl.normal, -pl.offset};
     auto rms = geometry::fit_plane(s_.inliers);
     Candidate cand;
     cand.contour_pixels = fa.contour_pixels + fb.contour_pixels;
     cand.rim_points = static_cast<int>(s_.inliers.size());
     cand.inliers = static_cast<int>(s_.inliers.size());
-    cand.plane_rms_m = rms ? rms.value.rms_m : fit.value.rms_m;
-    cand.support_rms_m = fit.value.rms_m;
+    cand.plane_rms_m = rms ? rms.value().rms_m : fit.value().rms_m;
+    cand.support_rms_m = fit.value().rms_m;
     cand.row_min = std::min(fa.y0, fb.y0);
     cand.row_max = std::max(fa.y1, fb.y1);
     cand.col_min = std::min(fa.x0, fb.x0);
@@ -884,7 +884,7 @@ Result<Detector> Detector::create(DetectorConfig config) {
 Result<DetectionResult> detect(const sensor::Frame& frame, const DetectorConfig& config) {
   auto d = Detector::create(config);
   if (!d) return R::failure(d.status, d.message);
-  return d.value.detect(frame);
+  return d.value().detect(frame);
 }
 
 Result<DetectionResult> Detector::detect(const sensor::Frame& frame) noexcept {

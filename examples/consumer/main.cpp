@@ -13,6 +13,7 @@
 #include <cmath>
 #include <cstdio>
 #include <numbers>
+#include <string_view>
 #include <vector>
 
 namespace {
@@ -75,7 +76,7 @@ int main() {
     return 1;
   }
   auto bytes = manhole::io::encode_pcd(*frame);
-  auto back = bytes ? manhole::io::parse_pcd(*bytes) : decltype(manhole::io::parse_pcd("")){};
+  auto back = manhole::io::parse_pcd(bytes ? std::string_view(*bytes) : std::string_view());  // empty: a failure
   if (!bytes || !back) {
     std::fprintf(stderr, "consumer: PCD round trip failed\n");
     return 1;
@@ -90,7 +91,7 @@ int main() {
     std::fprintf(stderr, "consumer: %s%s\n", cloud.message.c_str(), detector.message.c_str());
     return 1;
   }
-  auto result = detector.value.detect(cloud.value);
+  auto result = detector.value().detect(cloud.value());
   if (!result || result->detections.size() != 1) {
     std::fprintf(stderr, "consumer: detection failed: %s (%zu detections)\n", result.message.c_str(),
                  result ? result->detections.size() : 0);
@@ -105,9 +106,9 @@ int main() {
   auto map = manhole::planning::VolumetricMap::create();
   auto planner = manhole::planning::ExplorationPlanner::create();
   if (!map || !planner) return 1;
-  auto integrated = map.value.integrate(cloud.value);
-  (void)map.value.set_free_sphere(Eigen::Vector3d::Zero(), 0.4);  // where the robot stands
-  auto plan = planner.value.plan(map.value, {Eigen::Vector3d::Zero(), 0.0});
+  auto integrated = map.value().integrate(cloud.value());
+  (void)map.value().set_free_sphere(Eigen::Vector3d::Zero(), 0.4);  // where the robot stands
+  auto plan = planner.value().plan(map.value(), {Eigen::Vector3d::Zero(), 0.0});
   if (!integrated || !plan) {
     std::fprintf(stderr, "consumer: planning failed: %s%s\n", integrated.message.c_str(), plan.message.c_str());
     return 1;

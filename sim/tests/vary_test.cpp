@@ -21,7 +21,7 @@ namespace {
 sim::Scenario builtin(const std::string& name) {
   auto s = sim::load_scenario("builtin:" + name);
   EXPECT_TRUE(s) << s.message;
-  return s.value;
+  return s.value();
 }
 
 const sim::CompartmentSpec* compartment(const sim::Scenario& s, const std::string& id) {
@@ -151,36 +151,36 @@ TEST(VaryScenario, EverySeedOfEveryLayoutIsAValidWorldWithinTheRanges) {
     for (std::uint64_t seed = 1; seed <= 200; ++seed) {
       const auto v = sim::vary_scenario(base, seed, cfg);
       ASSERT_TRUE(v) << name << " seed " << seed << ": " << v.message;
-      EXPECT_EQ(sim::validate_scenario(v.value.scenario), "") << name << " seed " << seed;
-      for (double k : {v.value.scale_x, v.value.scale_y, v.value.scale_z}) {
+      EXPECT_EQ(sim::validate_scenario(v.value().scenario), "") << name << " seed " << seed;
+      for (double k : {v.value().scale_x, v.value().scale_y, v.value().scale_z}) {
         EXPECT_GE(k, cfg.scale_min);
         EXPECT_LT(k, cfg.scale_max);
       }
-      scales.insert(v.value.scale_x);
-      ASSERT_EQ(v.value.scenario.compartments.size(), base.compartments.size());
+      scales.insert(v.value().scale_x);
+      ASSERT_EQ(v.value().scenario.compartments.size(), base.compartments.size());
       for (std::size_t i = 0; i < base.compartments.size(); ++i) {
-        const Eigen::Vector3d extent = v.value.scenario.compartments[i].max_m - v.value.scenario.compartments[i].min_m;
+        const Eigen::Vector3d extent = v.value().scenario.compartments[i].max_m - v.value().scenario.compartments[i].min_m;
         const Eigen::Vector3d was = base.compartments[i].max_m - base.compartments[i].min_m;
-        EXPECT_NEAR(extent.x() / was.x(), v.value.scale_x, 1e-9);
-        EXPECT_NEAR(extent.z() / was.z(), v.value.scale_z, 1e-9);
+        EXPECT_NEAR(extent.x() / was.x(), v.value().scale_x, 1e-9);
+        EXPECT_NEAR(extent.z() / was.z(), v.value().scale_z, 1e-9);
       }
-      ASSERT_EQ(v.value.scenario.manholes.size(), base.manholes.size());
+      ASSERT_EQ(v.value().scenario.manholes.size(), base.manholes.size());
       for (std::size_t i = 0; i < base.manholes.size(); ++i) {
-        const auto& m = v.value.scenario.manholes[i];
+        const auto& m = v.value().scenario.manholes[i];
         bool in_catalogue = false;
         for (const auto& sz : cfg.sizes)
           in_catalogue |= m.width_m == sz.width_m && m.height_m == sz.height_m && m.corner_radius_m == sz.corner_radius_m;
         EXPECT_TRUE(in_catalogue) << m.width_m << " x " << m.height_m;
         non_default_size += m.height_m != 0.8 ? 1 : 0;
         // The shift from the scaled centre stays within the range on every axis.
-        const Eigen::Vector3d scaled = base.manholes[i].center_m.cwiseProduct(Eigen::Vector3d(v.value.scale_x, v.value.scale_y, v.value.scale_z));
+        const Eigen::Vector3d scaled = base.manholes[i].center_m.cwiseProduct(Eigen::Vector3d(v.value().scale_x, v.value().scale_y, v.value().scale_z));
         EXPECT_LE((m.center_m - scaled).cwiseAbs().maxCoeff(), cfg.manhole_shift_m + 1e-9);
       }
-      EXPECT_TRUE(v.value.stiffeners_drawn);
-      stiffeners += check_stiffeners(v.value, cfg, name + " seed " + std::to_string(seed));
+      EXPECT_TRUE(v.value().stiffeners_drawn);
+      stiffeners += check_stiffeners(v.value(), cfg, name + " seed " + std::to_string(seed));
       // The world builds (World::make validates and meshes).
       if (seed <= 5) {
-        auto w = sim::World::make(v.value.scenario);
+        auto w = sim::World::make(v.value().scenario);
         EXPECT_TRUE(w) << name << " seed " << seed << ": " << w.message;
       }
     }
@@ -196,17 +196,17 @@ TEST(VaryScenario, TheSameSeedGivesTheSameScenarioAndTheDrawsAreFixedByTheFile) 
   const auto base = builtin("straight");
   const auto a = sim::vary_scenario(base, 42), b = sim::vary_scenario(base, 42), c = sim::vary_scenario(base, 43);
   ASSERT_TRUE(a && b && c);
-  EXPECT_EQ(a.value.scale_x, b.value.scale_x);
-  EXPECT_EQ(a.value.scenario.start_m, b.value.scenario.start_m);
-  EXPECT_EQ(a.value.scenario.manholes[1].center_m, b.value.scenario.manholes[1].center_m);
-  EXPECT_NE(a.value.scale_x, c.value.scale_x);
-  EXPECT_EQ(a.value.scenario.name, "straight~v42");
+  EXPECT_EQ(a.value().scale_x, b.value().scale_x);
+  EXPECT_EQ(a.value().scenario.start_m, b.value().scenario.start_m);
+  EXPECT_EQ(a.value().scenario.manholes[1].center_m, b.value().scenario.manholes[1].center_m);
+  EXPECT_NE(a.value().scale_x, c.value().scale_x);
+  EXPECT_EQ(a.value().scenario.name, "straight~v42");
   // The first draw is the engine's first output mapped as documented: std::mt19937_64 is specified by
   // the standard, so this holds on every platform.
   std::mt19937_64 rng(42);
   const double u = static_cast<double>(rng() >> 11) * 0x1.0p-53;
-  if (a.value.attempt == 0) {
-    EXPECT_DOUBLE_EQ(a.value.scale_x, 0.85 + 0.3 * u);
+  if (a.value().attempt == 0) {
+    EXPECT_DOUBLE_EQ(a.value().scale_x, 0.85 + 0.3 * u);
   }
 }
 
@@ -244,12 +244,12 @@ TEST(VaryScenario, StiffenerLayoutsAreDrawnPerSeedNotScaled) {
   for (std::uint64_t seed = 1; seed <= 50; ++seed) {
     const auto v = sim::vary_scenario(straight, seed);
     ASSERT_TRUE(v) << v.message;
-    EXPECT_FALSE(v.value.scenario.obstacles.empty()) << "seed " << seed;
-    counts.insert(v.value.scenario.obstacles.size());
-    ASSERT_FALSE(v.value.stiffener_walls.empty());
-    first_rows.insert(v.value.stiffener_walls[0].first_m);
-    depths.insert(v.value.stiffener_walls[0].depth_m);
-    layouts.push_back(v.value.scenario.obstacles);
+    EXPECT_FALSE(v.value().scenario.obstacles.empty()) << "seed " << seed;
+    counts.insert(v.value().scenario.obstacles.size());
+    ASSERT_FALSE(v.value().stiffener_walls.empty());
+    first_rows.insert(v.value().stiffener_walls[0].first_m);
+    depths.insert(v.value().stiffener_walls[0].depth_m);
+    layouts.push_back(v.value().scenario.obstacles);
   }
   EXPECT_GT(counts.size(), 3u);       // the number of stiffeners changes from seed to seed
   EXPECT_EQ(first_rows.size(), 50u);  // and so do their positions and profiles
@@ -270,10 +270,10 @@ TEST(VaryScenario, StiffenerLayoutsAreDrawnPerSeedNotScaled) {
   ASSERT_EQ(bars, 18);
   const auto v = sim::vary_scenario(realistic, 7);
   ASSERT_TRUE(v) << v.message;
-  EXPECT_EQ(v.value.base_stiffeners_removed, bars);
-  const Eigen::Vector3d k(v.value.scale_x, v.value.scale_y, v.value.scale_z);
+  EXPECT_EQ(v.value().base_stiffeners_removed, bars);
+  const Eigen::Vector3d k(v.value().scale_x, v.value().scale_y, v.value().scale_z);
   std::set<std::string> kept;
-  for (const auto& o : v.value.scenario.obstacles) {
+  for (const auto& o : v.value().scenario.obstacles) {
     EXPECT_EQ(o.id.find("-bar"), std::string::npos) << o.id;
     if (drawn_stiffener(o)) continue;
     kept.insert(o.id);
@@ -287,9 +287,9 @@ TEST(VaryScenario, StiffenerLayoutsAreDrawnPerSeedNotScaled) {
   // manhole-free: its 7 flat bars go, its deck girder (0.2 m wide) stays.
   const auto free_tank = sim::vary_scenario(builtin("manhole-free"), 7);
   ASSERT_TRUE(free_tank) << free_tank.message;
-  EXPECT_EQ(free_tank.value.base_stiffeners_removed, 7);
+  EXPECT_EQ(free_tank.value().base_stiffeners_removed, 7);
   int girders = 0;
-  for (const auto& o : free_tank.value.scenario.obstacles) girders += o.id == "deck-girder" ? 1 : 0;
+  for (const auto& o : free_tank.value().scenario.obstacles) girders += o.id == "deck-girder" ? 1 : 0;
   EXPECT_EQ(girders, 1);
 }
 
@@ -305,23 +305,23 @@ TEST(VaryScenario, StiffenerDrawingOffKeepsTheScaledObstaclesAndTheOtherDrawsAre
       const auto without = sim::vary_scenario(base, seed, off);
       const auto with = sim::vary_scenario(base, seed);
       ASSERT_TRUE(without && with) << without.message << with.message;
-      EXPECT_FALSE(without.value.stiffeners_drawn);
-      EXPECT_TRUE(without.value.stiffener_walls.empty());
-      EXPECT_EQ(without.value.base_stiffeners_removed, 0);
-      const Eigen::Vector3d k(without.value.scale_x, without.value.scale_y, without.value.scale_z);
-      ASSERT_EQ(without.value.scenario.obstacles.size(), base.obstacles.size());
+      EXPECT_FALSE(without.value().stiffeners_drawn);
+      EXPECT_TRUE(without.value().stiffener_walls.empty());
+      EXPECT_EQ(without.value().base_stiffeners_removed, 0);
+      const Eigen::Vector3d k(without.value().scale_x, without.value().scale_y, without.value().scale_z);
+      ASSERT_EQ(without.value().scenario.obstacles.size(), base.obstacles.size());
       for (std::size_t i = 0; i < base.obstacles.size(); ++i) {
-        EXPECT_EQ(without.value.scenario.obstacles[i].min_m, base.obstacles[i].min_m.cwiseProduct(k));
-        EXPECT_EQ(without.value.scenario.obstacles[i].max_m, base.obstacles[i].max_m.cwiseProduct(k));
+        EXPECT_EQ(without.value().scenario.obstacles[i].min_m, base.obstacles[i].min_m.cwiseProduct(k));
+        EXPECT_EQ(without.value().scenario.obstacles[i].max_m, base.obstacles[i].max_m.cwiseProduct(k));
       }
       // The stiffener draws come last: the same attempt gives the same scales, manholes and start.
-      if (without.value.attempt == with.value.attempt) {
-        EXPECT_EQ(without.value.scale_x, with.value.scale_x);
-        EXPECT_EQ(without.value.scale_z, with.value.scale_z);
-        EXPECT_EQ(without.value.scenario.start_m, with.value.scenario.start_m);
+      if (without.value().attempt == with.value().attempt) {
+        EXPECT_EQ(without.value().scale_x, with.value().scale_x);
+        EXPECT_EQ(without.value().scale_z, with.value().scale_z);
+        EXPECT_EQ(without.value().scenario.start_m, with.value().scenario.start_m);
         for (std::size_t i = 0; i < base.manholes.size(); ++i) {
-          EXPECT_EQ(without.value.scenario.manholes[i].center_m, with.value.scenario.manholes[i].center_m);
-          EXPECT_EQ(without.value.scenario.manholes[i].height_m, with.value.scenario.manholes[i].height_m);
+          EXPECT_EQ(without.value().scenario.manholes[i].center_m, with.value().scenario.manholes[i].center_m);
+          EXPECT_EQ(without.value().scenario.manholes[i].height_m, with.value().scenario.manholes[i].height_m);
         }
       }
     }
@@ -334,7 +334,7 @@ TEST(VaryScenario, StiffenerDrawsFollowTheDocumentedOrder) {
   const sim::VaryConfig cfg;
   const auto v = sim::vary_scenario(base, 42, cfg);
   ASSERT_TRUE(v) << v.message;
-  ASSERT_EQ(v.value.attempt, 0);
+  ASSERT_EQ(v.value().attempt, 0);
   // Replays vary.hpp's order with the documented mappings: scales, manholes, start, then per
   // compartment and wall count, spacing, offset, depth, thickness.
   std::mt19937_64 rng(42);
@@ -345,10 +345,10 @@ TEST(VaryScenario, StiffenerDrawsFollowTheDocumentedOrder) {
     (void)geometry::uniform_real(rng, -cfg.manhole_shift_m, cfg.manhole_shift_m);
   }
   for (int i = 0; i < 3; ++i) (void)geometry::uniform_unit(rng);
-  ASSERT_EQ(v.value.stiffener_walls.size(), 16u);
+  ASSERT_EQ(v.value().stiffener_walls.size(), 16u);
   const std::vector<std::string> walls{"-x", "+x", "-y", "+y"};
-  for (std::size_t w = 0; w < v.value.stiffener_walls.size(); ++w) {
-    const auto& row = v.value.stiffener_walls[w];
+  for (std::size_t w = 0; w < v.value().stiffener_walls.size(); ++w) {
+    const auto& row = v.value().stiffener_walls[w];
     EXPECT_EQ(row.compartment, base.compartments[w / 4].id);
     EXPECT_EQ(row.wall, walls[w % 4]);
     const int count = cfg.stiffener_count_min +
@@ -411,8 +411,8 @@ TEST(VaryScenario, StiffenerRangesAreCheckedAndCrowdedRowsFitTheirWalls) {
   for (std::uint64_t seed = 1; seed <= 20; ++seed) {
     const auto v = sim::vary_scenario(base, seed, crowded);
     ASSERT_TRUE(v) << v.message;
-    (void)check_stiffeners(v.value, crowded, "crowded seed " + std::to_string(seed));
-    for (const auto& row : v.value.stiffener_walls) {
+    (void)check_stiffeners(v.value(), crowded, "crowded seed " + std::to_string(seed));
+    for (const auto& row : v.value().stiffener_walls) {
       EXPECT_EQ(row.drawn, 20);
       EXPECT_LT(row.placed, 20);
       EXPECT_GE(row.placed, 2);  // every wall has room for two at the widest spacing
@@ -424,6 +424,6 @@ TEST(VaryScenario, StiffenerRangesAreCheckedAndCrowdedRowsFitTheirWalls) {
   none.stiffener_count_max = 0;
   const auto v = sim::vary_scenario(base, 3, none);
   ASSERT_TRUE(v) << v.message;
-  EXPECT_TRUE(v.value.scenario.obstacles.empty());
-  EXPECT_EQ(v.value.stiffener_walls.size(), 16u);
+  EXPECT_TRUE(v.value().scenario.obstacles.empty());
+  EXPECT_EQ(v.value().stiffener_walls.size(), 16u);
 }

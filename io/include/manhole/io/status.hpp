@@ -5,6 +5,7 @@
 /// throws: a malformed file gives a status and a one-line message naming the line, field or byte.
 
 #include <manhole/geometry/status.hpp>
+#include <manhole/io/export.hpp>
 #include <manhole/sensor/file.hpp>
 
 #include <cstddef>
@@ -14,7 +15,7 @@ namespace manhole::io {
 
 /// Why a read or write did or did not produce a value.
 enum class Status {
-  ok,                ///< `value` holds the result.
+  ok,                ///< `value()` holds the result.
   io_error,          ///< A file could not be opened, read or written (or exceeds max_file_bytes).
   parse_error,       ///< Not the format, or a header line or data value that cannot be parsed.
   unsupported,       ///< A well-formed file using a feature these readers do not implement
@@ -33,7 +34,7 @@ enum class Status {
 };
 
 /// Stable lower-case name of a status, e.g. "truncated".
-[[nodiscard]] std::string_view to_string(Status status) noexcept;
+[[nodiscard]] MANHOLE_IO_EXPORT std::string_view to_string(Status status) noexcept;
 
 template <class T>
 using Result = geometry::Result<T, Status>;

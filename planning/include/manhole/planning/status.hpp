@@ -5,6 +5,7 @@
 /// per planning iteration).
 
 #include <manhole/geometry/status.hpp>
+#include <manhole/planning/export.hpp>
 
 #include <string_view>
 
@@ -12,7 +13,7 @@ namespace manhole::planning {
 
 /// Why a planning-module call did or did not produce a value.
 enum class Status {
-  ok,                ///< `value` holds the result.
+  ok,                ///< `value()` holds the result.
   invalid_config,    ///< A config member is out of range; the message names it.
   invalid_frame,     ///< The frame is malformed (sensor::check_frame's message).
   invalid_argument,  ///< A non-finite position, a negative radius, an empty region, ...
@@ -23,7 +24,7 @@ enum class Status {
 };
 
 /// Stable lower-case name, e.g. "start_not_free" (used in JSON and messages).
-[[nodiscard]] std::string_view to_string(Status status) noexcept;
+[[nodiscard]] MANHOLE_PLANNING_EXPORT std::string_view to_string(Status status) noexcept;
 
 template <class T>
 using Result = geometry::Result<T, Status>;

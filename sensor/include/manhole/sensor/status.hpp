@@ -4,6 +4,7 @@
 /// Outcomes of the sensor module (metadata loading, frame checks) as values.
 
 #include <manhole/geometry/status.hpp>
+#include <manhole/sensor/export.hpp>
 
 #include <string_view>
 
@@ -11,7 +12,7 @@ namespace manhole::sensor {
 
 /// Why a sensor operation did or did not produce a value.
 enum class Status {
-  ok,                ///< `value` holds the result.
+  ok,                ///< `value()` holds the result.
   io_error,          ///< A file could not be opened or read.
   parse_error,       ///< A file is not valid JSON (or not the format it claims).
   missing_field,     ///< A required field is absent; the message names it.
@@ -20,7 +21,7 @@ enum class Status {
   invalid_argument,  ///< A parameter is out of range.
 };
 
-[[nodiscard]] std::string_view to_string(Status status) noexcept;
+[[nodiscard]] MANHOLE_SENSOR_EXPORT std::string_view to_string(Status status) noexcept;
 
 template <class T>
 using Result = geometry::Result<T, Status>;

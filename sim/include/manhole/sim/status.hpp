@@ -4,6 +4,7 @@
 /// Outcomes of the simulator (scenario loading and validation, ray casting, frame simulation) as values.
 
 #include <manhole/geometry/status.hpp>
+#include <manhole/sim/export.hpp>
 
 #include <string_view>
 
@@ -11,7 +12,7 @@ namespace manhole::sim {
 
 /// Why a simulator operation did or did not produce a value.
 enum class Status {
-  ok,                ///< `value` holds the result.
+  ok,                ///< `value()` holds the result.
   io_error,          ///< A file could not be opened or read.
   parse_error,       ///< Not YAML (the message has the line and column), or a PNG that cannot be decoded.
   unknown_key,       ///< A scenario key that the format does not have (typos are errors, not ignored).
@@ -27,7 +28,7 @@ enum class Status {
 };
 
 /// Stable lower-case name of a status, e.g. "invalid_scenario".
-[[nodiscard]] std::string_view to_string(Status status) noexcept;
+[[nodiscard]] MANHOLE_SIM_EXPORT std::string_view to_string(Status status) noexcept;
 
 template <class T>
 using Result = geometry::Result<T, Status>;

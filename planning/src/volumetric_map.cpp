@@ -214,7 +214,17 @@ Result<IntegrationStats> VolumetricMap::integrate_points(const Eigen::Vector3d& 
     return &m.marks[static_cast<std::size_t>(l.x()) +
                     static_cast<std::size_t>(gdim.x()) * (static_cast<std::size_t>(l.y()) + static_cast<std::size_t>(gdim.y()) * static_cast<std::size_t>(l.z()))];
   };
-  std::vector<Eigen::Vector3i> occupied, free_ends, free_cells;
+  // Each end voxel keeps the first return (or clipped end) that fell in it, and its one ray is traced to
+  // that point, not to the voxel's centre: a ray to the centre of the voxel a grazing return fell in
+  // (the last centimetres of a stiffener's side face, in the plate's voxel layer) can cross plate
+  // voxels the stiffener hides from this view, and over many frames they become free (holes in a
+  // plate; docs/planning.md). A ray to a real return crosses only space it saw.
+  struct End {
+    Eigen::Vector3i voxel;
+    Eigen::Vector3d point;
+  };
+  std::vector<End> occupied, free_ends;
+  std::vector<Eigen::Vector3i> free_cells;
   for (const auto& p : points) {
     if (!p.allFinite()) continue;
     ++stats.returns;
@@ -245,20 +255,20 @@ Result<IntegrationStats> VolumetricMap::integrate_points(const Eigen::Vector3d& 
     if (free_only) {
       if (*mk == 0) {
         *mk = 1;
-        free_ends.push_back(i);
+        free_ends.push_back({i, end});
       }
     } else if (*mk != 2) {
-      if (*mk == 1) std::erase(free_ends, i);  // a free-only end that is also a return: occupied wins
+      if (*mk == 1) std::erase_if(free_ends, [&i](const End& e) { return e.voxel == i; });  // occupied wins
       *mk = 2;
-      occupied.push_back(i);
+      occupied.push_back({i, end});
     }
   }
   stats.end_voxels = occupied.size() + free_ends.size();
 
   const octomap::point3d o(static_cast<float>(origin.x()), static_cast<float>(origin.y()), static_cast<float>(origin.z()));
   octomap::KeyRay ray;
-  auto trace = [&](const Eigen::Vector3i& end) {
-    const octomap::point3d e = m.tree.keyToCoord(Impl::key(end));
+  auto trace = [&](const End& end) {
+    const octomap::point3d e(static_cast<float>(end.point.x()), static_cast<float>(end.point.y()), static_cast<float>(end.point.z()));
     if (!m.tree.computeRayKeys(o, e, ray)) return;
     for (const auto& k : ray) {
       const Eigen::Vector3i i = Impl::index(k);
@@ -270,11 +280,11 @@ Result<IntegrationStats> VolumetricMap::integrate_points(const Eigen::Vector3d& 
     }
   };
   free_cells.reserve(occupied.size() * 4);
-  for (const auto& i : occupied) trace(i);
-  for (const auto& i : free_ends) trace(i);
-  for (const auto& i : free_ends) free_cells.push_back(i);
+  for (const auto& e : occupied) trace(e);
+  for (const auto& e : free_ends) trace(e);
+  for (const auto& e : free_ends) free_cells.push_back(e.voxel);
   for (const auto& i : free_cells) m.tree.updateNode(Impl::key(i), false, /*lazy_eval=*/true);
-  for (const auto& i : occupied) m.tree.updateNode(Impl::key(i), true, /*lazy_eval=*/true);
+  for (const auto& e : occupied) m.tree.updateNode(Impl::key(e.voxel), true, /*lazy_eval=*/true);
   m.tree.updateInnerOccupancy();
   stats.free_updates = free_cells.size();
   stats.occupied_updates = occupied.size();

@@ -3,6 +3,7 @@
 #include <manhole/planning/volumetric_map.hpp>
 #include <manhole/sensor/ouster.hpp>
 #include <manhole/sim/simulator.hpp>
+#include <manhole/sim/vary.hpp>
 
 #include "test_scenes.hpp"
 
@@ -228,11 +229,77 @@ TEST(VolumetricMap, IntegratesARealCalibrationFrame) {
     }
     ++k;
   }
-  // The three insertions agree on what is occupied (the batched one traces to voxel centres).
+  // The three insertions agree on what is occupied (the batched one traces one ray per end voxel).
   for (int j = 1; j < 3; ++j) {
     std::size_t common = 0;
     for (const auto& v : occupied[0]) common += occupied[j].count(v);
     EXPECT_GT(static_cast<double>(common), 0.97 * static_cast<double>(occupied[0].size())) << j;
+  }
+}
+
+// REQ: MAP-003
+// The tank of `straight` seed 27 --vary (docs/verification.md): four vertical stiffeners 0.19 m deep on
+// c1's +x wall, the plate it shares with c2. Ten frames each (a hovering robot) from ten seeded poses in
+// c1, of the real OS0-64 beam pattern; afterwards no voxel of the plate's layer may be free: a free
+// voxel in a plate is a hole the exploration gain looks through for ever (that mission never finished
+// exploring c1). Tracing each end voxel's ray to its centre left 10 such holes here; to a real return,
+// none. (OctoMap's own insertPointCloud, which traces every return, leaves 1: docs/planning.md.)
+TEST(VolumetricMap, ThePlateBehindSeed27sStiffenersGetsNoHoles) {
+  auto base = manhole::sim::load_scenario("builtin:straight");
+  ASSERT_TRUE(base.ok()) << base.message;
+  auto varied = manhole::sim::vary_scenario(base.value(), 27);
+  ASSERT_TRUE(varied.ok()) << varied.message;
+  const auto scenario = varied.value().scenario;
+  auto world = manhole::sim::World::make(scenario);
+  ASSERT_TRUE(world.ok()) << world.message;
+  auto sim = manhole::sim::Simulator::create(std::make_shared<const manhole::sim::World>(std::move(world).value()));
+  ASSERT_TRUE(sim.ok()) << sim.message;
+  auto meta = manhole::sensor::load_ouster_metadata(shared_dir() + "/sensors/os0-64-rmf-owl.json");
+  ASSERT_TRUE(meta.ok()) << meta.message;
+  auto geometry = manhole::sensor::make_geometry(meta.value());
+  ASSERT_TRUE(geometry.ok()) << geometry.message;
+  const manhole::sim::CompartmentSpec* c1 = nullptr;
+  for (const auto& c : scenario.compartments)
+    if (c.id == "c1") c1 = &c;
+  ASSERT_NE(c1, nullptr);
+  const double wall_x = c1->max_m.x();
+  {
+    auto map = make_map();  // the default insertion, Insertion::batched
+    std::mt19937_64 rng(27);
+    std::uniform_real_distribution<double> ux(c1->min_m.x() + 0.5, c1->max_m.x() - 0.5), uy(c1->min_m.y() + 0.5, c1->max_m.y() - 0.5),
+        uz(c1->min_m.z() + 0.5, c1->max_m.z() - 0.5), yaw(-3.14159, 3.14159);
+    for (int k = 0; k < 10; ++k) {
+      Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+      pose.translation() = Vector3d(ux(rng), uy(rng), uz(rng));
+      pose.linear() = Eigen::AngleAxisd(yaw(rng), Vector3d::UnitZ()).toRotationMatrix();
+      for (int r = 0; r < 10; ++r) {
+        auto frame = sim.value().simulate(geometry.value(), pose, {}, static_cast<std::uint64_t>(k * 100 + r));
+        ASSERT_TRUE(frame.ok()) << frame.message;
+        ASSERT_TRUE(map.integrate(frame.value()).ok());
+      }
+    }
+    int free = 0, occupied = 0, layer = 0;
+    std::string where;
+    const Eigen::Vector3i lo = mp::voxel_index(Vector3d(wall_x + 0.001, c1->min_m.y() + 0.2, c1->min_m.z() + 0.2), 0.2);
+    const Eigen::Vector3i hi = mp::voxel_index(Vector3d(wall_x + 0.001, c1->max_m.y() - 0.2, c1->max_m.z() - 0.2), 0.2);
+    for (int j = lo.y(); j <= hi.y(); ++j)
+      for (int k = lo.z(); k <= hi.z(); ++k) {
+        const Vector3d centre = 0.2 * Vector3d(lo.x() + 0.5, j + 0.5, k + 0.5);
+        // Skip the manhole's column of voxels: free space through the opening is right.
+        bool opening = false;
+        for (const auto& m : scenario.manholes)
+          opening = opening || ((m.center_m - centre).cwiseAbs().array() < Eigen::Array3d(0.5, 0.6, 0.7)).all();
+        if (opening) continue;
+        ++layer;
+        occupied += map.state(centre) == mp::VoxelState::occupied ? 1 : 0;
+        if (map.state(centre) == mp::VoxelState::free) {
+          ++free;
+          if (where.size() < 300) where += " (" + std::to_string(centre.y()).substr(0, 4) + ", " + std::to_string(centre.z()).substr(0, 4) + ")";
+        }
+      }
+    EXPECT_GT(layer, 100);
+    EXPECT_EQ(free, 0) << "free voxels of " << layer << " in the plate at y, z =" << where;
+    EXPECT_GT(occupied, layer * 3 / 4) << "of " << layer << ": the plate is seen, not left unknown";
   }
 }
 

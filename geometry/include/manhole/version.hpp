@@ -11,10 +11,15 @@
 
 #include <manhole/geometry/export.hpp>
 
+/// The major version of the headers (0 while the interface is not yet stable).
 #define MANHOLE_VERSION_MAJOR 0
+/// The minor version of the headers (while MAJOR is 0, a new minor version may break the interface).
 #define MANHOLE_VERSION_MINOR 1
+/// The patch version of the headers (fixes only; never breaks the interface).
 #define MANHOLE_VERSION_PATCH 0
+/// Helper of MANHOLE_VERSION_STR: the argument's tokens as a string literal, unexpanded.
 #define MANHOLE_VERSION_STR_(x) #x
+/// The macro-expanded argument as a string literal, e.g. MANHOLE_VERSION_STR(MANHOLE_VERSION_MAJOR) is "0".
 #define MANHOLE_VERSION_STR(x) MANHOLE_VERSION_STR_(x)
 /// "MAJOR.MINOR.PATCH", from the three numbers above.
 #define MANHOLE_VERSION_STRING \

@@ -67,6 +67,7 @@ struct MANHOLE_GEOMETRY_EXPORT Obb3Config {
   std::uint32_t seed = 1;        ///< CGAL::parameters::random_seed (never the clock).
   bool use_convex_hull = true;   ///< Let CGAL reduce the set to its 3-D hull first (faster, same box).
 
+  /// Empty when valid, else the name of the offending member and why (every setting is valid: always empty).
   [[nodiscard]] std::string validate() const;
 };
 

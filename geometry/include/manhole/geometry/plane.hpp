@@ -59,6 +59,7 @@ struct MANHOLE_GEOMETRY_EXPORT PlaneFitConfig {
   Eigen::Vector3d viewpoint = Eigen::Vector3d::Zero();  ///< The normal faces this point [m].
   DegeneracyConfig degeneracy{};                        ///< When a set does not span a plane.
 
+  /// Empty when valid (finite viewpoint, valid degeneracy), else the name of the offending member and why.
   [[nodiscard]] std::string validate() const;
 };
 
@@ -89,6 +90,10 @@ struct MANHOLE_GEOMETRY_EXPORT FitWithOutliersResult {
   PlaneFit fit;                     ///< Plane refitted to the inliers.
   OutlierRemoval outliers;          ///< Which points were kept.
 };
+/// fit_plane, then remove_outliers at `d_thp_m` from that plane, then fit_plane again on the inliers.
+/// Errors: those of fit_plane for the input (invalid_argument for an invalid config, empty_input,
+/// non_finite_input, too_few_points, collinear), invalid_argument for a negative or non-finite `d_thp_m`,
+/// and those of fit_plane for the inliers (e.g. too_few_points or collinear when too few remain).
 [[nodiscard]] MANHOLE_GEOMETRY_EXPORT Result<FitWithOutliersResult> fit_plane_remove_outliers(PointSpan points, double d_thp_m,
                                                                       const PlaneFitConfig& config = {});
 
@@ -106,6 +111,8 @@ struct MANHOLE_GEOMETRY_EXPORT RansacConfig {
   std::size_t min_inliers = 3;       ///< Fewer supporting points than this is no_consensus.
   PlaneFitConfig fit{};              ///< Orientation and degeneracy of the final refit.
 
+  /// Empty when valid, else the name of the offending member and why (inlier_distance_m finite and > 0,
+  /// max_iterations ≥ 1, confidence in (0, 1), min_inliers ≥ 3, a valid `fit`).
   [[nodiscard]] std::string validate() const;
 };
 
@@ -115,6 +122,11 @@ struct MANHOLE_GEOMETRY_EXPORT RansacResult {
   std::vector<std::size_t> inliers; ///< Indices of the consensus set (within d_thp of the final plane).
   int iterations = 0;               ///< Triplets drawn.
 };
+/// Seeded RANSAC plane fit of `points` (see RansacConfig): MSAC over sampled triplets, stopping at
+/// `max_iterations` or when `confidence` is reached, then TLS refits on the consensus set until it no longer
+/// changes (at most 5 rounds). Errors: invalid_argument for an invalid config; empty_input,
+/// non_finite_input, too_few_points (fewer than 3 points or 3 distinct points), collinear; no_consensus when
+/// no non-degenerate triplet was drawn or the consensus set has fewer than `min_inliers` points.
 [[nodiscard]] MANHOLE_GEOMETRY_EXPORT Result<RansacResult> fit_plane_ransac(PointSpan points, const RansacConfig& config = {});
 
 }  // namespace manhole::geometry

@@ -17,9 +17,10 @@ namespace manhole::geometry {
 
 /// The 128-bit product a · b as its high and low 64-bit halves, in 32-bit limbs (portable: no __int128).
 struct MANHOLE_GEOMETRY_EXPORT Product128 {
-  std::uint64_t high = 0;
-  std::uint64_t low = 0;
+  std::uint64_t high = 0;  ///< Bits 127..64 of the product, i.e. ⌊a · b / 2^64⌋.
+  std::uint64_t low = 0;   ///< Bits 63..0 of the product, i.e. a · b mod 2^64.
 };
+/// The exact 128-bit product a · b (schoolbook multiplication of 32-bit limbs; no overflow, no __int128).
 [[nodiscard]] constexpr Product128 multiply_64x64(std::uint64_t a, std::uint64_t b) noexcept {
   const std::uint64_t a_lo = a & 0xffffffffu, a_hi = a >> 32;
   const std::uint64_t b_lo = b & 0xffffffffu, b_hi = b >> 32;

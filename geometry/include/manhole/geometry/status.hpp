@@ -61,7 +61,7 @@ namespace detail {
 ///   constructor: the value is held in a `std::optional<T>`.
 /// - `ok()` (and `explicit operator bool`) is `status == ok`; `status` and `message` are plain members.
 /// - `value()`, `operator*` and `operator->` give the value. On an rvalue (`std::move(r).value()`,
-///   `make().value()`, `*std::move(r)`) the value is moved out and returned by value, so that
+///   `make().value()`, `*%std::move(r)`) the value is moved out and returned by value, so that
 ///   `for (auto& x : make().value())` and `const auto& v = make().value();` do not dangle; `r` then
 ///   holds the moved-from value.
 /// - **Precondition** of the three accessors: the result holds a value (`ok()`). Accessing the value
@@ -86,7 +86,9 @@ class Result {
     return Result(s, std::move(msg), std::nullopt);
   }
 
+  /// Whether the result holds a value (`status == ok`).
   [[nodiscard]] bool ok() const noexcept { return status == StatusT::ok; }
+  /// `ok()`: true when the result holds a value.
   explicit operator bool() const noexcept { return ok(); }
 
   /// The value. Precondition: the result holds one (see the class comment).
@@ -138,6 +140,8 @@ template <class T>
 struct Success {
   T value;  ///< The result's value.
 
+  /// Moves the value into `Result<T, StatusT>::success(value)`, for the status enum of the function's
+  /// declared result type.
   template <class StatusT>
   operator Result<T, StatusT>() && {  // NOLINT(google-explicit-constructor): the point of the type
     return Result<T, StatusT>::success(std::move(value));

@@ -24,8 +24,11 @@ enum class Status {
   internal_error,    ///< Memory ran out or a library (OpenCV) failed inside a call; the input was not processed.
 };
 
+/// Stable lower-case name of a status, e.g. "invalid_config" (used in JSON and messages); "unknown" for a value
+/// outside the enum.
 [[nodiscard]] MANHOLE_DETECTION_EXPORT std::string_view to_string(Status status) noexcept;
 
+/// A value of type T or the detection Status (and message) saying why there is none (geometry::Result).
 template <class T>
 using Result = geometry::Result<T, Status>;
 using geometry::fail;     // fail<T>(Status::..., message): the project's one failure helper

@@ -36,6 +36,7 @@ enum class Status {
 /// Stable lower-case name of a status, e.g. "truncated".
 [[nodiscard]] MANHOLE_IO_EXPORT std::string_view to_string(Status status) noexcept;
 
+/// A value of type T or the io Status (and message) saying why there is none (geometry::Result).
 template <class T>
 using Result = geometry::Result<T, Status>;
 using geometry::fail;     // fail<T>(Status::..., message): the project's one failure helper

@@ -26,6 +26,7 @@ enum class Status {
 /// Stable lower-case name, e.g. "start_not_free" (used in JSON and messages).
 [[nodiscard]] MANHOLE_PLANNING_EXPORT std::string_view to_string(Status status) noexcept;
 
+/// A value of type T or the planning Status (and message) saying why there is none (geometry::Result).
 template <class T>
 using Result = geometry::Result<T, Status>;
 

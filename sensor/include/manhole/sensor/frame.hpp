@@ -30,9 +30,11 @@ struct MANHOLE_SENSOR_EXPORT Frame {
   std::int64_t timestamp_ns = 0;                ///< Acquisition time [ns].
   std::shared_ptr<const SensorGeometry> geometry;  ///< Pixel → ray; may be null for a cloud with no sensor model.
 
+  /// Number of pixels, rows * cols.
   [[nodiscard]] std::size_t size() const noexcept {
     return static_cast<std::size_t>(rows) * static_cast<std::size_t>(cols);
   }
+  /// Index of pixel (row, col) in every per-pixel array: row * cols + col (not bounds-checked).
   [[nodiscard]] std::size_t index(int row, int col) const noexcept {
     return static_cast<std::size_t>(row) * static_cast<std::size_t>(cols) + static_cast<std::size_t>(col);
   }

@@ -36,9 +36,11 @@ struct MANHOLE_SENSOR_EXPORT SensorGeometry {
   bool wraps_horizontally = false;  ///< True for a 360° LiDAR: column W-1 neighbours column 0.
   std::vector<Ray> rays;            ///< rows * cols rays, row-major (index = row * cols + col).
 
+  /// Index of pixel (row, col) in `rays`: row * cols + col (not bounds-checked).
   [[nodiscard]] std::size_t index(int row, int col) const noexcept {
     return static_cast<std::size_t>(row) * static_cast<std::size_t>(cols) + static_cast<std::size_t>(col);
   }
+  /// The ray of pixel (row, col) (not bounds-checked).
   [[nodiscard]] const Ray& ray(int row, int col) const { return rays[index(row, col)]; }
   /// Point at `range_m` along pixel (row, col), sensor frame [m].
   [[nodiscard]] Eigen::Vector3d point(int row, int col, double range_m) const {

@@ -21,8 +21,11 @@ enum class Status {
   invalid_argument,  ///< A parameter is out of range.
 };
 
+/// Stable lower-case name of a status, e.g. "missing_field" (used in JSON and messages); "unknown" for a value
+/// outside the enum.
 [[nodiscard]] MANHOLE_SENSOR_EXPORT std::string_view to_string(Status status) noexcept;
 
+/// A value of type T or the sensor Status (and message) saying why there is none (geometry::Result).
 template <class T>
 using Result = geometry::Result<T, Status>;
 using geometry::fail;     // fail<T>(Status::..., message): the project's one failure helper

@@ -31,7 +31,7 @@ enum class MemberKind {
 /// text validate() reports: "name: rule (value)".
 struct MANHOLE_DETECTION_EXPORT ConfigMember {
   std::string_view name{};                       ///< The YAML / JSON key, the C++ member's name.
-  MemberKind kind = MemberKind::real;
+  MemberKind kind = MemberKind::real;          ///< How the member is stored; selects which pointer below is set.
   std::string_view unit{};                       ///< "m", "deg", "px", "" (none).
   double DetectorConfig::*real = nullptr;       ///< kind real.
   int DetectorConfig::*integer = nullptr;       ///< kind integer.
@@ -43,8 +43,8 @@ struct MANHOLE_DETECTION_EXPORT ConfigMember {
   double DetectorConfig::*lo_real = nullptr;    ///< Another real member this one must exceed (or equal).
   int DetectorConfig::*lo_int = nullptr;        ///< Another integer member this one must exceed (or equal).
   std::string_view rule{};                       ///< What validate() says when the value is out of range.
-  std::int64_t read_lo = 0;                     ///< kind integer: the YAML reader's range.
-  std::int64_t read_hi = std::int64_t{1} << 26;
+  std::int64_t read_lo = 0;                     ///< kind integer: lowest value the YAML reader accepts (inclusive).
+  std::int64_t read_hi = std::int64_t{1} << 26; ///< kind integer: highest value the YAML reader accepts (inclusive).
 };
 
 

@@ -122,6 +122,8 @@ enum class Reason {
   duplicate,           ///< Another accepted contour is the same manhole (kept: the more confident).
 };
 
+/// Stable lower-case name of a reason, e.g. "not_planar" (used in JSON and messages); "unknown" for a
+/// value outside the enum.
 [[nodiscard]] MANHOLE_DETECTION_EXPORT std::string_view to_string(Reason reason) noexcept;
 
 /// One closed contour considered by the detector, whatever became of it.
@@ -143,8 +145,10 @@ struct MANHOLE_DETECTION_EXPORT Candidate {
   double open_fraction = 0.0;        ///< Share of the returns inside the rim that look through.
   int inside_pixels = 0;             ///< Pixels whose rays cross the estimated opening (less a 4 cm margin).
   double plate_around_angle_deg = -1.0;  ///< Angle between the plate around the opening and the rim plane (-1: not checked) [deg].
-  int row_min = 0, row_max = 0;      ///< Pixel bounds of the contour (rows).
-  int col_min = 0, col_max = 0;      ///< Columns, unwrapped: col_max may exceed W-1 across the seam.
+  /// row_min: top row of the contour's pixels (pixel bounds, inclusive).
+  int row_min = 0, row_max = 0;      ///< row_max: bottom row of the contour's pixels (inclusive).
+  /// col_min: leftmost column of the contour's pixels (inclusive).
+  int col_min = 0, col_max = 0;      ///< col_max: rightmost column (inclusive), unwrapped: may exceed W-1 across the seam.
   Eigen::Vector3d center_sensor_m = Eigen::Vector3d::Zero();  ///< Opening centre in the sensor frame [m] (once boxed).
   Eigen::Vector3d inlier_centroid_sensor_m = Eigen::Vector3d::Zero();  ///< The paper's position: mean of the rim
                                                                         ///< inliers, sensor frame [m] (for comparison).
@@ -152,6 +156,7 @@ struct MANHOLE_DETECTION_EXPORT Candidate {
   /// Two size-mismatched rims merged into this candidate (an opening split by an object behind it),
   /// as indices of `candidates`; {-1, -1} for a contour of its own.
   std::array<int, 2> merged_from{-1, -1};
+  /// Whether the candidate is a detection (`reason == Reason::accepted`).
   bool accepted() const noexcept { return reason == Reason::accepted; }
 };
 
@@ -187,10 +192,14 @@ class MANHOLE_DETECTION_EXPORT Detector {
   /// ran out, or OpenCV raised an error: caught here, never thrown).
   [[nodiscard]] Result<DetectionResult> detect(const sensor::Frame& frame) noexcept;
 
+  /// The (validated) configuration the detector was created with.
   [[nodiscard]] const DetectorConfig& config() const noexcept { return config_; }
 
   ~Detector();
+  /// Takes over `other`'s configuration and buffers; the moved-from detector has no buffers, and its
+  /// detect() fails with invalid_config ("not created").
   Detector(Detector&&) noexcept;
+  /// Takes over `other`'s configuration and buffers (as the move constructor).
   Detector& operator=(Detector&&) noexcept;
 
  private:

@@ -119,9 +119,15 @@ class MANHOLE_DETECTION_EXPORT Tracker {
 
   Tracker();  ///< Default configuration.
   ~Tracker();
+  /// A copy of `other`'s configuration, sets, ids and running moments, with its own kd-tree built over
+  /// the copied sets (it associates exactly as `other` would).
   Tracker(const Tracker& other);
+  /// Replaces this tracker's state with a copy of `other`'s (as the copy constructor).
   Tracker& operator=(const Tracker& other);
+  /// Takes over `other`'s configuration, sets and kd-tree; `other` is left empty but usable (its next
+  /// set's id continues after the ids it had given).
   Tracker(Tracker&& other) noexcept;
+  /// Takes over `other`'s state (as the move constructor).
   Tracker& operator=(Tracker&& other) noexcept;
 
   /// Associates one detection (position_m, normal, width_m, height_m, timestamp_ns are used; the
@@ -150,6 +156,7 @@ class MANHOLE_DETECTION_EXPORT Tracker {
   /// Forgets every set (ids keep increasing: a stale id is not_found, never another set).
   void clear() noexcept;
 
+  /// The configuration the tracker was created with.
   [[nodiscard]] const TrackerConfig& config() const noexcept { return config_; }
 
   /// Full kd-tree rebuilds caused by drift so far (diagnostics; appends by addPoints not counted).

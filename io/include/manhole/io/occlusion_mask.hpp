@@ -27,6 +27,7 @@ struct MANHOLE_IO_EXPORT OcclusionMask {
   int cols = 0;                        ///< W.
   std::vector<std::uint8_t> occluded;  ///< rows · cols entries, 0 or 1, row-major.
 
+  /// Whether there is no mask (no entries).
   [[nodiscard]] bool empty() const noexcept { return occluded.empty(); }
 };
 

@@ -29,19 +29,22 @@ enum class OusterProfile : std::uint8_t {
 
 /// The profile named `name` (the metadata's udp_profile_lidar), or unsupported naming it.
 [[nodiscard]] MANHOLE_IO_EXPORT Result<OusterProfile> parse_ouster_profile(std::string_view name);
+/// The profile's name as Ouster's metadata spells it, e.g. "RNG19_RFL8_SIG16_NIR16" (the inverse of
+/// parse_ouster_profile); "unknown" for a value outside the enum.
 [[nodiscard]] MANHOLE_IO_EXPORT std::string_view to_string(OusterProfile profile) noexcept;
 
 /// Byte layout of one lidar packet.
 struct MANHOLE_IO_EXPORT PacketLayout {
-  OusterProfile profile = OusterProfile::legacy;
+  OusterProfile profile = OusterProfile::legacy;  ///< Which fields a pixel holds and how they are packed.
   int pixels_per_column = 64;        ///< H.
-  int columns_per_packet = 16;
+  int columns_per_packet = 16;       ///< Measurement columns in each packet.
   int columns_per_frame = 1024;      ///< W: measurement ids are 0 .. W - 1.
   std::size_t packet_header = 0;     ///< [bytes]
   std::size_t column_header = 16;    ///< [bytes]
   std::size_t pixel_bytes = 12;      ///< [bytes]
   std::size_t column_footer = 4;     ///< [bytes] (LEGACY's column status)
   std::size_t packet_footer = 0;     ///< [bytes]
+  /// The size of one column: header, H pixels, footer [bytes].
   [[nodiscard]] std::size_t column_bytes() const noexcept {
     return column_header + static_cast<std::size_t>(pixels_per_column) * pixel_bytes + column_footer;
   }
@@ -49,7 +52,9 @@ struct MANHOLE_IO_EXPORT PacketLayout {
   [[nodiscard]] std::size_t packet_bytes() const noexcept {
     return packet_header + static_cast<std::size_t>(columns_per_packet) * column_bytes() + packet_footer;
   }
+  /// Whether the pixels hold a signal field (every profile but RNG15_RFL8_NIR8).
   [[nodiscard]] bool has_signal() const noexcept { return profile != OusterProfile::rng15_rfl8_nir8; }
+  /// Whether the pixels hold a second return (the DUAL profile only).
   [[nodiscard]] bool has_second_return() const noexcept { return profile == OusterProfile::rng19_rfl8_sig16_nir16_dual; }
 };
 
@@ -60,8 +65,8 @@ struct MANHOLE_IO_EXPORT PacketLayout {
 /// One frame's fields as measured (staggered: column = measurement id), row-major H x W. Fields the
 /// profile lacks stay empty. Zero range = no return (as Ouster reports it).
 struct MANHOLE_IO_EXPORT StaggeredScan {
-  int rows = 0;
-  int cols = 0;
+  int rows = 0;  ///< H (the layout's pixels per column).
+  int cols = 0;  ///< W (the layout's columns per frame).
   std::vector<std::uint32_t> range_mm;        ///< First return [mm].
   std::vector<std::uint32_t> range2_mm;       ///< Second return [mm] (DUAL only).
   std::vector<std::uint16_t> signal;          ///< Signal photons (not RNG15_RFL8_NIR8).

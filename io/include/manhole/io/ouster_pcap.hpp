@@ -59,7 +59,7 @@ struct MANHOLE_IO_EXPORT OusterScan {
   std::vector<std::uint16_t> near_ir;         ///< Destaggered.
   StaggeredScan staggered;                    ///< As measured (column = measurement id), every field.
   std::vector<std::int64_t> column_timestamp_ns;  ///< Per measurement id (as measured), 0 where none arrived [ns].
-  std::uint16_t frame_id = 0;
+  std::uint16_t frame_id = 0;                 ///< The 16-bit frame id of the packets it was assembled from.
   int index = 0;                              ///< Position in the recording, from 0.
   int columns_received = 0;                   ///< Window columns that arrived valid.
   int columns_expected = 0;                   ///< Columns of the metadata's column window.
@@ -70,6 +70,7 @@ struct MANHOLE_IO_EXPORT OusterScan {
 struct MANHOLE_IO_EXPORT PcapReaderConfig {
   int udp_port = -1;                   ///< Lidar port; -1 = the metadata's udp_port_lidar; 0 = any port.
   int max_pending_datagrams = 64;      ///< Fragmented datagrams kept while waiting for their other fragments.
+  /// Empty when valid (udp_port -1, 0 or 1..65535; max_pending_datagrams in 1..4096), else the member and why.
   [[nodiscard]] std::string validate() const;
 };
 
@@ -79,13 +80,17 @@ class MANHOLE_IO_EXPORT OusterPcapReader {
  public:
   /// Opens `path` for `metadata` (whose profile, sizes, shifts and rays are used). io_error when the file
   /// cannot be opened or is not a pcap (libpcap's message), unsupported for a link type other than
-  /// Ethernet, Linux cooked capture or raw IPv4, and the layout's error for an unsupported profile.
+  /// Ethernet, Linux cooked capture or raw IPv4, the layout's error for an unsupported profile, and
+  /// invalid_argument for an invalid `config` or metadata whose rays cannot be built.
   [[nodiscard]] static Result<OusterPcapReader> open(const std::string& path, const sensor::OusterMetadata& metadata,
                                                      PcapReaderConfig config = {});
   /// The same over bytes in memory (they must outlive the reader).
   [[nodiscard]] static Result<OusterPcapReader> open_bytes(std::string_view bytes, const sensor::OusterMetadata& metadata,
                                                            PcapReaderConfig config = {});
+  /// Takes over `other`'s recording and assembly state; the moved-from reader's next() fails with
+  /// invalid_argument ("not opened"), its stats() and layout() are default values.
   OusterPcapReader(OusterPcapReader&&) noexcept;
+  /// Takes over `other`'s recording and assembly state (as the move constructor).
   OusterPcapReader& operator=(OusterPcapReader&&) noexcept;
   ~OusterPcapReader();
 
@@ -94,7 +99,9 @@ class MANHOLE_IO_EXPORT OusterPcapReader {
   /// Errors only for what stops the reader itself (out of memory); a damaged recording ends early with
   /// stats().truncated set.
   [[nodiscard]] Result<std::optional<OusterScan>> next();
+  /// What the reader has seen so far (updated by next()).
   [[nodiscard]] const PcapStats& stats() const noexcept;
+  /// The packet layout of the metadata's profile, used to decode the packets.
   [[nodiscard]] const PacketLayout& layout() const noexcept;
 
  struct Impl;  ///< Internal (libpcap handle, assembly state).
@@ -116,18 +123,22 @@ class MANHOLE_IO_EXPORT OusterPcapReader {
 [[nodiscard]] MANHOLE_IO_EXPORT Result<std::vector<OusterScan>> read_ouster_pcap_bytes(std::string_view bytes, const sensor::OusterMetadata& metadata,
                                                                      PcapReaderConfig config = {}, PcapStats* stats = nullptr);
 
+/// Options of write_ouster_pcap.
+struct MANHOLE_IO_EXPORT PcapWriteOptions {
+  std::string profile = "RNG19_RFL8_SIG16_NIR16";  ///< Lidar packet profile, as the metadata's udp_profile_lidar names it.
+  std::uint16_t first_frame_id = 1;                ///< Frame id of the first frame; +1 per frame (mod 2^16).
+  std::int64_t frame_period_ns = 100'000'000;      ///< Time of one rotation, spread over the columns [ns].
+  bool fragment = false;                           ///< Split datagrams beyond the Ethernet MTU into IPv4 fragments.
+};
 /// Writes `frames` (their range_m, in the sensor's destaggered layout W x H of `metadata`) as a pcap of
 /// Ethernet/IPv4/UDP lidar packets of `profile` to the metadata's lidar port, one frame id per frame
 /// (first_frame_id, +1, ...), column timestamps from each frame's timestamp_ns and the frame rate
 /// (`frame_period_ns` per frame spread over the columns). Packets larger than the Ethernet MTU (1500)
 /// are written as IPv4 fragments when `fragment` is true, as one large datagram otherwise.
-/// invalid_argument for frames of another size, io_error when the file cannot be written.
-struct MANHOLE_IO_EXPORT PcapWriteOptions {
-  std::string profile = "RNG19_RFL8_SIG16_NIR16";
-  std::uint16_t first_frame_id = 1;
-  std::int64_t frame_period_ns = 100'000'000;
-  bool fragment = false;
-};
+/// Returns the number of lidar packets (UDP datagrams) written. Errors: the layout's (unsupported for an
+/// unknown profile, invalid_argument for sizes out of range), invalid_argument for frames of another size
+/// or columns_per_frame not a multiple of columns_per_packet, io_error when the file cannot be written,
+/// too_large when memory runs out.
 [[nodiscard]] MANHOLE_IO_EXPORT Result<std::uint64_t> write_ouster_pcap(const std::string& path, const std::vector<sensor::Frame>& frames,
                                                       const sensor::OusterMetadata& metadata, const PcapWriteOptions& options = {});
 

@@ -25,11 +25,13 @@ using detection::Reason;
 using detection::Result;
 using detection::Status;
 
+/// How the overlay image is drawn.
 struct MANHOLE_OVERLAY_EXPORT OverlayOptions {
   int row_scale = 4;        ///< Each frame row becomes this many image rows (64 beams are flat otherwise), 1-16.
   int col_scale = 1;        ///< Each column becomes this many image columns, 1-16.
   bool legend = true;       ///< A strip at the bottom naming the colours.
 
+  /// Empty when row_scale and col_scale are in [1, 16], else "member: why (value)".
   [[nodiscard]] std::string validate() const;
 };
 
@@ -37,8 +39,8 @@ struct MANHOLE_OVERLAY_EXPORT OverlayOptions {
 [[nodiscard]] MANHOLE_OVERLAY_EXPORT std::array<std::uint8_t, 3> reason_colour(Reason reason) noexcept;
 
 /// PNG bytes of the overlay. `config` must be the one that produced `result` (its range mapping and
-/// mask). Errors: invalid_config (options), invalid_frame (sizes disagree with the frame), io_error
-/// (the encoder failed). Candidates without kept pixels are drawn as their pixel bounds.
+/// mask). Errors: invalid_config (options), invalid_frame (sizes disagree with the frame), size_mismatch
+/// (config's occlusion mask has another size than the frame), io_error (the encoder or OpenCV failed). Candidates without kept pixels are drawn as their pixel bounds.
 [[nodiscard]] MANHOLE_OVERLAY_EXPORT Result<std::string> encode_overlay_png(const sensor::Frame& frame, const DetectionResult& result,
                                                      const DetectorConfig& config, const OverlayOptions& options = {});
 

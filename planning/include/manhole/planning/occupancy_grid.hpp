@@ -17,16 +17,22 @@
 
 namespace manhole::planning {
 
+/// A dense copy of a box of voxel states (a snapshot of the map), for queries without the octree:
+/// the planners' collision checks. Outside the box everything is unknown (never free).
 class MANHOLE_PLANNING_EXPORT OccupancyGrid {
  public:
   /// An empty grid: every query says unknown / not free.
   OccupancyGrid() = default;
   /// `states` holds dims.x · dims.y · dims.z voxel states, x fastest; voxel (0,0,0) of the grid is
   /// world voxel `first`. Outside the grid everything is unknown. Used by VolumetricMap::snapshot().
+  /// A `states` of another size than dims.x · dims.y · dims.z, or a negative dimension, gives an empty grid.
   OccupancyGrid(Eigen::Vector3i first, Eigen::Vector3i dims, double resolution_m, std::vector<VoxelState> states);
 
+  /// Voxel edge [m] (0.2 for a default-constructed grid).
   [[nodiscard]] double resolution_m() const noexcept { return resolution_m_; }
+  /// World voxel index of the grid's voxel (0, 0, 0).
   [[nodiscard]] const Eigen::Vector3i& first() const noexcept { return first_; }
+  /// Number of voxels along x, y, z (all 0 for an empty grid).
   [[nodiscard]] const Eigen::Vector3i& dims() const noexcept { return dims_; }
   /// World box covered by the grid [m].
   [[nodiscard]] Eigen::AlignedBox3d box() const;

@@ -33,7 +33,9 @@ class MANHOLE_PLANNING_EXPORT FreeSpaceComponents {
   /// The component of p's voxel, or of the nearest labelled voxel among its 26 neighbours (a state the
   /// planner accepts need not have a free sphere at its voxel centre); -1 when none.
   [[nodiscard]] int at(const Eigen::Vector3d& p_m) const noexcept;
+  /// Number of components; their ids are 0 .. count() − 1.
   [[nodiscard]] int count() const noexcept { return count_; }
+  /// The sphere radius the components were built with [m].
   [[nodiscard]] double radius_m() const noexcept { return radius_m_; }
 
  private:
@@ -45,16 +47,17 @@ class MANHOLE_PLANNING_EXPORT FreeSpaceComponents {
 
 /// A traversed manhole: its straight corridor p0 ↔ centre ↔ p1 may be flown again.
 struct MANHOLE_PLANNING_EXPORT Portal {
-  Opening opening;
+  Opening opening;          ///< The manhole, world frame.
   double standoff_m = 1.0;  ///< ℓ it was traversed with [m].
 };
 
+/// A route from start to goal, possibly through portals (see plan_route).
 struct MANHOLE_PLANNING_EXPORT Route {
-  bool reachable = false;
+  bool reachable = false;                   ///< A route was found; false: `reason` says why not.
   std::vector<Eigen::Vector3d> waypoints;   ///< Start first, goal last [m].
   std::vector<std::size_t> portals;         ///< Indices into the portals passed, in order.
-  double length_m = 0.0;
-  std::string reason;                       ///< E.g. "direct, 3.2 m" or "via portals 1, 0: 9.8 m".
+  double length_m = 0.0;                    ///< Length of the polyline `waypoints` (0 when not reachable) [m].
+  std::string reason;                       ///< E.g. "direct, 3.2 m" or "via manhole portal 1 0: 9.8 m".
 };
 
 /// Plans start → goal. When both lie in one component (or either lies in none: the planner decides),

@@ -33,8 +33,8 @@ struct MANHOLE_PLANNING_EXPORT Opening {
 
 /// p0 = c − ℓ·n and p1 = c + ℓ·n.
 struct MANHOLE_PLANNING_EXPORT AlignmentPoints {
-  Eigen::Vector3d p0 = Eigen::Vector3d::Zero();
-  Eigen::Vector3d p1 = Eigen::Vector3d::Zero();
+  Eigen::Vector3d p0 = Eigen::Vector3d::Zero();  ///< c − ℓ·n: on the side the normal points away from [m].
+  Eigen::Vector3d p1 = Eigen::Vector3d::Zero();  ///< c + ℓ·n: on the side the normal points to [m].
 };
 
 /// The alignment points at ℓ = `standoff_m` (the paper's ℓ; 1.0 m by default in the mission, the
@@ -42,16 +42,17 @@ struct MANHOLE_PLANNING_EXPORT AlignmentPoints {
 /// non-finite or zero normal, a non-finite centre or ℓ ≤ 0.
 [[nodiscard]] MANHOLE_PLANNING_EXPORT Result<AlignmentPoints> alignment_points(const Opening& opening, double standoff_m);
 
-/// The point-to-point planner's parameters.
 /// OMPL planners the point-to-point planner can run (docs/planning.md compares them).
 enum class PointAlgorithm {
   rrt_connect,  ///< Bidirectional RRT, stops at its first solution (the default: see docs/planning.md).
   rrt_star,     ///< Asymptotically optimal RRT*: runs for the whole time budget, then the best path.
 };
+/// "rrt_connect" or "rrt_star"; "unknown" for a value outside the enum.
 [[nodiscard]] MANHOLE_PLANNING_EXPORT std::string_view to_string(PointAlgorithm algorithm) noexcept;
 
+/// The point-to-point planner's parameters.
 struct MANHOLE_PLANNING_EXPORT PointPlannerConfig {
-  PointAlgorithm algorithm = PointAlgorithm::rrt_connect;
+  PointAlgorithm algorithm = PointAlgorithm::rrt_connect;  ///< Which OMPL planner runs.
   double robot_radius_m = 0.19;     ///< RMF-Owl [m].
   /// Added to the radius in the map checks [m]: less than exploration's 0.10 m, because alignment points
   /// sit 1 m from a wall whose rim voxels are occupied and the path must reach them.
@@ -68,7 +69,7 @@ struct MANHOLE_PLANNING_EXPORT PointPlannerConfig {
 /// A collision-free path in the map.
 struct MANHOLE_PLANNING_EXPORT PointPath {
   std::vector<Eigen::Vector3d> waypoints;  ///< Start first, goal last [m].
-  double length_m = 0.0;
+  double length_m = 0.0;                   ///< Length of the polyline `waypoints` [m].
   double plan_ms = 0.0;                    ///< OMPL's solve time (reported only).
   std::size_t raw_waypoints = 0;           ///< Before simplification.
 };
@@ -77,16 +78,21 @@ struct MANHOLE_PLANNING_EXPORT PointPath {
 /// in a snapshot of the map (unknown is not free), motions checked with the map's swept-sphere test.
 class MANHOLE_PLANNING_EXPORT PointToPointPlanner {
  public:
+  /// invalid_config (the message names the member) unless config.validate() is empty.
   [[nodiscard]] static Result<PointToPointPlanner> create(PointPlannerConfig config = {});
-  PointToPointPlanner();
+  PointToPointPlanner();  ///< Default configuration.
   ~PointToPointPlanner();
+  /// Takes over `other`'s configuration and seed sequence. The moved-from planner holds nothing: it may
+  /// only be destroyed or assigned to (plan() and config() on it are undefined).
   PointToPointPlanner(PointToPointPlanner&&) noexcept;
+  /// Takes over `other`'s configuration and seed sequence (as the move constructor).
   PointToPointPlanner& operator=(PointToPointPlanner&&) noexcept;
 
   /// Errors: invalid_argument (non-finite input), start_not_free, no_path (the goal's sphere is not free,
   /// or no path within the budget; the message says which).
   [[nodiscard]] Result<PointPath> plan(const VolumetricMap& map, const Eigen::Vector3d& start_m, const Eigen::Vector3d& goal_m);
 
+  /// The (validated) configuration the planner was created with.
   [[nodiscard]] const PointPlannerConfig& config() const noexcept;
   struct Impl;
 
@@ -99,9 +105,9 @@ class MANHOLE_PLANNING_EXPORT PointToPointPlanner {
 struct MANHOLE_PLANNING_EXPORT AlignmentPlan {
   bool reachable = false;      ///< False: the manhole is `unreachable` (reason says why for each point).
   int target = -1;             ///< 0 (p0) or 1 (p1).
-  AlignmentPoints points;
+  AlignmentPoints points;      ///< The opening's p0 and p1.
   PointPath path;              ///< To the target.
-  std::string reason;
+  std::string reason;          ///< E.g. "align at p0 (the nearer)", or "unreachable: " and each point's planner message.
 };
 
 /// Plans to the nearer of p0 / p1 (straight-line distance), and to the other when the nearer cannot be
@@ -129,7 +135,7 @@ struct MANHOLE_PLANNING_EXPORT ViewConfig {
 
 /// One candidate verification pose.
 struct MANHOLE_PLANNING_EXPORT ViewPose {
-  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();   ///< Where the robot views from, world frame [m].
   double yaw_rad = 0.0;                                   ///< Facing the opening's centre.
   Eigen::Vector3d approach_m = Eigen::Vector3d::Zero();   ///< The alignment point on the same side: the straight traversal starts here.
   int side = 0;                                           ///< 0: the p0 side (c − ℓn), 1: the p1 side.

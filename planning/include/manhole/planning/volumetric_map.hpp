@@ -47,7 +47,7 @@ struct MANHOLE_PLANNING_EXPORT MapConfig {
   /// The mapped volume [m]: nothing outside is stored; rays stop at its faces. Set it to the tank's
   /// envelope; the default is a 40 x 40 x 15 m box around the origin.
   Eigen::Vector3d bounds_min_m = Eigen::Vector3d(-20.0, -20.0, -5.0);
-  Eigen::Vector3d bounds_max_m = Eigen::Vector3d(20.0, 20.0, 10.0);
+  Eigen::Vector3d bounds_max_m = Eigen::Vector3d(20.0, 20.0, 10.0);  ///< Upper corner of the mapped volume [m].
   double probability_hit = 0.7;       ///< Occupancy probability of a return's voxel (OctoMap default).
   double probability_miss = 0.4;      ///< Of a voxel a ray passes (OctoMap default).
   double clamping_min = 0.1192;       ///< Lower clamp (OctoMap default).
@@ -72,9 +72,9 @@ struct MANHOLE_PLANNING_EXPORT IntegrationStats {
 /// Counts over the bounded volume.
 struct MANHOLE_PLANNING_EXPORT MapStatistics {
   std::size_t free_voxels = 0;       ///< Leaf voxels at full resolution (pruned nodes counted by volume).
-  std::size_t occupied_voxels = 0;
-  double free_volume_m3 = 0.0;
-  double occupied_volume_m3 = 0.0;
+  std::size_t occupied_voxels = 0;   ///< Occupied voxels at full resolution (pruned nodes counted by volume).
+  double free_volume_m3 = 0.0;       ///< free_voxels · res³ [m³].
+  double occupied_volume_m3 = 0.0;   ///< occupied_voxels · res³ [m³].
   double known_volume_m3 = 0.0;      ///< Free + occupied: the explored volume [m³].
   std::size_t memory_bytes = 0;      ///< OctoMap's own estimate.
 };
@@ -87,7 +87,10 @@ class MANHOLE_PLANNING_EXPORT VolumetricMap {
 
   VolumetricMap();  ///< Default configuration.
   ~VolumetricMap();
+  /// Takes over `other`'s octree and configuration. The moved-from map holds nothing: it may only be
+  /// destroyed or assigned to (any other call on it is undefined).
   VolumetricMap(VolumetricMap&&) noexcept;
+  /// Takes over `other`'s octree and configuration (as the move constructor).
   VolumetricMap& operator=(VolumetricMap&&) noexcept;
   VolumetricMap(const VolumetricMap&) = delete;
   VolumetricMap& operator=(const VolumetricMap&) = delete;
@@ -106,22 +109,32 @@ class MANHOLE_PLANNING_EXPORT VolumetricMap {
   /// Empties the map.
   void clear();
 
+  /// The (validated) configuration the map was created with.
   [[nodiscard]] const MapConfig& config() const noexcept;
+  /// Voxel edge, config().resolution_m [m].
   [[nodiscard]] double resolution_m() const noexcept;
   /// Bounds as a box [m].
   [[nodiscard]] Eigen::AlignedBox3d bounds() const noexcept;
 
   /// State of the voxel containing p (unknown outside the bounds or for a non-finite p).
   [[nodiscard]] VoxelState state(const Eigen::Vector3d& p_m) const noexcept;
-  /// See OccupancyGrid: the same queries on the octree.
+  /// See OccupancyGrid: the same queries on the octree. Every voxel whose cube comes within `radius_m`
+  /// of `center_m` is free (false for a non-finite or negative input).
   [[nodiscard]] bool sphere_free(const Eigen::Vector3d& center_m, double radius_m) const noexcept;
+  /// Every voxel whose cube meets the axis-aligned box `center_m` ± `half_extents_m` is free (false for a
+  /// non-finite input or a negative half extent).
   [[nodiscard]] bool box_free(const Eigen::Vector3d& center_m, const Eigen::Vector3d& half_extents_m) const noexcept;
+  /// The robot sphere of `radius_m` swept from a to b stays in free voxels (as OccupancyGrid::segment_free;
+  /// false for a non-finite input or a negative radius).
   [[nodiscard]] bool segment_free(const Eigen::Vector3d& a_m, const Eigen::Vector3d& b_m, double radius_m) const noexcept;
+  /// Walks the ray origin + t · direction, t ∈ [0, range_m] (direction need not be unit), as
+  /// OccupancyGrid::cast; an all-zero RayCount for a non-finite input, a zero direction or a negative range.
   [[nodiscard]] RayCount cast(const Eigen::Vector3d& origin_m, const Eigen::Vector3d& direction, double range_m) const noexcept;
 
   /// Dense copy of the voxels meeting `region` ∩ bounds (empty grid when they do not meet).
   [[nodiscard]] OccupancyGrid snapshot(const Eigen::AlignedBox3d& region) const;
 
+  /// Voxel counts and volumes of the bounded volume, and OctoMap's memory estimate.
   [[nodiscard]] MapStatistics statistics() const;
   /// Centres of the occupied voxels at full resolution, in key order [m].
   [[nodiscard]] std::vector<Eigen::Vector3d> occupied_centers() const;

@@ -68,28 +68,28 @@ struct MANHOLE_PLANNING_EXPORT PlannerConfig {
 /// A rectangle the exploration must not pass (a detected manhole): centre, unit normal, unit width axis
 /// (the height axis is normal × width axis), full width and height.
 struct MANHOLE_PLANNING_EXPORT KeepOut {
-  Eigen::Vector3d center_m = Eigen::Vector3d::Zero();
-  Eigen::Vector3d normal = Eigen::Vector3d::UnitX();
-  Eigen::Vector3d width_axis = Eigen::Vector3d::UnitY();
-  double width_m = 0.6;
-  double height_m = 0.8;
+  Eigen::Vector3d center_m = Eigen::Vector3d::Zero();     ///< Centre of the rectangle, map frame [m].
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitX();      ///< Plate normal (normalised when used; zero length: skipped).
+  Eigen::Vector3d width_axis = Eigen::Vector3d::UnitY();  ///< Direction of the width (its part in the plane is used).
+  double width_m = 0.6;                                   ///< Full extent along the width axis [m].
+  double height_m = 0.8;                                  ///< Full extent along normal × width axis [m].
 };
 
 /// Where the robot is, in the map's (SLAM) frame.
 struct MANHOLE_PLANNING_EXPORT RobotState {
-  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();
-  double yaw_rad = 0.0;
+  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();  ///< Position of the robot's centre [m].
+  double yaw_rad = 0.0;                                  ///< Heading about +z [rad]; the path's first waypoint keeps it.
 };
 
 /// One waypoint of a commanded path.
 struct MANHOLE_PLANNING_EXPORT Waypoint {
-  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();  ///< Map frame [m].
   double yaw_rad = 0.0;  ///< Heading to keep on arrival (along the path's last segment).
 };
 
 /// A vertex of the last graph, for inspection and pictures.
 struct MANHOLE_PLANNING_EXPORT GraphVertex {
-  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();  ///< Map frame [m].
   double gain = 0.0;              ///< Γ_L: unknown ray-voxels x voxel volume [m³].
   int unknown = 0;                ///< Unknown ray-voxels.
   double unknown_fraction = 0.0;  ///< unknown / (unknown + free) over all its rays.
@@ -103,22 +103,28 @@ struct MANHOLE_PLANNING_EXPORT PlanResult {
   bool explored = false;         ///< No frontier vertex: the local volume is explored (path empty).
   std::string reason;            ///< E.g. "exploration complete: max unknown fraction 0.0031 < 0.005".
   std::vector<Waypoint> path;    ///< From the robot's position to the chosen vertex, cut at max_path_length_m.
-  double path_length_m = 0.0;
-  double best_path_gain = 0.0;
+  double path_length_m = 0.0;    ///< Length of `path` (at most max_path_length_m) [m].
+  double best_path_gain = 0.0;   ///< path_gain of the chosen vertex (0 when explored).
   double max_unknown_fraction = 0.0;  ///< Over all vertices.
   double explored_volume_m3 = 0.0;    ///< Known (free + occupied) volume of the local region the iteration saw [m³].
-  std::size_t frontier_vertices = 0;
-  std::size_t vertices = 0;
-  std::size_t edges = 0;
+  std::size_t frontier_vertices = 0;  ///< Vertices that are frontiers (GraphVertex::frontier).
+  std::size_t vertices = 0;           ///< Vertices of the graph, the robot's included.
+  std::size_t edges = 0;              ///< Edges of the graph.
   std::size_t samples = 0;            ///< Sampling attempts.
   std::size_t rejected_keep_out = 0;  ///< Vertices or edges refused by a keep-out opening.
   std::size_t rejected_not_free = 0;  ///< Samples whose robot sphere was not all free voxels.
   std::size_t rejected_edge = 0;      ///< Samples whose edge to the nearest vertex was not free.
   double time_ms = 0.0;               ///< Wall time of the iteration (reported, never used to decide).
-  double snapshot_ms = 0.0, graph_ms = 0.0, gain_ms = 0.0, search_ms = 0.0;  ///< Its parts.
+  /// snapshot_ms: part of time_ms spent on the map snapshot of the local region and its clearance table [ms].
+  double snapshot_ms = 0.0, graph_ms = 0.0, gain_ms = 0.0, search_ms = 0.0;  ///< search_ms: Dijkstra and the path gains [ms].
   std::vector<GraphVertex> graph;     ///< Every vertex (0 = the robot).
-  std::vector<std::pair<std::size_t, std::size_t>> graph_edges;
+  std::vector<std::pair<std::size_t, std::size_t>> graph_edges;  ///< Every edge as a pair of indices into `graph`.
 };
+/// \var PlanResult::graph_ms
+/// Part of time_ms spent building the random geometric graph: sampling, vertex and edge checks [ms].
+///
+/// \var PlanResult::gain_ms
+/// Part of time_ms spent computing every vertex's volumetric gain [ms].
 
 /// Built once from a validated config; plan() is called once per iteration. Not thread-safe (it keeps
 /// its sampler and gain-ray tables); use one per thread. Deterministic: the same
@@ -128,9 +134,12 @@ class MANHOLE_PLANNING_EXPORT ExplorationPlanner {
   /// invalid_config (the message names the member) unless config.validate() is empty.
   [[nodiscard]] static Result<ExplorationPlanner> create(PlannerConfig config = {});
 
-  ExplorationPlanner();
+  ExplorationPlanner();  ///< Default configuration.
   ~ExplorationPlanner();
+  /// Takes over `other`'s configuration, sampler and ray tables. The moved-from planner holds nothing: it
+  /// may only be destroyed or assigned to (any other call on it is undefined).
   ExplorationPlanner(ExplorationPlanner&&) noexcept;
+  /// Takes over `other`'s state (as the move constructor).
   ExplorationPlanner& operator=(ExplorationPlanner&&) noexcept;
 
   /// One iteration. Errors: invalid_argument (non-finite state), start_not_free (the robot's checked
@@ -154,6 +163,7 @@ class MANHOLE_PLANNING_EXPORT ExplorationPlanner {
   [[nodiscard]] bool clear_of_keep_out(const Eigen::Vector3d& a_m, const Eigen::Vector3d& b_m,
                                        std::span<const KeepOut> keep_out) const noexcept;
 
+  /// The (validated) configuration the planner was created with.
   [[nodiscard]] const PlannerConfig& config() const noexcept;
   /// The radius every vertex and edge is checked with: robot_radius_m + safety_margin_m.
   [[nodiscard]] double check_radius_m() const noexcept;

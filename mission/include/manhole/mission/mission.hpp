@@ -29,28 +29,38 @@
 
 namespace manhole::mission {
 
+/// Why a mission call did or did not produce a value.
 enum class Status {
-  ok,
+  ok,                ///< `value()` holds the result.
   invalid_config,    ///< A member is out of range (named).
   invalid_input,     ///< A bad frame, pose or time (the mission kept its state).
 };
+/// Stable lower-case name of a status, e.g. "invalid_input"; "unknown" for a value outside the enum.
 [[nodiscard]] MANHOLE_MISSION_EXPORT std::string_view to_string(Status status) noexcept;
+/// A value of type T or the mission Status (and message) saying why there is none (geometry::Result).
 template <class T>
 using Result = geometry::Result<T, Status>;
 
-/// The states of Fig. 2.
+/// The states of Fig. 2: `explore` the current compartment; `align`: fly to the chosen manhole's view
+/// pose; `verify`: re-detect it for t_v; `traverse`: fly the checked straight path through it; `land`:
+/// no untraversed confirmed manhole is left (final).
 enum class Phase { explore, align, verify, traverse, land };
+/// The phase's name, e.g. "verify"; "unknown" for a value outside the enum.
 [[nodiscard]] MANHOLE_MISSION_EXPORT std::string_view to_string(Phase phase) noexcept;
 
-/// What became of a confirmed manhole.
+/// What became of a confirmed manhole: `candidate` (not yet tried), `traversed`, `false_manhole` (fewer
+/// than n_min re-detections within t_v), `blocked` (the traversal check failed against the raw points),
+/// `unreachable` (no view pose could be reached, directly or through traversed manholes).
 enum class ManholeStatus { candidate, traversed, false_manhole, blocked, unreachable };
+/// The status's name, e.g. "false_manhole"; "unknown" for a value outside the enum.
 [[nodiscard]] MANHOLE_MISSION_EXPORT std::string_view to_string(ManholeStatus status) noexcept;
 
+/// The mission's parameters: the sub-modules' configurations and the state machine's own.
 struct MANHOLE_MISSION_EXPORT MissionConfig {
   planning::MapConfig map;                 ///< Set its bounds to the tank's envelope.
   planning::PlannerConfig explorer;        ///< Exploration (robot radius shared with `aligner`).
   planning::PointPlannerConfig aligner;    ///< Paths to the alignment points.
-  detection::DetectorConfig detector;
+  detection::DetectorConfig detector;     ///< The detector run on every frame given to step().
   detection::TrackerConfig tracker;        ///< Its n_min confirms a manhole and its re-detection.
   double standoff_m = 1.0;                 ///< ℓ: alignment points and the end of the traversal [m] (also view.standoff_m).
   /// Where re-detection is done from: a wall manhole from its alignment point, a deck manhole from the
@@ -79,10 +89,10 @@ struct MANHOLE_MISSION_EXPORT MissionConfig {
 /// runs the detector) or its detections and world points (an integrator with its own detector, or a
 /// test). `path_done`: the vehicle finished the last commanded path.
 struct MANHOLE_MISSION_EXPORT StepInput {
-  std::int64_t time_ns = 0;
-  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();
-  double yaw_rad = 0.0;
-  bool path_done = true;
+  std::int64_t time_ns = 0;                                ///< Time of the step; never decreasing [ns].
+  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();    ///< Robot position from SLAM, map frame [m].
+  double yaw_rad = 0.0;                                    ///< Robot heading from SLAM [rad].
+  bool path_done = true;                                   ///< The vehicle finished the last commanded path.
   const sensor::Frame* frame = nullptr;                    ///< Integrated and detected when set.
   std::span<const detection::Detection> detections = {};   ///< Used when frame is null.
   std::span<const Eigen::Vector3d> points_m = {};          ///< World returns, with `detections`.
@@ -91,25 +101,28 @@ struct MANHOLE_MISSION_EXPORT StepInput {
 
 /// What the vehicle should do now.
 struct MANHOLE_MISSION_EXPORT Command {
-  enum class Kind { hover, follow, land } kind = Kind::hover;
+  /// What to do: `hover` (hold position), `follow` (fly `path`), `land`.
+  enum class Kind { hover, follow, land } kind = Kind::hover;  ///< What to do now.
   std::vector<planning::Waypoint> path;   ///< For follow.
   bool new_path = false;                  ///< This step commanded a new path.
 };
 
+/// One change of phase, as recorded by the mission.
 struct MANHOLE_MISSION_EXPORT Transition {
-  double t_s = 0.0;
-  Phase from = Phase::explore;
-  Phase to = Phase::explore;
-  std::string reason;
+  double t_s = 0.0;               ///< StepInput::time_ns of the step that made it, in seconds [s].
+  Phase from = Phase::explore;    ///< The phase left.
+  Phase to = Phase::explore;      ///< The phase entered.
+  std::string reason;             ///< Why, with the numbers behind it (e.g. the planner's or the check's message).
 };
 
+/// A confirmed manhole (a tracker set with n_min members) and what the mission made of it.
 struct MANHOLE_MISSION_EXPORT MissionManhole {
-  std::uint64_t tracker_id = 0;
+  std::uint64_t tracker_id = 0;           ///< Id of its set in tracker().
   planning::Opening opening;              ///< Re-estimated from the re-detection when verified.
-  ManholeStatus status = ManholeStatus::candidate;
+  ManholeStatus status = ManholeStatus::candidate;  ///< What became of it so far.
   std::size_t verify_detections = 0;      ///< Fresh detections within t_v.
   double clearance_m = 0.0;               ///< Measured before traversal (0 when not checked).
-  std::string reason;
+  std::string reason;                     ///< Why it has its status: the verification's, check's or route's message (empty until tried).
   bool view_on_axis = true;               ///< Re-detected from its alignment point (false: from the side).
 };
 
@@ -117,23 +130,40 @@ struct MANHOLE_MISSION_EXPORT MissionManhole {
 /// of its larger side (a set has no width axis), so the exploration never passes a manhole.
 [[nodiscard]] MANHOLE_MISSION_EXPORT std::vector<planning::KeepOut> keep_outs(const detection::Tracker& tracker, std::size_t min_detections);
 
+/// The mission state machine (see the file comment). Not thread-safe; step() is called once per
+/// frame (or per detections update) with the current time and SLAM pose.
 class MANHOLE_MISSION_EXPORT Mission {
  public:
+  /// Builds the map, planners, detector and tracker. Before validation, aligner.robot_radius_m is set to
+  /// explorer.robot_radius_m and view.standoff_m to standoff_m. invalid_config (the message names the
+  /// member) unless config.validate() is empty.
   [[nodiscard]] static Result<Mission> create(MissionConfig config);
   ~Mission();
+  /// Takes over `other`'s state. The moved-from mission holds nothing: it may only be destroyed or
+  /// assigned to (any other call on it is undefined).
   Mission(Mission&&) noexcept;
+  /// Takes over `other`'s state (as the move constructor).
   Mission& operator=(Mission&&) noexcept;
 
   /// One step. invalid_input for a non-finite pose, time going backwards, or a frame the map or the
   /// detector refuses (the state is kept).
   [[nodiscard]] Result<Command> step(const StepInput& input);
 
+  /// The current phase.
   [[nodiscard]] Phase phase() const noexcept;
+  /// Whether the mission has decided to land (every later step() commands land).
   [[nodiscard]] bool landed() const noexcept;
+  /// Every phase change so far, in order.
   [[nodiscard]] const std::vector<Transition>& transitions() const noexcept;
+  /// Every confirmed manhole so far, in the order they were confirmed.
   [[nodiscard]] const std::vector<MissionManhole>& manholes() const noexcept;
+  /// The volumetric map built from the frames (or points) given so far.
   [[nodiscard]] const planning::VolumetricMap& map() const noexcept;
+  /// The tracker the detections are associated by.
   [[nodiscard]] const detection::Tracker& tracker() const noexcept;
+  /// The configuration in use: as given to create(), with the radius and standoff it copies and, with
+  /// fov_from_frames, view's elevation limits taken from the first frame with a sensor geometry (when
+  /// those limits validate).
   [[nodiscard]] const MissionConfig& config() const noexcept;
   /// The traversed manholes, in order: the portals routes may pass again.
   [[nodiscard]] const std::vector<planning::Portal>& portals() const noexcept;

@@ -41,16 +41,17 @@ enum class Status {
 template <class T>
 using Result = geometry::Result<T, Status>;
 
-/// The states of Fig. 2: `explore` the current compartment; `align`: fly to the chosen manhole's view
-/// pose; `verify`: re-detect it for t_v; `traverse`: fly the checked straight path through it; `land`:
-/// no untraversed confirmed manhole is left (final).
+/// The states of Fig. 2: `explore` the current compartment; `align`: fly to a manhole's view pose;
+/// `verify`: re-detect it for t_v; `traverse`: fly the checked straight path through it; `land`: no
+/// untraversed confirmed manhole is left (final).
 enum class Phase { explore, align, verify, traverse, land };
 /// The phase's name, e.g. "verify"; "unknown" for a value outside the enum.
 [[nodiscard]] MANHOLE_MISSION_EXPORT std::string_view to_string(Phase phase) noexcept;
 
 /// What became of a confirmed manhole: `candidate` (not yet tried), `traversed`, `false_manhole` (fewer
 /// than n_min re-detections within t_v), `blocked` (the traversal check failed against the raw points),
-/// `unreachable` (no view pose could be reached, directly or through traversed manholes).
+/// `unreachable` (no view pose could be reached, directly or through traversed manholes, or passing a
+/// traversed manhole on the way to it failed).
 enum class ManholeStatus { candidate, traversed, false_manhole, blocked, unreachable };
 /// The status's name, e.g. "false_manhole"; "unknown" for a value outside the enum.
 [[nodiscard]] MANHOLE_MISSION_EXPORT std::string_view to_string(ManholeStatus status) noexcept;

@@ -40,7 +40,8 @@ struct MANHOLE_OVERLAY_EXPORT OverlayOptions {
 
 /// PNG bytes of the overlay. `config` must be the one that produced `result` (its range mapping and
 /// mask). Errors: invalid_config (options), invalid_frame (sizes disagree with the frame), size_mismatch
-/// (config's occlusion mask has another size than the frame), io_error (the encoder or OpenCV failed). Candidates without kept pixels are drawn as their pixel bounds.
+/// (config's occlusion mask has another size than the frame), io_error (the encoder or OpenCV failed).
+/// Candidates without kept pixels are drawn as their pixel bounds.
 [[nodiscard]] MANHOLE_OVERLAY_EXPORT Result<std::string> encode_overlay_png(const sensor::Frame& frame, const DetectionResult& result,
                                                      const DetectorConfig& config, const OverlayOptions& options = {});
 

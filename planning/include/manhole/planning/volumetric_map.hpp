@@ -128,7 +128,8 @@ class MANHOLE_PLANNING_EXPORT VolumetricMap {
   /// false for a non-finite input or a negative radius).
   [[nodiscard]] bool segment_free(const Eigen::Vector3d& a_m, const Eigen::Vector3d& b_m, double radius_m) const noexcept;
   /// Walks the ray origin + t · direction, t ∈ [0, range_m] (direction need not be unit), as
-  /// OccupancyGrid::cast; an all-zero RayCount for a non-finite input, a zero direction or a negative range.
+  /// OccupancyGrid::cast; an empty RayCount (counts 0, flags false) for a non-finite input, a zero
+  /// direction or a negative range.
   [[nodiscard]] RayCount cast(const Eigen::Vector3d& origin_m, const Eigen::Vector3d& direction, double range_m) const noexcept;
 
   /// Dense copy of the voxels meeting `region` ∩ bounds (empty grid when they do not meet).

@@ -29,5 +29,5 @@ if(MANHOLE_BUILD_TESTS)
   manhole_add_gtest(planning_tests
     SOURCES tests/volumetric_map_test.cpp tests/exploration_planner_test.cpp tests/traversal_test.cpp tests/route_test.cpp
             tests/input_checks_test.cpp
-    LIBS manhole::planning manhole::sim)
+    LIBS manhole::planning manhole::sim manhole::sim_testing)
 endif()

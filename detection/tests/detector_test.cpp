@@ -11,6 +11,7 @@
 #include <manhole/geometry/pose.hpp>
 #include <manhole/geometry/rigid_pose.hpp>
 #include <manhole/sim/occlusion.hpp>
+#include <manhole/sim_testing/capped_memory.hpp>
 #include <manhole/sim_testing/sim_frames.hpp>
 
 #include <gtest/gtest.h>
@@ -525,26 +526,7 @@ TEST(Detector, PlaneRmsIsTheRimInliersWhetherOrNotThePlaneIsRefit) {
 }
 
 #if !defined(__SANITIZE_ADDRESS__)
-// Whether this program runs under a user-mode emulator (qemu-user: scripts/test-arm64) instead of on a
-// CPU of its own architecture. RLIMIT_AS then caps the emulator's own reservation of the guest's
-// address space, not the detector's allocations. uname() cannot tell (qemu-user reports the guest's
-// machine), so: MANHOLE_UNDER_EMULATION (set by cmake/toolchain-aarch64.cmake's emulator command),
-// QEMU_LD_PREFIX (qemu's own root variable), or a /proc/cpuinfo of another architecture's kernel
-// (qemu-user passes the host's through: an aarch64 program reading x86's vendor_id is emulated).
-bool under_emulation() {
-  if (const char* e = std::getenv("MANHOLE_UNDER_EMULATION"); e != nullptr && *e != '\0' && std::string_view(e) != "0")
-    return true;
-  if (std::getenv("QEMU_LD_PREFIX") != nullptr) return true;
-  std::ifstream cpuinfo("/proc/cpuinfo");
-  for (std::string line; std::getline(cpuinfo, line);) {
-#if defined(__x86_64__) || defined(__i386__)
-    if (line.rfind("CPU implementer", 0) == 0) return true;  // an ARM kernel's field
-#elif defined(__aarch64__) || defined(__arm__)
-    if (line.rfind("vendor_id", 0) == 0) return true;  // an x86 kernel's field
-#endif
-  }
-  return false;
-}
+using test::under_emulation;
 
 // Out of memory inside detect() is a status, never an exception out of the library: in a child process
 // whose address space is capped just above what it uses, a 2048 x 2048 frame's buffers cannot be had.
@@ -557,15 +539,7 @@ bool under_emulation() {
   auto f = sensor::frame_from_organized_points(2048, 2048, std::move(xyz));
   auto d = detection::Detector::create();
   if (!f || !d) std::_Exit(3);
-  long pages = 0;
-  if (FILE* statm = std::fopen("/proc/self/statm", "r")) {
-    if (std::fscanf(statm, "%ld", &pages) != 1) pages = 0;
-    std::fclose(statm);
-  }
-  if (pages <= 0) std::_Exit(4);
-  const rlim_t cap = static_cast<rlim_t>(pages) * static_cast<rlim_t>(sysconf(_SC_PAGESIZE)) + (4u << 20);
-  const rlimit lim{cap, cap};
-  if (setrlimit(RLIMIT_AS, &lim) != 0) std::_Exit(5);
+  if (!test::cap_address_space(4u << 20)) std::_Exit(5);
   auto r = d.value().detect(f.value());
   std::_Exit(r.status == detection::Status::internal_error ? 0 : 6);
 }

@@ -1,4 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
+#include <manhole/geometry/guarded.hpp>
 #include <manhole/mission/mission.hpp>
 #include <manhole/geometry/rigid_pose.hpp>
 
@@ -16,6 +17,7 @@ std::string_view to_string(Status s) noexcept {
     case Status::ok: return "ok";
     case Status::invalid_config: return "invalid_config";
     case Status::invalid_input: return "invalid_input";
+    case Status::internal_error: return "internal_error";
   }
   return "unknown";
 }
@@ -383,6 +385,7 @@ Mission::Mission(Mission&&) noexcept = default;
 Mission& Mission::operator=(Mission&&) noexcept = default;
 
 Result<Mission> Mission::create(MissionConfig config) {
+  return geometry::guarded<Mission>(Status::internal_error, "mission: create", [&]() -> Result<Mission> {
   using R = Result<Mission>;
   config.aligner.robot_radius_m = config.explorer.robot_radius_m;
   config.view.standoff_m = config.standoff_m;
@@ -401,9 +404,11 @@ Result<Mission> Mission::create(MissionConfig config) {
   impl->aligner = std::move(aligner).value();
   impl->tracker = std::move(tracker).value();
   return R::success(Mission(std::move(impl)));
+});
 }
 
 Result<Command> Mission::step(const StepInput& in) {
+  return geometry::guarded<Command>(Status::internal_error, "mission: step", [&]() -> Result<Command> {
   using R = Result<Command>;
   Impl& m = *impl_;
   if (!in.position_m.allFinite() || !std::isfinite(in.yaw_rad)) return R::failure(Status::invalid_input, "mission: non-finite pose");
@@ -504,6 +509,7 @@ Result<Command> Mission::step(const StepInput& in) {
     case Phase::land: return R::success({Command::Kind::land, {}, false});
   }
   return R::success(Command{});
+});
 }
 
 Phase Mission::phase() const noexcept { return impl_->phase; }

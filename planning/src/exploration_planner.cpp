@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // FLANN (vertex neighbourhoods) and Boost.Graph (Dijkstra) stay in this file.
+#include <manhole/geometry/guarded.hpp>
 #include <manhole/planning/exploration_planner.hpp>
 #include <manhole/geometry/random.hpp>
 #include <manhole/geometry/rigid_pose.hpp>
@@ -285,9 +286,11 @@ ExplorationPlanner::ExplorationPlanner(ExplorationPlanner&&) noexcept = default;
 ExplorationPlanner& ExplorationPlanner::operator=(ExplorationPlanner&&) noexcept = default;
 
 Result<ExplorationPlanner> ExplorationPlanner::create(PlannerConfig config) {
+  return geometry::guarded<ExplorationPlanner>(Status::internal_error, "planner: create", [&]() -> Result<ExplorationPlanner> {
   if (auto why = config.validate(); !why.empty())
     return Result<ExplorationPlanner>::failure(Status::invalid_config, "planner: " + why);
   return Result<ExplorationPlanner>::success(ExplorationPlanner(std::make_unique<Impl>(config)));
+});
 }
 
 const PlannerConfig& ExplorationPlanner::config() const noexcept { return impl_->config; }
@@ -308,6 +311,7 @@ bool ExplorationPlanner::clear_of_keep_out(const Eigen::Vector3d& a, const Eigen
 
 Result<PlanResult> ExplorationPlanner::plan(const VolumetricMap& map, const RobotState& state,
                                             std::span<const KeepOut> keep_out) {
+  return geometry::guarded<PlanResult>(Status::internal_error, "planner: plan", [&]() -> Result<PlanResult> {
   using R = Result<PlanResult>;
   const auto t_start = std::chrono::steady_clock::now();
   Impl& m = *impl_;
@@ -505,6 +509,7 @@ Result<PlanResult> ExplorationPlanner::plan(const VolumetricMap& map, const Robo
   out.reason = why.str();
   out.time_ms = ms_since(t_start);
   return R::success(std::move(out));
+});
 }
 
 }  // namespace manhole::planning

@@ -1,4 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
+#include <manhole/geometry/guarded.hpp>
 #include <manhole/planning/route.hpp>
 
 #include <cmath>
@@ -9,6 +10,7 @@
 namespace manhole::planning {
 
 Result<FreeSpaceComponents> FreeSpaceComponents::build(const VolumetricMap& map, double radius_m) {
+  return geometry::guarded<FreeSpaceComponents>(Status::internal_error, "route: free-space components", [&]() -> Result<FreeSpaceComponents> {
   using R = Result<FreeSpaceComponents>;
   if (!std::isfinite(radius_m) || radius_m < 0.0)
     return R::failure(Status::invalid_argument, "free-space components: the radius must be finite and >= 0");
@@ -58,6 +60,7 @@ Result<FreeSpaceComponents> FreeSpaceComponents::build(const VolumetricMap& map,
         }
       }
   return R::success(std::move(out));
+});
 }
 
 int FreeSpaceComponents::at(const Eigen::Vector3d& p) const noexcept {
@@ -98,6 +101,7 @@ void append(std::vector<Eigen::Vector3d>& path, const std::vector<Eigen::Vector3
 
 Result<Route> plan_route(PointToPointPlanner& planner, const VolumetricMap& map, const FreeSpaceComponents& comps,
                          const Eigen::Vector3d& start, const Eigen::Vector3d& goal, std::span<const Portal> portals) {
+  return geometry::guarded<Route>(Status::internal_error, "route: plan", [&]() -> Result<Route> {
   using R = Result<Route>;
   if (!start.allFinite() || !goal.allFinite()) return R::failure(Status::invalid_argument, "route: non-finite start or goal");
   Route out;
@@ -190,6 +194,7 @@ Result<Route> plan_route(PointToPointPlanner& planner, const VolumetricMap& map,
   s << ": " << out.length_m << " m";
   out.reason = s.str();
   return R::success(std::move(out));
+});
 }
 
 }  // namespace manhole::planning

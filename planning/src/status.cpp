@@ -13,6 +13,7 @@ std::string_view to_string(Status status) noexcept {
     case Status::no_vertex: return "no_vertex";
     case Status::no_path: return "no_path";
     case Status::io_error: return "io_error";
+    case Status::internal_error: return "internal_error";
   }
   return "unknown";
 }

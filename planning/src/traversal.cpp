@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // OMPL stays in this file.
+#include <manhole/geometry/guarded.hpp>
 #include <manhole/planning/traversal.hpp>
 #include <manhole/geometry/random.hpp>
 #include <manhole/geometry/rigid_pose.hpp>
@@ -29,6 +30,7 @@ namespace ob = ompl::base;
 namespace og = ompl::geometric;
 
 Result<AlignmentPoints> alignment_points(const Opening& o, double standoff_m) {
+  return geometry::guarded<AlignmentPoints>(Status::internal_error, "alignment points", [&]() -> Result<AlignmentPoints> {
   using R = Result<AlignmentPoints>;
   const double n = o.normal.norm();
   if (!o.center_m.allFinite() || !o.normal.allFinite() || !(n > 1e-9))
@@ -37,6 +39,7 @@ Result<AlignmentPoints> alignment_points(const Opening& o, double standoff_m) {
     return R::failure(Status::invalid_argument, "alignment: the standoff distance l must be finite and > 0");
   const Eigen::Vector3d u = o.normal / n;
   return R::success({o.center_m - standoff_m * u, o.center_m + standoff_m * u});
+});
 }
 
 std::string_view to_string(PointAlgorithm a) noexcept {
@@ -115,6 +118,7 @@ bool opening_in_view(const Opening& o, const Eigen::Vector3d& p, const ViewConfi
 }
 
 Result<std::vector<ViewPose>> view_poses(const Opening& o, int side, const ViewConfig& c) {
+  return geometry::guarded<std::vector<ViewPose>>(Status::internal_error, "view poses", [&]() -> Result<std::vector<ViewPose>> {
   using R = Result<std::vector<ViewPose>>;
   if (auto why = c.validate(); !why.empty()) return R::failure(Status::invalid_config, "view poses: " + why);
   if (side != 0 && side != 1) return R::failure(Status::invalid_argument, "view poses: side must be 0 or 1");
@@ -145,6 +149,7 @@ Result<std::vector<ViewPose>> view_poses(const Opening& o, int side, const ViewC
       }
     }
   return R::success(std::move(out));
+});
 }
 
 namespace {
@@ -242,12 +247,15 @@ PointToPointPlanner& PointToPointPlanner::operator=(PointToPointPlanner&&) noexc
 const PointPlannerConfig& PointToPointPlanner::config() const noexcept { return impl_->config; }
 
 Result<PointToPointPlanner> PointToPointPlanner::create(PointPlannerConfig config) {
+  return geometry::guarded<PointToPointPlanner>(Status::internal_error, "point planner: create", [&]() -> Result<PointToPointPlanner> {
   if (auto why = config.validate(); !why.empty())
     return Result<PointToPointPlanner>::failure(Status::invalid_config, "point planner: " + why);
   return Result<PointToPointPlanner>::success(PointToPointPlanner(std::make_unique<Impl>(config)));
+});
 }
 
 Result<PointPath> PointToPointPlanner::plan(const VolumetricMap& map, const Eigen::Vector3d& start, const Eigen::Vector3d& goal) {
+  return geometry::guarded<PointPath>(Status::internal_error, "point planner: plan", [&]() -> Result<PointPath> {
   using R = Result<PointPath>;
   const PointPlannerConfig& c = impl_->config;
   if (!start.allFinite() || !goal.allFinite()) return R::failure(Status::invalid_argument, "point planner: non-finite start or goal");
@@ -351,10 +359,12 @@ Result<PointPath> PointToPointPlanner::plan(const VolumetricMap& map, const Eige
   out.waypoints = std::move(pts);
   out.length_m = polyline_length(out.waypoints);
   return R::success(std::move(out));
+});
 }
 
 Result<AlignmentPlan> plan_alignment(PointToPointPlanner& planner, const VolumetricMap& map, const Eigen::Vector3d& start,
                                      const Opening& opening, double standoff_m) {
+  return geometry::guarded<AlignmentPlan>(Status::internal_error, "alignment: plan", [&]() -> Result<AlignmentPlan> {
   using R = Result<AlignmentPlan>;
   auto pts = alignment_points(opening, standoff_m);
   if (!pts) return R::failure(pts.status, pts.message);
@@ -378,11 +388,13 @@ Result<AlignmentPlan> plan_alignment(PointToPointPlanner& planner, const Volumet
   }
   out.reason = "unreachable: " + why;
   return R::success(std::move(out));
+});
 }
 
 Result<TraversalCheck> check_traversal(const Eigen::Vector3d& start, const Opening& opening, double standoff_m,
                                        std::span<const Eigen::Vector3d> points, double robot_radius_m, double margin_m,
                                        const std::optional<Eigen::Vector3d>& approach) {
+  return geometry::guarded<TraversalCheck>(Status::internal_error, "traversal check", [&]() -> Result<TraversalCheck> {
   using R = Result<TraversalCheck>;
   auto pts = alignment_points(opening, standoff_m);
   if (!pts) return R::failure(pts.status, "traversal: " + pts.message);
@@ -409,6 +421,7 @@ Result<TraversalCheck> check_traversal(const Eigen::Vector3d& start, const Openi
     << ", " << cl.closest_point.z() << ")";
   out.reason = s.str();
   return R::success(std::move(out));
+});
 }
 
 }  // namespace manhole::planning

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // OctoMap lives only here.
+#include <manhole/geometry/guarded.hpp>
 #include <manhole/planning/volumetric_map.hpp>
 
 #include "voxel_queries.hpp"
@@ -124,8 +125,10 @@ VolumetricMap::VolumetricMap(VolumetricMap&&) noexcept = default;
 VolumetricMap& VolumetricMap::operator=(VolumetricMap&&) noexcept = default;
 
 Result<VolumetricMap> VolumetricMap::create(MapConfig config) {
+  return geometry::guarded<VolumetricMap>(Status::internal_error, "map: create", [&]() -> Result<VolumetricMap> {
   if (auto why = config.validate(); !why.empty()) return Result<VolumetricMap>::failure(Status::invalid_config, "map: " + why);
   return Result<VolumetricMap>::success(VolumetricMap(std::make_unique<Impl>(config)));
+});
 }
 
 const MapConfig& VolumetricMap::config() const noexcept { return impl_->config; }
@@ -161,6 +164,7 @@ bool clip_to_box(const Eigen::Vector3d& o, const Eigen::Vector3d& e, const Eigen
 }  // namespace
 
 Result<IntegrationStats> VolumetricMap::integrate_points(const Eigen::Vector3d& origin, std::span<const Eigen::Vector3d> points) {
+  return geometry::guarded<IntegrationStats>(Status::internal_error, "map: integrate", [&]() -> Result<IntegrationStats> {
   using R = Result<IntegrationStats>;
   if (!origin.allFinite()) return R::failure(Status::invalid_argument, "map: the ray origin is not finite");
   Impl& m = *impl_;
@@ -289,9 +293,11 @@ Result<IntegrationStats> VolumetricMap::integrate_points(const Eigen::Vector3d& 
   stats.free_updates = free_cells.size();
   stats.occupied_updates = occupied.size();
   return R::success(stats);
+});
 }
 
 Result<IntegrationStats> VolumetricMap::integrate(const sensor::Frame& frame) {
+  return geometry::guarded<IntegrationStats>(Status::internal_error, "map: integrate", [&]() -> Result<IntegrationStats> {
   using R = Result<IntegrationStats>;
   if (auto ok = sensor::check_frame(frame); !ok) return R::failure(Status::invalid_frame, "map: " + ok.message);
   std::vector<Eigen::Vector3d> world;
@@ -299,9 +305,11 @@ Result<IntegrationStats> VolumetricMap::integrate(const sensor::Frame& frame) {
   for (std::size_t i = 0; i < frame.size(); ++i)
     if (frame.valid[i] != 0) world.push_back(frame.pose * frame.xyz[i].cast<double>());
   return integrate_points(frame.pose.translation(), world);
+});
 }
 
 Result<std::size_t> VolumetricMap::set_free_sphere(const Eigen::Vector3d& c, double r) {
+  return geometry::guarded<std::size_t>(Status::internal_error, "map: set_free_sphere", [&]() -> Result<std::size_t> {
   using R = Result<std::size_t>;
   if (!c.allFinite() || !std::isfinite(r) || r < 0.0)
     return R::failure(Status::invalid_argument, "map: set_free_sphere needs a finite centre and a radius >= 0");
@@ -321,6 +329,7 @@ Result<std::size_t> VolumetricMap::set_free_sphere(const Eigen::Vector3d& c, dou
         }
   m.tree.updateInnerOccupancy();
   return R::success(n);
+});
 }
 
 VoxelState VolumetricMap::state(const Eigen::Vector3d& p) const noexcept {
@@ -425,13 +434,16 @@ std::vector<Eigen::Vector3d> VolumetricMap::occupied_centers() const {
 }
 
 Result<bool> VolumetricMap::write_bt(const std::string& path) const {
+  return geometry::guarded<bool>(Status::internal_error, "map: write_bt", [&]() -> Result<bool> {
   std::ofstream f(path, std::ios::binary);
   if (!f || !impl_->tree.writeBinaryConst(f) || !f.flush())
     return Result<bool>::failure(Status::io_error, "map: cannot write " + path);
   return Result<bool>::success(true);
+});
 }
 
 Result<bool> VolumetricMap::write_occupied_ply(const std::string& path) const {
+  return geometry::guarded<bool>(Status::internal_error, "map: write_occupied_ply", [&]() -> Result<bool> {
   const auto pts = occupied_centers();
   std::ofstream f(path);
   if (!f) return Result<bool>::failure(Status::io_error, "map: cannot write " + path);
@@ -440,11 +452,13 @@ Result<bool> VolumetricMap::write_occupied_ply(const std::string& path) const {
   for (const auto& p : pts) f << static_cast<float>(p.x()) << ' ' << static_cast<float>(p.y()) << ' ' << static_cast<float>(p.z()) << '\n';
   if (!f.flush()) return Result<bool>::failure(Status::io_error, "map: error writing " + path);
   return Result<bool>::success(true);
+});
 }
 
 Result<bool> VolumetricMap::write_top_down_png(const std::string& path, double z_min, double z_max,
                                                std::span<const Eigen::Vector3d> path_xy,
                                                std::span<const Eigen::Vector3d> marks_xy, int scale) const {
+  return geometry::guarded<bool>(Status::internal_error, "map: write_top_down_png", [&]() -> Result<bool> {
   if (!std::isfinite(z_min) || !std::isfinite(z_max) || z_max < z_min || scale < 1 || scale > 16)
     return Result<bool>::failure(Status::invalid_argument, "map: top-down PNG needs z_min <= z_max and scale in 1..16");
   const Impl& m = *impl_;
@@ -485,6 +499,7 @@ Result<bool> VolumetricMap::write_top_down_png(const std::string& path, double z
     return Result<bool>::failure(Status::io_error, "map: cannot write " + path + ": " + e.what());
   }
   return Result<bool>::success(true);
+});
 }
 
 }  // namespace manhole::planning

@@ -7,6 +7,8 @@
 
 #include "test_scenes.hpp"
 
+#include <manhole/sim_testing/capped_memory.hpp>
+
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -302,6 +304,35 @@ TEST(VolumetricMap, ThePlateBehindSeed27sStiffenersGetsNoHoles) {
     EXPECT_GT(occupied, layer * 3 / 4) << "of " << layer << ": the plate is seen, not left unknown";
   }
 }
+
+#if !defined(__SANITIZE_ADDRESS__)
+// Out of memory inside integrate() is a status, never an exception out of the library: in a child
+// process whose address space is capped 64 MB above what it uses, the per-frame mark grid of a 5 cm map
+// reaching 50 m (1000^3 bytes inside these bounds) cannot be had.
+[[noreturn]] void integrate_with_capped_memory() {
+  mp::MapConfig c;
+  c.resolution_m = 0.05;
+  c.max_range_m = 50.0;
+  c.bounds_min_m = Vector3d::Constant(-25.0);
+  c.bounds_max_m = Vector3d::Constant(25.0);
+  auto map = mp::VolumetricMap::create(c);
+  if (!map) std::_Exit(3);
+  const std::vector<Vector3d> points{Vector3d(1.0, 0.0, 0.0), Vector3d(0.0, 2.0, 0.0)};
+  if (!manhole::sim_testing::cap_address_space(64ul << 20)) std::_Exit(5);
+  auto r = map.value().integrate_points(Vector3d::Zero(), points);
+  std::_Exit(r.status == mp::Status::internal_error && r.message.find("out of memory") != std::string::npos ? 0 : 6);
+}
+
+// REQ: PLN-005
+TEST(VolumetricMapDeathTest, OutOfMemoryIsAStatusNotATermination) {
+  if (manhole::sim_testing::under_emulation()) {
+    GTEST_SKIP() << "under emulation (qemu-user): RLIMIT_AS would cap the emulator's own reservation of the "
+                    "guest address space, not the map's allocations; run natively (on the board)";
+  }
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  EXPECT_EXIT(integrate_with_capped_memory(), ::testing::ExitedWithCode(0), "");
+}
+#endif
 
 TEST(VolumetricMap, RefusesABadFrame) {
   auto map = make_map();

@@ -34,6 +34,7 @@ enum class Status {
   ok,                ///< `value()` holds the result.
   invalid_config,    ///< A member is out of range (named).
   invalid_input,     ///< A bad frame, pose or time (the mission kept its state).
+  internal_error,    ///< Memory ran out or a library failed inside a step; the message says which.
 };
 /// Stable lower-case name of a status, e.g. "invalid_input"; "unknown" for a value outside the enum.
 [[nodiscard]] MANHOLE_MISSION_EXPORT std::string_view to_string(Status status) noexcept;
@@ -147,7 +148,8 @@ class MANHOLE_MISSION_EXPORT Mission {
   Mission& operator=(Mission&&) noexcept;
 
   /// One step. invalid_input for a non-finite pose, time going backwards, or a frame the map or the
-  /// detector refuses (the state is kept).
+  /// detector refuses (the state is kept); internal_error when memory runs out or a library fails inside
+  /// the step (the map may then hold part of the frame: land). Never throws.
   [[nodiscard]] Result<Command> step(const StepInput& input);
 
   /// The current phase.

@@ -21,6 +21,7 @@ enum class Status {
   no_vertex,         ///< No sampled vertex besides the robot's own survived the checks.
   no_path,           ///< No vertex with positive gain is reachable from the robot.
   io_error,          ///< A file could not be written.
+  internal_error,    ///< Memory ran out or a library (OctoMap, OMPL) failed inside a call; the message says which.
 };
 
 /// Stable lower-case name, e.g. "start_not_free" (used in JSON and messages).

@@ -96,7 +96,9 @@ class MANHOLE_PLANNING_EXPORT VolumetricMap {
   VolumetricMap& operator=(const VolumetricMap&) = delete;
 
   /// Integrates a frame: each valid return, moved into the world by frame.pose, with the sensor origin
-  /// (pose translation) as every ray's origin. invalid_frame for a frame sensor::check_frame refuses.
+  /// (pose translation) as every ray's origin. invalid_frame for a frame sensor::check_frame refuses;
+  /// internal_error when memory runs out inside OctoMap (the map may then hold part of the frame).
+  /// Never throws, like every Result-returning call of this module.
   [[nodiscard]] Result<IntegrationStats> integrate(const sensor::Frame& frame);
   /// The same for world-frame returns seen from `origin_m` (invalid_argument for a non-finite origin;
   /// non-finite points are skipped and not counted as returns).

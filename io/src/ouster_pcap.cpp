@@ -469,9 +469,14 @@ Result<std::uint64_t> write_ouster_pcap(const std::string& path, const std::vect
   if (W % L.columns_per_packet != 0)
     return R::failure(Status::invalid_argument, "columns_per_frame is not a multiple of columns_per_packet");
   for (const auto& f : frames) {
-    if (f.rows != H || f.cols != W || f.range_m.size() != static_cast<std::size_t>(H) * static_cast<std::size_t>(W)) {
+    const std::size_t n = static_cast<std::size_t>(H) * static_cast<std::size_t>(W);
+    if (f.rows != H || f.cols != W || f.range_m.size() != n) {
       return R::failure(Status::invalid_argument, "frame of " + std::to_string(f.rows) + " x " + std::to_string(f.cols) +
                                                       ", the metadata's " + std::to_string(H) + " x " + std::to_string(W));
+    }
+    if (f.valid.size() != n) {
+      return R::failure(Status::invalid_argument, "frame with " + std::to_string(f.valid.size()) + " valid flags for " +
+                                                      std::to_string(n) + " pixels");
     }
   }
   pcap_t* dead = pcap_open_dead_with_tstamp_precision(DLT_EN10MB, 65535, PCAP_TSTAMP_PRECISION_NANO);

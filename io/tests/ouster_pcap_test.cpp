@@ -287,6 +287,23 @@ TEST_P(WrittenRecording, RoundTripsTheRanges) {
   }
 }
 
+// REQ: IO-007
+// A frame whose valid flags do not cover its pixels is refused before anything is read or written
+// (the writer read valid[i] for every range: past the end of a short vector).
+TEST(OusterPcapWrite, AFrameWithTooFewValidFlagsIsRefused) {
+  const auto m = meta("os0-128-street-1024x10");
+  const auto scans = read_all("os0-128-street-1024x10.pcap", m);
+  ASSERT_EQ(scans.size(), 1u);
+  std::vector<sensor::Frame> frames{scans[0].frame};
+  frames[0].valid.resize(10);
+  const auto path = std::filesystem::temp_directory_path() / ("manhole_short_valid_" + std::to_string(::getpid()) + ".pcap");
+  auto w = write_ouster_pcap(path.string(), frames, m, {});
+  ASSERT_FALSE(w);
+  EXPECT_EQ(w.status, Status::invalid_argument);
+  EXPECT_NE(w.message.find("10 valid flags"), std::string::npos) << w.message;
+  EXPECT_FALSE(std::filesystem::exists(path));
+}
+
 INSTANTIATE_TEST_SUITE_P(Profiles, WrittenRecording,
                          ::testing::Combine(::testing::Values("LEGACY", "RNG19_RFL8_SIG16_NIR16", "RNG19_RFL8_SIG16_NIR16_DUAL",
                                                               "RNG15_RFL8_NIR8"),

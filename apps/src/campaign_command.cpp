@@ -81,6 +81,7 @@ pid_t start_mission(const CampaignOptions& o, const std::string& exe, const Run&
   std::vector<std::string> args{exe, "mission", "--scenario", r.scenario, "--seed", std::to_string(r.seed), "--drift", drift.str(),
                                 "--max-sim-time-s", limit.str(), "--report", report.string(), "--quiet"};
   if (o.vary) args.emplace_back("--vary");
+  if (o.vary && !o.vary_stiffeners) args.emplace_back("--no-stiffeners");
   if (!o.sensor_path.empty()) {
     args.emplace_back("--sensor");
     args.push_back(o.sensor_path);
@@ -120,7 +121,14 @@ void sort_runs(std::vector<json>& runs) {
 std::string replay_command(const json& r) {
   std::ostringstream os;
   os << "manhole mission --scenario " << r.value("scenario", std::string()) << " --seed " << r.value("seed", std::uint64_t{0})
-     << (r.value("vary", false) ? " --vary" : "") << " --drift " << r.value("drift", 0.0) << " --report run.json";
+     << (r.value("vary", false) ? " --vary" : "");
+  // A variation drawn without stiffeners says so in its report (variation.stiffeners.drawn).
+  const auto drawn = r.contains("variation") && r["variation"].is_object() && r["variation"].contains("stiffeners") &&
+                             r["variation"]["stiffeners"].is_object()
+                         ? r["variation"]["stiffeners"].value("drawn", true)
+                         : true;
+  if (r.value("vary", false) && !drawn) os << " --no-stiffeners";
+  os << " --drift " << r.value("drift", 0.0) << " --report run.json";
   return os.str();
 }
 

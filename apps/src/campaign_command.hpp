@@ -20,6 +20,7 @@ struct CampaignOptions {
   std::string seeds = "1-10";          ///< "A-B" or "A,B,C" (or both, comma-separated).
   double drift = 0.0;                  ///< As `manhole mission --drift`.
   bool vary = false;                   ///< As `manhole mission --vary`: each seed a different tank.
+  bool vary_stiffeners = true;         ///< false: as `manhole mission --vary --no-stiffeners`.
   std::string sensor_path;             ///< As `manhole mission --sensor`.
   int jobs = 1;                        ///< Missions run at once (child processes).
   std::string shard = "0/1";           ///< "i/n": runs k with k mod n == i; "auto": from the batch engine.

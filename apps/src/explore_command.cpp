@@ -67,7 +67,7 @@ nlohmann::json explore_report_json(const closedloop::ExploreReport& r, const std
 }
 
 FlightSetup load_flight_setup(const std::string& report_path, double drift, const std::string& scenario_spec,
-                              const std::string& sensor_path_in, std::optional<std::uint64_t> vary_seed) {
+                              const std::string& sensor_path_in, std::optional<std::uint64_t> vary_seed, bool vary_stiffeners) {
   FlightSetup out;
   if (report_path.empty()) {
     out.message = "--report is required";
@@ -84,7 +84,9 @@ FlightSetup load_flight_setup(const std::string& report_path, double drift, cons
     return out;
   }
   if (vary_seed) {
-    auto v = sim::vary_scenario(scenario.value(), *vary_seed);
+    sim::VaryConfig vary_config;
+    vary_config.draw_stiffeners = vary_stiffeners;
+    auto v = sim::vary_scenario(scenario.value(), *vary_seed, vary_config);
     if (!v) {
       out.message = "--vary: " + v.message;
       return out;
@@ -168,7 +170,8 @@ std::string write_report_and_trajectory(const std::string& report_path, const nl
 
 ExploreOutcome run_explore(const ExploreOptions& o) {
   ExploreOutcome out;
-  auto setup = load_flight_setup(o.report_path, o.drift, o.scenario, o.sensor_path);
+  auto setup = load_flight_setup(o.report_path, o.drift, o.scenario, o.sensor_path,
+                                 o.vary ? std::optional<std::uint64_t>(o.seed) : std::nullopt, o.vary_stiffeners);
   if (setup.exit_code != 0) {
     out.exit_code = setup.exit_code;
     out.message = setup.message;
@@ -194,6 +197,10 @@ ExploreOutcome run_explore(const ExploreOptions& o) {
   }
   const auto& r = run.value().report;
   out.report = explore_report_json(r, o.scenario, setup.sensor_name, o.seed, o.drift);
+  if (o.vary) {
+    out.report["vary"] = true;
+    out.report["variation"] = setup.variation;
+  }
   if (auto why = write_report_and_trajectory(o.report_path, out.report, o.trajectory_path, run.value().trajectory); !why.empty()) {
     out.exit_code = 2;
     out.message = why;

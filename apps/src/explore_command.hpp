@@ -23,6 +23,8 @@ struct ExploreOptions {
   std::string report_path;   ///< r.json (required).
   std::string trajectory_path;  ///< t.csv.
   std::string map_bt_path, map_ply_path, map_png_path;
+  bool vary = false;         ///< Explore sim::vary_scenario(scenario, seed) instead of the scenario itself.
+  bool vary_stiffeners = true;  ///< With `vary`: draw stiffener layouts (VaryConfig::draw_stiffeners).
   bool progress = true;      ///< A progress line on stderr.
 };
 
@@ -50,10 +52,11 @@ struct FlightSetup {
 };
 /// Checks --report and --drift, loads the scenario and the sensor (empty path: the real calibration
 /// beside the source tree if present, else the nominal OS0-64). Messages name the option.
-/// With `vary_seed`, the world is sim::vary_scenario(scenario, *vary_seed) (docs/verification.md).
+/// With `vary_seed`, the world is sim::vary_scenario(scenario, *vary_seed) (docs/verification.md), with
+/// stiffener layouts drawn unless `vary_stiffeners` is false.
 [[nodiscard]] FlightSetup load_flight_setup(const std::string& report_path, double drift, const std::string& scenario,
                                             const std::string& sensor_path,
-                                            std::optional<std::uint64_t> vary_seed = std::nullopt);
+                                            std::optional<std::uint64_t> vary_seed = std::nullopt, bool vary_stiffeners = true);
 
 /// Writes the report JSON and, when `trajectory_path` is set, the true trajectory CSV
 /// (t,x,y,z,yaw,phase, 9 significant digits). Empty when written; otherwise "cannot write PATH".

@@ -186,6 +186,8 @@ int main(int argc, char** argv) {
   campaign->add_option("--drift", cp.drift, "SLAM drift as a fraction of the distance flown")->capture_default_str();
   campaign->add_option("--sensor", cp.sensor_path, "Ouster metadata JSON (default: as manhole mission)");
   campaign->add_flag("--vary", cp.vary, "Each run flies a seeded variation of its scenario (manhole mission --vary)");
+  campaign->add_flag_callback("--no-stiffeners", [&cp] { cp.vary_stiffeners = false; },
+                              "With --vary: draw no stiffener layouts (the base's obstacles only scaled)");
   campaign->add_option("--jobs", cp.jobs, "Missions at once (child processes)")->capture_default_str();
   campaign->add_option("--shard", cp.shard, "i/n: run k belongs to shard k mod n; auto: Slurm array or Kubernetes Indexed Job")->capture_default_str();
   campaign->add_option("--max-sim-time-s", cp.max_sim_time_s, "Simulated time limit per mission [s]")->capture_default_str();
@@ -284,6 +286,10 @@ int main(int argc, char** argv) {
   explore->add_option("--map-out", ex.map_bt_path, "The map as OctoMap .bt (octovis)");
   explore->add_option("--map-points", ex.map_ply_path, "Occupied voxel centres as PLY");
   explore->add_option("--map-png", ex.map_png_path, "Top-down PNG of the map (occupied dark, free white, unknown grey; path red)");
+  explore->add_flag("--vary", ex.vary,
+                    "Explore a seeded variation of the scenario (as manhole mission --vary), drawn from --seed");
+  explore->add_flag_callback("--no-stiffeners", [&ex] { ex.vary_stiffeners = false; },
+                             "With --vary: draw no stiffener layouts (the base's obstacles only scaled)");
   explore->add_flag("--quiet", ex_quiet, "No progress line on stderr");
 
   manhole::apps::MissionOptions mo;
@@ -297,7 +303,11 @@ int main(int argc, char** argv) {
   mission->add_option("--max-sim-time-s", mo.max_sim_time_s, "Simulated time limit [s]")->capture_default_str();
   mission->add_option("--manhole-sizes", mo.manhole_sizes,
                       "The detector's catalogue, WxH[,WxH...] in metres (default 0.6x0.8,0.5x0.7,0.6x1.2,0.6x1.3)");
-  mission->add_flag("--vary", mo.vary, "Fly a seeded variation of the scenario (tank scale, manhole positions and sizes, start; docs/verification.md), drawn from --seed");
+  mission->add_flag("--vary", mo.vary,
+                    "Fly a seeded variation of the scenario (tank scale, manhole positions and sizes, stiffener layouts, start; "
+                    "docs/verification.md), drawn from --seed");
+  mission->add_flag_callback("--no-stiffeners", [&mo] { mo.vary_stiffeners = false; },
+                             "With --vary: draw no stiffener layouts (the base's obstacles only scaled)");
   mission->add_option("--report", mo.report_path, "Report JSON")->required();
   mission->add_option("--trajectory", mo.trajectory_path, "Trajectory CSV: t,x,y,z,yaw,phase");
   mission->add_option("--map-png", mo.map_png_path, "Top-down picture (Fig. 7): truth walls and manholes, occupied voxels, the path by phase, manhole statuses");

@@ -50,7 +50,7 @@ std::optional<std::vector<detection::ManholeSize>> parse_sizes(const std::string
 MissionOutcome run_mission_command(const MissionOptions& o) {
   MissionOutcome out;
   auto setup = load_flight_setup(o.report_path, o.drift, o.scenario, o.sensor_path,
-                                 o.vary ? std::optional<std::uint64_t>(o.seed) : std::nullopt);
+                                 o.vary ? std::optional<std::uint64_t>(o.seed) : std::nullopt, o.vary_stiffeners);
   if (setup.exit_code != 0) {
     out.exit_code = setup.exit_code;
     out.message = setup.message;

@@ -16,6 +16,7 @@ struct MissionOptions {
   double max_sim_time_s = 1800.0;
   std::string manhole_sizes;   ///< "WxH,WxH" [m]; empty = the detector's default catalogue.
   bool vary = false;           ///< Fly sim::vary_scenario(scenario, seed) instead of the scenario itself.
+  bool vary_stiffeners = true; ///< With `vary`: draw stiffener layouts (VaryConfig::draw_stiffeners).
   std::string report_path, trajectory_path, map_png_path, map_bt_path;
   bool progress = true;
 };

@@ -408,6 +408,16 @@ add_test(NAME cli_replay_simulated
   COMMAND ${CMAKE_COMMAND} "-DARGS=replay --pcap ${_rec_out}/sim.pcap --sensor ${_rec_out}/sim.pcap.json --rate 0 --track --quiet --report ${_rec_out}/sim_replay.json"
           -DJSON=${_rec_out}/sim_replay.json "-DJSON_KEYS=latency_ms.p99;confirmed_manholes"
           "-DJSON_EQUAL=frames=3;detections_per_frame.max=1" ${_cmd})
+
+# ---- manhole explore --vary [--no-stiffeners]: the variation, with or without stiffener layouts, is
+# recorded in the report (2 s simulated are enough: it is drawn before the flight).
+# REQ: SIM-006
+add_test(NAME cli_explore_vary
+  COMMAND ${CMAKE_COMMAND} "-DARGS=explore --scenario builtin:single-manhole --seed 3 --vary --time-limit-s 2 --quiet --report ${_ex_out}/vary.json"
+          -DJSON=${_ex_out}/vary.json "-DJSON_EQUAL=vary=ON;variation.seed=3;variation.stiffeners.drawn=ON" ${_cmd})
+add_test(NAME cli_explore_vary_no_stiffeners
+  COMMAND ${CMAKE_COMMAND} "-DARGS=explore --scenario builtin:single-manhole --seed 3 --vary --no-stiffeners --time-limit-s 2 --quiet --report ${_ex_out}/vary_flat.json"
+          -DJSON=${_ex_out}/vary_flat.json "-DJSON_EQUAL=vary=ON;variation.seed=3;variation.stiffeners.drawn=OFF;variation.stiffeners.count=0" ${_cmd})
 set_tests_properties(cli_detect_simulated_pcap cli_replay_simulated PROPERTIES DEPENDS cli_simulate_pcap_out)
 add_test(NAME cli_simulate_pcap_out_needs_sensor
   COMMAND ${CMAKE_COMMAND} "-DARGS=simulate --scenario builtin:single-manhole --out ${_rec_out}/x.pcd --pcap-out ${_rec_out}/x.pcap"

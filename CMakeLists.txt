@@ -149,4 +149,12 @@ if(MANHOLE_BUILD_TESTS)
   add_test(NAME package_unknown_component_fails
     COMMAND ${CMAKE_COMMAND} -DMANHOLE_BUILD_DIR=${CMAKE_CURRENT_BINARY_DIR}
             -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/check_unknown_component.cmake)
+  # The API reference: Doxygen over the public headers with warnings as errors (scripts/docs; about 1 s).
+  find_program(MANHOLE_DOXYGEN doxygen)
+  if(MANHOLE_DOXYGEN)
+    # REQ: BLD-007
+    add_test(NAME api_reference_has_no_warning COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/docs)
+    set_tests_properties(api_reference_has_no_warning PROPERTIES
+      ENVIRONMENT "MANHOLE_DOCS_OUT=${CMAKE_CURRENT_BINARY_DIR}/api-reference" PASS_REGULAR_EXPRESSION "docs: clean")
+  endif()
 endif()

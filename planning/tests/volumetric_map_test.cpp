@@ -34,6 +34,19 @@ std::string shared_dir() {
   return env != nullptr ? env : "../shared";
 }
 
+// The simulator of a scenario, and the rays of the real OS0-64 calibration: the frame-making tests.
+manhole::sim::Result<manhole::sim::Simulator> simulator_of(const manhole::sim::Scenario& scenario) {
+  auto world = manhole::sim::World::make(scenario);
+  if (!world) return manhole::sim::Result<manhole::sim::Simulator>::failure(world.status, world.message);
+  return manhole::sim::Simulator::create(std::make_shared<const manhole::sim::World>(std::move(world).value()));
+}
+auto real_geometry() {
+  auto meta = manhole::sensor::load_ouster_metadata(shared_dir() + "/sensors/os0-64-rmf-owl.json");
+  using R = decltype(manhole::sensor::make_geometry(meta.value()));
+  if (!meta) return R::failure(meta.status, meta.message);
+  return manhole::sensor::make_geometry(meta.value());
+}
+
 std::filesystem::path temp_dir() {
   auto p = std::filesystem::temp_directory_path() / ("manhole_planning_test_" + std::to_string(::getpid()));
   std::filesystem::create_directories(p);
@@ -202,13 +215,9 @@ TEST(VolumetricMap, SnapshotAgreesWithTheOctree) {
 TEST(VolumetricMap, IntegratesARealCalibrationFrame) {
   auto scenario = manhole::sim::load_scenario("builtin:single-manhole");
   ASSERT_TRUE(scenario.ok()) << scenario.message;
-  auto world = manhole::sim::World::make(scenario.value());
-  ASSERT_TRUE(world.ok());
-  auto sim = manhole::sim::Simulator::create(std::make_shared<const manhole::sim::World>(std::move(world).value()));
+  auto sim = simulator_of(scenario.value());
   ASSERT_TRUE(sim.ok()) << sim.message;
-  auto meta = manhole::sensor::load_ouster_metadata(shared_dir() + "/sensors/os0-64-rmf-owl.json");
-  ASSERT_TRUE(meta.ok()) << meta.message;
-  auto geometry = manhole::sensor::make_geometry(meta.value());
+  auto geometry = real_geometry();
   ASSERT_TRUE(geometry.ok()) << geometry.message;
   const Eigen::Isometry3d pose = sim.value().world().start_pose();
   auto frame = sim.value().simulate(geometry.value(), pose, {});
@@ -252,13 +261,9 @@ TEST(VolumetricMap, ThePlateBehindSeed27sStiffenersGetsNoHoles) {
   auto varied = manhole::sim::vary_scenario(base.value(), 27);
   ASSERT_TRUE(varied.ok()) << varied.message;
   const auto scenario = varied.value().scenario;
-  auto world = manhole::sim::World::make(scenario);
-  ASSERT_TRUE(world.ok()) << world.message;
-  auto sim = manhole::sim::Simulator::create(std::make_shared<const manhole::sim::World>(std::move(world).value()));
+  auto sim = simulator_of(scenario);
   ASSERT_TRUE(sim.ok()) << sim.message;
-  auto meta = manhole::sensor::load_ouster_metadata(shared_dir() + "/sensors/os0-64-rmf-owl.json");
-  ASSERT_TRUE(meta.ok()) << meta.message;
-  auto geometry = manhole::sensor::make_geometry(meta.value());
+  auto geometry = real_geometry();
   ASSERT_TRUE(geometry.ok()) << geometry.message;
   const manhole::sim::CompartmentSpec* c1 = nullptr;
   for (const auto& c : scenario.compartments)

@@ -3,6 +3,7 @@
 # (default 1: bad input) with EXPECT_ERROR on exactly one stderr line: no abort, no uncaught exception,
 # no "Run with --help" second line.
 include(${CMAKE_CURRENT_LIST_DIR}/expect_one_line.cmake)
+include(${CMAKE_CURRENT_LIST_DIR}/manhole_command.cmake)
 separate_arguments(args UNIX_COMMAND "${ARGS}")
 execute_process(COMMAND ${MANHOLE} ${args} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
 if(NOT DEFINED EXPECT_CODE)

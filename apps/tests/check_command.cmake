@@ -4,6 +4,7 @@
 #  - Otherwise exit 0; every path in FILES ("a;b") must exist (removed first); every "key.key" path in
 #    JSON_KEYS must be present in the JSON file JSON; STDOUT, if given, must be found in stdout.
 include(${CMAKE_CURRENT_LIST_DIR}/expect_one_line.cmake)
+include(${CMAKE_CURRENT_LIST_DIR}/manhole_command.cmake)
 separate_arguments(args UNIX_COMMAND "${ARGS}")
 foreach(f IN LISTS FILES)
   file(REMOVE ${f})

@@ -8,6 +8,7 @@
 #    CONFIG "key=value;..." entries must be the values of the JSON's "config"; THREADS must be its
 #    "opencv_threads".
 include(${CMAKE_CURRENT_LIST_DIR}/expect_one_line.cmake)
+include(${CMAKE_CURRENT_LIST_DIR}/manhole_command.cmake)
 set(json_arg --json ${OUT})
 if(DEFINED NO_JSON_ARG)
   set(json_arg "")

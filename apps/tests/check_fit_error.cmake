@@ -1,4 +1,5 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
+include(${CMAKE_CURRENT_LIST_DIR}/manhole_command.cmake)
 file(REMOVE ${OUT})  # a file left by an earlier run must not count
 execute_process(COMMAND ${MANHOLE} fit --in ${IN} --json ${OUT} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
 if(rc EQUAL 0)

@@ -1,4 +1,5 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
+include(${CMAKE_CURRENT_LIST_DIR}/manhole_command.cmake)
 file(REMOVE ${OUT})
 execute_process(COMMAND ${MANHOLE} fit --in ${IN} --json ${OUT} RESULT_VARIABLE rc ERROR_VARIABLE err)
 if(NOT rc EQUAL 0)

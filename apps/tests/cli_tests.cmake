@@ -3,9 +3,20 @@
 set(_ex ${PROJECT_SOURCE_DIR}/examples)
 # The generated check scripts below include the shared stderr check from beside them.
 configure_file(${CMAKE_CURRENT_SOURCE_DIR}/tests/expect_one_line.cmake ${CMAKE_CURRENT_BINARY_DIR}/expect_one_line.cmake COPYONLY)
+configure_file(${CMAKE_CURRENT_SOURCE_DIR}/tests/manhole_command.cmake ${CMAKE_CURRENT_BINARY_DIR}/manhole_command.cmake COPYONLY)
+# The tool as the check scripts get it: its path and, in a cross build, the emulator that runs it
+# (tests/manhole_command.cmake puts it in front); _manhole_sh is the same as a shell prefix.
+set(_manhole -DMANHOLE=$<TARGET_FILE:manhole>)
+set(_manhole_sh "")
+set(_emulator "")
+if(CMAKE_CROSSCOMPILING AND CMAKE_CROSSCOMPILING_EMULATOR)
+  list(JOIN CMAKE_CROSSCOMPILING_EMULATOR " " _emulator)
+  list(APPEND _manhole "-DMANHOLE_EMULATOR=${_emulator}")
+  set(_manhole_sh "${_emulator} ")
+endif()
 # REQ: APP-001
 add_test(NAME cli_fit_example
-  COMMAND ${CMAKE_COMMAND} -DMANHOLE=$<TARGET_FILE:manhole> -DIN=${_ex}/rim.xyz -DOUT=${CMAKE_CURRENT_BINARY_DIR}/cli_fit.json
+  COMMAND ${CMAKE_COMMAND} ${_manhole} -DIN=${_ex}/rim.xyz -DOUT=${CMAKE_CURRENT_BINARY_DIR}/cli_fit.json
           -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/check_fit_json.cmake)
 add_test(NAME cli_help COMMAND manhole --help)
 set_tests_properties(cli_help PROPERTIES PASS_REGULAR_EXPRESSION "fit")
@@ -30,7 +41,7 @@ foreach(case IN ITEMS "missing_file|/nonexistent/points.xyz|cannot open file"
   list(GET parts 1 input)
   list(GET parts 2 expect)
   add_test(NAME cli_fit_error_${name}
-    COMMAND ${CMAKE_COMMAND} -DMANHOLE=$<TARGET_FILE:manhole> -DIN=${input} -DEXPECT=${expect}
+    COMMAND ${CMAKE_COMMAND} ${_manhole} -DIN=${input} -DEXPECT=${expect}
             -DOUT=${CMAKE_CURRENT_BINARY_DIR}/cli_inputs/${name}.json -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/check_fit_error.cmake)
 endforeach()
 
@@ -41,6 +52,7 @@ file(MAKE_DIRECTORY ${_sim_out})
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/check_simulate.cmake [=[
 # SPDX-License-Identifier: GPL-3.0-or-later
 include(${CMAKE_CURRENT_LIST_DIR}/expect_one_line.cmake)
+include(${CMAKE_CURRENT_LIST_DIR}/manhole_command.cmake)
 # Runs `manhole simulate ${ARGS}`; with EXPECT_ERROR it must fail with that text on one stderr line and
 # write nothing; otherwise OUT must be a PCD of HEIGHT 64, WIDTH ${WIDTH}, VIEWPOINT ${VIEWPOINT}.
 file(REMOVE ${OUT} ${PNG})
@@ -79,17 +91,17 @@ message(STATUS "${out}")
 set(_check_sim ${CMAKE_CURRENT_BINARY_DIR}/check_simulate.cmake)
 # REQ: APP-001
 add_test(NAME cli_simulate_straight
-  COMMAND ${CMAKE_COMMAND} -DMANHOLE=$<TARGET_FILE:manhole> -DOUT=${_sim_out}/straight.pcd -DPNG=${_sim_out}/straight.png
+  COMMAND ${CMAKE_COMMAND} ${_manhole} -DOUT=${_sim_out}/straight.pcd -DPNG=${_sim_out}/straight.png
           "-DARGS=--scenario builtin:straight --pose 1,1.8,1.2,0,0,0 --seed 3 --out ${_sim_out}/straight.pcd --range-png ${_sim_out}/straight.png"
           -DWIDTH=1024 -DPOINTS=65536 "-DVIEWPOINT=1 1.8 1.2 1 0 0 0" -P ${_check_sim})
 # The real calibration at 2048 columns, the pose defaulting to the scenario start (1.5 1.8 1.2 in realistic).
 add_test(NAME cli_simulate_real_sensor_default_pose
-  COMMAND ${CMAKE_COMMAND} -DMANHOLE=$<TARGET_FILE:manhole> -DOUT=${_sim_out}/realistic.pcd
+  COMMAND ${CMAKE_COMMAND} ${_manhole} -DOUT=${_sim_out}/realistic.pcd
           "-DARGS=--scenario ${PROJECT_SOURCE_DIR}/sim/scenarios/realistic.yaml --sensor ${PROJECT_SOURCE_DIR}/../shared/sensors/os0-64-rmf-owl.json --columns 2048 --out ${_sim_out}/realistic.pcd"
           -DWIDTH=2048 -DPOINTS=131072 "-DVIEWPOINT=1.5 1.8 1.2 1 0 0 0" -P ${_check_sim})
 # The cage frame model: 4 struts ray-cast around the sensor (their returns are real points, the frame keeps its size).
 add_test(NAME cli_simulate_cage
-  COMMAND ${CMAKE_COMMAND} -DMANHOLE=$<TARGET_FILE:manhole> -DOUT=${_sim_out}/cage.pcd
+  COMMAND ${CMAKE_COMMAND} ${_manhole} -DOUT=${_sim_out}/cage.pcd
           "-DARGS=--scenario builtin:single-manhole --cage 4 --cage-radius-m 0.3 --out ${_sim_out}/cage.pcd"
           -DWIDTH=1024 -DPOINTS=65536 "-DVIEWPOINT=2 2 1.2 1 0 0 0" -P ${_check_sim})
 add_test(NAME cli_simulate_help COMMAND manhole simulate --help)
@@ -108,7 +120,7 @@ foreach(case IN ITEMS "unknown_builtin|--scenario builtin:curved|unknown built-i
   list(GET parts 1 args)
   list(GET parts 2 expect)
   add_test(NAME cli_simulate_error_${name}
-    COMMAND ${CMAKE_COMMAND} -DMANHOLE=$<TARGET_FILE:manhole> -DOUT=${_sim_out}/${name}.pcd
+    COMMAND ${CMAKE_COMMAND} ${_manhole} -DOUT=${_sim_out}/${name}.pcd
             "-DARGS=${args} --out ${_sim_out}/${name}.pcd" "-DEXPECT_ERROR=${expect}" -P ${_check_sim})
 endforeach()
 
@@ -120,37 +132,37 @@ set(_check_det ${CMAKE_CURRENT_SOURCE_DIR}/tests/check_detect.cmake)
 set(_owl ${PROJECT_SOURCE_DIR}/../shared/sensors/os0-64-rmf-owl.json)
 # builtin:single-manhole from its start pose, 2 m in front of the 0.6 x 0.8 m manhole centred at (3.995, 2, 1.2).
 add_test(NAME cli_detect_setup_single_manhole
-  COMMAND ${CMAKE_COMMAND} -DMANHOLE=$<TARGET_FILE:manhole> -DOUT=${_det}/single.pcd -DPNG=${_det}/single.png
+  COMMAND ${CMAKE_COMMAND} ${_manhole} -DOUT=${_det}/single.pcd -DPNG=${_det}/single.png
           "-DARGS=--scenario builtin:single-manhole --sensor ${_owl} --columns 1024 --out ${_det}/single.pcd --range-png ${_det}/single.png"
           -DWIDTH=1024 -DPOINTS=65536 "-DVIEWPOINT=2 2 1.2 1 0 0 0" -P ${_check_sim})
 set_tests_properties(cli_detect_setup_single_manhole PROPERTIES FIXTURES_SETUP detect_single_manhole)
 # The nominal sensor at 512 columns: its range PNG is a mask of the wrong size, its rays are not the real sensor's.
 add_test(NAME cli_detect_setup_nominal_512
-  COMMAND ${CMAKE_COMMAND} -DMANHOLE=$<TARGET_FILE:manhole> -DOUT=${_det}/nominal512.pcd -DPNG=${_det}/nominal512.png
+  COMMAND ${CMAKE_COMMAND} ${_manhole} -DOUT=${_det}/nominal512.pcd -DPNG=${_det}/nominal512.png
           "-DARGS=--scenario builtin:single-manhole --columns 512 --out ${_det}/nominal512.pcd --range-png ${_det}/nominal512.png"
           -DWIDTH=512 -DPOINTS=32768 "-DVIEWPOINT=2 2 1.2 1 0 0 0" -P ${_check_sim})
 set_tests_properties(cli_detect_setup_nominal_512 PROPERTIES FIXTURES_SETUP detect_nominal_512)
 
 # REQ: APP-001
 add_test(NAME cli_detect_single_manhole
-  COMMAND ${CMAKE_COMMAND} -DMANHOLE=$<TARGET_FILE:manhole> -DOUT=${_det}/single.json -DOVERLAY=${_det}/single_overlay.png
+  COMMAND ${CMAKE_COMMAND} ${_manhole} -DOUT=${_det}/single.json -DOVERLAY=${_det}/single_overlay.png
           "-DARGS=--cloud ${_det}/single.pcd --overlay ${_det}/single_overlay.png" -DDETECTIONS=1
           "-DPOSITION=3.995;2.0;1.2" -P ${_check_det})
 add_test(NAME cli_detect_single_manhole_with_sensor
-  COMMAND ${CMAKE_COMMAND} -DMANHOLE=$<TARGET_FILE:manhole> -DOUT=${_det}/single_sensor.json
+  COMMAND ${CMAKE_COMMAND} ${_manhole} -DOUT=${_det}/single_sensor.json
           "-DARGS=--cloud ${_det}/single.pcd --sensor ${_owl}" -DDETECTIONS=1 "-DPOSITION=3.995;2.0;1.2" -P ${_check_det})
 # REQ: PERF-001
 add_test(NAME cli_detect_repeat
-  COMMAND ${CMAKE_COMMAND} -DMANHOLE=$<TARGET_FILE:manhole> -DOUT=${_det}/repeat.json
+  COMMAND ${CMAKE_COMMAND} ${_manhole} -DOUT=${_det}/repeat.json
           "-DARGS=--cloud ${_det}/single.pcd --repeat 5" -DRUNS=5 "-DPOSITION=3.995;2.0;1.2" -P ${_check_det})
 # --threads 1: one OpenCV thread (the flight setting), said in the JSON, the same detection.
 add_test(NAME cli_detect_one_thread
-  COMMAND ${CMAKE_COMMAND} -DMANHOLE=$<TARGET_FILE:manhole> -DOUT=${_det}/one_thread.json
+  COMMAND ${CMAKE_COMMAND} ${_manhole} -DOUT=${_det}/one_thread.json
           "-DARGS=--cloud ${_det}/single.pcd --threads 1 --repeat 3" -DRUNS=3 -DTHREADS=1 "-DPOSITION=3.995;2.0;1.2"
           -P ${_check_det})
 file(WRITE ${_det}/plane_distance.yaml "plane_distance_m: 0.12\nwrap: wrap\n")
 add_test(NAME cli_detect_config
-  COMMAND ${CMAKE_COMMAND} -DMANHOLE=$<TARGET_FILE:manhole> -DOUT=${_det}/config.json
+  COMMAND ${CMAKE_COMMAND} ${_manhole} -DOUT=${_det}/config.json
           "-DARGS=--cloud ${_det}/single.pcd --config ${_det}/plane_distance.yaml"
           "-DCONFIG=plane_distance_m=0.12;wrap=wrap;occlusion_mask_pixels=0" -P ${_check_det})
 set_tests_properties(cli_detect_single_manhole cli_detect_single_manhole_with_sensor cli_detect_repeat cli_detect_config
@@ -179,16 +191,16 @@ foreach(case IN ITEMS "missing_cloud|--cloud /nonexistent/frame.pcd|2|/nonexiste
   list(GET parts 2 code)
   list(GET parts 3 expect)
   add_test(NAME cli_detect_error_${name}
-    COMMAND ${CMAKE_COMMAND} -DMANHOLE=$<TARGET_FILE:manhole> -DOUT=${_det}/${name}.json
+    COMMAND ${CMAKE_COMMAND} ${_manhole} -DOUT=${_det}/${name}.json
             "-DARGS=${args}" "-DEXPECT_ERROR=${expect}" -DEXPECT_EXIT=${code} -P ${_check_det})
   set_tests_properties(cli_detect_error_${name} PROPERTIES FIXTURES_REQUIRED "detect_single_manhole;detect_nominal_512")
 endforeach()
 # --json missing (checked by run_detect, so that --print-config needs no files), and unwritable.
 add_test(NAME cli_detect_error_no_json
-  COMMAND ${CMAKE_COMMAND} -DMANHOLE=$<TARGET_FILE:manhole> -DOUT=${_det}/no_json.json -DNO_JSON_ARG=1
+  COMMAND ${CMAKE_COMMAND} ${_manhole} -DOUT=${_det}/no_json.json -DNO_JSON_ARG=1
           "-DARGS=--cloud ${_det}/single.pcd" "-DEXPECT_ERROR=--json is required" -P ${_check_det})
 add_test(NAME cli_detect_error_unwritable_json
-  COMMAND ${CMAKE_COMMAND} -DMANHOLE=$<TARGET_FILE:manhole> -DOUT=/nonexistent/out.json
+  COMMAND ${CMAKE_COMMAND} ${_manhole} -DOUT=/nonexistent/out.json
           "-DARGS=--cloud ${_det}/single.pcd" "-DEXPECT_ERROR=/nonexistent/out.json: cannot write" -DEXPECT_EXIT=2
           -P ${_check_det})
 set_tests_properties(cli_detect_error_no_json cli_detect_error_unwritable_json PROPERTIES FIXTURES_REQUIRED detect_single_manhole)
@@ -207,7 +219,7 @@ add_test(NAME cli_ablation_error_unknown_manhole
   COMMAND manhole ablation --study viewing-angle --quick --manhole m7 --out ${CMAKE_CURRENT_BINARY_DIR}/cli_ablation/bad)
 set_tests_properties(cli_ablation_error_unknown_manhole PROPERTIES WILL_FAIL TRUE)
 add_test(NAME cli_ablation_error_message
-  COMMAND ${CMAKE_COMMAND} -E env sh -c "$<TARGET_FILE:manhole> ablation --study viewing-angle --quick --manhole m7 --out ${CMAKE_CURRENT_BINARY_DIR}/cli_ablation/bad 2>&1 || true")
+  COMMAND ${CMAKE_COMMAND} -E env sh -c "${_manhole_sh}$<TARGET_FILE:manhole> ablation --study viewing-angle --quick --manhole m7 --out ${CMAKE_CURRENT_BINARY_DIR}/cli_ablation/bad 2>&1 || true")
 set_tests_properties(cli_ablation_error_message PROPERTIES PASS_REGULAR_EXPRESSION "no manhole 'm7'")
 
 # ---- Bad numbers on the command line, of every subcommand: one line on stderr naming the option and the
@@ -233,7 +245,7 @@ foreach(case IN ITEMS
   list(GET parts 1 args)
   list(GET parts 2 expect)
   add_test(NAME cli_bad_number_${name}
-    COMMAND ${CMAKE_COMMAND} -DMANHOLE=$<TARGET_FILE:manhole> "-DARGS=${args}" "-DEXPECT_ERROR=${expect}"
+    COMMAND ${CMAKE_COMMAND} ${_manhole} "-DARGS=${args}" "-DEXPECT_ERROR=${expect}"
             -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/check_cli_error.cmake)
 endforeach()
 
@@ -251,6 +263,7 @@ start: [0.1, 1.5, 1.2]
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/check_explore.cmake [=[
 # SPDX-License-Identifier: GPL-3.0-or-later
 include(${CMAKE_CURRENT_LIST_DIR}/expect_one_line.cmake)
+include(${CMAKE_CURRENT_LIST_DIR}/manhole_command.cmake)
 # Runs `manhole explore ${ARGS} --report ${OUT}/r.json`; with EXPECT_ERROR it must fail with that text on
 # one stderr line and write no report; otherwise the report, trajectory and map files must be there.
 file(REMOVE ${OUT}/r.json ${OUT}/t.csv ${OUT}/m.bt ${OUT}/occ.ply ${OUT}/top.png)
@@ -309,7 +322,7 @@ if(NOT ply STREQUAL "ply" OR NOT png STREQUAL "89504e47")
 endif()
 ]=])
 add_test(NAME cli_explore_single_manhole
-  COMMAND ${CMAKE_COMMAND} -DMANHOLE=$<TARGET_FILE:manhole> -DOUT=${_ex_out}
+  COMMAND ${CMAKE_COMMAND} ${_manhole} -DOUT=${_ex_out}
           "-DARGS=--scenario builtin:single-manhole --seed 2" -P ${CMAKE_CURRENT_BINARY_DIR}/check_explore.cmake)
 set_tests_properties(cli_explore_single_manhole PROPERTIES ENVIRONMENT "MANHOLE_SHARED_DIR=${PROJECT_SOURCE_DIR}/../shared")
 foreach(case IN ITEMS "unknown_scenario|--scenario builtin:nope|unknown built-in scenario|1"
@@ -322,7 +335,7 @@ foreach(case IN ITEMS "unknown_scenario|--scenario builtin:nope|unknown built-in
   list(GET parts 2 expect)
   list(GET parts 3 code)
   add_test(NAME cli_explore_error_${name}
-    COMMAND ${CMAKE_COMMAND} -DMANHOLE=$<TARGET_FILE:manhole> -DOUT=${_ex_out}/${name} "-DARGS=${args}"
+    COMMAND ${CMAKE_COMMAND} ${_manhole} -DOUT=${_ex_out}/${name} "-DARGS=${args}"
             "-DEXPECT_ERROR=${expect}" -DEXPECT_CODE=${code} -P ${CMAKE_CURRENT_BINARY_DIR}/check_explore.cmake)
 endforeach()
 
@@ -348,7 +361,7 @@ endforeach()
 set(_rec ${PROJECT_SOURCE_DIR}/../shared/data/ouster-samples)
 set(_rec_out ${CMAKE_CURRENT_BINARY_DIR}/cli_recordings)
 file(MAKE_DIRECTORY ${_rec_out})
-set(_cmd -DMANHOLE=$<TARGET_FILE:manhole> -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/check_command.cmake)
+set(_cmd ${_manhole} -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/check_command.cmake)
 # REQ: APP-004
 add_test(NAME cli_convert_street
   COMMAND ${CMAKE_COMMAND} "-DARGS=convert --pcap ${_rec}/os0-128-street-1024x10.pcap --sensor ${_rec}/os0-128-street-1024x10.json --out ${_rec_out}/street.pcd --range-png ${_rec_out}/street.png"
@@ -365,13 +378,13 @@ add_test(NAME cli_convert_missing_recording
 # The converted street frame: a real manhole-free frame (cars, windows): the detector finds nothing.
 # REQ: DET-006
 add_test(NAME cli_detect_converted_street
-  COMMAND ${CMAKE_COMMAND} -DMANHOLE=$<TARGET_FILE:manhole>
+  COMMAND ${CMAKE_COMMAND} ${_manhole}
           "-DARGS=--cloud ${_rec_out}/street.pcd --sensor ${_rec}/os0-128-street-1024x10.json" -DDETECTIONS=0
           -DOUT=${_rec_out}/street_detect.json -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/check_detect.cmake)
 set_tests_properties(cli_detect_converted_street PROPERTIES DEPENDS cli_convert_street)
 foreach(rec IN ITEMS os0-32-hall-1024x10 os0-128-street-1024x10 os1-32-legacy-1024x10)
   add_test(NAME cli_detect_pcap_${rec}
-    COMMAND ${CMAKE_COMMAND} -DMANHOLE=$<TARGET_FILE:manhole>
+    COMMAND ${CMAKE_COMMAND} ${_manhole}
             "-DARGS=--pcap ${_rec}/${rec}.pcap --sensor ${_rec}/${rec}.json" -DDETECTIONS=0
             -DOUT=${_rec_out}/${rec}_detect.json -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/check_detect.cmake)
   add_test(NAME cli_replay_${rec}
@@ -382,12 +395,12 @@ foreach(rec IN ITEMS os0-32-hall-1024x10 os0-128-street-1024x10 os1-32-legacy-10
 endforeach()
 # REQ: APP-004
 add_test(NAME cli_detect_pcap_no_such_frame
-  COMMAND ${CMAKE_COMMAND} -DMANHOLE=$<TARGET_FILE:manhole>
+  COMMAND ${CMAKE_COMMAND} ${_manhole}
           "-DARGS=--pcap ${_rec}/os1-128-with-imu-1024x10.pcap --sensor ${_rec}/os1-128-with-imu-1024x10.json --frame 3"
           "-DEXPECT_ERROR=no frame 3 (the recording has 3 frames" -DOUT=${_rec_out}/none.json
           -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/check_detect.cmake)
 add_test(NAME cli_detect_pcap_and_cloud
-  COMMAND ${CMAKE_COMMAND} -DMANHOLE=$<TARGET_FILE:manhole>
+  COMMAND ${CMAKE_COMMAND} ${_manhole}
           "-DARGS=--pcap ${_rec}/empty.pcap --cloud ${_rec_out}/street.pcd --sensor ${_rec}/empty.json"
           "-DEXPECT_ERROR=one of --cloud or --pcap" -DOUT=${_rec_out}/none2.json
           -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/check_detect.cmake)
@@ -400,7 +413,7 @@ add_test(NAME cli_simulate_pcap_out
           "-DFILES=${_rec_out}/sim.pcap;${_rec_out}/sim.pcap.json" "-DSTDOUT=RNG19_RFL8_SIG16_NIR16_DUAL packets" ${_cmd})
 # REQ: IO-007
 add_test(NAME cli_detect_simulated_pcap
-  COMMAND ${CMAKE_COMMAND} -DMANHOLE=$<TARGET_FILE:manhole>
+  COMMAND ${CMAKE_COMMAND} ${_manhole}
           "-DARGS=--pcap ${_rec_out}/sim.pcap --sensor ${_rec_out}/sim.pcap.json --frame 2" -DDETECTIONS=1
           "-DPOSITION=1.5;0;0" -DTOLERANCE_M=0.03 -DOUT=${_rec_out}/sim_detect.json
           -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/check_detect.cmake)
@@ -440,6 +453,7 @@ endif()
 set(_cp ${CMAKE_CURRENT_BINARY_DIR}/cli_campaign)
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/check_campaign.cmake [=[
 # SPDX-License-Identifier: GPL-3.0-or-later
+include(${CMAKE_CURRENT_LIST_DIR}/manhole_command.cmake)
 file(REMOVE_RECURSE ${OUT})
 set(common campaign --scenario builtin:single-manhole --seeds 1-2 --vary --max-sim-time-s 400 --quiet)
 execute_process(COMMAND ${MANHOLE} ${common} --jobs 2 --out ${OUT}/all RESULT_VARIABLE rc ERROR_VARIABLE err)
@@ -494,7 +508,7 @@ endif()
 ]=])
 # REQ: CMP-001 CMP-002 CMP-003 CMP-004 SIM-005
 add_test(NAME cli_campaign_sharded_equals_unsharded
-  COMMAND ${CMAKE_COMMAND} -DMANHOLE=$<TARGET_FILE:manhole> -DOUT=${_cp} -P ${CMAKE_CURRENT_BINARY_DIR}/check_campaign.cmake)
+  COMMAND ${CMAKE_COMMAND} ${_manhole} -DOUT=${_cp} -P ${CMAKE_CURRENT_BINARY_DIR}/check_campaign.cmake)
 set_tests_properties(cli_campaign_sharded_equals_unsharded PROPERTIES TIMEOUT 1200)
 add_test(NAME cli_campaign_error_bad_seeds
   COMMAND ${CMAKE_COMMAND} "-DARGS=campaign --scenario builtin:straight --seeds 5-1 --out ${_cp}/bad" "-DEXPECT_ERROR=--seeds: '5-1'" ${_cmd})
@@ -504,5 +518,5 @@ add_test(NAME cli_campaign_error_bad_shard
 # The installed tool, moved to another prefix, runs from any directory without the checkout.
 # REQ: BLD-002
 add_test(NAME package_installed_tool_is_relocatable
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/check_relocated_install.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/check_relocated_install.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR} "${_emulator}")
 set_tests_properties(package_installed_tool_is_relocatable PROPERTIES PASS_REGULAR_EXPRESSION "relocated install OK")

@@ -73,7 +73,10 @@ TEST(MissionRun, RealisticTankWithADeckManholeIsCompleted) {
   bool deck = false;
   for (const auto& m : r.manholes) {
     EXPECT_EQ(m.manhole.status, manhole::mission::ManholeStatus::traversed) << m.truth_id << ": " << m.manhole.reason;
-    EXPECT_LT(m.error_cm, 3.0) << m.truth_id;
+    // The deck manhole m3 is verified from its side at 30° elevation and 2 m, where the beams (1.4°
+    // apart) meet the deck 9.8 cm apart along the view: its far edge is known to half of that.
+    // Measured from that pose (manhole simulate + detect, 3 seeds): 2.6-2.8 cm, width 0.851 m.
+    EXPECT_LT(m.error_cm, m.truth_id == "m3" ? 5.0 : 3.0) << m.truth_id;
     if (m.truth_id == "m3") {
       deck = true;
       EXPECT_FALSE(m.manhole.view_on_axis);  // from the side

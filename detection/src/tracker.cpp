@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include <manhole/detection/tracker.hpp>
 
+#include <manhole/geometry/guarded.hpp>
 #include <manhole/geometry/pose.hpp>
 
 #include <flann/algorithms/dist.h>
@@ -86,6 +87,20 @@ struct Tracker::State {
   double max_drift_m = 0.0;  // δ ≥ max_S ‖μ_S − q_S‖
   std::size_t rebuilds = 0;
   RadiusCandidates candidates;
+  bool stale = false;  // the tree is gone (memory ran out while it changed): rebuild before the next query
+
+  /// After an exception inside add(): the sets and their moments stay parallel (a set without its
+  /// moments goes), and the tree, which FLANN may have left half-changed, is dropped until the next add.
+  void recover(std::vector<TrackedManhole>& sets) noexcept {
+    const std::size_t n = std::min(sets.size(), moments.size());
+    sets.erase(sets.begin() + static_cast<std::ptrdiff_t>(n), sets.end());
+    moments.erase(moments.begin() + static_cast<std::ptrdiff_t>(n), moments.end());
+    tree.reset();
+    appended_m.clear();
+    built_m.clear();
+    max_drift_m = 0.0;
+    stale = true;
+  }
 
   static flann::KDTreeSingleIndexParams tree_params() { return {/*leaf_max_size=*/10, /*reorder=*/true}; }
 
@@ -197,129 +212,150 @@ Tracker::State& Tracker::state() {
   return *state_;
 }
 
+// Out of memory (in FLANN, a vector, a message) is internal_error, and the sets are as before the call:
+// what can throw comes before a set changes, or is undone (a new set), or only drops the index (a
+// rebuild), which the next call builds again.
 Result<AddResult> Tracker::add(const Detection& d) {
-  if (!d.position_m.allFinite()) {
-    return fail<AddResult>(Status::invalid_frame, "tracker: detection position_m " + vec_str(d.position_m) + " is not finite");
-  }
-  if (!d.normal.allFinite()) {
-    return fail<AddResult>(Status::invalid_frame, "tracker: detection normal " + vec_str(d.normal) + " is not finite");
-  }
-  // Scale first so that tiny (or huge) but valid normals neither underflow nor overflow the norm.
-  const double max_abs = d.normal.cwiseAbs().maxCoeff();
-  if (!(max_abs > 0.0)) {
-    return fail<AddResult>(Status::invalid_frame, "tracker: detection normal " + vec_str(d.normal) + " has zero length");
-  }
-  const Eigen::Vector3d scaled = d.normal / max_abs;
-  const Eigen::Vector3d n = scaled / scaled.norm();
-  if (!std::isfinite(d.width_m) || d.width_m < 0.0 || !std::isfinite(d.height_m) || d.height_m < 0.0) {
-    std::ostringstream os;
-    os << "tracker: detection width_m = " << d.width_m << ", height_m = " << d.height_m << ": must be finite and >= 0";
-    return fail<AddResult>(Status::invalid_frame, os.str());
-  }
-
-  State& st = state();
-  const double theta_th_rad = config_.theta_th_deg / kDegPerRad;
-  AddResult out;
-  std::size_t best = sets_.size();  // none
-  double best_distance_m = 0.0, best_angle_rad = 0.0;
-  double rejected_distance_m = std::numeric_limits<double>::infinity();
-  const auto& candidates = st.query(d.position_m, config_.lambda_th_m + st.max_drift_m);
-  out.candidates = candidates.size();
-  for (const std::size_t i : candidates) {
-    const TrackedManhole& s = sets_[i];
-    const double distance_m = (d.position_m - s.position_m).norm();
-    const double angle_rad = geometry::angle_mod_flip_rad(n, s.normal);
-    // n·ν = 0 exactly: the flip into ±90° of ν is undefined, so such a normal never joins (it is 90°
-    // off anyway; the test keeps flips exact whatever the rounding of θ_th in radians).
-    if (distance_m <= config_.lambda_th_m && angle_rad < theta_th_rad && n.dot(s.normal) != 0.0) {
-      if (best == sets_.size() || distance_m < best_distance_m) {  // candidates ascend: ties keep the lower id
-        best = i;
-        best_distance_m = distance_m;
-        best_angle_rad = angle_rad;
-      }
-    } else if (distance_m < rejected_distance_m) {
-      rejected_distance_m = distance_m;
-      out.nearest_rejected_id = s.id;
-      out.nearest_rejected_distance_m = distance_m;
-      out.nearest_rejected_angle_deg = angle_rad * kDegPerRad;
+  auto r = geometry::guarded<AddResult>(Status::internal_error, "tracker: add", [&]() -> Result<AddResult> {
+    if (state_ && state_->stale) {
+      state_->rebuild(sets_);
+      state_->stale = false;
     }
-  }
-
-  if (best == sets_.size()) {
-    if (sets_.size() >= config_.max_sets) {
+    if (!d.position_m.allFinite()) {
+      return fail<AddResult>(Status::invalid_frame, "tracker: detection position_m " + vec_str(d.position_m) + " is not finite");
+    }
+    if (!d.normal.allFinite()) {
+      return fail<AddResult>(Status::invalid_frame, "tracker: detection normal " + vec_str(d.normal) + " is not finite");
+    }
+    // Scale first so that tiny (or huge) but valid normals neither underflow nor overflow the norm.
+    const double max_abs = d.normal.cwiseAbs().maxCoeff();
+    if (!(max_abs > 0.0)) {
+      return fail<AddResult>(Status::invalid_frame, "tracker: detection normal " + vec_str(d.normal) + " has zero length");
+    }
+    const Eigen::Vector3d scaled = d.normal / max_abs;
+    const Eigen::Vector3d n = scaled / scaled.norm();
+    if (!std::isfinite(d.width_m) || d.width_m < 0.0 || !std::isfinite(d.height_m) || d.height_m < 0.0) {
       std::ostringstream os;
-      os << "tracker: max_sets = " << config_.max_sets << " sets exist and the detection at " << vec_str(d.position_m)
-         << " matches none of them";
-      return fail<AddResult>(Status::capacity_exceeded, os.str());
+      os << "tracker: detection width_m = " << d.width_m << ", height_m = " << d.height_m << ": must be finite and >= 0";
+      return fail<AddResult>(Status::invalid_frame, os.str());
     }
-    TrackedManhole s;
-    s.id = next_id_++;
-    s.count = 1;
-    s.position_m = d.position_m;
-    s.normal = n;
-    s.orientation = geometry::orientation_from_normal(n).value();  // n is finite and unit
-    s.width_m = d.width_m;
-    s.height_m = d.height_m;
-    s.first_seen_ns = s.last_seen_ns = d.timestamp_ns;
-    s.confirmed = config_.n_min <= 1;
-    s.timestamps_ns.push_back(d.timestamp_ns);
-    State::Moments m;
-    m.mean_flipped = n;
-    sets_.push_back(std::move(s));
-    st.moments.push_back(m);
-    st.append(d.position_m);
-    out.id = sets_.back().id;
-    out.created = true;
-    out.confirmed_now = sets_.back().confirmed;
-    out.count = 1;
+
+    State& st = state();
+    const double theta_th_rad = config_.theta_th_deg / kDegPerRad;
+    AddResult out;
+    std::size_t best = sets_.size();  // none
+    double best_distance_m = 0.0, best_angle_rad = 0.0;
+    double rejected_distance_m = std::numeric_limits<double>::infinity();
+    const auto& candidates = st.query(d.position_m, config_.lambda_th_m + st.max_drift_m);
+    out.candidates = candidates.size();
+    for (const std::size_t i : candidates) {
+      const TrackedManhole& s = sets_[i];
+      const double distance_m = (d.position_m - s.position_m).norm();
+      const double angle_rad = geometry::angle_mod_flip_rad(n, s.normal);
+      // n·ν = 0 exactly: the flip into ±90° of ν is undefined, so such a normal never joins (it is 90°
+      // off anyway; the test keeps flips exact whatever the rounding of θ_th in radians).
+      if (distance_m <= config_.lambda_th_m && angle_rad < theta_th_rad && n.dot(s.normal) != 0.0) {
+        if (best == sets_.size() || distance_m < best_distance_m) {  // candidates ascend: ties keep the lower id
+          best = i;
+          best_distance_m = distance_m;
+          best_angle_rad = angle_rad;
+        }
+      } else if (distance_m < rejected_distance_m) {
+        rejected_distance_m = distance_m;
+        out.nearest_rejected_id = s.id;
+        out.nearest_rejected_distance_m = distance_m;
+        out.nearest_rejected_angle_deg = angle_rad * kDegPerRad;
+      }
+    }
+
+    if (best == sets_.size()) {
+      if (sets_.size() >= config_.max_sets) {
+        std::ostringstream os;
+        os << "tracker: max_sets = " << config_.max_sets << " sets exist and the detection at " << vec_str(d.position_m)
+           << " matches none of them";
+        return fail<AddResult>(Status::capacity_exceeded, os.str());
+      }
+      TrackedManhole s;
+      s.id = next_id_++;
+      s.count = 1;
+      s.position_m = d.position_m;
+      s.normal = n;
+      s.orientation = geometry::orientation_from_normal(n).value();  // n is finite and unit
+      s.width_m = d.width_m;
+      s.height_m = d.height_m;
+      s.first_seen_ns = s.last_seen_ns = d.timestamp_ns;
+      s.confirmed = config_.n_min <= 1;
+      s.timestamps_ns.push_back(d.timestamp_ns);
+      State::Moments m;
+      m.mean_flipped = n;
+      sets_.push_back(std::move(s));
+      try {
+        st.moments.push_back(m);
+        st.append(d.position_m);
+      } catch (...) {
+        sets_.pop_back();  // add() drops the moments and the index that no longer match
+        throw;
+      }
+      out.id = sets_.back().id;
+      out.created = true;
+      out.confirmed_now = sets_.back().confirmed;
+      out.count = 1;
+      return Result<AddResult>::success(out);
+    }
+
+    TrackedManhole& s = sets_[best];
+    State::Moments& m = st.moments[best];
+    // The one allocation of this path, before anything changes; amortised O(1) for timestamps in order.
+    s.timestamps_ns.insert(std::upper_bound(s.timestamps_ns.begin(), s.timestamps_ns.end(), d.timestamp_ns),
+                           d.timestamp_ns);
+    const Eigen::Vector3d f = geometry::flip_into_half_space(n, s.normal);
+    ++s.count;
+    const double c = static_cast<double>(s.count);
+
+    const Eigen::Vector3d dp = d.position_m - s.position_m;
+    s.position_m += dp / c;
+    m.m2_position += dp.dot(d.position_m - s.position_m);
+    const Eigen::Vector3d df = f - m.mean_flipped;
+    m.mean_flipped += df / c;
+    m.m2_normal += df.dot(f - m.mean_flipped);
+    // |f̄| ≥ 1/count: each f is within θ_th < 90° of the previous mean, so ‖Σ f_i‖ grows with every member.
+    s.normal = m.mean_flipped.normalized();
+    s.orientation = geometry::orientation_from_normal(s.normal).value();
+    s.width_m += (d.width_m - s.width_m) / c;
+    s.height_m += (d.height_m - s.height_m) / c;
+
+    s.rms_distance_m = std::sqrt(std::max(0.0, m.m2_position) / c);
+    // Σ‖f_i − ν‖² = M2 + c·(1 − |f̄|)², and c·(1 − |f̄|²) = M2 for unit f_i, so 1 − |f̄| = M2 / (c·(1 + |f̄|)):
+    // no cancellation even when the normals agree to 1e-8 rad.
+    const double m2n = std::max(0.0, m.m2_normal);
+    const double one_plus = 1.0 + m.mean_flipped.norm();
+    const double chord_sq_sum = m2n + m2n * m2n / (c * one_plus * one_plus);
+    s.rms_angle_deg = 2.0 * std::asin(std::min(1.0, 0.5 * std::sqrt(chord_sq_sum / c))) * kDegPerRad;
+
+    s.first_seen_ns = s.timestamps_ns.front();
+    s.last_seen_ns = s.timestamps_ns.back();
+    const bool was_confirmed = s.confirmed;
+    s.confirmed = s.count >= config_.n_min;
+
+    out.id = s.id;
+    out.confirmed_now = s.confirmed && !was_confirmed;
+    out.count = s.count;
+    out.distance_m = best_distance_m;
+    out.angle_deg = best_angle_rad * kDegPerRad;
+
+    st.max_drift_m = std::max(st.max_drift_m, (s.position_m - st.indexed_m(best)).norm());
+    if (st.max_drift_m > config_.rebuild_drift_m) {
+      try {
+        st.rebuild(sets_);
+        ++st.rebuilds;
+      } catch (...) {
+        st.recover(sets_);  // the member stays: only the index is gone, and the next call builds it
+      }
+    }
     return Result<AddResult>::success(out);
-  }
-
-  TrackedManhole& s = sets_[best];
-  State::Moments& m = st.moments[best];
-  const Eigen::Vector3d f = geometry::flip_into_half_space(n, s.normal);
-  ++s.count;
-  const double c = static_cast<double>(s.count);
-
-  const Eigen::Vector3d dp = d.position_m - s.position_m;
-  s.position_m += dp / c;
-  m.m2_position += dp.dot(d.position_m - s.position_m);
-  const Eigen::Vector3d df = f - m.mean_flipped;
-  m.mean_flipped += df / c;
-  m.m2_normal += df.dot(f - m.mean_flipped);
-  // |f̄| ≥ 1/count: each f is within θ_th < 90° of the previous mean, so ‖Σ f_i‖ grows with every member.
-  s.normal = m.mean_flipped.normalized();
-  s.orientation = geometry::orientation_from_normal(s.normal).value();
-  s.width_m += (d.width_m - s.width_m) / c;
-  s.height_m += (d.height_m - s.height_m) / c;
-
-  s.rms_distance_m = std::sqrt(std::max(0.0, m.m2_position) / c);
-  // Σ‖f_i − ν‖² = M2 + c·(1 − |f̄|)², and c·(1 − |f̄|²) = M2 for unit f_i, so 1 − |f̄| = M2 / (c·(1 + |f̄|)):
-  // no cancellation even when the normals agree to 1e-8 rad.
-  const double m2n = std::max(0.0, m.m2_normal);
-  const double one_plus = 1.0 + m.mean_flipped.norm();
-  const double chord_sq_sum = m2n + m2n * m2n / (c * one_plus * one_plus);
-  s.rms_angle_deg = 2.0 * std::asin(std::min(1.0, 0.5 * std::sqrt(chord_sq_sum / c))) * kDegPerRad;
-
-  s.timestamps_ns.insert(std::upper_bound(s.timestamps_ns.begin(), s.timestamps_ns.end(), d.timestamp_ns),
-                         d.timestamp_ns);  // amortised O(1) for timestamps arriving in order
-  s.first_seen_ns = s.timestamps_ns.front();
-  s.last_seen_ns = s.timestamps_ns.back();
-  const bool was_confirmed = s.confirmed;
-  s.confirmed = s.count >= config_.n_min;
-
-  out.id = s.id;
-  out.confirmed_now = s.confirmed && !was_confirmed;
-  out.count = s.count;
-  out.distance_m = best_distance_m;
-  out.angle_deg = best_angle_rad * kDegPerRad;
-
-  st.max_drift_m = std::max(st.max_drift_m, (s.position_m - st.indexed_m(best)).norm());
-  if (st.max_drift_m > config_.rebuild_drift_m) {
-    st.rebuild(sets_);
-    ++st.rebuilds;
-  }
-  return Result<AddResult>::success(out);
+  });
+  if (r.status == Status::internal_error && state_) state_->recover(sets_);
+  return r;
 }
 
 std::vector<Result<AddResult>> Tracker::add_all(std::span<const Detection> detections) {

@@ -35,10 +35,12 @@ std::string shared_dir() {
 }
 
 // The simulator of a scenario, and the rays of the real OS0-64 calibration: the frame-making tests.
-manhole::sim::Result<manhole::sim::Simulator> simulator_of(const manhole::sim::Scenario& scenario) {
+manhole::sim::Result<manhole::sim::Simulator> simulator_of(const manhole::sim::Scenario& scenario,
+                                                           manhole::sim::Backend backend = manhole::sim::Backend::automatic) {
   auto world = manhole::sim::World::make(scenario);
   if (!world) return manhole::sim::Result<manhole::sim::Simulator>::failure(world.status, world.message);
-  return manhole::sim::Simulator::create(std::make_shared<const manhole::sim::World>(std::move(world).value()));
+  return manhole::sim::Simulator::create(std::make_shared<const manhole::sim::World>(std::move(world).value()), {},
+                                         manhole::sim::SimulatorConfig{backend, 0});
 }
 auto real_geometry() {
   auto meta = manhole::sensor::load_ouster_metadata(shared_dir() + "/sensors/os0-64-rmf-owl.json");
@@ -253,16 +255,17 @@ TEST(VolumetricMap, IntegratesARealCalibrationFrame) {
 // c1's +x wall, the plate it shares with c2. Ten frames each (a hovering robot) from ten seeded poses in
 // c1, of the real OS0-64 beam pattern; afterwards no voxel of the plate's layer may be free: a free
 // voxel in a plate is a hole the exploration gain looks through for ever (that mission never finished
-// exploring c1). Tracing each end voxel's ray to its centre left 10 such holes here; to a real return,
-// none. (OctoMap's own insertPointCloud, which traces every return, leaves 1: docs/planning.md.)
+// exploring c1). The plate crosses its voxel layer 4.7 cm in, so those voxels are partly air. Two ways
+// made holes, both fixed in Insertion::batched: a ray traced to the end voxel's centre instead of the
+// return (10 holes with the poses this test drew first), and rays grazing the plate through that air on
+// their way to a return a few centimetres on (pose seeds 27, 5 and 12: 10, 1 and 4 holes; of 13 pose
+// seeds, 6 left some).
 TEST(VolumetricMap, ThePlateBehindSeed27sStiffenersGetsNoHoles) {
   auto base = manhole::sim::load_scenario("builtin:straight");
   ASSERT_TRUE(base.ok()) << base.message;
   auto varied = manhole::sim::vary_scenario(base.value(), 27);
   ASSERT_TRUE(varied.ok()) << varied.message;
   const auto scenario = varied.value().scenario;
-  auto sim = simulator_of(scenario);
-  ASSERT_TRUE(sim.ok()) << sim.message;
   auto geometry = real_geometry();
   ASSERT_TRUE(geometry.ok()) << geometry.message;
   const manhole::sim::CompartmentSpec* c1 = nullptr;
@@ -270,43 +273,59 @@ TEST(VolumetricMap, ThePlateBehindSeed27sStiffenersGetsNoHoles) {
     if (c.id == "c1") c1 = &c;
   ASSERT_NE(c1, nullptr);
   const double wall_x = c1->max_m.x();
-  {
-    auto map = make_map();  // the default insertion, Insertion::batched
-    std::mt19937_64 rng(27);
-    std::uniform_real_distribution<double> ux(c1->min_m.x() + 0.5, c1->max_m.x() - 0.5), uy(c1->min_m.y() + 0.5, c1->max_m.y() - 0.5),
-        uz(c1->min_m.z() + 0.5, c1->max_m.z() - 0.5), yaw(-3.14159, 3.14159);
-    for (int k = 0; k < 10; ++k) {
-      Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
-      pose.translation() = Vector3d(ux(rng), uy(rng), uz(rng));
-      pose.linear() = Eigen::AngleAxisd(yaw(rng), Vector3d::UnitZ()).toRotationMatrix();
-      for (int r = 0; r < 10; ++r) {
-        auto frame = sim.value().simulate(geometry.value(), pose, {}, static_cast<std::uint64_t>(k * 100 + r));
-        ASSERT_TRUE(frame.ok()) << frame.message;
-        ASSERT_TRUE(map.integrate(frame.value()).ok());
-      }
-    }
-    int free = 0, occupied = 0, layer = 0;
-    std::string where;
-    const Eigen::Vector3i lo = mp::voxel_index(Vector3d(wall_x + 0.001, c1->min_m.y() + 0.2, c1->min_m.z() + 0.2), 0.2);
-    const Eigen::Vector3i hi = mp::voxel_index(Vector3d(wall_x + 0.001, c1->max_m.y() - 0.2, c1->max_m.z() - 0.2), 0.2);
-    for (int j = lo.y(); j <= hi.y(); ++j)
-      for (int k = lo.z(); k <= hi.z(); ++k) {
-        const Vector3d centre = 0.2 * Vector3d(lo.x() + 0.5, j + 0.5, k + 0.5);
-        // Skip the manhole's column of voxels: free space through the opening is right.
-        bool opening = false;
-        for (const auto& m : scenario.manholes)
-          opening = opening || ((m.center_m - centre).cwiseAbs().array() < Eigen::Array3d(0.5, 0.6, 0.7)).all();
-        if (opening) continue;
-        ++layer;
-        occupied += map.state(centre) == mp::VoxelState::occupied ? 1 : 0;
-        if (map.state(centre) == mp::VoxelState::free) {
-          ++free;
-          if (where.size() < 300) where += " (" + std::to_string(centre.y()).substr(0, 4) + ", " + std::to_string(centre.z()).substr(0, 4) + ")";
+  // Both ray casters' frames (the aarch64 build has only CGAL's).
+  for (const auto backend : {manhole::sim::Backend::embree, manhole::sim::Backend::cgal}) {
+    if (!manhole::sim::backend_available(backend)) continue;
+    SCOPED_TRACE(std::string(manhole::sim::to_string(backend)));
+    auto sim = simulator_of(scenario, backend);
+    ASSERT_TRUE(sim.ok()) << sim.message;
+    // Three sets of ten poses: seed 27's, and seeds 5 and 12, which also left holes of the second kind.
+    for (const std::uint64_t pose_seed : {27u, 5u, 12u}) {
+      SCOPED_TRACE("pose seed " + std::to_string(pose_seed));
+      auto map = make_map();  // the default insertion, Insertion::batched
+      std::mt19937_64 rng(pose_seed);
+      std::uniform_real_distribution<double> ux(c1->min_m.x() + 0.5, c1->max_m.x() - 0.5), uy(c1->min_m.y() + 0.5, c1->max_m.y() - 0.5),
+          uz(c1->min_m.z() + 0.5, c1->max_m.z() - 0.5), yaw(-3.14159, 3.14159);
+      for (int k = 0; k < 10; ++k) {
+        Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+        // One draw per statement: the order in which a call's arguments are evaluated is unspecified
+        // (GCC takes Vector3d(ux(rng), uy(rng), uz(rng)) right to left on x86-64, left to right on
+        // aarch64), and other poses are another test.
+        const double x = ux(rng);
+        const double y = uy(rng);
+        const double z = uz(rng);
+        const double a = yaw(rng);
+        pose.translation() = Vector3d(x, y, z);
+        pose.linear() = Eigen::AngleAxisd(a, Vector3d::UnitZ()).toRotationMatrix();
+        for (int r = 0; r < 10; ++r) {
+          auto frame = sim.value().simulate(geometry.value(), pose, {}, static_cast<std::uint64_t>(k * 100 + r));
+          ASSERT_TRUE(frame.ok()) << frame.message;
+          ASSERT_TRUE(map.integrate(frame.value()).ok());
         }
       }
-    EXPECT_GT(layer, 100);
-    EXPECT_EQ(free, 0) << "free voxels of " << layer << " in the plate at y, z =" << where;
-    EXPECT_GT(occupied, layer * 3 / 4) << "of " << layer << ": the plate is seen, not left unknown";
+      int free = 0, occupied = 0, layer = 0;
+      std::string where;
+      const Eigen::Vector3i lo = mp::voxel_index(Vector3d(wall_x + 0.001, c1->min_m.y() + 0.2, c1->min_m.z() + 0.2), 0.2);
+      const Eigen::Vector3i hi = mp::voxel_index(Vector3d(wall_x + 0.001, c1->max_m.y() - 0.2, c1->max_m.z() - 0.2), 0.2);
+      for (int j = lo.y(); j <= hi.y(); ++j)
+        for (int k = lo.z(); k <= hi.z(); ++k) {
+          const Vector3d centre = 0.2 * Vector3d(lo.x() + 0.5, j + 0.5, k + 0.5);
+          // Skip the manhole's column of voxels: free space through the opening is right.
+          bool opening = false;
+          for (const auto& m : scenario.manholes)
+            opening = opening || ((m.center_m - centre).cwiseAbs().array() < Eigen::Array3d(0.5, 0.6, 0.7)).all();
+          if (opening) continue;
+          ++layer;
+          occupied += map.state(centre) == mp::VoxelState::occupied ? 1 : 0;
+          if (map.state(centre) == mp::VoxelState::free) {
+            ++free;
+            if (where.size() < 300) where += " (" + std::to_string(centre.y()).substr(0, 4) + ", " + std::to_string(centre.z()).substr(0, 4) + ")";
+          }
+        }
+      EXPECT_GT(layer, 100);
+      EXPECT_EQ(free, 0) << "free voxels of " << layer << " in the plate at y, z =" << where;
+      EXPECT_GT(occupied, layer * 3 / 4) << "of " << layer << ": the plate is seen, not left unknown";
+    }
   }
 }
 

@@ -2,19 +2,18 @@
 // Scenario files: the built-ins load and are the shipped files; every bad case names what is wrong.
 #include <manhole/sim/scenario.hpp>
 
+#include <manhole/sim_testing/capped_memory.hpp>
+
 #include "test_util.hpp"
 
 #include <gtest/gtest.h>
 
-#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
 
-#include <sys/resource.h>
-#include <unistd.h>
 
 namespace manhole::sim {
 namespace {
@@ -198,22 +197,14 @@ namespace {
 /// The child of the test below: under an address-space limit a few MiB above what the process uses, a
 /// parse that must copy 8 MiB of text and a file load that must hold the same 8 MiB (sensor::read_file
 /// grows its buffer as it reads) run out of memory. Exit code 0 when both return internal_error (a
-/// value), 10-14 when a step went wrong; an escaping std::bad_alloc fails the death test as "threw an
+/// value), 11-14 when a step went wrong; an escaping std::bad_alloc fails the death test as "threw an
 /// exception".
 [[noreturn]] void scenario_reader_out_of_memory() {
   std::string big(builtin_scenario_yaml("straight"));
   big += "\n# " + std::string(std::size_t{8} << 20, 'x') + "\n";
   const std::string path = (std::filesystem::temp_directory_path() / "manhole_scenario_oom.yaml").string();
   std::ofstream(path) << big;
-  long pages = 0;
-  if (std::FILE* statm = std::fopen("/proc/self/statm", "r")) {
-    if (std::fscanf(statm, "%ld", &pages) != 1) pages = 0;
-    std::fclose(statm);
-  }
-  if (pages <= 0) std::_Exit(10);
-  const rlim_t now = static_cast<rlim_t>(pages) * static_cast<rlim_t>(sysconf(_SC_PAGESIZE));
-  const rlimit lim{now + (rlim_t{3} << 20), now + (rlim_t{3} << 20)};
-  if (setrlimit(RLIMIT_AS, &lim) != 0) std::_Exit(11);
+  if (!sim_testing::cap_address_space(std::size_t{3} << 20)) std::_Exit(11);
   const auto parsed = parse_scenario(big, "big.yaml");
   if (parsed.status != Status::internal_error) std::_Exit(12);
   const auto loaded = load_scenario_file(path);
@@ -223,6 +214,10 @@ namespace {
 
 // Not only YAML::Exception: any std::exception (here std::bad_alloc) from reading a scenario is a status.
 TEST(ScenarioDeathTest, OutOfMemoryIsAStatusNotAnException) {
+  if (sim_testing::under_emulation()) {
+    GTEST_SKIP() << "under emulation (qemu-user): RLIMIT_AS caps the emulator's reservation of the guest "
+                    "address space, not the reader's allocations; run natively (on the board)";
+  }
   GTEST_FLAG_SET(death_test_style, "threadsafe");
   EXPECT_EXIT(scenario_reader_out_of_memory(), ::testing::ExitedWithCode(0), "");
 }

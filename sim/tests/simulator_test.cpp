@@ -6,20 +6,19 @@
 #include <manhole/sensor/frame.hpp>
 #include <manhole/sensor/pinhole.hpp>
 
+#include <manhole/sim_testing/capped_memory.hpp>
+
 #include "test_util.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <numbers>
 #include <system_error>
 #include <thread>
 
-#include <sys/resource.h>
-#include <unistd.h>
 
 namespace manhole::sim {
 namespace {
@@ -354,15 +353,7 @@ namespace {
   Simulator many = make_sim(world, Backend::automatic, 8);
   if (!reference.ok()) std::_Exit(10);
   // Address space for small allocations, not for another 8 MiB thread stack.
-  long pages = 0;
-  if (std::FILE* statm = std::fopen("/proc/self/statm", "r")) {
-    if (std::fscanf(statm, "%ld", &pages) != 1) pages = 0;
-    std::fclose(statm);
-  }
-  if (pages <= 0) std::_Exit(11);
-  const rlim_t now = static_cast<rlim_t>(pages) * static_cast<rlim_t>(sysconf(_SC_PAGESIZE));
-  const rlimit lim{now + (rlim_t{4} << 20), now + (rlim_t{4} << 20)};
-  if (setrlimit(RLIMIT_AS, &lim) != 0) std::_Exit(12);
+  if (!sim_testing::cap_address_space(std::size_t{4} << 20)) std::_Exit(12);
   bool start_fails = false;
   try {
     std::thread probe([] {});
@@ -381,6 +372,10 @@ namespace {
 
 // REQ: SIM-004
 TEST(SimulatorDeathTest, FailedThreadStartFallsBackToTheCallingThread) {
+  if (sim_testing::under_emulation()) {
+    GTEST_SKIP() << "under emulation (qemu-user): RLIMIT_AS caps the emulator's reservation of the guest "
+                    "address space, not the thread stacks; run natively (on the board)";
+  }
   GTEST_FLAG_SET(death_test_style, "threadsafe");
   EXPECT_EXIT(simulate_without_thread_starts(), ::testing::ExitedWithCode(0), "");
 }

@@ -130,10 +130,10 @@ class MANHOLE_DETECTION_EXPORT Tracker {
   /// Takes over `other`'s state (as the move constructor).
   Tracker& operator=(Tracker&& other) noexcept;
 
-  /// Associates one detection (position_m, normal, width_m, height_m, timestamp_ns are used; the
-  /// normal need not be unit). Errors, with the tracker unchanged: invalid_frame (a non-finite
-  /// position or normal, a zero normal, a non-finite or negative width or height), capacity_exceeded
-  /// (it matches no set and there are max_sets sets already).
+  /// Associates one detection (position_m, normal, width_m, height_m, timestamp_ns are used; the normal need not
+  /// be unit). Errors, with the tracker's sets unchanged: invalid_frame (a non-finite position or normal, a zero
+  /// normal, a non-finite or negative width or height), capacity_exceeded (it matches no set and there are
+  /// max_sets sets already), internal_error (memory ran out; never an exception: the index is rebuilt next call).
   [[nodiscard]] Result<AddResult> add(const Detection& detection);
 
   /// add() on each detection in order; one result per detection (a refused one does not stop the rest).

@@ -25,8 +25,8 @@ namespace manhole::planning {
 
 /// How a frame's rays become voxel updates (measured in docs/planning.md; the default is the fastest).
 enum class Insertion {
-  batched,              ///< Ours over OctoMap's key rays: returns de-duplicated per voxel, one ray per end voxel,
-                        ///< free-only rays for returns past max_range_m or outside the bounds.
+  batched,              ///< Ours over OctoMap's key rays: returns de-duplicated per voxel, one ray per end voxel, free-only rays
+                        ///< past max_range_m or the bounds; a ray's last 2 voxels free no voxel the map holds occupied.
   point_cloud,          ///< octomap::OcTree::insertPointCloud(..., discretize = false), BBX limit on.
   point_cloud_discrete, ///< octomap::OcTree::insertPointCloud(..., discretize = true), BBX limit on.
 };

@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <deque>
 #include <limits>
@@ -104,6 +105,24 @@ struct Tracker::State {
 
   static flann::KDTreeSingleIndexParams tree_params() { return {/*leaf_max_size=*/10, /*reorder=*/true}; }
 
+  /// Runs a FLANN build on `tree`. FLANN 1.9's buildIndex frees the old nodes without clearing its root
+  /// pointer, so an index whose build threw (memory ran out) cannot be destroyed: its destructor walks
+  /// the freed nodes (AddressSanitizer: heap-use-after-free). Such an index is kept, reachable and never
+  /// freed (a few hundred bytes per failed build; past 64 in a process they are only released), and the
+  /// exception goes on to add(), which rebuilds on the next call.
+  template <class F>
+  void build(F&& f) {
+    try {
+      f();
+    } catch (...) {
+      static std::array<std::atomic<KdTree*>, 64> kept{};
+      static std::atomic<std::size_t> n_kept{0};
+      KdTree* broken = tree.release();
+      if (const std::size_t i = n_kept.fetch_add(1); i < kept.size()) kept[i].store(broken);
+      throw;
+    }
+  }
+
   /// q_S of set i [m].
   Eigen::Vector3d indexed_m(std::size_t i) const {
     const auto& q = i < built_m.size() ? built_m[i] : appended_m[i - built_m.size()];
@@ -120,7 +139,7 @@ struct Tracker::State {
     built_m.reserve(sets.size());
     for (const auto& s : sets) built_m.push_back({s.position_m.x(), s.position_m.y(), s.position_m.z()});
     tree = std::make_unique<KdTree>(tree_params());
-    tree->buildIndex(flann::Matrix<double>(built_m.front().data(), built_m.size(), 3));
+    build([&] { tree->buildIndex(flann::Matrix<double>(built_m.front().data(), built_m.size(), 3)); });
   }
 
   /// Adds one set at `position_m` (its drift is 0). FLANN 1.9's KDTreeSingleIndex::addPoints
@@ -130,9 +149,9 @@ struct Tracker::State {
     flann::Matrix<double> row(appended_m.back().data(), 1, 3);
     if (!tree) {
       tree = std::make_unique<KdTree>(tree_params());
-      tree->buildIndex(row);
+      build([&] { tree->buildIndex(row); });
     } else {
-      tree->addPoints(row);
+      build([&] { tree->addPoints(row); });
     }
   }
 

@@ -454,6 +454,12 @@ set(_cp ${CMAKE_CURRENT_BINARY_DIR}/cli_campaign)
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/check_campaign.cmake [=[
 # SPDX-License-Identifier: GPL-3.0-or-later
 include(${CMAKE_CURRENT_LIST_DIR}/manhole_command.cmake)
+if(MANHOLE_EMULATOR)
+  # The campaign starts its missions as child processes of its own executable; under user-mode qemu
+  # without binfmt_misc the kernel cannot run an aarch64 child (posix_spawn: exit 127).
+  message(STATUS "skipped under emulation: the campaign's child missions cannot be started")
+  return()
+endif()
 file(REMOVE_RECURSE ${OUT})
 set(common campaign --scenario builtin:single-manhole --seeds 1-2 --vary --max-sim-time-s 400 --quiet)
 execute_process(COMMAND ${MANHOLE} ${common} --jobs 2 --out ${OUT}/all RESULT_VARIABLE rc ERROR_VARIABLE err)
@@ -509,7 +515,8 @@ endif()
 # REQ: CMP-001 CMP-002 CMP-003 CMP-004 SIM-005
 add_test(NAME cli_campaign_sharded_equals_unsharded
   COMMAND ${CMAKE_COMMAND} ${_manhole} -DOUT=${_cp} -P ${CMAKE_CURRENT_BINARY_DIR}/check_campaign.cmake)
-set_tests_properties(cli_campaign_sharded_equals_unsharded PROPERTIES TIMEOUT 1200)
+set_tests_properties(cli_campaign_sharded_equals_unsharded PROPERTIES TIMEOUT 1200
+                     SKIP_REGULAR_EXPRESSION "skipped under emulation")
 add_test(NAME cli_campaign_error_bad_seeds
   COMMAND ${CMAKE_COMMAND} "-DARGS=campaign --scenario builtin:straight --seeds 5-1 --out ${_cp}/bad" "-DEXPECT_ERROR=--seeds: '5-1'" ${_cmd})
 add_test(NAME cli_campaign_error_bad_shard

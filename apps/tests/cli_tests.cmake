@@ -5,14 +5,12 @@ set(_ex ${PROJECT_SOURCE_DIR}/examples)
 configure_file(${CMAKE_CURRENT_SOURCE_DIR}/tests/expect_one_line.cmake ${CMAKE_CURRENT_BINARY_DIR}/expect_one_line.cmake COPYONLY)
 configure_file(${CMAKE_CURRENT_SOURCE_DIR}/tests/manhole_command.cmake ${CMAKE_CURRENT_BINARY_DIR}/manhole_command.cmake COPYONLY)
 # The tool as the check scripts get it: its path and, in a cross build, the emulator that runs it
-# (tests/manhole_command.cmake puts it in front); _manhole_sh is the same as a shell prefix.
+# (tests/manhole_command.cmake puts it in front); shell commands put ${_emulator} in front themselves.
 set(_manhole -DMANHOLE=$<TARGET_FILE:manhole>)
-set(_manhole_sh "")
 set(_emulator "")
 if(CMAKE_CROSSCOMPILING AND CMAKE_CROSSCOMPILING_EMULATOR)
   list(JOIN CMAKE_CROSSCOMPILING_EMULATOR " " _emulator)
   list(APPEND _manhole "-DMANHOLE_EMULATOR=${_emulator}")
-  set(_manhole_sh "${_emulator} ")
 endif()
 # REQ: APP-001
 add_test(NAME cli_fit_example
@@ -219,7 +217,7 @@ add_test(NAME cli_ablation_error_unknown_manhole
   COMMAND manhole ablation --study viewing-angle --quick --manhole m7 --out ${CMAKE_CURRENT_BINARY_DIR}/cli_ablation/bad)
 set_tests_properties(cli_ablation_error_unknown_manhole PROPERTIES WILL_FAIL TRUE)
 add_test(NAME cli_ablation_error_message
-  COMMAND ${CMAKE_COMMAND} -E env sh -c "${_manhole_sh}$<TARGET_FILE:manhole> ablation --study viewing-angle --quick --manhole m7 --out ${CMAKE_CURRENT_BINARY_DIR}/cli_ablation/bad 2>&1 || true")
+  COMMAND ${CMAKE_COMMAND} -E env sh -c "${_emulator} $<TARGET_FILE:manhole> ablation --study viewing-angle --quick --manhole m7 --out ${CMAKE_CURRENT_BINARY_DIR}/cli_ablation/bad 2>&1 || true")
 set_tests_properties(cli_ablation_error_message PROPERTIES PASS_REGULAR_EXPRESSION "no manhole 'm7'")
 
 # ---- Bad numbers on the command line, of every subcommand: one line on stderr naming the option and the

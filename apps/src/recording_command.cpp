@@ -261,8 +261,8 @@ CommandOutcome run_replay(const ReplayOptions& o) {
       const auto t0 = Clock::now();
       auto r = detector.value().detect(s.value()->frame);
       if (r && o.track) {
-        for (auto& a : tracker.add_all(r.value().detections))
-          if (a && a.value().confirmed_now) ++confirmed;
+        for (const auto& d : r.value().detections)
+          if (auto a = tracker.add(d); a && a.value().confirmed_now) ++confirmed;
       }
       const auto t1 = Clock::now();
       latency.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());

@@ -282,7 +282,8 @@ Result<ExploreOutput> run_exploration(std::shared_ptr<const sim::World> world, s
     rep.compartment_known_fraction = total > 0 ? static_cast<double>(known) / static_cast<double>(total) : 0.0;
   }
   rep.wall_coverage = wall_coverage(map.value(), *world, rep.start_compartment);
-  for (const auto& m : tracker.confirmed()) {
+  for (const auto& m : tracker.sets()) {
+    if (!m.confirmed) continue;
     ConfirmedManhole c;
     c.position_m = m.position_m;
     c.normal = m.normal;

@@ -377,19 +377,25 @@ Result<AddResult> Tracker::add(const Detection& d) {
   return r;
 }
 
-std::vector<Result<AddResult>> Tracker::add_all(std::span<const Detection> detections) {
-  std::vector<Result<AddResult>> out;
-  out.reserve(detections.size());
-  for (const Detection& d : detections) out.push_back(add(d));
-  return out;
+Result<std::vector<Result<AddResult>>> Tracker::add_all(std::span<const Detection> detections) {
+  using R = Result<std::vector<Result<AddResult>>>;
+  return geometry::guarded<std::vector<Result<AddResult>>>(Status::internal_error, "tracker: add_all", [&]() -> R {
+    std::vector<Result<AddResult>> out;
+    out.reserve(detections.size());  // the only allocation that can throw: before anything is added
+    for (const Detection& d : detections) out.push_back(add(d));  // add() never throws; a move
+    return R::success(std::move(out));
+  });
 }
 
-std::vector<TrackedManhole> Tracker::confirmed() const {
-  std::vector<TrackedManhole> out;
-  for (const auto& s : sets_) {
-    if (s.confirmed) out.push_back(s);
-  }
-  return out;
+Result<std::vector<TrackedManhole>> Tracker::confirmed() const {
+  using R = Result<std::vector<TrackedManhole>>;
+  return geometry::guarded<std::vector<TrackedManhole>>(Status::internal_error, "tracker: confirmed", [&]() -> R {
+    std::vector<TrackedManhole> out;
+    for (const auto& s : sets_) {
+      if (s.confirmed) out.push_back(s);
+    }
+    return R::success(std::move(out));
+  });
 }
 
 const TrackedManhole* Tracker::find(std::uint64_t id) const noexcept {

@@ -477,7 +477,9 @@ TEST(DetectorAndTracker, AFlightConfirmsTheManholeAheadOnce) {
   }
   const Eigen::Vector3d m1 = w.opening("m1").rim_center_seen_from("c1");
   int at_m1 = 0;
-  for (const auto& s : tracker.value().confirmed()) {
+  const auto confirmed = tracker.value().confirmed();
+  ASSERT_TRUE(confirmed) << confirmed.message;
+  for (const auto& s : *confirmed) {
     bool real = false;
     for (const auto& o : w.world->openings())
       for (const auto& side : {o.from_compartment, o.to_compartment})

@@ -332,11 +332,11 @@ TEST(Tracker, ConfirmedAtNMin) {
     EXPECT_EQ(r->count, static_cast<std::size_t>(k));
     EXPECT_EQ(r->confirmed_now, k == 4) << k;
     EXPECT_EQ(t.sets()[0].confirmed, k >= 4);
-    EXPECT_EQ(t.confirmed().size(), k >= 4 ? 1u : 0u);
+    EXPECT_EQ(t.confirmed()->size(), k >= 4 ? 1u : 0u);
   }
   ASSERT_TRUE(t.add(det(Vector3d(5, 0, 0), n, 7)).ok());  // a second, unconfirmed set
-  ASSERT_EQ(t.confirmed().size(), 1u);
-  EXPECT_EQ(t.confirmed()[0].id, t.sets()[0].id);
+  ASSERT_EQ(t.confirmed()->size(), 1u);
+  EXPECT_EQ(t.confirmed()->at(0).id, t.sets()[0].id);
 
   md::TrackerConfig one;
   one.n_min = 1;
@@ -421,8 +421,9 @@ TEST(Tracker, InvalidDetectionsAreRefusedAndChangeNothing) {
   EXPECT_EQ(t.sets()[0].count, 1u);
 
   const auto results = t.add_all(bad);  // add_all: one result each, the rest still processed
-  ASSERT_EQ(results.size(), bad.size());
-  for (const auto& r : results) EXPECT_EQ(r.status, md::Status::invalid_frame);
+  ASSERT_TRUE(results.ok()) << results.message;
+  ASSERT_EQ(results->size(), bad.size());
+  for (const auto& r : *results) EXPECT_EQ(r.status, md::Status::invalid_frame);
 
   // Not unit, tiny or huge, but valid: normalised.
   EXPECT_TRUE(t.add(det(Vector3d(0.1, 0, 0), Vector3d(1e-300, 0, 0))).ok());
@@ -535,8 +536,9 @@ TEST(Tracker, SameInputsSameSets) {
   auto b = make();
   const auto ra = a.add_all(ds);
   const auto rb = b.add_all(ds);
+  ASSERT_TRUE(ra.ok() && rb.ok());
   ASSERT_EQ(a.sets().size(), b.sets().size());
-  for (std::size_t i = 0; i < ra.size(); ++i) EXPECT_EQ(ra[i]->id, rb[i]->id);
+  for (std::size_t i = 0; i < ra->size(); ++i) EXPECT_EQ((*ra)[i]->id, (*rb)[i]->id);
   for (std::size_t i = 0; i < a.sets().size(); ++i) {
     EXPECT_EQ(a.sets()[i].position_m, b.sets()[i].position_m);
     EXPECT_EQ(a.sets()[i].normal, b.sets()[i].normal);

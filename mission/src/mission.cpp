@@ -465,7 +465,8 @@ Result<Command> Mission::step(const StepInput& in) {
         added.value().id == m.manholes[static_cast<std::size_t>(m.target)].tracker_id)
       m.fresh.push_back(d);
   }
-  for (const auto& set : m.tracker.confirmed()) {
+  for (const auto& set : m.tracker.sets()) {
+    if (!set.confirmed) continue;
     const bool known = std::any_of(m.manholes.begin(), m.manholes.end(), [&](const MissionManhole& x) { return x.tracker_id == set.id; });
     if (!known) m.manholes.push_back({set.id, {set.position_m, set.normal, set.width_m, set.height_m}, ManholeStatus::candidate, 0, 0.0, {}, true});
   }

@@ -137,13 +137,15 @@ class MANHOLE_DETECTION_EXPORT Tracker {
   [[nodiscard]] Result<AddResult> add(const Detection& detection);
 
   /// add() on each detection in order; one result per detection (a refused one does not stop the rest).
-  [[nodiscard]] std::vector<Result<AddResult>> add_all(std::span<const Detection> detections);
+  /// Error: internal_error when the result list cannot be allocated; then no detection was added.
+  [[nodiscard]] Result<std::vector<Result<AddResult>>> add_all(std::span<const Detection> detections);
 
   /// Every set, in id order. References are invalidated by add() and clear().
   [[nodiscard]] const std::vector<TrackedManhole>& sets() const noexcept { return sets_; }
 
-  /// Copies of the confirmed sets (count ≥ n_min), in id order.
-  [[nodiscard]] std::vector<TrackedManhole> confirmed() const;
+  /// Copies of the confirmed sets (count ≥ n_min), in id order. Error: internal_error when the copies
+  /// cannot be allocated (`sets()` and each set's `confirmed` flag give the same without copying).
+  [[nodiscard]] Result<std::vector<TrackedManhole>> confirmed() const;
 
   /// The set with this id, or nullptr. Invalidated by add() and clear().
   [[nodiscard]] const TrackedManhole* find(std::uint64_t id) const noexcept;

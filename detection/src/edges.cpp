@@ -17,6 +17,27 @@ constexpr double kCentralShare = 0.5;
 /// 1.5 and 2 alike (no phantom of the objects-behind study, the deck's centre unchanged); without the
 /// check, two phantoms of a rim through the plate and a pipe or girder behind, matched as 0.5 x 0.7.
 constexpr double kLengthSlack = 1.5;
+/// A return behind the plane less than this share of the depth of its deepest 8-neighbour is a mixed
+/// pixel: a footprint across the opening's edge returns between the plate and the surface behind it,
+/// at most half-way when the pixel's own ray hits the plate (docs/simulator.md, the calibrated model).
+constexpr double kMixedShare = 0.5;
+
+/// Whether pixel i's return, behind `plane`, is a mixed return between the plate and what is seen
+/// through the opening: neither plate nor through (it says only that the edge is near).
+bool mixed_return(const FrameView& view, const geometry::Plane& plane, std::uint32_t i) {
+  const auto W = static_cast<std::uint32_t>(view.cols);
+  const int y = static_cast<int>(i / W), x = static_cast<int>(i % W);
+  double deepest = 0.0;  // [m] behind the plane
+  for (int dy = -1; dy <= 1; ++dy) {
+    if (y + dy < 0 || y + dy >= view.rows) continue;
+    for (int dx = -1; dx <= 1; ++dx) {
+      if ((dx == 0 && dy == 0) || (!view.wraps && (x + dx < 0 || x + dx >= view.cols))) continue;
+      const std::uint32_t n = view.pixel(y + dy, x + dx);
+      if (view.usable[n] != 0) deepest = std::max(deepest, -plane.signed_distance(view.point(n)));
+    }
+  }
+  return -plane.signed_distance(view.point(i)) < kMixedShare * deepest;
+}
 
 }  // namespace
 
@@ -56,6 +77,10 @@ Edges refine_edges(const FrameView& view, std::span<const Eigen::Vector3d> plate
       if (view.masked(qi) || view.hole(qi)) continue;
       const bool through = !view.usable[qi] || plane.signed_distance(view.point(qi)) < -plane_distance_m;
       if (!through) continue;
+      // A mixed return (a plate pixel whose footprint reaches past the edge) is no through ray. Counted as
+      // one, its three brackets tipped the side's median from mid-gap to the plate row: +3-4.5 cm a side at
+      // 30° elevation and 2.5-3 m, where the calibrated model lost 10 and 5 of 20 frames to the size gate.
+      if (view.usable[qi] && mixed_return(view, plane, qi)) continue;
       Eigen::Vector3d qq;
       if (!view.plane_hit(qi, plane, qq)) continue;
       if ((qq - pp).norm() > 0.3) continue;  // grazing ray: no bracket

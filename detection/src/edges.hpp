@@ -44,7 +44,8 @@ struct Edges {
 
 /// Refines the rim box `box` (in plane `plane`, normal facing the sensor) to the opening's edges. Each
 /// plate return (`plate_points`, at `plate_pixels`) with a 4-neighbour whose ray passes through the
-/// opening (no usable return, or one more than `plane_distance_m` behind the plane) brackets an edge:
+/// opening (no usable return, or one more than `plane_distance_m` behind the plane and not a mixed
+/// return, i.e. at least half as deep as its deepest 8-neighbour) brackets an edge:
 /// both pixels' rays meet the plane on either side of it (the sensor model's exact rays when the frame
 /// has them). A side is the median of its brackets' ends (the middle of the brackets' common interval
 /// when they agree), over the central half of the side plus the brackets beyond it whose interval holds

@@ -979,3 +979,42 @@ TEST(DetectorQuality, CalibratedSensorModelKeepsTheRateAndTheAccuracy) {
   EXPECT_GE(found, 27);
   EXPECT_LT(found_without_fill, found);
 }
+
+// REQ: DET-014
+// Mixed pixels along a horizontal edge (calibrated model, the manhole 30° above the line of sight, the
+// sensor aimed at it, 2.5 and 3 m): every bracket of such a side spans the same two beam rows, and the
+// side is the middle of that gap. A plate pixel whose footprint crosses the edge returns part-way to the
+// surface behind; taken for a ray through the opening, its brackets tipped the side's median by half a
+// gap outward, and the long side measured 0.89-0.94 m for 0.8 (the size gate ends at 0.9): the viewing-
+// angle study lost 10 of 20 frames there at 2.5 m and 5 of 20 at 3 m. Such a return, less than half as deep
+// behind the plate as its deepest neighbour, now makes no bracket: the side is where the uniform model
+// puts it (0.863 m, one beam gap's quantisation). Measured: 13 of 20 found before (the found ones up to
+// 0.899 m), 20 of 20 now, up to 0.865 m.
+TEST(DetectorQuality, MixedPixelsDoNotWidenTheOpening) {
+  const auto& o = single().opening("m1");
+  const Eigen::Vector3d truth = o.rim_center_seen_from("c1");
+  int found = 0, frames = 0;
+  double longest = 0.0;
+  for (const double distance : {2.5, 3.0}) {
+    const Eigen::Vector3d c = truth;
+    const double el = 30.0 * std::numbers::pi / 180.0;
+    const Eigen::Vector3d toward = o.from_compartment == "c1" ? -o.normal : o.normal;
+    const Eigen::Vector3d p = c + distance * (std::cos(el) * toward + std::sin(el) * o.height_axis);
+    const Eigen::Isometry3d pose = geometry::looking_at(p, c, geometry::LookPitch::toward_target);
+    for (int k = 0; k < 10; ++k, ++frames) {
+      sim::SensorConfig sc;
+      sc.model = sim::SensorModel::calibrated;
+      sc.seed = 700 + static_cast<std::uint64_t>(frames);
+      const auto r = run(single().frame(real1024(), pose, sc));
+      for (const auto& d : r.detections)
+        if ((d.position_m - truth).norm() < 0.03) {
+          ++found;
+          longest = std::max(longest, std::max(d.width_m, d.height_m));
+          break;
+        }
+    }
+  }
+  std::printf("mixed pixels at 30 deg: %d of %d found, long side up to %.3f m\n", found, frames, longest);
+  EXPECT_EQ(found, frames);
+  EXPECT_LT(longest, 0.88);
+}

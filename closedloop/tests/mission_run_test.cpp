@@ -74,9 +74,10 @@ TEST(MissionRun, RealisticTankWithADeckManholeIsCompleted) {
   for (const auto& m : r.manholes) {
     EXPECT_EQ(m.manhole.status, manhole::mission::ManholeStatus::traversed) << m.truth_id << ": " << m.manhole.reason;
     // The deck manhole m3 is verified from its side at 30° elevation and 2 m, where the beams (1.4°
-    // apart) meet the deck 9.8 cm apart along the view: its far edge is known to half of that.
-    // Measured from that pose (manhole simulate + detect, 3 seeds): 2.6-2.8 cm, width 0.851 m.
-    EXPECT_LT(m.error_cm, m.truth_id == "m3" ? 5.0 : 3.0) << m.truth_id;
+    // apart) meet the deck 9.8 cm apart along the view: from one hovering pose its far edge is known to
+    // half of that (measured: 3.43 cm for seed 1 with verify_sweep_m = 0; 1.80-3.43 cm over seeds 1-4).
+    // The verification's vertical sweep moves the beams along the deck: 0.58-0.80 cm over seeds 1-4.
+    EXPECT_LT(m.error_cm, 3.0) << m.truth_id;
     if (m.truth_id == "m3") {
       deck = true;
       EXPECT_FALSE(m.manhole.view_on_axis);  // from the side

@@ -55,6 +55,8 @@ std::string MissionConfig::validate() const {
   if (auto w = tracker.validate(); !w.empty()) return "tracker." + w;
   if (!std::isfinite(standoff_m) || standoff_m <= 0.0) return bad("standoff_m", standoff_m, "must be finite and > 0");
   if (!std::isfinite(verify_time_s) || verify_time_s <= 0.0) return bad("verify_time_s", verify_time_s, "must be finite and > 0");
+  if (!std::isfinite(verify_sweep_m) || verify_sweep_m < 0.0 || verify_sweep_m > 0.25)
+    return bad("verify_sweep_m", verify_sweep_m, "must be in [0, 0.25]");
   if (!std::isfinite(traverse_margin_m) || traverse_margin_m < 0.0) return bad("traverse_margin_m", traverse_margin_m, "must be finite and >= 0");
   if (auto w = view.validate(); !w.empty()) return "view." + w;
   if (max_route_attempts < 1) return bad("max_route_attempts", max_route_attempts, "must be >= 1");
@@ -346,9 +348,16 @@ struct Mission::Impl {
     return follow(true);
   }
 
+  // The re-detection's sweep from the view pose p: up, down and back to p, facing as aligned.
+  [[nodiscard]] std::vector<planning::Waypoint> verify_sweep(const Eigen::Vector3d& p, double yaw_rad) const {
+    if (config.verify_sweep_m <= 0.0) return {};
+    const Eigen::Vector3d up = config.verify_sweep_m * Eigen::Vector3d::UnitZ();
+    return {{p, yaw_rad}, {p + up, yaw_rad}, {p - up, yaw_rad}, {p, yaw_rad}};
+  }
+
   Command verify(const StepInput& in) {
     const auto t_v_ns = static_cast<std::int64_t>(config.verify_time_s * 1e9);
-    if (in.time_ns < verify_start_ns + t_v_ns) return {};
+    if (in.time_ns < verify_start_ns + t_v_ns) return path.empty() || in.path_done ? Command{} : follow(false);
     auto& m = manholes[static_cast<std::size_t>(target)];
     std::ostringstream s;
     if (passing) return verify_pass(in, m);
@@ -483,10 +492,10 @@ Result<Command> Mission::step(const StepInput& in) {
       if (!in.path_done) return R::success(m.follow(false));
       m.verify_start_ns = in.time_ns;
       m.fresh.clear();
-      m.path.clear();
+      m.path = m.verify_sweep(in.position_m, in.yaw_rad);
       m.go(Phase::verify, in.time_ns, "aligned in front of manhole " + std::to_string(m.manholes[static_cast<std::size_t>(m.target)].tracker_id) +
                                           ": re-detect for " + std::to_string(m.config.verify_time_s) + " s");
-      return R::success(Command{});
+      return R::success(m.path.empty() ? Command{} : m.follow(true));
     case Phase::verify: return R::success(m.verify(in));
     case Phase::traverse:
       if (!in.path_done) return R::success(m.follow(false));

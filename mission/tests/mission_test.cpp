@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include <cmath>
 #include <numbers>
 
@@ -68,6 +70,8 @@ struct Script {
   std::vector<bool> redetectable;
   bool first_verification_fails = false;  // nothing is re-detected until one manhole was found false
   bool traversed_not_redetected = false;  // a traversed manhole is not seen again when it is to be passed
+  std::vector<mm::Command> verify_paths;  // the new paths commanded in the verify phase, with where from
+  std::vector<Vector3d> verify_from;
 
   Script() = default;
   explicit Script(const mm::MissionConfig& c) : mission(created(c)) {}
@@ -112,6 +116,10 @@ struct Script {
       in.points_origin_m = position;
       auto cmd = mission.step(in);
       ASSERT_TRUE(cmd.ok()) << cmd.message;
+      if (mission.phase() == mm::Phase::verify && cmd.value().kind == mm::Command::Kind::follow && cmd.value().new_path) {
+        verify_paths.push_back(cmd.value());
+        verify_from.push_back(position);
+      }
       if (cmd.value().kind == mm::Command::Kind::follow && cmd.value().new_path) position = cmd.value().path.back().position_m;
       t_ns += 100'000'000;
     }
@@ -229,6 +237,44 @@ TEST(Mission, BadInputIsAStatusAndTheStateIsKept) {
   auto m = mm::Mission::create(c);
   EXPECT_EQ(m.status, mm::Status::invalid_config);
   EXPECT_NE(m.message.find("verify_time_s"), std::string::npos);
+  for (const double sweep : {-0.01, 0.3, std::numeric_limits<double>::quiet_NaN()}) {
+    mm::MissionConfig bad_sweep;
+    bad_sweep.verify_sweep_m = sweep;
+    auto b = mm::Mission::create(bad_sweep);
+    EXPECT_EQ(b.status, mm::Status::invalid_config) << sweep;
+    EXPECT_NE(b.message.find("verify_sweep_m"), std::string::npos) << b.message;
+  }
+}
+
+// REQ: MIS-001
+// The re-detection sweeps: once aligned, the robot rises and sinks verify_sweep_m about its view pose
+// and comes back, facing as aligned, so that the beams meet the opening's edges at different places
+// (docs/mission.md); with verify_sweep_m = 0 it hovers.
+TEST(Mission, TheVerificationSweepsUpAndDownAboutTheViewPose) {
+  for (const double sweep : {0.1, 0.0}) {
+    auto c = Script::config();
+    c.verify_sweep_m = sweep;
+    Script s(c);
+    const Vector3d m(3.0, 1.8, 1.0);
+    s.holes = {{m, Vector3d(0, 0.6, 0.8)}};
+    s.detectable = {{m, -Vector3d::UnitX()}};
+    s.redetectable = {true};
+    s.run();
+    ASSERT_TRUE(s.mission.landed()) << s.log();
+    if (sweep == 0.0) {
+      EXPECT_TRUE(s.verify_paths.empty()) << s.verify_paths.size();
+      continue;
+    }
+    ASSERT_EQ(s.verify_paths.size(), 1u) << s.log();
+    const auto& path = s.verify_paths[0].path;
+    const Vector3d p = s.verify_from[0];
+    ASSERT_EQ(path.size(), 4u);
+    const double dz[4] = {0.0, sweep, -sweep, 0.0};
+    for (std::size_t i = 0; i < 4; ++i) {
+      EXPECT_LT((path[i].position_m - (p + dz[i] * Vector3d::UnitZ())).norm(), 1e-12) << i;
+      EXPECT_EQ(path[i].yaw_rad, path[0].yaw_rad) << i;
+    }
+  }
 }
 
 // Manholes on both sides of the middle room: after the first is traversed, the other lies behind it.

@@ -73,6 +73,12 @@ struct MANHOLE_MISSION_EXPORT MissionConfig {
   bool fov_from_frames = true;
   int max_route_attempts = 6;              ///< View poses tried per candidate before it is unreachable.
   double verify_time_s = 3.0;              ///< t_v: re-detection window after aligning [s] (30 frames at 10 Hz).
+  /// During t_v the robot rises and sinks this much about its view pose and returns to it, so that the
+  /// beam rows (1.4° apart) fall on the opening's edges at different places and the mean of the fresh
+  /// detections is not one view's beam-gap quantisation (docs/mission.md) [m]. A controller counts a
+  /// waypoint reached within its tolerance (5 cm for closedloop::Vehicle), so the swept height is this
+  /// less that tolerance on each side. 0: hover.
+  double verify_sweep_m = 0.10;
   double traverse_margin_m = 0.03;         ///< The robot sphere must clear every raw point by this [m].
   int clearance_frames = 5;                ///< Raw points of this many latest frames are checked.
   /// Returns closer than this to the sensor are the robot's own (its cage at 0.25-0.32 m, plus range

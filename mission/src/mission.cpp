@@ -348,10 +348,12 @@ struct Mission::Impl {
     return follow(true);
   }
 
-  // The re-detection's sweep from the view pose p: up, down and back to p, facing as aligned.
+  // The re-detection's sweep from the view pose p: up, down and back to p, facing as aligned; none (a
+  // hover) unless the robot sphere with its margin stays in free voxels over the whole sweep.
   [[nodiscard]] std::vector<planning::Waypoint> verify_sweep(const Eigen::Vector3d& p, double yaw_rad) const {
     if (config.verify_sweep_m <= 0.0) return {};
     const Eigen::Vector3d up = config.verify_sweep_m * Eigen::Vector3d::UnitZ();
+    if (!map.segment_free(p + up, p - up, config.aligner.robot_radius_m + config.aligner.safety_margin_m)) return {};
     return {{p, yaw_rad}, {p + up, yaw_rad}, {p - up, yaw_rad}, {p, yaw_rad}};
   }
 

@@ -77,7 +77,8 @@ struct MANHOLE_MISSION_EXPORT MissionConfig {
   /// beam rows (1.4° apart) fall on the opening's edges at different places and the mean of the fresh
   /// detections is not one view's beam-gap quantisation (docs/mission.md) [m]. A controller counts a
   /// waypoint reached within its tolerance (5 cm for closedloop::Vehicle), so the swept height is this
-  /// less that tolerance on each side. 0: hover.
+  /// less that tolerance on each side. The robot hovers instead where the map does not hold the robot
+  /// sphere (aligner radius and margin) free over the whole sweep. 0: hover.
   double verify_sweep_m = 0.10;
   double traverse_margin_m = 0.03;         ///< The robot sphere must clear every raw point by this [m].
   int clearance_frames = 5;                ///< Raw points of this many latest frames are checked.

@@ -73,6 +73,13 @@ struct Script {
   std::vector<mm::Command> verify_paths;  // the new paths commanded in the verify phase, with where from
   std::vector<Vector3d> verify_from;
 
+  // One 0.6 x 0.8 manhole at c in the x = 3 wall (normal -x), seen while exploring and when verifying.
+  void one_manhole(const Vector3d& c) {
+    holes = {{c, Vector3d(0, 0.6, 0.8)}};
+    detectable = {{c, -Vector3d::UnitX()}};
+    redetectable = {true};
+  }
+
   Script() = default;
   explicit Script(const mm::MissionConfig& c) : mission(created(c)) {}
   static mm::Mission created(const mm::MissionConfig& c) {
@@ -138,9 +145,7 @@ struct Script {
 TEST(Mission, ConfirmedManholeIsAlignedVerifiedTraversedThenLands) {
   Script s;
   const Vector3d c(3.0, 1.8, 1.0);
-  s.holes = {{c, Vector3d(0, 0.6, 0.8)}};
-  s.detectable = {{c, -Vector3d::UnitX()}};
-  s.redetectable = {true};
+  s.one_manhole(c);
   s.run();
   ASSERT_TRUE(s.mission.landed()) << s.log();
   // Seen from the far side after the traversal (normal flipped, the other plate face) it is the same
@@ -255,10 +260,7 @@ TEST(Mission, TheVerificationSweepsUpAndDownAboutTheViewPose) {
     auto c = Script::config();
     c.verify_sweep_m = sweep;
     Script s(c);
-    const Vector3d m(3.0, 1.8, 1.0);
-    s.holes = {{m, Vector3d(0, 0.6, 0.8)}};
-    s.detectable = {{m, -Vector3d::UnitX()}};
-    s.redetectable = {true};
+    s.one_manhole(Vector3d(3.0, 1.8, 1.0));
     s.run();
     ASSERT_TRUE(s.mission.landed()) << s.log();
     if (sweep == 0.0) {

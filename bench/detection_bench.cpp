@@ -24,6 +24,7 @@
 #include <vector>
 #include <iostream>
 #include <map>
+#include <tuple>
 #include <memory>
 #include <string>
 
@@ -39,13 +40,17 @@ namespace {
 }
 
 /// The frame for (columns, with manhole), simulated once (the tests' set-up, sim/testing/), at the world's start.
-const sensor::Frame& frame(int columns, bool manhole) {
-  static std::map<std::pair<int, bool>, sensor::Frame> cache;
-  auto key = std::make_pair(columns, manhole);
+// The benchmarks' frame at `columns`: the single-manhole scenario from its start (the manhole 2 m ahead),
+// or, with `ahead_cm`, the sensor that far in front of the manhole (150: issue 11's frame, 1.5 m).
+const sensor::Frame& frame(int columns, bool manhole, int ahead_cm = 0) {
+  static std::map<std::tuple<int, bool, int>, sensor::Frame> cache;
+  auto key = std::make_tuple(columns, manhole, ahead_cm);
   if (auto it = cache.find(key); it != cache.end()) return it->second;
   try {
     const auto w = sim_testing::SimWorld::from(manhole ? "builtin:single-manhole" : "builtin:manhole-free");
-    return cache.emplace(key, w.frame(sim_testing::real_geometry(columns), w.world->start_pose(), sim::SensorConfig{})).first->second;
+    Eigen::Isometry3d pose = w.world->start_pose();
+    if (ahead_cm > 0) pose.translation().x() = 4.0 - ahead_cm / 100.0;  // the manhole's wall is x = 4
+    return cache.emplace(key, w.frame(sim_testing::real_geometry(columns), pose, sim::SensorConfig{})).first->second;
   } catch (const std::exception& e) {
     die(e.what());
   }
@@ -167,7 +172,8 @@ void BM_DetectAgainstThePublishedMethod(benchmark::State& state) {
   const int columns = static_cast<int>(state.range(0));
   // OpenCV's own threads: its default (its parallel back end on every core), or 1 (the call's thread only).
   cv::setNumThreads(static_cast<int>(state.range(1)));
-  const auto& f = frame(columns, true);
+  const int ahead_cm = static_cast<int>(state.range(2));
+  const auto& f = frame(columns, true, ahead_cm);
   auto d = detection::Detector::create();
   if (!d) die(d.message);
   PeerScratch peer;
@@ -198,13 +204,14 @@ void BM_DetectAgainstThePublishedMethod(benchmark::State& state) {
   state.counters["ratio"] = manhole::geometry::median(ours) / manhole::geometry::median(theirs);
   state.counters["detections"] = static_cast<double>(our_found);
   state.counters["peer_detections"] = peer_found;
-  state.SetLabel("64x" + std::to_string(columns) + " manhole, 2 x 1000 calls, OpenCV threads " +
+  state.SetLabel("64x" + std::to_string(columns) + " manhole " + (ahead_cm > 0 ? std::to_string(ahead_cm) : std::string("200")) +
+                 " cm ahead, 2 x 1000 calls, OpenCV threads " +
                  (state.range(1) < 0 ? std::string("default") : std::to_string(state.range(1))));
   cv::setNumThreads(-1);
 }
 BENCHMARK(BM_DetectAgainstThePublishedMethod)
-    ->ArgsProduct({{1024}, {-1, 1}})
-    ->ArgNames({"cols", "cv_threads"})
+    ->ArgsProduct({{1024}, {-1, 1}, {0, 150}})
+    ->ArgNames({"cols", "cv_threads", "ahead_cm"})
     ->Iterations(1)
     ->Unit(benchmark::kMillisecond);
 

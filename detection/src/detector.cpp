@@ -849,6 +849,47 @@ FrameCheck check_frame(const sensor::Frame& f, const DetectorConfig& c) {
   return {};
 }
 
+/// Step 1's pass in horizontal stripes on OpenCV's thread pool: each stripe writes its own rows of the
+/// image and of `usable`, so the result is the one pass's, bit for bit, for any number of stripes.
+class PrepareStripes final : public cv::ParallelLoopBody {
+ public:
+  static constexpr int kMaxStripes = 8;
+  /// At least this many pixels per stripe: below, the hand-off to a worker costs more than it saves
+  /// (measured, docs/detector.md: the pass takes about 1 ns per pixel, a hand-off a few µs).
+  static constexpr std::size_t kMinPixels = 16384;
+  /// How many stripes for a frame of `rows` x `cols` with OpenCV's current thread count: 1 (the
+  /// caller's thread only) with one thread or a small frame.
+  [[nodiscard]] static int count(int rows, int cols) {
+    const int threads = cv::getNumThreads();
+    if (threads <= 1) return 1;
+    const std::size_t n = static_cast<std::size_t>(rows) * static_cast<std::size_t>(cols);
+    const std::size_t by_size = n / kMinPixels;
+    return static_cast<int>(std::max<std::size_t>(1, std::min<std::size_t>({static_cast<std::size_t>(threads), by_size,
+                                                                            static_cast<std::size_t>(rows),
+                                                                            static_cast<std::size_t>(kMaxStripes)})));
+  }
+  PrepareStripes(const sensor::Frame& f, const std::uint8_t* mask, const detail::DetectorScratch& s, int pad, std::uint8_t* image,
+                 std::size_t step, std::uint8_t* usable, int stripes) noexcept
+      : f_(f), mask_(mask), s_(s), pad_(pad), image_(image), step_(step), usable_(usable), stripes_(stripes) {}
+  void operator()(const cv::Range& r) const override {
+    for (int k = r.start; k < r.end; ++k)
+      parts[static_cast<std::size_t>(k)] =
+          detail::prepare_rows(f_, mask_, s_.lut.data(), s_.lut.size(), static_cast<float>(s_.lut_scale), pad_, image_, step_,
+                               usable_, f_.rows * k / stripes_, f_.rows * (k + 1) / stripes_);
+  }
+  mutable std::array<detail::PreparedRows, kMaxStripes> parts{};
+
+ private:
+  const sensor::Frame& f_;
+  const std::uint8_t* mask_;
+  const detail::DetectorScratch& s_;
+  int pad_;
+  std::uint8_t* image_;
+  std::size_t step_;
+  std::uint8_t* usable_;
+  int stripes_;
+};
+
 }  // namespace
 
 Detector::Detector() = default;
@@ -936,10 +977,17 @@ Result<DetectionResult> Detector::detect_frame(const sensor::Frame& f) {
   const bool have_mask = !c.occlusion_mask.empty();
   const std::uint8_t* mask = have_mask ? c.occlusion_mask.data() : nullptr;
   s.image.create(H, WE, CV_8UC1);
-  const detail::Prepared prep = detail::prepare_pixels(f, mask, s.lut.data(), s.lut.size(), static_cast<float>(s.lut_scale),
-                                                       pad, s.image.data, s.image.step[0], s.usable.data());
-  if (!prep.problem.empty()) return R::failure(Status::invalid_frame, prep.problem);
-  const int valid_count = prep.usable;
+  // One pass over the pixels, in stripes on OpenCV's threads when it has more than one (PrepareStripes).
+  const int stripes = PrepareStripes::count(H, W);
+  PrepareStripes pass(f, mask, s, pad, s.image.data, s.image.step[0], s.usable.data(), stripes);
+  if (stripes > 1) cv::parallel_for_(cv::Range(0, stripes), pass, stripes);
+  else pass(cv::Range(0, 1));
+  int valid_count = 0;
+  for (int k = 0; k < stripes; ++k) {
+    const auto& part = pass.parts[static_cast<std::size_t>(k)];
+    if (!part.ok) return R::failure(Status::invalid_frame, detail::describe_problem(f));
+    valid_count += part.usable;
+  }
   out.valid_pixels = valid_count;
   if (valid_count == 0) {
     return R::failure(Status::invalid_frame, "frame: no valid return (every pixel is empty, NaN or masked)");

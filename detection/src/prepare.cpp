@@ -147,19 +147,17 @@ bool prepare_row(std::size_t base, int W, const std::uint8_t* valid, const float
 
 }  // namespace
 
-Prepared prepare_pixels(const sensor::Frame& f, const std::uint8_t* mask, const std::uint8_t* lut, std::size_t lut_size,
-                        float lut_scale, int pad, std::uint8_t* image, std::size_t image_step,
-                        std::uint8_t* usable) noexcept {
+PreparedRows prepare_rows(const sensor::Frame& f, const std::uint8_t* mask, const std::uint8_t* lut, std::size_t lut_size,
+                          float lut_scale, int pad, std::uint8_t* image, std::size_t image_step, std::uint8_t* usable,
+                          int row_begin, int row_end) noexcept {
   // The table's last entry is 255 (no return); the range entries are the ones before it.
-  Prepared out;
-  const int H = f.rows;
+  PreparedRows out;
   const int W = f.cols;
   const Eigen::Vector3f* const xyz = f.xyz.data();
   const float last = static_cast<float>(lut_size - 2);
   const auto blank = static_cast<std::int32_t>(lut_size - 1);
-  std::uint32_t bad = 0;
   int count = 0;
-  for (int r = 0; r < H; ++r) {
+  for (int r = std::max(0, row_begin); r < std::min(f.rows, row_end); ++r) {
     std::uint8_t* const row = image + static_cast<std::size_t>(r) * image_step;
     const std::size_t base = static_cast<std::size_t>(r) * static_cast<std::size_t>(W);
     const bool ok = mask != nullptr ? prepare_row<true>(base, W, f.valid.data(), f.range_m.data(), xyz, mask, lut,
@@ -167,20 +165,33 @@ Prepared prepare_pixels(const sensor::Frame& f, const std::uint8_t* mask, const 
                                     : prepare_row<false>(base, W, f.valid.data(), f.range_m.data(), xyz, mask, lut,
                                                          blank, lut_scale, last, row, usable, count);
     if (!ok) {
-      bad = 1;
-      break;
+      out.ok = false;
+      return out;
     }
     if (pad > 0) std::memcpy(row + W, row, static_cast<std::size_t>(pad));
   }
-  if (bad != 0) {
-    try {
-      out.problem = describe_first_problem(f);
-    } catch (...) {
-      out.problem = "frame: a pixel is not well formed (and no memory to say which)";
-    }
+  out.usable = count;
+  return out;
+}
+
+std::string describe_problem(const sensor::Frame& f) noexcept {
+  try {
+    return describe_first_problem(f);
+  } catch (...) {
+    return "frame: a pixel is not well formed (and no memory to say which)";
+  }
+}
+
+Prepared prepare_pixels(const sensor::Frame& f, const std::uint8_t* mask, const std::uint8_t* lut, std::size_t lut_size,
+                        float lut_scale, int pad, std::uint8_t* image, std::size_t image_step,
+                        std::uint8_t* usable) noexcept {
+  Prepared out;
+  const PreparedRows rows = prepare_rows(f, mask, lut, lut_size, lut_scale, pad, image, image_step, usable, 0, f.rows);
+  if (!rows.ok) {
+    out.problem = describe_problem(f);
     return out;
   }
-  out.usable = count;
+  out.usable = rows.usable;
   return out;
 }
 

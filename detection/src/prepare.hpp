@@ -29,6 +29,20 @@ struct Prepared {
                                       std::size_t lut_size, float lut_scale, int pad, std::uint8_t* image,
                                       std::size_t image_step, std::uint8_t* usable) noexcept;
 
+/// Rows [row_begin, row_end) of prepare_pixels (clamped to the frame), for a pass split into stripes
+/// that run at the same time (they write disjoint rows of `image` and `usable`). `ok` is false when a
+/// pixel of these rows is not well formed; `usable` counts these rows' usable returns.
+struct PreparedRows {
+  int usable = 0;
+  bool ok = true;
+};
+[[nodiscard]] MANHOLE_DETECTION_EXPORT PreparedRows prepare_rows(const sensor::Frame& frame, const std::uint8_t* mask,
+                                                                 const std::uint8_t* lut, std::size_t lut_size, float lut_scale,
+                                                                 int pad, std::uint8_t* image, std::size_t image_step,
+                                                                 std::uint8_t* usable, int row_begin, int row_end) noexcept;
+/// The first pixel (in row-major order) that is not well formed, described in one line.
+[[nodiscard]] MANHOLE_DETECTION_EXPORT std::string describe_problem(const sensor::Frame& frame) noexcept;
+
 /// The fill of isolated missing returns (DetectorConfig::fill_missing_returns). A real sensor loses a
 /// few returns at any incidence (1.6 % on the shared OS0 recordings, docs/simulator.md); in the 8-bit
 /// image each is a far (255) dot in the plate, and Canny draws a ring round it that joins the rim's

@@ -151,6 +151,52 @@ TEST(Detector, SameFrameSameResult) {
   }
 }
 
+// The per-pixel pass runs in stripes on OpenCV's threads when it has more than one: the result is the
+// one-thread result, field for field, and a bad pixel in the last stripe gets the same message.
+TEST(Detector, OpenCvThreadCountDoesNotChangeTheResult) {
+  const auto& o = single().opening("m1");
+  const auto f = single().frame(real1024(), test::in_front_of(o, "c1", 1.5, 10.0, 0.0), 12);
+  auto bad = f;
+  bad.xyz[bad.size() - 3].y() = std::numeric_limits<float>::quiet_NaN();
+  bad.valid[bad.size() - 3] = 1;
+  std::vector<detection::DetectionResult> results;
+  std::vector<std::string> messages;
+  for (int threads : {1, 2, 3}) {
+    cv::setNumThreads(threads);
+    auto d = detection::Detector::create();
+    ASSERT_TRUE(d) << d.message;
+    auto r = d.value().detect(f);
+    ASSERT_TRUE(r) << r.message;
+    results.push_back(r.value());
+    auto rb = d.value().detect(bad);
+    EXPECT_FALSE(rb);
+    messages.push_back(rb.message);
+  }
+  cv::setNumThreads(-1);
+  ASSERT_EQ(results[0].detections.size(), 1u);
+  for (std::size_t k = 1; k < results.size(); ++k) {
+    const auto& a = results[0];
+    const auto& b = results[k];
+    EXPECT_EQ(a.valid_pixels, b.valid_pixels);
+    EXPECT_EQ(a.filled_pixels, b.filled_pixels);
+    ASSERT_EQ(a.detections.size(), b.detections.size());
+    for (std::size_t i = 0; i < a.detections.size(); ++i) {
+      EXPECT_EQ(a.detections[i].position_m, b.detections[i].position_m);
+      EXPECT_EQ(a.detections[i].width_m, b.detections[i].width_m);
+      EXPECT_EQ(a.detections[i].height_m, b.detections[i].height_m);
+    }
+    ASSERT_EQ(a.candidates.size(), b.candidates.size());
+    for (std::size_t i = 0; i < a.candidates.size(); ++i) {
+      EXPECT_EQ(a.candidates[i].reason, b.candidates[i].reason);
+      EXPECT_EQ(a.candidates[i].contour_pixels, b.candidates[i].contour_pixels);
+      EXPECT_EQ(a.candidates[i].inside_pixels, b.candidates[i].inside_pixels);
+      EXPECT_EQ(a.candidates[i].size_m, b.candidates[i].size_m);
+    }
+    EXPECT_EQ(messages[k], messages[0]);
+  }
+  EXPECT_NE(messages[0].find("is valid but its range or point is not finite"), std::string::npos) << messages[0];
+}
+
 // REQ: DET-003
 TEST(Detector, ManholeAcrossThe360Seam) {
   const auto& o = single().opening("m1");
@@ -883,10 +929,29 @@ TEST(PreparePixels, TheVectorPassEqualsAPlainReference) {
                                                        lut_scale, pad, image.data(), static_cast<std::size_t>(W + pad),
                                                        usable.data());
     ASSERT_EQ(!got.problem.empty(), ref_bad) << "trial " << trial << ": " << got.problem;
-    if (ref_bad) continue;
+    // The same pass in two stripes of rows (as the detector runs it on OpenCV's threads), the lower one
+    // first: the same image, flags and count, and a bad pixel found in whichever stripe holds it.
+    const int cut = draw(H + 1);
+    std::vector<std::uint8_t> usable2(n, 9), image2(ref_image.size(), 9);
+    bool ok2 = true;
+    int count2 = 0;
+    for (const auto& [b, e] : {std::pair{cut, H}, std::pair{0, cut}}) {
+      const auto part = detection::detail::prepare_rows(f, mask.empty() ? nullptr : mask.data(), lut.data(), lut.size(), lut_scale,
+                                                        pad, image2.data(), static_cast<std::size_t>(W + pad), usable2.data(), b, e);
+      ok2 = ok2 && part.ok;
+      count2 += part.usable;
+    }
+    ASSERT_EQ(ok2, !ref_bad) << "trial " << trial << ": rows split at " << cut;
+    if (ref_bad) {
+      EXPECT_EQ(detection::detail::describe_problem(f), got.problem) << "trial " << trial;
+      continue;
+    }
     EXPECT_EQ(got.usable, ref_count) << "trial " << trial;
     EXPECT_EQ(usable, ref_usable) << "trial " << trial;
     EXPECT_EQ(image, ref_image) << "trial " << trial;
+    EXPECT_EQ(count2, ref_count) << "trial " << trial << ": rows split at " << cut;
+    EXPECT_EQ(usable2, ref_usable) << "trial " << trial << ": rows split at " << cut;
+    EXPECT_EQ(image2, ref_image) << "trial " << trial << ": rows split at " << cut;
   }
   EXPECT_GT(bad_frames, 50);
   EXPECT_GT(masked_frames, 100);

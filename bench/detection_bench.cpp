@@ -17,6 +17,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -178,17 +179,26 @@ void BM_DetectAgainstThePublishedMethod(benchmark::State& state) {
   if (!d) die(d.message);
   PeerScratch peer;
   std::vector<double> ours, theirs;
+  std::array<std::vector<double>, 4> stages;  // ours: prepare, edges (derivatives + Canny + closing), contours, candidates
   int peer_found = 0;
   std::size_t our_found = 0;
   for (auto _ : state) {
     ours.clear();
     theirs.clear();
+    for (auto& st : stages) st.clear();
     for (int block = 0; block < 10; ++block) {
       for (int k = 0; k < 100; ++k) {
         const auto t0 = std::chrono::steady_clock::now();
         auto r = d.value().detect(f);
         ours.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
         our_found = r ? r.value().detections.size() : 0;
+        if (r) {
+          const auto& tm = r.value().timings;
+          stages[0].push_back(tm.prepare_ms);
+          stages[1].push_back(tm.canny_ms);
+          stages[2].push_back(tm.contours_ms);
+          stages[3].push_back(tm.candidates_ms);
+        }
         benchmark::DoNotOptimize(r);
       }
       for (int k = 0; k < 100; ++k) {
@@ -202,6 +212,9 @@ void BM_DetectAgainstThePublishedMethod(benchmark::State& state) {
   state.counters["median_ms"] = manhole::geometry::median(ours);
   state.counters["peer_median_ms"] = manhole::geometry::median(theirs);
   state.counters["ratio"] = manhole::geometry::median(ours) / manhole::geometry::median(theirs);
+  const char* stage_names[] = {"prepare_ms", "edges_ms", "contours_ms", "candidates_ms"};
+  for (std::size_t k = 0; k < stages.size(); ++k)
+    if (!stages[k].empty()) state.counters[stage_names[k]] = manhole::geometry::median(stages[k]);
   state.counters["detections"] = static_cast<double>(our_found);
   state.counters["peer_detections"] = peer_found;
   state.SetLabel("64x" + std::to_string(columns) + " manhole " + (ahead_cm > 0 ? std::to_string(ahead_cm) : std::string("200")) +

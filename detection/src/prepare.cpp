@@ -105,7 +105,8 @@ bool prepare_row(std::size_t base, int W, const std::uint8_t* valid, const float
       std::memcpy(ur + col, &u4, 4);
       n_use += static_cast<int>((u4 * 0x01010101u) >> 24);  // the byte sum (each 0 or 1); no popcnt on baseline x86-64
       const unsigned vbits = (v4 & 1u) | (v4 >> 7 & 2u) | (v4 >> 14 & 4u) | (v4 >> 21 & 8u);
-      const unsigned ubits = (u4 & 1u) | (u4 >> 7 & 2u) | (u4 >> 14 & 4u) | (u4 >> 21 & 8u);
+      // Without a mask the usable flags are the valid flags' low bits, vbits.
+      const unsigned ubits = Masked ? (u4 & 1u) | (u4 >> 7 & 2u) | (u4 >> 14 & 4u) | (u4 >> 21 & 8u) : vbits;
       U32x4 p0, p1, p2;
       std::memcpy(&p0, pr + 3 * col, 16);
       std::memcpy(&p1, pr + 3 * col + 4, 16);
@@ -139,7 +140,16 @@ bool prepare_row(std::size_t base, int W, const std::uint8_t* valid, const float
       q = q < last ? q : last;
       index[col - c0] = use != 0 ? static_cast<std::int32_t>(q) : blank;
     }
-    for (int k = c0; k < c1; ++k) row[k] = lut[index[k - c0]];
+    // The lookups eight at a time, written with one 8-byte store: a byte store per pixel was the
+    // pass's largest cost (a third of it under `perf record`).
+    int k = c0;
+    for (; k + 8 <= c1; k += 8) {
+      const std::int32_t* const ix = index + (k - c0);
+      const std::uint8_t bytes[8] = {lut[ix[0]], lut[ix[1]], lut[ix[2]], lut[ix[3]],
+                                     lut[ix[4]], lut[ix[5]], lut[ix[6]], lut[ix[7]]};
+      std::memcpy(row + k, bytes, 8);
+    }
+    for (; k < c1; ++k) row[k] = lut[index[k - c0]];
   }
   count += n_use;
   return (bad[0] | bad[1] | bad[2] | bad[3]) == 0 && (flags & 0xfefefefeu) == 0;

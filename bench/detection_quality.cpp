@@ -36,6 +36,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -92,6 +93,59 @@ struct AccuracyCase {
 nlohmann::json stats_json(const std::vector<double>& v) {
   auto num = [](double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); };
   return {{"mean", num(mean(v))}, {"p95", num(percentile(v, 0.95))}, {"max", num(percentile(v, 1.0))}};
+}
+
+// What the frame's sampling alone allows (issue 11 §2's size goal). The noise-free rays of `g` at `pose`
+// meet the opening's near surface (the rim plane at `center`) and its far surface (`o.plate_thickness_m`
+// further along the line of sight); a ray passes through only if it is inside the opening on both
+// (else it hits the plate's face or the opening's side face). Along a side's outward axis the farther of
+// the two hits decides, so the edge lies between the outermost such coordinate of a through ray and the
+// innermost one of a plate ray, over the rays within the middle half of that side. The midpoint of that
+// interval is the least worst-case estimate with no size prior (any point of it is as likely), for an
+// estimator that knows the thickness and every ray's class exactly. Returns the errors [m] of the sizes
+// so estimated along the opening's width and height axes; NaN where a side has no interval.
+Eigen::Vector2d sampling_bound(const std::shared_ptr<const sensor::SensorGeometry>& g, const Eigen::Isometry3d& pose,
+                               const sim::OpeningTruth& o, const Eigen::Vector3d& center) {
+  const double hw = 0.5 * o.width_m, hh = 0.5 * o.height_m;
+  const Eigen::Vector3d away = o.normal.dot(center - pose.translation()) >= 0.0 ? o.normal : Eigen::Vector3d(-o.normal);
+  const Eigen::Vector3d far_center = center + o.plate_thickness_m * away;
+  // Sides: -width, +width, -height, +height; per side the outermost through and innermost plate
+  // coordinate, as distances from the centre along the side's outward axis.
+  double through[4], plate[4];
+  for (int k = 0; k < 4; ++k) {
+    through[k] = -std::numeric_limits<double>::infinity();
+    plate[k] = std::numeric_limits<double>::infinity();
+  }
+  for (int r = 0; r < g->rows; ++r)
+    for (int c = 0; c < g->cols; ++c) {
+      const auto& ray = g->ray(r, c);
+      const Eigen::Vector3d p0 = pose * ray.origin, d = pose.linear() * ray.direction;
+      const double den = o.normal.dot(d);
+      if (std::abs(den) < 1e-9) continue;
+      const double t_near = o.normal.dot(center - p0) / den, t_far = o.normal.dot(far_center - p0) / den;
+      if (!(t_near > 0.0)) continue;
+      const Eigen::Vector3d qn = p0 + t_near * d - center, qf = p0 + t_far * d - center;
+      const double an = qn.dot(o.width_axis), bn = qn.dot(o.height_axis);
+      const double af = qf.dot(o.width_axis), bf = qf.dot(o.height_axis);
+      const bool inside = std::abs(an) <= hw && std::abs(bn) <= hh && std::abs(af) <= hw && std::abs(bf) <= hh;
+      auto note = [&](int side, double along) {
+        if (inside) through[side] = std::max(through[side], along);
+        else plate[side] = std::min(plate[side], along);
+      };
+      if (std::abs(bn) <= 0.5 * hh) {  // the middle half of the two width-bounding sides
+        if (an < 0.0) note(0, std::max(-an, -af));
+        else note(1, std::max(an, af));
+      }
+      if (std::abs(an) <= 0.5 * hw) {  // the middle half of the two height-bounding sides
+        if (bn < 0.0) note(2, std::max(-bn, -bf));
+        else note(3, std::max(bn, bf));
+      }
+    }
+  double mid[4];
+  for (int k = 0; k < 4; ++k)
+    mid[k] = std::isfinite(through[k]) && std::isfinite(plate[k]) ? 0.5 * (through[k] + plate[k])
+                                                                    : std::numeric_limits<double>::quiet_NaN();
+  return {mid[0] + mid[1] - o.width_m, mid[2] + mid[3] - o.height_m};
 }
 
 void accuracy_study(const std::shared_ptr<const sensor::SensorGeometry>& g, detection::Detector& detector, std::uint64_t seed,
@@ -161,10 +215,12 @@ void accuracy_study(const std::shared_ptr<const sensor::SensorGeometry>& g, dete
 
   std::ofstream csv(out_dir + "/accuracy.csv");
   csv << "case,cell,frame,distance_m,azimuth_deg,elevation_deg,detected,position_error_m,error_along_width_m,error_along_height_m,"
-         "error_along_normal_m,width_error_m,height_error_m,width_m,height_m,matched_long_m,matched_short_m\n";
+         "error_along_normal_m,width_error_m,height_error_m,width_m,height_m,matched_long_m,matched_short_m,"
+         "bound_width_error_m,bound_height_error_m\n";
   nlohmann::json jcases = nlohmann::json::array();
-  std::printf("\n| case | cells | frames | detected | position error mean / p95 / max | width error | height error | width, height signed mean |\n"
-              "|---|---|---|---|---|---|---|---|\n");
+  std::printf("\n| case | cells | frames | detected | position error mean / p95 / max | width error | height error | width, height signed mean "
+              "| size error (the worse side's mean) | the sampling's bound (the same) |\n"
+              "|---|---|---|---|---|---|---|---|---|---|\n");
   sim::SensorConfig sc;
   for (std::size_t ci = 0; ci < cases.size(); ++ci) {
     const auto& cs = cases[ci];
@@ -173,7 +229,7 @@ void accuracy_study(const std::shared_ptr<const sensor::SensorGeometry>& g, dete
     const double t_short = std::min(o.width_m, o.height_m), t_long = std::max(o.width_m, o.height_m);
     const Eigen::Vector3d short_axis = o.width_m <= o.height_m ? o.width_axis : o.height_axis;
     const Eigen::Vector3d long_axis = o.width_m <= o.height_m ? o.height_axis : o.width_axis;
-    std::vector<double> pos, wabs, habs, wsig, hsig;
+    std::vector<double> pos, wabs, habs, wsig, hsig, bound_wabs, bound_habs;
     int frames = 0, detected = 0;
     for (std::size_t k = 0; k < cs.cells.size(); ++k) {
       const auto& cell = cs.cells[k];
@@ -192,8 +248,12 @@ void accuracy_study(const std::shared_ptr<const sensor::SensorGeometry>& g, dete
         const bool ok = best && (best->position_m - truth).norm() < 0.3;
         csv << cs.name << "," << k << "," << fi << "," << cell.distance_m << "," << cell.azimuth_deg << "," << cell.elevation_deg << ","
             << ok;
+        // The sampling bound, short side first as the detection's errors.
+        const Eigen::Vector2d bwh = sampling_bound(g, cell.pose, o, truth);
+        const double b_short = o.width_m <= o.height_m ? bwh.x() : bwh.y();
+        const double b_long = o.width_m <= o.height_m ? bwh.y() : bwh.x();
         if (!ok) {
-          csv << ",,,,,,,,,,\n";
+          csv << ",,,,,,,,,,," << b_short << "," << b_long << "\n";
           continue;
         }
         ++detected;
@@ -204,9 +264,13 @@ void accuracy_study(const std::shared_ptr<const sensor::SensorGeometry>& g, dete
         hsig.push_back(h - t_long);
         wabs.push_back(std::abs(w - t_short));
         habs.push_back(std::abs(h - t_long));
+        if (std::isfinite(b_short) && std::isfinite(b_long)) {
+          bound_wabs.push_back(std::abs(b_short));
+          bound_habs.push_back(std::abs(b_long));
+        }
         csv << "," << e.norm() << "," << e.dot(short_axis) << "," << e.dot(long_axis) << "," << e.dot(o.normal) << "," << w - t_short << ","
             << h - t_long << "," << w << "," << h << "," << std::max(best->matched_width_m, best->matched_height_m) << ","
-            << std::min(best->matched_width_m, best->matched_height_m) << "\n";
+            << std::min(best->matched_width_m, best->matched_height_m) << "," << b_short << "," << b_long << "\n";
       }
     }
     jcases.push_back({{"case", cs.name},
@@ -219,11 +283,15 @@ void accuracy_study(const std::shared_ptr<const sensor::SensorGeometry>& g, dete
                       {"width_error_m", stats_json(wabs)},
                       {"height_error_m", stats_json(habs)},
                       {"width_error_signed_m_mean", mean(wsig)},
-                      {"height_error_signed_m_mean", mean(hsig)}});
-    std::printf("| %s | %zu | %d | %d | %.2f / %.2f / %.2f cm | %.2f / %.2f / %.2f cm | %.2f / %.2f / %.2f cm | %+.2f, %+.2f cm |\n",
+                      {"height_error_signed_m_mean", mean(hsig)},
+                      {"sampling_bound_width_error_m", stats_json(bound_wabs)},
+                      {"sampling_bound_height_error_m", stats_json(bound_habs)}});
+    std::printf("| %s | %zu | %d | %d | %.2f / %.2f / %.2f cm | %.2f / %.2f / %.2f cm | %.2f / %.2f / %.2f cm | %+.2f, %+.2f cm "
+                "| %.2f cm | %.2f cm |\n",
                 cs.name.c_str(), cs.cells.size(), frames, detected, 100 * mean(pos), 100 * percentile(pos, 0.95),
                 100 * percentile(pos, 1.0), 100 * mean(wabs), 100 * percentile(wabs, 0.95), 100 * percentile(wabs, 1.0),
-                100 * mean(habs), 100 * percentile(habs, 0.95), 100 * percentile(habs, 1.0), 100 * mean(wsig), 100 * mean(hsig));
+                100 * mean(habs), 100 * percentile(habs, 0.95), 100 * percentile(habs, 1.0), 100 * mean(wsig), 100 * mean(hsig),
+                100 * std::max(mean(wabs), mean(habs)), 100 * std::max(mean(bound_wabs), mean(bound_habs)));
     std::fflush(stdout);
     std::cerr << "accuracy: " << cs.name << " " << detected << "/" << frames << " detected, position error mean " << 100 * mean(pos)
               << " cm\n";

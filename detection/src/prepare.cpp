@@ -2,6 +2,7 @@
 #include "prepare.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstring>
 #include <sstream>
@@ -55,6 +56,7 @@ struct PointLaneMasks {
 };
 const PointLaneMasks kPointLanes;
 static_assert(sizeof(Eigen::Vector3f) == 3 * sizeof(float), "the points are read as packed floats");
+static_assert(std::endian::native == std::endian::little, "pixel k of a group is byte k of the flags' word");
 
 constexpr int kChunk = 256;  // columns per pass pair: the index buffer stays in L1
 
@@ -67,10 +69,13 @@ constexpr int kChunk = 256;  // columns per pass pair: the index buffer stays in
 // Measured against the one-pixel-at-a-time loop it replaced: docs/detector.md. Returns false when a
 // valid flag is neither 0 nor 1 or a valid pixel's range or point is bad; the caller then describes
 // the first such pixel. `usable`, `row` and the count are meaningful only when it returns true.
-template <bool Masked>
-bool prepare_row(std::size_t base, int W, const std::uint8_t* valid, const float* ranges, const Eigen::Vector3f* points,
-                 const std::uint8_t* mask, const std::uint8_t* lut, std::int32_t blank, float lut_scale, float last,
-                 std::uint8_t* row, std::uint8_t* usable, int& count) noexcept {
+// `Wide`: eight pixels per vector step (x86-64 with AVX2, prepare_row_avx2); the same operations lane for
+// lane, so the same result.
+template <bool Masked, bool Wide>
+[[gnu::always_inline]] inline bool prepare_row_impl(std::size_t base, int W, const std::uint8_t* valid, const float* ranges,
+                                                    const Eigen::Vector3f* points, const std::uint8_t* mask, const std::uint8_t* lut,
+                                                    std::int32_t blank, float lut_scale, float last, std::uint8_t* row,
+                                                    std::uint8_t* usable, int& count) noexcept {
   const std::uint8_t* const vr = valid + base;
   const float* const rr = ranges + base;
   const float* const pr = points[base].data();  // Eigen::Vector3f is three packed floats
@@ -86,43 +91,117 @@ bool prepare_row(std::size_t base, int W, const std::uint8_t* valid, const float
   std::uint32_t flags = 0;
   int n_use = 0;
   alignas(16) std::int32_t index[kChunk];
+  // Four pixels' points, range and table index (the vector part), given their valid and usable bits.
+  auto four = [&](int col, int c0, unsigned vbits, unsigned ubits) __attribute__((always_inline)) {
+    U32x4 p0, p1, p2;
+    std::memcpy(&p0, pr + 3 * col, 16);
+    std::memcpy(&p1, pr + 3 * col + 4, 16);
+    std::memcpy(&p2, pr + 3 * col + 8, 16);
+    bad |= (reinterpret_cast<U32x4>((p0 & exponent) == exponent) & kPointLanes.a[vbits]) |
+           (reinterpret_cast<U32x4>((p1 & exponent) == exponent) & kPointLanes.b[vbits]) |
+           (reinterpret_cast<U32x4>((p2 & exponent) == exponent) & kPointLanes.c[vbits]);
+    F32x4 r;
+    std::memcpy(&r, rr + col, 16);
+    bad |= ~reinterpret_cast<U32x4>((r > zero) & (r <= largest)) & kPointLanes.pixel[vbits];
+    F32x4 q = r * scale;
+    q = q > zero ? q : zero;  // NaN and negative → 0 (such a pixel is unused or a problem)
+    q = q < top ? q : top;
+    const I32x4 qi = __builtin_convertvector(q, I32x4);
+    const I32x4 use = reinterpret_cast<I32x4>(kPointLanes.pixel[ubits]);  // lanes of all ones or zeros
+    const I32x4 idx = (qi & use) | (blanks & ~use);
+    std::memcpy(index + (col - c0), &idx, 16);
+  };
+  // The low bit of each of 4 bytes, gathered into 4 bits by one multiplication: byte k's bit lands on
+  // bit 21 + k (the 16 partial products 8i + 7j are distinct bits, so nothing carries).
+  auto low_bits = [](std::uint32_t bytes01) __attribute__((always_inline)) { return (bytes01 * 0x00204081u) >> 21 & 0xfu; };
   for (int c0 = 0; c0 < W; c0 += kChunk) {
     const int c1 = std::min(W, c0 + kChunk);
     int col = c0;
+    // Eight pixels' flags in 64-bit words, then their two groups of four.
+    for (; col + 8 <= c1; col += 8) {
+      std::uint64_t v8;
+      std::memcpy(&v8, vr + col, 8);
+      flags |= static_cast<std::uint32_t>(v8) | static_cast<std::uint32_t>(v8 >> 32);
+      std::uint64_t u8 = v8 & 0x0101010101010101u;
+      const std::uint64_t low8 = u8;
+      if constexpr (Masked) {
+        std::uint64_t m8;
+        std::memcpy(&m8, mr + col, 8);
+        // The top bit of each byte of `nz` is set exactly when that mask byte is non-zero (no carry
+        // crosses a byte: each byte sum is at most 0x7f + 0x7f).
+        const std::uint64_t nz = (((m8 & 0x7f7f7f7f7f7f7f7fu) + 0x7f7f7f7f7f7f7f7fu) | m8) >> 7 & 0x0101010101010101u;
+        u8 &= ~nz;
+      }
+      std::memcpy(ur + col, &u8, 8);
+      n_use += static_cast<int>((u8 * 0x0101010101010101u) >> 56);  // the byte sum (each 0 or 1, at most 8)
+      if constexpr (Wide) {
+        // The 8 low bits in one multiplication (byte k's bit lands on bit 56 + k; the partial products
+        // 8i + 7j, j = 1..8, are distinct bits). Lanes of the points' three vectors belong to pixels
+        // 0 0 0 1 1 1 2 2 | 2 3 3 3 4 4 4 5 | 5 5 6 6 6 7 7 7: a lane's mask is its pixel's bit.
+        using U32x8 = std::uint32_t __attribute__((vector_size(32)));
+        using I32x8 = std::int32_t __attribute__((vector_size(32)));
+        using F32x8 = float __attribute__((vector_size(32)));
+        constexpr std::uint64_t kGather8 = 0x0102040810204080u;
+        const auto vb = static_cast<std::uint32_t>((low8 * kGather8) >> 56);
+        const auto ub = Masked ? static_cast<std::uint32_t>((u8 * kGather8) >> 56) : vb;
+        const U32x8 bits_v = {vb, vb, vb, vb, vb, vb, vb, vb}, bits_u = {ub, ub, ub, ub, ub, ub, ub, ub};
+        const U32x8 lane_a = {1, 1, 1, 2, 2, 2, 4, 4}, lane_b = {4, 8, 8, 8, 16, 16, 16, 32},
+                    lane_c = {32, 32, 64, 64, 64, 128, 128, 128}, lane_p = {1, 2, 4, 8, 16, 32, 64, 128};
+        const U32x8 none = {0, 0, 0, 0, 0, 0, 0, 0};
+        const U32x8 exp8 = {0x7f800000u, 0x7f800000u, 0x7f800000u, 0x7f800000u, 0x7f800000u, 0x7f800000u, 0x7f800000u, 0x7f800000u};
+        U32x8 p0, p1, p2;
+        std::memcpy(&p0, pr + 3 * col, 32);
+        std::memcpy(&p1, pr + 3 * col + 8, 32);
+        std::memcpy(&p2, pr + 3 * col + 16, 32);
+        const U32x8 pix_v = reinterpret_cast<U32x8>((bits_v & lane_p) != none);
+        U32x8 bad8 = (reinterpret_cast<U32x8>((p0 & exp8) == exp8) & reinterpret_cast<U32x8>((bits_v & lane_a) != none)) |
+                     (reinterpret_cast<U32x8>((p1 & exp8) == exp8) & reinterpret_cast<U32x8>((bits_v & lane_b) != none)) |
+                     (reinterpret_cast<U32x8>((p2 & exp8) == exp8) & reinterpret_cast<U32x8>((bits_v & lane_c) != none));
+        F32x8 r;
+        std::memcpy(&r, rr + col, 32);
+        const F32x8 zero8 = {0, 0, 0, 0, 0, 0, 0, 0};
+        const F32x8 largest8 = {3.0e38f, 3.0e38f, 3.0e38f, 3.0e38f, 3.0e38f, 3.0e38f, 3.0e38f, 3.0e38f};
+        const F32x8 scale8 = {lut_scale, lut_scale, lut_scale, lut_scale, lut_scale, lut_scale, lut_scale, lut_scale};
+        const F32x8 top8 = {last, last, last, last, last, last, last, last};
+        const I32x8 blanks8 = {blank, blank, blank, blank, blank, blank, blank, blank};
+        bad8 |= ~reinterpret_cast<U32x8>((r > zero8) & (r <= largest8)) & pix_v;
+        F32x8 q = r * scale8;
+        q = q > zero8 ? q : zero8;  // as `four`
+        q = q < top8 ? q : top8;
+        const I32x8 qi = __builtin_convertvector(q, I32x8);
+        const I32x8 use = reinterpret_cast<I32x8>((bits_u & lane_p) != none);
+        const I32x8 idx = (qi & use) | (blanks8 & ~use);
+        std::memcpy(index + (col - c0), &idx, 32);
+        U32x4 lo, hi;
+        std::memcpy(&lo, &bad8, 16);
+        std::memcpy(&hi, reinterpret_cast<const char*>(&bad8) + 16, 16);
+        bad |= lo | hi;
+      } else {
+        // Byte order: the first pixel is the lowest byte (x86-64 and aarch64 are little-endian).
+        const unsigned vb0 = low_bits(static_cast<std::uint32_t>(low8)), vb1 = low_bits(static_cast<std::uint32_t>(low8 >> 32));
+        // Without a mask the usable flags are the valid flags' low bits.
+        const unsigned ub0 = Masked ? low_bits(static_cast<std::uint32_t>(u8)) : vb0;
+        const unsigned ub1 = Masked ? low_bits(static_cast<std::uint32_t>(u8 >> 32)) : vb1;
+        four(col, c0, vb0, ub0);
+        four(col + 4, c0, vb1, ub1);
+      }
+    }
     for (; col + 4 <= c1; col += 4) {
       std::uint32_t v4;
       std::memcpy(&v4, vr + col, 4);
       flags |= v4;
       std::uint32_t u4 = v4 & 0x01010101u;
+      const std::uint32_t low4 = u4;
       if constexpr (Masked) {
         std::uint32_t m4;
         std::memcpy(&m4, mr + col, 4);
-        // The top bit of each byte of `nz` is set exactly when that mask byte is non-zero (no carry
-        // crosses a byte: each byte sum is at most 0x7f + 0x7f).
         const std::uint32_t nz = (((m4 & 0x7f7f7f7fu) + 0x7f7f7f7fu) | m4) >> 7 & 0x01010101u;
         u4 &= ~nz;
       }
       std::memcpy(ur + col, &u4, 4);
       n_use += static_cast<int>((u4 * 0x01010101u) >> 24);  // the byte sum (each 0 or 1); no popcnt on baseline x86-64
-      const unsigned vbits = (v4 & 1u) | (v4 >> 7 & 2u) | (v4 >> 14 & 4u) | (v4 >> 21 & 8u);
-      // Without a mask the usable flags are the valid flags' low bits, vbits.
-      const unsigned ubits = Masked ? (u4 & 1u) | (u4 >> 7 & 2u) | (u4 >> 14 & 4u) | (u4 >> 21 & 8u) : vbits;
-      U32x4 p0, p1, p2;
-      std::memcpy(&p0, pr + 3 * col, 16);
-      std::memcpy(&p1, pr + 3 * col + 4, 16);
-      std::memcpy(&p2, pr + 3 * col + 8, 16);
-      bad |= (reinterpret_cast<U32x4>((p0 & exponent) == exponent) & kPointLanes.a[vbits]) |
-             (reinterpret_cast<U32x4>((p1 & exponent) == exponent) & kPointLanes.b[vbits]) |
-             (reinterpret_cast<U32x4>((p2 & exponent) == exponent) & kPointLanes.c[vbits]);
-      F32x4 r;
-      std::memcpy(&r, rr + col, 16);
-      bad |= ~reinterpret_cast<U32x4>((r > zero) & (r <= largest)) & kPointLanes.pixel[vbits];
-      F32x4 q = r * scale;
-      q = q > zero ? q : zero;  // NaN and negative → 0 (such a pixel is unused or a problem)
-      q = q < top ? q : top;
-      const I32x4 qi = __builtin_convertvector(q, I32x4);
-      const I32x4 idx = kPointLanes.pixel[ubits] != 0u ? qi : blanks;
-      std::memcpy(index + (col - c0), &idx, 16);
+      const unsigned vbits = low_bits(low4);
+      four(col, c0, vbits, Masked ? low_bits(u4) : vbits);
     }
     for (; col < c1; ++col) {  // the tail of a width that is not a multiple of 4
       const std::uint32_t vld = vr[col];
@@ -155,13 +234,52 @@ bool prepare_row(std::size_t base, int W, const std::uint8_t* valid, const float
   return (bad[0] | bad[1] | bad[2] | bad[3]) == 0 && (flags & 0xfefefefeu) == 0;
 }
 
+template <bool Masked>
+bool prepare_row(std::size_t base, int W, const std::uint8_t* valid, const float* ranges, const Eigen::Vector3f* points,
+                 const std::uint8_t* mask, const std::uint8_t* lut, std::int32_t blank, float lut_scale, float last,
+                 std::uint8_t* row, std::uint8_t* usable, int& count) noexcept {
+  return prepare_row_impl<Masked, false>(base, W, valid, ranges, points, mask, lut, blank, lut_scale, last, row, usable, count);
+}
+
+#if defined(__x86_64__)
+// The same pass, compiled for AVX2 (eight lanes): chosen at run time where the processor has it.
+template <bool Masked>
+__attribute__((target("avx2"))) bool prepare_row_avx2(std::size_t base, int W, const std::uint8_t* valid, const float* ranges,
+                                                      const Eigen::Vector3f* points, const std::uint8_t* mask,
+                                                      const std::uint8_t* lut, std::int32_t blank, float lut_scale, float last,
+                                                      std::uint8_t* row, std::uint8_t* usable, int& count) noexcept {
+  return prepare_row_impl<Masked, true>(base, W, valid, ranges, points, mask, lut, blank, lut_scale, last, row, usable, count);
+}
+bool have_avx2() noexcept {
+  __builtin_cpu_init();  // this runs during static initialisation, possibly before libgcc's own
+  return __builtin_cpu_supports("avx2") != 0;
+}
+const bool kHaveAvx2 = have_avx2();
+#else
+constexpr bool kHaveAvx2 = false;
+#endif
+
+using RowPass = bool (*)(std::size_t, int, const std::uint8_t*, const float*, const Eigen::Vector3f*, const std::uint8_t*,
+                         const std::uint8_t*, std::int32_t, float, float, std::uint8_t*, std::uint8_t*, int&) noexcept;
+RowPass row_pass(bool masked, PassWidth width) noexcept {
+#if defined(__x86_64__)
+  if (width == PassWidth::automatic && kHaveAvx2) return masked ? &prepare_row_avx2<true> : &prepare_row_avx2<false>;
+#else
+  (void)width;
+#endif
+  return masked ? &prepare_row<true> : &prepare_row<false>;
+}
+
 }  // namespace
+
+bool prepare_has_wide_pass() noexcept { return kHaveAvx2; }
 
 PreparedRows prepare_rows(const sensor::Frame& f, const std::uint8_t* mask, const std::uint8_t* lut, std::size_t lut_size,
                           float lut_scale, int pad, std::uint8_t* image, std::size_t image_step, std::uint8_t* usable,
-                          int row_begin, int row_end) noexcept {
+                          int row_begin, int row_end, PassWidth width) noexcept {
   // The table's last entry is 255 (no return); the range entries are the ones before it.
   PreparedRows out;
+  const RowPass pass = row_pass(mask != nullptr, width);
   const int W = f.cols;
   const Eigen::Vector3f* const xyz = f.xyz.data();
   const float last = static_cast<float>(lut_size - 2);
@@ -170,10 +288,7 @@ PreparedRows prepare_rows(const sensor::Frame& f, const std::uint8_t* mask, cons
   for (int r = std::max(0, row_begin); r < std::min(f.rows, row_end); ++r) {
     std::uint8_t* const row = image + static_cast<std::size_t>(r) * image_step;
     const std::size_t base = static_cast<std::size_t>(r) * static_cast<std::size_t>(W);
-    const bool ok = mask != nullptr ? prepare_row<true>(base, W, f.valid.data(), f.range_m.data(), xyz, mask, lut,
-                                                        blank, lut_scale, last, row, usable, count)
-                                    : prepare_row<false>(base, W, f.valid.data(), f.range_m.data(), xyz, mask, lut,
-                                                         blank, lut_scale, last, row, usable, count);
+    const bool ok = pass(base, W, f.valid.data(), f.range_m.data(), xyz, mask, lut, blank, lut_scale, last, row, usable, count);
     if (!ok) {
       out.ok = false;
       return out;
@@ -194,9 +309,9 @@ std::string describe_problem(const sensor::Frame& f) noexcept {
 
 Prepared prepare_pixels(const sensor::Frame& f, const std::uint8_t* mask, const std::uint8_t* lut, std::size_t lut_size,
                         float lut_scale, int pad, std::uint8_t* image, std::size_t image_step,
-                        std::uint8_t* usable) noexcept {
+                        std::uint8_t* usable, PassWidth width) noexcept {
   Prepared out;
-  const PreparedRows rows = prepare_rows(f, mask, lut, lut_size, lut_scale, pad, image, image_step, usable, 0, f.rows);
+  const PreparedRows rows = prepare_rows(f, mask, lut, lut_size, lut_scale, pad, image, image_step, usable, 0, f.rows, width);
   if (!rows.ok) {
     out.problem = describe_problem(f);
     return out;

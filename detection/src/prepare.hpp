@@ -11,6 +11,12 @@
 
 namespace manhole::detection::detail {
 
+/// Which vector width the per-pixel pass uses: `automatic` = eight lanes where the processor has them
+/// (x86-64 with AVX2), else four (SSE2, NEON); `baseline` = four everywhere. The result is the same.
+enum class PassWidth { automatic, baseline };
+/// Whether `automatic` has a wider pass than `baseline` on this processor.
+[[nodiscard]] MANHOLE_DETECTION_EXPORT bool prepare_has_wide_pass() noexcept;
+
 /// Outcome of prepare_pixels: the usable-return count, or the first bad pixel's description.
 struct Prepared {
   int usable = 0;       ///< Valid, finite, positive-range, unmasked returns.
@@ -27,7 +33,8 @@ struct Prepared {
 /// against a plain reference.
 [[nodiscard]] MANHOLE_DETECTION_EXPORT Prepared prepare_pixels(const sensor::Frame& frame, const std::uint8_t* mask, const std::uint8_t* lut,
                                       std::size_t lut_size, float lut_scale, int pad, std::uint8_t* image,
-                                      std::size_t image_step, std::uint8_t* usable) noexcept;
+                                      std::size_t image_step, std::uint8_t* usable,
+                                      PassWidth width = PassWidth::automatic) noexcept;
 
 /// Rows [row_begin, row_end) of prepare_pixels (clamped to the frame), for a pass split into stripes
 /// that run at the same time (they write disjoint rows of `image` and `usable`). `ok` is false when a
@@ -39,7 +46,8 @@ struct PreparedRows {
 [[nodiscard]] MANHOLE_DETECTION_EXPORT PreparedRows prepare_rows(const sensor::Frame& frame, const std::uint8_t* mask,
                                                                  const std::uint8_t* lut, std::size_t lut_size, float lut_scale,
                                                                  int pad, std::uint8_t* image, std::size_t image_step,
-                                                                 std::uint8_t* usable, int row_begin, int row_end) noexcept;
+                                                                 std::uint8_t* usable, int row_begin, int row_end,
+                                                                 PassWidth width = PassWidth::automatic) noexcept;
 /// The first pixel (in row-major order) that is not well formed, described in one line.
 [[nodiscard]] MANHOLE_DETECTION_EXPORT std::string describe_problem(const sensor::Frame& frame) noexcept;
 

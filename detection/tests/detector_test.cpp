@@ -865,9 +865,11 @@ TEST(PreparePixels, TheVectorPassEqualsAPlainReference) {
   for (std::size_t i = 0; i + 1 < lut.size(); ++i) lut[i] = static_cast<std::uint8_t>(i * 254 / (lut.size() - 2));
   lut.back() = 255;
   int bad_frames = 0, masked_frames = 0;
+  ::testing::Test::RecordProperty("wide_pass", detection::detail::prepare_has_wide_pass() ? "yes" : "no");
   for (int trial = 0; trial < 300; ++trial) {
     const int H = 1 + draw(4);
-    const int W = 1 + draw(23);  // every remainder of 4, tails of 0-3 pixels
+    // Every remainder of 8 and 4 (tails of 0-7 pixels), and now and then a width past one 256-column chunk.
+    const int W = draw(10) == 0 ? 250 + draw(20) : 1 + draw(23);
     const int pad = draw(2) == 0 ? 0 : std::max(1, W / 4);
     sensor::Frame f;
     f.rows = H;
@@ -929,6 +931,17 @@ TEST(PreparePixels, TheVectorPassEqualsAPlainReference) {
                                                        lut_scale, pad, image.data(), static_cast<std::size_t>(W + pad),
                                                        usable.data());
     ASSERT_EQ(!got.problem.empty(), ref_bad) << "trial " << trial << ": " << got.problem;
+    // The four-lane pass (where the automatic one is wider, e.g. AVX2): the same in every respect.
+    std::vector<std::uint8_t> usable4(n, 9), image4(ref_image.size(), 9);
+    const auto got4 = detection::detail::prepare_pixels(f, mask.empty() ? nullptr : mask.data(), lut.data(), lut.size(),
+                                                        lut_scale, pad, image4.data(), static_cast<std::size_t>(W + pad),
+                                                        usable4.data(), detection::detail::PassWidth::baseline);
+    ASSERT_EQ(got4.problem, got.problem) << "trial " << trial;
+    if (!ref_bad) {
+      EXPECT_EQ(got4.usable, ref_count) << "trial " << trial;
+      EXPECT_EQ(usable4, ref_usable) << "trial " << trial;
+      EXPECT_EQ(image4, ref_image) << "trial " << trial;
+    }
     // The same pass in two stripes of rows (as the detector runs it on OpenCV's threads), the lower one
     // first: the same image, flags and count, and a bad pixel found in whichever stripe holds it.
     const int cut = draw(H + 1);

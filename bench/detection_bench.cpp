@@ -12,6 +12,8 @@
 #include <manhole/sim/simulator.hpp>
 #include <manhole/sim_testing/sim_frames.hpp>
 
+#include "../detection/src/prepare.hpp"  // internal: the per-pixel pass, exported for tests and this benchmark
+
 #include <benchmark/benchmark.h>
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
@@ -239,6 +241,30 @@ void BM_FloorSumRanges(benchmark::State& state) {
   state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations()) * static_cast<std::int64_t>(f.range_m.size() * sizeof(float)));
 }
 BENCHMARK(BM_FloorSumRanges)->Arg(512)->Arg(1024)->Arg(2048)->ArgName("cols")->Unit(benchmark::kMillisecond);
+
+// The per-pixel pass alone (flags, checks, the 8-bit image with its seam pad) on the single-manhole frame,
+// in both vector widths: 0 = automatic (eight lanes with AVX2 where the processor has it), 1 = baseline
+// (four lanes: SSE2, NEON). Counter pixels_per_s. The same output either way (detection_tests).
+void BM_PreparePass(benchmark::State& state) {
+  const auto& f = frame(static_cast<int>(state.range(0)), true);
+  const auto width = state.range(1) == 0 ? detection::detail::PassWidth::automatic : detection::detail::PassWidth::baseline;
+  std::vector<std::uint8_t> lut(20003);
+  for (std::size_t i = 0; i + 1 < lut.size(); ++i) lut[i] = static_cast<std::uint8_t>(i * 254 / (lut.size() - 2));
+  lut.back() = 255;
+  const int pad = f.cols / 4;
+  std::vector<std::uint8_t> image(static_cast<std::size_t>(f.rows) * static_cast<std::size_t>(f.cols + pad)), usable(f.size());
+  for (auto _ : state) {
+    const auto p = detection::detail::prepare_rows(f, nullptr, lut.data(), lut.size(), 1000.0f, pad, image.data(),
+                                                   static_cast<std::size_t>(f.cols + pad), usable.data(), 0, f.rows, width);
+    benchmark::DoNotOptimize(p);
+    benchmark::ClobberMemory();
+  }
+  state.counters["pixels_per_s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * static_cast<double>(f.size()), benchmark::Counter::kIsRate);
+  state.SetLabel(state.range(1) == 0 ? (detection::detail::prepare_has_wide_pass() ? "automatic (AVX2)" : "automatic (= baseline here)")
+                                     : "baseline (four lanes)");
+}
+BENCHMARK(BM_PreparePass)->ArgsProduct({{1024}, {0, 1}})->ArgNames({"cols", "baseline"})->Unit(benchmark::kMicrosecond);
 
 // Stage times (after the latency benchmarks: with the heap kept).
 void BM_Detect(benchmark::State& state) {

@@ -266,6 +266,35 @@ void BM_PreparePass(benchmark::State& state) {
 }
 BENCHMARK(BM_PreparePass)->ArgsProduct({{1024}, {0, 1}})->ArgNames({"cols", "baseline"})->Unit(benchmark::kMicrosecond);
 
+// OpenCV's Canny on the detector's 8-bit image of the single-manhole frame (64 x 1280 with the seam
+// pad), as the published method calls it (on the image: 0) and as ours does (on the 3x3 derivatives,
+// computed apart: 1, the derivatives not timed), with OpenCV's default threads (-1) or one (1).
+void BM_OpenCvCanny(benchmark::State& state) {
+  const auto& f = frame(1024, true);
+  std::vector<std::uint8_t> lut(20003);
+  for (std::size_t i = 0; i + 1 < lut.size(); ++i) lut[i] = detection::range_to_u8(static_cast<float>(std::max(1e-9, static_cast<double>(i) / 1000.0)), 0.3, 20.0);
+  lut.back() = 255;
+  const int pad = f.cols / 4;
+  cv::Mat image(f.rows, f.cols + pad, CV_8UC1), dx, dy, edges;
+  std::vector<std::uint8_t> usable(f.size());
+  if (!detection::detail::prepare_rows(f, nullptr, lut.data(), lut.size(), 1000.0f, pad, image.data, image.step[0], usable.data(), 0,
+                                       f.rows)
+           .ok)
+    die("prepare_rows: a bad pixel");
+  cv::setNumThreads(static_cast<int>(state.range(1)));
+  cv::spatialGradient(image, dx, dy, 3, cv::BORDER_REPLICATE);
+  const bool derivatives = state.range(0) != 0;
+  for (auto _ : state) {
+    if (derivatives) cv::Canny(dx, dy, edges, 20.0, 60.0, false);
+    else cv::Canny(image, edges, 20.0, 60.0, 3, false);
+    benchmark::ClobberMemory();
+  }
+  cv::setNumThreads(-1);
+  state.SetLabel(std::string(derivatives ? "on the derivatives" : "on the 8-bit image") + ", OpenCV threads " +
+                 (state.range(1) < 0 ? std::string("default") : std::to_string(state.range(1))));
+}
+BENCHMARK(BM_OpenCvCanny)->ArgsProduct({{0, 1}, {-1, 1}})->ArgNames({"derivatives", "cv_threads"})->Unit(benchmark::kMicrosecond);
+
 // Stage times (after the latency benchmarks: with the heap kept).
 void BM_Detect(benchmark::State& state) {
   const int columns = static_cast<int>(state.range(0));

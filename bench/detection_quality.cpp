@@ -103,7 +103,8 @@ nlohmann::json stats_json(const std::vector<double>& v) {
 // innermost one of a plate ray, over the rays within the middle half of that side. The midpoint of that
 // interval is the least worst-case estimate with no size prior (any point of it is as likely), for an
 // estimator that knows the thickness and every ray's class exactly. Returns the errors [m] of the sizes
-// so estimated along the opening's width and height axes; NaN where a side has no interval.
+// so estimated along the opening's width and height axes; NaN where a side has no interval of at most
+// 0.2 m (no ray near it: outside the field of view, or hidden).
 Eigen::Vector2d sampling_bound(const std::shared_ptr<const sensor::SensorGeometry>& g, const Eigen::Isometry3d& pose,
                                const sim::OpeningTruth& o, const Eigen::Vector3d& center) {
   const double hw = 0.5 * o.width_m, hh = 0.5 * o.height_m;
@@ -142,9 +143,10 @@ Eigen::Vector2d sampling_bound(const std::shared_ptr<const sensor::SensorGeometr
       }
     }
   double mid[4];
-  for (int k = 0; k < 4; ++k)
-    mid[k] = std::isfinite(through[k]) && std::isfinite(plate[k]) ? 0.5 * (through[k] + plate[k])
-                                                                    : std::numeric_limits<double>::quiet_NaN();
+  for (int k = 0; k < 4; ++k)  // a side whose rays leave more than 0.2 m open is not sampled near it: NaN
+    mid[k] = std::isfinite(through[k]) && std::isfinite(plate[k]) && plate[k] - through[k] <= 0.2
+                 ? 0.5 * (through[k] + plate[k])
+                 : std::numeric_limits<double>::quiet_NaN();
   return {mid[0] + mid[1] - o.width_m, mid[2] + mid[3] - o.height_m};
 }
 

@@ -182,6 +182,7 @@ struct DetectorScratch {
   std::vector<std::uint32_t> inlier_pixel;
   detail::EdgeScratch edge;           // the edge refinement's brackets
   geometry::Points3 ring;             // returns just outside the opening (the plate around it)
+  std::vector<double> rim_distance;   // the rim points' distances from their median point (the extent check)
   std::vector<Fragment> fragments;
   std::vector<int> contour_accepted;  // per contour: the index of its accepted candidate, or -1
   geometry::Points3 fragment_points;  // each fragment's inliers, then its support set
@@ -380,12 +381,21 @@ class FrameRun {
   /// The early extent check: twice the largest distance from the centroid is between the diameter and
   /// two diameters of any rim; outside generous bounds of every configured size it cannot match.
   bool rim_extent_fits(Candidate& cand) {
-    Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
-    for (const auto& p : s_.rim) centroid += p;
-    centroid /= static_cast<double>(s_.rim.size());
-    double far2 = 0.0;
-    for (const auto& p : s_.rim) far2 = std::max(far2, (p - centroid).squaredNorm());
-    const double extent = 2.0 * std::sqrt(far2);
+    // Robust to a few rim points that are not on the plate: where an edge seen through the opening
+    // (a corner of the compartment behind) joins the rim, its windows' closest returns lie metres
+    // behind it. Twice the 90th percentile of the distances from the rim's median point, not the
+    // largest distance from its mean (measured: at 1 m and 10-30° elevation on the calibrated sensor
+    // model, such a spur made the largest 4.5-5.4 m and lost the manhole).
+    const std::size_t n = s_.rim.size();
+    Eigen::Vector3d mid;
+    for (int k = 0; k < 3; ++k) {
+      s_.rim_distance.resize(n);
+      for (std::size_t i = 0; i < n; ++i) s_.rim_distance[i] = s_.rim[i][k];
+      mid[k] = geometry::median(s_.rim_distance);
+    }
+    s_.rim_distance.resize(n);
+    for (std::size_t i = 0; i < n; ++i) s_.rim_distance[i] = (s_.rim[i] - mid).norm();
+    const double extent = 2.0 * geometry::percentile(s_.rim_distance, 0.9);
     if (extent < 0.7 * diag_min_ || extent > 2.5 * diag_max_) {
       finish(cand, Reason::extent_mismatch, fmt("rim extent %.3f m outside [%.3f, %.3f] m", extent, 0.7 * diag_min_, 2.5 * diag_max_));
       return false;

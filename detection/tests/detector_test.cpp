@@ -1096,3 +1096,31 @@ TEST(DetectorQuality, MixedPixelsDoNotWidenTheOpening) {
   EXPECT_EQ(found, frames);
   EXPECT_LT(longest, 0.88);
 }
+
+// At 1 m, 30° to the side and 20° above (calibrated sensor model), an edge of the compartment behind,
+// seen through the opening, joins the rim's contour: the closest returns of its windows lie metres
+// behind the plate. The rim's extent is a robust one (the 90th percentile of the distances from the
+// median point), so those few points no longer make the contour `extent_mismatch` (before: 15 of 20
+// found, the largest distance 4.5-5.4 m), and RANSAC leaves them out of the plate.
+TEST(DetectorQuality, AnEdgeSeenThroughTheOpeningDoesNotHideTheRim) {
+  const auto& o = single().opening("m1");
+  const Eigen::Vector3d c = o.rim_center_seen_from("c1");
+  const double az = -30.0 * std::numbers::pi / 180.0, el = 20.0 * std::numbers::pi / 180.0;
+  const Eigen::Vector3d dir =
+      std::cos(el) * (std::cos(az) * -o.normal + std::sin(az) * o.width_axis) + std::sin(el) * o.height_axis;
+  const Eigen::Isometry3d pose = geometry::looking_at(c + 1.0 * dir, c, geometry::LookPitch::toward_target);
+  int found = 0, extent_rejected = 0;
+  for (int k = 1; k <= 20; ++k) {
+    sim::SensorConfig sc;
+    sc.model = sim::SensorModel::calibrated;
+    sc.seed = 1000 + static_cast<std::uint64_t>(k);
+    const auto r = run(single().frame(real1024(), pose, sc));
+    bool hit = false;
+    for (const auto& d : r.detections) hit = hit || (d.position_m - c).norm() < 0.03;
+    found += hit ? 1 : 0;
+    for (const auto& cand : r.candidates) extent_rejected += cand.reason == detection::Reason::extent_mismatch && cand.contour_pixels > 300;
+  }
+  std::printf("1 m, -30 deg, 20 deg: %d of 20 found, %d large contours rejected by their extent\n", found, extent_rejected);
+  EXPECT_GE(found, 19);
+  EXPECT_EQ(extent_rejected, 0);
+}

@@ -114,26 +114,36 @@ template <bool Masked, bool Wide>
   // The low bit of each of 4 bytes, gathered into 4 bits by one multiplication: byte k's bit lands on
   // bit 21 + k (the 16 partial products 8i + 7j are distinct bits, so nothing carries).
   auto low_bits = [](std::uint32_t bytes01) __attribute__((always_inline)) { return (bytes01 * 0x00204081u) >> 21 & 0xfu; };
+  // The flags of sizeof(Word) pixels from `col`, one byte each: `low` = the valid bytes' low bits,
+  // `use` = those of the usable ones (valid and not masked), written to `usable`; the raw valid bytes
+  // go into `flags` (a byte other than 0 or 1 is a problem) and the usable count into n_use.
+  auto word_flags = [&]<class Word>(int col, Word& low, Word& use) __attribute__((always_inline)) {
+    constexpr Word ones = static_cast<Word>(~Word{0}) / 0xff;  // 0x01 in every byte
+    constexpr int last_byte = 8 * (static_cast<int>(sizeof(Word)) - 1);
+    Word v;
+    std::memcpy(&v, vr + col, sizeof(Word));
+    if constexpr (sizeof(Word) == 8) flags |= static_cast<std::uint32_t>(v) | static_cast<std::uint32_t>(v >> 32);
+    else flags |= v;
+    low = v & ones;
+    use = low;
+    if constexpr (Masked) {
+      Word m;
+      std::memcpy(&m, mr + col, sizeof(Word));
+      // The top bit of each byte of `nz` is set exactly when that mask byte is non-zero (no carry
+      // crosses a byte: each byte sum is at most 0x7f + 0x7f).
+      const Word nz = (((m & (ones * 0x7f)) + ones * 0x7f) | m) >> 7 & ones;
+      use &= ~nz;
+    }
+    std::memcpy(ur + col, &use, sizeof(Word));
+    n_use += static_cast<int>((use * ones) >> last_byte);  // the byte sum (each 0 or 1); no popcnt on baseline x86-64
+  };
   for (int c0 = 0; c0 < W; c0 += kChunk) {
     const int c1 = std::min(W, c0 + kChunk);
     int col = c0;
     // Eight pixels' flags in 64-bit words, then their two groups of four.
     for (; col + 8 <= c1; col += 8) {
-      std::uint64_t v8;
-      std::memcpy(&v8, vr + col, 8);
-      flags |= static_cast<std::uint32_t>(v8) | static_cast<std::uint32_t>(v8 >> 32);
-      std::uint64_t u8 = v8 & 0x0101010101010101u;
-      const std::uint64_t low8 = u8;
-      if constexpr (Masked) {
-        std::uint64_t m8;
-        std::memcpy(&m8, mr + col, 8);
-        // The top bit of each byte of `nz` is set exactly when that mask byte is non-zero (no carry
-        // crosses a byte: each byte sum is at most 0x7f + 0x7f).
-        const std::uint64_t nz = (((m8 & 0x7f7f7f7f7f7f7f7fu) + 0x7f7f7f7f7f7f7f7fu) | m8) >> 7 & 0x0101010101010101u;
-        u8 &= ~nz;
-      }
-      std::memcpy(ur + col, &u8, 8);
-      n_use += static_cast<int>((u8 * 0x0101010101010101u) >> 56);  // the byte sum (each 0 or 1, at most 8)
+      std::uint64_t low8 = 0, u8 = 0;
+      word_flags(col, low8, u8);
       if constexpr (Wide) {
         // The 8 low bits in one multiplication (byte k's bit lands on bit 56 + k; the partial products
         // 8i + 7j, j = 1..8, are distinct bits). Lanes of the points' three vectors belong to pixels
@@ -187,19 +197,8 @@ template <bool Masked, bool Wide>
       }
     }
     for (; col + 4 <= c1; col += 4) {
-      std::uint32_t v4;
-      std::memcpy(&v4, vr + col, 4);
-      flags |= v4;
-      std::uint32_t u4 = v4 & 0x01010101u;
-      const std::uint32_t low4 = u4;
-      if constexpr (Masked) {
-        std::uint32_t m4;
-        std::memcpy(&m4, mr + col, 4);
-        const std::uint32_t nz = (((m4 & 0x7f7f7f7fu) + 0x7f7f7f7fu) | m4) >> 7 & 0x01010101u;
-        u4 &= ~nz;
-      }
-      std::memcpy(ur + col, &u4, 4);
-      n_use += static_cast<int>((u4 * 0x01010101u) >> 24);  // the byte sum (each 0 or 1); no popcnt on baseline x86-64
+      std::uint32_t low4 = 0, u4 = 0;
+      word_flags(col, low4, u4);
       const unsigned vbits = low_bits(low4);
       four(col, c0, vbits, Masked ? low_bits(u4) : vbits);
     }

@@ -153,6 +153,7 @@ TEST(Detector, SameFrameSameResult) {
 
 // The per-pixel pass runs in stripes on OpenCV's threads when it has more than one: the result is the
 // one-thread result, field for field, and a bad pixel in the last stripe gets the same message.
+// REQ: DET-011
 TEST(Detector, OpenCvThreadCountDoesNotChangeTheResult) {
   const auto& o = single().opening("m1");
   const auto f = single().frame(real1024(), test::in_front_of(o, "c1", 1.5, 10.0, 0.0), 12);
@@ -1102,6 +1103,7 @@ TEST(DetectorQuality, MixedPixelsDoNotWidenTheOpening) {
 // behind the plate. The rim's extent is a robust one (the 90th percentile of the distances from the
 // median point), so those few points no longer make the contour `extent_mismatch` (before: 15 of 20
 // found, the largest distance 4.5-5.4 m), and RANSAC leaves them out of the plate.
+// REQ: DET-014
 TEST(DetectorQuality, AnEdgeSeenThroughTheOpeningDoesNotHideTheRim) {
   const auto& o = single().opening("m1");
   const Eigen::Vector3d c = o.rim_center_seen_from("c1");

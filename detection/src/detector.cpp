@@ -378,8 +378,8 @@ class FrameRun {
     return true;
   }
 
-  /// The early extent check: twice the largest distance from the centroid is between the diameter and
-  /// two diameters of any rim; outside generous bounds of every configured size it cannot match.
+  /// The early extent check: the rim's spread (below) lies within generous bounds of the configured
+  /// sizes' diagonals (0.7 x the smallest, 2.5 x the largest); outside them it cannot match.
   bool rim_extent_fits(Candidate& cand) {
     // Robust to a few rim points that are not on the plate: where an edge seen through the opening
     // (a corner of the compartment behind) joins the rim, its windows' closest returns lie metres
@@ -396,7 +396,7 @@ class FrameRun {
     s_.rim_distance.resize(n);
     for (std::size_t i = 0; i < n; ++i) s_.rim_distance[i] = (s_.rim[i] - mid).norm();
     const double extent = 2.0 * geometry::percentile(s_.rim_distance, 0.9);
-    if (extent < 0.7 * diag_min_ || extent > 2.5 * diag_max_) {
+    if (!(extent >= 0.7 * diag_min_ && extent <= 2.5 * diag_max_)) {  // NaN (no rim point) fails too
       finish(cand, Reason::extent_mismatch, fmt("rim extent %.3f m outside [%.3f, %.3f] m", extent, 0.7 * diag_min_, 2.5 * diag_max_));
       return false;
     }

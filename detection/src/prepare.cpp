@@ -61,11 +61,12 @@ static_assert(std::endian::native == std::endian::little, "pixel k of a group is
 constexpr int kChunk = 256;  // columns per pass pair: the index buffer stays in L1
 
 // One row in chunks of kChunk columns, each in two passes:
-// 1. four pixels at a time: the valid flags and the mask give `usable`; a valid pixel's range must be
+// 1. eight pixels' flags at a time (their vector part in two groups of four, or one of eight when
+//    `Wide`), then groups of four: the valid flags and the mask give `usable`; a valid pixel's range must be
 //    finite and positive and its point finite (exponent bits not all ones, masked by the flags); the
 //    range becomes a table index, clamped, and a pixel without a usable return gets index `blank`
 //    (the table's 255 entry);
-// 2. the table lookup (the only gather), one byte per pixel.
+// 2. the table lookup (the only gather), eight bytes per store.
 // Measured against the one-pixel-at-a-time loop it replaced: docs/detector.md. Returns false when a
 // valid flag is neither 0 nor 1 or a valid pixel's range or point is bad; the caller then describes
 // the first such pixel. `usable`, `row` and the count are meaningful only when it returns true.

@@ -353,17 +353,12 @@ class FrameRun {
     for (const auto& p : contour) {
       std::uint32_t best = 0;
       float best_range = std::numeric_limits<float>::infinity();
-      for (int dy = -1; dy <= 1; ++dy) {
-        const int y = p.y + dy;
-        if (y < 0 || y >= H_) continue;
-        for (int dx = -1; dx <= 1; ++dx) {
-          const std::uint32_t i = view_.pixel(y, p.x + dx);
-          if (s_.usable[i] && f_.range_m[i] < best_range) {
-            best_range = f_.range_m[i];
-            best = i;
-          }
+      view_.for_each_in_window(p.y, p.x, false, [&](std::uint32_t i) {
+        if (s_.usable[i] && f_.range_m[i] < best_range) {
+          best_range = f_.range_m[i];
+          best = i;
         }
-      }
+      });
       if (!std::isfinite(best_range) || s_.stamp[best] == gen) continue;
       s_.stamp[best] = gen;
       s_.rim.push_back(f_.xyz[best].cast<double>());
@@ -445,21 +440,15 @@ class FrameRun {
     for (std::uint32_t pi : s_.inlier_pixel) {
       const int py = static_cast<int>(pi / static_cast<std::uint32_t>(W_));
       const int px = static_cast<int>(pi % static_cast<std::uint32_t>(W_));
-      for (int dy = -1; dy <= 1; ++dy) {
-        const int y = py + dy;
-        if (y < 0 || y >= H_) continue;
-        for (int dx = -1; dx <= 1; ++dx) {
-          if (!wraps_ && (px + dx < 0 || px + dx >= W_)) continue;
-          const std::uint32_t i = view_.pixel(y, px + dx);
-          if (!s_.usable[i] || s_.stamp[i] == sup) continue;
-          s_.stamp[i] = sup;
-          const Eigen::Vector3d q = f_.xyz[i].cast<double>();
-          if (std::abs(pl.signed_distance(q)) <= c_.plane_distance_m) {
-            s_.support.push_back(q);
-            s_.support_pixel.push_back(i);
-          }
+      view_.for_each_in_window(py, px, false, [&](std::uint32_t i) {
+        if (!s_.usable[i] || s_.stamp[i] == sup) return;
+        s_.stamp[i] = sup;
+        const Eigen::Vector3d q = f_.xyz[i].cast<double>();
+        if (std::abs(pl.signed_distance(q)) <= c_.plane_distance_m) {
+          s_.support.push_back(q);
+          s_.support_pixel.push_back(i);
         }
-      }
+      });
     }
     auto refit = geometry::fit_plane(s_.support);
     if (refit && refit.value().plane.normal.dot(pl.normal) > 0.9) {

@@ -28,14 +28,9 @@ bool mixed_return(const FrameView& view, const geometry::Plane& plane, std::uint
   const auto W = static_cast<std::uint32_t>(view.cols);
   const int y = static_cast<int>(i / W), x = static_cast<int>(i % W);
   double deepest = 0.0;  // [m] behind the plane
-  for (int dy = -1; dy <= 1; ++dy) {
-    if (y + dy < 0 || y + dy >= view.rows) continue;
-    for (int dx = -1; dx <= 1; ++dx) {
-      if ((dx == 0 && dy == 0) || (!view.wraps && (x + dx < 0 || x + dx >= view.cols))) continue;
-      const std::uint32_t n = view.pixel(y + dy, x + dx);
-      if (view.usable[n] != 0) deepest = std::max(deepest, -plane.signed_distance(view.point(n)));
-    }
-  }
+  view.for_each_in_window(y, x, true, [&](std::uint32_t n) {
+    if (view.usable[n] != 0) deepest = std::max(deepest, -plane.signed_distance(view.point(n)));
+  });
   return -plane.signed_distance(view.point(i)) < kMixedShare * deepest;
 }
 

@@ -40,6 +40,18 @@ struct FrameView {
     return static_cast<std::uint32_t>(static_cast<std::size_t>(y) * static_cast<std::size_t>(cols) +
                                       static_cast<std::size_t>(wrap_col(x)));
   }
+  /// Calls f(i) for each pixel of the 3x3 window around (y, x) that lies in the frame (across the seam
+  /// when it wraps), row by row, the centre too unless `skip_centre`. x may be a padded column (>= cols).
+  template <class F>
+  void for_each_in_window(int y, int x, bool skip_centre, F&& f) const {
+    for (int dy = -1; dy <= 1; ++dy) {
+      if (y + dy < 0 || y + dy >= rows) continue;
+      for (int dx = -1; dx <= 1; ++dx) {
+        if ((skip_centre && dx == 0 && dy == 0) || (!wraps && (x + dx < 0 || x + dx >= cols))) continue;
+        f(pixel(y + dy, x + dx));
+      }
+    }
+  }
   [[nodiscard]] bool masked(std::uint32_t i) const noexcept { return mask != nullptr && mask[i] != 0; }
   /// An isolated lost return among returns: says nothing of where an edge is.
   /// (`filled` is defined only for pixels without a usable return: prepare.hpp.)

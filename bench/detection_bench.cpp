@@ -242,15 +242,23 @@ void BM_FloorSumRanges(benchmark::State& state) {
 }
 BENCHMARK(BM_FloorSumRanges)->Arg(512)->Arg(1024)->Arg(2048)->ArgName("cols")->Unit(benchmark::kMillisecond);
 
+// The detector's range → 8-bit table at its defaults (1 mm bins to 20 m, image range 0.3-20 m; the last
+// entry 255 = no return), for the benchmarks that run its pass without a Detector.
+std::vector<std::uint8_t> detector_lut() {
+  std::vector<std::uint8_t> lut(20003);
+  for (std::size_t i = 0; i + 1 < lut.size(); ++i)
+    lut[i] = detection::range_to_u8(static_cast<float>(std::max(1e-9, static_cast<double>(i) / 1000.0)), 0.3, 20.0);
+  lut.back() = 255;
+  return lut;
+}
+
 // The per-pixel pass alone (flags, checks, the 8-bit image with its seam pad) on the single-manhole frame,
 // in both vector widths: 0 = automatic (eight lanes with AVX2 where the processor has it), 1 = baseline
 // (four lanes: SSE2, NEON). Counter pixels_per_s. The same output either way (detection_tests).
 void BM_PreparePass(benchmark::State& state) {
   const auto& f = frame(static_cast<int>(state.range(0)), true);
   const auto width = state.range(1) == 0 ? detection::detail::PassWidth::automatic : detection::detail::PassWidth::baseline;
-  std::vector<std::uint8_t> lut(20003);
-  for (std::size_t i = 0; i + 1 < lut.size(); ++i) lut[i] = static_cast<std::uint8_t>(i * 254 / (lut.size() - 2));
-  lut.back() = 255;
+  const auto lut = detector_lut();
   const int pad = f.cols / 4;
   std::vector<std::uint8_t> image(static_cast<std::size_t>(f.rows) * static_cast<std::size_t>(f.cols + pad)), usable(f.size());
   for (auto _ : state) {
@@ -271,9 +279,7 @@ BENCHMARK(BM_PreparePass)->ArgsProduct({{1024}, {0, 1}})->ArgNames({"cols", "bas
 // computed apart: 1, the derivatives not timed), with OpenCV's default threads (-1) or one (1).
 void BM_OpenCvCanny(benchmark::State& state) {
   const auto& f = frame(1024, true);
-  std::vector<std::uint8_t> lut(20003);
-  for (std::size_t i = 0; i + 1 < lut.size(); ++i) lut[i] = detection::range_to_u8(static_cast<float>(std::max(1e-9, static_cast<double>(i) / 1000.0)), 0.3, 20.0);
-  lut.back() = 255;
+  const auto lut = detector_lut();
   const int pad = f.cols / 4;
   cv::Mat image(f.rows, f.cols + pad, CV_8UC1), dx, dy, edges;
   std::vector<std::uint8_t> usable(f.size());

@@ -18,7 +18,7 @@ if(CMAKE_CROSSCOMPILING AND CMAKE_SYSROOT)
   endforeach()
 endif()
 manhole_add_module(planning
-  SOURCES src/status.cpp src/volumetric_map.cpp src/occupancy_grid.cpp src/exploration_planner.cpp src/traversal.cpp src/route.cpp
+  SOURCES src/status.cpp src/volumetric_map.cpp src/occupancy_grid.cpp src/exploration_planner.cpp src/traversal.cpp src/route.cpp src/seen_free.cpp
   PUBLIC_DEPS manhole::sensor manhole::geometry
   PRIVATE_DEPS octomap octomath opencv_core opencv_imgproc opencv_imgcodecs flann::flann_cpp_s Boost::boost ${_ompl_libraries}
   PACKAGES octomap OpenCV flann Boost ompl

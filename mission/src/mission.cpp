@@ -9,6 +9,8 @@
 #include <numbers>
 #include <optional>
 #include <sstream>
+#include <cstdio>
+#include <cstdlib>
 
 namespace manhole::mission {
 
@@ -38,6 +40,7 @@ std::string_view to_string(ManholeStatus s) noexcept {
     case ManholeStatus::false_manhole: return "false_manhole";
     case ManholeStatus::blocked: return "blocked";
     case ManholeStatus::unreachable: return "unreachable";
+    case ManholeStatus::unverified: return "unverified";
   }
   return "unknown";
 }
@@ -68,6 +71,8 @@ std::string MissionConfig::validate() const {
   if (max_consecutive_failures < 1) return bad("max_consecutive_failures", max_consecutive_failures, "must be >= 1");
   if (keep_out_min_detections < 1) return bad("keep_out_min_detections", keep_out_min_detections, "must be >= 1");
   if (!std::isfinite(start_free_radius_m) || start_free_radius_m < 0.0) return bad("start_free_radius_m", start_free_radius_m, "must be finite and >= 0");
+  if (!std::isfinite(observe_beyond_s) || observe_beyond_s < 0.0 || observe_beyond_s > 60.0)
+    return bad("observe_beyond_s", observe_beyond_s, "must be in [0, 60]");
   return {};
 }
 
@@ -112,6 +117,30 @@ struct Mission::Impl {
   bool passing = false;
   int transit_target = -1;
   bool fov_known = false;
+  bool failed = false;
+  std::size_t refused = 0;  // paths the seen-free check refused
+  // The space beyond the target's plate was not observed: 1 = flying to the approach point, 2 = hovering
+  // there until observe_until_ns; then the traversal is checked once more (SAF-001).
+  int observe = 0;
+  std::int64_t observe_until_ns = 0;
+  planning::Opening pending;  // the target's re-estimate while observing
+
+  // SAF-001: the robot sphere plus the aligner's margin along `path` in voxels seen free, except the
+  // plate of the opening it is meant to cross; near the start the robot may back away from what it is
+  // already too close to (planning::path_seen_free).
+  [[nodiscard]] double check_radius() const { return config.aligner.robot_radius_m + config.aligner.safety_margin_m; }
+  [[nodiscard]] planning::SeenFreeCheck seen_free(const std::vector<Eigen::Vector3d>& pts, std::span<const planning::Opening> crossing = {}) const {
+    auto c = planning::path_seen_free(map, pts, check_radius(), crossing);
+    if (c) return std::move(c).value();
+    planning::SeenFreeCheck no;
+    no.reason = "blocked: " + c.message;
+    return no;
+  }
+  [[nodiscard]] static std::vector<Eigen::Vector3d> positions(const std::vector<planning::Waypoint>& w) {
+    std::vector<Eigen::Vector3d> out;
+    for (const auto& x : w) out.push_back(x.position_m);
+    return out;
+  }
 
   [[nodiscard]] double t_s(std::int64_t ns) const { return static_cast<double>(ns) * 1e-9; }
   void go(Phase to, std::int64_t ns, std::string reason) {
@@ -148,6 +177,10 @@ struct Mission::Impl {
       if (attempts++ >= config.max_route_attempts) break;
       auto p = aligner.plan(map, in.position_m, pose.position_m);
       if (!p) continue;
+      if (!seen_free(p.value().waypoints).free) {
+        ++refused;
+        continue;
+      }
       target = mi;
       view = pose;
       passing = true;
@@ -211,11 +244,25 @@ struct Mission::Impl {
           if (rank(a) != rank(b)) return rank(a) < rank(b);
           return (a.position_m - in.position_m).squaredNorm() < (b.position_m - in.position_m).squaredNorm();
         });
+        // SAF-002: poses in the free space of their own side's alignment point (the opening's own
+        // compartment) before poses that would look at it through another compartment.
+        std::stable_partition(v.value().begin(), v.value().end(), [&](const planning::ViewPose& p) {
+          return comps.at(p.position_m) >= 0 && comps.at(p.position_m) == comps.at(p.approach_m);
+        });
         poses.insert(poses.end(), v.value().begin(), v.value().end());
       }
       int attempts = 0;
       for (const auto& pose : poses) {
         if (!pose.on_axis && !map.sphere_free(pose.position_m, config.aligner.robot_radius_m + config.aligner.safety_margin_m)) continue;
+        if (std::any_of(m.views_refused.begin(), m.views_refused.end(),
+                        [&](const Eigen::Vector3d& r) { return (r - pose.position_m).norm() < 0.1; }))
+          continue;
+        // SAF-002: only where the map has no occupied voxel between the sensor and the opening.
+        if (auto los = planning::line_of_sight(map, pose.position_m, m.opening); !los || !los.value().clear) {
+          if (why_not.find("no line of sight") == std::string::npos)
+            why_not += (why_not.empty() ? "" : "; ") + (los ? los.value().reason : los.message);
+          continue;
+        }
         if (attempts++ >= config.max_route_attempts) break;
         auto route = planning::plan_route(aligner, map, comps, in.position_m, pose.position_m, portals);
         if (!route) {
@@ -234,6 +281,11 @@ struct Mission::Impl {
                      std::to_string(manholes[static_cast<std::size_t>(portal_manhole[k])].tracker_id) + " on the route";
           continue;
         }
+        if (auto seen = seen_free(route.value().waypoints); !seen.free) {
+          ++refused;
+          why_not += (why_not.empty() ? "" : "; ") + std::string("route refused: ") + seen.reason;
+          continue;
+        }
         target = i;
         view = pose;
         m.view_on_axis = pose.on_axis;
@@ -245,6 +297,13 @@ struct Mission::Impl {
           << " at " << pose.range_m << " m, elevation " << pose.elevation_deg << " deg; route " << route.value().reason;
         go(Phase::align, in.time_ns, s.str());
         return follow(true);
+      }
+      if (!m.views_refused.empty()) {  // looked for, never seen: not false, not tried again (SAF-003)
+        m.status = ManholeStatus::unverified;
+        m.reason = "unverified: re-detection failed from " + std::to_string(m.views_refused.size()) +
+                   " view pose(s) without the opening in line of sight, and no other view pose is left" +
+                   (why_not.empty() ? std::string() : " (" + why_not + ")");
+        continue;
       }
       m.status = ManholeStatus::unreachable;
       m.reason = "unreachable: " + (why_not.empty() ? std::string("no view pose is free in the map") : why_not);
@@ -270,16 +329,36 @@ struct Mission::Impl {
       return {};
     }
     rounds = 0;
+    std::string refused_why;
     if (plan) {
-      failures = 0;
-      path = plan.value().path;
-      return follow(true);
+      std::vector<Eigen::Vector3d> pts = positions(plan.value().path);
+      if (pts.empty() || (pts.front() - in.position_m).norm() > 1e-9) pts.insert(pts.begin(), in.position_m);
+      const auto seen = seen_free(pts);
+      if (seen.free) {
+        if (std::getenv("MH_DEBUG")) {
+          std::fprintf(stderr, "accepted: %s\n", seen.reason.c_str());
+          for (const auto& q : pts) std::fprintf(stderr, "  (%.3f %.3f %.3f)\n", q.x(), q.y(), q.z());
+        }
+        failures = 0;
+        path = plan.value().path;
+        return follow(true);
+      }
+      ++refused;  // SAF-001: a planner's path that is not seen free is never commanded; plan again
+      refused_why = "exploration path refused: " + seen.reason;
+      if (std::getenv("MH_DEBUG")) {
+        std::fprintf(stderr, "refused: %s\n", seen.reason.c_str());
+        for (std::size_t k = 0; k < pts.size(); ++k) {
+          std::fprintf(stderr, "  (%.3f %.3f %.3f) sphere_free(0.29)=%d", pts[k].x(), pts[k].y(), pts[k].z(), map.sphere_free(pts[k], 0.29));
+          if (k + 1 < pts.size()) std::fprintf(stderr, " seg_free(0.29)=%d", map.segment_free(pts[k], pts[k + 1], 0.29));
+          std::fprintf(stderr, "\n");
+        }
+      }
     }
     retry_until_ns = in.time_ns + static_cast<std::int64_t>(config.retry_after_s * 1e9);
     if (++failures >= config.max_consecutive_failures) {
       failures = 0;
       return select_next(in, "exploration given up after " + std::to_string(config.max_consecutive_failures) +
-                                 " planner failures in a row (last: " + plan.message + ")");
+                                 " planner failures in a row (last: " + (plan ? refused_why : plan.message) + ")");
     }
     return {};
   }
@@ -313,6 +392,38 @@ struct Mission::Impl {
                                      approach);
   }
 
+  // The traversal through `o` from here: against the raw returns (exact, the rim included) and then seen
+  // free in the map before and beyond the plate (SAF-001).
+  struct PassCheck {
+    bool clear = false;
+    bool beyond_unknown = false;  // refused only because the space beyond the plate is not observed
+    std::string reason;
+    planning::TraversalCheck check;
+  };
+  [[nodiscard]] PassCheck check_pass(const StepInput& in, const planning::Opening& o) const {
+    PassCheck out;
+    auto check = traversal_check(in, o);
+    if (!check) {
+      out.reason = "blocked: " + check.message;
+      return out;
+    }
+    out.check = check.value();
+    if (!out.check.clear) {
+      out.reason = out.check.reason;
+      return out;
+    }
+    const planning::Opening crossing[1] = {o};
+    const auto seen = seen_free(out.check.path, crossing);
+    if (!seen.free) {
+      out.beyond_unknown = seen.beyond && seen.blocking == planning::VoxelState::unknown;
+      out.reason = seen.reason + " (raw returns " + out.check.reason + ")";
+      return out;
+    }
+    out.clear = true;
+    out.reason = out.check.reason + "; map " + seen.reason;
+    return out;
+  }
+
   // Re-detection in front of a traversed manhole on the way to `transit_target`. A failure leaves the
   // portal `traversed` and makes the goal `unreachable` by this way (the next selection may find another).
   Command verify_pass(const StepInput& in, MissionManhole& m) {
@@ -328,10 +439,9 @@ struct Mission::Impl {
       return select_next(in, s.str());
     }
     const planning::Opening o = fresh_estimate();
-    auto check = traversal_check(in, o);
-    if (!check || !check.value().clear) {
-      s << "passing manhole " << m.tracker_id << " " << (check ? check.value().reason : "blocked: " + check.message) << "; manhole "
-        << goal.tracker_id << " is unreachable this way";
+    const auto check = check_pass(in, o);
+    if (!check.clear) {
+      s << "passing manhole " << m.tracker_id << " " << check.reason << "; manhole " << goal.tracker_id << " is unreachable this way";
       goal.status = ManholeStatus::unreachable;
       goal.reason = s.str();
       transit_target = -1;
@@ -341,9 +451,9 @@ struct Mission::Impl {
     for (std::size_t k = 0; k < portals.size(); ++k)
       if (portal_manhole[k] == target) portals[k].opening = o;
     passing = true;  // the traverse phase ends in a selection, not an exploration
-    path = with_yaw(check.value().path, in.yaw_rad, nullptr);
+    path = with_yaw(check.check.path, in.yaw_rad, nullptr);
     s << "passing manhole " << m.tracker_id << " again on the way to manhole " << goal.tracker_id << ": re-detected " << fresh.size()
-      << " times in " << config.verify_time_s << " s; traversal " << check.value().reason;
+      << " times in " << config.verify_time_s << " s; traversal " << check.reason;
     go(Phase::traverse, in.time_ns, s.str());
     return follow(true);
   }
@@ -353,11 +463,25 @@ struct Mission::Impl {
   [[nodiscard]] std::vector<planning::Waypoint> verify_sweep(const Eigen::Vector3d& p, double yaw_rad) const {
     if (config.verify_sweep_m <= 0.0) return {};
     const Eigen::Vector3d up = config.verify_sweep_m * Eigen::Vector3d::UnitZ();
-    if (!map.segment_free(p + up, p - up, config.aligner.robot_radius_m + config.aligner.safety_margin_m)) return {};
-    return {{p, yaw_rad}, {p + up, yaw_rad}, {p - up, yaw_rad}, {p, yaw_rad}};
+    std::vector<planning::Waypoint> sweep{{p, yaw_rad}, {p + up, yaw_rad}, {p - up, yaw_rad}, {p, yaw_rad}};
+    if (!seen_free(positions(sweep)).free) return {};
+    return sweep;
   }
 
   Command verify(const StepInput& in) {
+    if (observe == 1) {  // flying to the alignment point to observe the space beyond
+      if (!in.path_done) return follow(false);
+      observe = 2;
+      observe_until_ns = in.time_ns + static_cast<std::int64_t>(config.observe_beyond_s * 1e9);
+      view.on_axis = true;  // the traversal now starts here, on the axis
+      path.clear();
+      return {};
+    }
+    if (observe == 2) {
+      if (in.time_ns < observe_until_ns) return {};
+      observe = 0;
+      return finish_verify(in, true);
+    }
     const auto t_v_ns = static_cast<std::int64_t>(config.verify_time_s * 1e9);
     if (in.time_ns < verify_start_ns + t_v_ns) return path.empty() || in.path_done ? Command{} : follow(false);
     auto& m = manholes[static_cast<std::size_t>(target)];
@@ -365,25 +489,60 @@ struct Mission::Impl {
     if (passing) return verify_pass(in, m);
     m.verify_detections = fresh.size();
     if (fresh.size() < config.tracker.n_min) {
-      m.status = ManholeStatus::false_manhole;
+      // SAF-003: false only when it was looked at: in the beams and in line of sight from where the robot is.
+      const bool in_view = planning::opening_in_view(m.opening, in.position_m, config.view);
+      auto los = planning::line_of_sight(map, in.position_m, m.opening);
+      const bool seen = in_view && los && los.value().clear;
       s << "manhole " << m.tracker_id << ": " << fresh.size() << " detections in " << config.verify_time_s << " s < n_min "
-        << config.tracker.n_min << ": a false manhole";
+        << config.tracker.n_min;
+      if (seen) {
+        m.status = ManholeStatus::false_manhole;
+        s << " from a pose with the opening in view and " << los.value().reason << ": a false manhole";
+        m.reason = s.str();
+        return select_next(in, m.reason);
+      }
+      m.views_refused.push_back(view.position_m);
+      s << ", but it was not looked at (" << (!in_view ? "the opening is not inside the beams from here" : los ? los.value().reason : los.message)
+        << "): not false; another view pose";
       m.reason = s.str();
+      target = -1;
       return select_next(in, m.reason);
     }
-    m.opening = fresh_estimate();
-    auto check = traversal_check(in, m.opening);
-    if (!check || !check.value().clear) {
+    pending = fresh_estimate();
+    return finish_verify(in, false);
+  }
+
+  // The re-detection succeeded (`pending` holds the re-estimate): traverse when the pass is clear; when
+  // only the space beyond is unobserved and the robot viewed from the side, first observe it from the
+  // alignment point on its side (SAF-001).
+  Command finish_verify(const StepInput& in, bool observed) {
+    auto& m = manholes[static_cast<std::size_t>(target)];
+    std::ostringstream s;
+    m.opening = pending;
+    const auto check = check_pass(in, pending);
+    if (!check.clear) {
+      if (check.beyond_unknown && !observed && !view.on_axis && config.observe_beyond_s > 0.0) {
+        const std::vector<Eigen::Vector3d> pts{in.position_m, view.approach_m};
+        if (const auto seen = seen_free(pts); seen.free) {
+          observe = 1;
+          path = with_yaw(pts, in.yaw_rad, &pending.center_m);
+          s << "manhole " << m.tracker_id << " re-detected " << fresh.size() << " times, but " << check.reason
+            << ": observe it from the alignment point p" << view.side << " for " << config.observe_beyond_s << " s";
+          m.reason = s.str();
+          return follow(true);
+        }
+      }
       m.status = ManholeStatus::blocked;
-      m.clearance_m = check ? check.value().sweep.clearance.distance_m : 0.0;
-      s << "manhole " << m.tracker_id << " " << (check ? check.value().reason : "blocked: " + check.message);
+      m.clearance_m = check.check.sweep.clearance.distance_m;
+      s << "manhole " << m.tracker_id << " " << check.reason;
+      if (observed) s << " (after observing from its alignment point for " << config.observe_beyond_s << " s)";
       m.reason = s.str();
       return select_next(in, m.reason);
     }
-    m.clearance_m = check.value().sweep.clearance.distance_m;
-    path = with_yaw(check.value().path, in.yaw_rad, nullptr);
+    m.clearance_m = check.check.sweep.clearance.distance_m;
+    path = with_yaw(check.check.path, in.yaw_rad, nullptr);
     s << "manhole " << m.tracker_id << " confirmed by " << fresh.size() << " detections in " << config.verify_time_s
-      << " s; traversal " << check.value().reason;
+      << " s; traversal " << check.reason;
     m.reason = s.str();
     go(Phase::traverse, in.time_ns, m.reason);
     return follow(true);
@@ -419,6 +578,19 @@ Result<Mission> Mission::create(MissionConfig config) {
 }
 
 Result<Command> Mission::step(const StepInput& in) {
+  auto out = step_guarded(in);
+  if (!out && out.status == Status::internal_error && !impl_->failed) {
+    // SAF-006: the map or the tracker may hold part of this step: land, and say why.
+    Impl& m = *impl_;
+    m.failed = true;
+    m.landed = true;
+    m.path.clear();
+    m.go(Phase::land, in.time_ns, "internal error, landing: " + out.message);
+  }
+  return out;
+}
+
+Result<Command> Mission::step_guarded(const StepInput& in) {
   return geometry::guarded<Command>(Status::internal_error, "mission: step", [&]() -> Result<Command> {
   using R = Result<Command>;
   Impl& m = *impl_;
@@ -431,9 +603,13 @@ Result<Command> Mission::step(const StepInput& in) {
   std::vector<Eigen::Vector3d> points;
   if (in.frame != nullptr) {
     auto found = m.detector.detect(*in.frame);
-    if (!found) return R::failure(Status::invalid_input, "mission: " + found.message);
+    if (!found)
+      return R::failure(found.status == detection::Status::internal_error ? Status::internal_error : Status::invalid_input,
+                        "mission: " + found.message);
     auto integrated = m.map.integrate(*in.frame);
-    if (!integrated) return R::failure(Status::invalid_input, "mission: " + integrated.message);
+    if (!integrated)
+      return R::failure(integrated.status == planning::Status::internal_error ? Status::internal_error : Status::invalid_input,
+                        "mission: " + integrated.message);
     detections = std::move(found.value().detections);
     // The robot's own returns (its cage) are not obstacles to the traversal: they move with it.
     const double min_range = m.config.own_returns_radius_m;
@@ -445,8 +621,16 @@ Result<Command> Mission::step(const StepInput& in) {
     points.assign(in.points_m.begin(), in.points_m.end());
     if (!points.empty()) {
       auto integrated = m.map.integrate_points(in.points_origin_m, points);
-      if (!integrated) return R::failure(Status::invalid_input, "mission: " + integrated.message);
+      if (!integrated)
+        return R::failure(integrated.status == planning::Status::internal_error ? Status::internal_error : Status::invalid_input,
+                          "mission: " + integrated.message);
     }
+  }
+  for (const auto& f : in.map_frames) {
+    auto integrated = m.map.integrate(f);
+    if (!integrated)
+      return R::failure(integrated.status == planning::Status::internal_error ? Status::internal_error : Status::invalid_input,
+                        "mission: map frame: " + integrated.message);
   }
   if (m.config.fov_from_frames && !m.fov_known && in.frame != nullptr && in.frame->geometry) {
     double lo = 90.0, hi = -90.0;
@@ -479,7 +663,7 @@ Result<Command> Mission::step(const StepInput& in) {
   for (const auto& set : m.tracker.sets()) {
     if (!set.confirmed) continue;
     const bool known = std::any_of(m.manholes.begin(), m.manholes.end(), [&](const MissionManhole& x) { return x.tracker_id == set.id; });
-    if (!known) m.manholes.push_back({set.id, {set.position_m, set.normal, set.width_m, set.height_m}, ManholeStatus::candidate, 0, 0.0, {}, true});
+    if (!known) m.manholes.push_back({set.id, {set.position_m, set.normal, set.width_m, set.height_m}, ManholeStatus::candidate, 0, 0.0, {}, true, {}});
   }
   // Candidates follow the tracker's means until they are re-detected.
   for (auto& x : m.manholes)
@@ -526,6 +710,12 @@ Result<Command> Mission::step(const StepInput& in) {
 
 Phase Mission::phase() const noexcept { return impl_->phase; }
 bool Mission::landed() const noexcept { return impl_->landed; }
+bool Mission::failed() const noexcept { return impl_->failed; }
+const MissionManhole* Mission::target() const noexcept {
+  if (impl_->target < 0 || impl_->phase == Phase::explore || impl_->phase == Phase::land) return nullptr;
+  return &impl_->manholes[static_cast<std::size_t>(impl_->target)];
+}
+std::size_t Mission::refused_paths() const noexcept { return impl_->refused; }
 const std::vector<Transition>& Mission::transitions() const noexcept { return impl_->transitions; }
 const std::vector<MissionManhole>& Mission::manholes() const noexcept { return impl_->manholes; }
 const planning::VolumetricMap& Mission::map() const noexcept { return impl_->map; }

@@ -333,8 +333,8 @@ Result<IntegrationStats> VolumetricMap::integrate(const sensor::Frame& frame) {
 Result<std::size_t> VolumetricMap::set_free_sphere(const Eigen::Vector3d& c, double r) {
   return geometry::guarded<std::size_t>(Status::internal_error, "map: set_free_sphere", [&]() -> Result<std::size_t> {
   using R = Result<std::size_t>;
-  if (!c.allFinite() || !std::isfinite(r) || r < 0.0)
-    return R::failure(Status::invalid_argument, "map: set_free_sphere needs a finite centre and a radius >= 0");
+  if (!c.allFinite() || !std::isfinite(r) || r < 0.0 || r > 10.0 || c.cwiseAbs().maxCoeff() > 1e6)
+    return R::failure(Status::invalid_argument, "map: set_free_sphere needs a finite centre within 1e6 m and a radius in [0, 10] m");
   Impl& m = *impl_;
   const double res = m.config.resolution_m;
   const Eigen::Vector3i lo = voxel_index(c - Eigen::Vector3d::Constant(r), res);
@@ -345,7 +345,9 @@ Result<std::size_t> VolumetricMap::set_free_sphere(const Eigen::Vector3d& c, dou
   for (i.z() = lo.z(); i.z() <= hi.z(); ++i.z())
     for (i.y() = lo.y(); i.y() <= hi.y(); ++i.y())
       for (i.x() = lo.x(); i.x() <= hi.x(); ++i.x())
-        if (m.in_bounds(i) && detail::distance2_to_voxel(c, i, res) <= r * r) {
+        // A voxel a frame has already seen occupied stays occupied: the robot's free sphere is what its
+        // sensor cannot see, not a licence to forget a return (SAF-001).
+        if (m.in_bounds(i) && detail::distance2_to_voxel(c, i, res) <= r * r && m.lookup(i) != VoxelState::occupied) {
           m.tree.setNodeValue(Impl::key(i), free_log, /*lazy_eval=*/true);
           ++n;
         }

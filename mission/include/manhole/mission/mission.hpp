@@ -14,6 +14,7 @@
 #include <manhole/mission/export.hpp>
 #include <manhole/planning/exploration_planner.hpp>
 #include <manhole/planning/route.hpp>
+#include <manhole/planning/seen_free.hpp>
 #include <manhole/planning/traversal.hpp>
 #include <manhole/planning/volumetric_map.hpp>
 #include <manhole/sensor/frame.hpp>
@@ -52,8 +53,10 @@ enum class Phase { explore, align, verify, traverse, land };
 /// What became of a confirmed manhole: `candidate` (not yet tried), `traversed`, `false_manhole` (fewer
 /// than n_min re-detections within t_v), `blocked` (the traversal check failed against the raw points),
 /// `unreachable` (no view pose could be reached, directly or through traversed manholes, or passing a
-/// traversed manhole on the way to it failed).
-enum class ManholeStatus { candidate, traversed, false_manhole, blocked, unreachable };
+/// traversed manhole on the way to it failed), `unverified` (re-detection failed, but from no pose that
+/// had the opening in view and in line of sight: it was never looked at, so it is not called false;
+/// SAF-003).
+enum class ManholeStatus { candidate, traversed, false_manhole, blocked, unreachable, unverified };
 /// The status's name, e.g. "false_manhole"; "unknown" for a value outside the enum.
 [[nodiscard]] MANHOLE_MISSION_EXPORT std::string_view to_string(ManholeStatus status) noexcept;
 
@@ -89,7 +92,12 @@ struct MANHOLE_MISSION_EXPORT MissionConfig {
   double retry_after_s = 0.5;              ///< Hover this long after a planner failure [s].
   int max_consecutive_failures = 40;       ///< Then the exploration of that compartment is given up.
   int keep_out_min_detections = 2;         ///< Tracker sets this large are keep-outs while exploring.
-  double start_free_radius_m = 0.5;        ///< Marked free at take-off [m].
+  double start_free_radius_m = 0.5;        ///< Marked free at take-off, where not seen occupied [m].
+  /// When the space beyond an opening is not observed (a deck manhole viewed from the side: a level
+  /// OS0's ±45° beams cannot see the column over it), the robot flies to the alignment point on its side
+  /// and hovers this long, so that its sensors (an upward or downward depth camera, StepInput::map_frames)
+  /// observe it, then checks again; still unknown: `blocked: beyond not observed` (SAF-001) [s].
+  double observe_beyond_s = 1.0;
   /// Empty when valid; otherwise names the member (the sub-configs' own messages included).
   [[nodiscard]] std::string validate() const;
 };
@@ -106,6 +114,9 @@ struct MANHOLE_MISSION_EXPORT StepInput {
   std::span<const detection::Detection> detections = {};   ///< Used when frame is null.
   std::span<const Eigen::Vector3d> points_m = {};          ///< World returns, with `detections`.
   Eigen::Vector3d points_origin_m = Eigen::Vector3d::Zero();  ///< Where `points_m` were seen from.
+  /// Further frames of this step (e.g. depth cameras looking up and down), each with its own pose,
+  /// integrated into the map only: not run through the detector, not in the traversal's raw returns.
+  std::span<const sensor::Frame> map_frames = {};
 };
 
 /// What the vehicle should do now.
@@ -133,6 +144,8 @@ struct MANHOLE_MISSION_EXPORT MissionManhole {
   double clearance_m = 0.0;               ///< Measured before traversal (0 when not checked).
   std::string reason;                     ///< Why it has its status: the verification's, check's or route's message (empty until tried).
   bool view_on_axis = true;               ///< Re-detected from its alignment point (false: from the side).
+  /// View poses from which re-detection failed without the opening in line of sight: not used again.
+  std::vector<Eigen::Vector3d> views_refused;
 };
 
 /// The exploration's keep-outs: every tracker set with at least `min_detections` members, as a square
@@ -156,13 +169,21 @@ class MANHOLE_MISSION_EXPORT Mission {
 
   /// One step. invalid_input for a non-finite pose, time going backwards, or a frame the map or the
   /// detector refuses (the state is kept); internal_error when memory runs out or a library fails inside
-  /// the step (the map may then hold part of the frame: land). Never throws.
+  /// the step: the map may then hold part of the frame, so the mission lands (failed() is true, every
+  /// later step commands land; SAF-006). Never throws. Every path commanded was checked seen free
+  /// first (SAF-001).
   [[nodiscard]] Result<Command> step(const StepInput& input);
 
   /// The current phase.
   [[nodiscard]] Phase phase() const noexcept;
   /// Whether the mission has decided to land (every later step() commands land).
   [[nodiscard]] bool landed() const noexcept;
+  /// It landed because of an internal error (SAF-006): the reason is the last transition's.
+  [[nodiscard]] bool failed() const noexcept;
+  /// The manhole being aligned to, verified or traversed (null in explore and land).
+  [[nodiscard]] const MissionManhole* target() const noexcept;
+  /// Paths a planner produced that the seen-free check (SAF-001) refused before they were commanded.
+  [[nodiscard]] std::size_t refused_paths() const noexcept;
   /// Every phase change so far, in order.
   [[nodiscard]] const std::vector<Transition>& transitions() const noexcept;
   /// Every confirmed manhole so far, in the order they were confirmed.
@@ -182,6 +203,7 @@ class MANHOLE_MISSION_EXPORT Mission {
 
  private:
   explicit Mission(std::unique_ptr<Impl> impl);
+  [[nodiscard]] Result<Command> step_guarded(const StepInput& input);
   std::unique_ptr<Impl> impl_;
 };
 

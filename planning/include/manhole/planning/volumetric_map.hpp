@@ -104,9 +104,10 @@ class MANHOLE_PLANNING_EXPORT VolumetricMap {
   /// non-finite points are skipped and not counted as returns).
   [[nodiscard]] Result<IntegrationStats> integrate_points(const Eigen::Vector3d& origin_m,
                                                           std::span<const Eigen::Vector3d> points_m);
-  /// Marks every voxel within `radius_m` of `center_m` free (inside the bounds): the space the robot
-  /// stands in at take-off, which its sensor's minimum range cannot see. invalid_argument for a
-  /// non-finite centre or a negative radius.
+  /// Marks every voxel within `radius_m` of `center_m` free (inside the bounds) that is not already
+  /// occupied: the space the robot stands in at take-off, which its sensor's minimum range cannot see;
+  /// a return already integrated there is kept. Returns the voxels marked. invalid_argument for a
+  /// non-finite centre, one farther than 1e6 m, or a radius outside [0, 10] m.
   [[nodiscard]] Result<std::size_t> set_free_sphere(const Eigen::Vector3d& center_m, double radius_m);
   /// Empties the map.
   void clear();

@@ -1,0 +1,165 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include <manhole/geometry/guarded.hpp>
+#include <manhole/planning/seen_free.hpp>
+
+#include "voxel_queries.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <functional>
+#include <sstream>
+#include <unordered_set>
+#include <vector>
+
+namespace manhole::planning {
+
+double plate_slab_half_m(double resolution_m) noexcept { return 0.5 * std::sqrt(3.0) * resolution_m + 0.05; }
+
+Result<SeenFreeCheck> path_seen_free(const VolumetricMap& map, std::span<const Eigen::Vector3d> path, double radius_m,
+                                     std::span<const Opening> crossing) {
+  return geometry::guarded<SeenFreeCheck>(Status::internal_error, "seen free", [&]() -> Result<SeenFreeCheck> {
+  using R = Result<SeenFreeCheck>;
+  if (path.size() < 2) return R::failure(Status::invalid_argument, "seen free: a path needs two or more points");
+  double length = 0.0;
+  for (std::size_t i = 0; i < path.size(); ++i) {
+    if (!path[i].allFinite() || path[i].cwiseAbs().maxCoeff() > 1e6)
+      return R::failure(Status::invalid_argument, "seen free: path point " + std::to_string(i) + " is non-finite or farther than 1e6 m");
+    if (i > 0) length += (path[i] - path[i - 1]).norm();
+  }
+  if (!std::isfinite(radius_m) || radius_m < 0.0 || radius_m > 5.0)
+    return R::failure(Status::invalid_argument, "seen free: radius " + std::to_string(radius_m) + " m not in [0, 5]");
+  if (!(length <= 1e4)) return R::failure(Status::invalid_argument, "seen free: path longer than 10 km");
+  const double res = map.resolution_m();
+  struct Slab {
+    Eigen::Vector3d c, n;
+    double half, reach, start_side;
+  };
+  std::vector<Slab> slabs;
+  for (const auto& o : crossing) {
+    const double nn = o.normal.norm();
+    if (!o.center_m.allFinite() || !std::isfinite(nn) || !(nn > 1e-9) || !std::isfinite(o.width_m) || !std::isfinite(o.height_m))
+      return R::failure(Status::invalid_argument, "seen free: a crossed opening with a non-finite centre or size or a zero normal");
+    const Eigen::Vector3d n = o.normal / nn;
+    slabs.push_back({o.center_m, n, plate_slab_half_m(res), 0.5 * std::max(o.width_m, o.height_m) + radius_m + std::sqrt(3.0) * res,
+                     n.dot(path.front() - o.center_m) < 0.0 ? -1.0 : 1.0});
+  }
+  auto exempt = [&](const Eigen::Vector3d& v) {
+    for (const auto& s : slabs) {
+      const double h = s.n.dot(v - s.c);
+      if (std::abs(h) <= s.half && (v - s.c - h * s.n).norm() <= s.reach) return true;
+    }
+    return false;
+  };
+  SeenFreeCheck out;
+  const double step = 0.5 * res;
+  struct KeyHash {
+    std::size_t operator()(const Eigen::Vector3i& i) const noexcept {
+      return std::hash<std::uint64_t>{}((static_cast<std::uint64_t>(static_cast<std::uint32_t>(i.x())) * 0x9E3779B97F4A7C15ULL) ^
+                                        (static_cast<std::uint64_t>(static_cast<std::uint32_t>(i.y())) << 21) ^
+                                        (static_cast<std::uint64_t>(static_cast<std::uint32_t>(i.z())) << 42));
+    }
+  };
+  std::unordered_set<Eigen::Vector3i, KeyHash> seen;  // voxels already looked up (a path revisits its neighbours)
+  auto check_sphere = [&](const Eigen::Vector3d& p, double r) -> bool {
+    const Eigen::Vector3i lo = voxel_index(p - Eigen::Vector3d::Constant(r), res);
+    const Eigen::Vector3i hi = voxel_index(p + Eigen::Vector3d::Constant(r), res);
+    Eigen::Vector3i i;
+    for (i.z() = lo.z(); i.z() <= hi.z(); ++i.z())
+      for (i.y() = lo.y(); i.y() <= hi.y(); ++i.y())
+        for (i.x() = lo.x(); i.x() <= hi.x(); ++i.x()) {
+          const double d2 = detail::distance2_to_voxel(p, i, res);
+          if (d2 > r * r) continue;
+          // A voxel already within the sphere at the start (a robot pushed near a wall, or a map that
+          // changed under it) blocks only where the path comes closer to it than the start is.
+          const double d0 = detail::distance2_to_voxel(path.front(), i, res);
+          if (d0 < radius_m * radius_m && d2 >= d0) continue;
+          const Eigen::Vector3d v = voxel_center(i, res);
+          if (exempt(v)) {
+            ++out.voxels_exempt;
+            continue;
+          }
+          if (!seen.insert(i).second) continue;
+          ++out.voxels_checked;
+          const VoxelState st = map.state(v);
+          if (st == VoxelState::free) continue;
+          out.blocking = st;
+          out.where_m = v;
+          for (const auto& s : slabs)
+            if (s.start_side * s.n.dot(v - s.c) < 0.0) out.beyond = true;
+          return false;
+        }
+    return true;
+  };
+  bool ok = true;
+  for (std::size_t k = 0; ok && k + 1 < path.size(); ++k) {
+    const Eigen::Vector3d a = path[k], b = path[k + 1];
+    const double len = (b - a).norm();
+    const int n = std::max(1, static_cast<int>(std::ceil(len / step)));
+    const double s = len / n;
+    // A point within r of the step is within sqrt(r² + (h/2)²) of the step's middle (its foot on the
+    // step is within h/2 of the middle, at a right angle), as in segment_free.
+    const double r_cover = std::sqrt(radius_m * radius_m + 0.25 * s * s);
+    if (k == 0) ok = check_sphere(a, radius_m);
+    for (int j = 1; ok && j <= n; ++j) ok = check_sphere(a + (b - a) * ((j - 0.5) / n), r_cover);
+    if (ok) ok = check_sphere(b, radius_m);
+    if (seen.size() > 200000) seen.clear();  // bounded memory on long paths: a voxel may then be looked up twice
+  }
+  std::ostringstream m;
+  m.precision(3);
+  if (ok) {
+    out.free = true;
+    m << "seen free: " << out.voxels_checked << " voxels";
+    if (out.voxels_exempt > 0) m << " (" << out.voxels_exempt << " in the crossed plate's slab left to the raw returns)";
+  } else {
+    const Eigen::Vector3d& w = out.where_m;
+    m << "blocked: ";
+    if (out.beyond) m << "beyond " << (out.blocking == VoxelState::unknown ? "not observed" : "occupied") << ": ";
+    else if (out.blocking == VoxelState::unknown) m << "not observed: ";
+    m << to_string(out.blocking) << " voxel at (" << w.x() << ", " << w.y() << ", " << w.z() << ")";
+    for (const auto& sl : slabs)
+      if (out.beyond) {
+        m << " " << std::abs(sl.n.dot(w - sl.c)) << " m beyond the opening's plane";
+        break;
+      }
+  }
+  out.reason = m.str();
+  return R::success(std::move(out));
+});
+}
+
+Result<LineOfSight> line_of_sight(const VolumetricMap& map, const Eigen::Vector3d& from, const Opening& o) {
+  return geometry::guarded<LineOfSight>(Status::internal_error, "line of sight", [&]() -> Result<LineOfSight> {
+  using R = Result<LineOfSight>;
+  const double nn = o.normal.norm();
+  if (!from.allFinite() || !o.center_m.allFinite() || !std::isfinite(nn) || !(nn > 1e-9) || !std::isfinite(o.width_m) ||
+      !std::isfinite(o.height_m) || !(o.width_m > 0.0) || !(o.height_m > 0.0))
+    return R::failure(Status::invalid_argument, "line of sight: non-finite input, a zero normal or sizes not > 0");
+  const Eigen::Vector3d n = o.normal / nn;
+  const Eigen::Vector3d b1 = n.unitOrthogonal(), b2 = n.cross(b1);
+  const double res = map.resolution_m();
+  const double stop = plate_slab_half_m(res) + res;
+  const double rho = 0.4 * std::min(o.width_m, o.height_m);
+  LineOfSight out;
+  std::ostringstream m;
+  m.precision(3);
+  for (int k = 0; k <= 8; ++k) {
+    const double phi = 2.0 * 3.14159265358979323846 * (k - 1) / 8.0;
+    const Eigen::Vector3d q = k == 0 ? o.center_m : Eigen::Vector3d(o.center_m + rho * (std::cos(phi) * b1 + std::sin(phi) * b2));
+    const Eigen::Vector3d d = q - from;
+    const double dist = d.norm();
+    if (dist <= stop) continue;
+    if (map.cast(from, d, dist - stop).hit) {
+      m << "no line of sight: an occupied voxel on the ray to the opening's " << (k == 0 ? "centre" : "rim point " + std::to_string(k))
+        << " (" << dist << " m)";
+      out.reason = m.str();
+      return R::success(std::move(out));
+    }
+  }
+  out.clear = true;
+  out.reason = "in line of sight (9 rays)";
+  return R::success(std::move(out));
+});
+}
+
+}  // namespace manhole::planning

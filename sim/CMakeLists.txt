@@ -21,7 +21,7 @@ endif()
 set(MANHOLE_SIM_EMBREE ${_sim_embree} PARENT_SCOPE)
 
 # The built-in scenarios are the shipped files, byte for byte.
-set(_scenario_names straight right-angle single-manhole realistic manhole-free narrow-manhole)
+set(_scenario_names straight right-angle single-manhole realistic manhole-free narrow-manhole deck-pipe view-behind-wall)
 set(MANHOLE_SIM_BUILTIN_ENTRIES "")
 list(LENGTH _scenario_names MANHOLE_SIM_BUILTIN_COUNT)
 foreach(_name IN LISTS _scenario_names)

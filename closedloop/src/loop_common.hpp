@@ -66,12 +66,14 @@ class Drift {
 
 /// The frame the sensor takes at the vehicle's true state `s` (level, yawed by its heading; frame number
 /// `index`), carrying the pose SLAM believes: translation `estimate`. The simulation's wall time [ms] is
-/// appended to `simulate_ms`, also when it fails.
+/// appended to `simulate_ms`, also when it fails. `pitch_rad` turns the sensor about its y axis after
+/// the heading (a depth camera looking up: −π/2).
 inline sim::Result<sensor::Frame> frame_at(const sim::Simulator& simulator, const std::shared_ptr<const sensor::SensorGeometry>& geometry,
                                            const VehicleState& s, const Eigen::Vector3d& estimate, const sim::SensorConfig& sensor_config,
-                                           std::uint64_t index, std::vector<double>& simulate_ms) {
+                                           std::uint64_t index, std::vector<double>& simulate_ms, double pitch_rad = 0.0) {
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
   pose.linear() = Eigen::AngleAxisd(s.yaw_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  if (pitch_rad != 0.0) pose.linear() = pose.linear() * Eigen::AngleAxisd(pitch_rad, Eigen::Vector3d::UnitY()).toRotationMatrix();
   pose.translation() = s.position_m;
   const auto t0 = std::chrono::steady_clock::now();
   auto frame = simulator.simulate(geometry, pose, sensor_config, index);

@@ -6,11 +6,13 @@
 #include <manhole/sim/occlusion.hpp>
 #include <manhole/sim/simulator.hpp>
 #include <manhole/sim/surface_distance.hpp>
+#include <manhole/planning/seen_free.hpp>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <numbers>
+#include <optional>
 #include <random>
 #include <sstream>
 
@@ -29,6 +31,7 @@ std::string MissionRunConfig::validate() const {
   e.sensor = sensor;
   if (auto w = e.validate(); !w.empty()) return w;
   if (auto w = mission.validate(); !w.empty()) return "mission." + w;
+  if (auto w = camera.validate(); !w.empty()) return "camera." + w;
   return {};
 }
 
@@ -59,6 +62,16 @@ Result<MissionOutput> run_mission(std::shared_ptr<const sim::World> world, std::
   if (!distance) return R::failure(Status::sim_error, "mission run: " + distance.message);
   auto mission = mission::Mission::create(cfg.mission);
   if (!mission) return R::failure(Status::invalid_config, "mission run: " + mission.message);
+  std::shared_ptr<const sensor::SensorGeometry> camera;
+  std::optional<sim::Simulator> camera_sim;  // without the cage: the cameras look past it
+  if (cfg.depth_cameras) {
+    auto g = sensor::make_geometry(cfg.camera);
+    if (!g) return R::failure(Status::invalid_config, "mission run: camera: " + g.message);
+    camera = std::move(g).value();
+    auto cs = sim::Simulator::create(world);
+    if (!cs) return R::failure(Status::sim_error, "mission run: " + cs.message);
+    camera_sim.emplace(std::move(cs).value());
+  }
 
   const Eigen::Vector3d start = world->start_pose().translation();
   const double r = cfg.vehicle.robot_radius_m;
@@ -88,18 +101,56 @@ Result<MissionOutput> run_mission(std::shared_ptr<const sim::World> world, std::
     if (k % cfg.control_steps_per_frame == 0) {
       auto frame = detail::frame_at(simulator.value(), geometry, s, estimate, cfg.sensor, frame_index++, rep.simulate_ms);
       if (!frame) return R::failure(Status::sim_error, "mission run: " + frame.message);
+      std::vector<sensor::Frame> cameras;
+      if (camera) {
+        for (int cam = 0; cam < 2; ++cam) {  // x forward turned up, then down; noise streams apart from the LiDAR's
+          const double pitch = (cam == 0 ? -0.5 : 0.5) * std::numbers::pi;
+          auto f = detail::frame_at(*camera_sim, camera, s, estimate, cfg.sensor, (std::uint64_t{1} << 40) + 2 * frame_index + static_cast<std::uint64_t>(cam),
+                                    rep.simulate_ms, pitch);
+          if (!f) return R::failure(Status::sim_error, "mission run: camera: " + f.message);
+          cameras.push_back(std::move(f).value());
+        }
+      }
       mission::StepInput in;
       in.time_ns = static_cast<std::int64_t>(std::llround(t * 1e9));
       in.position_m = estimate;
       in.yaw_rad = s.yaw_rad;
       in.path_done = vehicle.idle();
       in.frame = &frame.value();
+      in.map_frames = cameras;
       auto t0 = std::chrono::steady_clock::now();
       auto cmd = mission.value().step(in);
       rep.step_ms.push_back(ms_since(t0));
-      if (cmd) {
-        if (cmd.value().kind == mission::Command::Kind::follow && cmd.value().new_path) vehicle.set_path(cmd.value().path);
-        if (cmd.value().kind != mission::Command::Kind::follow) vehicle.stop();
+      if (!cmd) {  // SAF-006: in simulation every frame is well formed, so any refusal is a failure
+        rep.result = "failed";
+        rep.reason = "mission step " + std::string(mission::to_string(cmd.status)) + ": " + cmd.message;
+        rep.sim_time_s = t;
+        break;
+      }
+      if (cmd.value().kind == mission::Command::Kind::follow && cmd.value().new_path) {
+        // The monitor: the path as commanded, against the map the mission holds now (SAF-001).
+        std::vector<Eigen::Vector3d> pts;
+        for (const auto& w : cmd.value().path) pts.push_back(w.position_m);
+        if (pts.empty() || (pts.front() - estimate).norm() > 1e-6) pts.insert(pts.begin(), estimate);
+        std::vector<planning::Opening> crossing;
+        if (const auto* tm = mission.value().target(); tm != nullptr && mission.value().phase() == mission::Phase::traverse)
+          crossing.push_back(tm->opening);
+        auto seen = planning::path_seen_free(mission.value().map(), pts, cfg.mission.explorer.robot_radius_m, crossing);
+        if (!seen || !seen.value().free) {
+          ++rep.invariant_violations;
+          std::ostringstream v;
+          v << t << " s, " << mission::to_string(mission.value().phase()) << ": SAF-001 commanded path not seen free: "
+            << (seen ? seen.value().reason : seen.message);
+          rep.violations.push_back(v.str());
+        }
+        vehicle.set_path(cmd.value().path);
+      }
+      if (cmd.value().kind != mission::Command::Kind::follow) vehicle.stop();
+      if (rep.invariant_violations > 0) {
+        rep.result = "failed";
+        rep.reason = rep.violations.front();
+        rep.sim_time_s = t;
+        break;
       }
       if (mission.value().landed()) {
         rep.sim_time_s = t;
@@ -128,6 +179,7 @@ Result<MissionOutput> run_mission(std::shared_ptr<const sim::World> world, std::
     }
   }
   rep.final_drift_m = drift_model.offset();
+  rep.refused_paths = mission.value().refused_paths();
   rep.transitions = mission.value().transitions();
   for (const auto& m : mission.value().manholes()) {
     MissionManholeReport mr;
@@ -146,7 +198,10 @@ Result<MissionOutput> run_mission(std::shared_ptr<const sim::World> world, std::
     rep.manholes.push_back(mr);
   }
   const std::size_t reachable = world->scenario().compartments.size();
-  if (mission.value().landed()) {
+  if (mission.value().failed()) {
+    rep.result = "failed";
+    rep.reason = rep.transitions.empty() ? std::string("the mission failed") : rep.transitions.back().reason;
+  } else if (rep.result != "failed" && mission.value().landed()) {
     const bool all = rep.compartments_visited.size() == reachable;
     rep.result = all ? "complete" : "incomplete";
     rep.reason = (all ? "landed after visiting every compartment: " : "landed with compartments not visited: ") +

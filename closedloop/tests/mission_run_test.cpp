@@ -115,3 +115,56 @@ TEST(MissionRun, AManholeNarrowerThanTheRobotIsBlockedAndTheMissionIncomplete) {
   EXPECT_TRUE(blocked) << log;
   EXPECT_TRUE(out.mission.landed());
 }
+
+// Issue 26, first finding: a pipe 0.55 m over a deck manhole, in the compartment above. Viewed from the
+// side, the column over the opening is outside the LiDAR's beams; the old check swept the robot
+// sphere against the raw returns only, judged the pass clear (0.30 m) and flew into the pipe (true
+// clearance -0.19 m). Now the pass must be seen free in the map beyond the plate: with the depth
+// cameras the pipe is seen (occupied), without them the column stays unknown; either way m1 is
+// refused, nothing is hit and c2 is left unvisited.
+// REQ: SAF-001
+TEST(MissionRun, APipeOverADeckManholeIsNeverFlownInto) {
+  for (bool cameras : {true, false}) {
+    mc::MissionRunConfig c;
+    c.seed = 1;
+    c.depth_cameras = cameras;
+    const auto out = fly("builtin:deck-pipe", c);
+    const auto& r = out.report;
+    const std::string log = log_of(r);
+    EXPECT_EQ(r.collisions, 0) << "cameras " << cameras << "\n" << log;
+    EXPECT_GT(r.min_clearance_m, 0.0) << cameras;
+    EXPECT_EQ(r.invariant_violations, 0) << (r.violations.empty() ? "" : r.violations.front());
+    EXPECT_EQ(r.compartments_visited, (std::vector<std::string>{"c1"})) << log;
+    EXPECT_EQ(r.result, "incomplete") << r.reason;
+    bool m1 = false;
+    for (const auto& m : r.manholes)
+      if (m.truth_id == "m1") {
+        m1 = true;
+        EXPECT_EQ(m.manhole.status, manhole::mission::ManholeStatus::blocked) << m.manhole.reason;
+        EXPECT_NE(m.manhole.reason.find(cameras ? "blocked: beyond" : "blocked: beyond not observed"), std::string::npos)
+            << m.manhole.reason;
+      }
+    EXPECT_TRUE(m1) << log;
+  }
+}
+
+// Issue 26, second finding: c2 is too small for the side view poses of its deck manhole m2, so the
+// old selection viewed m2 from c1, through the solid wall, saw nothing in 3 s, called it false and
+// never explored c3. A view pose is now used only with the opening in line of sight in the map; the
+// closer range (1.2 m) fits inside c2; and no true manhole may end `false_manhole`.
+// REQ: SAF-002 SAF-003
+TEST(MissionRun, ADeckManholeIsNotViewedThroughAWallNorCalledFalse) {
+  mc::MissionRunConfig c;
+  c.seed = 1;
+  const auto out = fly("builtin:view-behind-wall", c);
+  const auto& r = out.report;
+  const std::string log = log_of(r);
+  EXPECT_EQ(r.collisions, 0) << log;
+  EXPECT_EQ(r.invariant_violations, 0) << (r.violations.empty() ? "" : r.violations.front());
+  for (const auto& m : r.manholes)
+    if (!m.truth_id.empty()) {
+      EXPECT_NE(m.manhole.status, manhole::mission::ManholeStatus::false_manhole) << m.truth_id << ": " << m.manhole.reason;
+    }
+  EXPECT_EQ(r.result, "complete") << r.reason << "\n" << log;
+  EXPECT_EQ(r.compartments_visited, (std::vector<std::string>{"c1", "c2", "c3"})) << log;
+}

@@ -21,7 +21,7 @@ namespace {
 // REQ: SIM-001
 TEST(Scenario, EveryBuiltinLoadsAndValidates) {
   const auto names = builtin_scenario_names();
-  ASSERT_EQ(names.size(), 6u);
+  ASSERT_EQ(names.size(), 8u);
   for (const auto& name : names) {
     auto s = load_scenario("builtin:" + name);
     ASSERT_TRUE(s.ok()) << name << ": " << s.message;

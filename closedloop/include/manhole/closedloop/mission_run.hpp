@@ -8,6 +8,7 @@
 #include <manhole/closedloop/explore.hpp>
 #include <manhole/closedloop/export.hpp>
 #include <manhole/mission/mission.hpp>
+#include <manhole/sensor/pinhole.hpp>
 
 #include <map>
 #include <string>
@@ -23,6 +24,14 @@ struct MANHOLE_CLOSEDLOOP_EXPORT MissionRunConfig {
   int control_steps_per_frame = 5;     ///< 10 Hz frames.
   int cage_struts = 4;
   mission::MissionConfig mission;      ///< Map bounds are set to the world's envelope + 0.5 m.
+  /// The robot also carries two small depth cameras, one looking straight up and one straight down
+  /// (`camera` intrinsics, the LiDAR's range noise), whose frames go into the map only
+  /// (mission::StepInput::map_frames). A level OS0's beams reach ±45°: the column over a deck manhole
+  /// is never seen by it from below (docs/safety.md), so without them the mission refuses every deck
+  /// manhole `blocked: beyond not observed`. Off: the paper's robot, LiDAR only.
+  bool depth_cameras = true;
+  /// The depth cameras: 64 x 48 px, 70° x 55° field of view (ranges along the ray).
+  sensor::PinholeIntrinsics camera{64, 48, 45.7, 46.1, 31.5, 23.5, true};
   VehicleConfig vehicle;
   sim::SensorConfig sensor;            ///< Its seed is replaced by `seed`.
   [[nodiscard]] std::string validate() const;
@@ -39,6 +48,12 @@ struct MANHOLE_CLOSEDLOOP_EXPORT MissionManholeReport {
 struct MANHOLE_CLOSEDLOOP_EXPORT MissionReport {
   std::string result;          ///< "complete", "incomplete" or "failed".
   std::string reason;
+  /// The safety monitor (docs/safety.md): each new commanded path re-checked at the moment it was
+  /// commanded against the mission's own map (SAF-001, robot radius without margin, the current
+  /// target's plate exempt only while traversing it). A violation ends the run `failed`.
+  int invariant_violations = 0;
+  std::vector<std::string> violations;     ///< One line each: time, phase, the check's reason.
+  std::size_t refused_paths = 0;           ///< Paths the mission itself refused before commanding them.
   std::vector<std::string> compartments_visited;  ///< Truth ids, in the order first entered.
   std::vector<MissionManholeReport> manholes;
   std::vector<mission::Transition> transitions;

@@ -126,8 +126,10 @@ struct MANHOLE_PLANNING_EXPORT ViewConfig {
   double max_elevation_deg = 45.0;    ///< Its highest beam [deg].
   double fov_margin_deg = 5.0;        ///< The rim stays this far inside the beams [deg].
   /// Off the axis, distances from the sensor to the opening's centre, in order of preference: the
-  /// viewing-angle study detects ≥ 97 % of frames at 1.5-2.0 m, 64-90 % at 1.0 m (docs/ablation.md) [m].
-  std::vector<double> view_ranges_m{2.0, 1.6, 2.4};
+  /// viewing-angle study detects ≥ 97 % of frames at 1.5-2.0 m, 64-90 % at 1.0 m (docs/ablation.md).
+  /// 1.2 m last: in a compartment too small for the others, a pose there still sees the opening from
+  /// inside, where the others would look at it through a wall (SAF-002) [m].
+  std::vector<double> view_ranges_m{2.0, 1.6, 2.4, 1.2};
   int azimuths = 8;                   ///< Directions around the axis tried at each range.
   /// Empty when valid; otherwise "member = value: why".
   [[nodiscard]] std::string validate() const;

@@ -34,7 +34,7 @@ configure_file(src/builtin_scenarios.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/builtin_
 
 set(_sim_sources
   src/status.cpp src/mesh.cpp src/world_geometry.cpp src/scenario_yaml.cpp src/scenario_validate.cpp src/world.cpp
-  src/ray_caster.cpp src/ray_caster_cgal.cpp src/surface_distance.cpp src/sensor_config.cpp src/occlusion.cpp src/simulator.cpp src/vary.cpp
+  src/ray_caster.cpp src/ray_caster_cgal.cpp src/surface_distance.cpp src/sensor_config.cpp src/occlusion.cpp src/simulator.cpp src/vary.cpp src/generate.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/builtin_scenarios.cpp)
 set(_sim_private CGAL::CGAL yaml-cpp)
 set(_sim_packages CGAL yaml-cpp)
@@ -70,7 +70,7 @@ endif()
 if(MANHOLE_BUILD_TESTS)
   manhole_add_gtest(sim_tests
     SOURCES tests/scenario_test.cpp tests/world_test.cpp tests/ray_caster_test.cpp tests/simulator_test.cpp
-            tests/occlusion_test.cpp tests/sensor_model_test.cpp tests/vary_test.cpp
+            tests/occlusion_test.cpp tests/sensor_model_test.cpp tests/vary_test.cpp tests/generate_test.cpp
     LIBS manhole::sim_testing opencv_core opencv_imgcodecs)  # the occlusion tests write mask PNGs
   target_compile_definitions(sim_tests PRIVATE MANHOLE_SIM_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()

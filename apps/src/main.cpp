@@ -12,6 +12,7 @@
 #include "simulate_command.hpp"
 
 #include <manhole/detection/allocator.hpp>
+#include <manhole/sim/generate.hpp>
 #include <manhole/version.hpp>
 
 #include <CLI/CLI.hpp>
@@ -92,6 +93,33 @@ int fit_main(const std::string& in_path, const std::string& json_path, const man
   return 0;
 }
 
+/// `manhole generate`: the YAML of sim::generate_tank_yaml() to a file, a one-line summary on stdout.
+int generate_main(const manhole::sim::TankGeneratorConfig& config, const std::string& out_path) {
+  const auto yaml = manhole::sim::generate_tank_yaml(config);
+  if (!yaml) {
+    std::cerr << "manhole " << yaml.message << "\n";  // the message starts with "generate: "
+    return yaml.status == manhole::sim::Status::invalid_argument ? 1 : 2;
+  }
+  const auto tank = manhole::sim::generate_tank(config);  // the same tank, for the summary
+  if (!tank) {
+    std::cerr << "manhole " << tank.message << "\n";
+    return 2;
+  }
+  std::ofstream f(out_path, std::ios::binary);
+  f << yaml.value();
+  f.close();
+  if (!f) {
+    std::cerr << "manhole generate: cannot write " << out_path << "\n";
+    return 2;
+  }
+  const auto& s = tank.value();
+  const auto reachable = manhole::sim::reachable_compartments(s, 0.19);
+  std::cout << "generate: " << s.compartments.size() << " compartments, " << s.manholes.size() << " manholes, " << s.recesses.size()
+            << " recesses, " << s.obstacles.size() << " obstacles; " << reachable.size() << " of " << s.compartments.size()
+            << " compartments reachable by a 0.19 m robot -> " << out_path << "\n";
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -151,6 +179,14 @@ int main(int argc, char** argv) {
                        "RNG15_RFL8_NIR8 (default: the metadata's; another one also writes PCAP.json)");
   simulate->add_option("--pcap-frames", sim_options.pcap_frames, "Frames in --pcap-out (seeds seed, seed+1, ...; 0.1 s apart)")
       ->capture_default_str();
+
+  manhole::sim::TankGeneratorConfig gen_config;
+  std::string gen_out;
+  auto* generate = app.add_subcommand(
+      "generate", "Write a seeded ship-like ballast tank (double-bottom grid and side-tank stacks, K compartments) as a scenario YAML");
+  generate->add_option("--seed", gen_config.seed, "Seed: the same seed and K give the same file")->check(seed_digits())->capture_default_str();
+  generate->add_option("--compartments", gen_config.compartments, "K, the number of compartments, 4..30")->capture_default_str();
+  generate->add_option("--out", gen_out, "Scenario YAML to write (read by --scenario of simulate, explore, mission)")->required();
 
   manhole::apps::DetectOptions detect_options;
   auto* detect = app.add_subcommand(
@@ -332,6 +368,7 @@ int main(int argc, char** argv) {
     fit_options.robust = method == "ransac";
     return fit_main(in_path, json_path, fit_options);
   }
+  if (generate->parsed()) return generate_main(gen_config, gen_out);
   if (simulate->parsed()) {
     const auto outcome = manhole::apps::run_simulate(sim_options);
     if (!outcome.ok) {

@@ -122,6 +122,41 @@ foreach(case IN ITEMS "unknown_builtin|--scenario builtin:curved|unknown built-i
             "-DARGS=${args} --out ${_sim_out}/${name}.pcd" "-DEXPECT_ERROR=${expect}" -P ${_check_sim})
 endforeach()
 
+# ---- manhole generate (issue 26): a seeded 30-compartment tank, the same bytes as the documented example,
+# read back by manhole simulate (its start, the middle of c1, is the frame's VIEWPOINT); bad K in one line.
+set(_gen_out ${CMAKE_CURRENT_BINARY_DIR}/cli_generate)
+file(MAKE_DIRECTORY ${_gen_out})
+set(_gen_cmd ${_manhole} -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/check_command.cmake)
+add_test(NAME cli_generate_30
+  COMMAND ${CMAKE_COMMAND} "-DARGS=generate --seed 1 --compartments 30 --out ${_gen_out}/tank.yaml" -DFILES=${_gen_out}/tank.yaml
+          "-DSTDOUT=30 compartments" ${_gen_cmd})
+set_tests_properties(cli_generate_30 PROPERTIES FIXTURES_SETUP generated_tank)
+add_test(NAME cli_generate_30_is_the_documented_example
+  COMMAND ${CMAKE_COMMAND} -E compare_files ${_gen_out}/tank.yaml ${PROJECT_SOURCE_DIR}/docs/examples/generated-30.yaml)
+set_tests_properties(cli_generate_30_is_the_documented_example PROPERTIES FIXTURES_REQUIRED generated_tank)
+add_test(NAME cli_simulate_generated
+  COMMAND ${CMAKE_COMMAND} ${_manhole} -DOUT=${_sim_out}/generated.pcd
+          "-DARGS=--scenario ${_gen_out}/tank.yaml --out ${_sim_out}/generated.pcd"
+          -DWIDTH=1024 -DPOINTS=65536 "-DVIEWPOINT=1.213 1.451 0.932 1 0 0 0" -P ${_check_sim})
+set_tests_properties(cli_simulate_generated PROPERTIES FIXTURES_REQUIRED generated_tank)
+foreach(case IN ITEMS "k_3|--seed 1 --compartments 3|generate: compartments: 3 is outside 4..30"
+                      "k_31|--seed 1 --compartments 31|generate: compartments: 31 is outside 4..30"
+                      "negative_seed|--seed -1 --compartments 8|--seed: '-1' is not an integer"
+                      "unwritable|--seed 1 --compartments 8 --out /nonexistent/dir/tank.yaml|cannot write /nonexistent/dir/tank.yaml")
+  string(REPLACE "|" ";" parts "${case}")
+  list(GET parts 0 name)
+  list(GET parts 1 args)
+  list(GET parts 2 expect)
+  set(_exit 1)
+  if(name STREQUAL "unwritable")
+    set(_exit 2)
+  else()
+    string(APPEND args " --out ${_gen_out}/${name}.yaml")
+  endif()
+  add_test(NAME cli_generate_error_${name}
+    COMMAND ${CMAKE_COMMAND} "-DARGS=generate ${args}" "-DEXPECT_ERROR=${expect}" -DEXPECT_EXIT=${_exit} ${_gen_cmd})
+endforeach()
+
 # ---- manhole detect: a simulated frame (fixture), the manhole found where the scenario has it, the files
 # written, one-line errors with exit 1 (bad input) or 2 (unreadable or unwritable file).
 set(_det ${CMAKE_CURRENT_BINARY_DIR}/cli_detect)

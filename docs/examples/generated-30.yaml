@@ -1,0 +1,301 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+# Generated ballast tank (sim/src/generate.cpp, docs/scenario-format.md "Generated tanks"):
+#   manhole generate --seed 1 --compartments 30
+# Double bottom: 11 x 2 cells (c1-c22, column-major from x = 0), 1.863 m high; side stacks on the outboard row: 4 of up to 2 levels (c23-c30).
+# Manholes: 36 (29 spanning tree, 7 loops; 7 in decks); narrow for a 0.19 m robot with 0.03 m margin: 3: m20 (400x600 mm) m34 (600x400 mm) m35 (320x500 mm); obstacle just beyond: 0.
+# Recesses (blind, must not be detected): 8; obstacles: 211.
+# Reachable by a 0.19 m robot (manholes with half width >= 0.22 m and a free corridor): 30 of 30: c1 c2 c3 c4 c5 c6 c7 c8 c9 c10 c11 c12 c13 c14 c15 c16 c17 c18 c19 c20 c21 c22 c23 c24 c25 c26 c27 c28 c29 c30.
+# Not reachable: none.
+version: 1
+name: generated-k30-seed1
+plate_thickness_m: 0.012
+compartments:
+  - {id: c1, min: [0, 0, 0], max: [2.425, 2.902, 1.863]}
+  - {id: c2, min: [0, 2.902, 0], max: [2.425, 5.602, 1.863]}
+  - {id: c3, min: [2.425, 0, 0], max: [5.246, 2.902, 1.863]}
+  - {id: c4, min: [2.425, 2.902, 0], max: [5.246, 5.602, 1.863]}
+  - {id: c5, min: [5.246, 0, 0], max: [8.74, 2.902, 1.863]}
+  - {id: c6, min: [5.246, 2.902, 0], max: [8.74, 5.602, 1.863]}
+  - {id: c7, min: [8.74, 0, 0], max: [11.705, 2.902, 1.863]}
+  - {id: c8, min: [8.74, 2.902, 0], max: [11.705, 5.602, 1.863]}
+  - {id: c9, min: [11.705, 0, 0], max: [14.194, 2.902, 1.863]}
+  - {id: c10, min: [11.705, 2.902, 0], max: [14.194, 5.602, 1.863]}
+  - {id: c11, min: [14.194, 0, 0], max: [17.278, 2.902, 1.863]}
+  - {id: c12, min: [14.194, 2.902, 0], max: [17.278, 5.602, 1.863]}
+  - {id: c13, min: [17.278, 0, 0], max: [20.44, 2.902, 1.863]}
+  - {id: c14, min: [17.278, 2.902, 0], max: [20.44, 5.602, 1.863]}
+  - {id: c15, min: [20.44, 0, 0], max: [22.947, 2.902, 1.863]}
+  - {id: c16, min: [20.44, 2.902, 0], max: [22.947, 5.602, 1.863]}
+  - {id: c17, min: [22.947, 0, 0], max: [26.014, 2.902, 1.863]}
+  - {id: c18, min: [22.947, 2.902, 0], max: [26.014, 5.602, 1.863]}
+  - {id: c19, min: [26.014, 0, 0], max: [29.362, 2.902, 1.863]}
+  - {id: c20, min: [26.014, 2.902, 0], max: [29.362, 5.602, 1.863]}
+  - {id: c21, min: [29.362, 0, 0], max: [32.028, 2.902, 1.863]}
+  - {id: c22, min: [29.362, 2.902, 0], max: [32.028, 5.602, 1.863]}
+  - {id: c23, min: [0, 2.902, 1.863], max: [2.425, 5.602, 4.706]}
+  - {id: c24, min: [0, 2.902, 4.706], max: [2.425, 5.602, 7.286]}
+  - {id: c25, min: [2.425, 2.902, 1.863], max: [5.246, 5.602, 4.706]}
+  - {id: c26, min: [2.425, 2.902, 4.706], max: [5.246, 5.602, 7.286]}
+  - {id: c27, min: [5.246, 2.902, 1.863], max: [8.74, 5.602, 4.706]}
+  - {id: c28, min: [5.246, 2.902, 4.706], max: [8.74, 5.602, 7.286]}
+  - {id: c29, min: [8.74, 2.902, 1.863], max: [11.705, 5.602, 4.706]}
+  - {id: c30, min: [8.74, 2.902, 4.706], max: [11.705, 5.602, 7.286]}
+manholes:
+  - {id: m1, between: [c1, c2], center: [0.655, 2.902, 0.426], width_m: 0.8, height_m: 0.6}
+  - {id: m2, between: [c1, c3], center: [2.425, 2.074, 0.526], width_m: 0.6, height_m: 0.8, corner_radius_m: 0.106}
+  - {id: m3, between: [c2, c23], center: [0.914, 4.086, 1.863], width_m: 0.8, height_m: 0.6, corner_radius_m: 0.107}
+  - {id: m4, between: [c3, c4], center: [4.275, 2.902, 1.337], width_m: 0.6, height_m: 0.8, corner_radius_m: 0.271}
+  - {id: m5, between: [c4, c6], center: [5.246, 4.425, 0.526], width_m: 0.6, height_m: 0.8, corner_radius_m: 0.166}
+  - {id: m6, between: [c4, c25], center: [3.887, 3.388, 1.863], width_m: 0.8, height_m: 0.6, corner_radius_m: 0.257}
+  - {id: m7, between: [c6, c5], center: [7.342, 2.902, 0.886], width_m: 0.6, height_m: 0.8, corner_radius_m: 0.118}
+  - {id: m8, between: [c5, c7], center: [8.74, 2.05, 0.701], width_m: 1.2, height_m: 0.6, corner_radius_m: 0.269}
+  - {id: m9, between: [c6, c8], center: [8.74, 4.104, 0.426], width_m: 0.8, height_m: 0.6}
+  - {id: m10, between: [c6, c27], center: [5.726, 4.428, 1.863], width_m: 0.6, height_m: 0.8}
+  - {id: m11, between: [c7, c9], center: [11.705, 1.606, 1.437], width_m: 0.8, height_m: 0.6, corner_radius_m: 0.086}
+  - {id: m12, between: [c8, c10], center: [11.705, 5.093, 1.163], width_m: 0.6, height_m: 0.8}
+  - {id: m13, between: [c8, c29], center: [9.475, 4.369, 1.863], width_m: 0.6, height_m: 0.8, corner_radius_m: 0.242}
+  - {id: m14, between: [c9, c11], center: [14.194, 0.869, 1.437], width_m: 0.8, height_m: 0.6, corner_radius_m: 0.155}
+  - {id: m15, between: [c10, c12], center: [14.194, 3.441, 0.993], width_m: 0.6, height_m: 0.8, corner_radius_m: 0.215}
+  - {id: m16, between: [c11, c13], center: [17.278, 1.736, 1.041], width_m: 0.6, height_m: 0.8, corner_radius_m: 0.129}
+  - {id: m17, between: [c12, c14], center: [17.278, 4.869, 0.426], width_m: 0.8, height_m: 0.6, corner_radius_m: 0.255}
+  - {id: m18, between: [c13, c15], center: [20.44, 0.713, 1.361], width_m: 0.8, height_m: 0.6}
+  - {id: m19, between: [c14, c16], center: [20.44, 4.564, 0.726], width_m: 0.6, height_m: 1.2, corner_radius_m: 0.173}
+  - {id: m20, between: [c16, c15], center: [22.592, 2.902, 1.437], width_m: 0.4, height_m: 0.6}
+  - {id: m21, between: [c15, c17], center: [22.947, 1.789, 1.26], width_m: 0.6, height_m: 0.8}
+  - {id: m22, between: [c16, c18], center: [22.947, 4.199, 1.337], width_m: 0.6, height_m: 0.8}
+  - {id: m23, between: [c18, c17], center: [25.051, 2.902, 1.327], width_m: 0.8, height_m: 0.6, corner_radius_m: 0.064}
+  - {id: m24, between: [c17, c19], center: [26.014, 1.453, 1.426], width_m: 0.8, height_m: 0.6}
+  - {id: m25, between: [c18, c20], center: [26.014, 4.616, 1.337], width_m: 0.6, height_m: 0.8, corner_radius_m: 0.226}
+  - {id: m26, between: [c20, c19], center: [27.469, 2.902, 1.032], width_m: 0.6, height_m: 1.2, corner_radius_m: 0.231}
+  - {id: m27, between: [c20, c22], center: [29.362, 4.217, 0.526], width_m: 0.6, height_m: 0.8, corner_radius_m: 0.093}
+  - {id: m28, between: [c22, c21], center: [30.398, 2.902, 0.426], width_m: 0.8, height_m: 0.6}
+  - {id: m29, between: [c23, c24], center: [1.159, 3.978, 4.706], width_m: 0.6, height_m: 0.8, corner_radius_m: 0.234}
+  - {id: m30, between: [c23, c25], center: [2.425, 4.646, 3.373], width_m: 0.6, height_m: 0.8}
+  - {id: m31, between: [c24, c26], center: [2.425, 4.682, 5.254], width_m: 0.6, height_m: 0.8, corner_radius_m: 0.117}
+  - {id: m32, between: [c26, c28], center: [5.246, 3.937, 5.55], width_m: 0.6, height_m: 1.2, corner_radius_m: 0.083}
+  - {id: m33, between: [c27, c28], center: [6.916, 4.267, 4.706], width_m: 0.6, height_m: 1.2, corner_radius_m: 0.108}
+  - {id: m34, between: [c27, c29], center: [8.74, 4.918, 3.513], width_m: 0.6, height_m: 0.4, corner_radius_m: 0.15}
+  - {id: m35, between: [c28, c30], center: [8.74, 4.092, 5.223], width_m: 0.32, height_m: 0.5, corner_radius_m: 0.131}
+  - {id: m36, between: [c29, c30], center: [9.424, 3.962, 4.706], width_m: 0.8, height_m: 0.6, corner_radius_m: 0.194}
+obstacles:
+  - {id: c1-stiffener-x-1, min: [0, 1.531, 0], max: [0.113, 1.572, 1.863]}
+  - {id: c1-stiffener+x-1, min: [2.284, 0.721, 0], max: [2.425, 0.766, 1.863]}
+  - {id: c1-stiffener+x-2, min: [2.284, 1.469, 0], max: [2.425, 1.514, 1.863]}
+  - {id: c1-stiffener+x-3, min: [2.284, 2.218, 1.126], max: [2.425, 2.263, 1.863]}
+  - {id: c1-stiffener-y-1, min: [0, 0, 0.75], max: [2.425, 0.142, 0.774]}
+  - {id: c1-stiffener-y-2, min: [0, 0, 1.364], max: [2.425, 0.142, 1.388]}
+  - {id: c1-stiffener+y-1, min: [1.255, 2.755, 0.863], max: [2.425, 2.902, 0.887]}
+  - {id: c2-stiffener-x-1, min: [0, 3.721, 0.926], max: [0.091, 3.749, 1.863]}
+  - {id: c2-stiffener-x-2, min: [0, 4.407, 0], max: [0.091, 4.435, 1.863]}
+  - {id: c2-stiffener-x-3, min: [0, 5.094, 0], max: [0.091, 5.122, 1.863]}
+  - {id: c2-stiffener+y-1, min: [0, 5.447, 0.564], max: [2.425, 5.602, 0.62]}
+  - {id: c2-stiffener+y-2, min: [0, 5.447, 0.962], max: [2.425, 5.602, 1.018]}
+  - {id: c2-stiffener+y-3, min: [0, 5.447, 1.36], max: [2.425, 5.602, 1.416]}
+  - {id: c3-stiffener+y-1a, min: [2.425, 2.792, 0.733], max: [3.287, 2.902, 0.768]}
+  - {id: c3-stiffener+y-1b, min: [4.775, 2.792, 0.733], max: [5.246, 2.902, 0.768]}
+  - {id: c3-stiffener+y-2a, min: [2.425, 2.792, 1.341], max: [3.287, 2.902, 1.376]}
+  - {id: c3-stiffener+y-2b, min: [4.775, 2.792, 1.341], max: [5.246, 2.902, 1.376]}
+  - {id: c4-stiffener-x-1, min: [2.425, 4.168, 0], max: [2.58, 4.227, 1.863]}
+  - {id: c4-stiffener-y-1a, min: [2.425, 2.902, 0.6], max: [3.287, 3.019, 0.622]}
+  - {id: c4-stiffener-y-1b, min: [4.487, 2.902, 0.6], max: [5.246, 3.019, 0.622]}
+  - {id: c4-stiffener-y-2a, min: [2.425, 2.902, 1.214], max: [3.287, 3.019, 1.236]}
+  - {id: c4-stiffener-y-2b, min: [4.775, 2.902, 1.214], max: [5.246, 3.019, 1.236]}
+  - {id: c4-stiffener+y-1, min: [2.425, 5.497, 0.637], max: [5.246, 5.602, 0.687]}
+  - {id: c4-stiffener+y-2, min: [2.425, 5.497, 1.237], max: [5.246, 5.602, 1.287]}
+  - {id: c5-stiffener-x-1, min: [5.246, 0.985, 0], max: [5.39, 1.01, 1.863]}
+  - {id: c5-stiffener-x-2, min: [5.246, 2.117, 0], max: [5.39, 2.142, 1.863]}
+  - {id: c5-stiffener-y-1, min: [5.246, 0, 0.645], max: [8.74, 0.1, 0.673]}
+  - {id: c5-stiffener-y-2, min: [5.246, 0, 1.257], max: [8.74, 0.1, 1.285]}
+  - {id: c5-stiffener+y-1, min: [5.246, 2.75, 1.012], max: [6.842, 2.902, 1.065]}
+  - {id: c6-stiffener-x-1, min: [5.246, 3.463, 0], max: [5.369, 3.501, 1.863]}
+  - {id: c6-stiffener+x-1, min: [8.645, 3.459, 0], max: [8.74, 3.499, 1.863]}
+  - {id: c6-stiffener+x-2, min: [8.645, 4.142, 0.926], max: [8.74, 4.182, 1.863]}
+  - {id: c6-stiffener+x-3, min: [8.645, 4.825, 0], max: [8.74, 4.865, 1.863]}
+  - {id: c6-stiffener-y-1a, min: [5.246, 2.902, 0.64], max: [6.842, 3.023, 0.684]}
+  - {id: c6-stiffener-y-1b, min: [7.842, 2.902, 0.64], max: [8.74, 3.023, 0.684]}
+  - {id: c6-stiffener-y-2a, min: [5.246, 2.902, 1.244], max: [6.842, 3.023, 1.288]}
+  - {id: c6-stiffener-y-2b, min: [7.842, 2.902, 1.244], max: [8.74, 3.023, 1.288]}
+  - {id: c7-stiffener-x-1, min: [8.74, 0.601, 0], max: [8.896, 0.639, 1.863]}
+  - {id: c7-stiffener-x-2, min: [8.74, 1.352, 1.201], max: [8.896, 1.39, 1.863]}
+  - {id: c7-stiffener-x-3, min: [8.74, 2.102, 1.201], max: [8.896, 2.14, 1.863]}
+  - {id: c7-stiffener+x-1, min: [11.596, 0.805, 0], max: [11.705, 0.835, 1.863]}
+  - {id: c7-stiffener+x-2, min: [11.596, 1.558, 0], max: [11.705, 1.588, 0.937]}
+  - {id: c7-stiffener+x-3, min: [11.596, 2.312, 0], max: [11.705, 2.342, 1.863]}
+  - {id: c8-stiffener-x-1, min: [8.74, 3.619, 0.926], max: [8.895, 3.662, 1.863]}
+  - {id: c8-stiffener-x-2, min: [8.74, 4.301, 0.926], max: [8.895, 4.344, 1.863]}
+  - {id: c8-stiffener-x-3, min: [8.74, 4.982, 0], max: [8.895, 5.025, 1.863]}
+  - {id: c8-stiffener+x-1, min: [11.572, 3.861, 0], max: [11.705, 3.898, 1.863]}
+  - {id: c9-stiffener-x-1, min: [11.705, 2.071, 0], max: [11.851, 2.119, 0.937]}
+  - {id: c9-stiffener+x-1, min: [14.053, 1.22, 0], max: [14.194, 1.268, 0.937]}
+  - {id: c9-stiffener-y-1, min: [11.705, 0, 0.477], max: [14.194, 0.144, 0.527]}
+  - {id: c9-stiffener-y-2, min: [11.705, 0, 1.077], max: [14.194, 0.144, 1.127]}
+  - {id: c10-stiffener-x-1, min: [11.705, 3.575, 0], max: [11.834, 3.619, 1.863]}
+  - {id: c10-stiffener-x-2, min: [11.705, 4.597, 0], max: [11.834, 4.641, 0.563]}
+  - {id: c10-stiffener+y-1, min: [11.705, 5.51, 0.477], max: [14.194, 5.602, 0.535]}
+  - {id: c10-stiffener+y-2, min: [13.005, 5.51, 0.874], max: [14.194, 5.602, 0.932]}
+  - {id: c10-stiffener+y-3, min: [13.005, 5.51, 1.272], max: [14.194, 5.602, 1.33]}
+  - {id: c11-stiffener-x-1, min: [14.194, 1.443, 0], max: [14.328, 1.499, 0.937]}
+  - {id: c11-stiffener+x-1, min: [17.175, 1.799, 0], max: [17.278, 1.831, 0.441]}
+  - {id: c11-stiffener-y-1, min: [14.194, 0, 1.001], max: [17.278, 0.118, 1.051]}
+  - {id: c11-stiffener+y-1, min: [14.194, 2.796, 0.872], max: [17.278, 2.902, 0.908]}
+  - {id: c12-stiffener-x-1, min: [14.194, 3.679, 0], max: [14.314, 3.72, 0.393]}
+  - {id: c12-stiffener-x-2, min: [14.194, 4.362, 0], max: [14.314, 4.403, 1.863]}
+  - {id: c12-stiffener-x-3, min: [14.194, 5.044, 0], max: [14.314, 5.085, 1.863]}
+  - {id: c12-stiffener-y-1, min: [15.494, 2.902, 0.643], max: [17.278, 3.028, 0.674]}
+  - {id: c12-stiffener+y-1, min: [14.194, 5.468, 0.781], max: [15.978, 5.602, 0.818]}
+  - {id: c13-stiffener-x-1, min: [17.278, 0.61, 0], max: [17.383, 0.647, 1.863]}
+  - {id: c13-stiffener-x-2, min: [17.278, 1.361, 0], max: [17.383, 1.398, 0.441]}
+  - {id: c13-stiffener-x-3, min: [17.278, 2.112, 0], max: [17.383, 2.149, 0.441]}
+  - {id: c13-stiffener+x-1, min: [20.304, 1.115, 0], max: [20.44, 1.169, 0.861]}
+  - {id: c13-stiffener+x-2, min: [20.304, 2.233, 0], max: [20.44, 2.287, 1.863]}
+  - {id: c13-stiffener-y-1, min: [17.278, 0, 1.016], max: [18.573, 0.153, 1.064]}
+  - {id: c13-stiffener+y-1, min: [17.278, 2.768, 0.769], max: [20.44, 2.902, 0.817]}
+  - {id: c13-stiffener+y-2, min: [17.278, 2.768, 1.371], max: [20.44, 2.902, 1.419]}
+  - {id: c14-stiffener-x-1, min: [17.278, 3.386, 0], max: [17.372, 3.407, 1.863]}
+  - {id: c14-stiffener-x-2, min: [17.278, 4.075, 0], max: [17.372, 4.096, 1.863]}
+  - {id: c14-stiffener-x-3, min: [17.278, 4.764, 0.926], max: [17.372, 4.785, 1.863]}
+  - {id: c14-stiffener+x-1, min: [20.304, 3.998, 0], max: [20.44, 4.033, 1.863]}
+  - {id: c14-stiffener+y-1, min: [17.278, 5.468, 1.003], max: [20.44, 5.602, 1.048]}
+  - {id: c15-stiffener-x-1, min: [20.44, 0.826, 0], max: [20.556, 0.879, 0.861]}
+  - {id: c15-stiffener-x-2, min: [20.44, 1.572, 0], max: [20.556, 1.625, 1.863]}
+  - {id: c15-stiffener-x-3, min: [20.44, 2.318, 0], max: [20.556, 2.371, 1.863]}
+  - {id: c15-stiffener+x-1, min: [22.849, 0.629, 0], max: [22.947, 0.667, 1.863]}
+  - {id: c15-stiffener+x-2, min: [22.849, 1.38, 0], max: [22.947, 1.418, 0.66]}
+  - {id: c15-stiffener+x-3, min: [22.849, 2.131, 0], max: [22.947, 2.169, 0.66]}
+  - {id: c15-stiffener-y-1, min: [21.74, 0, 1.252], max: [22.947, 0.139, 1.289]}
+  - {id: c15-stiffener+y-1, min: [20.44, 2.758, 0.493], max: [22.947, 2.902, 0.524]}
+  - {id: c15-stiffener+y-2, min: [20.44, 2.758, 0.899], max: [22.947, 2.902, 0.93]}
+  - {id: c15-stiffener+y-3, min: [20.44, 2.758, 1.306], max: [22.192, 2.902, 1.337]}
+  - {id: c16-stiffener+x-1, min: [22.855, 3.71, 0], max: [22.947, 3.743, 0.737]}
+  - {id: c16-stiffener+x-2, min: [22.855, 4.738, 0], max: [22.947, 4.771, 1.863]}
+  - {id: c16-stiffener-y-1, min: [20.44, 2.902, 1.076], max: [22.192, 3.02, 1.103]}
+  - {id: c16-stiffener+y-1, min: [20.44, 5.499, 0.678], max: [22.947, 5.602, 0.726]}
+  - {id: c17-stiffener-x-1, min: [22.947, 1.191, 0], max: [23.072, 1.217, 1.863]}
+  - {id: c17-stiffener+x-1, min: [25.898, 0.561, 0], max: [26.014, 0.62, 1.863]}
+  - {id: c17-stiffener+x-2, min: [25.898, 1.305, 0], max: [26.014, 1.364, 0.563]}
+  - {id: c17-stiffener+x-3, min: [25.898, 2.049, 0], max: [26.014, 2.108, 0.926]}
+  - {id: c17-stiffener+y-1a, min: [22.992, 2.753, 0.96], max: [24.451, 2.902, 1.016]}
+  - {id: c17-stiffener+y-1b, min: [25.651, 2.753, 0.96], max: [26.014, 2.902, 1.016]}
+  - {id: c18-stiffener-x-1, min: [22.947, 4.14, 0], max: [23.074, 4.167, 0.737]}
+  - {id: c18-stiffener+x-1, min: [25.898, 3.536, 0], max: [26.014, 3.583, 1.863]}
+  - {id: c18-stiffener+x-2, min: [25.898, 4.216, 0], max: [26.014, 4.263, 0.737]}
+  - {id: c18-stiffener+x-3, min: [25.898, 4.896, 0], max: [26.014, 4.943, 0.737]}
+  - {id: c18-stiffener-y-1, min: [22.947, 2.902, 0.493], max: [26.014, 3.041, 0.54]}
+  - {id: c18-stiffener-y-2a, min: [22.992, 2.902, 0.894], max: [24.451, 3.041, 0.941]}
+  - {id: c18-stiffener-y-2b, min: [25.651, 2.902, 0.894], max: [26.014, 3.041, 0.941]}
+  - {id: c18-stiffener-y-3a, min: [22.992, 2.902, 1.296], max: [24.451, 3.041, 1.343]}
+  - {id: c18-stiffener-y-3b, min: [25.651, 2.902, 1.296], max: [26.014, 3.041, 1.343]}
+  - {id: c18-stiffener+y-1, min: [22.947, 5.481, 0.6], max: [26.014, 5.602, 0.621]}
+  - {id: c18-stiffener+y-2, min: [22.947, 5.481, 1.01], max: [26.014, 5.602, 1.031]}
+  - {id: c18-stiffener+y-3, min: [22.947, 5.481, 1.42], max: [26.014, 5.602, 1.441]}
+  - {id: c19-stiffener+y-1a, min: [26.014, 2.751, 0.405], max: [26.318, 2.902, 0.435]}
+  - {id: c19-stiffener+y-1b, min: [27.969, 2.751, 0.405], max: [29.362, 2.902, 0.435]}
+  - {id: c19-stiffener+y-2a, min: [26.014, 2.751, 0.812], max: [26.318, 2.902, 0.842]}
+  - {id: c19-stiffener+y-2b, min: [27.969, 2.751, 0.812], max: [29.362, 2.902, 0.842]}
+  - {id: c19-stiffener+y-3a, min: [26.014, 2.751, 1.219], max: [26.318, 2.902, 1.249]}
+  - {id: c19-stiffener+y-3b, min: [27.969, 2.751, 1.219], max: [29.362, 2.902, 1.249]}
+  - {id: c20-stiffener-x-1, min: [26.014, 4.411, 0], max: [26.17, 4.437, 0.737]}
+  - {id: c20-stiffener-y-1a, min: [26.014, 2.902, 0.488], max: [26.318, 2.997, 0.516]}
+  - {id: c20-stiffener-y-1b, min: [27.969, 2.902, 0.488], max: [29.362, 2.997, 0.516]}
+  - {id: c20-stiffener-y-2a, min: [26.014, 2.902, 1.1], max: [26.318, 2.997, 1.128]}
+  - {id: c20-stiffener-y-2b, min: [27.969, 2.902, 1.1], max: [29.362, 2.997, 1.128]}
+  - {id: c20-stiffener+y-1, min: [26.014, 5.477, 0.953], max: [29.362, 5.602, 1.005]}
+  - {id: c21-stiffener-x-1, min: [29.362, 0.467, 0], max: [29.511, 0.523, 1.863]}
+  - {id: c21-stiffener-x-2, min: [29.362, 1.211, 0], max: [29.511, 1.267, 1.863]}
+  - {id: c21-stiffener-x-3, min: [29.362, 1.956, 0], max: [29.511, 2.012, 1.863]}
+  - {id: c21-stiffener+x-1, min: [31.889, 1.811, 0], max: [32.028, 1.851, 1.863]}
+  - {id: c21-stiffener-y-1, min: [29.362, 0, 0.682], max: [32.028, 0.086, 0.716]}
+  - {id: c21-stiffener-y-2, min: [29.362, 0, 1.291], max: [32.028, 0.086, 1.325]}
+  - {id: c22-stiffener-x-1, min: [29.362, 3.714, 1.126], max: [29.513, 3.767, 1.863]}
+  - {id: c22-stiffener-x-2, min: [29.362, 4.732, 0], max: [29.513, 4.785, 1.863]}
+  - {id: c22-stiffener+x-1, min: [31.937, 3.564, 0], max: [32.028, 3.602, 1.863]}
+  - {id: c22-stiffener+x-2, min: [31.937, 4.247, 0], max: [32.028, 4.285, 1.863]}
+  - {id: c22-stiffener+x-3, min: [31.937, 4.93, 0], max: [32.028, 4.968, 1.863]}
+  - {id: c22-stiffener-y-1, min: [29.362, 2.902, 1.185], max: [32.028, 3.032, 1.217]}
+  - {id: c22-stiffener+y-1, min: [29.362, 5.495, 0.461], max: [32.028, 5.602, 0.511]}
+  - {id: c22-stiffener+y-2, min: [29.362, 5.495, 0.861], max: [32.028, 5.602, 0.911]}
+  - {id: c22-stiffener+y-3, min: [29.362, 5.495, 1.262], max: [32.028, 5.602, 1.312]}
+  - {id: c23-stiffener-x-1, min: [0, 4.619, 1.863], max: [0.098, 4.676, 4.706]}
+  - {id: c23-stiffener+x-1, min: [2.337, 3.954, 1.863], max: [2.425, 3.996, 4.706]}
+  - {id: c23-stiffener+x-2a, min: [2.337, 4.977, 1.863], max: [2.425, 5.019, 2.773]}
+  - {id: c23-stiffener+x-2b, min: [2.337, 4.977, 3.973], max: [2.425, 5.019, 4.654]}
+  - {id: c23-stiffener-y-1, min: [0, 2.902, 2.586], max: [2.425, 3.007, 2.62]}
+  - {id: c23-stiffener-y-2, min: [0, 2.902, 3.318], max: [2.425, 3.007, 3.352]}
+  - {id: c23-stiffener-y-3, min: [0, 2.902, 4.05], max: [2.425, 3.007, 4.084]}
+  - {id: c23-stiffener+y-1, min: [0, 5.515, 2.954], max: [2.425, 5.602, 2.977]}
+  - {id: c24-stiffener-x-1, min: [0, 4.156, 4.706], max: [0.126, 4.21, 7.286]}
+  - {id: c24-stiffener+x-1, min: [2.284, 4.762, 5.854], max: [2.425, 4.801, 7.286]}
+  - {id: c24-stiffener-y-1, min: [0, 2.902, 5.36], max: [2.425, 3.024, 5.419]}
+  - {id: c24-stiffener-y-2, min: [0, 2.902, 5.996], max: [2.425, 3.024, 6.055]}
+  - {id: c24-stiffener-y-3, min: [0, 2.902, 6.633], max: [2.425, 3.024, 6.692]}
+  - {id: c24-stiffener+y-1, min: [0, 5.514, 5.238], max: [2.425, 5.602, 5.272]}
+  - {id: c24-stiffener+y-2, min: [0, 5.514, 5.882], max: [2.425, 5.602, 5.916]}
+  - {id: c24-stiffener+y-3, min: [0, 5.514, 6.527], max: [2.425, 5.602, 6.561]}
+  - {id: c25-stiffener-x-1, min: [2.425, 3.877, 1.863], max: [2.559, 3.934, 4.706]}
+  - {id: c25-stiffener-x-2a, min: [2.425, 4.892, 1.863], max: [2.559, 4.949, 2.773]}
+  - {id: c25-stiffener-x-2b, min: [2.425, 4.892, 3.973], max: [2.559, 4.949, 4.654]}
+  - {id: c25-stiffener+x-1, min: [5.103, 3.72, 1.863], max: [5.246, 3.751, 4.706]}
+  - {id: c25-stiffener+x-2, min: [5.103, 4.749, 3.163], max: [5.246, 4.78, 4.706]}
+  - {id: c25-stiffener-y-1a, min: [2.425, 2.902, 2.511], max: [3.287, 3.024, 2.533]}
+  - {id: c25-stiffener-y-1b, min: [4.487, 2.902, 2.511], max: [5.246, 3.024, 2.533]}
+  - {id: c25-stiffener-y-2, min: [2.425, 2.902, 3.247], max: [5.246, 3.024, 3.269]}
+  - {id: c25-stiffener-y-3, min: [2.425, 2.902, 3.984], max: [5.246, 3.024, 4.006]}
+  - {id: c25-stiffener+y-1, min: [2.425, 5.468, 2.549], max: [5.246, 5.602, 2.6]}
+  - {id: c25-stiffener+y-2, min: [2.425, 5.468, 3.639], max: [5.246, 5.602, 3.69]}
+  - {id: c26-stiffener-x-1, min: [2.425, 4.533, 5.854], max: [2.555, 4.589, 7.286]}
+  - {id: c26-stiffener+x-1, min: [5.134, 3.874, 6.35], max: [5.246, 3.917, 7.286]}
+  - {id: c26-stiffener+x-2, min: [5.134, 4.896, 4.706], max: [5.246, 4.939, 7.286]}
+  - {id: c26-stiffener+y-1, min: [2.425, 5.486, 5.412], max: [5.246, 5.602, 5.453]}
+  - {id: c26-stiffener+y-2, min: [2.425, 5.486, 6.055], max: [5.246, 5.602, 6.096]}
+  - {id: c26-stiffener+y-3, min: [2.425, 5.486, 6.697], max: [5.246, 5.602, 6.738]}
+  - {id: c27-stiffener-x-1, min: [5.246, 3.667, 1.863], max: [5.375, 3.72, 4.706]}
+  - {id: c27-stiffener+x-1, min: [8.621, 4.319, 1.863], max: [8.74, 4.358, 4.706]}
+  - {id: c28-stiffener-x-1, min: [5.246, 3.951, 6.35], max: [5.336, 3.981, 7.286]}
+  - {id: c28-stiffener-x-2, min: [5.246, 4.98, 4.706], max: [5.336, 5.01, 7.286]}
+  - {id: c28-stiffener-y-1, min: [5.246, 2.902, 5.294], max: [8.74, 3.037, 5.342]}
+  - {id: c28-stiffener-y-2, min: [5.246, 2.902, 6.254], max: [8.74, 3.037, 6.302]}
+  - {id: c29-stiffener-y-1, min: [8.74, 2.902, 3.491], max: [11.705, 3.039, 3.55]}
+  - {id: c29-stiffener+y-1, min: [8.74, 5.468, 2.902], max: [11.705, 5.602, 2.954]}
+  - {id: c29-stiffener+y-2, min: [8.74, 5.468, 3.991], max: [11.705, 5.602, 4.043]}
+  - {id: c30-stiffener+x-1, min: [11.617, 4.411, 4.706], max: [11.705, 4.459, 7.286]}
+  - {id: c30-stiffener+y-1, min: [8.74, 5.48, 6.434], max: [11.705, 5.602, 6.458]}
+  - {id: c1-bracket, min: [2.088, 2.136, 1.526], max: [2.425, 2.151, 1.863]}
+  - {id: c2-bracket, min: [1.023, 2.902, 1.45], max: [1.038, 3.315, 1.863]}
+  - {id: c4-pipe, min: [2.425, 3.979, 0.081], max: [3.946, 4.118, 0.22]}
+  - {id: c6-pipe, min: [6.546, 4.229, 0.124], max: [7.44, 4.497, 0.392]}
+  - {id: c7-pipe, min: [9.049, 0, 0.009], max: [9.243, 1.25, 0.203]}
+  - {id: c8-pipe, min: [10.04, 4.657, 0.156], max: [11.705, 4.825, 0.324]}
+  - {id: c8-bracket, min: [8.74, 5.257, 1.487], max: [9.116, 5.272, 1.863]}
+  - {id: c9-pipe, min: [11.705, 2.383, 0.059], max: [14.194, 2.581, 0.257]}
+  - {id: c11-bracket, min: [16.354, 2.631, 1.592], max: [16.369, 2.902, 1.863]}
+  - {id: c12-pipe, min: [14.194, 5.068, 0.02], max: [15.978, 5.258, 0.21]}
+  - {id: c13-pipe, min: [17.278, 1.916, 0.05], max: [20.44, 2.12, 0.254]}
+  - {id: c14-pipea, min: [19.293, 2.902, 0.045], max: [19.535, 4.064, 0.287]}
+  - {id: c14-pipeb, min: [19.293, 5.064, 0.045], max: [19.535, 5.602, 0.287]}
+  - {id: c14-bracket, min: [20.123, 4.108, 1.546], max: [20.44, 4.123, 1.863]}
+  - {id: c15-pipe, min: [20.44, 2.175, 0.01], max: [22.947, 2.3, 0.135]}
+  - {id: c15-bracket, min: [21.743, 0, 1.553], max: [21.758, 0.31, 1.863]}
+  - {id: c16-pipe, min: [22.414, 2.902, 0.136], max: [22.638, 5.602, 0.36]}
+  - {id: c17-pipe, min: [24.492, 0, 0.085], max: [24.788, 2.902, 0.381]}
+  - {id: c17-bracket, min: [23.435, 2.546, 1.507], max: [23.45, 2.902, 1.863]}
+  - {id: c20-pipe, min: [26.014, 4.926, 0.007], max: [29.362, 5.177, 0.258]}
+  - {id: c23-bracket, min: [0, 3.772, 4.319], max: [0.387, 3.787, 4.706]}
+  - {id: c24-pipe, min: [0, 4.611, 4.808], max: [1.125, 4.911, 5.108]}
+  - {id: c25-pipe, min: [3.631, 3.888, 2.017], max: [3.822, 5.602, 2.208]}
+  - {id: c25-bracket, min: [4.895, 3.381, 4.355], max: [5.246, 3.396, 4.706]}
+  - {id: c26-pipea, min: [2.804, 2.902, 4.72], max: [2.941, 4.182, 4.857]}
+  - {id: c26-pipeb, min: [2.804, 5.182, 4.72], max: [2.941, 5.602, 4.857]}
+  - {id: c26-bracket, min: [4.947, 3.71, 6.987], max: [5.246, 3.725, 7.286]}
+  - {id: c27-pipe, min: [5.246, 3.343, 1.882], max: [8.74, 3.632, 2.171]}
+  - {id: c29-bracket, min: [8.74, 4.912, 4.394], max: [9.052, 4.927, 4.706]}
+  - {id: c30-pipe, min: [8.74, 3.267, 4.768], max: [11.705, 3.456, 4.957]}
+recesses:
+  - {id: r1, compartment: c1, center: [1.416, 1.436, 1.863], normal: [0, 0, -1], width_m: 0.6, height_m: 0.4, depth_m: 0.207, corner_radius_m: 0.125}
+  - {id: r2, compartment: c3, center: [3.774, 0.856, 0], normal: [0, 0, 1], width_m: 1.2, height_m: 0.6, depth_m: 0.199}
+  - {id: r3, compartment: c13, center: [19.073, 0, 0.581], normal: [0, 1, 0], width_m: 0.6, height_m: 0.8, depth_m: 0.102}
+  - {id: r4, compartment: c17, center: [25.353, 1.274, 1.863], normal: [0, 0, -1], width_m: 0.8, height_m: 0.6, depth_m: 0.112}
+  - {id: r5, compartment: c19, center: [26.818, 2.568, 0], normal: [0, 0, 1], width_m: 0.6, height_m: 0.4, depth_m: 0.143}
+  - {id: r6, compartment: c23, center: [1.205, 5.602, 4.251], normal: [0, -1, 0], width_m: 0.8, height_m: 0.6, depth_m: 0.242}
+  - {id: r7, compartment: c28, center: [8.01, 5.602, 5.753], normal: [0, -1, 0], width_m: 0.6, height_m: 0.8, depth_m: 0.283, corner_radius_m: 0.18}
+  - {id: r8, compartment: c29, center: [10.136, 2.902, 2.403], normal: [0, 1, 0], width_m: 0.6, height_m: 0.8, depth_m: 0.238}
+start: [1.213, 1.451, 0.932]

@@ -4,6 +4,8 @@
 
 #include <manhole/geometry/statistics.hpp>
 #include <manhole/sensor/file.hpp>
+#include <manhole/sim/generate.hpp>
+#include <manhole/sim/scenario.hpp>
 
 #include <boost/math/distributions/beta.hpp>
 
@@ -65,7 +67,11 @@ bool write_text(const fs::path& p, const std::string& text) {
 struct Run {
   std::string scenario;
   std::uint64_t seed = 0;
+  int compartments = 0;  ///< K of a generated tank (0: the scenario is builtin:NAME or a file).
 };
+
+/// The robot radius the campaign judges reachability with (the mission's default, RMF-Owl) [m].
+constexpr double kRobotRadiusM = 0.19;
 
 std::string self_exe() {
   std::error_code ec;
@@ -74,11 +80,12 @@ std::string self_exe() {
 }
 
 // Starts `manhole mission` for one run; its report and stderr go to files in `tmp`.
-pid_t start_mission(const CampaignOptions& o, const std::string& exe, const Run& r, const fs::path& report, const fs::path& err) {
+pid_t start_mission(const CampaignOptions& o, const std::string& exe, const Run& r, const std::string& scenario, const fs::path& report,
+                    const fs::path& err) {
   std::ostringstream drift, limit;
   drift << std::setprecision(17) << o.drift;
   limit << std::setprecision(17) << o.max_sim_time_s;
-  std::vector<std::string> args{exe, "mission", "--scenario", r.scenario, "--seed", std::to_string(r.seed), "--drift", drift.str(),
+  std::vector<std::string> args{exe, "mission", "--scenario", scenario, "--seed", std::to_string(r.seed), "--drift", drift.str(),
                                 "--max-sim-time-s", limit.str(), "--report", report.string(), "--quiet"};
   if (o.vary) args.emplace_back("--vary");
   if (o.vary && !o.vary_stiffeners) args.emplace_back("--no-stiffeners");
@@ -120,8 +127,14 @@ void sort_runs(std::vector<json>& runs) {
 
 std::string replay_command(const json& r) {
   std::ostringstream os;
-  os << "manhole mission --scenario " << r.value("scenario", std::string()) << " --seed " << r.value("seed", std::uint64_t{0})
-     << (r.value("vary", false) ? " --vary" : "");
+  if (r.contains("generated") && r["generated"].is_object()) {
+    const auto seed = r["generated"].value("seed", std::uint64_t{0});
+    os << "manhole generate --seed " << seed << " --compartments " << r["generated"].value("compartments", 0)
+       << " --out tank.yaml && manhole mission --scenario tank.yaml --seed " << r.value("seed", std::uint64_t{0});
+  } else {
+    os << "manhole mission --scenario " << r.value("scenario", std::string()) << " --seed " << r.value("seed", std::uint64_t{0});
+  }
+  os << (r.value("vary", false) ? " --vary" : "");
   // A variation drawn without stiffeners says so in its report (variation.stiffeners.drawn).
   const auto drawn = r.contains("variation") && r["variation"].is_object() && r["variation"].contains("stiffeners") &&
                              r["variation"]["stiffeners"].is_object()
@@ -202,6 +215,33 @@ bool parse_shard(const std::string& text, int& index, int& count, std::string& w
   return true;
 }
 
+bool parse_compartment_range(const std::string& text, int& k_min, int& k_max, std::string& why) {
+  const auto dash = text.find('-');
+  std::uint64_t a = 0, b = 0;
+  const bool ok = dash == std::string::npos ? parse_u64(text, a) && (b = a, true)
+                                            : parse_u64(std::string_view(text).substr(0, dash), a) && parse_u64(std::string_view(text).substr(dash + 1), b);
+  if (!ok || a > b || a < 4 || b > 30) {
+    why = "--generated: '" + text + "' is not K or K_MIN-K_MAX with 4 <= K_MIN <= K_MAX <= 30";
+    return false;
+  }
+  k_min = static_cast<int>(a);
+  k_max = static_cast<int>(b);
+  return true;
+}
+
+void add_reachability(json& report, const std::vector<std::string>& reachable) {
+  std::set<std::string> visited;
+  if (report.contains("compartments_visited") && report["compartments_visited"].is_array())
+    for (const auto& v : report["compartments_visited"])
+      if (v.is_string()) visited.insert(v.get<std::string>());
+  int seen = 0;
+  for (const auto& id : reachable) seen += visited.count(id) ? 1 : 0;
+  report["reachable_compartments"] = reachable;
+  report["reachable_visited"] = seen;
+  report["all_reachable_visited"] = seen == static_cast<int>(reachable.size());
+  report["visited_unreachable"] = static_cast<int>(visited.size()) - seen;
+}
+
 double clopper_pearson_lower(int successes, int runs) {
   if (runs <= 0 || successes <= 0) return 0.0;
   const boost::math::beta_distribution<double> b(successes, runs - successes + 1);
@@ -214,7 +254,27 @@ json campaign_summary(const std::vector<json>& runs) {
   std::vector<double> times;
   std::map<std::string, std::vector<json>> failures;
   std::map<std::string, std::pair<int, int>> per_scenario;
+  struct Reach {
+    int compartments = 0, visited = 0, runs = 0, runs_all_visited = 0, visited_unreachable = 0;
+    void add(const json& r) {
+      compartments += static_cast<int>(r["reachable_compartments"].size());
+      visited += r.value("reachable_visited", 0);
+      ++runs;
+      runs_all_visited += r.value("all_reachable_visited", false) ? 1 : 0;
+      visited_unreachable += r.value("visited_unreachable", 0);
+    }
+    json to_json() const {
+      return {{"compartments", compartments}, {"visited", visited}, {"runs", runs}, {"runs_all_visited", runs_all_visited},
+              {"visited_unreachable", visited_unreachable}};
+    }
+  };
+  Reach reach;
+  std::map<std::string, Reach> reach_per_scenario;
   for (const auto& r : runs) {
+    if (r.contains("reachable_compartments") && r["reachable_compartments"].is_array()) {
+      reach.add(r);
+      reach_per_scenario[r.value("scenario", std::string())].add(r);
+    }
     const bool complete = r.value("result", std::string()) == "complete";
     ok += complete ? 1 : 0;
     const int c = r.value("collisions", 0);
@@ -234,9 +294,11 @@ json campaign_summary(const std::vector<json>& runs) {
   json f = json::object();
   for (auto& [why, list] : failures) f[why] = {{"count", list.size()}, {"runs", list}};
   json sc = json::object();
-  for (const auto& [name, s] : per_scenario)
+  for (const auto& [name, s] : per_scenario) {
     sc[name] = {{"runs", s.second}, {"successes", s.first}, {"success_rate", static_cast<double>(s.first) / s.second},
                 {"success_rate_ci95_lower", clopper_pearson_lower(s.first, s.second)}};
+    if (auto it = reach_per_scenario.find(name); it != reach_per_scenario.end()) sc[name]["reachable"] = it->second.to_json();
+  }
   const int n = static_cast<int>(runs.size());
   json t = json::object();
   if (!times.empty()) {
@@ -244,7 +306,7 @@ json campaign_summary(const std::vector<json>& runs) {
     t["p95"] = geometry::percentile(times, 0.95);
     t["max"] = *std::max_element(times.begin(), times.end());
   }
-  return {{"runs", n},
+  json out = {{"runs", n},
           {"successes", ok},
           {"success_rate", n > 0 ? static_cast<double>(ok) / n : 0.0},
           {"success_rate_ci95_lower", clopper_pearson_lower(ok, n)},
@@ -254,10 +316,18 @@ json campaign_summary(const std::vector<json>& runs) {
           {"mission_time_s", t},
           {"scenarios", sc},
           {"failures", f}};
+  if (reach.runs > 0) out["reachable"] = reach.to_json();
+  return out;
 }
 
 CampaignOutcome run_campaign(const CampaignOptions& o) {
-  if (o.scenarios.empty()) return failure(1, "--scenario: at least one is needed");
+  if (o.scenarios.empty() && o.generated.empty()) return failure(1, "--scenario or --generated: at least one is needed");
+  int k_min = 0, k_max = 0;
+  if (!o.generated.empty()) {
+    std::string why_k;
+    if (!parse_compartment_range(o.generated, k_min, k_max, why_k)) return failure(1, why_k);
+    if (o.vary) return failure(1, "--generated and --vary: choose one (a generated tank is already a different tank per seed)");
+  }
   if (o.out_dir.empty()) return failure(1, "--out is required");
   if (o.jobs < 1 || o.jobs > 256) return failure(1, "--jobs: must be in 1..256");
   if (!(o.drift >= 0.0) || !(o.drift <= 0.5)) return failure(1, "--drift: must be in [0, 0.5]");
@@ -268,7 +338,9 @@ CampaignOutcome run_campaign(const CampaignOptions& o) {
   if (!parse_shard(o.shard, shard, shards, why)) return failure(1, why);
   std::vector<Run> all;
   for (const auto& s : o.scenarios)
-    for (auto seed : seeds) all.push_back({s, seed});
+    for (auto seed : seeds) all.push_back({s, seed, 0});
+  if (!o.generated.empty())
+    for (auto seed : seeds) all.push_back({"generated:" + o.generated, seed, sim::generated_compartment_count(seed, k_min, k_max)});
   std::vector<Run> mine;
   for (std::size_t k = 0; k < all.size(); ++k)
     if (static_cast<int>(k % static_cast<std::size_t>(shards)) == shard) mine.push_back(all[k]);
@@ -278,7 +350,15 @@ CampaignOutcome run_campaign(const CampaignOptions& o) {
   fs::create_directories(out / "runs", ec);
   fs::create_directories(out / "timing", ec);
   fs::create_directories(out / "tmp", ec);
+  if (!o.generated.empty()) fs::create_directories(out / "scenarios", ec);
   if (ec) return failure(2, o.out_dir + ": cannot create: " + ec.message());
+  // Reachability, to judge "every reachable compartment visited": for a scenario flown as it is (loaded
+  // once here; a varied tank is another tank) and for each generated tank (written below).
+  std::map<std::string, std::vector<std::string>> reachable_of_scenario;
+  if (!o.vary)
+    for (const auto& spec : o.scenarios)
+      if (auto sc = sim::load_scenario(spec); sc) reachable_of_scenario[spec] = sim::reachable_compartments(sc.value(), kRobotRadiusM);
+  std::vector<std::vector<std::string>> reachable_of_run(mine.size());
   const std::string exe = o.manhole_binary.empty() ? self_exe() : o.manhole_binary;
 
   const auto t0 = std::chrono::steady_clock::now();
@@ -310,6 +390,13 @@ CampaignOutcome run_campaign(const CampaignOptions& o) {
                 {"reason", "manhole mission " + (WIFEXITED(status) ? "exited " + std::to_string(WEXITSTATUS(status)) : std::string("was killed")) +
                                (err_line.empty() ? "" : ": " + err_line) + (why_read.empty() ? "" : " (" + why_read + ")")}};
     }
+    if (r.compartments > 0) {
+      report["scenario"] = r.scenario;  // not the file's path: the same in every shard's output
+      report["generated"] = {{"seed", r.seed}, {"compartments", r.compartments}, {"file", "scenarios/" + name + ".yaml"}};
+      add_reachability(report, reachable_of_run[k]);
+    } else if (auto it = reachable_of_scenario.find(r.scenario); it != reachable_of_scenario.end()) {
+      add_reachability(report, it->second);
+    }
     json timing = {{"scenario", r.scenario}, {"seed", r.seed}, {"campaign_wall_s", wall[k]}};
     for (const char* key : kWallClock) {
       if (report.contains(key)) {
@@ -328,8 +415,21 @@ CampaignOutcome run_campaign(const CampaignOptions& o) {
     while (next < mine.size() && static_cast<int>(running.size()) < o.jobs) {
       const auto& r = mine[next];
       const std::string name = run_name(r.scenario, r.seed);
+      std::string scenario = r.scenario;
+      if (r.compartments > 0) {
+        sim::TankGeneratorConfig g;
+        g.seed = r.seed;
+        g.compartments = r.compartments;
+        const auto yaml = sim::generate_tank_yaml(g);
+        const auto tank = sim::generate_tank(g);
+        if (!yaml || !tank) return failure(2, yaml ? tank.message : yaml.message);
+        const fs::path file = out / "scenarios" / (name + ".yaml");
+        if (!write_text(file, yaml.value())) return failure(2, file.string() + ": cannot write");
+        reachable_of_run[next] = sim::reachable_compartments(tank.value(), kRobotRadiusM);
+        scenario = file.string();
+      }
       started[next] = std::chrono::steady_clock::now();
-      const pid_t pid = start_mission(o, exe, r, out / "tmp" / (name + ".json"), out / "tmp" / (name + ".err"));
+      const pid_t pid = start_mission(o, exe, r, scenario, out / "tmp" / (name + ".json"), out / "tmp" / (name + ".err"));
       if (pid < 0) return failure(2, exe + ": cannot start a mission process");
       running[pid] = next++;
     }

@@ -222,6 +222,9 @@ int main(int argc, char** argv) {
   campaign->add_option("--drift", cp.drift, "SLAM drift as a fraction of the distance flown")->capture_default_str();
   campaign->add_option("--sensor", cp.sensor_path, "Ouster metadata JSON (default: as manhole mission)");
   campaign->add_flag("--vary", cp.vary, "Each run flies a seeded variation of its scenario (manhole mission --vary)");
+  campaign->add_option("--generated", cp.generated,
+                       "K_MIN-K_MAX (or K): also one generated tank per seed (manhole generate --seed SEED, K drawn from the seed in "
+                       "[K_MIN, K_MAX]); the report counts the compartments visited against those reachable");
   campaign->add_flag_callback("--no-stiffeners", [&cp] { cp.vary_stiffeners = false; },
                               "With --vary: draw no stiffener layouts (the base's obstacles only scaled)");
   campaign->add_option("--jobs", cp.jobs, "Missions at once (child processes)")->capture_default_str();

@@ -82,5 +82,67 @@ TEST(CampaignSummary, CountsFailuresWithTheSeedsToReplay) {
   EXPECT_NE(f["runs"][0]["replay"].get<std::string>().find("--seed 2"), std::string::npos);
 }
 
+TEST(CampaignGenerated, CompartmentRanges) {
+  int lo = 0, hi = 0;
+  std::string why;
+  ASSERT_TRUE(parse_compartment_range("4-30", lo, hi, why)) << why;
+  EXPECT_EQ(lo, 4);
+  EXPECT_EQ(hi, 30);
+  ASSERT_TRUE(parse_compartment_range("12", lo, hi, why)) << why;
+  EXPECT_EQ(lo, 12);
+  EXPECT_EQ(hi, 12);
+  for (const char* bad : {"", "3-8", "8-31", "9-8", "a", "4-", "-4", "4-5-6"}) {
+    why.clear();
+    EXPECT_FALSE(parse_compartment_range(bad, lo, hi, why)) << bad;
+    EXPECT_NE(why.find("--generated"), std::string::npos) << bad;
+  }
+}
+
+TEST(CampaignGenerated, VisitedCountedAgainstReachable) {
+  nlohmann::json r{{"compartments_visited", {"c1", "c2", "c4"}}};
+  add_reachability(r, {"c1", "c2", "c3"});
+  EXPECT_EQ(r["reachable_visited"], 2);
+  EXPECT_EQ(r["all_reachable_visited"], false);
+  EXPECT_EQ(r["visited_unreachable"], 1);  // c4: the rule and the mission disagree
+  EXPECT_EQ(r["reachable_compartments"].size(), 3u);
+  nlohmann::json none{{"result", "failed"}};  // a mission that did not start visited nothing
+  add_reachability(none, {"c1"});
+  EXPECT_EQ(none["reachable_visited"], 0);
+  EXPECT_EQ(none["all_reachable_visited"], false);
+}
+
+TEST(CampaignGenerated, SummaryCountsReachableAndReplaysWithTheGenerator) {
+  std::vector<nlohmann::json> runs{
+      {{"scenario", "generated:4-8"}, {"seed", 3}, {"drift", 0.0}, {"result", "complete"}, {"compartments_visited", {"c1", "c2"}},
+       {"generated", {{"seed", 3}, {"compartments", 5}, {"file", "scenarios/generated-4-8-seed-3.yaml"}}}},
+      {{"scenario", "generated:4-8"}, {"seed", 4}, {"drift", 0.0}, {"result", "incomplete"}, {"reason", "time limit"},
+       {"compartments_visited", {"c1"}}, {"generated", {{"seed", 4}, {"compartments", 7}, {"file", "scenarios/generated-4-8-seed-4.yaml"}}}},
+      {{"scenario", "builtin:straight"}, {"seed", 1}, {"drift", 0.0}, {"result", "complete"}}};
+  add_reachability(runs[0], {"c1", "c2"});
+  add_reachability(runs[1], {"c1", "c2", "c3"});
+  const auto s = campaign_summary(runs);
+  EXPECT_EQ(s["reachable"]["compartments"], 5);
+  EXPECT_EQ(s["reachable"]["visited"], 3);
+  EXPECT_EQ(s["reachable"]["runs"], 2);
+  EXPECT_EQ(s["reachable"]["runs_all_visited"], 1);
+  EXPECT_EQ(s["reachable"]["visited_unreachable"], 0);
+  EXPECT_EQ(s["scenarios"]["generated:4-8"]["reachable"]["runs"], 2);
+  EXPECT_FALSE(s["scenarios"]["builtin:straight"].contains("reachable"));
+  const auto replay = s["failures"]["incomplete: time limit"]["runs"][0]["replay"].get<std::string>();
+  EXPECT_NE(replay.find("manhole generate --seed 4 --compartments 7 --out tank.yaml && manhole mission --scenario tank.yaml --seed 4"),
+            std::string::npos)
+      << replay;
+}
+
+TEST(CampaignGenerated, RefusedWithVaryOrABadRange) {
+  CampaignOptions o;
+  o.out_dir = "unused";
+  o.generated = "4-40";
+  EXPECT_NE(run_campaign(o).message.find("--generated: '4-40'"), std::string::npos);
+  o.generated = "4-8";
+  o.vary = true;
+  EXPECT_NE(run_campaign(o).message.find("--generated and --vary"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace manhole::apps

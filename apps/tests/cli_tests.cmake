@@ -550,6 +550,18 @@ add_test(NAME cli_campaign_sharded_equals_unsharded
   COMMAND ${CMAKE_COMMAND} ${_manhole} -DOUT=${_cp} -P ${CMAKE_CURRENT_BINARY_DIR}/check_campaign.cmake)
 set_tests_properties(cli_campaign_sharded_equals_unsharded PROPERTIES TIMEOUT 1200
                      SKIP_REGULAR_EXPRESSION "skipped under emulation")
+# Generated tanks (issue 26): one per seed, K drawn in 4-5, 3 s missions (wiring only: the runs end incomplete);
+# the summary counts the compartments visited against those reachable. Child missions: not under emulation.
+if(NOT _emulator)
+  add_test(NAME cli_campaign_generated
+    COMMAND ${CMAKE_COMMAND} "-DARGS=campaign --generated 4-5 --seeds 1-2 --max-sim-time-s 3 --quiet --out ${_cp}/generated"
+            -DFILES=${_cp}/generated/scenarios/generated-4-5-seed-1.yaml -DJSON=${_cp}/generated/summary.json
+            "-DJSON_KEYS=reachable.compartments;reachable.visited;reachable.runs_all_visited;scenarios.generated:4-5.reachable"
+            "-DJSON_EQUAL=runs=2;reachable.runs=2;reachable.visited_unreachable=0" ${_cmd})
+  set_tests_properties(cli_campaign_generated PROPERTIES TIMEOUT 300)
+endif()
+add_test(NAME cli_campaign_error_generated_and_vary
+  COMMAND ${CMAKE_COMMAND} "-DARGS=campaign --generated 4-8 --vary --seeds 1 --out ${_cp}/bad" "-DEXPECT_ERROR=--generated and --vary" ${_cmd})
 add_test(NAME cli_campaign_error_bad_seeds
   COMMAND ${CMAKE_COMMAND} "-DARGS=campaign --scenario builtin:straight --seeds 5-1 --out ${_cp}/bad" "-DEXPECT_ERROR=--seeds: '5-1'" ${_cmd})
 add_test(NAME cli_campaign_error_bad_shard

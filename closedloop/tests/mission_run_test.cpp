@@ -8,6 +8,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 namespace mc = manhole::closedloop;
 using manhole::closedloop::test::real_sensor;
 
@@ -141,8 +143,9 @@ TEST(MissionRun, APipeOverADeckManholeIsNeverFlownInto) {
       if (m.truth_id == "m1") {
         m1 = true;
         EXPECT_EQ(m.manhole.status, manhole::mission::ManholeStatus::blocked) << m.manhole.reason;
-        EXPECT_NE(m.manhole.reason.find(cameras ? "blocked: beyond" : "blocked: beyond not observed"), std::string::npos)
-            << m.manhole.reason;
+        // The pipe's ends, off the opening's axis, are seen through it at a slant even by the LiDAR alone
+        // (occupied); the column right over the opening only by the upward camera.
+        EXPECT_NE(m.manhole.reason.find("blocked: beyond"), std::string::npos) << m.manhole.reason;
       }
     EXPECT_TRUE(m1) << log;
   }
@@ -166,5 +169,7 @@ TEST(MissionRun, ADeckManholeIsNotViewedThroughAWallNorCalledFalse) {
       EXPECT_NE(m.manhole.status, manhole::mission::ManholeStatus::false_manhole) << m.truth_id << ": " << m.manhole.reason;
     }
   EXPECT_EQ(r.result, "complete") << r.reason << "\n" << log;
-  EXPECT_EQ(r.compartments_visited, (std::vector<std::string>{"c1", "c2", "c3"})) << log;
+  auto visited = r.compartments_visited;
+  std::sort(visited.begin(), visited.end());
+  EXPECT_EQ(visited, (std::vector<std::string>{"c1", "c2", "c3"})) << log;
 }

@@ -9,8 +9,6 @@
 #include <numbers>
 #include <optional>
 #include <sstream>
-#include <cstdio>
-#include <cstdlib>
 
 namespace manhole::mission {
 
@@ -119,6 +117,14 @@ struct Mission::Impl {
   bool fov_known = false;
   bool failed = false;
   std::size_t refused = 0;  // paths the seen-free check refused
+  // SAF-006: the first internal error a sub-call reported during this step (out of memory, a library
+  // failing): the step then fails with it and the mission lands, whatever the decision code made of
+  // the failed call. mutable: const queries record too.
+  mutable std::string internal;
+  template <class Res>
+  void note(const Res& r, const char* what) const {
+    if (!r && r.status == planning::Status::internal_error && internal.empty()) internal = std::string(what) + ": " + r.message;
+  }
   // The space beyond the target's plate was not observed: 1 = flying to the approach point, 2 = hovering
   // there until observe_until_ns; then the traversal is checked once more (SAF-001).
   int observe = 0;
@@ -131,6 +137,7 @@ struct Mission::Impl {
   [[nodiscard]] double check_radius() const { return config.aligner.robot_radius_m + config.aligner.safety_margin_m; }
   [[nodiscard]] planning::SeenFreeCheck seen_free(const std::vector<Eigen::Vector3d>& pts, std::span<const planning::Opening> crossing = {}) const {
     auto c = planning::path_seen_free(map, pts, check_radius(), crossing);
+    note(c, "seen-free check");
     if (c) return std::move(c).value();
     planning::SeenFreeCheck no;
     no.reason = "blocked: " + c.message;
@@ -142,6 +149,7 @@ struct Mission::Impl {
     return out;
   }
 
+  Command decide(const StepInput& in);  // the phase's decision (after sensing)
   [[nodiscard]] double t_s(std::int64_t ns) const { return static_cast<double>(ns) * 1e-9; }
   void go(Phase to, std::int64_t ns, std::string reason) {
     transitions.push_back({t_s(ns), phase, to, std::move(reason)});
@@ -170,12 +178,14 @@ struct Mission::Impl {
     const Eigen::Vector3d n = pm.opening.normal.normalized();
     const int side = n.dot(in.position_m - pm.opening.center_m) < 0.0 ? 0 : 1;
     auto v = planning::view_poses(pm.opening, side, config.view);
+    note(v, "view poses");
     if (!v) return std::nullopt;
     int attempts = 0;
     for (const auto& pose : v.value()) {
       if (!pose.on_axis && !map.sphere_free(pose.position_m, config.aligner.robot_radius_m + config.aligner.safety_margin_m)) continue;
       if (attempts++ >= config.max_route_attempts) break;
       auto p = aligner.plan(map, in.position_m, pose.position_m);
+      note(p, "point planner");
       if (!p) continue;
       if (!seen_free(p.value().waypoints).free) {
         ++refused;
@@ -212,7 +222,9 @@ struct Mission::Impl {
     planning::FreeSpaceComponents comps;
     if (!order.empty()) {
       const auto& a = config.aligner;
-      if (auto c = planning::FreeSpaceComponents::build(map, a.robot_radius_m + a.safety_margin_m)) comps = std::move(c).value();
+      auto c = planning::FreeSpaceComponents::build(map, a.robot_radius_m + a.safety_margin_m);
+      note(c, "free-space components");
+      if (c) comps = std::move(c).value();
     }
     const int here = comps.at(in.position_m);
     for (int i : order) {
@@ -229,6 +241,7 @@ struct Mission::Impl {
       }
       for (int side : {first, 1 - first}) {
         auto v = planning::view_poses(m.opening, side, config.view);
+        note(v, "view poses");
         if (!v) {
           why_not = v.message;
           break;
@@ -258,13 +271,16 @@ struct Mission::Impl {
                         [&](const Eigen::Vector3d& r) { return (r - pose.position_m).norm() < 0.1; }))
           continue;
         // SAF-002: only where the map has no occupied voxel between the sensor and the opening.
-        if (auto los = planning::line_of_sight(map, pose.position_m, m.opening); !los || !los.value().clear) {
+        auto los = planning::line_of_sight(map, pose.position_m, m.opening);
+        note(los, "line of sight");
+        if (!los || !los.value().clear) {
           if (why_not.find("no line of sight") == std::string::npos)
             why_not += (why_not.empty() ? "" : "; ") + (los ? los.value().reason : los.message);
           continue;
         }
         if (attempts++ >= config.max_route_attempts) break;
         auto route = planning::plan_route(aligner, map, comps, in.position_m, pose.position_m, portals);
+        note(route, "route");
         if (!route) {
           why_not += (why_not.empty() ? "" : "; ") + route.message;
           break;  // the start is not free: no pose will do
@@ -319,6 +335,7 @@ struct Mission::Impl {
     if (in.time_ns < retry_until_ns) return {};
     const auto keep = keep_outs(tracker, static_cast<std::size_t>(config.keep_out_min_detections));
     auto plan = explorer.plan(map, {in.position_m, in.yaw_rad}, keep);
+    note(plan, "exploration planner");
     if (plan && plan.value().explored) {
       failures = 0;
       if (++rounds >= config.completion_rounds) {
@@ -335,24 +352,12 @@ struct Mission::Impl {
       if (pts.empty() || (pts.front() - in.position_m).norm() > 1e-9) pts.insert(pts.begin(), in.position_m);
       const auto seen = seen_free(pts);
       if (seen.free) {
-        if (std::getenv("MH_DEBUG")) {
-          std::fprintf(stderr, "accepted: %s\n", seen.reason.c_str());
-          for (const auto& q : pts) std::fprintf(stderr, "  (%.3f %.3f %.3f)\n", q.x(), q.y(), q.z());
-        }
         failures = 0;
         path = plan.value().path;
         return follow(true);
       }
       ++refused;  // SAF-001: a planner's path that is not seen free is never commanded; plan again
       refused_why = "exploration path refused: " + seen.reason;
-      if (std::getenv("MH_DEBUG")) {
-        std::fprintf(stderr, "refused: %s\n", seen.reason.c_str());
-        for (std::size_t k = 0; k < pts.size(); ++k) {
-          std::fprintf(stderr, "  (%.3f %.3f %.3f) sphere_free(0.29)=%d", pts[k].x(), pts[k].y(), pts[k].z(), map.sphere_free(pts[k], 0.29));
-          if (k + 1 < pts.size()) std::fprintf(stderr, " seg_free(0.29)=%d", map.segment_free(pts[k], pts[k + 1], 0.29));
-          std::fprintf(stderr, "\n");
-        }
-      }
     }
     retry_until_ns = in.time_ns + static_cast<std::int64_t>(config.retry_after_s * 1e9);
     if (++failures >= config.max_consecutive_failures) {
@@ -388,8 +393,10 @@ struct Mission::Impl {
       const double sgn = nn.dot(in.position_m - o.center_m) < 0.0 ? -1.0 : 1.0;
       approach = o.center_m + sgn * config.standoff_m * nn;
     }
-    return planning::check_traversal(in.position_m, o, config.standoff_m, points, config.explorer.robot_radius_m, config.traverse_margin_m,
-                                     approach);
+    auto r = planning::check_traversal(in.position_m, o, config.standoff_m, points, config.explorer.robot_radius_m, config.traverse_margin_m,
+                                       approach);
+    note(r, "traversal check");
+    return r;
   }
 
   // The traversal through `o` from here: against the raw returns (exact, the rim included) and then seen
@@ -492,6 +499,7 @@ struct Mission::Impl {
       // SAF-003: false only when it was looked at: in the beams and in line of sight from where the robot is.
       const bool in_view = planning::opening_in_view(m.opening, in.position_m, config.view);
       auto los = planning::line_of_sight(map, in.position_m, m.opening);
+      note(los, "line of sight");
       const bool seen = in_view && los && los.value().clear;
       s << "manhole " << m.tracker_id << ": " << fresh.size() << " detections in " << config.verify_time_s << " s < n_min "
         << config.tracker.n_min;
@@ -656,6 +664,8 @@ Result<Command> Mission::step_guarded(const StepInput& in) {
   }
   for (const auto& d : detections) {
     auto added = m.tracker.add(d);
+    if (!added && added.status == detection::Status::internal_error)
+      return R::failure(Status::internal_error, "mission: tracker: " + added.message);
     if (added && m.phase == Phase::verify && m.target >= 0 &&
         added.value().id == m.manholes[static_cast<std::size_t>(m.target)].tracker_id)
       m.fresh.push_back(d);
@@ -672,25 +682,34 @@ Result<Command> Mission::step_guarded(const StepInput& in) {
         x.opening = {set->position_m, set->normal, set->width_m, set->height_m};
 
   // Decide.
+  m.internal.clear();
+  auto decided = m.decide(in);
+  if (!m.internal.empty()) return R::failure(Status::internal_error, "mission: " + m.internal);
+  return R::success(std::move(decided));
+});
+}
+
+Command Mission::Impl::decide(const StepInput& in) {
+  Impl& m = *this;
   switch (m.phase) {
-    case Phase::explore: return R::success(m.explore(in));
+    case Phase::explore: return m.explore(in);
     case Phase::align:
-      if (!in.path_done) return R::success(m.follow(false));
+      if (!in.path_done) return m.follow(false);
       m.verify_start_ns = in.time_ns;
       m.fresh.clear();
       m.path = m.verify_sweep(in.position_m, in.yaw_rad);
       m.go(Phase::verify, in.time_ns, "aligned in front of manhole " + std::to_string(m.manholes[static_cast<std::size_t>(m.target)].tracker_id) +
                                           ": re-detect for " + std::to_string(m.config.verify_time_s) + " s");
-      return R::success(m.path.empty() ? Command{} : m.follow(true));
-    case Phase::verify: return R::success(m.verify(in));
+      return m.path.empty() ? Command{} : m.follow(true);
+    case Phase::verify: return m.verify(in);
     case Phase::traverse:
-      if (!in.path_done) return R::success(m.follow(false));
+      if (!in.path_done) return m.follow(false);
       if (m.passing) {  // a traversed manhole passed again: the compartment beyond is explored, go on
         m.passing = false;
         m.path.clear();
         const auto id = m.manholes[static_cast<std::size_t>(m.target)].tracker_id;
         m.target = -1;
-        return R::success(m.select_next(in, "manhole " + std::to_string(id) + " passed again"));
+        return m.select_next(in, "manhole " + std::to_string(id) + " passed again");
       }
       m.manholes[static_cast<std::size_t>(m.target)].status = ManholeStatus::traversed;
       m.portals.push_back({m.manholes[static_cast<std::size_t>(m.target)].opening, m.config.standoff_m});
@@ -701,11 +720,10 @@ Result<Command> Mission::step_guarded(const StepInput& in) {
       m.go(Phase::explore, in.time_ns, "manhole " + std::to_string(m.manholes[static_cast<std::size_t>(m.target)].tracker_id) +
                                            " traversed: explore the next compartment");
       m.target = -1;
-      return R::success(Command{});
-    case Phase::land: return R::success({Command::Kind::land, {}, false});
+      return Command{};
+    case Phase::land: return {Command::Kind::land, {}, false};
   }
-  return R::success(Command{});
-});
+  return Command{};
 }
 
 Phase Mission::phase() const noexcept { return impl_->phase; }

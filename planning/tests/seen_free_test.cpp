@@ -1,0 +1,179 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The safety checks of docs/safety.md on hand-built maps: a commanded path is seen free (unknown is
+// occupied, the crossed plate's slab aside), a view is in line of sight, the take-off sphere keeps what
+// a frame saw.
+#include <manhole/planning/seen_free.hpp>
+#include <manhole/planning/volumetric_map.hpp>
+
+#include "test_scenes.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <vector>
+
+namespace mp = manhole::planning;
+using Eigen::Vector3d;
+
+namespace {
+
+// Two 3.0 x 3.6 x 2.5 m rooms along x, the wall between them at x = 3 with a 0.6 x 0.8 opening
+// centred at (3, 1.8, 1.0). Scanned from `o` in the first room; rays through the opening return from
+// `beyond_m` along the ray, or (beyond_m = 0) 2 cm past the wall's plane, so that the map knows the
+// space before the opening and nothing beyond it.
+std::vector<Vector3d> two_room_scan(const Vector3d& o, double beyond_m) {
+  const Eigen::AlignedBox3d room(Vector3d(0, 0, 0), Vector3d(3, 3.6, 2.5));
+  std::vector<Vector3d> pts;
+  for (const auto& p : mp::test::box_scan(o, room, 360, 90, 60.0)) {
+    const bool hole = std::abs(p.x() - 3.0) < 1e-9 && std::abs(p.y() - 1.8) < 0.3 && std::abs(p.z() - 1.0) < 0.4;
+    if (!hole) {
+      pts.push_back(p);
+    } else {
+      const Vector3d d = (p - o).normalized();
+      pts.push_back(o + d * (beyond_m > 0.0 ? beyond_m : (3.02 - o.x()) / d.x()));
+    }
+  }
+  return pts;
+}
+
+mp::VolumetricMap scanned(const Vector3d& o, double beyond_m) {
+  auto m = mp::VolumetricMap::create();
+  EXPECT_TRUE(m.ok());
+  auto r = m.value().integrate_points(o, two_room_scan(o, beyond_m));
+  EXPECT_TRUE(r.ok()) << r.message;
+  return std::move(m).value();
+}
+
+const mp::Opening wall_opening{Vector3d(3.0, 1.8, 1.0), Vector3d::UnitX(), 0.6, 0.8};
+constexpr double radius = 0.24;  // robot 0.19 + the aligner's margin 0.05
+
+}  // namespace
+
+// REQ: SAF-001
+TEST(PathSeenFree, FreeInsideUnknownOutsideAndThePlateOnlyForTheCrossedOpening) {
+  const Vector3d o(1.5, 1.8, 1.0);
+  const auto map = scanned(o, 20.0);  // rays through the opening pass the map's 5 m range: free beyond
+  const std::vector<Vector3d> inside{o, Vector3d(1.0, 1.0, 1.2), Vector3d(2.0, 2.5, 0.8)};
+  auto a = mp::path_seen_free(map, inside, radius);
+  ASSERT_TRUE(a.ok()) << a.message;
+  EXPECT_TRUE(a.value().free) << a.value().reason;
+  EXPECT_GT(a.value().voxels_checked, 100u);
+  // Outside the scanned room (through the wall, no opening crossed): not free.
+  const std::vector<Vector3d> out{o, Vector3d(4.5, 1.0, 1.2)};
+  auto b = mp::path_seen_free(map, out, radius);
+  ASSERT_TRUE(b.ok());
+  EXPECT_FALSE(b.value().free);
+  // Straight through the opening: the rim's voxels close it unless it is the crossed opening; then the
+  // space beyond, seen through it, is free.
+  const std::vector<Vector3d> pass{Vector3d(2.0, 1.8, 1.0), wall_opening.center_m, Vector3d(4.0, 1.8, 1.0)};
+  auto c = mp::path_seen_free(map, pass, radius);
+  ASSERT_TRUE(c.ok());
+  EXPECT_FALSE(c.value().free) << c.value().reason;
+  const mp::Opening crossing[1] = {wall_opening};
+  auto d = mp::path_seen_free(map, pass, radius, crossing);
+  ASSERT_TRUE(d.ok());
+  EXPECT_TRUE(d.value().free) << d.value().reason;
+  EXPECT_GT(d.value().voxels_exempt, 0u);
+}
+
+// Issue 26's first finding in a unit: nothing returned from beyond the opening (a level sensor's beams
+// do not reach the column over a deck manhole) is not free space.
+// REQ: SAF-001
+TEST(PathSeenFree, SpaceBeyondAnOpeningThatWasNotObservedIsRefusedAsSuch) {
+  const auto map = scanned(Vector3d(1.5, 1.8, 1.0), 0.0);
+  const std::vector<Vector3d> pass{Vector3d(2.0, 1.8, 1.0), wall_opening.center_m, Vector3d(4.0, 1.8, 1.0)};
+  const mp::Opening crossing[1] = {wall_opening};
+  auto r = mp::path_seen_free(map, pass, radius, crossing);
+  ASSERT_TRUE(r.ok()) << r.message;
+  EXPECT_FALSE(r.value().free);
+  EXPECT_TRUE(r.value().beyond);
+  EXPECT_EQ(r.value().blocking, mp::VoxelState::unknown);
+  EXPECT_GT(r.value().where_m.x(), 3.0);
+  EXPECT_NE(r.value().reason.find("blocked: beyond not observed"), std::string::npos) << r.value().reason;
+}
+
+// Issue 26's review finding: the free-radius ladder's reduced start radius held for the whole first
+// edge. Now a voxel already inside the sphere at the start may only be backed away from.
+// REQ: SAF-001
+TEST(PathSeenFree, ARobotNearAWallMayBackAwayButNotFlyAlongIt) {
+  const Vector3d o(1.5, 1.8, 1.0);
+  const auto map = scanned(o, 20.0);
+  const Vector3d near_wall(1.5, 0.15, 1.0);  // the y = 0 wall's voxels 0.15 m away: inside the 0.24 m sphere
+  const std::vector<Vector3d> away{near_wall, Vector3d(1.5, 1.5, 1.0)};
+  auto a = mp::path_seen_free(map, away, radius);
+  ASSERT_TRUE(a.ok());
+  EXPECT_TRUE(a.value().free) << a.value().reason;
+  // Along the wall at the start's own distance the voxels ahead come closer than they were: refused
+  // (the old ladder checked this whole metre with the reduced radius).
+  const std::vector<Vector3d> along{near_wall, Vector3d(0.5, 0.15, 1.0)};
+  auto b = mp::path_seen_free(map, along, radius);
+  ASSERT_TRUE(b.ok());
+  EXPECT_FALSE(b.value().free) << b.value().reason;
+  const std::vector<Vector3d> closer{near_wall, Vector3d(0.5, 0.1, 1.0)};
+  auto c = mp::path_seen_free(map, closer, radius);
+  ASSERT_TRUE(c.ok());
+  EXPECT_FALSE(c.value().free) << c.value().reason;
+  // A start well inside free space gets no such leave: the same along-the-wall path from 0.4 m away
+  // that comes to 0.15 m is refused.
+  const std::vector<Vector3d> approach{Vector3d(1.5, 0.4, 1.0), Vector3d(0.5, 0.15, 1.0)};
+  auto d = mp::path_seen_free(map, approach, radius);
+  ASSERT_TRUE(d.ok());
+  EXPECT_FALSE(d.value().free) << d.value().reason;
+}
+
+// REQ: SAF-001 PLN-005
+TEST(PathSeenFree, BadInputIsAStatus) {
+  const auto map = scanned(Vector3d(1.5, 1.8, 1.0), 20.0);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const std::vector<Vector3d> one{Vector3d(1, 1, 1)};
+  EXPECT_EQ(mp::path_seen_free(map, one, radius).status, mp::Status::invalid_argument);
+  const std::vector<Vector3d> bad{Vector3d(1, 1, 1), Vector3d(nan, 1, 1)};
+  EXPECT_EQ(mp::path_seen_free(map, bad, radius).status, mp::Status::invalid_argument);
+  const std::vector<Vector3d> huge{Vector3d(1, 1, 1), Vector3d(1e300, 1, 1)};
+  EXPECT_EQ(mp::path_seen_free(map, huge, radius).status, mp::Status::invalid_argument);
+  const std::vector<Vector3d> ok{Vector3d(1, 1, 1), Vector3d(1.5, 1, 1)};
+  EXPECT_EQ(mp::path_seen_free(map, ok, 1e6).status, mp::Status::invalid_argument);
+  EXPECT_EQ(mp::path_seen_free(map, ok, -0.1).status, mp::Status::invalid_argument);
+  const mp::Opening zero[1] = {{Vector3d(3, 1.8, 1), Vector3d::Zero(), 0.6, 0.8}};
+  EXPECT_EQ(mp::path_seen_free(map, ok, radius, zero).status, mp::Status::invalid_argument);
+  EXPECT_EQ(mp::line_of_sight(map, Vector3d(nan, 0, 0), wall_opening).status, mp::Status::invalid_argument);
+}
+
+// Issue 26's second finding in a unit: a view through a solid wall is not in line of sight.
+// REQ: SAF-002
+TEST(LineOfSight, AnOpeningBehindAWallIsNotInSightOneInTheSameRoomIs) {
+  const Vector3d o(1.5, 1.8, 1.0);
+  const auto map = scanned(o, 20.0);
+  // A deck opening in the first room's ceiling, seen from inside the room: in sight.
+  const mp::Opening deck{Vector3d(1.5, 1.8, 2.5), Vector3d::UnitZ(), 0.6, 0.8};
+  auto a = mp::line_of_sight(map, Vector3d(0.5, 1.0, 1.5), deck);
+  ASSERT_TRUE(a.ok()) << a.message;
+  EXPECT_TRUE(a.value().clear) << a.value().reason;
+  // The same kind of opening in the next room's ceiling, viewed from the first room through the wall
+  // at x = 3 (its voxels occupied): not in sight.
+  const mp::Opening next{Vector3d(4.0, 0.9, 2.5), Vector3d::UnitZ(), 0.6, 0.8};
+  auto b = mp::line_of_sight(map, Vector3d(2.3, 0.9, 1.5), next);
+  ASSERT_TRUE(b.ok());
+  EXPECT_FALSE(b.value().clear);
+  EXPECT_NE(b.value().reason.find("no line of sight"), std::string::npos) << b.value().reason;
+}
+
+// Issue 26's review finding: the take-off free sphere overwrote the first frame's hits within it.
+// REQ: SAF-001
+TEST(VolumetricMap, TheTakeOffFreeSphereKeepsAReturnAlreadySeen) {
+  auto m = mp::VolumetricMap::create();
+  ASSERT_TRUE(m.ok());
+  auto& map = m.value();
+  const Vector3d o(1.0, 1.0, 1.0);
+  const std::vector<Vector3d> hit{Vector3d(1.42, 1.0, 1.0)};  // a return 0.42 m away (past the 0.35 m cage filter)
+  ASSERT_TRUE(map.integrate_points(o, hit).ok());
+  ASSERT_EQ(map.state(hit[0]), mp::VoxelState::occupied);
+  auto n = map.set_free_sphere(o, 0.5);
+  ASSERT_TRUE(n.ok()) << n.message;
+  EXPECT_GT(n.value(), 10u);
+  EXPECT_EQ(map.state(hit[0]), mp::VoxelState::occupied);
+  EXPECT_EQ(map.state(Vector3d(0.6, 1.0, 1.0)), mp::VoxelState::free);
+  EXPECT_EQ(map.set_free_sphere(o, 1e6).status, mp::Status::invalid_argument);
+}

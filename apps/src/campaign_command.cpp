@@ -89,6 +89,13 @@ pid_t start_mission(const CampaignOptions& o, const std::string& exe, const Run&
                                 "--max-sim-time-s", limit.str(), "--report", report.string(), "--quiet"};
   if (o.vary) args.emplace_back("--vary");
   if (o.vary && !o.vary_stiffeners) args.emplace_back("--no-stiffeners");
+  if (o.flight_time_s > 0.0) {
+    std::ostringstream ft;
+    ft << std::setprecision(17) << o.flight_time_s;
+    args.emplace_back("--flight-time-s");
+    args.push_back(ft.str());
+  }
+  if (o.land_in_place) args.emplace_back("--land-in-place");
   if (!o.sensor_path.empty()) {
     args.emplace_back("--sensor");
     args.push_back(o.sensor_path);
@@ -141,6 +148,8 @@ std::string replay_command(const json& r) {
                          ? r["variation"]["stiffeners"].value("drawn", true)
                          : true;
   if (r.value("vary", false) && !drawn) os << " --no-stiffeners";
+  if (r.value("flight_time_s", 0.0) > 0.0) os << " --flight-time-s " << r.value("flight_time_s", 0.0);
+  if (!r.value("return_home", true)) os << " --land-in-place";
   os << " --drift " << r.value("drift", 0.0) << " --report run.json";
   return os.str();
 }
@@ -250,6 +259,9 @@ double clopper_pearson_lower(int successes, int runs) {
 
 json campaign_summary(const std::vector<json>& runs) {
   int ok = 0, collisions = 0, with_collision = 0;
+  // The safety case (docs/safety.md): monitor violations, true manholes called false, home again.
+  int violations = 0, with_violation = 0, false_true = 0, not_failed = 0, home = 0, failed_runs = 0;
+  std::vector<json> false_runs;
   double worst = std::numeric_limits<double>::infinity();
   std::vector<double> times;
   std::map<std::string, std::vector<json>> failures;
@@ -276,6 +288,22 @@ json campaign_summary(const std::vector<json>& runs) {
       reach_per_scenario[r.value("scenario", std::string())].add(r);
     }
     const bool complete = r.value("result", std::string()) == "complete";
+    const int v = r.value("invariant_violations", 0);
+    violations += v;
+    with_violation += v > 0 ? 1 : 0;
+    if (r.value("result", std::string()) == "failed") {
+      ++failed_runs;
+    } else {
+      ++not_failed;
+      home += r.value("home_reached", false) ? 1 : 0;
+    }
+    if (r.contains("manholes") && r["manholes"].is_array())
+      for (const auto& m : r["manholes"])
+        if (m.value("status", std::string()) == "false_manhole" && !m.value("truth", std::string()).empty()) {
+          ++false_true;
+          false_runs.push_back({{"scenario", r.value("scenario", std::string())}, {"seed", r.value("seed", std::uint64_t{0})},
+                                {"truth", m.value("truth", std::string())}, {"replay", replay_command(r)}});
+        }
     ok += complete ? 1 : 0;
     const int c = r.value("collisions", 0);
     collisions += c;
@@ -315,8 +343,14 @@ json campaign_summary(const std::vector<json>& runs) {
           {"worst_clearance_m", std::isfinite(worst) ? json(worst) : json(nullptr)},
           {"mission_time_s", t},
           {"scenarios", sc},
-          {"failures", f}};
-  if (reach.runs > 0) out["reachable"] = reach.to_json();
+          {"failures", f},
+          {"safety", {{"invariant_violations", violations}, {"runs_with_violation", with_violation},
+                      {"true_manholes_called_false", false_true}, {"false_true_runs", false_runs},
+                      {"runs_failed", failed_runs}, {"runs_not_failed", not_failed}, {"home_reached", home}}}};
+  if (reach.runs > 0) {
+    out["reachable"] = reach.to_json();
+    out["reachable"]["runs_all_visited_ci95_lower"] = clopper_pearson_lower(reach.runs_all_visited, reach.runs);
+  }
   return out;
 }
 

@@ -30,6 +30,8 @@ struct CampaignOptions {
   std::string shard = "0/1";           ///< "i/n": runs k with k mod n == i; "auto": from the batch engine.
   std::string out_dir;                 ///< runs/, timing/, summary.json, timing.json.
   double max_sim_time_s = 1800.0;
+  double flight_time_s = 0.0;          ///< As `manhole mission --flight-time-s` (0: none).
+  bool land_in_place = false;          ///< As `manhole mission --land-in-place`.
   std::string manhole_binary;          ///< The `manhole` executable to run missions with (default: this one).
   bool progress = true;
 };

@@ -230,6 +230,8 @@ int main(int argc, char** argv) {
   campaign->add_option("--jobs", cp.jobs, "Missions at once (child processes)")->capture_default_str();
   campaign->add_option("--shard", cp.shard, "i/n: run k belongs to shard k mod n; auto: Slurm array or Kubernetes Indexed Job")->capture_default_str();
   campaign->add_option("--max-sim-time-s", cp.max_sim_time_s, "Simulated time limit per mission [s]")->capture_default_str();
+  campaign->add_option("--flight-time-s", cp.flight_time_s, "As manhole mission --flight-time-s")->check(CLI::Range(0.0, 1e5))->capture_default_str();
+  campaign->add_flag("--land-in-place", cp.land_in_place, "As manhole mission --land-in-place");
   campaign->add_option("--out", cp.out_dir, "Output directory: runs/, timing/, summary.json, timing.json");
   campaign->add_flag("--quiet", cp_quiet, "No progress bar on stderr");
   campaign->require_subcommand(0, 1);  // `campaign merge` or the campaign itself
@@ -347,6 +349,12 @@ int main(int argc, char** argv) {
                     "docs/verification.md), drawn from --seed");
   mission->add_flag_callback("--no-stiffeners", [&mo] { mo.vary_stiffeners = false; },
                              "With --vary: draw no stiffener layouts (the base's obstacles only scaled)");
+  mission->add_option("--flight-time-s", mo.flight_time_s,
+                      "Flight-time budget [s]: turn home when the time left covers only the way home plus a margin (0: none)")
+      ->check(CLI::Range(0.0, 1e5))->capture_default_str();
+  mission->add_flag("--land-in-place", mo.land_in_place, "Land where the exploration ends (the paper), instead of flying home to the start");
+  mission->add_flag_callback("--no-depth-cameras", [&mo] { mo.depth_cameras = false; },
+                             "LiDAR only: no upward and downward depth cameras (deck manholes are then refused: beyond not observed)");
   mission->add_option("--report", mo.report_path, "Report JSON")->required();
   mission->add_option("--trajectory", mo.trajectory_path, "Trajectory CSV: t,x,y,z,yaw,phase");
   mission->add_option("--map-png", mo.map_png_path, "Top-down picture (Fig. 7): truth walls and manholes, occupied voxels, the path by phase, manhole statuses");

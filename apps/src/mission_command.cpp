@@ -69,6 +69,9 @@ MissionOutcome run_mission_command(const MissionOptions& o) {
   cfg.seed = o.seed;
   cfg.drift_fraction = o.drift;
   cfg.time_limit_s = o.max_sim_time_s;
+  cfg.mission.flight_time_s = o.flight_time_s;
+  cfg.mission.return_home = !o.land_in_place;
+  cfg.depth_cameras = o.depth_cameras;
   bool printed = false;
   closedloop::Progress progress;
   if (o.progress)
@@ -103,7 +106,10 @@ MissionOutcome run_mission_command(const MissionOptions& o) {
                 {"wall_time_s", r.wall_time_s}, {"phase_time_s", phases}, {"final_drift_m", json_vector(r.final_drift_m)},
                 {"timings_ms", {{"mission_step", {{"median", step.median_ms}, {"p99", step.p99_ms}}},
                                 {"simulate", {{"median", simt.median_ms}, {"p99", simt.p99_ms}}}}},
-                {"transitions", transitions}};
+                {"transitions", transitions},
+                {"home_reached", r.home_reached}, {"home_distance_m", r.home_distance_m},
+                {"return_home", !o.land_in_place}, {"flight_time_s", o.flight_time_s}, {"depth_cameras", o.depth_cameras},
+                {"invariant_violations", r.invariant_violations}, {"violations", r.violations}, {"refused_paths", r.refused_paths}};
   if (o.vary) out.report["variation"] = setup.variation;
   if (auto why = write_report_and_trajectory(o.report_path, out.report, o.trajectory_path, run.value().trajectory); !why.empty()) {
     out.exit_code = 2;
@@ -131,7 +137,8 @@ MissionOutcome run_mission_command(const MissionOptions& o) {
   std::ostringstream s;
   s << "mission: " << r.result << " after " << r.sim_time_s << " s simulated (" << r.wall_time_s << " s wall), "
     << r.compartments_visited.size() << " compartments visited, " << r.path_length_m << " m flown, collisions " << r.collisions
-    << ", min clearance " << r.min_clearance_m << " m";
+    << ", min clearance " << r.min_clearance_m << " m, " << (r.home_reached ? "home reached" : "not home") << " ("
+    << r.home_distance_m << " m from the start), invariant violations " << r.invariant_violations;
   out.summary = s.str();
   out.exit_code = 0;
   return out;

@@ -17,6 +17,9 @@ struct MissionOptions {
   std::string manhole_sizes;   ///< "WxH,WxH" [m]; empty = the detector's default catalogue.
   bool vary = false;           ///< Fly sim::vary_scenario(scenario, seed) instead of the scenario itself.
   bool vary_stiffeners = true; ///< With `vary`: draw stiffener layouts (VaryConfig::draw_stiffeners).
+  double flight_time_s = 0.0;  ///< MissionConfig::flight_time_s (0: no budget) [s].
+  bool land_in_place = false;  ///< MissionConfig::return_home off: the paper's ending.
+  bool depth_cameras = true;   ///< MissionRunConfig::depth_cameras.
   std::string report_path, trajectory_path, map_png_path, map_bt_path;
   bool progress = true;
 };

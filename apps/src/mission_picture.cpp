@@ -17,7 +17,8 @@ namespace {
 // BGR.
 const std::map<std::string, cv::Scalar>& phase_colours() {
   static const std::map<std::string, cv::Scalar> c = {{"explore", {200, 120, 0}},  {"align", {0, 140, 255}}, {"verify", {200, 0, 200}},
-                                                      {"traverse", {0, 170, 0}},   {"land", {0, 0, 220}}};
+                                                      {"traverse", {0, 170, 0}},   {"land", {0, 0, 220}},
+                                                      {"home", {120, 60, 0}}};
   return c;
 }
 cv::Scalar status_colour(mission::ManholeStatus s) {
@@ -131,7 +132,7 @@ std::string write_mission_picture(const std::string& path, const sim::World& wor
   cv::putText(img, title, cv::Point(10, 22), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   int x = 10;
   const int ly = header + plot_h + 4;
-  for (const char* p : {"explore", "align", "verify", "traverse", "land"}) {
+  for (const char* p : {"explore", "align", "verify", "traverse", "home", "land"}) {
     cv::line(img, cv::Point(x, ly), cv::Point(x + 24, ly), phase_colours().at(p), 3, cv::LINE_AA);
     cv::putText(img, p, cv::Point(x + 30, ly + 5), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
     x += 110;

@@ -180,6 +180,9 @@ Result<MissionOutput> run_mission(std::shared_ptr<const sim::World> world, std::
   }
   rep.final_drift_m = drift_model.offset();
   rep.refused_paths = mission.value().refused_paths();
+  rep.home_distance_m = (vehicle.state().position_m - start).norm();
+  rep.home_reached = cfg.mission.return_home && mission.value().landed() && !mission.value().failed() &&
+                     rep.home_distance_m <= cfg.mission.home_tolerance_m;
   rep.transitions = mission.value().transitions();
   for (const auto& m : mission.value().manholes()) {
     MissionManholeReport mr;

@@ -40,7 +40,13 @@ TEST(MissionRun, StraightLayoutIsCompleted) {
   }
   EXPECT_EQ(traversed, 3) << log;
   EXPECT_TRUE(out.value().mission.landed());
+  // Home again (SAF-001 on every leg, the monitor silent): back through the three manholes, each
+  // re-detected before it is passed, and landed at the start.
+  EXPECT_TRUE(r.home_reached) << r.home_distance_m << "\n" << log;
+  EXPECT_LT(r.home_distance_m, 0.5);
+  EXPECT_EQ(r.invariant_violations, 0) << (r.violations.empty() ? "" : r.violations.front());
 }
+
 
 namespace {
 mc::MissionOutput fly(const std::string& scenario, mc::MissionRunConfig c) {
@@ -88,6 +94,8 @@ TEST(MissionRun, RealisticTankWithADeckManholeIsCompleted) {
   }
   EXPECT_TRUE(deck) << log;
   EXPECT_EQ(out.mission.portals().size(), 3u);
+  EXPECT_TRUE(r.home_reached) << r.home_distance_m << "\n" << log;
+  EXPECT_EQ(r.invariant_violations, 0) << (r.violations.empty() ? "" : r.violations.front());
   // The last candidate lies behind a traversed manhole (m3 from c4, or m2 from c3): that one is
   // re-detected and checked again before it is passed.
   EXPECT_NE(log.find("again on the way to manhole"), std::string::npos) << log;
@@ -172,4 +180,23 @@ TEST(MissionRun, ADeckManholeIsNotViewedThroughAWallNorCalledFalse) {
   auto visited = r.compartments_visited;
   std::sort(visited.begin(), visited.end());
   EXPECT_EQ(visited, (std::vector<std::string>{"c1", "c2", "c3"})) << log;
+}
+
+// The flight-time budget: with 60 s the robot turns home once the time flown, the estimated time home
+// and the margin reach it, says so, leaves the rest for the next flight and lands at the start.
+// REQ: SAF-001 MIS-001
+TEST(MissionRun, AFlightTimeBudgetTurnsTheRobotHomeInTime) {
+  mc::MissionRunConfig c;
+  c.seed = 1;
+  c.mission.flight_time_s = 60.0;
+  c.mission.home_margin_s = 15.0;
+  const auto out = fly("builtin:straight", c);
+  const auto& r = out.report;
+  const std::string log = log_of(r);
+  EXPECT_EQ(r.collisions, 0);
+  EXPECT_EQ(r.invariant_violations, 0);
+  EXPECT_NE(log.find("flight time:"), std::string::npos) << log;
+  EXPECT_TRUE(r.home_reached) << r.home_distance_m << "\n" << log;
+  EXPECT_LT(r.sim_time_s, 60.0 + 15.0) << log;
+  EXPECT_LT(r.compartments_visited.size(), 4u) << log;
 }

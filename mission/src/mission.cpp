@@ -28,6 +28,7 @@ std::string_view to_string(Phase p) noexcept {
     case Phase::verify: return "verify";
     case Phase::traverse: return "traverse";
     case Phase::land: return "land";
+    case Phase::home: return "home";
   }
   return "unknown";
 }
@@ -71,6 +72,13 @@ std::string MissionConfig::validate() const {
   if (!std::isfinite(start_free_radius_m) || start_free_radius_m < 0.0) return bad("start_free_radius_m", start_free_radius_m, "must be finite and >= 0");
   if (!std::isfinite(observe_beyond_s) || observe_beyond_s < 0.0 || observe_beyond_s > 60.0)
     return bad("observe_beyond_s", observe_beyond_s, "must be in [0, 60]");
+  if (!std::isfinite(home_tolerance_m) || home_tolerance_m <= 0.0 || home_tolerance_m > 2.0)
+    return bad("home_tolerance_m", home_tolerance_m, "must be in (0, 2]");
+  if (!std::isfinite(flight_time_s) || flight_time_s < 0.0 || flight_time_s > 1e5)
+    return bad("flight_time_s", flight_time_s, "must be in [0, 1e5] (0: no budget)");
+  if (!std::isfinite(home_margin_s) || home_margin_s < 0.0 || home_margin_s > 1e4) return bad("home_margin_s", home_margin_s, "must be in [0, 1e4]");
+  if (!std::isfinite(route_speed_mps) || route_speed_mps <= 0.0 || route_speed_mps > 10.0)
+    return bad("route_speed_mps", route_speed_mps, "must be in (0, 10]");
   return {};
 }
 
@@ -130,6 +138,82 @@ struct Mission::Impl {
   int observe = 0;
   std::int64_t observe_until_ns = 0;
   planning::Opening pending;  // the target's re-estimate while observing
+  static constexpr int kHome = -2;  // transit_target while passing a traversed manhole on the way home
+  Eigen::Vector3d home = Eigen::Vector3d::Zero();  // the first step's position
+  std::int64_t start_ns = 0;
+  bool homing = false;
+  int home_legs = 0;  // direct legs flown towards home (a leg that ends short is planned again, 3 at most)
+
+  [[nodiscard]] std::string goal_name(int goal) const {
+    return goal == kHome ? std::string("home") : "manhole " + std::to_string(manholes[static_cast<std::size_t>(goal)].tracker_id);
+  }
+  Command land_now(const StepInput& in, const std::string& why) {
+    path.clear();
+    go(Phase::land, in.time_ns, why);
+    landed = true;
+    return {Command::Kind::land, {}, false};
+  }
+  // Upper bound on the time home (see MissionConfig::route_speed_mps).
+  [[nodiscard]] double home_estimate_s(const Eigen::Vector3d& p) const {
+    double length = 0.0, passes = 0.0;
+    Eigen::Vector3d at = p;
+    for (std::size_t k = portals.size(); k-- > 0;) {
+      length += (portals[k].opening.center_m - at).norm();
+      at = portals[k].opening.center_m;
+      passes += 1.0;
+    }
+    length += (home - at).norm();
+    return length / config.route_speed_mps + passes * (config.verify_time_s + 2.0 * config.standoff_m / config.route_speed_mps);
+  }
+  // The flight-time budget is spent: turn home now (once).
+  [[nodiscard]] bool time_to_turn_home(const StepInput& in, std::string& why) const {
+    if (!config.return_home || config.flight_time_s <= 0.0 || homing) return false;
+    const double flown = t_s(in.time_ns - start_ns), est = home_estimate_s(in.position_m);
+    if (flown + est + config.home_margin_s < config.flight_time_s) return false;
+    std::ostringstream s;
+    s << "flight time: " << flown << " s flown + " << est << " s estimated home + " << config.home_margin_s << " s margin >= "
+      << config.flight_time_s << " s: turn home";
+    why = s.str();
+    return true;
+  }
+  void leave_for_next_flight() {
+    for (auto& x : manholes)
+      if (x.status == ManholeStatus::candidate) x.reason = "left for the next flight (flight time)";
+  }
+  // Home again: the route to the start through the traversed manholes (each aligned to, re-detected
+  // and checked before it is passed: align_to_portal with kHome), then a direct, seen-free leg.
+  Command go_home(const StepInput& in, const std::string& why) {
+    homing = true;
+    const double d = (in.position_m - home).norm();
+    if (d <= config.home_tolerance_m) {
+      std::ostringstream s;
+      s << why << "; home reached (" << d << " m from the start): land";
+      return land_now(in, s.str());
+    }
+    planning::FreeSpaceComponents comps;
+    const auto& a = config.aligner;
+    auto c = planning::FreeSpaceComponents::build(map, a.robot_radius_m + a.safety_margin_m);
+    note(c, "free-space components");
+    if (c) comps = std::move(c).value();
+    auto route = planning::plan_route(aligner, map, comps, in.position_m, home, portals);
+    note(route, "route");
+    if (!route || !route.value().reachable)
+      return land_now(in, why + "; home not reachable (" + (route ? route.value().reason : route.message) + "): land in place");
+    if (!route.value().portals.empty()) {
+      const auto k = route.value().portals.front();
+      if (auto through = align_to_portal(in, k, kHome, why); through) return *through;
+      return land_now(in, why + "; home not reachable: cannot align in front of traversed manhole " +
+                              std::to_string(manholes[static_cast<std::size_t>(portal_manhole[k])].tracker_id) + ": land in place");
+    }
+    if (++home_legs > 3) return land_now(in, why + "; home not reached after 3 legs (" + std::to_string(d) + " m from the start): land in place");
+    if (auto seen = seen_free(route.value().waypoints); !seen.free) {
+      ++refused;
+      return land_now(in, why + "; the way home is not seen free (" + seen.reason + "): land in place");
+    }
+    path = with_yaw(route.value().waypoints, in.yaw_rad, nullptr);
+    go(Phase::home, in.time_ns, why + "; fly home: " + route.value().reason);
+    return follow(true);
+  }
 
   // SAF-001: the robot sphere plus the aligner's margin along `path` in voxels seen free, except the
   // plate of the opening it is meant to cross; near the start the robot may back away from what it is
@@ -197,7 +281,7 @@ struct Mission::Impl {
       transit_target = goal;
       path = with_yaw(p.value().waypoints, in.yaw_rad, &pm.opening.center_m);
       std::ostringstream s;
-      s << why << "; manhole " << manholes[static_cast<std::size_t>(goal)].tracker_id << " is the closest candidate, beyond traversed manhole "
+      s << why << "; " << (goal == kHome ? std::string("home") : goal_name(goal) + " is the closest candidate,") << " beyond traversed manhole "
         << pm.tracker_id << ": align in front of it to pass it again (" << p.value().length_m << " m)";
       go(Phase::align, in.time_ns, s.str());
       return follow(true);
@@ -209,6 +293,11 @@ struct Mission::Impl {
   // the poses planning::view_poses gives (the robot's side first), reached directly or through the
   // traversed manholes (planning::plan_route over the free space's components).
   Command select_next(const StepInput& in, const std::string& why) {
+    if (homing) return go_home(in, why);
+    if (std::string turn; time_to_turn_home(in, turn)) {
+      leave_for_next_flight();
+      return go_home(in, why + "; " + turn);
+    }
     std::vector<int> order;
     for (int i = 0; i < static_cast<int>(manholes.size()); ++i)
       if (manholes[static_cast<std::size_t>(i)].status == ManholeStatus::candidate) order.push_back(i);
@@ -324,13 +413,15 @@ struct Mission::Impl {
       m.status = ManholeStatus::unreachable;
       m.reason = "unreachable: " + (why_not.empty() ? std::string("no view pose is free in the map") : why_not);
     }
-    path.clear();
-    go(Phase::land, in.time_ns, why + "; no untraversed confirmed manhole left: land");
-    landed = true;
-    return {Command::Kind::land, {}, false};
+    if (config.return_home) return go_home(in, why + "; no untraversed confirmed manhole left");
+    return land_now(in, why + "; no untraversed confirmed manhole left: land");
   }
 
   Command explore(const StepInput& in) {
+    if (std::string turn; time_to_turn_home(in, turn)) {
+      leave_for_next_flight();
+      return go_home(in, turn + " (exploring)");
+    }
     if (!in.path_done && !path.empty()) return follow(false);
     if (in.time_ns < retry_until_ns) return {};
     const auto keep = keep_outs(tracker, static_cast<std::size_t>(config.keep_out_min_detections));
@@ -434,32 +525,34 @@ struct Mission::Impl {
   // Re-detection in front of a traversed manhole on the way to `transit_target`. A failure leaves the
   // portal `traversed` and makes the goal `unreachable` by this way (the next selection may find another).
   Command verify_pass(const StepInput& in, MissionManhole& m) {
-    auto& goal = manholes[static_cast<std::size_t>(transit_target)];
+    const int g = transit_target;
     std::ostringstream s;
     passing = false;
-    if (fresh.size() < config.tracker.n_min) {
-      s << "passing manhole " << m.tracker_id << ": " << fresh.size() << " detections in " << config.verify_time_s << " s < n_min "
-        << config.tracker.n_min << "; manhole " << goal.tracker_id << " is unreachable this way";
+    auto refuse = [&]() {
+      transit_target = -1;
+      if (g == kHome) return land_now(in, s.str() + ": land in place");
+      auto& goal = manholes[static_cast<std::size_t>(g)];
       goal.status = ManholeStatus::unreachable;
       goal.reason = s.str();
-      transit_target = -1;
       return select_next(in, s.str());
+    };
+    if (fresh.size() < config.tracker.n_min) {
+      s << "passing manhole " << m.tracker_id << ": " << fresh.size() << " detections in " << config.verify_time_s << " s < n_min "
+        << config.tracker.n_min << "; " << goal_name(g) << " is unreachable this way";
+      return refuse();
     }
     const planning::Opening o = fresh_estimate();
     const auto check = check_pass(in, o);
     if (!check.clear) {
-      s << "passing manhole " << m.tracker_id << " " << check.reason << "; manhole " << goal.tracker_id << " is unreachable this way";
-      goal.status = ManholeStatus::unreachable;
-      goal.reason = s.str();
-      transit_target = -1;
-      return select_next(in, s.str());
+      s << "passing manhole " << m.tracker_id << " " << check.reason << "; " << goal_name(g) << " is unreachable this way";
+      return refuse();
     }
     m.opening = o;
     for (std::size_t k = 0; k < portals.size(); ++k)
       if (portal_manhole[k] == target) portals[k].opening = o;
     passing = true;  // the traverse phase ends in a selection, not an exploration
     path = with_yaw(check.check.path, in.yaw_rad, nullptr);
-    s << "passing manhole " << m.tracker_id << " again on the way to manhole " << goal.tracker_id << ": re-detected " << fresh.size()
+    s << "passing manhole " << m.tracker_id << " again on the way to " << goal_name(g) << ": re-detected " << fresh.size()
       << " times in " << config.verify_time_s << " s; traversal " << check.reason;
     go(Phase::traverse, in.time_ns, s.str());
     return follow(true);
@@ -654,8 +747,12 @@ Result<Command> Mission::step_guarded(const StepInput& in) {
     m.fov_known = true;
   }
   if (!m.started) {
-    (void)m.map.set_free_sphere(in.position_m, m.config.start_free_radius_m);
+    auto freed = m.map.set_free_sphere(in.position_m, m.config.start_free_radius_m);
+    if (!freed && freed.status == planning::Status::internal_error)
+      return R::failure(Status::internal_error, "mission: take-off sphere: " + freed.message);
     m.started = true;
+    m.home = in.position_m;
+    m.start_ns = in.time_ns;
   }
   m.last_ns = in.time_ns;
   if (!points.empty()) {
@@ -721,6 +818,9 @@ Command Mission::Impl::decide(const StepInput& in) {
                                            " traversed: explore the next compartment");
       m.target = -1;
       return Command{};
+    case Phase::home:
+      if (!in.path_done) return m.follow(false);
+      return m.go_home(in, "home leg flown");
     case Phase::land: return {Command::Kind::land, {}, false};
   }
   return Command{};

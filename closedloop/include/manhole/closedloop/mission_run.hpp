@@ -54,6 +54,10 @@ struct MANHOLE_CLOSEDLOOP_EXPORT MissionReport {
   int invariant_violations = 0;
   std::vector<std::string> violations;     ///< One line each: time, phase, the check's reason.
   std::size_t refused_paths = 0;           ///< Paths the mission itself refused before commanding them.
+  /// Landed within mission.home_tolerance_m of the start (true distance; false when it landed elsewhere,
+  /// did not land, or return_home is off).
+  bool home_reached = false;
+  double home_distance_m = 0.0;            ///< True distance from the start where the run ended [m].
   std::vector<std::string> compartments_visited;  ///< Truth ids, in the order first entered.
   std::vector<MissionManholeReport> manholes;
   std::vector<mission::Transition> transitions;

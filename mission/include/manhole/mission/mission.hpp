@@ -44,9 +44,11 @@ template <class T>
 using Result = geometry::Result<T, Status>;
 
 /// The states of Fig. 2: `explore` the current compartment; `align`: fly to a manhole's view pose;
-/// `verify`: re-detect it for t_v; `traverse`: fly the checked straight path through it; `land`: no
-/// untraversed confirmed manhole is left (final).
-enum class Phase { explore, align, verify, traverse, land };
+/// `verify`: re-detect it for t_v; `traverse`: fly the checked straight path through it; `home`: the
+/// last leg back to the start (GBPlanner's return-to-home; the traversed manholes on the way are
+/// aligned to, re-detected and passed like any other); `land` (final): at home, or in place when no
+/// way home is left, with `return_home` off, or after an internal error.
+enum class Phase { explore, align, verify, traverse, land, home };
 /// The phase's name, e.g. "verify"; "unknown" for a value outside the enum.
 [[nodiscard]] MANHOLE_MISSION_EXPORT std::string_view to_string(Phase phase) noexcept;
 
@@ -98,6 +100,21 @@ struct MANHOLE_MISSION_EXPORT MissionConfig {
   /// and hovers this long, so that its sensors (an upward or downward depth camera, StepInput::map_frames)
   /// observe it, then checks again; still unknown: `blocked: beyond not observed` (SAF-001) [s].
   double observe_beyond_s = 1.0;
+  /// Home again: when no untraversed confirmed manhole is left (or the flight time runs short), fly back
+  /// to the start through the traversed manholes, re-detecting each before passing it, and land within
+  /// `home_tolerance_m` of it. Off (`manhole mission --land-in-place`): land where the last
+  /// exploration ended, as the paper does.
+  bool return_home = true;
+  double home_tolerance_m = 0.5;           ///< Landed this close to the start counts as home [m].
+  /// Flight-time budget [s] (0: none). The robot turns home when the time flown plus the estimated
+  /// time home plus `home_margin_s` reaches it; what it had not explored then is left for the next
+  /// flight (the candidates keep their status, with the reason).
+  double flight_time_s = 0.0;
+  double home_margin_s = 60.0;             ///< Reserve kept on top of the estimated time home [s].
+  /// Speed assumed for the estimate of the time home [m/s]. The estimate retraces every traversed
+  /// manhole in reverse order from the robot (an upper bound: the route home passes a subset) and adds
+  /// t_v plus the 2ℓ straight pass for each.
+  double route_speed_mps = 0.4;
   /// Empty when valid; otherwise names the member (the sub-configs' own messages included).
   [[nodiscard]] std::string validate() const;
 };

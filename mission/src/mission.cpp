@@ -219,8 +219,9 @@ struct Mission::Impl {
   // plate of the opening it is meant to cross; near the start the robot may back away from what it is
   // already too close to (planning::path_seen_free).
   [[nodiscard]] double check_radius() const { return config.aligner.robot_radius_m + config.aligner.safety_margin_m; }
-  [[nodiscard]] planning::SeenFreeCheck seen_free(const std::vector<Eigen::Vector3d>& pts, std::span<const planning::Opening> crossing = {}) const {
-    auto c = planning::path_seen_free(map, pts, check_radius(), crossing);
+  [[nodiscard]] planning::SeenFreeCheck seen_free(const std::vector<Eigen::Vector3d>& pts, std::span<const planning::Opening> crossing = {},
+                                                  double radius_m = -1.0) const {
+    auto c = planning::path_seen_free(map, pts, radius_m < 0.0 ? check_radius() : radius_m, crossing);
     note(c, "seen-free check");
     if (c) return std::move(c).value();
     planning::SeenFreeCheck no;
@@ -406,7 +407,7 @@ struct Mission::Impl {
       if (!m.views_refused.empty()) {  // looked for, never seen: not false, not tried again (SAF-003)
         m.status = ManholeStatus::unverified;
         m.reason = "unverified: re-detection failed from " + std::to_string(m.views_refused.size()) +
-                   " view pose(s) without the opening in line of sight, and no other view pose is left" +
+                   " view pose(s) that did not see it (out of sight, or fewer than n_min re-detections), and no other view pose is left" +
                    (why_not.empty() ? std::string() : " (" + why_not + ")");
         continue;
       }
@@ -510,8 +511,11 @@ struct Mission::Impl {
       out.reason = out.check.reason;
       return out;
     }
+    // The straight pass is checked with the traversal's own margin (it is also swept exactly against the
+    // raw returns): at a floor-level manhole the aligner's 0.05 m on top of the voxels' 0.2 m refused
+    // passes with 0.23 m of true clearance.
     const planning::Opening crossing[1] = {o};
-    const auto seen = seen_free(out.check.path, crossing);
+    const auto seen = seen_free(out.check.path, crossing, config.explorer.robot_radius_m + config.traverse_margin_m);
     if (!seen.free) {
       out.beyond_unknown = seen.beyond && seen.blocking == planning::VoxelState::unknown;
       out.reason = seen.reason + " (raw returns " + out.check.reason + ")";
@@ -594,17 +598,22 @@ struct Mission::Impl {
       auto los = planning::line_of_sight(map, in.position_m, m.opening);
       note(los, "line of sight");
       const bool seen = in_view && los && los.value().clear;
+      // Some re-detections but fewer than n_min: it is there, only poorly seen from here; another pose.
+      const bool partly = !fresh.empty();
       s << "manhole " << m.tracker_id << ": " << fresh.size() << " detections in " << config.verify_time_s << " s < n_min "
         << config.tracker.n_min;
-      if (seen) {
+      if (seen && !partly) {
         m.status = ManholeStatus::false_manhole;
         s << " from a pose with the opening in view and " << los.value().reason << ": a false manhole";
         m.reason = s.str();
         return select_next(in, m.reason);
       }
       m.views_refused.push_back(view.position_m);
-      s << ", but it was not looked at (" << (!in_view ? "the opening is not inside the beams from here" : los ? los.value().reason : los.message)
-        << "): not false; another view pose";
+      if (seen)
+        s << ", but re-detected " << fresh.size() << " times from a pose that sees it: not false; another view pose";
+      else
+        s << ", but it was not looked at (" << (!in_view ? "the opening is not inside the beams from here" : los ? los.value().reason : los.message)
+          << "): not false; another view pose";
       m.reason = s.str();
       target = -1;
       return select_next(in, m.reason);

@@ -5,14 +5,22 @@
 
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <limits>
 
 namespace manhole::planning {
 
 OccupancyGrid::OccupancyGrid(Eigen::Vector3i first, Eigen::Vector3i dims, double resolution_m, std::vector<VoxelState> states)
     : first_(first), dims_(dims), resolution_m_(resolution_m), states_(std::move(states)) {
-  if (states_.size() != static_cast<std::size_t>(dims_.x()) * static_cast<std::size_t>(dims_.y()) * static_cast<std::size_t>(dims_.z()) ||
-      (dims_.array() < 0).any()) {
+  // Within ±kMaxVoxelIndex / 2 (voxel.hpp): index − first_ then fits in an int for any index
+  // voxel_index() gives, and a clamped index is outside the grid.
+  const Eigen::Matrix<std::int64_t, 3, 1> last = first_.cast<std::int64_t>() + dims_.cast<std::int64_t>() - Eigen::Matrix<std::int64_t, 3, 1>::Ones();
+  if ((dims_.array() < 0).any() ||
+      states_.size() != static_cast<std::size_t>(dims_.x()) * static_cast<std::size_t>(dims_.y()) * static_cast<std::size_t>(dims_.z()) ||
+      (first_.array() < -kMaxVoxelIndex / 2).any() || (last.array() > kMaxVoxelIndex / 2).any() ||
+      !std::isfinite(resolution_m) || resolution_m <= 0.0) {
+    if (!std::isfinite(resolution_m) || resolution_m <= 0.0) resolution_m_ = 0.2;
+    first_.setZero();
     dims_.setZero();
     states_.clear();
   }

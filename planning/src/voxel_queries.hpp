@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 
 namespace manhole::planning::detail {
@@ -31,6 +32,9 @@ bool sphere_free(const Lookup& lookup, const Eigen::Vector3d& c, double r, doubl
   if (!finite(c) || !std::isfinite(r) || r < 0.0) return false;
   const Eigen::Vector3i lo = voxel_index(c - Eigen::Vector3d::Constant(r), res);
   const Eigen::Vector3i hi = voxel_index(c + Eigen::Vector3d::Constant(r), res);
+  // A clamped index is in no map. Without this a sphere about a far point (1e300) met none of the
+  // voxels it looked at (they were farther than r) and was answered free.
+  if ((lo.array().abs() >= kMaxVoxelIndex).any() || (hi.array().abs() >= kMaxVoxelIndex).any()) return false;
   const double r2 = r * r;
   Eigen::Vector3i i;
   for (i.z() = lo.z(); i.z() <= hi.z(); ++i.z())
@@ -63,20 +67,22 @@ template <class Lookup, class KnownClear = decltype(&never_known_clear)>
 bool segment_free(const Lookup& lookup, const Eigen::Vector3d& a, const Eigen::Vector3d& b, double r,
                   double res, KnownClear known_clear = &never_known_clear) noexcept {
   if (!finite(a) || !finite(b) || !std::isfinite(r) || r < 0.0) return false;
-  const double length = (b - a).norm();
-  const double step = res;
-  const int n = std::max(1, static_cast<int>(std::ceil(length / step)));
-  const double s = length / n;
-  const double r_cover = std::sqrt(r * r + 0.25 * s * s);
-  // Ends first: most refused edges fail there or near.
   auto free = [&](const Eigen::Vector3d& p, double radius) {
     return known_clear(p, radius) || sphere_free(lookup, p, radius, res);
   };
+  // Ends first: most refused edges fail there or near, and two free ends lie within ±kMaxVoxelIndex
+  // voxels, so the sample count below is finite and fits in 64 bits (a far end made it a cast of an
+  // unbounded double to int).
   if (!free(a, r) || !free(b, r)) return false;
-  for (int k = 1; k <= n; ++k) {
+  const double length = (b - a).norm();
+  const double step = res;
+  const auto n = std::max<std::int64_t>(1, static_cast<std::int64_t>(std::ceil(length / step)));
+  const double s = length / static_cast<double>(n);
+  const double r_cover = std::sqrt(r * r + 0.25 * s * s);
+  for (std::int64_t k = 1; k <= n; ++k) {
     // Sample at the middle of each step: together with the ends every point of the segment is within
     // s/2 of a sample.
-    const Eigen::Vector3d p = a + (b - a) * ((k - 0.5) / n);
+    const Eigen::Vector3d p = a + (b - a) * ((static_cast<double>(k) - 0.5) / static_cast<double>(n));
     if (!free(p, r_cover)) return false;
   }
   return true;

@@ -244,6 +244,70 @@ TEST(PlanningInputs, TheMapRefusesBadArguments) {
 }
 
 // REQ: PLN-005
+// Huge finite coordinates (a pose gone wrong that is not a NaN) lie in no map. voxel_index clamps them
+// to ±kMaxVoxelIndex (before: a cast of 5e300 to int, undefined behaviour, INT_MIN on x86), and every
+// query of the octree map and of a snapshot grid answers unknown / not free. Before the fix a sphere
+// there was "free": its one voxel (at INT_MIN) was farther than the radius, so none was looked up.
+TEST(PlanningInputs, HugeFiniteCoordinatesAreUnknownAndNotFree) {
+  constexpr int L = mp::kMaxVoxelIndex;
+  EXPECT_EQ(mp::voxel_index(Vector3d(1e300, -1e300, 1e19), 0.2), Eigen::Vector3i(L, -L, L));
+  EXPECT_EQ(mp::voxel_index(Vector3d(-1e19, 0.3, kNan), 0.2), Eigen::Vector3i(-L, 1, -L));
+  EXPECT_EQ(mp::voxel_index(Vector3d(0.3, 1e300, 0.0), 0.0), Eigen::Vector3i(L, L, -L));  // 0/0 is NaN
+  auto map = scanned_room();
+  const Vector3d inside(1.0, 1.0, 1.2);
+  ASSERT_EQ(map.state(inside), mp::VoxelState::free);
+  ASSERT_TRUE(map.sphere_free(inside, 0.3));
+  const mp::OccupancyGrid grid = map.snapshot(map.bounds());
+  mp::OccupancyGrid accelerated = map.snapshot(map.bounds());
+  accelerated.prepare_clearance(0.3);
+  ASSERT_TRUE(grid.sphere_free(inside, 0.3));
+  ASSERT_TRUE(accelerated.sphere_free(inside, 0.3));
+  for (const Vector3d& p : {Vector3d(1e300, 1.0, 1.2), Vector3d(1.0, -1e300, 1.2), Vector3d(1.0, 1.0, 1e19),
+                            Vector3d(-1e19, 1e300, -1e300), Vector3d(1e300, 1e300, 1e300)}) {
+    SCOPED_TRACE(::testing::Message() << p.transpose());
+    EXPECT_EQ(map.state(p), mp::VoxelState::unknown);
+    EXPECT_FALSE(map.sphere_free(p, 0.3));
+    EXPECT_FALSE(map.sphere_free(p, 0.0));
+    EXPECT_FALSE(map.box_free(p, Vector3d::Constant(0.1)));
+    EXPECT_FALSE(map.segment_free(inside, p, 0.2));
+    EXPECT_FALSE(map.segment_free(p, inside, 0.2));
+    EXPECT_FALSE(map.segment_free(p, p, 0.2));
+    for (const Vector3d& d : {Vector3d(-1, 0, 0), Vector3d(1, 1, 1)}) {
+      const auto ray = map.cast(p, d, 10.0);
+      EXPECT_TRUE(ray.left_bounds);
+      EXPECT_EQ(ray.free + ray.unknown, 0);
+      EXPECT_FALSE(ray.hit);
+    }
+    for (const mp::OccupancyGrid* g : {&grid, static_cast<const mp::OccupancyGrid*>(&accelerated)}) {
+      EXPECT_EQ(g->state(p), mp::VoxelState::unknown);
+      EXPECT_EQ(g->linear(mp::voxel_index(p, g->resolution_m())), -1);
+      EXPECT_FALSE(g->sphere_free(p, 0.3));
+      EXPECT_FALSE(g->sphere_free(p, 0.0));
+      EXPECT_FALSE(g->box_free(p, Vector3d::Constant(0.1)));
+      EXPECT_FALSE(g->segment_free(inside, p, 0.2));
+      EXPECT_FALSE(g->segment_free(p, inside, 0.2));
+      const auto ray = g->cast(p, Vector3d(-1, 0, 0), 10.0);
+      EXPECT_TRUE(ray.left_bounds);
+      EXPECT_EQ(ray.free + ray.unknown, 0);
+    }
+    auto marked = map.set_free_sphere(p, 0.5);
+    ASSERT_TRUE(marked.ok()) << marked.message;
+    EXPECT_EQ(marked.value(), 0u);
+  }
+  // A grid placed beyond half the index range (where index differences would overflow an int) is empty.
+  using S = mp::VoxelState;
+  EXPECT_EQ(mp::OccupancyGrid({L / 2 + 1, 0, 0}, {1, 1, 1}, 0.2, std::vector<S>(1, S::free)).dims().prod(), 0);
+  EXPECT_EQ(mp::OccupancyGrid({0, -L / 2 - 1, 0}, {1, 1, 1}, 0.2, std::vector<S>(1, S::free)).dims().prod(), 0);
+  EXPECT_EQ(mp::OccupancyGrid({0, 0, L / 2 - 1}, {1, 1, 1}, 0.2, std::vector<S>(1, S::free)).dims().prod(), 1);
+  for (double res : {0.0, -0.2, kNan, kInf}) {  // so is one without a resolution
+    const mp::OccupancyGrid g({0, 0, 0}, {1, 1, 1}, res, std::vector<S>(1, S::free));
+    EXPECT_EQ(g.dims().prod(), 0) << res;
+    EXPECT_EQ(g.resolution_m(), 0.2) << res;
+    EXPECT_FALSE(g.segment_free(Vector3d(0.1, 0.1, 0.1), Vector3d(0.1, 0.1, 0.1), 0.0)) << res;
+  }
+}
+
+// REQ: PLN-005
 TEST(PlanningInputs, TheTopDownPictureRefusesBadSlabsAndScales) {
   mp::MapConfig c;
   c.resolution_m = 0.05;

@@ -25,7 +25,9 @@ class MANHOLE_PLANNING_EXPORT OccupancyGrid {
   OccupancyGrid() = default;
   /// `states` holds dims.x · dims.y · dims.z voxel states, x fastest; voxel (0,0,0) of the grid is
   /// world voxel `first`. Outside the grid everything is unknown. Used by VolumetricMap::snapshot().
-  /// A `states` of another size than dims.x · dims.y · dims.z, or a negative dimension, gives an empty grid.
+  /// A `states` of another size than dims.x · dims.y · dims.z, a negative dimension, voxels beyond
+  /// ±kMaxVoxelIndex / 2 (voxel.hpp), or a resolution that is not finite and > 0 (then 0.2 m is kept)
+  /// give an empty grid.
   OccupancyGrid(Eigen::Vector3i first, Eigen::Vector3i dims, double resolution_m, std::vector<VoxelState> states);
 
   /// Voxel edge [m] (0.2 for a default-constructed grid).

@@ -36,10 +36,24 @@ struct MANHOLE_PLANNING_EXPORT RayCount {
   bool left_bounds = false;  ///< The ray left the map's (or the grid's) bounds before its range.
 };
 
-/// Integer voxel index of a world point: floor(p / res) per axis.
+/// The largest voxel index magnitude voxel_index() returns: a coordinate beyond ±kMaxVoxelIndex voxels
+/// (over 53 000 km at 0.05 m) is clamped to it, and lies in no map. Maps and grids lie within
+/// ±kMaxVoxelIndex / 2 voxels (VolumetricMap: ±30 000; OccupancyGrid refuses more), so a clamped index is
+/// outside every map, and differences of indices and small offsets from them stay inside `int`.
+inline constexpr int kMaxVoxelIndex = 1 << 30;
+
+/// Integer voxel index of a world point: floor(p / res) per axis, clamped to [−kMaxVoxelIndex,
+/// kMaxVoxelIndex] (a NaN quotient gives −kMaxVoxelIndex), so that any double has a defined index. Every
+/// map query answers unknown / not free at a clamped index.
 [[nodiscard]] inline Eigen::Vector3i voxel_index(const Eigen::Vector3d& p_m, double resolution_m) noexcept {
-  return {static_cast<int>(std::floor(p_m.x() / resolution_m)), static_cast<int>(std::floor(p_m.y() / resolution_m)),
-          static_cast<int>(std::floor(p_m.z() / resolution_m))};
+  // Clamped in double before the cast: converting a double outside int's range is undefined behaviour.
+  auto axis = [resolution_m](double x) {
+    const double f = std::floor(x / resolution_m);
+    if (!(f > -kMaxVoxelIndex)) return -kMaxVoxelIndex;  // also NaN
+    if (f >= kMaxVoxelIndex) return kMaxVoxelIndex;
+    return static_cast<int>(f);
+  };
+  return {axis(p_m.x()), axis(p_m.y()), axis(p_m.z())};
 }
 
 /// Centre of voxel `index` [m].

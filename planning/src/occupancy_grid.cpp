@@ -76,17 +76,20 @@ bool OccupancyGrid::clear_at(const Eigen::Vector3d& p, double r) const noexcept 
   return i >= 0 && clear_[static_cast<std::size_t>(i)] != 0;
 }
 
+// The grid's index range [first_, first_ + dims_ − 1] (empty for an empty grid): outside it nothing is mapped.
 bool OccupancyGrid::sphere_free(const Eigen::Vector3d& c, double r) const noexcept {
   if (c.allFinite() && clear_at(c, r)) return true;
-  return detail::sphere_free([this](const Eigen::Vector3i& i) { return state_at(i); }, c, r, resolution_m_);
+  return detail::sphere_free([this](const Eigen::Vector3i& i) { return state_at(i); }, first_,
+                             first_ + dims_ - Eigen::Vector3i::Ones(), c, r, resolution_m_);
 }
 bool OccupancyGrid::box_free(const Eigen::Vector3d& c, const Eigen::Vector3d& h) const noexcept {
-  return detail::box_free([this](const Eigen::Vector3i& i) { return state_at(i); }, c, h, resolution_m_);
+  return detail::box_free([this](const Eigen::Vector3i& i) { return state_at(i); }, first_,
+                          first_ + dims_ - Eigen::Vector3i::Ones(), c, h, resolution_m_);
 }
 bool OccupancyGrid::segment_free(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double r) const noexcept {
   return detail::segment_free(
-      [this](const Eigen::Vector3i& i) { return state_at(i); }, a, b, r, resolution_m_,
-      [this](const Eigen::Vector3d& p, double radius) { return clear_at(p, radius); });
+      [this](const Eigen::Vector3i& i) { return state_at(i); }, first_, first_ + dims_ - Eigen::Vector3i::Ones(), a, b, r,
+      resolution_m_, [this](const Eigen::Vector3d& p, double radius) { return clear_at(p, radius); });
 }
 // The same traversal as detail::cast (and the same counts: a test compares them), specialised for the
 // dense array: a linear index stepped by strides and one bounds test per step on the axis that moved.

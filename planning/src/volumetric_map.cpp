@@ -337,8 +337,10 @@ Result<std::size_t> VolumetricMap::set_free_sphere(const Eigen::Vector3d& c, dou
     return R::failure(Status::invalid_argument, "map: set_free_sphere needs a finite centre and a radius >= 0");
   Impl& m = *impl_;
   const double res = m.config.resolution_m;
-  const Eigen::Vector3i lo = voxel_index(c - Eigen::Vector3d::Constant(r), res);
-  const Eigen::Vector3i hi = voxel_index(c + Eigen::Vector3d::Constant(r), res);
+  // Only voxels in bounds are marked: the loop covers the sphere's box cut to the bounds (a 1e6 m
+  // radius was ~1e20 steps).
+  const Eigen::Vector3i lo = voxel_index(c - Eigen::Vector3d::Constant(r), res).cwiseMax(m.lo);
+  const Eigen::Vector3i hi = voxel_index(c + Eigen::Vector3d::Constant(r), res).cwiseMin(m.hi);
   const float free_log = octomap::logodds(m.config.clamping_min);
   std::size_t n = 0;
   Eigen::Vector3i i;
@@ -359,13 +361,13 @@ VoxelState VolumetricMap::state(const Eigen::Vector3d& p) const noexcept {
   return impl_->lookup(voxel_index(p, impl_->config.resolution_m));
 }
 bool VolumetricMap::sphere_free(const Eigen::Vector3d& c, double r) const noexcept {
-  return detail::sphere_free(impl_->lookup_fn(), c, r, impl_->config.resolution_m);
+  return detail::sphere_free(impl_->lookup_fn(), impl_->lo, impl_->hi, c, r, impl_->config.resolution_m);
 }
 bool VolumetricMap::box_free(const Eigen::Vector3d& c, const Eigen::Vector3d& h) const noexcept {
-  return detail::box_free(impl_->lookup_fn(), c, h, impl_->config.resolution_m);
+  return detail::box_free(impl_->lookup_fn(), impl_->lo, impl_->hi, c, h, impl_->config.resolution_m);
 }
 bool VolumetricMap::segment_free(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double r) const noexcept {
-  return detail::segment_free(impl_->lookup_fn(), a, b, r, impl_->config.resolution_m);
+  return detail::segment_free(impl_->lookup_fn(), impl_->lo, impl_->hi, a, b, r, impl_->config.resolution_m);
 }
 RayCount VolumetricMap::cast(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double range) const noexcept {
   return detail::cast(impl_->lookup_fn(), impl_->lo, impl_->hi, o, d, range, impl_->config.resolution_m);

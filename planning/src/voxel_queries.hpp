@@ -1,7 +1,10 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
 // The map queries, written once for both views (octree and dense grid): `Lookup` maps a world voxel
-// index to its VoxelState; [lo, hi] (inclusive) is the index range outside which nothing is mapped.
+// index to its VoxelState; [lo, hi] (inclusive) is the index range outside which nothing is mapped
+// (everything there is unknown), so a sphere, box or segment reaching outside it is not free, answered
+// before any lookup: a query's cost is bounded by the map's size, not by its radius (a 1e6 m sphere was
+// ~1e20 loop steps). The range lies within ±kMaxVoxelIndex / 2, so a clamped index is always outside.
 #include <manhole/planning/voxel.hpp>
 
 #include <Eigen/Core>
@@ -14,6 +17,12 @@
 namespace manhole::planning::detail {
 
 inline bool finite(const Eigen::Vector3d& v) noexcept { return v.allFinite(); }
+
+/// The index box [a, b] lies in [lo, hi] (false for an empty range).
+inline bool within(const Eigen::Vector3i& lo, const Eigen::Vector3i& hi, const Eigen::Vector3i& a,
+                   const Eigen::Vector3i& b) noexcept {
+  return (a.array() >= lo.array()).all() && (b.array() <= hi.array()).all();
+}
 
 /// Squared distance from p to the cube of voxel `index`.
 inline double distance2_to_voxel(const Eigen::Vector3d& p, const Eigen::Vector3i& index, double res) noexcept {
@@ -28,13 +37,16 @@ inline double distance2_to_voxel(const Eigen::Vector3d& p, const Eigen::Vector3i
 }
 
 template <class Lookup>
-bool sphere_free(const Lookup& lookup, const Eigen::Vector3d& c, double r, double res) noexcept {
+bool sphere_free(const Lookup& lookup, const Eigen::Vector3i& map_lo, const Eigen::Vector3i& map_hi, const Eigen::Vector3d& c,
+                 double r, double res) noexcept {
   if (!finite(c) || !std::isfinite(r) || r < 0.0) return false;
   const Eigen::Vector3i lo = voxel_index(c - Eigen::Vector3d::Constant(r), res);
   const Eigen::Vector3i hi = voxel_index(c + Eigen::Vector3d::Constant(r), res);
-  // A clamped index is in no map. Without this a sphere about a far point (1e300) met none of the
-  // voxels it looked at (they were farther than r) and was answered free.
-  if ((lo.array().abs() >= kMaxVoxelIndex).any() || (hi.array().abs() >= kMaxVoxelIndex).any()) return false;
+  // The voxel holding c − r (or c + r) on an axis, beside c's on the others, is within r of c: a box
+  // reaching outside the range meets an unknown voxel. This also refuses a clamped index: a sphere
+  // about a far point (1e300) met none of the voxels it looked at (they were farther than r) and was
+  // answered free.
+  if (!within(map_lo, map_hi, lo, hi)) return false;
   const double r2 = r * r;
   Eigen::Vector3i i;
   for (i.z() = lo.z(); i.z() <= hi.z(); ++i.z())
@@ -45,10 +57,12 @@ bool sphere_free(const Lookup& lookup, const Eigen::Vector3d& c, double r, doubl
 }
 
 template <class Lookup>
-bool box_free(const Lookup& lookup, const Eigen::Vector3d& c, const Eigen::Vector3d& half, double res) noexcept {
+bool box_free(const Lookup& lookup, const Eigen::Vector3i& map_lo, const Eigen::Vector3i& map_hi, const Eigen::Vector3d& c,
+              const Eigen::Vector3d& half, double res) noexcept {
   if (!finite(c) || !finite(half) || (half.array() < 0.0).any()) return false;
   const Eigen::Vector3i lo = voxel_index(c - half, res);
   const Eigen::Vector3i hi = voxel_index(c + half, res);
+  if (!within(map_lo, map_hi, lo, hi)) return false;  // every voxel of the box is looked up
   Eigen::Vector3i i;
   for (i.z() = lo.z(); i.z() <= hi.z(); ++i.z())
     for (i.y() = lo.y(); i.y() <= hi.y(); ++i.y())
@@ -64,15 +78,19 @@ inline bool never_known_clear(const Eigen::Vector3d&, double) noexcept { return 
 
 // `known_clear(p, radius)` may answer true for a sphere it knows to be free (an accelerator).
 template <class Lookup, class KnownClear = decltype(&never_known_clear)>
-bool segment_free(const Lookup& lookup, const Eigen::Vector3d& a, const Eigen::Vector3d& b, double r,
-                  double res, KnownClear known_clear = &never_known_clear) noexcept {
+bool segment_free(const Lookup& lookup, const Eigen::Vector3i& map_lo, const Eigen::Vector3i& map_hi, const Eigen::Vector3d& a,
+                  const Eigen::Vector3d& b, double r, double res, KnownClear known_clear = &never_known_clear) noexcept {
   if (!finite(a) || !finite(b) || !std::isfinite(r) || r < 0.0) return false;
+  // The box of the two ends' spheres leaves the range on an axis only where one of them does, and
+  // that sphere is not free: refused before any lookup.
+  const Eigen::Vector3d rr = Eigen::Vector3d::Constant(r);
+  if (!within(map_lo, map_hi, voxel_index(a.cwiseMin(b) - rr, res), voxel_index(a.cwiseMax(b) + rr, res))) return false;
   auto free = [&](const Eigen::Vector3d& p, double radius) {
-    return known_clear(p, radius) || sphere_free(lookup, p, radius, res);
+    return known_clear(p, radius) || sphere_free(lookup, map_lo, map_hi, p, radius, res);
   };
-  // Ends first: most refused edges fail there or near, and two free ends lie within ±kMaxVoxelIndex
-  // voxels, so the sample count below is finite and fits in 64 bits (a far end made it a cast of an
-  // unbounded double to int).
+  // Ends first: most refused edges fail there or near, and two free ends lie in the range, so the
+  // sample count below is bounded by the map's diagonal (a far end made it a cast of an unbounded
+  // double to int).
   if (!free(a, r) || !free(b, r)) return false;
   const double length = (b - a).norm();
   const double step = res;

@@ -9,6 +9,7 @@
 #include <manhole/planning/volumetric_map.hpp>
 
 #include "test_scenes.hpp"
+#include "../src/voxel_queries.hpp"  // internal: the query templates, tested with a counting Lookup
 
 #include <gtest/gtest.h>
 
@@ -305,6 +306,89 @@ TEST(PlanningInputs, HugeFiniteCoordinatesAreUnknownAndNotFree) {
     EXPECT_EQ(g.resolution_m(), 0.2) << res;
     EXPECT_FALSE(g.segment_free(Vector3d(0.1, 0.1, 0.1), Vector3d(0.1, 0.1, 0.1), 0.0)) << res;
   }
+}
+
+// REQ: PLN-005
+// The query templates refuse a sphere, box or segment that reaches outside the mapped index range
+// [lo, hi] (everything there is unknown) before they look up a voxel. A Lookup that answers free
+// everywhere and counts its calls shows it: before, it was asked for every voxel of a 20 m sphere
+// (4.2 million) and the answer was free; for a 1e6 m radius the loop ran ~1e20 steps.
+TEST(PlanningInputs, AQueryReachingOutsideTheMappedRangeIsRefusedBeforeAnyLookup) {
+  namespace d = mp::detail;
+  std::size_t lookups = 0;
+  auto all_free = [&lookups](const Eigen::Vector3i&) {
+    ++lookups;
+    return mp::VoxelState::free;
+  };
+  const double res = 0.2;
+  const Eigen::Vector3i lo(0, 0, 0), hi(49, 49, 49);  // [0, 10) m on each axis
+  const Vector3d c(5.0, 5.0, 5.0);
+  EXPECT_FALSE(d::sphere_free(all_free, lo, hi, c, 20.0, res));
+  EXPECT_FALSE(d::sphere_free(all_free, lo, hi, Vector3d(0.3, 5.0, 5.0), 0.35, res));  // 5 cm below x = 0
+  EXPECT_FALSE(d::box_free(all_free, lo, hi, c, Vector3d::Constant(20.0), res));
+  EXPECT_FALSE(d::box_free(all_free, lo, hi, c, Vector3d(0.1, 0.1, 5.1), res));  // 10 cm above z = 10
+  EXPECT_FALSE(d::segment_free(all_free, lo, hi, c, Vector3d(40.0, 5.0, 5.0), 0.3, res));
+  EXPECT_FALSE(d::segment_free(all_free, lo, hi, Vector3d(5.0, -40.0, 5.0), c, 0.3, res));
+  EXPECT_FALSE(d::segment_free(all_free, lo, hi, c, c, 20.0, res));
+  EXPECT_EQ(lookups, 0u);
+  // Inside the range the answers and the lookups are as before: every voxel the sphere meets.
+  std::size_t meets = 0;
+  for (int z = lo.z(); z <= hi.z(); ++z)
+    for (int y = lo.y(); y <= hi.y(); ++y)
+      for (int x = lo.x(); x <= hi.x(); ++x) meets += d::distance2_to_voxel(c, {x, y, z}, res) <= 0.5 * 0.5 ? 1 : 0;
+  lookups = 0;
+  EXPECT_TRUE(d::sphere_free(all_free, lo, hi, c, 0.5, res));
+  EXPECT_EQ(lookups, meets);
+  EXPECT_GT(meets, 0u);
+  EXPECT_TRUE(d::sphere_free(all_free, lo, hi, Vector3d(0.5, 5.0, 5.0), 0.45, res));  // 5 cm above x = 0
+  lookups = 0;
+  EXPECT_TRUE(d::box_free(all_free, lo, hi, c, Vector3d::Constant(0.3), res));
+  EXPECT_EQ(lookups, 64u);  // 4.7 .. 5.3 m: voxels 23 .. 26 on each axis
+  EXPECT_TRUE(d::box_free(all_free, lo, hi, c, Vector3d::Constant(4.9), res));  // the whole range
+  EXPECT_TRUE(d::segment_free(all_free, lo, hi, Vector3d(1.0, 5.0, 5.0), Vector3d(9.0, 5.0, 5.0), 0.3, res));
+  // An empty range (an empty grid) holds nothing.
+  lookups = 0;
+  EXPECT_FALSE(d::sphere_free(all_free, lo, Eigen::Vector3i(-1, 49, 49), c, 0.0, res));
+  EXPECT_FALSE(d::box_free(all_free, lo, Eigen::Vector3i(49, -1, 49), c, Vector3d::Zero(), res));
+  EXPECT_EQ(lookups, 0u);
+}
+
+// REQ: PLN-005
+// A radius or half extent that reaches outside the map is not free, answered at once (before: a 1e6 m
+// sphere looped ~1e20 times, and set_free_sphere with it as long); the robot's sphere inside is free as
+// before, and set_free_sphere with a huge radius marks the voxels in bounds.
+TEST(PlanningInputs, AHugeRadiusOrExtentIsNotFreeAndAnsweredAtOnce) {
+  auto map = scanned_room();
+  const Vector3d inside(1.0, 1.0, 1.2), next(1.3, 1.0, 1.2);
+  mp::OccupancyGrid accelerated = map.snapshot(map.bounds());
+  accelerated.prepare_clearance(0.3);
+  const mp::OccupancyGrid grid = map.snapshot(map.bounds());
+  ASSERT_TRUE(map.sphere_free(inside, 0.3));
+  ASSERT_TRUE(map.box_free(inside, Vector3d::Constant(0.2)));
+  ASSERT_TRUE(map.segment_free(inside, next, 0.2));
+  for (const mp::OccupancyGrid* g : {&grid, static_cast<const mp::OccupancyGrid*>(&accelerated)}) {
+    ASSERT_TRUE(g->sphere_free(inside, 0.3));
+    ASSERT_TRUE(g->box_free(inside, Vector3d::Constant(0.2)));
+    ASSERT_TRUE(g->segment_free(inside, next, 0.2));
+  }
+  for (double r : {1e3, 1e6, 1e12}) {
+    SCOPED_TRACE(r);
+    EXPECT_FALSE(map.sphere_free(inside, r));
+    EXPECT_FALSE(map.box_free(inside, Vector3d::Constant(r)));
+    EXPECT_FALSE(map.box_free(inside, Vector3d(0.1, 0.1, r)));
+    EXPECT_FALSE(map.segment_free(inside, next, r));
+    EXPECT_FALSE(map.segment_free(inside, inside + Vector3d(r, 0.0, 0.0), 0.2));
+    for (const mp::OccupancyGrid* g : {&grid, static_cast<const mp::OccupancyGrid*>(&accelerated)}) {
+      EXPECT_FALSE(g->sphere_free(inside, r));
+      EXPECT_FALSE(g->box_free(inside, Vector3d::Constant(r)));
+      EXPECT_FALSE(g->segment_free(inside, next, r));
+    }
+  }
+  // Bounds (-0.5, -0.5, -0.5) .. (3.5, 4.1, 3.0) at 0.2 m: voxels -3 .. 17, -3 .. 20, -3 .. 14.
+  auto marked = map.set_free_sphere(inside, 1e6);
+  ASSERT_TRUE(marked.ok()) << marked.message;
+  EXPECT_EQ(marked.value(), 21u * 24u * 18u);
+  EXPECT_EQ(map.statistics().free_voxels, 21u * 24u * 18u);
 }
 
 // REQ: PLN-005

@@ -217,14 +217,14 @@ start: [1.0, 2.0, 1.2]
   return room;
 }
 
-void point_plan(benchmark::State& state, mp::PointAlgorithm algorithm, double budget_s) {
+void point_plan(benchmark::State& state, mp::PointAlgorithm algorithm, std::uint32_t max_iterations) {
   const auto& room = partition_room();
   double sum = 0, worst = 0, ompl_ms = 0;
   int n = 0, failed = 0;
   for (auto _ : state) {
     mp::PointPlannerConfig c;
     c.algorithm = algorithm;
-    c.time_budget_s = budget_s;
+    c.max_iterations = max_iterations;
     c.seed = static_cast<std::uint64_t>(n + failed + 1);
     auto planner = mp::PointToPointPlanner::create(c);
     auto p = planner.value().plan(room.map, room.start, room.goal);
@@ -272,11 +272,11 @@ const bool registered = [] {
   benchmark::RegisterBenchmark("gain/grid", gain, true)->Unit(benchmark::kMillisecond);
   benchmark::RegisterBenchmark("plan_iteration/half_explored_compartment", plan_iteration)->Unit(benchmark::kMillisecond);
   benchmark::RegisterBenchmark("free_space_components/straight_tank", free_space_components)->Unit(benchmark::kMillisecond);
-  benchmark::RegisterBenchmark("point_plan/rrt_connect", point_plan, mp::PointAlgorithm::rrt_connect, 1.0)
+  benchmark::RegisterBenchmark("point_plan/rrt_connect", point_plan, mp::PointAlgorithm::rrt_connect, 50000u)
       ->Iterations(10)->Unit(benchmark::kMillisecond);
-  benchmark::RegisterBenchmark("point_plan/rrt_star_0.25s", point_plan, mp::PointAlgorithm::rrt_star, 0.25)
+  benchmark::RegisterBenchmark("point_plan/rrt_star_5000it", point_plan, mp::PointAlgorithm::rrt_star, 5000u)
       ->Iterations(10)->Unit(benchmark::kMillisecond);
-  benchmark::RegisterBenchmark("point_plan/rrt_star_1s", point_plan, mp::PointAlgorithm::rrt_star, 1.0)
+  benchmark::RegisterBenchmark("point_plan/rrt_star_50000it", point_plan, mp::PointAlgorithm::rrt_star, 50000u)
       ->Iterations(10)->Unit(benchmark::kMillisecond);
   return true;
 }();

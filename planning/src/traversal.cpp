@@ -59,7 +59,9 @@ std::string PointPlannerConfig::validate() const {
   auto pos = [](double v) { return std::isfinite(v) && v > 0.0; };
   if (!pos(robot_radius_m)) return bad("robot_radius_m", robot_radius_m, "must be finite and > 0");
   if (!std::isfinite(safety_margin_m) || safety_margin_m < 0.0) return bad("safety_margin_m", safety_margin_m, "must be finite and >= 0");
-  if (!pos(time_budget_s) || time_budget_s > 60.0) return bad("time_budget_s", time_budget_s, "must be in (0, 60]");
+  if (max_iterations < 1 || max_iterations > 1'000'000)
+    return bad("max_iterations", static_cast<double>(max_iterations), "must be in [1, 1000000]");
+  if (!pos(safety_timeout_s) || safety_timeout_s > 600.0) return bad("safety_timeout_s", safety_timeout_s, "must be in (0, 600]");
   if (!pos(range_m)) return bad("range_m", range_m, "must be finite and > 0");
   if (!std::isfinite(region_margin_m) || region_margin_m < 0.0) return bad("region_margin_m", region_margin_m, "must be finite and >= 0");
   if (shortcut_rounds < 0 || shortcut_rounds > 100) return bad("shortcut_rounds", shortcut_rounds, "must be in [0, 100]");
@@ -225,6 +227,15 @@ class GridMotionValidator final : public ob::MotionValidator {
   double start_radius_;
 };
 
+// RRT* draws its goal bias from its own ompl::RNG, seeded from OMPL's process-wide seed sequence (so
+// it differed between planners and runs): seeded here from the plan's seed.
+class SeededRRTstar final : public og::RRTstar {
+ public:
+  SeededRRTstar(const ob::SpaceInformationPtr& si, std::uint64_t seed) : og::RRTstar(si) {
+    rng_.setLocalSeed(static_cast<std::uint_fast32_t>(seed * 0x9E3779B97F4A7C15ULL + 1));
+  }
+};
+
 double polyline_length(const std::vector<Eigen::Vector3d>& p) {
   double l = 0.0;
   for (std::size_t i = 1; i < p.size(); ++i) l += (p[i] - p[i - 1]).norm();
@@ -309,7 +320,7 @@ Result<PointPath> PointToPointPlanner::plan(const VolumetricMap& map, const Eige
   }
   ss.setStartAndGoalStates(s0, s1);
   if (c.algorithm == PointAlgorithm::rrt_star) {
-    auto rrt = std::make_shared<og::RRTstar>(si);
+    auto rrt = std::make_shared<SeededRRTstar>(si, seed);
     rrt->setRange(c.range_m);
     ss.setPlanner(rrt);
   } else {
@@ -319,18 +330,34 @@ Result<PointPath> PointToPointPlanner::plan(const VolumetricMap& map, const Eige
   }
   ss.setup();
   const auto t0 = std::chrono::steady_clock::now();
-  // RRTConnect: its first exact solution (deterministic for the seed) or the time budget (a cap, not
-  // the usual end). RRT*: improves its best path for the whole budget (so it depends on the clock).
-  const ob::PlannerStatus solved =
-      c.algorithm == PointAlgorithm::rrt_star
-          ? ss.solve(ob::timedPlannerTerminationCondition(c.time_budget_s))
-          : ss.solve(ob::plannerOrTerminationCondition(ob::timedPlannerTerminationCondition(c.time_budget_s),
-                                                       ob::exactSolnPlannerTerminationCondition(ss.getProblemDefinition())));
+  // The budget counts the planner's termination checks: OMPL's RRTConnect and RRT* make one per
+  // iteration (and RRTConnect some while it samples its first goal state), the same number for the same
+  // seed and map on any machine (ob::IterationTerminationCondition counts the same way). RRTConnect
+  // returns at its first exact solution, RRT* runs the whole budget. The wall clock only backs this up
+  // far away: a plan it ends is refused below, never returned, so a path never depends on the load.
+  std::uint64_t checks = 0;
+  bool safety_net_fired = false;
+  const auto deadline = t0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                 std::chrono::duration<double>(c.safety_timeout_s));
+  const ob::PlannerTerminationCondition budget([&checks, &safety_net_fired, &deadline, max = c.max_iterations] {
+    if (++checks > max) return true;
+    if (std::chrono::steady_clock::now() >= deadline) safety_net_fired = true;
+    return safety_net_fired;
+  });
+  const ob::PlannerStatus solved = ss.solve(budget);
   out.plan_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  out.iterations = std::min<std::uint64_t>(checks, c.max_iterations);
+  if (safety_net_fired) {
+    std::ostringstream s;
+    s << "point planner: the safety-net timeout fired (safety_timeout_s = " << c.safety_timeout_s << " s, after "
+      << out.iterations << " of max_iterations = " << c.max_iterations << "): no path is given from " << where(start)
+      << " to " << where(goal) << ", as one cut short by the clock would depend on the machine's load";
+    return R::failure(Status::no_path, s.str());
+  }
   if (solved != ob::PlannerStatus::EXACT_SOLUTION) {
     std::ostringstream s;
-    s << "point planner: no path from " << where(start) << " to " << where(goal) << " within " << c.time_budget_s << " s ("
-      << solved.asString() << ")";
+    s << "point planner: no path from " << where(start) << " to " << where(goal) << " within the iteration budget (max_iterations = "
+      << c.max_iterations << ", " << solved.asString() << ")";
     return R::failure(Status::no_path, s.str());
   }
   og::PathGeometric& path = ss.getSolutionPath();

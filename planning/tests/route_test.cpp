@@ -99,12 +99,12 @@ TEST(Route, PassesATraversedManholeAndOnlyThen) {
 TEST(PointPlanner, NoPathBetweenClosedRoomsIsAStatusAfterTheBudget) {
   TwoRooms t;
   mp::PointPlannerConfig c;
-  c.time_budget_s = 0.1;
+  c.max_iterations = 500;
   auto planner = mp::PointToPointPlanner::create(c);
   ASSERT_TRUE(planner.ok());
   auto p = planner.value().plan(t.map, {1.5, 1.8, 1.2}, {4.6, 1.8, 1.2});  // both free, the plate between
   EXPECT_EQ(p.status, mp::Status::no_path);
-  EXPECT_NE(p.message.find("within 0.1 s"), std::string::npos) << p.message;
+  EXPECT_NE(p.message.find("within the iteration budget (max_iterations = 500"), std::string::npos) << p.message;
 }
 
 // REQ: PLN-004
@@ -113,7 +113,7 @@ TEST(Route, ALegThatCannotBePlannedMakesTheRouteUnreachable) {
   auto comps = mp::FreeSpaceComponents::build(t.map, 0.24);
   ASSERT_TRUE(comps.ok());
   mp::PointPlannerConfig c;
-  c.time_budget_s = 0.2;
+  c.max_iterations = 1000;
   auto planner = mp::PointToPointPlanner::create(c);
   ASSERT_TRUE(planner.ok());
   const Vector3d start(0.8, 0.8, 1.2);

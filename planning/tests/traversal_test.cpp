@@ -5,7 +5,9 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
+#include <thread>
 
 namespace mp = manhole::planning;
 using manhole::planning::test::box_scan;
@@ -135,8 +137,8 @@ TEST(Traversal, AManholeWideEnoughIsClearANarrowOneIsBlocked) {
 TEST(PointPlannerConfig, ValidateNamesTheMember) {
   mp::PointPlannerConfig c;
   EXPECT_EQ(c.validate(), "");
-  c.time_budget_s = 0;
-  EXPECT_NE(c.validate().find("time_budget_s"), std::string::npos);
+  c.max_iterations = 0;
+  EXPECT_NE(c.validate().find("max_iterations"), std::string::npos);
   EXPECT_EQ(mp::PointToPointPlanner::create(c).status, mp::Status::invalid_config);
 }
 
@@ -256,7 +258,7 @@ TEST(PointPlanner, RrtStarAndShortRangesGiveFreeShortcutPaths) {
   const Vector3d start(0.6, 1.8, 1.0), goal(2.2, 1.8, 1.2);  // the pillar in between
   mp::PointPlannerConfig star;
   star.algorithm = mp::PointAlgorithm::rrt_star;
-  star.time_budget_s = 0.2;
+  star.max_iterations = 2000;
   mp::PointPlannerConfig short_steps;
   short_steps.range_m = 0.25;  // many small RRTConnect steps for the shortcutting to remove
   for (const auto& c : {star, short_steps}) {
@@ -285,4 +287,90 @@ TEST(PointPlanner, RrtStarAndShortRangesGiveFreeShortcutPaths) {
   ASSERT_TRUE(moved.ok());
   moved.value() = std::move(mp::PointToPointPlanner::create(star)).value();
   EXPECT_EQ(moved.value().config().algorithm, mp::PointAlgorithm::rrt_star);
+}
+
+namespace {
+
+// Plans start → goal with a fresh planner of `c`, optionally while another thread keeps a core busy
+// (started before the plan, stopped and joined after it).
+mp::Result<mp::PointPath> plan_once(const mp::VolumetricMap& map, const mp::PointPlannerConfig& c, const Vector3d& start,
+                                    const Vector3d& goal, bool busy) {
+  auto planner = mp::PointToPointPlanner::create(c);
+  EXPECT_TRUE(planner.ok()) << planner.message;
+  std::atomic<bool> stop{false};
+  std::atomic<std::uint64_t> spins{0};
+  std::thread load;
+  if (busy)
+    load = std::thread([&stop, &spins] {
+      while (!stop.load(std::memory_order_relaxed)) spins.fetch_add(1, std::memory_order_relaxed);
+    });
+  auto p = planner.value().plan(map, start, goal);
+  stop = true;
+  if (load.joinable()) load.join();
+  return p;
+}
+
+}  // namespace
+
+// REQ: PLN-002
+// The point planner ends on an iteration budget, not on the wall clock: the same seed and map give the
+// same waypoints whether or not the machine is loaded (before, RRT* ran for time_budget_s and returned
+// whatever it had then, and its goal bias drew from OMPL's process-wide seed sequence).
+TEST(PointPlanner, TheSamePlanWithACoreBusyGivesTheSameWaypoints) {
+  auto map = room_with_pillar();
+  const Vector3d start(0.6, 1.8, 1.0), goal(2.2, 1.8, 1.2);  // the pillar in between
+  for (const auto algorithm : {mp::PointAlgorithm::rrt_star, mp::PointAlgorithm::rrt_connect}) {
+    SCOPED_TRACE(mp::to_string(algorithm));
+    mp::PointPlannerConfig c;
+    c.algorithm = algorithm;
+    c.max_iterations = 5000;  // RRT* runs all of them: 5000 keep the test short
+    auto quiet = plan_once(map, c, start, goal, false);
+    auto loaded = plan_once(map, c, start, goal, true);
+    ASSERT_TRUE(quiet.ok()) << quiet.message;
+    ASSERT_TRUE(loaded.ok()) << loaded.message;
+    ASSERT_GE(quiet.value().waypoints.size(), 3u);  // around the pillar, not the straight line
+    EXPECT_EQ(loaded.value().raw_waypoints, quiet.value().raw_waypoints);
+    ASSERT_EQ(loaded.value().waypoints.size(), quiet.value().waypoints.size());
+    for (std::size_t i = 0; i < quiet.value().waypoints.size(); ++i)
+      EXPECT_EQ(loaded.value().waypoints[i], quiet.value().waypoints[i]) << i;
+  }
+}
+
+// REQ: PLN-002
+// A budget too small for the map is no_path with a message naming it (the same seed and map: the same
+// answer on any machine), and a sufficient one finds the path around the pillar.
+TEST(PointPlanner, ATinyIterationBudgetIsNoPathNamingTheBudget) {
+  auto map = room_with_pillar();
+  const Vector3d start(0.6, 1.8, 1.0), goal(2.2, 1.8, 1.2);
+  for (const auto algorithm : {mp::PointAlgorithm::rrt_connect, mp::PointAlgorithm::rrt_star}) {
+    SCOPED_TRACE(mp::to_string(algorithm));
+    mp::PointPlannerConfig c;
+    c.algorithm = algorithm;
+    c.max_iterations = 5000;
+    auto found = plan_once(map, c, start, goal, false);
+    ASSERT_TRUE(found.ok()) << found.message;
+    EXPECT_GE(found.value().iterations, 1u);
+    EXPECT_LE(found.value().iterations, c.max_iterations);
+    if (algorithm == mp::PointAlgorithm::rrt_star) {
+      EXPECT_EQ(found.value().iterations, c.max_iterations);
+    }
+    c.max_iterations = 1;
+    auto tiny = plan_once(map, c, start, goal, false);
+    EXPECT_EQ(tiny.status, mp::Status::no_path);
+    EXPECT_NE(tiny.message.find("within the iteration budget (max_iterations = 1"), std::string::npos) << tiny.message;
+  }
+}
+
+// REQ: PLN-002
+// The wall-clock safety net: when it fires the plan is refused with a message saying so, never a path
+// cut short by the clock.
+TEST(PointPlanner, TheSafetyNetTimeoutIsNoPathNeverAShorterSearch) {
+  auto map = room_with_pillar();
+  mp::PointPlannerConfig c;
+  c.algorithm = mp::PointAlgorithm::rrt_star;
+  c.max_iterations = 1'000'000;
+  c.safety_timeout_s = 1e-9;  // fires at the first check
+  auto p = plan_once(map, c, Vector3d(0.6, 1.8, 1.0), Vector3d(2.2, 1.8, 1.2), false);
+  EXPECT_EQ(p.status, mp::Status::no_path);
+  EXPECT_NE(p.message.find("the safety-net timeout fired (safety_timeout_s = 1e-09 s"), std::string::npos) << p.message;
 }

@@ -45,7 +45,7 @@ struct MANHOLE_PLANNING_EXPORT AlignmentPoints {
 /// OMPL planners the point-to-point planner can run (docs/planning.md compares them).
 enum class PointAlgorithm {
   rrt_connect,  ///< Bidirectional RRT, stops at its first solution (the default: see docs/planning.md).
-  rrt_star,     ///< Asymptotically optimal RRT*: runs for the whole time budget, then the best path.
+  rrt_star,     ///< Asymptotically optimal RRT*: runs the whole iteration budget, then the best path.
 };
 /// "rrt_connect" or "rrt_star"; "unknown" for a value outside the enum.
 [[nodiscard]] MANHOLE_PLANNING_EXPORT std::string_view to_string(PointAlgorithm algorithm) noexcept;
@@ -57,7 +57,18 @@ struct MANHOLE_PLANNING_EXPORT PointPlannerConfig {
   /// Added to the radius in the map checks [m]: less than exploration's 0.10 m, because alignment points
   /// sit 1 m from a wall whose rim voxels are occupied and the path must reach them.
   double safety_margin_m = 0.05;
-  double time_budget_s = 1.0;       ///< RRTConnect stops at its first solution or at this; RRT* always runs this long [s].
+  /// The planner's budget, in OMPL iterations (each a sample and its extension; counted as OMPL's
+  /// termination checks, as ob::IterationTerminationCondition counts them): RRTConnect stops at its first
+  /// solution or here (then no_path, the message names the budget), RRT* always runs this many and
+  /// returns its best path. An iteration count, not a time, so that the same seed and map give the same
+  /// path on any machine under any load. In [1, 1 000 000]. The default is about what the former 1 s
+  /// cap gave RRTConnect on a goal it cannot reach: 50 000 iterations took 0.15 s (RRTConnect) and
+  /// 0.55 s (RRT*) between two closed rooms on a loaded machine (docs/planning.md).
+  std::uint32_t max_iterations = 50'000;
+  /// A wall-clock safety net far beyond what the iteration budget takes (above) [s]. It should never fire: if it does,
+  /// the plan is refused (no_path, the message says the safety-net timeout fired), never cut short into
+  /// a path that depends on the machine's load. In (0, 600].
+  double safety_timeout_s = 30.0;
   double range_m = 1.5;             ///< RRTConnect's extension step [m].
   double region_margin_m = 3.0;     ///< The search box: start and goal's box grown by this, within the map bounds [m].
   int shortcut_rounds = 3;          ///< Passes of the deterministic shortcutting after OMPL's collapseCloseVertices.
@@ -72,6 +83,7 @@ struct MANHOLE_PLANNING_EXPORT PointPath {
   double length_m = 0.0;                   ///< Length of the polyline `waypoints` [m].
   double plan_ms = 0.0;                    ///< OMPL's solve time (reported only).
   std::size_t raw_waypoints = 0;           ///< Before simplification.
+  std::uint64_t iterations = 0;            ///< OMPL iterations (termination checks) used; 0 when the straight line was free.
 };
 
 /// OMPL RRTConnect in R³ (position; the yaw is free for a 360° LiDAR), validity = the robot sphere free
@@ -89,7 +101,7 @@ class MANHOLE_PLANNING_EXPORT PointToPointPlanner {
   PointToPointPlanner& operator=(PointToPointPlanner&&) noexcept;
 
   /// Errors: invalid_argument (non-finite input), start_not_free, no_path (the goal's sphere is not free,
-  /// or no path within the budget; the message says which).
+  /// no path within the iteration budget, or the safety-net timeout fired; the message says which).
   [[nodiscard]] Result<PointPath> plan(const VolumetricMap& map, const Eigen::Vector3d& start_m, const Eigen::Vector3d& goal_m);
 
   /// The (validated) configuration the planner was created with.

@@ -24,7 +24,9 @@ std::string VehicleConfig::validate() const {
   return {};
 }
 
-Vehicle::Vehicle(VehicleConfig config, VehicleState initial) : config_(config), state_(initial) {}
+Vehicle::Vehicle(VehicleConfig config, VehicleState initial) : config_(config), state_(initial) {
+  if (!std::isfinite(state_.yaw_rad)) state_.yaw_rad = 0.0;
+}
 
 void Vehicle::set_path(std::span<const planning::Waypoint> path) {
   path_.assign(path.begin(), path.end());
@@ -37,11 +39,13 @@ void Vehicle::stop() {
 }
 
 namespace {
-double wrap(double a) {
-  while (a > std::numbers::pi) a -= 2.0 * std::numbers::pi;
-  while (a < -std::numbers::pi) a += 2.0 * std::numbers::pi;
-  return a;
-}
+// Into [-π, π] in O(1) (std::remainder is exact): the loop of ±2π it replaces never ended for
+// |a| ≳ 1e16, where a step of 2π no longer changes the double, and made ~1e299 steps at 1e300.
+// A non-finite angle gives NaN; callers keep such a yaw out of the state.
+double wrap(double a) { return std::remainder(a, 2.0 * std::numbers::pi); }
+
+// A waypoint's yaw, or the current heading when the waypoint's is not finite (no yaw to turn to).
+double yaw_or(double waypoint_yaw, double current) { return std::isfinite(waypoint_yaw) ? waypoint_yaw : current; }
 }  // namespace
 
 void Vehicle::step(double dt, const Eigen::Vector3d& offset) {
@@ -66,12 +70,12 @@ void Vehicle::step(double dt, const Eigen::Vector3d& offset) {
       // the cage's struts do not cover the manhole; a vehicle that stopped turning on arrival left one
       // strut in front of it).
       if (dir.norm() < config_.arrive_tolerance_m && state_.velocity_mps.norm() < 0.05 &&
-          std::abs(wrap(path_.back().yaw_rad - state_.yaw_rad)) < 3.0 * std::numbers::pi / 180.0) {
+          std::abs(wrap(yaw_or(path_.back().yaw_rad, state_.yaw_rad) - state_.yaw_rad)) < 3.0 * std::numbers::pi / 180.0) {
         path_.clear();
       } else {
         const double speed = std::min(config_.max_speed_mps, std::sqrt(2.0 * config_.max_accel_mps2 * dir.norm()));
         if (dir.norm() > 1e-9) v_des = dir.normalized() * std::min(speed, dir.norm() / dt);
-        yaw_des = path_.back().yaw_rad;
+        yaw_des = yaw_or(path_.back().yaw_rad, state_.yaw_rad);
       }
     } else {
       // Steer to the point `lookahead` ahead on the current segment (never past its end), and brake for
@@ -93,7 +97,7 @@ void Vehicle::step(double dt, const Eigen::Vector3d& offset) {
       const double speed = std::min(config_.max_speed_mps, std::sqrt(config_.max_accel_mps2 * brake) + 0.02);
       const Eigen::Vector3d dir = target - est;
       if (dir.norm() > 1e-9) v_des = dir.normalized() * speed;
-      yaw_des = path_[segment_ + 1].yaw_rad;
+      yaw_des = yaw_or(path_[segment_ + 1].yaw_rad, state_.yaw_rad);
     }
   }
   Eigen::Vector3d dv = v_des - state_.velocity_mps;

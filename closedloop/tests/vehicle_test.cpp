@@ -4,7 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <numbers>
+#include <vector>
 
 namespace mc = manhole::closedloop;
 using Eigen::Vector3d;
@@ -62,4 +64,41 @@ TEST(VehicleConfig, ValidateNamesTheMember) {
   EXPECT_EQ(c.validate(), "");
   c.max_speed_mps = -1;
   EXPECT_NE(c.validate().find("max_speed_mps"), std::string::npos);
+}
+
+// The yaw is wrapped in O(1) (issue 26): the old wrap() subtracted 2π in a loop, which never ends for
+// |yaw| ≳ 1e16 (a step of 2π no longer changes the double) and took ~1e299 steps at 1e300. A vehicle
+// whose state holds such a yaw, with and without a path, steps and ends with a finite yaw in [-π, π].
+TEST(Vehicle, AHugeYawIsWrappedInOneStep) {
+  for (const double yaw : {1e17, -1e17, 1e300, -1e300, 7.0 * std::numbers::pi}) {
+    SCOPED_TRACE(yaw);
+    for (const bool with_path : {false, true}) {
+      mc::Vehicle v({}, {Vector3d(0, 0, 1), Vector3d::Zero(), yaw});
+      const std::vector<manhole::planning::Waypoint> path = {{Vector3d(0, 0, 1), 1e300}, {Vector3d(0.5, 0, 1), -1e17}};
+      if (with_path) v.set_path(path);
+      for (int i = 0; i < 3; ++i) v.step(0.02);
+      EXPECT_TRUE(std::isfinite(v.state().yaw_rad));
+      EXPECT_LE(std::abs(v.state().yaw_rad), std::numbers::pi);
+      EXPECT_TRUE(v.state().position_m.allFinite());
+    }
+  }
+}
+
+// A non-finite yaw (in the state or a waypoint) is not flown: the vehicle keeps its heading (0 if it
+// had none) and still follows the positions.
+TEST(Vehicle, ANonFiniteYawIsNotFlown) {
+  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  for (const double yaw : {nan, inf, -inf}) {
+    SCOPED_TRACE(yaw);
+    mc::Vehicle v({}, {Vector3d(0, 0, 1), Vector3d::Zero(), yaw});
+    v.step(0.02);
+    EXPECT_EQ(v.state().yaw_rad, 0.0);
+    mc::Vehicle w({}, {Vector3d(0, 0, 1), Vector3d::Zero(), 0.5});
+    const std::vector<manhole::planning::Waypoint> path = {{Vector3d(0, 0, 1), yaw}, {Vector3d(0.5, 0, 1), yaw}};
+    w.set_path(path);
+    for (int i = 0; i < 2000 && !w.idle(); ++i) w.step(0.02);
+    EXPECT_TRUE(w.idle());
+    EXPECT_EQ(w.state().yaw_rad, 0.5);
+    EXPECT_LT((w.state().position_m - path.back().position_m).norm(), 0.05);
+  }
 }

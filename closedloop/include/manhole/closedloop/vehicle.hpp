@@ -39,9 +39,12 @@ struct MANHOLE_CLOSEDLOOP_EXPORT VehicleState {
 /// step() takes the estimated position and applies the command to the true state.
 class MANHOLE_CLOSEDLOOP_EXPORT Vehicle {
  public:
+  /// A non-finite initial yaw is taken as 0; any finite yaw (1e300 too) is wrapped into [−π, π] by the
+  /// first step().
   explicit Vehicle(VehicleConfig config = {}, VehicleState initial = {});
 
-  /// Replaces the path (at least one waypoint; positions in the estimate's frame).
+  /// Replaces the path (at least one waypoint; positions in the estimate's frame). A waypoint whose yaw
+  /// is not finite asks for no yaw: the vehicle keeps its heading there.
   void set_path(std::span<const planning::Waypoint> path);
   /// Drops the path: the vehicle brakes and hovers.
   void stop();

@@ -9,6 +9,7 @@
 #include <manhole/planning/volumetric_map.hpp>
 
 #include "test_scenes.hpp"
+#include "../src/voxel_queries.hpp"  // internal: the query templates, tested with a counting Lookup
 
 #include <gtest/gtest.h>
 
@@ -147,8 +148,11 @@ TEST(PlanningConfig, EveryPointPlannerAndViewConfigMemberIsNamed) {
       {"robot_radius_m", [](P& c) { c.robot_radius_m = kNan; }},
       {"safety_margin_m", [](P& c) { c.safety_margin_m = -0.1; }},
       {"safety_margin_m", [](P& c) { c.safety_margin_m = kNan; }},
-      {"time_budget_s", [](P& c) { c.time_budget_s = kNan; }},
-      {"time_budget_s", [](P& c) { c.time_budget_s = 61.0; }},
+      {"max_iterations", [](P& c) { c.max_iterations = 0; }},
+      {"max_iterations", [](P& c) { c.max_iterations = 1'000'001; }},
+      {"safety_timeout_s", [](P& c) { c.safety_timeout_s = kNan; }},
+      {"safety_timeout_s", [](P& c) { c.safety_timeout_s = 0.0; }},
+      {"safety_timeout_s", [](P& c) { c.safety_timeout_s = 601.0; }},
       {"range_m", [](P& c) { c.range_m = -1.0; }},
       {"region_margin_m", [](P& c) { c.region_margin_m = -1.0; }},
       {"region_margin_m", [](P& c) { c.region_margin_m = kInf; }},
@@ -241,6 +245,153 @@ TEST(PlanningInputs, TheMapRefusesBadArguments) {
     EXPECT_EQ(g.dims().prod(), 0);
     EXPECT_EQ(g.state(Vector3d(55, 55, 55)), mp::VoxelState::unknown);
   }
+}
+
+// REQ: PLN-005
+// Huge finite coordinates (a pose gone wrong that is not a NaN) lie in no map. voxel_index clamps them
+// to ±kMaxVoxelIndex (before: a cast of 5e300 to int, undefined behaviour, INT_MIN on x86), and every
+// query of the octree map and of a snapshot grid answers unknown / not free. Before the fix a sphere
+// there was "free": its one voxel (at INT_MIN) was farther than the radius, so none was looked up.
+TEST(PlanningInputs, HugeFiniteCoordinatesAreUnknownAndNotFree) {
+  constexpr int L = mp::kMaxVoxelIndex;
+  EXPECT_EQ(mp::voxel_index(Vector3d(1e300, -1e300, 1e19), 0.2), Eigen::Vector3i(L, -L, L));
+  EXPECT_EQ(mp::voxel_index(Vector3d(-1e19, 0.3, kNan), 0.2), Eigen::Vector3i(-L, 1, -L));
+  EXPECT_EQ(mp::voxel_index(Vector3d(0.3, 1e300, 0.0), 0.0), Eigen::Vector3i(L, L, -L));  // 0/0 is NaN
+  auto map = scanned_room();
+  const Vector3d inside(1.0, 1.0, 1.2);
+  ASSERT_EQ(map.state(inside), mp::VoxelState::free);
+  ASSERT_TRUE(map.sphere_free(inside, 0.3));
+  const mp::OccupancyGrid grid = map.snapshot(map.bounds());
+  mp::OccupancyGrid accelerated = map.snapshot(map.bounds());
+  accelerated.prepare_clearance(0.3);
+  ASSERT_TRUE(grid.sphere_free(inside, 0.3));
+  ASSERT_TRUE(accelerated.sphere_free(inside, 0.3));
+  for (const Vector3d& p : {Vector3d(1e300, 1.0, 1.2), Vector3d(1.0, -1e300, 1.2), Vector3d(1.0, 1.0, 1e19),
+                            Vector3d(-1e19, 1e300, -1e300), Vector3d(1e300, 1e300, 1e300)}) {
+    SCOPED_TRACE(::testing::Message() << p.transpose());
+    EXPECT_EQ(map.state(p), mp::VoxelState::unknown);
+    EXPECT_FALSE(map.sphere_free(p, 0.3));
+    EXPECT_FALSE(map.sphere_free(p, 0.0));
+    EXPECT_FALSE(map.box_free(p, Vector3d::Constant(0.1)));
+    EXPECT_FALSE(map.segment_free(inside, p, 0.2));
+    EXPECT_FALSE(map.segment_free(p, inside, 0.2));
+    EXPECT_FALSE(map.segment_free(p, p, 0.2));
+    for (const Vector3d& d : {Vector3d(-1, 0, 0), Vector3d(1, 1, 1)}) {
+      const auto ray = map.cast(p, d, 10.0);
+      EXPECT_TRUE(ray.left_bounds);
+      EXPECT_EQ(ray.free + ray.unknown, 0);
+      EXPECT_FALSE(ray.hit);
+    }
+    for (const mp::OccupancyGrid* g : {&grid, static_cast<const mp::OccupancyGrid*>(&accelerated)}) {
+      EXPECT_EQ(g->state(p), mp::VoxelState::unknown);
+      EXPECT_EQ(g->linear(mp::voxel_index(p, g->resolution_m())), -1);
+      EXPECT_FALSE(g->sphere_free(p, 0.3));
+      EXPECT_FALSE(g->sphere_free(p, 0.0));
+      EXPECT_FALSE(g->box_free(p, Vector3d::Constant(0.1)));
+      EXPECT_FALSE(g->segment_free(inside, p, 0.2));
+      EXPECT_FALSE(g->segment_free(p, inside, 0.2));
+      const auto ray = g->cast(p, Vector3d(-1, 0, 0), 10.0);
+      EXPECT_TRUE(ray.left_bounds);
+      EXPECT_EQ(ray.free + ray.unknown, 0);
+    }
+    auto marked = map.set_free_sphere(p, 0.5);
+    ASSERT_TRUE(marked.ok()) << marked.message;
+    EXPECT_EQ(marked.value(), 0u);
+  }
+  // A grid placed beyond half the index range (where index differences would overflow an int) is empty.
+  using S = mp::VoxelState;
+  EXPECT_EQ(mp::OccupancyGrid({L / 2 + 1, 0, 0}, {1, 1, 1}, 0.2, std::vector<S>(1, S::free)).dims().prod(), 0);
+  EXPECT_EQ(mp::OccupancyGrid({0, -L / 2 - 1, 0}, {1, 1, 1}, 0.2, std::vector<S>(1, S::free)).dims().prod(), 0);
+  EXPECT_EQ(mp::OccupancyGrid({0, 0, L / 2 - 1}, {1, 1, 1}, 0.2, std::vector<S>(1, S::free)).dims().prod(), 1);
+  for (double res : {0.0, -0.2, kNan, kInf}) {  // so is one without a resolution
+    const mp::OccupancyGrid g({0, 0, 0}, {1, 1, 1}, res, std::vector<S>(1, S::free));
+    EXPECT_EQ(g.dims().prod(), 0) << res;
+    EXPECT_EQ(g.resolution_m(), 0.2) << res;
+    EXPECT_FALSE(g.segment_free(Vector3d(0.1, 0.1, 0.1), Vector3d(0.1, 0.1, 0.1), 0.0)) << res;
+  }
+}
+
+// REQ: PLN-005
+// The query templates refuse a sphere, box or segment that reaches outside the mapped index range
+// [lo, hi] (everything there is unknown) before they look up a voxel. A Lookup that answers free
+// everywhere and counts its calls shows it: before, it was asked for every voxel of a 20 m sphere
+// (4.2 million) and the answer was free; for a 1e6 m radius the loop ran ~1e20 steps.
+TEST(PlanningInputs, AQueryReachingOutsideTheMappedRangeIsRefusedBeforeAnyLookup) {
+  namespace d = mp::detail;
+  std::size_t lookups = 0;
+  auto all_free = [&lookups](const Eigen::Vector3i&) {
+    ++lookups;
+    return mp::VoxelState::free;
+  };
+  const double res = 0.2;
+  const Eigen::Vector3i lo(0, 0, 0), hi(49, 49, 49);  // [0, 10) m on each axis
+  const Vector3d c(5.0, 5.0, 5.0);
+  EXPECT_FALSE(d::sphere_free(all_free, lo, hi, c, 20.0, res));
+  EXPECT_FALSE(d::sphere_free(all_free, lo, hi, Vector3d(0.3, 5.0, 5.0), 0.35, res));  // 5 cm below x = 0
+  EXPECT_FALSE(d::box_free(all_free, lo, hi, c, Vector3d::Constant(20.0), res));
+  EXPECT_FALSE(d::box_free(all_free, lo, hi, c, Vector3d(0.1, 0.1, 5.1), res));  // 10 cm above z = 10
+  EXPECT_FALSE(d::segment_free(all_free, lo, hi, c, Vector3d(40.0, 5.0, 5.0), 0.3, res));
+  EXPECT_FALSE(d::segment_free(all_free, lo, hi, Vector3d(5.0, -40.0, 5.0), c, 0.3, res));
+  EXPECT_FALSE(d::segment_free(all_free, lo, hi, c, c, 20.0, res));
+  EXPECT_EQ(lookups, 0u);
+  // Inside the range the answers and the lookups are as before: every voxel the sphere meets.
+  std::size_t meets = 0;
+  for (int z = lo.z(); z <= hi.z(); ++z)
+    for (int y = lo.y(); y <= hi.y(); ++y)
+      for (int x = lo.x(); x <= hi.x(); ++x) meets += d::distance2_to_voxel(c, {x, y, z}, res) <= 0.5 * 0.5 ? 1 : 0;
+  lookups = 0;
+  EXPECT_TRUE(d::sphere_free(all_free, lo, hi, c, 0.5, res));
+  EXPECT_EQ(lookups, meets);
+  EXPECT_GT(meets, 0u);
+  EXPECT_TRUE(d::sphere_free(all_free, lo, hi, Vector3d(0.5, 5.0, 5.0), 0.45, res));  // 5 cm above x = 0
+  lookups = 0;
+  EXPECT_TRUE(d::box_free(all_free, lo, hi, c, Vector3d::Constant(0.3), res));
+  EXPECT_EQ(lookups, 64u);  // 4.7 .. 5.3 m: voxels 23 .. 26 on each axis
+  EXPECT_TRUE(d::box_free(all_free, lo, hi, c, Vector3d::Constant(4.9), res));  // the whole range
+  EXPECT_TRUE(d::segment_free(all_free, lo, hi, Vector3d(1.0, 5.0, 5.0), Vector3d(9.0, 5.0, 5.0), 0.3, res));
+  // An empty range (an empty grid) holds nothing.
+  lookups = 0;
+  EXPECT_FALSE(d::sphere_free(all_free, lo, Eigen::Vector3i(-1, 49, 49), c, 0.0, res));
+  EXPECT_FALSE(d::box_free(all_free, lo, Eigen::Vector3i(49, -1, 49), c, Vector3d::Zero(), res));
+  EXPECT_EQ(lookups, 0u);
+}
+
+// REQ: PLN-005
+// A radius or half extent that reaches outside the map is not free, answered at once (before: a 1e6 m
+// sphere looped ~1e20 times, and set_free_sphere with it as long); the robot's sphere inside is free as
+// before, and set_free_sphere with a huge radius marks the voxels in bounds.
+TEST(PlanningInputs, AHugeRadiusOrExtentIsNotFreeAndAnsweredAtOnce) {
+  auto map = scanned_room();
+  const Vector3d inside(1.0, 1.0, 1.2), next(1.3, 1.0, 1.2);
+  mp::OccupancyGrid accelerated = map.snapshot(map.bounds());
+  accelerated.prepare_clearance(0.3);
+  const mp::OccupancyGrid grid = map.snapshot(map.bounds());
+  ASSERT_TRUE(map.sphere_free(inside, 0.3));
+  ASSERT_TRUE(map.box_free(inside, Vector3d::Constant(0.2)));
+  ASSERT_TRUE(map.segment_free(inside, next, 0.2));
+  for (const mp::OccupancyGrid* g : {&grid, static_cast<const mp::OccupancyGrid*>(&accelerated)}) {
+    ASSERT_TRUE(g->sphere_free(inside, 0.3));
+    ASSERT_TRUE(g->box_free(inside, Vector3d::Constant(0.2)));
+    ASSERT_TRUE(g->segment_free(inside, next, 0.2));
+  }
+  for (double r : {1e3, 1e6, 1e12}) {
+    SCOPED_TRACE(r);
+    EXPECT_FALSE(map.sphere_free(inside, r));
+    EXPECT_FALSE(map.box_free(inside, Vector3d::Constant(r)));
+    EXPECT_FALSE(map.box_free(inside, Vector3d(0.1, 0.1, r)));
+    EXPECT_FALSE(map.segment_free(inside, next, r));
+    EXPECT_FALSE(map.segment_free(inside, inside + Vector3d(r, 0.0, 0.0), 0.2));
+    for (const mp::OccupancyGrid* g : {&grid, static_cast<const mp::OccupancyGrid*>(&accelerated)}) {
+      EXPECT_FALSE(g->sphere_free(inside, r));
+      EXPECT_FALSE(g->box_free(inside, Vector3d::Constant(r)));
+      EXPECT_FALSE(g->segment_free(inside, next, r));
+    }
+  }
+  // Bounds (-0.5, -0.5, -0.5) .. (3.5, 4.1, 3.0) at 0.2 m: voxels -3 .. 17, -3 .. 20, -3 .. 14.
+  auto marked = map.set_free_sphere(inside, 1e6);
+  ASSERT_TRUE(marked.ok()) << marked.message;
+  EXPECT_EQ(marked.value(), 21u * 24u * 18u);
+  EXPECT_EQ(map.statistics().free_voxels, 21u * 24u * 18u);
 }
 
 // REQ: PLN-005

@@ -54,7 +54,7 @@ std::string MissionConfig::validate() const {
   if (auto w = detector.validate(); !w.empty()) return "detector." + w;
   if (auto w = tracker.validate(); !w.empty()) return "tracker." + w;
   if (!std::isfinite(standoff_m) || standoff_m <= 0.0) return bad("standoff_m", standoff_m, "must be finite and > 0");
-  if (!std::isfinite(verify_time_s) || verify_time_s <= 0.0) return bad("verify_time_s", verify_time_s, "must be finite and > 0");
+  if (!std::isfinite(verify_time_s) || verify_time_s <= 0.0 || verify_time_s > 60.0) return bad("verify_time_s", verify_time_s, "must be in (0, 60]");
   if (!std::isfinite(verify_sweep_m) || verify_sweep_m < 0.0 || verify_sweep_m > 0.25)
     return bad("verify_sweep_m", verify_sweep_m, "must be in [0, 0.25]");
   if (!std::isfinite(traverse_margin_m) || traverse_margin_m < 0.0) return bad("traverse_margin_m", traverse_margin_m, "must be finite and >= 0");
@@ -64,10 +64,11 @@ std::string MissionConfig::validate() const {
   if (!std::isfinite(own_returns_radius_m) || own_returns_radius_m < 0.0 || own_returns_radius_m > 1.0)
     return bad("own_returns_radius_m", own_returns_radius_m, "must be in [0, 1]");
   if (completion_rounds < 1) return bad("completion_rounds", completion_rounds, "must be >= 1");
-  if (!std::isfinite(retry_after_s) || retry_after_s < 0.0) return bad("retry_after_s", retry_after_s, "must be finite and >= 0");
+  if (!std::isfinite(retry_after_s) || retry_after_s < 0.0 || retry_after_s > 60.0) return bad("retry_after_s", retry_after_s, "must be in [0, 60]");
   if (max_consecutive_failures < 1) return bad("max_consecutive_failures", max_consecutive_failures, "must be >= 1");
   if (keep_out_min_detections < 1) return bad("keep_out_min_detections", keep_out_min_detections, "must be >= 1");
-  if (!std::isfinite(start_free_radius_m) || start_free_radius_m < 0.0) return bad("start_free_radius_m", start_free_radius_m, "must be finite and >= 0");
+  if (!std::isfinite(start_free_radius_m) || start_free_radius_m < 0.0 || start_free_radius_m > 2.0)
+    return bad("start_free_radius_m", start_free_radius_m, "must be in [0, 2]");
   return {};
 }
 

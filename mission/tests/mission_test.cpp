@@ -251,6 +251,34 @@ TEST(Mission, BadInputIsAStatusAndTheStateIsKept) {
   }
 }
 
+// The state machine's times and the take-off radius have upper bounds (issue 26): a verify window or a
+// retry hover of 1e300 s, or a take-off sphere of 1e6 m, were accepted. Each bound is inclusive and the
+// message names the member.
+TEST(Mission, ConfigTimesAndTheStartRadiusAreBoundedByName) {
+  EXPECT_EQ(mm::MissionConfig{}.validate(), "");
+  struct Case {
+    const char* member;
+    double mm::MissionConfig::*field;
+    double bound;
+  };
+  for (const Case& k : {Case{"verify_time_s", &mm::MissionConfig::verify_time_s, 60.0},
+                        Case{"retry_after_s", &mm::MissionConfig::retry_after_s, 60.0},
+                        Case{"start_free_radius_m", &mm::MissionConfig::start_free_radius_m, 2.0}}) {
+    SCOPED_TRACE(k.member);
+    mm::MissionConfig c;
+    c.*k.field = k.bound;
+    EXPECT_EQ(c.validate(), "");
+    for (const double bad : {k.bound * 1.01, 1e300, std::numeric_limits<double>::infinity()}) {
+      c.*k.field = bad;
+      const std::string why = c.validate();
+      EXPECT_NE(why.find(k.member), std::string::npos) << bad << ": \"" << why << "\"";
+    }
+    auto m = mm::Mission::create(c);
+    EXPECT_EQ(m.status, mm::Status::invalid_config);
+    EXPECT_NE(m.message.find(k.member), std::string::npos) << m.message;
+  }
+}
+
 // REQ: MIS-001
 // The re-detection sweeps: once aligned, the robot rises and sinks verify_sweep_m about its view pose
 // and comes back, facing as aligned, so that the beams meet the opening's edges at different places

@@ -72,7 +72,7 @@ struct MANHOLE_MISSION_EXPORT MissionConfig {
   /// ray); off, the configured limits are used (an integrator passing detections has no frames).
   bool fov_from_frames = true;
   int max_route_attempts = 6;              ///< View poses tried per candidate before it is unreachable.
-  double verify_time_s = 3.0;              ///< t_v: re-detection window after aligning [s] (30 frames at 10 Hz).
+  double verify_time_s = 3.0;              ///< t_v: re-detection window after aligning [s] (30 frames at 10 Hz); in (0, 60].
   /// During t_v the robot rises and sinks this much about its view pose and returns to it, so that the
   /// beam rows (1.4° apart) fall on the opening's edges at different places and the mean of the fresh
   /// detections is not one view's beam-gap quantisation (docs/mission.md) [m]. A controller counts a
@@ -86,10 +86,10 @@ struct MANHOLE_MISSION_EXPORT MissionConfig {
   /// noise) and are not obstacles to the traversal [m].
   double own_returns_radius_m = 0.45;
   int completion_rounds = 2;               ///< Consecutive `explored` answers that end an exploration.
-  double retry_after_s = 0.5;              ///< Hover this long after a planner failure [s].
+  double retry_after_s = 0.5;              ///< Hover this long after a planner failure [s]; in [0, 60].
   int max_consecutive_failures = 40;       ///< Then the exploration of that compartment is given up.
   int keep_out_min_detections = 2;         ///< Tracker sets this large are keep-outs while exploring.
-  double start_free_radius_m = 0.5;        ///< Marked free at take-off [m].
+  double start_free_radius_m = 0.5;        ///< Marked free at take-off [m]; in [0, 2].
   /// Empty when valid; otherwise names the member (the sub-configs' own messages included).
   [[nodiscard]] std::string validate() const;
 };

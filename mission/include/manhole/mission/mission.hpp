@@ -77,7 +77,7 @@ struct MANHOLE_MISSION_EXPORT MissionConfig {
   /// ray); off, the configured limits are used (an integrator passing detections has no frames).
   bool fov_from_frames = true;
   int max_route_attempts = 6;              ///< View poses tried per candidate before it is unreachable.
-  double verify_time_s = 3.0;              ///< t_v: re-detection window after aligning [s] (30 frames at 10 Hz).
+  double verify_time_s = 3.0;              ///< t_v: re-detection window after aligning [s] (30 frames at 10 Hz); in (0, 60].
   /// During t_v the robot rises and sinks this much about its view pose and returns to it, so that the
   /// beam rows (1.4° apart) fall on the opening's edges at different places and the mean of the fresh
   /// detections is not one view's beam-gap quantisation (docs/mission.md) [m]. A controller counts a
@@ -91,10 +91,10 @@ struct MANHOLE_MISSION_EXPORT MissionConfig {
   /// noise) and are not obstacles to the traversal [m].
   double own_returns_radius_m = 0.45;
   int completion_rounds = 2;               ///< Consecutive `explored` answers that end an exploration.
-  double retry_after_s = 0.5;              ///< Hover this long after a planner failure [s].
+  double retry_after_s = 0.5;              ///< Hover this long after a planner failure [s]; in [0, 60].
   int max_consecutive_failures = 40;       ///< Then the exploration of that compartment is given up.
   int keep_out_min_detections = 2;         ///< Tracker sets this large are keep-outs while exploring.
-  double start_free_radius_m = 0.5;        ///< Marked free at take-off, where not seen occupied [m].
+  double start_free_radius_m = 0.5;        ///< Marked free at take-off, where not seen occupied [m]; in [0, 2].
   /// When the space beyond an opening is not observed (a deck manhole viewed from the side: a level
   /// OS0's ±45° beams cannot see the column over it), the robot flies to the alignment point on its side
   /// and hovers this long, so that its sensors (an upward or downward depth camera, StepInput::map_frames)

@@ -294,9 +294,9 @@ TEST(PlanningInputs, HugeFiniteCoordinatesAreUnknownAndNotFree) {
       EXPECT_TRUE(ray.left_bounds);
       EXPECT_EQ(ray.free + ray.unknown, 0);
     }
-    auto marked = map.set_free_sphere(p, 0.5);
-    ASSERT_TRUE(marked.ok()) << marked.message;
-    EXPECT_EQ(marked.value(), 0u);
+    // The take-off sphere about a huge centre is refused (SAF-001: a free sphere is what the robot
+    // stands in, never a place 1e300 m away).
+    EXPECT_EQ(map.set_free_sphere(p, 0.5).status, mp::Status::invalid_argument);
   }
   // A grid placed beyond half the index range (where index differences would overflow an int) is empty.
   using S = mp::VoxelState;
@@ -388,10 +388,11 @@ TEST(PlanningInputs, AHugeRadiusOrExtentIsNotFreeAndAnsweredAtOnce) {
     }
   }
   // Bounds (-0.5, -0.5, -0.5) .. (3.5, 4.1, 3.0) at 0.2 m: voxels -3 .. 17, -3 .. 20, -3 .. 14.
-  auto marked = map.set_free_sphere(inside, 1e6);
-  ASSERT_TRUE(marked.ok()) << marked.message;
-  EXPECT_EQ(marked.value(), 21u * 24u * 18u);
-  EXPECT_EQ(map.statistics().free_voxels, 21u * 24u * 18u);
+  // A take-off sphere of 1e6 m would mark the whole map free: refused at once (radius in [0, 10] m),
+  // the map unchanged.
+  const auto before = map.statistics().free_voxels;
+  EXPECT_EQ(map.set_free_sphere(inside, 1e6).status, mp::Status::invalid_argument);
+  EXPECT_EQ(map.statistics().free_voxels, before);
 }
 
 // REQ: PLN-005

@@ -130,6 +130,7 @@ struct Mission::Impl {
   // failing): the step then fails with it and the mission lands, whatever the decision code made of
   // the failed call. mutable: const queries record too.
   mutable std::string internal;
+  std::vector<planning::KeepOut> keep;  // every tracker set of keep_out_min_detections: walls to every path but its target (SAF-004)
   template <class Res>
   void note(const Res& r, const char* what) const {
     if (!r && r.status == planning::Status::internal_error && internal.empty()) internal = std::string(what) + ": " + r.message;
@@ -196,7 +197,7 @@ struct Mission::Impl {
     auto c = planning::FreeSpaceComponents::build(map, a.robot_radius_m + a.safety_margin_m);
     note(c, "free-space components");
     if (c) comps = std::move(c).value();
-    auto route = planning::plan_route(aligner, map, comps, in.position_m, home, portals);
+    auto route = planning::plan_route(aligner, map, comps, in.position_m, home, portals, keep);
     note(route, "route");
     if (!route || !route.value().reachable)
       return land_now(in, why + "; home not reachable (" + (route ? route.value().reason : route.message) + "): land in place");
@@ -224,6 +225,22 @@ struct Mission::Impl {
                                                   double radius_m = -1.0) const {
     auto c = planning::path_seen_free(map, pts, radius_m < 0.0 ? check_radius() : radius_m, crossing);
     note(c, "seen-free check");
+    if (c && c.value().free) {
+      // SAF-004: no segment passes a known opening other than the one it is meant to cross.
+      std::vector<planning::KeepOut> others;
+      for (const auto& k : keep)
+        if (std::none_of(crossing.begin(), crossing.end(), [&](const planning::Opening& o) { return (o.center_m - k.center_m).norm() < 0.3; }))
+          others.push_back(k);
+      for (std::size_t i = 0; i + 1 < pts.size(); ++i)
+        if (!planning::keep_out_clear(pts[i], pts[i + 1], others, check_radius())) {
+          planning::SeenFreeCheck no = std::move(c).value();
+          no.free = false;
+          std::ostringstream m;
+          m << "blocked: passes a known opening that is not its target (segment " << i << ")";
+          no.reason = m.str();
+          return no;
+        }
+    }
     if (c) return std::move(c).value();
     planning::SeenFreeCheck no;
     no.reason = "blocked: " + c.message;
@@ -270,7 +287,7 @@ struct Mission::Impl {
     for (const auto& pose : v.value()) {
       if (!pose.on_axis && !map.sphere_free(pose.position_m, config.aligner.robot_radius_m + config.aligner.safety_margin_m)) continue;
       if (attempts++ >= config.max_route_attempts) break;
-      auto p = aligner.plan(map, in.position_m, pose.position_m);
+      auto p = aligner.plan(map, in.position_m, pose.position_m, keep);
       note(p, "point planner");
       if (!p) continue;
       if (!seen_free(p.value().waypoints).free) {
@@ -370,7 +387,7 @@ struct Mission::Impl {
           continue;
         }
         if (attempts++ >= config.max_route_attempts) break;
-        auto route = planning::plan_route(aligner, map, comps, in.position_m, pose.position_m, portals);
+        auto route = planning::plan_route(aligner, map, comps, in.position_m, pose.position_m, portals, keep);
         note(route, "route");
         if (!route) {
           why_not += (why_not.empty() ? "" : "; ") + route.message;
@@ -426,7 +443,6 @@ struct Mission::Impl {
     }
     if (!in.path_done && !path.empty()) return follow(false);
     if (in.time_ns < retry_until_ns) return {};
-    const auto keep = keep_outs(tracker, static_cast<std::size_t>(config.keep_out_min_detections));
     auto plan = explorer.plan(map, {in.position_m, in.yaw_rad}, keep);
     note(plan, "exploration planner");
     if (plan && plan.value().explored) {
@@ -782,6 +798,7 @@ Result<Command> Mission::step_guarded(const StepInput& in) {
     const bool known = std::any_of(m.manholes.begin(), m.manholes.end(), [&](const MissionManhole& x) { return x.tracker_id == set.id; });
     if (!known) m.manholes.push_back({set.id, {set.position_m, set.normal, set.width_m, set.height_m}, ManholeStatus::candidate, 0, 0.0, {}, true, {}});
   }
+  m.keep = keep_outs(m.tracker, static_cast<std::size_t>(m.config.keep_out_min_detections));
   // Candidates follow the tracker's means until they are re-detected.
   for (auto& x : m.manholes)
     if (x.status == ManholeStatus::candidate && (m.phase != Phase::verify || &x != &m.manholes[static_cast<std::size_t>(m.target)]))

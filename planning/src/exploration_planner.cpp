@@ -244,40 +244,46 @@ struct ExplorationPlanner::Impl {
   // or ends within R of the (grown) rectangle's slab. Starting inside is allowed: a robot that came near
   // an opening before it was detected can back away.
   bool keep_out_ok(const Eigen::Vector3d& a, const Eigen::Vector3d& b, std::span<const KeepOut> keep_out) const noexcept {
-    const double R = check_radius() + config.keep_out_margin_m;
-    for (const auto& k : keep_out) {
-      // A normal of zero or non-finite length gives no plane: the keep-out is skipped (there is no side
-      // to keep the robot on). Eigen's normalized() leaves a zero vector zero, so the length is checked.
-      const double n_len = k.normal.norm();
-      if (!(n_len > 1e-9) || !std::isfinite(n_len) || !k.center_m.allFinite()) continue;
-      const Eigen::Vector3d n = k.normal / n_len;
-      const Eigen::Vector3d w_in = k.width_axis - k.width_axis.dot(n) * n;
-      const double w_len = w_in.norm();
-      // A width axis of zero length or along the normal gives no orientation in the plane: the opening
-      // is then kept out as the disc that holds the rectangle in any orientation (half its diagonal),
-      // not as the whole plane.
-      const bool oriented = w_len > 1e-9 && std::isfinite(w_len);
-      const Eigen::Vector3d w = oriented ? Eigen::Vector3d(w_in / w_len) : Eigen::Vector3d::Zero();
-      const Eigen::Vector3d h = n.cross(w);
-      const double hu = 0.5 * k.width_m + R, hv = 0.5 * k.height_m + R;
-      const double disc = 0.5 * std::hypot(k.width_m, k.height_m) + R;
-      auto in_rect = [&](const Eigen::Vector3d& x) {
-        const Eigen::Vector3d d = x - k.center_m;
-        if (!oriented) return (d - d.dot(n) * n).norm() <= disc;
-        return std::abs(d.dot(w)) <= hu && std::abs(d.dot(h)) <= hv;
-      };
-      const double sa = n.dot(a - k.center_m), sb = n.dot(b - k.center_m);
-      if (std::abs(sb) <= R && in_rect(b)) return false;
-      // A crossing is a strict change of side: a robot exactly on the plane (inside the grown slab, as
-      // near before the opening was detected) may leave it, like any start inside the slab.
-      if ((sa < 0.0 && sb > 0.0) || (sa > 0.0 && sb < 0.0)) {
-        const Eigen::Vector3d x = a + (b - a) * (sa / (sa - sb));
-        if (in_rect(x)) return false;
-      }
-    }
-    return true;
+    return keep_out_clear(a, b, keep_out, check_radius() + config.keep_out_margin_m);
   }
 };
+
+bool keep_out_clear(const Eigen::Vector3d& a, const Eigen::Vector3d& b, std::span<const KeepOut> keep_out, double R) noexcept {
+  if (!a.allFinite() || !b.allFinite() || !std::isfinite(R)) return false;
+  for (const auto& k : keep_out) {
+    // A normal of zero or non-finite length gives no plane: the keep-out is skipped (there is no side
+    // to keep the robot on). Eigen's normalized() leaves a zero vector zero, so the length is checked.
+    const double n_len = k.normal.norm();
+    if (!(n_len > 1e-9) || !std::isfinite(n_len) || !k.center_m.allFinite() || !k.width_axis.allFinite() ||
+        !std::isfinite(k.width_m) || !std::isfinite(k.height_m))
+      continue;
+    const Eigen::Vector3d n = k.normal / n_len;
+    const Eigen::Vector3d w_in = k.width_axis - k.width_axis.dot(n) * n;
+    const double w_len = w_in.norm();
+    // A width axis of zero length or along the normal gives no orientation in the plane: the opening
+    // is then kept out as the disc that holds the rectangle in any orientation (half its diagonal),
+    // not as the whole plane.
+    const bool oriented = w_len > 1e-9 && std::isfinite(w_len);
+    const Eigen::Vector3d w = oriented ? Eigen::Vector3d(w_in / w_len) : Eigen::Vector3d::Zero();
+    const Eigen::Vector3d h = n.cross(w);
+    const double hu = 0.5 * k.width_m + R, hv = 0.5 * k.height_m + R;
+    const double disc = 0.5 * std::hypot(k.width_m, k.height_m) + R;
+    auto in_rect = [&](const Eigen::Vector3d& x) {
+      const Eigen::Vector3d d = x - k.center_m;
+      if (!oriented) return (d - d.dot(n) * n).norm() <= disc;
+      return std::abs(d.dot(w)) <= hu && std::abs(d.dot(h)) <= hv;
+    };
+    const double sa = n.dot(a - k.center_m), sb = n.dot(b - k.center_m);
+    if (std::abs(sb) <= R && in_rect(b)) return false;
+    // A crossing is a strict change of side: a robot exactly on the plane (inside the grown slab, as
+    // near before the opening was detected) may leave it, like any start inside the slab.
+    if ((sa < 0.0 && sb > 0.0) || (sa > 0.0 && sb < 0.0)) {
+      const Eigen::Vector3d x = a + (b - a) * (sa / (sa - sb));
+      if (in_rect(x)) return false;
+    }
+  }
+  return true;
+}
 
 ExplorationPlanner::ExplorationPlanner() : impl_(std::make_unique<Impl>(PlannerConfig{})) {}
 ExplorationPlanner::ExplorationPlanner(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}

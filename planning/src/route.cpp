@@ -100,14 +100,15 @@ void append(std::vector<Eigen::Vector3d>& path, const std::vector<Eigen::Vector3
 }  // namespace
 
 Result<Route> plan_route(PointToPointPlanner& planner, const VolumetricMap& map, const FreeSpaceComponents& comps,
-                         const Eigen::Vector3d& start, const Eigen::Vector3d& goal, std::span<const Portal> portals) {
+                         const Eigen::Vector3d& start, const Eigen::Vector3d& goal, std::span<const Portal> portals,
+                         std::span<const KeepOut> keep_out) {
   return geometry::guarded<Route>(Status::internal_error, "route: plan", [&]() -> Result<Route> {
   using R = Result<Route>;
   if (!start.allFinite() || !goal.allFinite()) return R::failure(Status::invalid_argument, "route: non-finite start or goal");
   Route out;
   const int c0 = comps.at(start), c1 = comps.at(goal);
   auto direct = [&]() -> R {
-    auto p = planner.plan(map, start, goal);
+    auto p = planner.plan(map, start, goal, keep_out);
     if (p.status == Status::start_not_free) return R::failure(p.status, "route: " + p.message);
     if (!p) {
       out.reason = "direct: " + p.message;
@@ -168,7 +169,7 @@ Result<Route> plan_route(PointToPointPlanner& planner, const VolumetricMap& map,
   for (const auto& e : seq) {
     const auto pts = alignment_points(portals[e.portal].opening, portals[e.portal].standoff_m).value();
     const Eigen::Vector3d entry = e.enter_side == 0 ? pts.p0 : pts.p1, exit = e.enter_side == 0 ? pts.p1 : pts.p0;
-    auto leg = planner.plan(map, at, entry);
+    auto leg = planner.plan(map, at, entry, keep_out);
     if (leg.status == Status::start_not_free && out.waypoints.empty()) return R::failure(leg.status, "route: " + leg.message);
     if (!leg) {
       out.waypoints.clear();
@@ -181,7 +182,7 @@ Result<Route> plan_route(PointToPointPlanner& planner, const VolumetricMap& map,
     s << " " << e.portal;
     at = exit;
   }
-  auto last = planner.plan(map, at, goal);
+  auto last = planner.plan(map, at, goal, keep_out);
   if (!last) {
     out.waypoints.clear();
     out.portals.clear();

@@ -62,6 +62,8 @@ std::string PointPlannerConfig::validate() const {
   if (max_iterations < 1 || max_iterations > 1'000'000)
     return bad("max_iterations", static_cast<double>(max_iterations), "must be in [1, 1000000]");
   if (!pos(safety_timeout_s) || safety_timeout_s > 600.0) return bad("safety_timeout_s", safety_timeout_s, "must be in (0, 600]");
+  if (!std::isfinite(keep_out_margin_m) || keep_out_margin_m < 0.0 || keep_out_margin_m > 1.0)
+    return bad("keep_out_margin_m", keep_out_margin_m, "must be in [0, 1]");
   if (!pos(range_m)) return bad("range_m", range_m, "must be finite and > 0");
   if (!std::isfinite(region_margin_m) || region_margin_m < 0.0) return bad("region_margin_m", region_margin_m, "must be finite and >= 0");
   if (shortcut_rounds < 0 || shortcut_rounds > 100) return bad("shortcut_rounds", shortcut_rounds, "must be in [0, 100]");
@@ -192,15 +194,16 @@ class SeededSampler final : public ob::StateSampler {
 class GridMotionValidator final : public ob::MotionValidator {
  public:
   GridMotionValidator(const ob::SpaceInformationPtr& si, const OccupancyGrid& grid, double radius, Eigen::Vector3d start,
-                      double start_radius)
-      : ob::MotionValidator(si), grid_(grid), radius_(radius), start_(std::move(start)), start_radius_(start_radius) {}
+                      double start_radius, std::span<const KeepOut> keep_out = {}, double keep_radius = 0.0)
+      : ob::MotionValidator(si), grid_(grid), radius_(radius), start_(std::move(start)), start_radius_(start_radius), keep_out_(keep_out),
+        keep_radius_(keep_radius) {}
   // Motions from or to the start use its (possibly reduced) radius, so a robot close to a wall can leave.
   [[nodiscard]] double radius_for(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const {
     return (a - start_).squaredNorm() < 1e-18 || (b - start_).squaredNorm() < 1e-18 ? start_radius_ : radius_;
   }
   bool checkMotion(const ob::State* s1, const ob::State* s2) const override {
     const Eigen::Vector3d a = to_eigen(s1), b = to_eigen(s2);
-    const bool ok = grid_.segment_free(a, b, radius_for(a, b));
+    const bool ok = grid_.segment_free(a, b, radius_for(a, b)) && keep_out_clear(a, b, keep_out_, keep_radius_);
     (ok ? valid_ : invalid_)++;
     return ok;
   }
@@ -212,7 +215,7 @@ class GridMotionValidator final : public ob::MotionValidator {
     double t_ok = 0.0;
     for (int k = 1; k <= 16; ++k) {
       const double t = k / 16.0;
-      if (!grid_.segment_free(a, a + (b - a) * t, r)) break;
+      if (!grid_.segment_free(a, a + (b - a) * t, r) || !keep_out_clear(a, a + (b - a) * t, keep_out_, keep_radius_)) break;
       t_ok = t;
     }
     if (last.first != nullptr) si_->getStateSpace()->interpolate(s1, s2, t_ok, last.first);
@@ -225,6 +228,8 @@ class GridMotionValidator final : public ob::MotionValidator {
   double radius_;
   Eigen::Vector3d start_;
   double start_radius_;
+  std::span<const KeepOut> keep_out_;
+  double keep_radius_;
 };
 
 // RRT* draws its goal bias from its own ompl::RNG, seeded from OMPL's process-wide seed sequence (so
@@ -265,7 +270,8 @@ Result<PointToPointPlanner> PointToPointPlanner::create(PointPlannerConfig confi
 });
 }
 
-Result<PointPath> PointToPointPlanner::plan(const VolumetricMap& map, const Eigen::Vector3d& start, const Eigen::Vector3d& goal) {
+Result<PointPath> PointToPointPlanner::plan(const VolumetricMap& map, const Eigen::Vector3d& start, const Eigen::Vector3d& goal,
+                                            std::span<const KeepOut> keep_out) {
   return geometry::guarded<PointPath>(Status::internal_error, "point planner: plan", [&]() -> Result<PointPath> {
   using R = Result<PointPath>;
   const PointPlannerConfig& c = impl_->config;
@@ -288,8 +294,14 @@ Result<PointPath> PointToPointPlanner::plan(const VolumetricMap& map, const Eige
     return R::failure(Status::start_not_free, "point planner: the robot's centre at the start " + where(start) + " is in a voxel that is not free");
   if (!grid.sphere_free(goal, r))
     return R::failure(Status::no_path, "point planner: the goal " + where(goal) + " is not free (its sphere meets occupied or unknown voxels)");
+  const double r_keep = r + c.keep_out_margin_m;
+  // SAF-004: no motion passes a keep-out opening; a state "in" one (within r_keep of its plane, inside
+  // the grown outline) is invalid, except the start (a robot may back out).
+  auto keep_ok = [&keep_out, r_keep](const Eigen::Vector3d& a, const Eigen::Vector3d& b) { return keep_out_clear(a, b, keep_out, r_keep); };
+  if (!keep_ok(goal, goal))
+    return R::failure(Status::no_path, "point planner: the goal " + where(goal) + " is inside a keep-out opening");
   PointPath out;
-  if (grid.segment_free(start, goal, r_start)) {  // the straight line is the shortest path
+  if (grid.segment_free(start, goal, r_start) && keep_ok(start, goal)) {  // the straight line is the shortest path
     out.waypoints = {start, goal};
     out.raw_waypoints = 2;
     out.length_m = (goal - start).norm();
@@ -308,11 +320,12 @@ Result<PointPath> PointToPointPlanner::plan(const VolumetricMap& map, const Eige
   space->setStateSamplerAllocator([seed](const ob::StateSpace* s) { return std::make_shared<SeededSampler>(s, seed); });
   og::SimpleSetup ss(space);
   const auto si = ss.getSpaceInformation();
-  ss.setStateValidityChecker([&grid, r, r_start, &start](const ob::State* s) {
+  ss.setStateValidityChecker([&grid, r, r_start, &start, &keep_ok](const ob::State* s) {
     const Eigen::Vector3d p = to_eigen(s);
-    return grid.sphere_free(p, (p - start).squaredNorm() < 1e-18 ? r_start : r);
+    const bool at_start = (p - start).squaredNorm() < 1e-18;
+    return grid.sphere_free(p, at_start ? r_start : r) && (at_start || keep_ok(p, p));
   });
-  si->setMotionValidator(std::make_shared<GridMotionValidator>(si, grid, r, start, r_start));
+  si->setMotionValidator(std::make_shared<GridMotionValidator>(si, grid, r, start, r_start, keep_out, r_keep));
   ob::ScopedState<> s0(space), s1(space);
   for (int a = 0; a < 3; ++a) {
     s0[static_cast<unsigned>(a)] = start[a];
@@ -374,7 +387,7 @@ Result<PointPath> PointToPointPlanner::plan(const VolumetricMap& map, const Eige
     std::size_t i = 0;
     while (i + 1 < pts.size()) {
       std::size_t j = pts.size() - 1;
-      while (j > i + 1 && !grid.segment_free(pts[i], pts[j], i == 0 ? r_start : r)) --j;
+      while (j > i + 1 && !(grid.segment_free(pts[i], pts[j], i == 0 ? r_start : r) && keep_ok(pts[i], pts[j]))) --j;
       kept.push_back(pts[j]);
       i = j;
     }

@@ -177,3 +177,58 @@ TEST(VolumetricMap, TheTakeOffFreeSphereKeepsAReturnAlreadySeen) {
   EXPECT_EQ(map.state(Vector3d(0.6, 1.0, 1.0)), mp::VoxelState::free);
   EXPECT_EQ(map.set_free_sphere(o, 1e6).status, mp::Status::invalid_argument);
 }
+
+namespace {
+
+// Rooms x ∈ [0, 3] and [3, 6] (y 3.6, z 2.5), the wall at x = 3 with a 1.0 x 1.0 m opening centred at
+// (3, 1.8, 1.2); each room scanned from inside, rays through the opening returning from 20 m (free
+// beyond, past the map's range). At resolution_m the voxels do not close the opening for the sphere.
+mp::VolumetricMap wide_opening_map(double resolution_m) {
+  mp::MapConfig c;
+  c.resolution_m = resolution_m;
+  auto m = mp::VolumetricMap::create(c);
+  EXPECT_TRUE(m.ok()) << m.message;
+  for (const auto& [o, box] : {std::pair{Vector3d(1.5, 1.8, 1.2), Eigen::AlignedBox3d(Vector3d(0, 0, 0), Vector3d(3, 3.6, 2.5))},
+                               std::pair{Vector3d(4.5, 1.8, 1.2), Eigen::AlignedBox3d(Vector3d(3, 0, 0), Vector3d(6, 3.6, 2.5))}}) {
+    std::vector<Vector3d> pts;
+    for (const auto& p : mp::test::box_scan(o, box, 360, 90, 60.0)) {
+      const bool hole = std::abs(p.x() - 3.0) < 1e-9 && std::abs(p.y() - 1.8) < 0.5 && std::abs(p.z() - 1.2) < 0.5;
+      pts.push_back(hole ? Vector3d(o + (p - o).normalized() * 20.0) : p);
+    }
+    EXPECT_TRUE(m.value().integrate_points(o, pts).ok());
+  }
+  return std::move(m).value();
+}
+
+}  // namespace
+
+// Issue 26's review finding: nothing but 0.2 m voxels kept routes out of openings that are not their
+// target. At 0.1 m, or at a wide manhole, the point planner flew through one. With the opening as a
+// keep-out it never does, whatever the voxel size.
+// REQ: SAF-004
+TEST(KeepOut, ThePointPlannerNeverPassesAKeepOutOpeningAtAnyVoxelSize) {
+  for (double res : {0.1, 0.2}) {
+    const auto map = wide_opening_map(res);
+    auto planner = mp::PointToPointPlanner::create();
+    ASSERT_TRUE(planner.ok());
+    const Vector3d a(1.5, 1.8, 1.2), b(4.5, 1.8, 1.2);
+    auto through = planner.value().plan(map, a, b);
+    ASSERT_TRUE(through.ok()) << "res " << res << ": without the keep-out the opening is passable: " << through.message;
+    mp::KeepOut k;
+    k.center_m = Vector3d(3.0, 1.8, 1.2);
+    k.normal = Vector3d::UnitX();
+    k.width_axis = Vector3d::UnitY();
+    k.width_m = k.height_m = 1.0;
+    const mp::KeepOut keep[1] = {k};
+    EXPECT_FALSE(mp::keep_out_clear(a, b, keep, 0.24));
+    auto kept = planner.value().plan(map, a, b, keep);
+    EXPECT_FALSE(kept.ok()) << "res " << res << ": a path through the keep-out";
+    EXPECT_EQ(kept.status, mp::Status::no_path) << kept.message;
+    // A goal inside the keep-out's slab is refused by name; one on the same side is planned as before.
+    auto inside = planner.value().plan(map, a, Vector3d(2.9, 1.8, 1.2), keep);
+    EXPECT_EQ(inside.status, mp::Status::no_path);
+    EXPECT_NE(inside.message.find("keep-out"), std::string::npos) << inside.message;
+    auto same_side = planner.value().plan(map, a, Vector3d(1.0, 1.0, 1.0), keep);
+    EXPECT_TRUE(same_side.ok()) << same_side.message;
+  }
+}

@@ -8,6 +8,7 @@
 /// Γ_L,th the compartment is explored. docs/planning.md gives every default and its reason.
 
 #include <manhole/planning/export.hpp>
+#include <manhole/planning/keep_out.hpp>
 #include <manhole/planning/status.hpp>
 #include <manhole/planning/volumetric_map.hpp>
 
@@ -65,15 +66,6 @@ struct MANHOLE_PLANNING_EXPORT PlannerConfig {
   [[nodiscard]] std::string validate() const;
 };
 
-/// A rectangle the exploration must not pass (a detected manhole): centre, unit normal, unit width axis
-/// (the height axis is normal × width axis), full width and height.
-struct MANHOLE_PLANNING_EXPORT KeepOut {
-  Eigen::Vector3d center_m = Eigen::Vector3d::Zero();     ///< Centre of the rectangle, map frame [m].
-  Eigen::Vector3d normal = Eigen::Vector3d::UnitX();      ///< Plate normal (normalised when used; zero length: skipped).
-  Eigen::Vector3d width_axis = Eigen::Vector3d::UnitY();  ///< Direction of the width (its part in the plane is used).
-  double width_m = 0.6;                                   ///< Full extent along the width axis [m].
-  double height_m = 0.8;                                  ///< Full extent along normal × width axis [m].
-};
 
 /// Where the robot is, in the map's (SLAM) frame.
 struct MANHOLE_PLANNING_EXPORT RobotState {

@@ -8,6 +8,7 @@
 
 #include <manhole/geometry/clearance.hpp>
 #include <manhole/planning/export.hpp>
+#include <manhole/planning/keep_out.hpp>
 #include <manhole/planning/status.hpp>
 #include <manhole/planning/volumetric_map.hpp>
 
@@ -69,6 +70,9 @@ struct MANHOLE_PLANNING_EXPORT PointPlannerConfig {
   /// the plan is refused (no_path, the message says the safety-net timeout fired), never cut short into
   /// a path that depends on the machine's load. In (0, 600].
   double safety_timeout_s = 30.0;
+  /// Keep-out openings given to plan() are grown by the robot radius, the safety margin and this [m]
+  /// (SAF-004; the exploration planner's own keep_out_margin_m is 0.3).
+  double keep_out_margin_m = 0.1;
   double range_m = 1.5;             ///< RRTConnect's extension step [m].
   double region_margin_m = 3.0;     ///< The search box: start and goal's box grown by this, within the map bounds [m].
   int shortcut_rounds = 3;          ///< Passes of the deterministic shortcutting after OMPL's collapseCloseVertices.
@@ -102,7 +106,10 @@ class MANHOLE_PLANNING_EXPORT PointToPointPlanner {
 
   /// Errors: invalid_argument (non-finite input), start_not_free, no_path (the goal's sphere is not free,
   /// no path within the iteration budget, or the safety-net timeout fired; the message says which).
-  [[nodiscard]] Result<PointPath> plan(const VolumetricMap& map, const Eigen::Vector3d& start_m, const Eigen::Vector3d& goal_m);
+  /// `keep_out`: openings no motion may pass (keep_out_clear, grown by robot radius + safety margin +
+  /// keep_out_margin_m), whatever the voxel size (SAF-004); a goal inside one is no_path.
+  [[nodiscard]] Result<PointPath> plan(const VolumetricMap& map, const Eigen::Vector3d& start_m, const Eigen::Vector3d& goal_m,
+                                       std::span<const KeepOut> keep_out = {});
 
   /// The (validated) configuration the planner was created with.
   [[nodiscard]] const PointPlannerConfig& config() const noexcept;

@@ -62,6 +62,7 @@ std::string MissionConfig::validate() const {
   if (!std::isfinite(traverse_margin_m) || traverse_margin_m < 0.0) return bad("traverse_margin_m", traverse_margin_m, "must be finite and >= 0");
   if (auto w = view.validate(); !w.empty()) return "view." + w;
   if (max_route_attempts < 1) return bad("max_route_attempts", max_route_attempts, "must be >= 1");
+  if (transient_retries < 0 || transient_retries > 100) return bad("transient_retries", transient_retries, "must be in [0, 100]");
   if (clearance_frames < 1) return bad("clearance_frames", clearance_frames, "must be >= 1");
   if (!std::isfinite(own_returns_radius_m) || own_returns_radius_m < 0.0 || own_returns_radius_m > 1.0)
     return bad("own_returns_radius_m", own_returns_radius_m, "must be in [0, 1]");
@@ -130,7 +131,8 @@ struct Mission::Impl {
   // failing): the step then fails with it and the mission lands, whatever the decision code made of
   // the failed call. mutable: const queries record too.
   mutable std::string internal;
-  std::vector<planning::KeepOut> keep;  // every tracker set of keep_out_min_detections: walls to every path but its target (SAF-004)
+  std::vector<planning::KeepOut> keep;
+  int transient = 0;  // selections deferred in a row because the robot's start was not free (SAF-005)  // every tracker set of keep_out_min_detections: walls to every path but its target (SAF-004)
   template <class Res>
   void note(const Res& r, const char* what) const {
     if (!r && r.status == planning::Status::internal_error && internal.empty()) internal = std::string(what) + ": " + r.message;
@@ -390,9 +392,25 @@ struct Mission::Impl {
         auto route = planning::plan_route(aligner, map, comps, in.position_m, pose.position_m, portals, keep);
         note(route, "route");
         if (!route) {
+          // SAF-005: the robot's own position is not free in the map (pushed near a wall, or the map
+          // changed under it): transient, not the candidate's fault. Explore on (which moves the robot
+          // to vertices that pass the full check) and select again; only after transient_retries in a
+          // row is it a status.
+          if (route.status == planning::Status::start_not_free && transient < config.transient_retries) {
+            ++transient;
+            rounds = 0;
+            failures = 0;
+            path.clear();
+            target = -1;
+            retry_until_ns = in.time_ns + static_cast<std::int64_t>(config.retry_after_s * 1e9);
+            go(Phase::explore, in.time_ns, why + "; selection deferred (" + std::to_string(transient) + " of " +
+                                               std::to_string(config.transient_retries) + "): " + route.message + ": explore, then select again");
+            return {};
+          }
           why_not += (why_not.empty() ? "" : "; ") + route.message;
           break;  // the start is not free: no pose will do
         }
+        transient = 0;
         if (!route.value().reachable) {
           why_not += (why_not.empty() ? "" : "; ") + route.value().reason;
           continue;

@@ -22,7 +22,10 @@ const Eigen::AlignedBox3d rooms[3] = {{Vector3d(-3, 0, 0), Vector3d(0, 3.6, 2.5)
 const Eigen::AlignedBox3d room = rooms[1];
 
 // Returns of a full scan of the room's walls from o; rays through an opening (centre on the x = 3 or
-// x = 0 wall, width along y, height along z) return from 20 m, past the map's range: free space beyond.
+// x = 0 wall, width along y, height along z) go on into the next room and return from its walls (or,
+// past the outer rooms, from 20 m: beyond the map's range). Rays through an opening once returned
+// from 20 m whatever their slope, so the map held free voxels under the next room's floor, and the
+// exploration flew there (a test artefact the seen-free check cannot see: the map said free).
 std::vector<Vector3d> scan(const Vector3d& o, const std::vector<std::pair<Vector3d, Vector3d>>& holes) {
   std::vector<Vector3d> pts;
   const Eigen::AlignedBox3d* box = nullptr;
@@ -44,7 +47,23 @@ std::vector<Vector3d> scan(const Vector3d& o, const std::vector<std::pair<Vector
       bool hole = false;
       for (const auto& [c, size] : holes)
         hole = hole || (std::abs(p.x() - c.x()) < 1e-6 && std::abs(p.y() - c.y()) < 0.5 * size.y() && std::abs(p.z() - c.z()) < 0.5 * size.z());
-      pts.push_back(hole ? Vector3d(o + 20.0 * d) : p);
+      if (!hole) {
+        pts.push_back(p);
+        continue;
+      }
+      const Eigen::AlignedBox3d* next = nullptr;
+      for (const auto& r : rooms)
+        if (&r != box && r.contains(p + 1e-6 * d)) next = &r;
+      if (next == nullptr) {
+        pts.push_back(o + 20.0 * d);
+        continue;
+      }
+      double u = 1e9;
+      for (int k = 0; k < 3; ++k) {
+        if (d[k] > 0) u = std::min(u, (next->max()[k] - p[k]) / d[k]);
+        if (d[k] < 0) u = std::min(u, (next->min()[k] - p[k]) / d[k]);
+      }
+      pts.push_back(p + u * d);
     }
   }
   return pts;
@@ -143,7 +162,9 @@ struct Script {
 
 // REQ: MIS-001
 TEST(Mission, ConfirmedManholeIsAlignedVerifiedTraversedThenLands) {
-  Script s;
+  auto cfg = Script::config();
+  cfg.return_home = false;  // the paper's ending: land where the exploration ends
+  Script s(cfg);
   const Vector3d c(3.0, 1.8, 1.0);
   s.one_manhole(c);
   s.run();
@@ -163,6 +184,28 @@ TEST(Mission, ConfirmedManholeIsAlignedVerifiedTraversedThenLands) {
   const std::vector<mm::Phase> want = {mm::Phase::align, mm::Phase::verify, mm::Phase::traverse, mm::Phase::explore, mm::Phase::land};
   EXPECT_EQ(seq, want) << s.log();
   EXPECT_GT(s.position.x(), 3.5);  // on the far side
+}
+
+// Home again (issue 26): after the last manhole the robot flies back to its start through the
+// traversed manhole, re-detecting and checking it before passing it again, and lands there.
+// REQ: MIS-001 SAF-001
+TEST(Mission, HomeAgainThroughTheTraversedManholeReDetectedOnTheWay) {
+  Script s;
+  const Vector3d c(3.0, 1.8, 1.0);
+  const Vector3d start = s.position;
+  s.one_manhole(c);
+  s.run();
+  ASSERT_TRUE(s.mission.landed()) << s.log();
+  EXPECT_FALSE(s.mission.failed());
+  EXPECT_EQ(s.mission.manholes()[0].status, mm::ManholeStatus::traversed) << s.log();
+  std::vector<mm::Phase> seq;
+  for (const auto& t : s.mission.transitions()) seq.push_back(t.to);
+  const std::vector<mm::Phase> want = {mm::Phase::align, mm::Phase::verify, mm::Phase::traverse, mm::Phase::explore, mm::Phase::align,
+                                       mm::Phase::verify, mm::Phase::traverse, mm::Phase::home, mm::Phase::land};
+  EXPECT_EQ(seq, want) << s.log();
+  EXPECT_NE(s.log().find("again on the way to home"), std::string::npos) << s.log();
+  EXPECT_NE(s.mission.transitions().back().reason.find("home reached"), std::string::npos) << s.log();
+  EXPECT_LT((s.position - start).norm(), 0.5) << s.log();
 }
 
 // REQ: MIS-002
@@ -287,6 +330,7 @@ TEST(Mission, TheVerificationSweepsUpAndDownAboutTheViewPose) {
   for (const double sweep : {0.1, 0.0}) {
     auto c = Script::config();
     c.verify_sweep_m = sweep;
+    c.return_home = false;  // one verification: the pass back home would add its own sweep
     Script s(c);
     s.one_manhole(Vector3d(3.0, 1.8, 1.0));
     s.run();
@@ -312,7 +356,9 @@ TEST(Mission, TheVerificationSweepsUpAndDownAboutTheViewPose) {
 // returns, passes it and goes on.
 // REQ: MIS-003
 TEST(Mission, ACandidateBehindATraversedManholeIsReachedThroughItAfterItIsCheckedAgain) {
-  Script s;
+  auto cfg = Script::config();
+  cfg.return_home = false;  // the route through the portal is the point here; home again has its own test
+  Script s(cfg);
   const Vector3d right(3.0, 1.8, 1.0), left(0.0, 2.4, 1.0);
   s.holes = {{right, Vector3d(0, 0.6, 0.8)}, {left, Vector3d(0, 0.6, 0.8)}};
   s.detectable = {{right, -Vector3d::UnitX()}, {left, Vector3d::UnitX()}};

@@ -77,6 +77,10 @@ struct MANHOLE_MISSION_EXPORT MissionConfig {
   /// ray); off, the configured limits are used (an integrator passing detections has no frames).
   bool fov_from_frames = true;
   int max_route_attempts = 6;              ///< View poses tried per candidate before it is unreachable.
+  /// A selection whose route fails because the robot's own position is not free in the map (SAF-005: a
+  /// transient, not the candidate's fault) goes back to exploring and selects again, this many times in
+  /// a row before the candidate is `unreachable`.
+  int transient_retries = 5;
   double verify_time_s = 3.0;              ///< t_v: re-detection window after aligning [s] (30 frames at 10 Hz); in (0, 60].
   /// During t_v the robot rises and sinks this much about its view pose and returns to it, so that the
   /// beam rows (1.4° apart) fall on the opening's edges at different places and the mean of the fresh

@@ -6,6 +6,7 @@
 //    plan through a wall);
 //  - a segment crossing a keep-out opening is always refused by the planner's keep-out test.
 #include <manhole/planning/exploration_planner.hpp>
+#include <manhole/planning/seen_free.hpp>
 #include <manhole/planning/volumetric_map.hpp>
 
 #include <gtest/gtest.h>
@@ -15,7 +16,9 @@
 #include <Eigen/Core>
 
 #include <cmath>
+#include <algorithm>
 #include <random>
+#include <vector>
 
 namespace {
 
@@ -111,4 +114,84 @@ RC_GTEST_PROP(PlanningProperty, a_segment_through_a_keep_out_opening_is_always_r
   const mp::KeepOut keep[] = {k};
   RC_ASSERT(!planner.value().clear_of_keep_out(a, b, keep));
   RC_ASSERT(planner.value().clear_of_keep_out(a, b, {}));
+}
+
+// SAF-001: what path_seen_free calls free is free at every point of the path. A room of random size
+// (walls scanned from 1-3 random points, a random box obstacle inside) and a random 2-4 point path;
+// when the check says free and the start's own sphere is free (no backing-away leave), the robot
+// sphere at every centimetre of the path is all free voxels (VolumetricMap::sphere_free), so a commanded
+// path never meets an occupied or unknown voxel.
+namespace {
+
+Vector3d box_exit(const Vector3d& o, const Vector3d& d, const Eigen::AlignedBox3d& box) {
+  double t = 1e9;
+  for (int a = 0; a < 3; ++a) {
+    if (d[a] > 0) t = std::min(t, (box.max()[a] - o[a]) / d[a]);
+    if (d[a] < 0) t = std::min(t, (box.min()[a] - o[a]) / d[a]);
+  }
+  return o + t * d;
+}
+
+}  // namespace
+
+// REQ: SAF-001
+RC_GTEST_PROP(PlanningProperty, a_path_seen_free_meets_no_occupied_or_unknown_voxel, ()) {
+  std::mt19937_64 rng(*rc::gen::arbitrary<std::uint64_t>());
+  const double res = *rc::gen::element(0.1, 0.2);
+  const double r = *rc::gen::inRange(10, 301) / 1000.0;  // 0.01-0.30 m
+  auto map = make_map(res);
+  const Vector3d size(1.5 + 3.0 * unit(rng), 1.5 + 3.0 * unit(rng), 1.5 + 1.5 * unit(rng));
+  const Eigen::AlignedBox3d room(Vector3d::Zero(), size);
+  // An obstacle box inside the room (its faces are returns too).
+  const Vector3d ob_lo(unit(rng) * size.x(), unit(rng) * size.y(), unit(rng) * size.z());
+  const Eigen::AlignedBox3d obstacle(ob_lo, (ob_lo + Vector3d(0.3, 0.3, 0.3)).cwiseMin(size));
+  auto inside = [&](double margin) {
+    return Vector3d(margin + unit(rng) * (size.x() - 2 * margin), margin + unit(rng) * (size.y() - 2 * margin),
+                    margin + unit(rng) * (size.z() - 2 * margin));
+  };
+  const int views = *rc::gen::inRange(1, 4);
+  for (int v = 0; v < views; ++v) {
+    const Vector3d o = inside(0.4);
+    if (obstacle.contains(o)) continue;
+    std::vector<Vector3d> pts;
+    for (int e = 0; e < 30; ++e)
+      for (int a = 0; a < 90; ++a) {
+        const double el = (-60.0 + 4.0 * e) * 3.14159265358979 / 180.0, az = 4.0 * a * 3.14159265358979 / 180.0;
+        const Vector3d d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
+        Vector3d p = box_exit(o, d, room);
+        // The obstacle's near face, if the ray meets it first (slab test).
+        double t0 = 0.0, t1 = (p - o).norm();
+        bool hit = true;
+        for (int k = 0; k < 3 && hit; ++k) {
+          if (std::abs(d[k]) < 1e-12) {
+            hit = o[k] >= obstacle.min()[k] && o[k] <= obstacle.max()[k];
+            continue;
+          }
+          double ta = (obstacle.min()[k] - o[k]) / d[k], tb = (obstacle.max()[k] - o[k]) / d[k];
+          if (ta > tb) std::swap(ta, tb);
+          t0 = std::max(t0, ta);
+          t1 = std::min(t1, tb);
+          hit = t0 <= t1;
+        }
+        if (hit && t0 > 0.0) p = o + t0 * d;
+        pts.push_back(p);
+      }
+    RC_ASSERT(map.integrate_points(o, pts).ok());
+  }
+  const int n = *rc::gen::inRange(2, 5);
+  std::vector<Vector3d> path;
+  for (int i = 0; i < n; ++i) path.push_back(inside(0.05));
+  RC_PRE(map.sphere_free(path.front(), r));
+  auto check = mp::path_seen_free(map, path, r);
+  RC_ASSERT(check.ok());
+  if (!check.value().free) return;
+  RC_TAG("seen free");
+  for (std::size_t i = 0; i + 1 < path.size(); ++i) {
+    const double len = (path[i + 1] - path[i]).norm();
+    const int steps = std::max(1, static_cast<int>(std::ceil(len / 0.01)));
+    for (int k = 0; k <= steps; ++k) {
+      const Vector3d p = path[i] + (path[i + 1] - path[i]) * (static_cast<double>(k) / steps);
+      RC_ASSERT(map.sphere_free(p, r));
+    }
+  }
 }

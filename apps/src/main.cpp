@@ -352,6 +352,8 @@ int main(int argc, char** argv) {
   mission->add_option("--flight-time-s", mo.flight_time_s,
                       "Flight-time budget [s]: turn home when the time left covers only the way home plus a margin (0: none)")
       ->check(CLI::Range(0.0, 1e5))->capture_default_str();
+  mission->add_option("--map-resolution-m", mo.map_resolution_m, "Voxel edge of the map [m] (default 0.2; SAF-004 keeps openings closed at any size)")
+      ->check(CLI::Range(0.05, 1.0));
   mission->add_flag("--land-in-place", mo.land_in_place, "Land where the exploration ends (the paper), instead of flying home to the start");
   mission->add_flag_callback("--no-depth-cameras", [&mo] { mo.depth_cameras = false; },
                              "LiDAR only: no upward and downward depth cameras (deck manholes are then refused: beyond not observed)");

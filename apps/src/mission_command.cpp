@@ -72,6 +72,7 @@ MissionOutcome run_mission_command(const MissionOptions& o) {
   cfg.mission.flight_time_s = o.flight_time_s;
   cfg.mission.return_home = !o.land_in_place;
   cfg.depth_cameras = o.depth_cameras;
+  if (o.map_resolution_m > 0.0) cfg.mission.map.resolution_m = o.map_resolution_m;
   bool printed = false;
   closedloop::Progress progress;
   if (o.progress)

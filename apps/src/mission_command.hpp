@@ -20,6 +20,7 @@ struct MissionOptions {
   double flight_time_s = 0.0;  ///< MissionConfig::flight_time_s (0: no budget) [s].
   bool land_in_place = false;  ///< MissionConfig::return_home off: the paper's ending.
   bool depth_cameras = true;   ///< MissionRunConfig::depth_cameras.
+  double map_resolution_m = 0.0;  ///< MapConfig::resolution_m (0: the default, 0.2 m).
   std::string report_path, trajectory_path, map_png_path, map_bt_path;
   bool progress = true;
 };

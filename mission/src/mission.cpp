@@ -196,7 +196,7 @@ struct Mission::Impl {
     }
     planning::FreeSpaceComponents comps;
     const auto& a = config.aligner;
-    auto c = planning::FreeSpaceComponents::build(map, a.robot_radius_m + a.safety_margin_m);
+    auto c = planning::FreeSpaceComponents::build(map, a.robot_radius_m + a.safety_margin_m, keep);
     note(c, "free-space components");
     if (c) comps = std::move(c).value();
     auto route = planning::plan_route(aligner, map, comps, in.position_m, home, portals, keep);
@@ -332,7 +332,7 @@ struct Mission::Impl {
     planning::FreeSpaceComponents comps;
     if (!order.empty()) {
       const auto& a = config.aligner;
-      auto c = planning::FreeSpaceComponents::build(map, a.robot_radius_m + a.safety_margin_m);
+      auto c = planning::FreeSpaceComponents::build(map, a.robot_radius_m + a.safety_margin_m, keep);
       note(c, "free-space components");
       if (c) comps = std::move(c).value();
     }

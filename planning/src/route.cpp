@@ -9,7 +9,7 @@
 
 namespace manhole::planning {
 
-Result<FreeSpaceComponents> FreeSpaceComponents::build(const VolumetricMap& map, double radius_m) {
+Result<FreeSpaceComponents> FreeSpaceComponents::build(const VolumetricMap& map, double radius_m, std::span<const KeepOut> keep_out) {
   return geometry::guarded<FreeSpaceComponents>(Status::internal_error, "route: free-space components", [&]() -> Result<FreeSpaceComponents> {
   using R = Result<FreeSpaceComponents>;
   if (!std::isfinite(radius_m) || radius_m < 0.0)
@@ -24,7 +24,11 @@ Result<FreeSpaceComponents> FreeSpaceComponents::build(const VolumetricMap& map,
   out.labels_.assign(n, -2);  // -2: not yet looked at
   auto fits = [&](const Eigen::Vector3i& l) {
     const Eigen::Vector3i w = out.grid_.first() + l;
-    return out.grid_.state_at(w) == VoxelState::free && out.grid_.sphere_free(voxel_center(w, res), radius_m);
+    const Eigen::Vector3d c = voxel_center(w, res);
+    // SAF-004: a voxel in a keep-out opening's slab joins nothing, so that components meet only
+    // through portals whatever the voxel size (at 0.1 m the voxels no longer close a 0.6 m manhole).
+    return out.grid_.state_at(w) == VoxelState::free && out.grid_.sphere_free(c, radius_m) &&
+           (keep_out.empty() || keep_out_clear(c, c, keep_out, radius_m));
   };
   auto lin = [&](const Eigen::Vector3i& l) {
     return static_cast<std::size_t>(l.x()) + static_cast<std::size_t>(dims.x()) *

@@ -2,6 +2,7 @@
 // The safety checks of docs/safety.md on hand-built maps: a commanded path is seen free (unknown is
 // occupied, the crossed plate's slab aside), a view is in line of sight, the take-off sphere keeps what
 // a frame saw.
+#include <manhole/planning/route.hpp>
 #include <manhole/planning/seen_free.hpp>
 #include <manhole/planning/volumetric_map.hpp>
 
@@ -186,6 +187,8 @@ namespace {
 mp::VolumetricMap wide_opening_map(double resolution_m) {
   mp::MapConfig c;
   c.resolution_m = resolution_m;
+  c.bounds_min_m = Vector3d(-0.5, -0.5, -0.5);
+  c.bounds_max_m = Vector3d(6.5, 4.1, 3.0);
   auto m = mp::VolumetricMap::create(c);
   EXPECT_TRUE(m.ok()) << m.message;
   for (const auto& [o, box] : {std::pair{Vector3d(1.5, 1.8, 1.2), Eigen::AlignedBox3d(Vector3d(0, 0, 0), Vector3d(3, 3.6, 2.5))},
@@ -231,4 +234,36 @@ TEST(KeepOut, ThePointPlannerNeverPassesAKeepOutOpeningAtAnyVoxelSize) {
     auto same_side = planner.value().plan(map, a, Vector3d(1.0, 1.0, 1.0), keep);
     EXPECT_TRUE(same_side.ok()) << same_side.message;
   }
+}
+
+// The routes' free-space components met through any opening the voxels did not close (0.1 m, or a
+// wide manhole), so a route to the next compartment was "direct" and the point planner, now kept out
+// of the opening, found no path. With the openings as keep-outs the components meet only through
+// portals, at any voxel size.
+// REQ: SAF-004 PLN-004
+TEST(KeepOut, FreeSpaceComponentsMeetOnlyThroughPortals) {
+  const auto map = wide_opening_map(0.1);
+  const Vector3d a(1.5, 1.8, 1.2), b(4.5, 1.8, 1.2);
+  auto open = mp::FreeSpaceComponents::build(map, 0.24);
+  ASSERT_TRUE(open.ok()) << open.message;
+  EXPECT_EQ(open.value().at(a), open.value().at(b)) << "the voxels leave the 1 m opening open";
+  mp::KeepOut k;
+  k.center_m = Vector3d(3.0, 1.8, 1.2);
+  k.normal = Vector3d::UnitX();
+  k.width_axis = Vector3d::UnitY();
+  k.width_m = k.height_m = 1.0;
+  const mp::KeepOut keep[1] = {k};
+  auto walled = mp::FreeSpaceComponents::build(map, 0.24, keep);
+  ASSERT_TRUE(walled.ok());
+  ASSERT_GE(walled.value().at(a), 0);
+  ASSERT_GE(walled.value().at(b), 0);
+  EXPECT_NE(walled.value().at(a), walled.value().at(b));
+  // With the opening as a portal the route goes through it, straight, and every leg stays out of it.
+  auto planner = mp::PointToPointPlanner::create();
+  ASSERT_TRUE(planner.ok());
+  const mp::Portal portals[1] = {{{k.center_m, k.normal, 1.0, 1.0}, 1.0}};
+  auto route = mp::plan_route(planner.value(), map, walled.value(), a, b, portals, keep);
+  ASSERT_TRUE(route.ok()) << route.message;
+  EXPECT_TRUE(route.value().reachable) << route.value().reason;
+  EXPECT_EQ(route.value().portals.size(), 1u) << route.value().reason;
 }

@@ -27,8 +27,10 @@ class MANHOLE_PLANNING_EXPORT FreeSpaceComponents {
  public:
   FreeSpaceComponents() = default;
   /// Labels the whole map with spheres of `radius_m` (the point planner's radius plus its margin).
-  /// invalid_argument for a non-finite or negative radius.
-  [[nodiscard]] static Result<FreeSpaceComponents> build(const VolumetricMap& map, double radius_m);
+  /// Voxels within `radius_m` of a keep-out opening (keep_out_clear) are not labelled: components then
+  /// meet only through portals at any voxel size (SAF-004). invalid_argument for a non-finite or
+  /// negative radius.
+  [[nodiscard]] static Result<FreeSpaceComponents> build(const VolumetricMap& map, double radius_m, std::span<const KeepOut> keep_out = {});
 
   /// The component of p's voxel, or of the nearest labelled voxel among its 26 neighbours (a state the
   /// planner accepts need not have a free sphere at its voxel centre); -1 when none.

@@ -210,7 +210,9 @@ TEST(Mission, HomeAgainThroughTheTraversedManholeReDetectedOnTheWay) {
 
 // REQ: MIS-002
 TEST(Mission, FailedRedetectionIsAFalseManholeAndTheNextIsTried) {
-  Script s;
+  auto cfg = Script::config();
+  cfg.return_home = false;  // where it lands says which manhole it went through
+  Script s(cfg);
   // Two openings in the x = 3 wall; whichever is tried first is not seen again (a false detection).
   const Vector3d a(3.0, 0.9, 1.0), b(3.0, 2.7, 1.0);
   s.holes = {{a, Vector3d(0, 0.6, 0.8)}, {b, Vector3d(0, 0.6, 0.8)}};

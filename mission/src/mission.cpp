@@ -66,6 +66,12 @@ std::string MissionConfig::validate() const {
   if (clearance_frames < 1) return bad("clearance_frames", clearance_frames, "must be >= 1");
   if (!std::isfinite(own_returns_radius_m) || own_returns_radius_m < 0.0 || own_returns_radius_m > 1.0)
     return bad("own_returns_radius_m", own_returns_radius_m, "must be in [0, 1]");
+  // SAF-001: the returns left out of the raw-return check (the robot's own, within this radius of the
+  // sensor) must not be able to lie in the crossed plate's slab, the one part of a pass the map check
+  // leaves to the raw returns: frames are taken at least ℓ from the plate.
+  if (own_returns_radius_m >= standoff_m - planning::plate_slab_half_m(map.resolution_m))
+    return bad("own_returns_radius_m", own_returns_radius_m,
+               "must be < standoff_m - the plate slab (res·√3/2 + 0.05 m): a return it leaves out could lie in the slab the map does not check");
   if (completion_rounds < 1) return bad("completion_rounds", completion_rounds, "must be >= 1");
   if (!std::isfinite(retry_after_s) || retry_after_s < 0.0 || retry_after_s > 60.0) return bad("retry_after_s", retry_after_s, "must be in [0, 60]");
   if (max_consecutive_failures < 1) return bad("max_consecutive_failures", max_consecutive_failures, "must be >= 1");

@@ -287,6 +287,13 @@ TEST(Mission, BadInputIsAStatusAndTheStateIsKept) {
   auto m = mm::Mission::create(c);
   EXPECT_EQ(m.status, mm::Status::invalid_config);
   EXPECT_NE(m.message.find("verify_time_s"), std::string::npos);
+  // The robot's own returns left out of the raw-return check may not reach the plate slab the map
+  // leaves to them (issue 26's review finding, SAF-001): 0.8 m with ℓ = 1 m and 0.2 m voxels is refused.
+  mm::MissionConfig own;
+  own.own_returns_radius_m = 0.8;
+  auto o = mm::Mission::create(own);
+  EXPECT_EQ(o.status, mm::Status::invalid_config);
+  EXPECT_NE(o.message.find("own_returns_radius_m"), std::string::npos) << o.message;
   for (const double sweep : {-0.01, 0.3, std::numeric_limits<double>::quiet_NaN()}) {
     mm::MissionConfig bad_sweep;
     bad_sweep.verify_sweep_m = sweep;

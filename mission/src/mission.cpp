@@ -638,7 +638,14 @@ struct Mission::Impl {
       const bool in_view = planning::opening_in_view(m.opening, in.position_m, config.view);
       auto los = planning::line_of_sight(map, in.position_m, m.opening);
       note(los, "line of sight");
-      const bool seen = in_view && los && los.value().clear;
+      // ... and from the opening's own compartment: the free space of the alignment point on this side
+      // (components meet only through portals, SAF-004). A pose in the next cell sees the opening only
+      // past the rim of whatever joins the two.
+      const auto& a = config.aligner;
+      auto comps = planning::FreeSpaceComponents::build(map, a.robot_radius_m + a.safety_margin_m, keep);
+      note(comps, "free-space components");
+      const bool own = comps && comps.value().at(in.position_m) >= 0 && comps.value().at(in.position_m) == comps.value().at(view.approach_m);
+      const bool seen = in_view && los && los.value().clear && own;
       // Some re-detections but fewer than n_min: it is there, only poorly seen from here; another pose.
       const bool partly = !fresh.empty();
       s << "manhole " << m.tracker_id << ": " << fresh.size() << " detections in " << config.verify_time_s << " s < n_min "
@@ -653,7 +660,10 @@ struct Mission::Impl {
       if (seen)
         s << ", but re-detected " << fresh.size() << " times from a pose that sees it: not false; another view pose";
       else
-        s << ", but it was not looked at (" << (!in_view ? "the opening is not inside the beams from here" : los ? los.value().reason : los.message)
+        s << ", but it was not looked at ("
+          << (!in_view                       ? std::string("the opening is not inside the beams from here")
+              : !(los && los.value().clear) ? (los ? los.value().reason : los.message)
+                                            : std::string("viewed from outside its own compartment"))
           << "): not false; another view pose";
       m.reason = s.str();
       target = -1;

@@ -91,6 +91,10 @@ struct Script {
   bool traversed_not_redetected = false;  // a traversed manhole is not seen again when it is to be passed
   std::vector<mm::Command> verify_paths;  // the new paths commanded in the verify phase, with where from
   std::vector<Vector3d> verify_from;
+  // The step that ends the first verification reports the robot inside the y = 0 wall's voxels (as
+  // SLAM would after a jump), once: the selection that follows meets start_not_free.
+  bool jump_into_wall_at_verify_end = false;
+  std::int64_t verify_seen_ns = -1;
 
   // One 0.6 x 0.8 manhole at c in the x = 3 wall (normal -x), seen while exploring and when verifying.
   void one_manhole(const Vector3d& c) {
@@ -137,6 +141,10 @@ struct Script {
       mm::StepInput in;
       in.time_ns = t_ns;
       in.position_m = position;
+      if (jump_into_wall_at_verify_end && verifying) {
+        if (verify_seen_ns < 0) verify_seen_ns = t_ns;
+        if (t_ns - verify_seen_ns >= 2'900'000'000LL && t_ns - verify_seen_ns < 3'000'000'000LL) in.position_m = Vector3d(position.x(), -0.05, position.z());
+      }
       in.detections = dets;
       in.points_m = pts;
       in.points_origin_m = position;
@@ -250,6 +258,32 @@ TEST(Mission, ANarrowManholeIsBlockedWithItsClearance) {
   EXPECT_LT(m.clearance_m, 0.22);
   EXPECT_NE(m.reason.find("blocked: clearance"), std::string::npos) << m.reason;
   EXPECT_LT(s.position.x(), 3.0);  // never flew into the plate
+}
+
+// SAF-005 (issue 26's review finding): one start_not_free made a candidate unreachable for good, and
+// with it every later one. Here, at the step that ends the first verification, the robot's position
+// is reported inside a wall's voxels (a jump of the estimate): the pass from there is refused, and the
+// selection of the other manhole meets start_not_free. It is deferred, the robot explores on, selects
+// again and traverses it; no manhole is unreachable.
+// REQ: SAF-005
+TEST(Mission, AStartNotFreeAtSelectionIsRetriedNotAPermanentStatus) {
+  auto cfg = Script::config();
+  cfg.return_home = false;
+  Script s(cfg);
+  const Vector3d a(3.0, 0.9, 1.0), b(3.0, 2.7, 1.0);
+  s.holes = {{a, Vector3d(0, 0.6, 0.8)}, {b, Vector3d(0, 0.6, 0.8)}};
+  s.detectable = {{a, -Vector3d::UnitX()}, {b, -Vector3d::UnitX()}};
+  s.redetectable = {true, true};
+  s.jump_into_wall_at_verify_end = true;
+  s.run();
+  ASSERT_TRUE(s.mission.landed()) << s.log();
+  EXPECT_NE(s.log().find("selection deferred (1 of 5)"), std::string::npos) << s.log();
+  int traversed = 0;
+  for (const auto& m : s.mission.manholes()) {
+    traversed += m.status == mm::ManholeStatus::traversed;
+    EXPECT_NE(m.status, mm::ManholeStatus::unreachable) << m.reason << "\n" << s.log();
+  }
+  EXPECT_EQ(traversed, 1) << s.log();
 }
 
 TEST(Mission, AManholeWithNoReachableAlignmentPointIsUnreachable) {

@@ -16,7 +16,7 @@ if(MANHOLE_BUILD_TESTS)
             tests/real_frames_test.cpp tests/input_checks_test.cpp
     LIBS manhole::detection manhole::overlay manhole::sim_testing manhole::io opencv_core opencv_imgproc)
   # A program of its own: it replaces the global operator new to fail allocations on demand.
-  manhole_add_gtest(tracker_out_of_memory_tests SOURCES tests/tracker_out_of_memory_test.cpp LIBS manhole::detection)
+  manhole_add_gtest(tracker_out_of_memory_tests SOURCES tests/tracker_out_of_memory_test.cpp LIBS manhole::detection manhole::geometry_testing)
 endif()
 
 if(MANHOLE_BUILD_TESTS AND BUILD_SHARED_LIBS)

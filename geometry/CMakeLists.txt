@@ -10,6 +10,10 @@ manhole_add_module(geometry
 target_compile_definitions(manhole_geometry PRIVATE CGAL_EIGEN3_ENABLED)
 
 if(MANHOLE_BUILD_TESTS)
+  # Test-only helpers shared by the modules' tests (not installed): the failing operator new.
+  add_library(manhole_geometry_testing INTERFACE)
+  add_library(manhole::geometry_testing ALIAS manhole_geometry_testing)
+  target_include_directories(manhole_geometry_testing INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/testing/include)
   manhole_add_gtest(geometry_tests
     SOURCES tests/plane_test.cpp tests/random_test.cpp tests/oriented_box_test.cpp tests/pose_test.cpp tests/clearance_test.cpp
             tests/degenerate_inputs_test.cpp tests/statistics_test.cpp tests/looking_at_test.cpp tests/status_test.cpp

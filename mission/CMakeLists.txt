@@ -8,5 +8,5 @@ manhole_add_module(mission
 
 if(MANHOLE_BUILD_TESTS)
   manhole_add_gtest(mission_tests SOURCES tests/mission_test.cpp LIBS manhole::mission)
-  manhole_add_gtest(mission_out_of_memory_tests SOURCES tests/mission_out_of_memory_test.cpp LIBS manhole::mission)
+  manhole_add_gtest(mission_out_of_memory_tests SOURCES tests/mission_out_of_memory_test.cpp LIBS manhole::mission manhole::geometry_testing)
 endif()

@@ -14,30 +14,7 @@
 #include <new>
 #include <vector>
 
-namespace {
-
-/// Allocations left before the one that fails; < 0: none fails. Counted only while `armed`.
-long g_countdown = -1;
-bool g_armed = false;
-long g_seen = 0;
-
-void* allocate(std::size_t n) {
-  if (g_armed) {
-    ++g_seen;
-    if (g_countdown >= 0 && g_countdown-- == 0) throw std::bad_alloc();
-  }
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-
-}  // namespace
-
-void* operator new(std::size_t n) { return allocate(n); }
-void* operator new[](std::size_t n) { return allocate(n); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+#include <manhole/geometry_testing/failing_new.hpp>
 
 namespace {
 

@@ -203,6 +203,16 @@ mp::VolumetricMap wide_opening_map(double resolution_m) {
   return std::move(m).value();
 }
 
+// That opening as a keep-out.
+mp::KeepOut wide_opening() {
+  mp::KeepOut k;
+  k.center_m = Vector3d(3.0, 1.8, 1.2);
+  k.normal = Vector3d::UnitX();
+  k.width_axis = Vector3d::UnitY();
+  k.width_m = k.height_m = 1.0;
+  return k;
+}
+
 }  // namespace
 
 // Issue 26's review finding: nothing but 0.2 m voxels kept routes out of openings that are not their
@@ -217,11 +227,7 @@ TEST(KeepOut, ThePointPlannerNeverPassesAKeepOutOpeningAtAnyVoxelSize) {
     const Vector3d a(1.5, 1.8, 1.2), b(4.5, 1.8, 1.2);
     auto through = planner.value().plan(map, a, b);
     ASSERT_TRUE(through.ok()) << "res " << res << ": without the keep-out the opening is passable: " << through.message;
-    mp::KeepOut k;
-    k.center_m = Vector3d(3.0, 1.8, 1.2);
-    k.normal = Vector3d::UnitX();
-    k.width_axis = Vector3d::UnitY();
-    k.width_m = k.height_m = 1.0;
+    const mp::KeepOut k = wide_opening();
     const mp::KeepOut keep[1] = {k};
     EXPECT_FALSE(mp::keep_out_clear(a, b, keep, 0.24));
     auto kept = planner.value().plan(map, a, b, keep);
@@ -247,11 +253,7 @@ TEST(KeepOut, FreeSpaceComponentsMeetOnlyThroughPortals) {
   auto open = mp::FreeSpaceComponents::build(map, 0.24);
   ASSERT_TRUE(open.ok()) << open.message;
   EXPECT_EQ(open.value().at(a), open.value().at(b)) << "the voxels leave the 1 m opening open";
-  mp::KeepOut k;
-  k.center_m = Vector3d(3.0, 1.8, 1.2);
-  k.normal = Vector3d::UnitX();
-  k.width_axis = Vector3d::UnitY();
-  k.width_m = k.height_m = 1.0;
+  const mp::KeepOut k = wide_opening();
   const mp::KeepOut keep[1] = {k};
   auto walled = mp::FreeSpaceComponents::build(map, 0.24, keep);
   ASSERT_TRUE(walled.ok());

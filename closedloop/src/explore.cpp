@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include <manhole/closedloop/explore.hpp>
+#include <manhole/planning/seen_free.hpp>
 
 #include "loop_common.hpp"
 
@@ -165,6 +166,18 @@ Result<ExploreOutput> run_exploration(std::shared_ptr<const sim::World> world, s
   Vehicle vehicle(cfg.vehicle, VehicleState{start, Eigen::Vector3d::Zero(), 0.0});
   detail::Drift drift_model(cfg.seed, cfg.drift_fraction);
 
+  // The mission's seen-free check (robot radius + the point planner's margin; planning::path_seen_free).
+  std::string refused_why;
+  const double seen_radius = r + mission::MissionConfig{}.aligner.safety_margin_m;
+  auto seen_free = [&](const std::vector<planning::Waypoint>& path, const Eigen::Vector3d& from) {
+    std::vector<Eigen::Vector3d> pts{from};
+    for (const auto& w : path)
+      if ((w.position_m - pts.back()).norm() > 1e-9) pts.push_back(w.position_m);
+    if (pts.size() < 2) return true;
+    auto c = planning::path_seen_free(map.value(), pts, seen_radius);
+    refused_why = c ? c.value().reason : c.message;
+    return c.ok() && c.value().free;
+  };
   const double dt = cfg.control_period_s;
   double hover_until = 0.0;
   int rounds = 0, consecutive_failures = 0;
@@ -222,6 +235,13 @@ Result<ExploreOutput> run_exploration(std::shared_ptr<const sim::World> world, s
         }
         hover_until = t + 2.0 * dt * cfg.control_steps_per_frame;  // two new frames before asking again
         consecutive_failures = 0;
+      } else if (plan.ok() && !seen_free(plan.value().path, estimate)) {
+        // SAF-001, as the mission: a path not seen free in the map is never commanded; plan again.
+        ++rep.planner_failures;
+        ++consecutive_failures;
+        rounds = 0;
+        rep.decisions.push_back(fmt_t(t) + "path refused: " + refused_why);
+        hover_until = t + cfg.hover_after_failure_s;
       } else if (plan.ok()) {
         rounds = 0;
         consecutive_failures = 0;

@@ -158,6 +158,8 @@ struct Mission::Impl {
     return goal == kHome ? std::string("home") : "manhole " + std::to_string(manholes[static_cast<std::size_t>(goal)].tracker_id);
   }
   Command land_now(const StepInput& in, const std::string& why) {
+    for (auto& x : manholes)
+      if (x.status == ManholeStatus::candidate && x.reason.empty()) x.reason = "not tried: left for the next flight";
     path.clear();
     go(Phase::land, in.time_ns, why);
     landed = true;
@@ -650,14 +652,23 @@ struct Mission::Impl {
       const bool partly = !fresh.empty();
       s << "manhole " << m.tracker_id << ": " << fresh.size() << " detections in " << config.verify_time_s << " s < n_min "
         << config.tracker.n_min;
-      if (seen && !partly) {
+      // A frontal view from the alignment point is the viewing-angle study's reliable case (>= 97 % of
+      // frames at 1-2 m); a side view of a deck manhole is oblique and, in a cluttered tank, can miss a
+      // real opening (the through-opening check at a slant: generated tank 1, K = 30, m6). So from the
+      // side it takes two views that saw nothing (SAF-003).
+      const bool looked_before = m.side_views_blank > 0;
+      if (seen && !partly && (view.on_axis || looked_before)) {
         m.status = ManholeStatus::false_manhole;
-        s << " from a pose with the opening in view and " << los.value().reason << ": a false manhole";
+        s << " from a pose with the opening in view and " << los.value().reason
+          << (view.on_axis ? " (frontal, from its alignment point)" : " (the second side view to see nothing)") << ": a false manhole";
         m.reason = s.str();
         return select_next(in, m.reason);
       }
       m.views_refused.push_back(view.position_m);
-      if (seen)
+      if (seen && !partly) {
+        ++m.side_views_blank;
+        s << " from a side view that sees it: one more side view before it is called false";
+      } else if (seen)
         s << ", but re-detected " << fresh.size() << " times from a pose that sees it: not false; another view pose";
       else
         s << ", but it was not looked at ("
@@ -830,7 +841,7 @@ Result<Command> Mission::step_guarded(const StepInput& in) {
   for (const auto& set : m.tracker.sets()) {
     if (!set.confirmed) continue;
     const bool known = std::any_of(m.manholes.begin(), m.manholes.end(), [&](const MissionManhole& x) { return x.tracker_id == set.id; });
-    if (!known) m.manholes.push_back({set.id, {set.position_m, set.normal, set.width_m, set.height_m}, ManholeStatus::candidate, 0, 0.0, {}, true, {}});
+    if (!known) m.manholes.push_back({set.id, {set.position_m, set.normal, set.width_m, set.height_m}, ManholeStatus::candidate, 0, 0.0, {}, true, {}, 0});
   }
   m.keep = keep_outs(m.tracker, static_cast<std::size_t>(m.config.keep_out_min_detections));
   // Candidates follow the tracker's means until they are re-detected.

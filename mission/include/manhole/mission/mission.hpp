@@ -167,6 +167,9 @@ struct MANHOLE_MISSION_EXPORT MissionManhole {
   bool view_on_axis = true;               ///< Re-detected from its alignment point (false: from the side).
   /// View poses from which re-detection failed without the opening in line of sight: not used again.
   std::vector<Eigen::Vector3d> views_refused;
+  /// Side views (off the axis) that had the opening in view and in line of sight and saw nothing: the
+  /// second makes it `false_manhole`.
+  int side_views_blank = 0;
 };
 
 /// The exploration's keep-outs: every tracker set with at least `min_detections` members, as a square

@@ -146,3 +146,26 @@ TEST(CampaignGenerated, RefusedWithVaryOrABadRange) {
 
 }  // namespace
 }  // namespace manhole::apps
+
+// The safety case's counts (docs/safety.md): monitor violations, true manholes called false (a false
+// detection with no truth is not counted), homes reached among the runs that did not fail.
+// REQ: CMP-001 SAF-001 SAF-003
+TEST(CampaignSummary, CountsViolationsTrueManholesCalledFalseAndHomes) {
+  using nlohmann::json;
+  std::vector<json> runs = {
+      {{"scenario", "builtin:straight"}, {"seed", 1}, {"result", "complete"}, {"home_reached", true}, {"invariant_violations", 0},
+       {"manholes", json::array({{{"truth", "m1"}, {"status", "traversed"}}, {{"truth", ""}, {"status", "false_manhole"}}})}},
+      {{"scenario", "builtin:straight"}, {"seed", 2}, {"result", "incomplete"}, {"home_reached", false}, {"invariant_violations", 0},
+       {"manholes", json::array({{{"truth", "m2"}, {"status", "false_manhole"}}})}},
+      {{"scenario", "builtin:straight"}, {"seed", 3}, {"result", "failed"}, {"home_reached", false}, {"invariant_violations", 2},
+       {"manholes", json::array()}}};
+  const auto s = manhole::apps::campaign_summary(runs);
+  EXPECT_EQ(s["safety"]["invariant_violations"], 2);
+  EXPECT_EQ(s["safety"]["runs_with_violation"], 1);
+  EXPECT_EQ(s["safety"]["true_manholes_called_false"], 1);
+  EXPECT_EQ(s["safety"]["false_true_runs"][0]["seed"], 2);
+  EXPECT_EQ(s["safety"]["false_true_runs"][0]["truth"], "m2");
+  EXPECT_EQ(s["safety"]["runs_failed"], 1);
+  EXPECT_EQ(s["safety"]["runs_not_failed"], 2);
+  EXPECT_EQ(s["safety"]["home_reached"], 1);
+}

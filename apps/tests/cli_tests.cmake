@@ -556,8 +556,8 @@ if(NOT _emulator)
   add_test(NAME cli_campaign_generated
     COMMAND ${CMAKE_COMMAND} "-DARGS=campaign --generated 4-5 --seeds 1-2 --max-sim-time-s 3 --quiet --out ${_cp}/generated"
             -DFILES=${_cp}/generated/scenarios/generated-4-5-seed-1.yaml -DJSON=${_cp}/generated/summary.json
-            "-DJSON_KEYS=reachable.compartments;reachable.visited;reachable.runs_all_visited;scenarios.generated:4-5.reachable"
-            "-DJSON_EQUAL=runs=2;reachable.runs=2;reachable.visited_unreachable=0" ${_cmd})
+            "-DJSON_KEYS=reachable.compartments;reachable.visited;reachable.runs_all_visited;scenarios.generated:4-5.reachable;safety.home_reached;safety.runs_not_failed"
+            "-DJSON_EQUAL=runs=2;reachable.runs=2;reachable.visited_unreachable=0;safety.invariant_violations=0;safety.true_manholes_called_false=0" ${_cmd})
   set_tests_properties(cli_campaign_generated PROPERTIES TIMEOUT 300)
 endif()
 add_test(NAME cli_campaign_error_generated_and_vary

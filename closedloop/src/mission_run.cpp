@@ -103,10 +103,11 @@ Result<MissionOutput> run_mission(std::shared_ptr<const sim::World> world, std::
       if (!frame) return R::failure(Status::sim_error, "mission run: " + frame.message);
       std::vector<sensor::Frame> cameras;
       if (camera) {
-        for (int cam = 0; cam < 2; ++cam) {  // x forward turned up, then down; noise streams apart from the LiDAR's
+        for (int cam = 0; cam < 2; ++cam) {  // x forward turned up, then down; noise streams apart from the LiDAR's (their own seeds)
           const double pitch = (cam == 0 ? -0.5 : 0.5) * std::numbers::pi;
-          auto f = detail::frame_at(*camera_sim, camera, s, estimate, cfg.sensor, (std::uint64_t{1} << 40) + 2 * frame_index + static_cast<std::uint64_t>(cam),
-                                    rep.simulate_ms, pitch);
+          sim::SensorConfig camera_noise = cfg.sensor;
+          camera_noise.seed = cfg.sensor.seed ^ (0x9E3779B97F4A7C15ULL * static_cast<std::uint64_t>(cam + 1));
+          auto f = detail::frame_at(*camera_sim, camera, s, estimate, camera_noise, frame_index - 1, rep.simulate_ms, pitch);
           if (!f) return R::failure(Status::sim_error, "mission run: camera: " + f.message);
           cameras.push_back(std::move(f).value());
         }

@@ -28,9 +28,36 @@ void* failing_allocate(std::size_t n) {
 
 }  // namespace
 
+// Every form the program may call, so that no allocation comes from the sanitizer's or the runtime's
+// own operator new and goes back to std::free here (ASan: alloc-dealloc-mismatch, e.g. the nothrow
+// form std::stable_sort's temporary buffer uses).
 void* operator new(std::size_t n) { return failing_allocate(n); }
 void* operator new[](std::size_t n) { return failing_allocate(n); }
+void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
+  try {
+    return failing_allocate(n);
+  } catch (...) {
+    return nullptr;
+  }
+}
+void* operator new[](std::size_t n, const std::nothrow_t& t) noexcept { return operator new(n, t); }
+void* operator new(std::size_t n, std::align_val_t a) {
+  if (g_armed) {
+    ++g_seen;
+    if (g_countdown >= 0 && g_countdown-- == 0) throw std::bad_alloc();
+  }
+  const auto al = static_cast<std::size_t>(a);
+  if (void* p = std::aligned_alloc(al, (n + al - 1) / al * al == 0 ? al : (n + al - 1) / al * al)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n, std::align_val_t a) { return operator new(n, a); }
 void operator delete(void* p) noexcept { std::free(p); }
 void operator delete[](void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+void operator delete(void* p, const std::nothrow_t&) noexcept { std::free(p); }
+void operator delete[](void* p, const std::nothrow_t&) noexcept { std::free(p); }
+void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }

@@ -96,6 +96,12 @@ pid_t start_mission(const CampaignOptions& o, const std::string& exe, const Run&
     args.push_back(ft.str());
   }
   if (o.land_in_place) args.emplace_back("--land-in-place");
+  if (o.map_resolution_m > 0.0) {
+    std::ostringstream mr;
+    mr << std::setprecision(17) << o.map_resolution_m;
+    args.emplace_back("--map-resolution-m");
+    args.push_back(mr.str());
+  }
   if (!o.sensor_path.empty()) {
     args.emplace_back("--sensor");
     args.push_back(o.sensor_path);
@@ -150,6 +156,7 @@ std::string replay_command(const json& r) {
   if (r.value("vary", false) && !drawn) os << " --no-stiffeners";
   if (r.value("flight_time_s", 0.0) > 0.0) os << " --flight-time-s " << r.value("flight_time_s", 0.0);
   if (!r.value("return_home", true)) os << " --land-in-place";
+  if (r.value("map_resolution_m", 0.0) > 0.0) os << " --map-resolution-m " << r.value("map_resolution_m", 0.0);
   os << " --drift " << r.value("drift", 0.0) << " --report run.json";
   return os.str();
 }

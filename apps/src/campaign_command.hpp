@@ -32,6 +32,7 @@ struct CampaignOptions {
   double max_sim_time_s = 1800.0;
   double flight_time_s = 0.0;          ///< As `manhole mission --flight-time-s` (0: none).
   bool land_in_place = false;          ///< As `manhole mission --land-in-place`.
+  double map_resolution_m = 0.0;       ///< As `manhole mission --map-resolution-m` (0: its default).
   std::string manhole_binary;          ///< The `manhole` executable to run missions with (default: this one).
   bool progress = true;
 };

@@ -232,6 +232,7 @@ int main(int argc, char** argv) {
   campaign->add_option("--max-sim-time-s", cp.max_sim_time_s, "Simulated time limit per mission [s]")->capture_default_str();
   campaign->add_option("--flight-time-s", cp.flight_time_s, "As manhole mission --flight-time-s")->check(CLI::Range(0.0, 1e5))->capture_default_str();
   campaign->add_flag("--land-in-place", cp.land_in_place, "As manhole mission --land-in-place");
+  campaign->add_option("--map-resolution-m", cp.map_resolution_m, "As manhole mission --map-resolution-m")->check(CLI::Range(0.05, 1.0));
   campaign->add_option("--out", cp.out_dir, "Output directory: runs/, timing/, summary.json, timing.json");
   campaign->add_flag("--quiet", cp_quiet, "No progress bar on stderr");
   campaign->require_subcommand(0, 1);  // `campaign merge` or the campaign itself

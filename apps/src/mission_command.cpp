@@ -112,6 +112,7 @@ MissionOutcome run_mission_command(const MissionOptions& o) {
                 {"return_home", !o.land_in_place}, {"flight_time_s", o.flight_time_s}, {"depth_cameras", o.depth_cameras},
                 {"invariant_violations", r.invariant_violations}, {"violations", r.violations}, {"refused_paths", r.refused_paths}};
   if (o.vary) out.report["variation"] = setup.variation;
+  if (o.map_resolution_m > 0.0) out.report["map_resolution_m"] = o.map_resolution_m;  // given on the command line
   if (auto why = write_report_and_trajectory(o.report_path, out.report, o.trajectory_path, run.value().trajectory); !why.empty()) {
     out.exit_code = 2;
     out.message = why;

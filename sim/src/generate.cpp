@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // Seeded ship-sized ballast tanks (generate.hpp). Every coordinate is rounded to whole millimetres, so
 // that the YAML is short and a face two compartments share is one and the same double in both.
+#include "intervals.hpp"
 #include <manhole/sim/generate.hpp>
 
 #include <manhole/geometry/random.hpp>
@@ -44,20 +45,7 @@ bool overlaps(const Box& a, const Box& b) {
   return (a.lo.array() < b.hi.array() - 1e-9).all() && (b.lo.array() < a.hi.array() - 1e-9).all();
 }
 
-/// The intervals of [lo, hi] left after removing every interval of `cuts`, each at least `min_length` long.
-std::vector<std::pair<double, double>> cut_interval(double lo, double hi, std::vector<std::pair<double, double>> cuts, double min_length) {
-  std::sort(cuts.begin(), cuts.end());
-  std::vector<std::pair<double, double>> out;
-  double from = lo;
-  for (const auto& [a, b] : cuts) {
-    if (b <= from) continue;
-    if (a >= hi) break;
-    if (a > from && a - from >= min_length) out.emplace_back(from, a);
-    from = std::max(from, b);
-  }
-  if (hi > from && hi - from >= min_length) out.emplace_back(from, hi);
-  return out;
-}
+using detail::cut_interval;
 
 /// The world-axis extents of an unrotated opening on a plate normal to `axis`: width horizontal on a
 /// vertical plate (along y on an x plate, along x on a y plate), height vertical; along x and y on a

@@ -1,4 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
+#include "intervals.hpp"
 #include <manhole/sim/vary.hpp>
 
 #include <manhole/geometry/random.hpp>
@@ -71,21 +72,7 @@ bool is_wall_stiffener(const ObstacleSpec& o, const CompartmentSpec& c, double h
   return false;
 }
 
-/// The intervals of [lo, hi] left after removing every interval of `cuts` from it, each at least
-/// `min_length` long.
-std::vector<std::pair<double, double>> cut_interval(double lo, double hi, std::vector<std::pair<double, double>> cuts, double min_length) {
-  std::sort(cuts.begin(), cuts.end());
-  std::vector<std::pair<double, double>> out;
-  double from = lo;
-  for (const auto& [a, b] : cuts) {
-    if (b <= from) continue;
-    if (a >= hi) break;
-    if (a > from && a - from >= min_length) out.emplace_back(from, a);
-    from = std::max(from, b);
-  }
-  if (hi > from && hi - from >= min_length) out.emplace_back(from, hi);
-  return out;
-}
+using detail::cut_interval;
 
 /// Draws and places the stiffener rows of every compartment of `s` (vary.hpp gives the order and the
 /// rules); appends the boxes to s.obstacles and the rows to `walls`.

@@ -6,6 +6,7 @@
 /// allocations made while armed in `g_seen`. Include it in exactly one file of its own test program
 /// (the replacement is program-wide), never in a library.
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdlib>
 #include <new>
@@ -47,7 +48,8 @@ void* operator new(std::size_t n, std::align_val_t a) {
     if (g_countdown >= 0 && g_countdown-- == 0) throw std::bad_alloc();
   }
   const auto al = static_cast<std::size_t>(a);
-  if (void* p = std::aligned_alloc(al, (n + al - 1) / al * al == 0 ? al : (n + al - 1) / al * al)) return p;
+  const std::size_t size = std::max<std::size_t>(1, (n + al - 1) / al) * al;  // aligned_alloc wants a multiple of the alignment
+  if (void* p = std::aligned_alloc(al, size)) return p;
   throw std::bad_alloc();
 }
 void* operator new[](std::size_t n, std::align_val_t a) { return operator new(n, a); }

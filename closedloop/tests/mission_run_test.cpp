@@ -2,6 +2,7 @@
 // End to end: the whole mission in the paper's straight layout (four compartments in a line, three
 // manholes), real calibration, cage occluding, σ 1.5 cm; judged against the truth.
 #include <manhole/closedloop/mission_run.hpp>
+#include <manhole/sim/generate.hpp>
 #include <manhole/sim/scenario.hpp>
 
 #include "real_sensor.hpp"
@@ -180,6 +181,42 @@ TEST(MissionRun, ADeckManholeIsNotViewedThroughAWallNorCalledFalse) {
   auto visited = r.compartments_visited;
   std::sort(visited.begin(), visited.end());
   EXPECT_EQ(visited, (std::vector<std::string>{"c1", "c2", "c3"})) << log;
+}
+
+// Issue 26, the generated-tank campaign: generated tank 15 (K = 19) has a 0.4 x 0.6 m lightening hole m2,
+// a real opening of a size outside the detector's catalogue (0.5 x 0.7 m less 0.1 m tolerance is its edge).
+// Seen at a slant it was confirmed as 0.5 x 0.7; frontal from its alignment point it measures 0.4 x 0.6
+// and the detector rejects every frame as size_mismatch, so the old verification saw 0 detections and
+// called a real opening `false_manhole`. The rim rejected by size at the opening's place is evidence of
+// an opening, not of none: `off_catalogue`, never false, never traversed.
+// REQ: SAF-003
+TEST(MissionRun, AnOpeningOutsideTheCatalogueIsNotCalledFalse) {
+  manhole::sim::TankGeneratorConfig g;
+  g.seed = 15;
+  g.compartments = 19;
+  auto s = manhole::sim::generate_tank(g);
+  ASSERT_TRUE(s.ok()) << s.message;
+  auto w = manhole::sim::World::make(s.value());
+  ASSERT_TRUE(w.ok()) << w.message;
+  mc::MissionRunConfig c;
+  c.seed = 15;
+  auto flown = mc::run_mission(std::make_shared<const manhole::sim::World>(std::move(w).value()), real_sensor(), c);
+  ASSERT_TRUE(flown.ok()) << flown.message;
+  const auto& r = flown.value().report;
+  const std::string log = log_of(r);
+  EXPECT_EQ(r.collisions, 0) << log;
+  EXPECT_EQ(r.invariant_violations, 0) << (r.violations.empty() ? "" : r.violations.front());
+  bool m2 = false;
+  for (const auto& m : r.manholes) {
+    if (m.truth_id.empty()) continue;
+    EXPECT_NE(m.manhole.status, manhole::mission::ManholeStatus::false_manhole) << m.truth_id << ": " << m.manhole.reason;
+    if (m.truth_id == "m2") {
+      m2 = true;
+      EXPECT_EQ(m.manhole.status, manhole::mission::ManholeStatus::off_catalogue) << m.manhole.reason;
+      EXPECT_NE(m.manhole.reason.find("no catalogue size"), std::string::npos) << m.manhole.reason;
+    }
+  }
+  EXPECT_TRUE(m2) << log;
 }
 
 // The flight-time budget: with 60 s the robot turns home once the time flown, the estimated time home

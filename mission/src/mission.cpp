@@ -40,6 +40,7 @@ std::string_view to_string(ManholeStatus s) noexcept {
     case ManholeStatus::blocked: return "blocked";
     case ManholeStatus::unreachable: return "unreachable";
     case ManholeStatus::unverified: return "unverified";
+    case ManholeStatus::off_catalogue: return "off_catalogue";
   }
   return "unknown";
 }
@@ -123,6 +124,8 @@ struct Mission::Impl {
   std::int64_t retry_until_ns = 0, verify_start_ns = 0;
   int target = -1;  // index into manholes
   std::vector<detection::Detection> fresh;  // re-detections of the target
+  // Rims at the target's place refused only for their size during its re-detection: (long, short) [m].
+  std::vector<Eigen::Vector2d> fresh_off_catalogue;
   planning::ViewPose view;                  // where the target is re-detected from
   std::vector<planning::Portal> portals;    // traversed manholes
   std::vector<int> portal_manhole;          // index into manholes of each portal
@@ -635,6 +638,27 @@ struct Mission::Impl {
     std::ostringstream s;
     if (passing) return verify_pass(in, m);
     m.verify_detections = fresh.size();
+    m.verify_off_catalogue = fresh_off_catalogue.size();
+    if (fresh.size() < config.tracker.n_min && fresh_off_catalogue.size() >= config.tracker.n_min) {
+      // SAF-003: a rim at its place in n_min frames, refused only for its size: a real opening of a size the
+      // catalogue does not hold (a 0.4 x 0.6 m lightening hole confirmed at a slant as 0.5 x 0.7 m). It is
+      // not traversed (only catalogue sizes are), and not false.
+      std::vector<double> l, w;
+      for (const auto& z : fresh_off_catalogue) {
+        l.push_back(z.x());
+        w.push_back(z.y());
+      }
+      std::nth_element(l.begin(), l.begin() + static_cast<std::ptrdiff_t>(l.size() / 2), l.end());
+      std::nth_element(w.begin(), w.begin() + static_cast<std::ptrdiff_t>(w.size() / 2), w.end());
+      s.precision(3);
+      s << "manhole " << m.tracker_id << ": " << fresh.size() << " detections in " << config.verify_time_s << " s < n_min "
+        << config.tracker.n_min << ", but a rim at its place in " << fresh_off_catalogue.size()
+        << " frames, refused for its size (median " << l[l.size() / 2] << " x " << w[w.size() / 2]
+        << " m: no catalogue size within " << config.detector.size_tolerance_m << " m): an opening outside the catalogue, not traversed";
+      m.status = ManholeStatus::off_catalogue;
+      m.reason = s.str();
+      return select_next(in, m.reason);
+    }
     if (fresh.size() < config.tracker.n_min) {
       // SAF-003: false only when it was looked at: in the beams and in line of sight from where the robot is.
       const bool in_view = planning::opening_in_view(m.opening, in.position_m, config.view);
@@ -783,6 +807,18 @@ Result<Command> Mission::step_guarded(const StepInput& in) {
       return R::failure(integrated.status == planning::Status::internal_error ? Status::internal_error : Status::invalid_input,
                         "mission: " + integrated.message);
     detections = std::move(found.value().detections);
+    // SAF-003: a rim the detector refused only for its size, at the place of the manhole being re-detected,
+    // is an opening of a size outside the catalogue, not the absence of one.
+    if (m.phase == Phase::verify && m.target >= 0 && !m.passing) {
+      const auto& o = m.manholes[static_cast<std::size_t>(m.target)].opening;
+      bool seen_here = false;
+      for (const auto& c : found.value().candidates)
+        if (!seen_here && c.reason == detection::Reason::size_mismatch &&
+            (in.frame->pose * c.center_sensor_m - o.center_m).norm() <= m.config.detector.duplicate_radius_m) {
+          m.fresh_off_catalogue.push_back(c.size_m);
+          seen_here = true;  // once per frame
+        }
+    }
     // The robot's own returns (its cage) are not obstacles to the traversal: they move with it.
     const double min_range = m.config.own_returns_radius_m;
     for (std::size_t i = 0; i < in.frame->size(); ++i)
@@ -866,6 +902,7 @@ Command Mission::Impl::decide(const StepInput& in) {
       if (!in.path_done) return m.follow(false);
       m.verify_start_ns = in.time_ns;
       m.fresh.clear();
+      m.fresh_off_catalogue.clear();
       m.path = m.verify_sweep(in.position_m, in.yaw_rad);
       m.go(Phase::verify, in.time_ns, "aligned in front of manhole " + std::to_string(m.manholes[static_cast<std::size_t>(m.target)].tracker_id) +
                                           ": re-detect for " + std::to_string(m.config.verify_time_s) + " s");

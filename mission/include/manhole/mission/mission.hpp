@@ -57,8 +57,10 @@ enum class Phase { explore, align, verify, traverse, land, home };
 /// `unreachable` (no view pose could be reached, directly or through traversed manholes, or passing a
 /// traversed manhole on the way to it failed), `unverified` (re-detection failed, but from no pose that
 /// had the opening in view and in line of sight: it was never looked at, so it is not called false;
-/// SAF-003).
-enum class ManholeStatus { candidate, traversed, false_manhole, blocked, unreachable, unverified };
+/// SAF-003), `off_catalogue` (re-detection failed, but the detector found a rim at the opening's place in
+/// n_min or more frames and refused it only for its size: an opening of a size outside the catalogue,
+/// never traversed and never called false; SAF-003).
+enum class ManholeStatus { candidate, traversed, false_manhole, blocked, unreachable, unverified, off_catalogue };
 /// The status's name, e.g. "false_manhole"; "unknown" for a value outside the enum.
 [[nodiscard]] MANHOLE_MISSION_EXPORT std::string_view to_string(ManholeStatus status) noexcept;
 
@@ -170,6 +172,9 @@ struct MANHOLE_MISSION_EXPORT MissionManhole {
   /// Side views (off the axis) that had the opening in view and in line of sight and saw nothing: the
   /// second makes it `false_manhole`.
   int side_views_blank = 0;
+  /// Frames of the last re-detection (within t_v) in which the detector found a rim at the opening's place
+  /// (within detector.duplicate_radius_m of its centre) and refused it only for its size (size_mismatch).
+  std::size_t verify_off_catalogue = 0;
 };
 
 /// The exploration's keep-outs: every tracker set with at least `min_detections` members, as a square

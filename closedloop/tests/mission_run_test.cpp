@@ -219,6 +219,36 @@ TEST(MissionRun, AnOpeningOutsideTheCatalogueIsNotCalledFalse) {
   EXPECT_TRUE(m2) << log;
 }
 
+// Issue 26, the generated-tank campaign: in generated tank 5 (K = 26) the deck manhole m3 is confirmed
+// only while the robot passes m1 again on its way home (no flight-time budget). The old mission flew on
+// home and left m3 `candidate` ("not tried: left for the next flight"), c18 unexplored. A candidate
+// confirmed on the way home is selected like any other, unless the flight time sent the robot home.
+// REQ: MIS-001
+TEST(MissionRun, AManholeConfirmedOnTheWayHomeIsStillTried) {
+  manhole::sim::TankGeneratorConfig g;
+  g.seed = 5;
+  g.compartments = 26;
+  auto s = manhole::sim::generate_tank(g);
+  ASSERT_TRUE(s.ok()) << s.message;
+  auto w = manhole::sim::World::make(s.value());
+  ASSERT_TRUE(w.ok()) << w.message;
+  mc::MissionRunConfig c;
+  c.seed = 5;
+  auto flown = mc::run_mission(std::make_shared<const manhole::sim::World>(std::move(w).value()), real_sensor(), c);
+  ASSERT_TRUE(flown.ok()) << flown.message;
+  const auto& r = flown.value().report;
+  const std::string log = log_of(r);
+  EXPECT_EQ(r.collisions, 0) << log;
+  EXPECT_EQ(r.invariant_violations, 0) << (r.violations.empty() ? "" : r.violations.front());
+  bool m3 = false;
+  for (const auto& m : r.manholes) {
+    EXPECT_NE(m.manhole.status, manhole::mission::ManholeStatus::candidate) << m.truth_id << ": " << m.manhole.reason << "\n" << log;
+    if (m.truth_id == "m3") m3 = true;
+  }
+  EXPECT_TRUE(m3) << log;
+  EXPECT_TRUE(r.home_reached) << r.reason;
+}
+
 // The flight-time budget: with 60 s the robot turns home once the time flown, the estimated time home
 // and the margin reach it, says so, leaves the rest for the next flight and lands at the start.
 // REQ: SAF-001 MIS-001

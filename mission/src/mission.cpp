@@ -155,6 +155,7 @@ struct Mission::Impl {
   Eigen::Vector3d home = Eigen::Vector3d::Zero();  // the first step's position
   std::int64_t start_ns = 0;
   bool homing = false;
+  bool budget_spent = false;  // the flight time sent the robot home: no more candidates this flight
   int home_legs = 0;  // direct legs flown towards home (a leg that ends short is planned again, 3 at most)
 
   [[nodiscard]] std::string goal_name(int goal) const {
@@ -191,7 +192,13 @@ struct Mission::Impl {
     why = s.str();
     return true;
   }
+  // Homing because nothing was left, but a manhole was confirmed on the way (seen anew while passing a
+  // traversed one): it is selected like any other; the way home is planned again after it.
+  [[nodiscard]] bool candidate_left() const {
+    return !budget_spent && std::any_of(manholes.begin(), manholes.end(), [](const MissionManhole& x) { return x.status == ManholeStatus::candidate; });
+  }
   void leave_for_next_flight() {
+    budget_spent = true;
     for (auto& x : manholes)
       if (x.status == ManholeStatus::candidate) x.reason = "left for the next flight (flight time)";
   }
@@ -325,7 +332,11 @@ struct Mission::Impl {
   // the poses planning::view_poses gives (the robot's side first), reached directly or through the
   // traversed manholes (planning::plan_route over the free space's components).
   Command select_next(const StepInput& in, const std::string& why) {
-    if (homing) return go_home(in, why);
+    if (homing && !candidate_left()) return go_home(in, why);
+    if (homing) {
+      homing = false;
+      home_legs = 0;
+    }
     if (std::string turn; time_to_turn_home(in, turn)) {
       leave_for_next_flight();
       return go_home(in, why + "; " + turn);
@@ -929,6 +940,7 @@ Command Mission::Impl::decide(const StepInput& in) {
       return Command{};
     case Phase::home:
       if (!in.path_done) return m.follow(false);
+      if (m.candidate_left()) return m.select_next(in, "home leg flown, a manhole confirmed on the way");
       return m.go_home(in, "home leg flown");
     case Phase::land: return {Command::Kind::land, {}, false};
   }

@@ -269,47 +269,41 @@ Result<IntegrationStats> VolumetricMap::integrate_points(const Eigen::Vector3d& 
   }
   stats.end_voxels = occupied.size() + free_ends.size();
 
-  // The last stretch of a ray before its return (kNearEnd resolutions, measured to the voxel's centre)
-  // frees a voxel only if the map does not hold it occupied: a voxel that a plate crosses is partly air,
-  // and rays that graze the plate through that air on their way to a return a few centimetres on
-  // (a stiffener's side, the plate farther along) would otherwise turn it free over many frames (holes
-  // in a plate, docs/planning.md). Marks: 3 = passed only near the end of rays so far.
-  constexpr double kNearEnd = 2.0;
-  const double near_sq = (kNearEnd * res) * (kNearEnd * res);
-  std::vector<Eigen::Vector3i> near_cells;
+  // A ray frees only voxels the map does not hold occupied (SAF-001; docs/planning.md "No erosion"). A
+  // voxel a plate crosses is partly air, and rays graze the plate through that air on their way to a
+  // return farther along, or through an opening beside it: a flat bar's shadow on generated tank 5's plate
+  // x = 5.719 m, 0.5 m and more before the rays' ends, turned 12 of 60 of its voxels free in 3 s of
+  // hovering (Carving.APlateSeenAtGrazingIncidenceKeepsItsVoxels), and an alignment path was seen free
+  // through the solid plate. Passing a voxel does not show that the part of it the ray missed is empty,
+  // so an occupied voxel stays occupied: in a tank nothing moves, and returns only fall where something
+  // is. (The earlier rule kept only the last 2 voxels of each ray.) Marks: 4 = held occupied, left alone.
+  // Each voxel is looked up in the tree once per frame.
   const octomap::point3d o(static_cast<float>(origin.x()), static_cast<float>(origin.y()), static_cast<float>(origin.z()));
   octomap::KeyRay ray;
-  auto trace = [&](const End& end, bool returned) {
+  auto pass = [&](const Eigen::Vector3i& i, std::uint8_t* mk) {
+    const octomap::OcTreeNode* node = m.tree.search(Impl::key(i));
+    if (node != nullptr && m.tree.isNodeOccupied(node)) {
+      *mk = 4;
+      return;
+    }
+    *mk = 1;
+    free_cells.push_back(i);
+  };
+  auto trace = [&](const End& end) {
     const octomap::point3d e(static_cast<float>(end.point.x()), static_cast<float>(end.point.y()), static_cast<float>(end.point.z()));
     if (!m.tree.computeRayKeys(o, e, ray)) return;
     for (const auto& k : ray) {
       const Eigen::Vector3i i = Impl::index(k);
       std::uint8_t* mk = slot(i);
-      if (mk == nullptr || *mk == 1 || *mk == 2) continue;
-      const bool near = returned && ((i.cast<double>() + Eigen::Vector3d::Constant(0.5)) * res - end.point).squaredNorm() <= near_sq;
-      if (near) {
-        if (*mk == 0) {
-          *mk = 3;
-          near_cells.push_back(i);
-        }
-      } else {
-        *mk = 1;  // from 0, or from 3: a ray passed it well before its end
-        free_cells.push_back(i);
-      }
+      if (mk == nullptr || *mk != 0) continue;
+      pass(i, mk);
     }
   };
   free_cells.reserve(occupied.size() * 4);
-  for (const auto& e : occupied) trace(e, true);
-  for (const auto& e : free_ends) trace(e, false);
-  for (const auto& e : free_ends) free_cells.push_back(e.voxel);
+  for (const auto& e : occupied) trace(e);
+  for (const auto& e : free_ends) trace(e);
+  for (const auto& e : free_ends) pass(e.voxel, slot(e.voxel));  // marked 1 when collected, so traced past
   for (const auto& i : free_cells) m.tree.updateNode(Impl::key(i), false, /*lazy_eval=*/true);
-  for (const auto& i : near_cells) {
-    if (*slot(i) != 3) continue;  // freed above
-    const octomap::OcTreeNode* node = m.tree.search(Impl::key(i));
-    if (node != nullptr && m.tree.isNodeOccupied(node)) continue;
-    m.tree.updateNode(Impl::key(i), false, /*lazy_eval=*/true);
-    ++stats.free_updates;
-  }
   for (const auto& e : occupied) m.tree.updateNode(Impl::key(e.voxel), true, /*lazy_eval=*/true);
   m.tree.updateInnerOccupancy();
   stats.free_updates += free_cells.size();

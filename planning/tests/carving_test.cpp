@@ -1,0 +1,98 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Free-space carving must not erode a plate seen at grazing incidence (issue 26, generated tank 5).
+#include <manhole/planning/volumetric_map.hpp>
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <random>
+#include <vector>
+
+namespace mp = manhole::planning;
+using Eigen::Vector3d;
+
+// Generated tank 5 (K = 26), the old closed loop: the robot flew 0.5-0.6 m beside the plate x = 5.719 m
+// (it crosses its voxel layer [5.6, 5.8] 8 cm from one face), and rays to returns far along the plate
+// crossed that layer, 0.4 m and more before their ends, through the air in front of the plate. Over the
+// frames the plate's voxels became free: an alignment path was seen free through the solid plate below
+// manhole m26, and the robot flew into it (clearance −0.19 m), the monitor silent. Here: a sensor with
+// an OS0-64-like beam pattern (64 beams over ±45°, 1024 columns) flies along the plate at 0.58 m, then
+// hovers 0.33 m from it, range noise σ 1.5 cm. Every voxel of the plate's layer that a return fell in must stay occupied.
+namespace {
+// Ray parameter where o + t d enters the box [5.719, 5.818] x [5.062, 5.119] x [4.295, 6.613] (slabs), or
+// +inf.
+double stiffener(const Vector3d& o, const Vector3d& d) {
+  const Vector3d lo(5.719, 5.062, 4.295), hi(5.818, 5.119, 6.613);
+  double t0 = 0.0, t1 = 1e9;
+  for (int a = 0; a < 3; ++a) {
+    if (std::abs(d[a]) < 1e-12) {
+      if (o[a] < lo[a] || o[a] > hi[a]) return 1e9;
+      continue;
+    }
+    double ta = (lo[a] - o[a]) / d[a], tb = (hi[a] - o[a]) / d[a];
+    if (ta > tb) std::swap(ta, tb);
+    t0 = std::max(t0, ta);
+    t1 = std::min(t1, tb);
+  }
+  return t0 <= t1 ? t0 : 1e9;
+}
+}  // namespace
+
+// REQ: SAF-001 MAP-003
+TEST(Carving, APlateSeenAtGrazingIncidenceKeepsItsVoxels) {
+  mp::MapConfig c;
+  auto made = mp::VolumetricMap::create(c);
+  ASSERT_TRUE(made.ok()) << made.message;
+  auto map = std::move(made).value();
+  const double plate_x = 5.719, z_lo = 4.295, z_hi = 6.613, y_lo = 0.0, y_hi = 9.0;
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> noise(0.0, 0.015);
+  std::vector<Vector3d> hit_voxels;  // centres of the voxels returns fell in
+  for (int f = 0; f < 90; ++f) {
+    // 60 frames flying along the plate at 0.58 m, then 3 s hovering 0.33 m from it (the side view of a
+    // deck manhole the old mission verified from, 2 m from the eroded voxels).
+    const Vector3d o = f < 60 ? Vector3d(6.3, 3.0 + 0.05 * f, 4.9) : Vector3d(6.05, 3.36, 5.30 + 0.003 * (f - 60));
+    std::vector<Vector3d> pts;
+    for (int row = 0; row < 64; ++row) {
+      const double el = (-45.0 + 90.0 * row / 63.0) * std::numbers::pi / 180.0;
+      for (int col = 0; col < 1024; ++col) {
+        const double az = 2.0 * std::numbers::pi * col / 1024.0;
+        const Vector3d d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
+        if (d.x() > -1e-3) continue;  // away from the plate: no return modelled
+        double t = (plate_x - o.x()) / d.x();
+        Vector3d p = o + t * d;
+        if (p.y() < y_lo || p.y() > y_hi || p.z() < z_lo || p.z() > z_hi) continue;
+        if (std::abs(p.y() - 5.632) < 0.3 && std::abs(p.z() - 5.887) < 0.6) {
+          // Through manhole m26 (0.6 x 1.2 m) into c21: its far wall x = 3.211 m, floor and deck.
+          t = (3.211 - o.x()) / d.x();
+          if (d.z() < 0.0) t = std::min(t, (z_lo - o.z()) / d.z());
+          if (d.z() > 0.0) t = std::min(t, (z_hi - o.z()) / d.z());
+          p = o + t * d;
+        }
+        // The flat bar c23-stiffener-x-2 on the plate's c23 face (10 cm deep): it hides the plate behind it.
+        if (const double ts = stiffener(o, d); ts < t) t = ts;
+        if (t > 4.5) continue;
+        pts.push_back(o + (t + noise(rng)) * d);
+      }
+    }
+    auto in = map.integrate_points(o, pts);
+    ASSERT_TRUE(in.ok()) << in.message;
+    for (const auto& p : pts) hit_voxels.push_back(((p / c.resolution_m).array().floor() + 0.5).matrix() * c.resolution_m);
+  }
+  int eroded = 0, checked = 0;
+  std::vector<Vector3d> seen;
+  for (const auto& v : hit_voxels) {
+    if (std::abs(v.x() - 5.7) > 1e-6) continue;  // the plate's own layer
+    if (v.z() < 4.5 || v.z() > 5.3 || v.y() < 3.0 || v.y() > 6.0) continue;
+    bool dup = false;
+    for (const auto& s : seen) dup = dup || (s - v).norm() < 1e-6;
+    if (dup) continue;
+    seen.push_back(v);
+    ++checked;
+    if (map.state(v) == mp::VoxelState::free) ++eroded;
+  }
+  EXPECT_GT(checked, 50);
+  EXPECT_EQ(eroded, 0) << "of " << checked << " voxels of the plate beside the path";
+}

@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <optional>
 #include <random>
@@ -37,6 +38,28 @@ std::string MissionRunConfig::validate() const {
 
 namespace {
 }  // namespace
+
+double true_path_clearance(const sim::SurfaceDistance& distance, std::span<const Eigen::Vector3d> path_m, double radius_m,
+                           Eigen::Vector3d* where_m) {
+  double worst = std::numeric_limits<double>::infinity();
+  for (std::size_t j = 0; j + 1 < path_m.size(); ++j) {
+    const Eigen::Vector3d a = path_m[j], b = path_m[j + 1];
+    const double len = (b - a).norm();
+    double u = 0.0;
+    while (true) {  // sphere tracing: no surface is nearer than the distance just measured
+      const Eigen::Vector3d p = len > 0.0 ? Eigen::Vector3d(a + (b - a) * (u / len)) : a;
+      const double c = distance.query(p).distance_m - radius_m;
+      if (c < worst) {
+        worst = c;
+        if (where_m != nullptr) *where_m = p;
+      }
+      if (c < 0.0) return worst;
+      if (u >= len) break;
+      u = std::min(len, u + std::max(c, 0.005));
+    }
+  }
+  return worst;
+}
 
 Result<MissionOutput> run_mission(std::shared_ptr<const sim::World> world, std::shared_ptr<const sensor::SensorGeometry> geometry,
                                   const MissionRunConfig& config_in, const Progress& progress) {
@@ -143,6 +166,23 @@ Result<MissionOutput> run_mission(std::shared_ptr<const sim::World> world, std::
           v << t << " s, " << mission::to_string(mission.value().phase()) << ": SAF-001 commanded path not seen free: "
             << (seen ? seen.value().reason : seen.message);
           rep.violations.push_back(v.str());
+        }
+        // ... and against the truth (the map's own soundness): the commanded path, moved back by the drift
+        // (the robot flies it in its estimate), must keep the robot sphere out of the structure. A map
+        // that held free what is solid (eroded plate voxels) passed the check above and flew the robot
+        // into a plate (generated tank 5): this names that at the command, before the collision.
+        {
+          std::vector<Eigen::Vector3d> truth_pts;
+          for (const auto& p : pts) truth_pts.push_back(p - drift);
+          Eigen::Vector3d where = Eigen::Vector3d::Zero();
+          if (const double worst = true_path_clearance(distance.value(), truth_pts, r, &where); worst < 0.0) {
+            ++rep.invariant_violations;
+            std::ostringstream v;
+            v.precision(3);
+            v << t << " s, " << mission::to_string(mission.value().phase()) << ": SAF-001 commanded path meets the structure (true clearance "
+              << worst << " m at (" << where.x() << ", " << where.y() << ", " << where.z() << ")): the map held free what is solid";
+            rep.violations.push_back(v.str());
+          }
         }
         vehicle.set_path(cmd.value().path);
       }

@@ -3,6 +3,7 @@
 // manholes), real calibration, cage occluding, σ 1.5 cm; judged against the truth.
 #include <manhole/closedloop/mission_run.hpp>
 #include <manhole/sim/generate.hpp>
+#include <manhole/sim/surface_distance.hpp>
 #include <manhole/sim/scenario.hpp>
 
 #include "real_sensor.hpp"
@@ -10,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 
 namespace mc = manhole::closedloop;
 using manhole::closedloop::test::real_sensor;
@@ -266,4 +268,34 @@ TEST(MissionRun, AFlightTimeBudgetTurnsTheRobotHomeInTime) {
   EXPECT_TRUE(r.home_reached) << r.home_distance_m << "\n" << log;
   EXPECT_LT(r.sim_time_s, 60.0 + 15.0) << log;
   EXPECT_LT(r.compartments_visited.size(), 4u) << log;
+}
+
+// The truth monitor (SAF-001 against the scenario): a path through the plate between c1 and c2 of
+// `straight`, beside its manhole, meets the structure; the same path moved onto the manhole's axis,
+// and one inside c1, do not; a sphere that only grazes the plate (0.1 m short) is reported with its
+// clearance.
+// REQ: SAF-001
+TEST(MissionRun, TheTruthMonitorFindsACommandedPathThroughAPlate) {
+  auto s = manhole::sim::load_scenario("builtin:straight");
+  ASSERT_TRUE(s.ok()) << s.message;
+  auto w = manhole::sim::World::make(s.value());
+  ASSERT_TRUE(w.ok()) << w.message;
+  auto d = manhole::sim::SurfaceDistance::create(w.value().mesh());
+  ASSERT_TRUE(d.ok()) << d.message;
+  const auto& m1 = s.value().manholes.front();
+  const int axis = std::abs(m1.center_m.x() - s.value().compartments[0].max_m.x()) < 1e-6 ? 0 : 1;
+  Eigen::Vector3d n = Eigen::Vector3d::Zero();
+  n[axis] = 1.0;
+  const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
+  const Eigen::Vector3d through_axis[2] = {m1.center_m - n, m1.center_m + n};
+  const Eigen::Vector3d beside[2] = {through_axis[0] - 0.6 * up, through_axis[1] - 0.6 * up};  // under the opening: solid plate
+  Eigen::Vector3d where = Eigen::Vector3d::Zero();
+  EXPECT_GT(mc::true_path_clearance(d.value(), through_axis, 0.19, &where), 0.05);
+  const double c = mc::true_path_clearance(d.value(), beside, 0.19, &where);
+  EXPECT_LT(c, 0.0);
+  EXPECT_NEAR(where[axis], m1.center_m[axis], 0.19 + 0.01);  // found where it meets the plate (half its 12 mm)
+  const Eigen::Vector3d inside[2] = {through_axis[0], through_axis[0] - 0.5 * n};
+  EXPECT_GT(mc::true_path_clearance(d.value(), inside, 0.19), 0.0);
+  const Eigen::Vector3d one[1] = {through_axis[0]};
+  EXPECT_TRUE(std::isinf(mc::true_path_clearance(d.value(), one, 0.19)));
 }

@@ -9,8 +9,10 @@
 #include <manhole/closedloop/export.hpp>
 #include <manhole/mission/mission.hpp>
 #include <manhole/sensor/pinhole.hpp>
+#include <manhole/sim/surface_distance.hpp>
 
 #include <map>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -76,6 +78,14 @@ struct MANHOLE_CLOSEDLOOP_EXPORT MissionOutput {
   std::vector<TrajectoryRow> trajectory;   ///< phase ∈ explore, align, verify, traverse, land.
   mission::Mission mission;                ///< At the end: its map, tracker, transitions.
 };
+
+/// The smallest true clearance of a robot sphere of `radius_m` swept along the polyline `path_m`: the
+/// surface distance of its centre less the radius, by sphere tracing (steps of the clearance just
+/// measured, at least 5 mm), stopping at the first point below 0 [m]. `where_m` gets that point (or the
+/// nearest one). The closed loop's truth monitor (SAF-001): a commanded path, moved back by the drift,
+/// must not meet the structure. +inf for fewer than two points.
+[[nodiscard]] MANHOLE_CLOSEDLOOP_EXPORT double true_path_clearance(const sim::SurfaceDistance& distance, std::span<const Eigen::Vector3d> path_m,
+                                                                   double radius_m, Eigen::Vector3d* where_m = nullptr);
 
 [[nodiscard]] MANHOLE_CLOSEDLOOP_EXPORT Result<MissionOutput> run_mission(std::shared_ptr<const sim::World> world,
                                                 std::shared_ptr<const sensor::SensorGeometry> geometry,

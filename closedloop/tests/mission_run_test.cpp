@@ -221,6 +221,44 @@ TEST(MissionRun, AnOpeningOutsideTheCatalogueIsNotCalledFalse) {
   EXPECT_TRUE(m2) << log;
 }
 
+// Generated tank 14 (K = 22): its deck manhole m4 (0.8 x 0.6 m, a box 0.57 m above it) is viewed from the
+// side at 30°; through the opening the box and the plate's far edge merge, and the rim measures 1.3 x
+// 0.5 m. The old verification called it false (0 detections from the second side view), the first
+// off-catalogue rule called it off_catalogue from the first. A side view measures a deck manhole's far
+// side poorly: the first such view sends the robot to the next pose, the second decides.
+// REQ: SAF-003
+TEST(MissionRun, ADeckManholeMeasuredOffTheCatalogueFromTheSideIsViewedTwice) {
+  manhole::sim::TankGeneratorConfig g;
+  g.seed = 14;
+  g.compartments = 22;
+  auto s = manhole::sim::generate_tank(g);
+  ASSERT_TRUE(s.ok()) << s.message;
+  auto w = manhole::sim::World::make(s.value());
+  ASSERT_TRUE(w.ok()) << w.message;
+  mc::MissionRunConfig c;
+  c.seed = 14;
+  auto flown = mc::run_mission(std::make_shared<const manhole::sim::World>(std::move(w).value()), real_sensor(), c);
+  ASSERT_TRUE(flown.ok()) << flown.message;
+  const auto& r = flown.value().report;
+  const std::string log = log_of(r);
+  EXPECT_EQ(r.collisions, 0) << log;
+  EXPECT_EQ(r.invariant_violations, 0) << (r.violations.empty() ? "" : r.violations.front());
+  bool m4 = false;
+  for (const auto& m : r.manholes) {
+    if (m.truth_id.empty()) continue;
+    EXPECT_NE(m.manhole.status, manhole::mission::ManholeStatus::false_manhole) << m.truth_id << ": " << m.manhole.reason;
+    if (m.truth_id == "m4") {
+      m4 = true;
+      if (m.manhole.status == manhole::mission::ManholeStatus::off_catalogue) {
+        EXPECT_NE(m.manhole.reason.find("from a second side view"), std::string::npos) << m.manhole.reason;
+      }
+    }
+  }
+  EXPECT_TRUE(m4) << log;
+  EXPECT_NE(log.find("from a side view: another view pose before it is called off the catalogue"), std::string::npos) << log;
+  EXPECT_TRUE(r.home_reached) << r.reason;
+}
+
 // Issue 26, the generated-tank campaign: in generated tank 5 (K = 26) the deck manhole m3 is confirmed
 // only while the robot passes m1 again on its way home (no flight-time budget). The old mission flew on
 // home and left m3 `candidate` ("not tried: left for the next flight"), c18 unexplored. A candidate

@@ -665,7 +665,18 @@ struct Mission::Impl {
       s << "manhole " << m.tracker_id << ": " << fresh.size() << " detections in " << config.verify_time_s << " s < n_min "
         << config.tracker.n_min << ", but a rim at its place in " << fresh_off_catalogue.size()
         << " frames, refused for its size (median " << l[l.size() / 2] << " x " << w[w.size() / 2]
-        << " m: no catalogue size within " << config.detector.size_tolerance_m << " m): an opening outside the catalogue, not traversed";
+        << " m: no catalogue size within " << config.detector.size_tolerance_m << " m)";
+      // From the side (a deck manhole at 30°) the far side is measured poorly: the first such view only
+      // sends the robot to the next pose; a frontal view or a second side view decides.
+      if (!view.on_axis && m.side_views_off_catalogue == 0) {
+        ++m.side_views_off_catalogue;
+        m.views_refused.push_back(view.position_m);
+        s << " from a side view: another view pose before it is called off the catalogue";
+        m.reason = s.str();
+        target = -1;
+        return select_next(in, m.reason);
+      }
+      s << (view.on_axis ? " from its alignment point" : " from a second side view") << ": an opening outside the catalogue, not traversed";
       m.status = ManholeStatus::off_catalogue;
       m.reason = s.str();
       return select_next(in, m.reason);

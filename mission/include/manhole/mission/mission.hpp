@@ -175,6 +175,9 @@ struct MANHOLE_MISSION_EXPORT MissionManhole {
   /// Frames of the last re-detection (within t_v) in which the detector found a rim at the opening's place
   /// (within detector.duplicate_radius_m of its centre) and refused it only for its size (size_mismatch).
   std::size_t verify_off_catalogue = 0;
+  /// Side views in which the rim at its place was refused only for its size: the second (or a frontal
+  /// view) makes it `off_catalogue`; an oblique view measures a deck manhole's far side poorly.
+  int side_views_off_catalogue = 0;
 };
 
 /// The exploration's keep-outs: every tracker set with at least `min_detections` members, as a square

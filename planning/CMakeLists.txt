@@ -28,6 +28,6 @@ target_include_directories(manhole_planning SYSTEM PRIVATE ${_ompl_include_dirs}
 if(MANHOLE_BUILD_TESTS)
   manhole_add_gtest(planning_tests
     SOURCES tests/volumetric_map_test.cpp tests/exploration_planner_test.cpp tests/traversal_test.cpp tests/route_test.cpp
-            tests/input_checks_test.cpp tests/seen_free_test.cpp
+            tests/input_checks_test.cpp tests/seen_free_test.cpp tests/surface_voxels_test.cpp
     LIBS manhole::planning manhole::sim manhole::sim_testing)
 endif()

@@ -68,6 +68,8 @@ add_subdirectory(overlay)  # the detector's picture (image codecs), apart from t
 # Dijkstra (Boost.Graph, header-only in use).
 find_package(octomap 1.9 REQUIRED CONFIG)
 find_package(Boost 1.74 REQUIRED)
+# The map's per-voxel return moments (surface voxels): Debian robin-map-dev, header-only, used in one .cpp.
+find_package(tsl-robin-map 1.0 REQUIRED CONFIG)
 find_package(ompl 1.5 REQUIRED)  # planning: alignment paths (variables OMPL_INCLUDE_DIRS, OMPL_LIBRARIES)
 add_subdirectory(planning)
 add_subdirectory(mission)

@@ -4,7 +4,8 @@
 ///  - integrate/RES/MODE: one 1024 x 64 frame of the real OS0-64 calibration
 ///    (../shared/sensors/os0-64-rmf-owl.json rescaled to 1024 columns), simulated at the start of the
 ///    built-in `straight` tank (σ 1.5 cm), into a fresh map at 0.2 m and 0.1 m, with each insertion mode.
-///    Budget: ≤ 15 ms at 0.2 m on one core.
+///    Budget: ≤ 15 ms at 0.2 m on one core. `/whole_cubes`: the same with MapConfig::surface_voxels off (the
+///    return moments and surface fits are the difference); counter surface_voxels: the surfaces the frame gives.
 ///  - sphere_queries/{octree,grid,grid_with_clearance}: 10 000 robot-sphere checks (r = 0.29 m) at seeded positions in the
 ///    compartment of a map built from 5 frames.
 ///  - gain/{octree,grid}: one vertex's volumetric gain (663 rays to 3.5 m).
@@ -90,10 +91,11 @@ mp::VolumetricMap half_explored() {
   return std::move(m).value();
 }
 
-void integrate(benchmark::State& state, double res, mp::Insertion mode) {
+void integrate(benchmark::State& state, double res, mp::Insertion mode, bool surfaces) {
   const auto frame = frame_at(scene().world->start_pose().translation(), 0.0, 0);
   auto c = tank_config(res);
   c.insertion = mode;
+  c.surface_voxels = surfaces;
   std::size_t end_voxels = 0, free_updates = 0;
   for (auto _ : state) {
     state.PauseTiming();
@@ -107,6 +109,11 @@ void integrate(benchmark::State& state, double res, mp::Insertion mode) {
   state.counters["end_voxels"] = static_cast<double>(end_voxels);
   state.counters["free_updates"] = static_cast<double>(free_updates);
   state.counters["returns"] = static_cast<double>(frame.size());
+  if (surfaces) {  // the surfaces one frame gives (from a fresh map)
+    auto map = mp::VolumetricMap::create(c);
+    (void)map.value().integrate(frame);
+    state.counters["surface_voxels"] = static_cast<double>(map.value().statistics().surface_voxels);
+  }
 }
 
 void sphere_queries(benchmark::State& state, bool grid, bool prepared) {
@@ -262,9 +269,12 @@ void free_space_components(benchmark::State& state) {
 const bool registered = [] {
   for (double res : {0.2, 0.1})
     for (auto mode : {mp::Insertion::batched, mp::Insertion::point_cloud, mp::Insertion::point_cloud_discrete})
-      benchmark::RegisterBenchmark(("integrate/" + std::to_string(res).substr(0, 3) + "m/" + std::string(mp::to_string(mode))).c_str(),
-                                   integrate, res, mode)
-          ->Unit(benchmark::kMillisecond);
+      for (bool surfaces : {true, false})
+        benchmark::RegisterBenchmark(("integrate/" + std::to_string(res).substr(0, 3) + "m/" + std::string(mp::to_string(mode)) +
+                                      (surfaces ? "" : "/whole_cubes"))
+                                         .c_str(),
+                                     integrate, res, mode, surfaces)
+            ->Unit(benchmark::kMillisecond);
   benchmark::RegisterBenchmark("sphere_queries_10000/octree", sphere_queries, false, false)->Unit(benchmark::kMillisecond);
   benchmark::RegisterBenchmark("sphere_queries_10000/grid", sphere_queries, true, false)->Unit(benchmark::kMillisecond);
   benchmark::RegisterBenchmark("sphere_queries_10000/grid_with_clearance", sphere_queries, true, true)->Unit(benchmark::kMillisecond);

@@ -20,7 +20,8 @@ endif()
 manhole_add_module(planning
   SOURCES src/status.cpp src/volumetric_map.cpp src/occupancy_grid.cpp src/exploration_planner.cpp src/traversal.cpp src/route.cpp src/seen_free.cpp
   PUBLIC_DEPS manhole::sensor manhole::geometry
-  PRIVATE_DEPS octomap octomath opencv_core opencv_imgproc opencv_imgcodecs flann::flann_cpp_s Boost::boost ${_ompl_libraries}
+  # tsl::robin_map is header-only and private: build interface only, so no install names it.
+  PRIVATE_DEPS octomap octomath $<BUILD_INTERFACE:tsl::robin_map> opencv_core opencv_imgproc opencv_imgcodecs flann::flann_cpp_s Boost::boost ${_ompl_libraries}
   PACKAGES octomap OpenCV flann Boost ompl
   COMPONENT_DEPS sensor geometry)
 target_include_directories(manhole_planning SYSTEM PRIVATE ${_ompl_include_dirs})

@@ -195,3 +195,139 @@ RC_GTEST_PROP(PlanningProperty, a_path_seen_free_meets_no_occupied_or_unknown_vo
     }
   }
 }
+
+// SAF-001 with surface voxels (MapConfig::surface_voxels): whatever sphere_free calls free is free in the
+// truth. A room of random size with 1-3 random axis-aligned boxes in it, scanned from 1-3 random sensor
+// positions (returns on the faces each ray meets first, moved along the ray by Gaussian noise of up to
+// 1 cm), then 200 random spheres (half just off a face): where the map (or its snapshot) calls a sphere
+// free that whole cubes refuse, it keeps its radius from every box and wall inside each occupied voxel
+// whose surface it passes in front of. The tag counts the cases where the surfaces freed any.
+namespace {
+
+// The first hit of o + t d (t > 0) on the box's surface, from outside, or +inf.
+double ray_box(const Vector3d& o, const Vector3d& d, const Eigen::AlignedBox3d& b) {
+  double t0 = 0.0, t1 = 1e9;
+  for (int k = 0; k < 3; ++k) {
+    if (std::abs(d[k]) < 1e-12) {
+      if (o[k] < b.min()[k] || o[k] > b.max()[k]) return 1e9;
+      continue;
+    }
+    double ta = (b.min()[k] - o[k]) / d[k], tb = (b.max()[k] - o[k]) / d[k];
+    if (ta > tb) std::swap(ta, tb);
+    t0 = std::max(t0, ta);
+    t1 = std::min(t1, tb);
+    if (t0 > t1) return 1e9;
+  }
+  return t0 > 0.0 ? t0 : 1e9;
+}
+
+}  // namespace
+
+// REQ: SAF-001
+RC_GTEST_PROP(PlanningProperty, a_sphere_free_with_surface_voxels_meets_no_true_surface, ()) {
+  std::mt19937_64 rng(*rc::gen::arbitrary<std::uint64_t>());
+  // Mostly 0.2 m: at 0.1 m these sparse scans rarely fill a voxel's face.
+  const double res = *rc::gen::element(0.1, 0.2, 0.2);
+  const Vector3d size(1.5 + 2.0 * unit(rng), 1.5 + 2.0 * unit(rng), 1.5 + 1.0 * unit(rng));
+  const Eigen::AlignedBox3d room(Vector3d::Zero(), size);
+  std::vector<Eigen::AlignedBox3d> boxes;
+  const int n_boxes = *rc::gen::inRange(1, 4);
+  for (int i = 0; i < n_boxes; ++i) {
+    const Vector3d lo(unit(rng) * size.x(), unit(rng) * size.y(), unit(rng) * size.z());
+    const Vector3d ext(0.02 + 0.5 * unit(rng), 0.02 + 0.5 * unit(rng), 0.02 + 0.5 * unit(rng));
+    boxes.emplace_back(lo, (lo + ext).cwiseMin(size));
+  }
+  auto inside = [&](double margin) {
+    return Vector3d(margin + unit(rng) * (size.x() - 2 * margin), margin + unit(rng) * (size.y() - 2 * margin),
+                    margin + unit(rng) * (size.z() - 2 * margin));
+  };
+  mp::MapConfig c;
+  c.resolution_m = res;
+  auto map = mp::VolumetricMap::create(c);
+  RC_ASSERT(map.ok());
+  const double sigma = 0.01 * unit(rng);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  const int views = *rc::gen::inRange(1, 4);
+  for (int v = 0; v < views; ++v) {
+    const Vector3d o = inside(0.3);
+    bool in_box = false;
+    for (const auto& b : boxes) in_box = in_box || b.contains(o);
+    if (in_box) continue;
+    std::vector<Vector3d> pts;
+    const double el0 = unit(rng), az0 = unit(rng);  // the beam pattern's phase: each view samples other points
+    for (int e = 0; e < 36; ++e)
+      for (int a = 0; a < 100; ++a) {
+        const double el = (-81.0 + 4.5 * (e + el0)) * 3.14159265358979 / 180.0, az = 3.6 * (a + az0) * 3.14159265358979 / 180.0;
+        const Vector3d d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
+        double t = (box_exit(o, d, room) - o).norm();
+        for (const auto& b : boxes) t = std::min(t, ray_box(o, d, b));
+        pts.push_back(o + d * (t + sigma * noise(rng)));
+      }
+    RC_ASSERT(map.value().integrate_points(o, pts).ok());
+  }
+  const auto grid = map.value().snapshot(Eigen::AlignedBox3d(Vector3d::Constant(-0.5), size + Vector3d::Constant(0.5)));
+  int helped = 0;
+  for (int k = 0; k < 200; ++k) {
+    const double r = 0.05 + 0.35 * unit(rng);
+    Vector3d p = inside(0.0);
+    if (k % 2 == 1) {
+      // Half of the spheres just off a surface (a face of the room or of a box, 2 cm into it to 10 cm
+      // away), where the surfaces decide.
+      const int which = static_cast<int>(unit(rng) * static_cast<double>(boxes.size() + 1));
+      const Eigen::AlignedBox3d& b = which == 0 ? room : boxes[static_cast<std::size_t>(which - 1)];
+      const int axis = static_cast<int>(unit(rng) * 3.0) % 3;
+      const bool high = unit(rng) < 0.5;
+      p = b.min() + Vector3d(unit(rng), unit(rng), unit(rng)).cwiseProduct(b.sizes());
+      const double outward = (which == 0 ? -1.0 : 1.0) * (high ? 1.0 : -1.0);
+      p[axis] = (high ? b.max()[axis] : b.min()[axis]) + outward * (r - 0.02 + 0.12 * unit(rng));
+    }
+    const bool free = map.value().sphere_free(p, r);
+    RC_ASSERT(grid.sphere_free(p, r) == free);
+    // What whole cubes answer (surface_voxels = false, the same voxel states): every voxel meeting the
+    // sphere free. The surfaces only ever free what whole cubes refuse.
+    const Eigen::Vector3i lo = mp::voxel_index(p - Vector3d::Constant(r), res), hi = mp::voxel_index(p + Vector3d::Constant(r), res);
+    bool whole_free = true;
+    for (int z = lo.z(); z <= hi.z(); ++z)
+      for (int y = lo.y(); y <= hi.y(); ++y)
+        for (int x = lo.x(); x <= hi.x(); ++x) {
+          const Eigen::Vector3i i(x, y, z);
+          const Eigen::AlignedBox3d cube(i.cast<double>() * res, (i + Eigen::Vector3i::Ones()).cast<double>() * res);
+          if (cube.squaredExteriorDistance(p) <= r * r && map.value().state(mp::voxel_center(i, res)) != mp::VoxelState::free)
+            whole_free = false;
+        }
+    if (whole_free) RC_ASSERT(free);
+    if (!free || whole_free) continue;
+    // Judged here: each occupied voxel whose cube the sphere meets but whose surface it stays in front
+    // of holds no part of a box or of the room's walls within the sphere. (Against the whole truth the
+    // answer is no better than the map's voxel states: a sparse scan can leave a voxel that a box only
+    // partly fills free, rays through its air and none into the box; that is the map's limit with or
+    // without surfaces, docs/planning.md.)
+    for (int z = lo.z(); z <= hi.z(); ++z)
+      for (int y = lo.y(); y <= hi.y(); ++y)
+        for (int x = lo.x(); x <= hi.x(); ++x) {
+          const Eigen::Vector3i i(x, y, z);
+          const Vector3d vc = mp::voxel_center(i, res);
+          const Eigen::AlignedBox3d cube(i.cast<double>() * res, (i + Eigen::Vector3i::Ones()).cast<double>() * res);
+          if (cube.squaredExteriorDistance(p) > r * r || map.value().state(vc) != mp::VoxelState::occupied) continue;
+          const auto surface = map.value().surface(vc);
+          RC_ASSERT(surface.has_value());  // else the sphere would not be free
+          if (surface->normal.dot(p) - r <= surface->offset_m) continue;
+          ++helped;
+          std::vector<Eigen::AlignedBox3d> solids = boxes;
+          const double big = 100.0;
+          for (int a = 0; a < 3; ++a) {  // the solid beyond each of the room's six walls
+            Eigen::AlignedBox3d below(Vector3d::Constant(-big), Vector3d::Constant(big)), above = below;
+            below.max()[a] = 0.0;
+            above.min()[a] = size[a];
+            solids.push_back(below);
+            solids.push_back(above);
+          }
+          for (const auto& b : solids) {
+            const Eigen::AlignedBox3d part = b.intersection(cube);
+            if (part.isEmpty()) continue;
+            RC_ASSERT(part.exteriorDistance(p) >= r);
+          }
+        }
+  }
+  RC_CLASSIFY(helped > 0, "surfaces freed a sphere");
+}

@@ -349,13 +349,17 @@ Result<PlanResult> ExplorationPlanner::plan(const VolumetricMap& map, const Robo
   // near a wall, the map changed under it (a wall voxel that grazing rays had cleared is occupied
   // again), or drift moved the map — the largest of robot radius, 0.75, 0.5, 0.25 of it and 0 at which
   // it is free is used for it and its first edges, so the robot can back away to vertices that pass
-  // the full check. Only a centre in a voxel that is not free is start_not_free.
+  // the full check. Only a centre in a voxel that is not free (for an occupied voxel with a surface:
+  // behind its surface's plane, MapConfig::surface_voxels) is start_not_free.
   const double rc = check_radius_m();
   const double root_radius = detail::free_radius_ladder(grid, start, rc, c.robot_radius_m);
   if (root_radius < 0.0) {
     std::ostringstream s;
     s << "planner: start not free: the robot's centre (" << start.x() << ", " << start.y() << ", " << start.z()
-      << ") is in a voxel that is " << to_string(grid.state(start));
+      << ") is in a voxel that is " << to_string(grid.state(start))
+      << (grid.state(start) == VoxelState::occupied && grid.surface_at(voxel_index(start, map.resolution_m())) != nullptr
+              ? " (within its surface's occupied part)"
+              : "");
     return R::failure(Status::start_not_free, s.str());
   }
 

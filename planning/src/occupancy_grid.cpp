@@ -3,6 +3,7 @@
 
 #include "voxel_queries.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -24,6 +25,29 @@ OccupancyGrid::OccupancyGrid(Eigen::Vector3i first, Eigen::Vector3i dims, double
     dims_.setZero();
     states_.clear();
   }
+}
+
+OccupancyGrid::OccupancyGrid(Eigen::Vector3i first, Eigen::Vector3i dims, double resolution_m, std::vector<VoxelState> states,
+                             std::vector<std::pair<Eigen::Vector3i, VoxelSurface>> surfaces)
+    : OccupancyGrid(first, dims, resolution_m, std::move(states)) {
+  surfaces_.reserve(surfaces.size());
+  for (const auto& [index, s] : surfaces) {
+    const std::ptrdiff_t l = linear(index);
+    if (l < 0 || states_[static_cast<std::size_t>(l)] != VoxelState::occupied || !s.normal.allFinite() || !std::isfinite(s.offset_m))
+      continue;
+    surfaces_.emplace_back(l, s);
+  }
+  std::stable_sort(surfaces_.begin(), surfaces_.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  surfaces_.erase(std::unique(surfaces_.begin(), surfaces_.end(), [](const auto& a, const auto& b) { return a.first == b.first; }),
+                  surfaces_.end());
+}
+
+const VoxelSurface* OccupancyGrid::surface_at(const Eigen::Vector3i& index) const noexcept {
+  if (surfaces_.empty()) return nullptr;
+  const std::ptrdiff_t l = linear(index);
+  if (l < 0) return nullptr;
+  const auto it = std::lower_bound(surfaces_.begin(), surfaces_.end(), l, [](const auto& e, std::ptrdiff_t v) { return e.first < v; });
+  return it != surfaces_.end() && it->first == l ? &it->second : nullptr;
 }
 
 Eigen::AlignedBox3d OccupancyGrid::box() const {
@@ -80,7 +104,8 @@ bool OccupancyGrid::clear_at(const Eigen::Vector3d& p, double r) const noexcept 
 bool OccupancyGrid::sphere_free(const Eigen::Vector3d& c, double r) const noexcept {
   if (c.allFinite() && clear_at(c, r)) return true;
   return detail::sphere_free([this](const Eigen::Vector3i& i) { return state_at(i); }, first_,
-                             first_ + dims_ - Eigen::Vector3i::Ones(), c, r, resolution_m_);
+                             first_ + dims_ - Eigen::Vector3i::Ones(), c, r, resolution_m_,
+                             [this](const Eigen::Vector3i& i) { return surface_at(i); });
 }
 bool OccupancyGrid::box_free(const Eigen::Vector3d& c, const Eigen::Vector3d& h) const noexcept {
   return detail::box_free([this](const Eigen::Vector3i& i) { return state_at(i); }, first_,
@@ -89,7 +114,8 @@ bool OccupancyGrid::box_free(const Eigen::Vector3d& c, const Eigen::Vector3d& h)
 bool OccupancyGrid::segment_free(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double r) const noexcept {
   return detail::segment_free(
       [this](const Eigen::Vector3i& i) { return state_at(i); }, first_, first_ + dims_ - Eigen::Vector3i::Ones(), a, b, r,
-      resolution_m_, [this](const Eigen::Vector3d& p, double radius) { return clear_at(p, radius); });
+      resolution_m_, [this](const Eigen::Vector3d& p, double radius) { return clear_at(p, radius); },
+      [this](const Eigen::Vector3i& i) { return surface_at(i); });
 }
 // The same traversal as detail::cast (and the same counts: a test compares them), specialised for the
 // dense array: a linear index stepped by strides and one bounds test per step on the axis that moved.

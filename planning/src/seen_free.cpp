@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <sstream>
 #include <unordered_set>
 #include <vector>
@@ -70,19 +71,30 @@ Result<SeenFreeCheck> path_seen_free(const VolumetricMap& map, std::span<const E
         for (i.x() = lo.x(); i.x() <= hi.x(); ++i.x()) {
           const double d2 = detail::distance2_to_voxel(p, i, res);
           if (d2 > r * r) continue;
-          // A voxel already within the sphere at the start (a robot pushed near a wall, or a map that
-          // changed under it) blocks only where the path comes closer to it than the start is.
-          const double d0 = detail::distance2_to_voxel(path.front(), i, res);
-          if (d0 < radius_m * radius_m && d2 >= d0) continue;
           const Eigen::Vector3d v = voxel_center(i, res);
           if (exempt(v)) {
             ++out.voxels_exempt;
             continue;
           }
-          if (!seen.insert(i).second) continue;
+          // Only free voxels are remembered: whether an occupied voxel with a surface blocks depends on
+          // where the sphere is.
+          if (seen.contains(i)) continue;
           ++out.voxels_checked;
           const VoxelState st = map.state(v);
-          if (st == VoxelState::free) continue;
+          if (st == VoxelState::free) {
+            seen.insert(i);
+            continue;
+          }
+          // The distance to the voxel's occupied part (its cube, or with a surface the cube behind the
+          // surface's plane; MapConfig::surface_voxels), the same for the sample and the start.
+          const std::optional<VoxelSurface> surface = st == VoxelState::occupied ? map.surface(v) : std::nullopt;
+          const VoxelSurface* sp = surface ? &*surface : nullptr;
+          const double d = detail::occupied_distance(p, i, res, sp);
+          if (d > r) continue;
+          // A voxel already within the sphere at the start (a robot pushed near a wall, or a map that
+          // changed under it) blocks only where the path comes closer to it than the start is.
+          const double d0 = detail::occupied_distance(path.front(), i, res, sp);
+          if (d0 < radius_m && d >= d0) continue;
           out.blocking = st;
           out.where_m = v;
           for (const auto& s : slabs)

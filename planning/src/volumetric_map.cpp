@@ -5,15 +5,19 @@
 
 #include "voxel_queries.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <octomap/OcTree.h>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <tsl/robin_map.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <fstream>
+#include <limits>
+#include <optional>
 #include <sstream>
 
 namespace manhole::planning {
@@ -69,8 +73,120 @@ std::string MapConfig::validate() const {
     return bad("occupied_threshold", occupied_threshold, "must be in (clamping_min, clamping_max)");
   if (insertion != Insertion::batched && insertion != Insertion::point_cloud && insertion != Insertion::point_cloud_discrete)
     return "insertion: unknown value";
+  if (!std::isfinite(surface_max_sigma_m) || surface_max_sigma_m <= 0.0 || surface_max_sigma_m > 0.1)
+    return bad("surface_max_sigma_m", surface_max_sigma_m, "must be in (0, 0.1] m");
+  if (!std::isfinite(surface_min_spread_m) || surface_min_spread_m <= 0.0 || surface_min_spread_m > 1.0)
+    return bad("surface_min_spread_m", surface_min_spread_m, "must be in (0, 1] m");
+  if (!std::isfinite(surface_margin_m) || surface_margin_m < 0.0 || surface_margin_m > 1.0)
+    return bad("surface_margin_m", surface_margin_m, "must be in [0, 1] m");
+  if (surface_min_returns < 3 || surface_min_returns > 1000000)
+    return bad("surface_min_returns", surface_min_returns, "must be in [3, 1000000] (three points make a plane)");
   return {};
 }
+
+namespace {
+
+// The returns that fell in one voxel, relative to its centre (precision: a tank is thousands of voxels
+// from the origin, a surface's σ a few millimetres), and the surface they give.
+struct Moments {
+  double count = 0.0;
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();          // Σ d, d = hit − voxel centre
+  Eigen::Matrix3d outer = Eigen::Matrix3d::Zero();        // Σ d dᵀ
+  Eigen::Vector3d towards = Eigen::Vector3d::Zero();      // Σ (origin − hit) / |origin − hit|
+  Eigen::Vector3d low = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());   // min d per axis
+  Eigen::Vector3d high = Eigen::Vector3d::Constant(-std::numeric_limits<double>::infinity()); // max d per axis
+  // Where the returns fell across the voxel: per axis a, a 4 x 4 grid over the cube's face seen along a
+  // (bit 16 a + 4 row + column); the grid along the normal's dominant axis must be full.
+  std::uint64_t cover = 0;
+  std::uint64_t key = 0;                                  // the voxel (pack())
+  std::uint32_t stamp = 0;                                // the integrate() call that last touched it
+  bool planar = false;
+  VoxelSurface surface;
+};
+
+// The majority of the rays must meet the plane at least this steeply, |n · Σu| / count ≥ 0.1 (84° from
+// the normal): grazing returns, or a plate seen from both sides about equally, give no side.
+constexpr double kMinOrientation = 0.1;
+// The returns spread across the plane at least this many times their σ along the normal.
+constexpr double kMinSpreadRatio = 2.0;
+
+std::uint64_t pack(const Eigen::Vector3i& i) noexcept {
+  // Map indices lie within ±30000 (validate()), so 21 bits per axis hold them.
+  constexpr std::int64_t off = 1 << 20;
+  return (static_cast<std::uint64_t>(i.x() + off) & 0x1FFFFF) | ((static_cast<std::uint64_t>(i.y() + off) & 0x1FFFFF) << 21) |
+         ((static_cast<std::uint64_t>(i.z() + off) & 0x1FFFFF) << 42);
+}
+
+Eigen::Vector3i unpack(std::uint64_t k) noexcept {
+  constexpr std::int64_t off = 1 << 20;
+  return {static_cast<int>(static_cast<std::int64_t>(k & 0x1FFFFF) - off),
+          static_cast<int>(static_cast<std::int64_t>((k >> 21) & 0x1FFFFF) - off),
+          static_cast<int>(static_cast<std::int64_t>((k >> 42) & 0x1FFFFF) - off)};
+}
+
+struct MixHash {
+  std::size_t operator()(std::uint64_t x) const noexcept {  // SplitMix64's finaliser: the index bits spread
+    x ^= x >> 30;
+    x *= 0xBF58476D1CE4E5B9ULL;
+    x ^= x >> 27;
+    x *= 0x94D049BB133111EBULL;
+    x ^= x >> 31;
+    return static_cast<std::size_t>(x);
+  }
+};
+
+// The surface of a voxel's moments (docs/planning.md "Surface voxels"), decided once when they change.
+void fit_surface(Moments& m, const Eigen::Vector3d& centre, const MapConfig& c) noexcept {
+  m.planar = false;
+  if (m.count < c.surface_min_returns) return;
+  const Eigen::Vector3d mean = m.sum / m.count;
+  Eigen::Matrix3d cov = m.outer / m.count - mean * mean.transpose();
+  cov = 0.5 * (cov + cov.transpose()).eval();
+  if (!cov.allFinite()) return;
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
+  eig.computeDirect(cov);
+  if (eig.info() != Eigen::Success) return;
+  const Eigen::Vector3d lambda = eig.eigenvalues();  // ascending
+  const double sigma = std::sqrt(std::max(lambda[0], 0.0));
+  const double spread = std::sqrt(std::max(lambda[1], 0.0));
+  // Twice σ across as along the normal at least: else an in-plane direction may pass for the normal.
+  if (!(sigma <= c.surface_max_sigma_m) || !(spread >= c.surface_min_spread_m) || !(spread >= kMinSpreadRatio * sigma)) return;
+  Eigen::Vector3d n = eig.eigenvectors().col(0);
+  const double nn = n.norm();
+  if (!(nn > 0.5)) return;
+  n /= nn;
+  const double side = n.dot(m.towards);
+  if (!(std::abs(side) / m.count >= kMinOrientation)) return;
+  if (side < 0.0) n = -n;
+  // The returns reach every sixteenth of the voxel's face seen along the normal: an object inside the
+  // voxel in front of the surface, which no ray hit, shadows part of the surface behind it from every
+  // view that passed it (a box standing 15 cm off a wall, in the wall's voxel, left a hole in the wall's
+  // returns there; the property test found it).
+  int axis = 0;
+  for (int a = 1; a < 3; ++a)
+    if (std::abs(n[a]) > std::abs(n[axis])) axis = a;
+  if (((m.cover >> (16 * axis)) & 0xFFFFu) != 0xFFFFu) return;
+  // The plane lies δ in front of the farther of
+  //  - the returns' mean plane moved out by twice their σ (a rough or slightly curved surface reaches
+  //    that far in front of it) and twice the normal's angular uncertainty (≈ σ / (spread · √count) rad)
+  //    over the voxel's diagonal, the farthest a point of the cube lies from the mean: with few or
+  //    narrowly spread returns the plane falls back towards the whole cube;
+  //  - the frontmost corner of the returns' bounding box along the normal: every return lies behind the
+  //    plane, whatever the mixture (a second surface a few centimetres in front of the main one, with a
+  //    small share of the returns, moves the mean and σ little). Tight for the axis-aligned plates of a
+  //    tank, loose (towards the whole cube) for an oblique one.
+  const double tilt = sigma / (spread * std::sqrt(m.count));
+  const double reach = std::sqrt(3.0) * c.resolution_m;
+  double front = 0.0;  // max over the box's corners of n · (corner − mean), taken per axis
+  for (int a = 0; a < 3; ++a) front += std::max(n[a] * (m.low[a] - mean[a]), n[a] * (m.high[a] - mean[a]));
+  const double offset = n.dot(centre + mean) + std::max(2.0 * sigma + 2.0 * tilt * reach, front) + c.surface_margin_m;
+  if (!std::isfinite(offset)) return;
+  m.surface.normal = n;
+  m.surface.offset_m = offset;
+  m.planar = true;
+}
+
+}  // namespace
 
 struct VolumetricMap::Impl {
   MapConfig config;
@@ -78,6 +194,14 @@ struct VolumetricMap::Impl {
   Eigen::Vector3i lo, hi;  // inclusive voxel index range of the bounds
   std::vector<std::uint8_t> marks;  // integrate_points' per-frame scratch (kept to avoid reallocating)
   static constexpr int key_offset = 32768;  // OctoMap's tree_max_val for 16 levels
+  // Surface voxels: the return moments of every voxel a return fell in (written only by integrate*,
+  // read by the const queries; a const query writes nothing, so concurrent queries are safe).
+  // The map holds an index into `moments` (robin-hood hashing moves its values on insertion: 4 bytes,
+  // not the 220 of Moments); `touched` is integrate_points' scratch, the moments changed this call.
+  tsl::robin_map<std::uint64_t, std::uint32_t, MixHash> moment_index;
+  std::vector<Moments> moments;
+  std::vector<std::uint32_t> touched;
+  std::uint32_t stamp = 0;
 
   explicit Impl(const MapConfig& c) : config(c), tree(c.resolution_m) {
     tree.setProbHit(c.probability_hit);
@@ -116,6 +240,82 @@ struct VolumetricMap::Impl {
   auto lookup_fn() const noexcept {
     return [this](const Eigen::Vector3i& i) { return lookup(i); };
   }
+  // The surface of voxel i, if its returns make one (asked only for occupied voxels).
+  [[nodiscard]] const VoxelSurface* surface_of(const Eigen::Vector3i& i) const noexcept {
+    if (!config.surface_voxels) return nullptr;
+    const auto it = moment_index.find(pack(i));
+    if (it == moment_index.end()) return nullptr;
+    const Moments& mo = moments[it->second];
+    return mo.planar ? &mo.surface : nullptr;
+  }
+  auto surface_fn() const noexcept {
+    return [this](const Eigen::Vector3i& i) { return surface_of(i); };
+  }
+
+  // Accumulates the returns of one call into the voxels' moments; the last voxel is cached (a frame's
+  // returns come in scan order, neighbours mostly in one voxel).
+  struct Accumulator {
+    Impl& m;
+    const Eigen::Vector3d origin;
+    std::uint64_t last_key = ~std::uint64_t{0};
+    Moments* last = nullptr;
+    Eigen::Vector3d last_centre = Eigen::Vector3d::Zero();
+    double inv_res = 1.0 / m.config.resolution_m;
+    void add(const Eigen::Vector3i& i, const Eigen::Vector3d& hit) {
+      const std::uint64_t k = pack(i);
+      if (k != last_key || last == nullptr) {
+        const auto [it, inserted] = m.moment_index.try_emplace(k, static_cast<std::uint32_t>(m.moments.size()));
+        if (inserted) {
+          try {
+            m.moments.emplace_back();
+          } catch (...) {
+            m.moment_index.erase(it);
+            throw;
+          }
+        }
+        const std::uint32_t j = it->second;
+        last = &m.moments[j];
+        last->key = k;
+        last_key = k;
+        last_centre = voxel_center(i, m.config.resolution_m);
+        if (last->stamp != m.stamp) {
+          last->stamp = m.stamp;
+          last->planar = false;  // a whole cube until refit_touched(): also if this call fails midway
+          m.touched.push_back(j);
+        }
+      }
+      const Eigen::Vector3d d = hit - last_centre;
+      const Eigen::Vector3d u = origin - hit;
+      const double un = u.norm();
+      last->count += 1.0;
+      last->sum += d;
+      last->outer.noalias() += d * d.transpose();
+      last->low = last->low.cwiseMin(d);
+      last->high = last->high.cwiseMax(d);
+      // The cell of each coordinate: d ∈ [−res/2, res/2) → 0..3.
+      int cell[3];
+      for (int a = 0; a < 3; ++a)  // a truncating cast: a coordinate a rounding below the voxel gives 0 too
+        cell[a] = std::min(static_cast<int>(std::max((d[a] * inv_res + 0.5) * 4.0, 0.0)), 3);
+      last->cover |= (std::uint64_t{1} << (cell[2] * 4 + cell[1])) | (std::uint64_t{1} << (16 + cell[2] * 4 + cell[0])) |
+                     (std::uint64_t{1} << (32 + cell[1] * 4 + cell[0]));
+      if (un > 0.0) last->towards += u / un;
+    }
+  };
+  Accumulator accumulator(const Eigen::Vector3d& origin) {
+    ++stamp;
+    if (stamp == 0) {  // wrapped (after 4e9 calls): no moments may look touched
+      for (auto& mo : moments) mo.stamp = 0;
+      stamp = 1;
+    }
+    touched.clear();
+    return Accumulator{*this, origin};
+  }
+  // Refits the touched voxels' surfaces; the number refitted.
+  std::size_t refit_touched() noexcept {
+    const double res = config.resolution_m;
+    for (const std::uint32_t j : touched) fit_surface(moments[j], voxel_center(unpack(moments[j].key), res), config);
+    return touched.size();
+  }
 };
 
 VolumetricMap::VolumetricMap() : impl_(std::make_unique<Impl>(MapConfig{})) {}
@@ -136,7 +336,11 @@ double VolumetricMap::resolution_m() const noexcept { return impl_->config.resol
 Eigen::AlignedBox3d VolumetricMap::bounds() const noexcept {
   return {impl_->config.bounds_min_m, impl_->config.bounds_max_m};
 }
-void VolumetricMap::clear() { impl_->tree.clear(); }
+void VolumetricMap::clear() {
+  impl_->tree.clear();
+  impl_->moments.clear();
+  impl_->moment_index.clear();
+}
 
 namespace {
 
@@ -174,6 +378,10 @@ Result<IntegrationStats> VolumetricMap::integrate_points(const Eigen::Vector3d& 
   const Eigen::Vector3d eps = Eigen::Vector3d::Constant(1e-6 * c.resolution_m);
   const Eigen::Vector3d bmin = c.bounds_min_m + eps, bmax = c.bounds_max_m - eps;
 
+  // The returns' moments (surface voxels): every return integrated as occupied, in every mode.
+  std::optional<Impl::Accumulator> acc;
+  if (c.surface_voxels) acc.emplace(m.accumulator(origin));
+
   if (c.insertion != Insertion::batched) {
     octomap::Pointcloud cloud;
     cloud.reserve(points.size());
@@ -185,7 +393,9 @@ Result<IntegrationStats> VolumetricMap::integrate_points(const Eigen::Vector3d& 
         ++stats.too_close;
         continue;
       }
-      if (d > c.max_range_m || !m.in_bounds(voxel_index(p, c.resolution_m))) ++stats.beyond_range;
+      const Eigen::Vector3i i = voxel_index(p, c.resolution_m);
+      if (d > c.max_range_m || !m.in_bounds(i)) ++stats.beyond_range;
+      else if (acc) acc->add(i, p);
       cloud.push_back(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()));
     }
     m.tree.useBBXLimit(true);
@@ -193,6 +403,7 @@ Result<IntegrationStats> VolumetricMap::integrate_points(const Eigen::Vector3d& 
     m.tree.insertPointCloud(cloud, o, c.max_range_m, /*lazy_eval=*/false, c.insertion == Insertion::point_cloud_discrete);
     m.tree.useBBXLimit(false);
     stats.end_voxels = cloud.size();
+    if (acc) stats.surface_updates = m.refit_touched();
     return R::success(stats);
   }
 
@@ -256,6 +467,7 @@ Result<IntegrationStats> VolumetricMap::integrate_points(const Eigen::Vector3d& 
     const Eigen::Vector3i i = voxel_index(end, res);
     std::uint8_t* mk = slot(i);
     if (mk == nullptr) continue;
+    if (!free_only && acc) acc->add(i, end);
     if (free_only) {
       if (*mk == 0) {
         *mk = 1;
@@ -314,6 +526,7 @@ Result<IntegrationStats> VolumetricMap::integrate_points(const Eigen::Vector3d& 
   m.tree.updateInnerOccupancy();
   stats.free_updates += free_cells.size();
   stats.occupied_updates = occupied.size();
+  if (acc) stats.surface_updates = m.refit_touched();
   return R::success(stats);
 });
 }
@@ -362,14 +575,23 @@ VoxelState VolumetricMap::state(const Eigen::Vector3d& p) const noexcept {
   if (!p.allFinite()) return VoxelState::unknown;
   return impl_->lookup(voxel_index(p, impl_->config.resolution_m));
 }
+std::optional<VoxelSurface> VolumetricMap::surface(const Eigen::Vector3d& p) const noexcept {
+  if (!p.allFinite()) return std::nullopt;
+  const Eigen::Vector3i i = voxel_index(p, impl_->config.resolution_m);
+  if (impl_->lookup(i) != VoxelState::occupied) return std::nullopt;
+  const VoxelSurface* s = impl_->surface_of(i);
+  if (s == nullptr) return std::nullopt;
+  return *s;
+}
 bool VolumetricMap::sphere_free(const Eigen::Vector3d& c, double r) const noexcept {
-  return detail::sphere_free(impl_->lookup_fn(), impl_->lo, impl_->hi, c, r, impl_->config.resolution_m);
+  return detail::sphere_free(impl_->lookup_fn(), impl_->lo, impl_->hi, c, r, impl_->config.resolution_m, impl_->surface_fn());
 }
 bool VolumetricMap::box_free(const Eigen::Vector3d& c, const Eigen::Vector3d& h) const noexcept {
   return detail::box_free(impl_->lookup_fn(), impl_->lo, impl_->hi, c, h, impl_->config.resolution_m);
 }
 bool VolumetricMap::segment_free(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double r) const noexcept {
-  return detail::segment_free(impl_->lookup_fn(), impl_->lo, impl_->hi, a, b, r, impl_->config.resolution_m);
+  return detail::segment_free(impl_->lookup_fn(), impl_->lo, impl_->hi, a, b, r, impl_->config.resolution_m,
+                              &detail::never_known_clear, impl_->surface_fn());
 }
 RayCount VolumetricMap::cast(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double range) const noexcept {
   return detail::cast(impl_->lookup_fn(), impl_->lo, impl_->hi, o, d, range, impl_->config.resolution_m);
@@ -412,15 +634,20 @@ OccupancyGrid VolumetricMap::snapshot(const Eigen::AlignedBox3d& region) const {
   std::vector<VoxelState> states(static_cast<std::size_t>(dims.x()) * static_cast<std::size_t>(dims.y()) *
                                      static_cast<std::size_t>(dims.z()),
                                  VoxelState::unknown);
+  std::vector<std::pair<Eigen::Vector3i, VoxelSurface>> surfaces;
+  const bool with_surfaces = m.config.surface_voxels && !m.moments.empty();
   for_each_leaf(m.tree, lo, hi, res, [&](const Eigen::Vector3i& a, const Eigen::Vector3i& b, VoxelState s) {
     for (int z = a.z(); z <= b.z(); ++z)
       for (int y = a.y(); y <= b.y(); ++y)
-        for (int x = a.x(); x <= b.x(); ++x)
+        for (int x = a.x(); x <= b.x(); ++x) {
           states[static_cast<std::size_t>(x - lo.x()) +
                  static_cast<std::size_t>(dims.x()) *
                      (static_cast<std::size_t>(y - lo.y()) + static_cast<std::size_t>(dims.y()) * static_cast<std::size_t>(z - lo.z()))] = s;
+          if (with_surfaces && s == VoxelState::occupied)
+            if (const VoxelSurface* f = m.surface_of({x, y, z})) surfaces.emplace_back(Eigen::Vector3i(x, y, z), *f);
+        }
   });
-  return OccupancyGrid(lo, dims, res, std::move(states));
+  return OccupancyGrid(lo, dims, res, std::move(states), std::move(surfaces));
 }
 
 MapStatistics VolumetricMap::statistics() const {
@@ -437,6 +664,9 @@ MapStatistics VolumetricMap::statistics() const {
   s.occupied_volume_m3 = static_cast<double>(s.occupied_voxels) * v;
   s.known_volume_m3 = s.free_volume_m3 + s.occupied_volume_m3;
   s.memory_bytes = m.tree.memoryUsage();
+  if (m.config.surface_voxels)
+    for (const Moments& mo : m.moments)
+      if (mo.planar && m.lookup(unpack(mo.key)) == VoxelState::occupied) ++s.surface_voxels;
   return s;
 }
 

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
 // The map queries, written once for both views (octree and dense grid): `Lookup` maps a world voxel
-// index to its VoxelState; [lo, hi] (inclusive) is the index range outside which nothing is mapped
+// index to its VoxelState (and `Surface` an occupied one to its surface, if it knows one); [lo, hi] (inclusive) is the index range outside which nothing is mapped
 // (everything there is unknown), so a sphere, box or segment reaching outside it is not free, answered
 // before any lookup: a query's cost is bounded by the map's size, not by its radius (a 1e6 m sphere was
 // ~1e20 loop steps). The range lies within ±kMaxVoxelIndex / 2, so a clamped index is always outside.
@@ -36,9 +36,32 @@ inline double distance2_to_voxel(const Eigen::Vector3d& p, const Eigen::Vector3i
   return d2;
 }
 
-template <class Lookup>
+// `Surface` maps an occupied voxel's index to its VoxelSurface (nullptr: the whole cube is occupied;
+// MapConfig::surface_voxels). Asked only for voxels the lookup says are occupied; unknown voxels are
+// always whole cubes.
+inline const VoxelSurface* no_surface(const Eigen::Vector3i&) noexcept { return nullptr; }
+
+/// Whether the sphere (c, r), which meets the cube of an occupied voxel, meets its occupied part: the
+/// whole cube without a surface, else the part behind the surface's plane (the test is against the plane
+/// alone, so it is conservative where the sphere's nearest point to the plane lies outside the cube).
+inline bool meets_occupied_part(const VoxelSurface* s, const Eigen::Vector3d& c, double r) noexcept {
+  return s == nullptr || !(s->normal.dot(c) - r > s->offset_m);  // a NaN meets
+}
+
+/// A lower bound on the distance from p to the occupied part of voxel `index` (its cube, or the cube
+/// behind `s`'s plane): the larger of the distances to the cube and to the half space. A sphere of
+/// radius r about p meets that part per meets_occupied_part() exactly when this is ≤ r (and the cube's).
+inline double occupied_distance(const Eigen::Vector3d& p, const Eigen::Vector3i& index, double res,
+                                const VoxelSurface* s) noexcept {
+  const double cube = std::sqrt(distance2_to_voxel(p, index, res));
+  if (s == nullptr) return cube;
+  const double plane = s->normal.dot(p) - s->offset_m;
+  return std::isnan(plane) ? 0.0 : std::max(cube, plane);
+}
+
+template <class Lookup, class Surface = decltype(&no_surface)>
 bool sphere_free(const Lookup& lookup, const Eigen::Vector3i& map_lo, const Eigen::Vector3i& map_hi, const Eigen::Vector3d& c,
-                 double r, double res) noexcept {
+                 double r, double res, const Surface& surface = &no_surface) noexcept {
   if (!finite(c) || !std::isfinite(r) || r < 0.0) return false;
   const Eigen::Vector3i lo = voxel_index(c - Eigen::Vector3d::Constant(r), res);
   const Eigen::Vector3i hi = voxel_index(c + Eigen::Vector3d::Constant(r), res);
@@ -52,7 +75,12 @@ bool sphere_free(const Lookup& lookup, const Eigen::Vector3i& map_lo, const Eige
   for (i.z() = lo.z(); i.z() <= hi.z(); ++i.z())
     for (i.y() = lo.y(); i.y() <= hi.y(); ++i.y())
       for (i.x() = lo.x(); i.x() <= hi.x(); ++i.x())
-        if (distance2_to_voxel(c, i, res) <= r2 && lookup(i) != VoxelState::free) return false;
+        if (distance2_to_voxel(c, i, res) <= r2) {
+          const VoxelState st = lookup(i);
+          if (st == VoxelState::free) continue;
+          if (st == VoxelState::occupied && !meets_occupied_part(surface(i), c, r)) continue;
+          return false;
+        }
   return true;
 }
 
@@ -77,16 +105,17 @@ bool box_free(const Lookup& lookup, const Eigen::Vector3i& map_lo, const Eigen::
 inline bool never_known_clear(const Eigen::Vector3d&, double) noexcept { return false; }
 
 // `known_clear(p, radius)` may answer true for a sphere it knows to be free (an accelerator).
-template <class Lookup, class KnownClear = decltype(&never_known_clear)>
+template <class Lookup, class KnownClear = decltype(&never_known_clear), class Surface = decltype(&no_surface)>
 bool segment_free(const Lookup& lookup, const Eigen::Vector3i& map_lo, const Eigen::Vector3i& map_hi, const Eigen::Vector3d& a,
-                  const Eigen::Vector3d& b, double r, double res, KnownClear known_clear = &never_known_clear) noexcept {
+                  const Eigen::Vector3d& b, double r, double res, KnownClear known_clear = &never_known_clear,
+                  const Surface& surface = &no_surface) noexcept {
   if (!finite(a) || !finite(b) || !std::isfinite(r) || r < 0.0) return false;
   // The box of the two ends' spheres leaves the range on an axis only where one of them does, and
   // that sphere is not free: refused before any lookup.
   const Eigen::Vector3d rr = Eigen::Vector3d::Constant(r);
   if (!within(map_lo, map_hi, voxel_index(a.cwiseMin(b) - rr, res), voxel_index(a.cwiseMax(b) + rr, res))) return false;
   auto free = [&](const Eigen::Vector3d& p, double radius) {
-    return known_clear(p, radius) || sphere_free(lookup, map_lo, map_hi, p, radius, res);
+    return known_clear(p, radius) || sphere_free(lookup, map_lo, map_hi, p, radius, res, surface);
   };
   // Ends first: most refused edges fail there or near, and two free ends lie in the range, so the
   // sample count below is bounded by the map's diagonal (a far end made it a cast of an unbounded
@@ -156,7 +185,8 @@ RayCount cast(const Lookup& lookup, const Eigen::Vector3i& lo, const Eigen::Vect
 }
 
 /// The robot's own vertex (or a path's start): the largest of `full` and robot_radius x {1, 0.75, 0.5,
-/// 0.25, 0} at which the sphere at p is free, or −1 when its centre's voxel is not free. A robot pushed
+/// 0.25, 0} at which the sphere at p is free, or −1 when its centre is not in free space (its voxel not
+/// free, or for an occupied voxel with a surface, behind that surface's plane plus margin). A robot pushed
 /// near a wall (or whose map changed under it) may then leave with edges checked at that radius.
 template <class Grid>
 double free_radius_ladder(const Grid& grid, const Eigen::Vector3d& p, double full, double robot_radius) noexcept {

@@ -109,7 +109,9 @@ TEST(ExplorationPlanner, PlansIntoTheUnknownAndNeverThroughOccupiedVoxels) {
 TEST(ExplorationPlanner, ARobotPushedNearAWallBacksAway) {
   auto map = room_map({Vector3d(1.5, 1.8, 1.2), Vector3d(0.6, 1.8, 1.2)}, 180, 46, 45.0);
   auto p = planner();
-  const Vector3d start(0.32, 1.8, 1.2);  // 0.12 m from the wall voxel [0, 0.2]: the robot sphere meets it
+  // 0.21 m from the wall at x = 0, in the free voxel [0.2, 0.4]: the robot sphere (0.19 m) comes within
+  // 2 cm of the wall, inside its voxel's occupied part (the surface's margin is 3 cm; surface voxels).
+  const Vector3d start(0.21, 1.8, 1.2);
   ASSERT_FALSE(map.sphere_free(start, p.config().robot_radius_m));
   auto r = p.plan(map, {start, 0.0});
   ASSERT_TRUE(r.ok()) << r.message;
@@ -117,8 +119,11 @@ TEST(ExplorationPlanner, ARobotPushedNearAWallBacksAway) {
   EXPECT_GT(r.value().path.back().position_m.x(), start.x() + 0.1);
   for (std::size_t i = 2; i < r.value().path.size(); ++i)
     EXPECT_TRUE(map.segment_free(r.value().path[i - 1].position_m, r.value().path[i].position_m, p.check_radius_m()));
-  // A centre in an occupied voxel is a status.
-  EXPECT_EQ(p.plan(map, {Vector3d(0.1, 1.8, 1.2), 0.0}).status, mp::Status::start_not_free);
+  // A centre in an occupied voxel's occupied part is a status: 2 cm from the wall, within the surface's
+  // margin; a whole cube without surface voxels. 0.1 m from the wall, in the voxel's observed front
+  // part, the robot may back away.
+  EXPECT_EQ(p.plan(map, {Vector3d(0.02, 1.8, 1.2), 0.0}).status, mp::Status::start_not_free);
+  EXPECT_EQ(p.plan(map, {Vector3d(0.1, 1.8, 1.2), 0.0}).status, mp::Status::ok);
 }
 
 // REQ: PLN-001

@@ -133,10 +133,11 @@ TEST(Route, ALegThatCannotBePlannedMakesTheRouteUnreachable) {
   EXPECT_EQ(last.value().reason.rfind("route: last leg: ", 0), 0u) << last.value().reason;
   EXPECT_TRUE(last.value().waypoints.empty());
   EXPECT_TRUE(last.value().portals.empty());
-  // A portal 0.35 m from the y = 0 wall: its alignment points are in the rooms' components, but the
-  // robot sphere at them meets the wall, so the leg to it fails.
-  const std::vector<mp::Portal> low = {{{{3.05, 0.35, 1.0}, {-1.0, 0.0, 0.0}, 0.6, 0.8}, 1.0}};
-  ASSERT_GE(comps.value().at({2.05, 0.35, 1.0}), 0);
+  // A portal 0.22 m from the y = 0 wall: its alignment points are in the rooms' components (their
+  // voxel's centre is 0.3 m from the wall), but the robot sphere at them meets the wall, so the leg to
+  // it fails.
+  const std::vector<mp::Portal> low = {{{{3.05, 0.22, 1.0}, {-1.0, 0.0, 0.0}, 0.6, 0.8}, 1.0}};
+  ASSERT_GE(comps.value().at({2.05, 0.22, 1.0}), 0);
   auto leg = mp::plan_route(planner.value(), t.map, comps.value(), start, {5.3, 2.9, 1.0}, low);
   ASSERT_TRUE(leg.ok()) << leg.message;
   EXPECT_FALSE(leg.value().reachable);

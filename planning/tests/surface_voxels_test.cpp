@@ -3,6 +3,7 @@
 // SAF-001): the occupied part of a voxel whose returns lie on one plane seen from one side is the cube
 // behind that plane (plus a margin), so the robot's sphere may come as close to a floor as the margin
 // allows instead of stopping at the floor voxel's top face.
+#include <manhole/planning/seen_free.hpp>
 #include <manhole/planning/volumetric_map.hpp>
 #include <manhole/sim/simulator.hpp>
 #include <manhole/sim_testing/sim_frames.hpp>
@@ -12,6 +13,7 @@
 #include <Eigen/Geometry>
 
 #include <cmath>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -29,7 +31,7 @@ mp::VolumetricMap make_map(mp::MapConfig c = {}) {
 
 // Frames of the real OS0-64 calibration (1024 columns, the calibrated noise model) from a sensor hovering
 // 1 m above the floor of c1 of two 4 x 4 x 3 m compartments (floor plate at z = 0).
-void integrate_floor_frames(mp::VolumetricMap& map, int frames = 3) {
+void integrate_floor_frames(mp::VolumetricMap& map, int frames = 5) {
   static const auto world = st::SimWorld::from(st::tall_manhole_yaml());
   static const auto geometry = st::real_geometry(1024);
   for (int k = 0; k < frames; ++k) {
@@ -38,7 +40,9 @@ void integrate_floor_frames(mp::VolumetricMap& map, int frames = 3) {
     sc.seed = 11 + static_cast<std::uint64_t>(k);
     Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
     pose.linear() = Eigen::AngleAxisd(0.3 * k, Vector3d::UnitZ()).toRotationMatrix();
-    pose.translation() = Vector3d(2.0 + 0.05 * k, 2.0, 1.0);
+    // A robot drifting about its hover point: the beams' rings on the floor move between frames.
+    const Vector3d drift[] = {{0.0, 0.0, 0.0}, {0.12, -0.07, 0.05}, {-0.09, 0.1, -0.06}, {0.05, 0.13, 0.1}, {-0.13, -0.05, -0.1}};
+    pose.translation() = Vector3d(2.0, 2.0, 1.0) + drift[k % 5];
     const auto frame = world.frame(geometry, pose, sc, static_cast<std::uint64_t>(k));
     auto r = map.integrate(frame);
     ASSERT_TRUE(r.ok()) << r.message;
@@ -57,9 +61,281 @@ TEST(SurfaceVoxels, TheAlignmentSphereAboveAFloorIsFree) {
   integrate_floor_frames(map);
   // 1.4 m from the sensor's foot: the OS0's beams reach 45° down.
   const Vector3d goals[] = {{3.4, 2.3, 0.43}, {0.7, 1.5, 0.43}, {2.3, 0.6, 0.43}};
+  mp::MapConfig cubes;
+  cubes.surface_voxels = false;
+  auto whole = make_map(cubes);
+  integrate_floor_frames(whole);
   for (const auto& g : goals) {
     ASSERT_EQ(map.state(Vector3d(g.x(), g.y(), 0.1)), mp::VoxelState::occupied) << g.transpose();
     EXPECT_EQ(map.state(g), mp::VoxelState::free) << g.transpose();
     EXPECT_TRUE(map.sphere_free(g, 0.24)) << g.transpose();
+    // The floor voxel's surface faces up and lies within a few centimetres of the plate (inner face 0.005).
+    const auto s = map.surface(Vector3d(g.x(), g.y(), 0.1));
+    ASSERT_TRUE(s.has_value()) << g.transpose();
+    EXPECT_GT(s->normal.z(), 0.99);
+    EXPECT_GT(s->offset_m, 0.005 + 0.03);
+    EXPECT_LT(s->offset_m, 0.1);
+    // Whole cubes: the sphere meets the floor voxel's top face (0.19 < 0.2), as before.
+    EXPECT_FALSE(whole.sphere_free(g, 0.24)) << g.transpose();
+    EXPECT_FALSE(whole.surface(Vector3d(g.x(), g.y(), 0.1)).has_value());
+    // A sphere whose lowest point comes 2 cm from the floor (inside the 3 cm margin) is not free, nor a
+    // segment descending to it.
+    const Vector3d low(g.x(), g.y(), 0.005 + 0.24 + 0.02);
+    EXPECT_FALSE(map.sphere_free(low, 0.24)) << g.transpose();
+    EXPECT_FALSE(map.segment_free(g, low, 0.24)) << g.transpose();
+    EXPECT_TRUE(map.segment_free(g, g + Vector3d(0.0, 0.0, 0.3), 0.24)) << g.transpose();
   }
+  EXPECT_GT(map.statistics().surface_voxels, 100u);
+  EXPECT_EQ(whole.statistics().surface_voxels, 0u);
+}
+
+namespace {
+
+// Returns on the face x = x0 of a box (y ∈ [y0, y1], z ∈ [z0, z1]) seen from `o`, every `step` m, each
+// moved along its ray by Gaussian noise of `sigma_m`.
+std::vector<Vector3d> face_x(const Vector3d& o, double x0, double y0, double y1, double z0, double z1, double step,
+                             double sigma_m, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> noise(0.0, sigma_m);
+  std::vector<Vector3d> pts;
+  for (double y = y0 + 0.5 * step; y < y1; y += step)
+    for (double z = z0 + 0.5 * step; z < z1; z += step) {
+      const Vector3d p(x0, y, z);
+      pts.push_back(p + (p - o).normalized() * noise(rng));
+    }
+  return pts;
+}
+
+// A map whose whole neighbourhood of the box is known free (the take-off sphere, as a test device), then
+// `frames` frames of `points` from `o`: the voxels holding them become occupied (4 hits outweigh the
+// clamped free value), the rest stays free, so the queries below test the occupied voxels alone.
+mp::VolumetricMap known_free_then(const std::vector<std::pair<Vector3d, std::vector<Vector3d>>>& views, int frames = 4,
+                                  mp::MapConfig c = {}) {
+  auto map = make_map(c);
+  EXPECT_TRUE(map.set_free_sphere(Vector3d(1.0, 0.0, 1.0), 2.0).ok());
+  for (int f = 0; f < frames; ++f)
+    for (const auto& [o, pts] : views) EXPECT_TRUE(map.integrate_points(o, pts).ok());
+  return map;
+}
+
+}  // namespace
+
+// REQ: SAF-001
+// A solid box 0.1 m deep (x ∈ [1.1, 1.2]) seen only from its front: the voxels x ∈ [1.0, 1.2] hold the
+// front face's returns and, behind them, the box's unseen volume. The part behind the surface stays
+// occupied: a sphere reaching into it from the side or from behind is not free; one in front of the
+// face (beyond the margin) is.
+TEST(SurfaceVoxels, TheHiddenPartBehindASurfaceStaysOccupied) {
+  const Vector3d o(0.0, 0.0, 1.0);
+  auto map = known_free_then({{o, face_x(o, 1.1, -0.5, 0.6, 0.4, 1.6, 0.01, 0.005, 1)}});
+  const auto s = map.surface(Vector3d(1.1, 0.5, 1.1));  // voxel y ∈ [0.4, 0.6]: the box's side face at y = 0.6
+  ASSERT_TRUE(s.has_value());
+  EXPECT_LT(s->normal.x(), -0.99);
+  EXPECT_GT(s->offset_m, -1.1);   // occupied where −x ≤ offset: in front of the face
+  EXPECT_LT(s->offset_m, -1.04);  // ... by the margin and the noise
+  // From the side, beside the box's side face y = 0.6, overlapping the box (0.2 < 0.22).
+  EXPECT_FALSE(map.sphere_free(Vector3d(1.15, 0.8, 1.1), 0.22));
+  EXPECT_FALSE(map.segment_free(Vector3d(1.15, 1.2, 1.1), Vector3d(1.15, 0.8, 1.1), 0.22));
+  // From behind, overlapping the box's back 5 cm.
+  EXPECT_FALSE(map.sphere_free(Vector3d(1.45, 0.0, 1.0), 0.3));
+  // In front, 6 cm from the face, reaching 4 cm into its voxel: free (whole cubes: not).
+  EXPECT_TRUE(map.sphere_free(Vector3d(0.75, 0.0, 1.0), 0.29));
+  EXPECT_TRUE(map.sphere_free(Vector3d(0.75, 0.45, 1.1), 0.29));
+  mp::MapConfig cubes;
+  cubes.surface_voxels = false;
+  auto whole = known_free_then({{o, face_x(o, 1.1, -0.5, 0.6, 0.4, 1.6, 0.01, 0.005, 1)}}, 4, cubes);
+  EXPECT_FALSE(whole.sphere_free(Vector3d(0.75, 0.0, 1.0), 0.29));
+}
+
+// REQ: SAF-001
+// Whole cubes where the returns do not make one surface seen from one side.
+TEST(SurfaceVoxels, BothSidesGrazingAndFewReturnsGiveTheWholeCube) {
+  const Vector3d front(0.0, 0.0, 1.0), back(2.2, 0.0, 1.0);
+  // A 1 cm plate (x ∈ [1.095, 1.105]) seen equally from both sides: the rays cancel, no side.
+  {
+    auto map = known_free_then({{front, face_x(front, 1.095, -0.5, 0.5, 0.5, 1.5, 0.02, 0.003, 2)},
+                                {back, face_x(back, 1.105, -0.5, 0.5, 0.5, 1.5, 0.02, 0.003, 3)}});
+    EXPECT_EQ(map.state(Vector3d(1.1, 0.1, 1.1)), mp::VoxelState::occupied);
+    EXPECT_FALSE(map.surface(Vector3d(1.1, 0.1, 1.1)).has_value());
+    EXPECT_FALSE(map.sphere_free(Vector3d(0.75, 0.1, 1.1), 0.29));
+    EXPECT_FALSE(map.sphere_free(Vector3d(1.45, 0.1, 1.1), 0.29));
+  }
+  // Seen 3 : 1 from the front: the majority's side; the plate, and all behind it, stays occupied.
+  {
+    auto map = known_free_then({{front, face_x(front, 1.095, -0.5, 0.5, 0.5, 1.5, 0.01, 0.003, 4)},
+                                {back, face_x(back, 1.105, -0.5, 0.5, 0.5, 1.5, 0.02, 0.003, 5)}});
+    const auto s = map.surface(Vector3d(1.1, 0.1, 1.1));
+    ASSERT_TRUE(s.has_value());
+    EXPECT_LT(s->normal.x(), -0.99);
+    EXPECT_GT(s->offset_m, -1.095);  // the plate's front face lies inside the occupied part
+    EXPECT_FALSE(map.sphere_free(Vector3d(1.45, 0.1, 1.1), 0.3));  // behind the plate, in its voxel
+    EXPECT_TRUE(map.sphere_free(Vector3d(0.75, 0.1, 1.1), 0.29));
+  }
+  // A 0.15 m thick box seen from both sides in one voxel layer (faces x = 1.02 and 1.17): σ far above
+  // surface_max_sigma_m.
+  {
+    auto map = known_free_then({{front, face_x(front, 1.02, -0.5, 0.5, 0.5, 1.5, 0.01, 0.003, 6)},
+                                {back, face_x(back, 1.17, -0.5, 0.5, 0.5, 1.5, 0.02, 0.003, 7)}});
+    EXPECT_EQ(map.state(Vector3d(1.1, 0.1, 1.1)), mp::VoxelState::occupied);
+    EXPECT_FALSE(map.surface(Vector3d(1.1, 0.1, 1.1)).has_value());
+  }
+  // Grazing: a floor z = 0.1 seen 3 degrees from its plane (4 m away, 0.2 m above): |n · u| < 0.1.
+  {
+    std::vector<Vector3d> pts;
+    for (double x = 3.91; x < 4.2; x += 0.02)
+      for (double y = -0.49; y < 0.5; y += 0.02) pts.emplace_back(x, y, 0.1);
+    const Vector3d o(0.0, 0.0, 0.3);
+    auto map = make_map();
+    ASSERT_TRUE(map.set_free_sphere(Vector3d(4.0, 0.0, 0.6), 0.7).ok());
+    for (int f = 0; f < 4; ++f) ASSERT_TRUE(map.integrate_points(o, pts).ok());
+    ASSERT_EQ(map.state(Vector3d(4.1, 0.1, 0.1)), mp::VoxelState::occupied);
+    EXPECT_FALSE(map.surface(Vector3d(4.1, 0.1, 0.1)).has_value());
+    EXPECT_FALSE(map.sphere_free(Vector3d(4.1, 0.1, 0.43), 0.24));
+  }
+  // Too few returns: 16 on a plane in one voxel, one in each sixteenth of its face, are a surface;
+  // with surface_min_returns = 17 not. Nor are returns over only part of the face (an edge of a plate, or
+  // a surface partly shadowed by something in front of it that no ray hit).
+  {
+    const Vector3d o(0.0, 0.0, 1.0);
+    std::vector<Vector3d> sixteen, part;
+    for (int a = 0; a < 4; ++a)
+      for (int b = 0; b < 4; ++b) {
+        sixteen.emplace_back(1.05, 0.025 + 0.05 * a, 1.025 + 0.05 * b);
+        if (a < 3) part.emplace_back(1.05, 0.025 + 0.05 * a, 1.025 + 0.05 * b);
+        if (a < 3) part.emplace_back(1.05, 0.035 + 0.05 * a, 1.035 + 0.05 * b);
+      }
+    mp::MapConfig c;
+    c.surface_min_returns = 17;
+    auto many = make_map();
+    auto few = make_map(c);
+    auto edge = make_map();
+    ASSERT_TRUE(many.integrate_points(o, sixteen).ok());  // one frame into unknown space: occupied
+    ASSERT_TRUE(few.integrate_points(o, sixteen).ok());
+    ASSERT_TRUE(edge.integrate_points(o, part).ok());
+    ASSERT_EQ(few.state(Vector3d(1.1, 0.1, 1.1)), mp::VoxelState::occupied);
+    ASSERT_EQ(edge.state(Vector3d(1.1, 0.1, 1.1)), mp::VoxelState::occupied);
+    EXPECT_TRUE(many.surface(Vector3d(1.1, 0.1, 1.1)).has_value());
+    EXPECT_FALSE(few.surface(Vector3d(1.1, 0.1, 1.1)).has_value());
+    EXPECT_FALSE(edge.surface(Vector3d(1.1, 0.1, 1.1)).has_value());
+  }
+}
+
+// REQ: SAF-001
+TEST(SurfaceVoxels, ConfigIsValidated) {
+  mp::MapConfig c;
+  EXPECT_EQ(c.validate(), "");
+  c.surface_max_sigma_m = 0.0;
+  EXPECT_EQ(c.validate().rfind("surface_max_sigma_m = 0: ", 0), 0u) << c.validate();
+  c = {};
+  c.surface_max_sigma_m = std::nan("");
+  EXPECT_EQ(c.validate().rfind("surface_max_sigma_m", 0), 0u);
+  c = {};
+  c.surface_min_spread_m = -1.0;
+  EXPECT_EQ(c.validate().rfind("surface_min_spread_m = -1: ", 0), 0u);
+  c = {};
+  c.surface_margin_m = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(c.validate().rfind("surface_margin_m", 0), 0u);
+  c = {};
+  c.surface_min_returns = 2;
+  EXPECT_EQ(c.validate().rfind("surface_min_returns = 2: ", 0), 0u);
+  EXPECT_EQ(mp::VolumetricMap::create(c).status, mp::Status::invalid_config);
+  c = {};
+  c.surface_margin_m = 0.0;
+  c.surface_voxels = false;
+  EXPECT_EQ(c.validate(), "");
+}
+
+// REQ: SAF-001
+// The snapshot answers as the octree, sphere for sphere and segment for segment, in every insertion
+// mode, with and without the clearance accelerator; clear() forgets the surfaces.
+TEST(SurfaceVoxels, TheSnapshotAnswersAsTheOctree) {
+  for (auto mode : {mp::Insertion::batched, mp::Insertion::point_cloud, mp::Insertion::point_cloud_discrete}) {
+    mp::MapConfig c;
+    c.insertion = mode;
+    auto map = make_map(c);
+    integrate_floor_frames(map);
+    const Eigen::AlignedBox3d region(Vector3d(-0.3, -0.3, -0.3), Vector3d(4.3, 4.3, 3.3));
+    const auto grid = map.snapshot(region);
+    auto fast = map.snapshot(region);
+    fast.prepare_clearance(0.3);
+    EXPECT_GT(grid.surface_count(), 100u) << mp::to_string(mode);
+    std::size_t surfaces = 0;
+    for (int z = 0; z < grid.dims().z(); ++z)
+      for (int y = 0; y < grid.dims().y(); ++y)
+        for (int x = 0; x < grid.dims().x(); ++x) {
+          const Eigen::Vector3i i = grid.first() + Eigen::Vector3i(x, y, z);
+          const auto a = map.surface(mp::voxel_center(i, 0.2));
+          const mp::VoxelSurface* b = grid.surface_at(i);
+          ASSERT_EQ(a.has_value(), b != nullptr) << i.transpose();
+          if (b == nullptr) continue;
+          ++surfaces;
+          EXPECT_EQ(a->normal, b->normal);
+          EXPECT_EQ(a->offset_m, b->offset_m);
+        }
+    EXPECT_EQ(surfaces, grid.surface_count());
+    EXPECT_LE(surfaces, map.statistics().surface_voxels);
+    std::mt19937_64 rng(7);
+    auto u = [&] { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
+    int free_count = 0, differ = 0, surface_helped = 0;
+    for (int i = 0; i < 20000; ++i) {
+      // Mostly near the floor, where the surfaces decide.
+      const Vector3d p(0.2 + 3.6 * u(), 0.2 + 3.6 * u(), i % 2 == 0 ? 0.2 + 0.4 * u() : 0.2 + 2.6 * u());
+      const double r = 0.3 * u();
+      const bool a = map.sphere_free(p, r);
+      differ += a != grid.sphere_free(p, r);
+      differ += a != fast.sphere_free(p, r);
+      free_count += a;
+      if (a) {
+        const Eigen::Vector3i lo = mp::voxel_index(p - Vector3d::Constant(r), 0.2);
+        surface_helped += lo.z() <= 0;
+      }
+      if (i % 10 == 0) {
+        const Vector3d q(0.2 + 3.6 * u(), 0.2 + 3.6 * u(), 0.2 + 0.6 * u());
+        const bool s = map.segment_free(p, q, 0.24);
+        differ += s != grid.segment_free(p, q, 0.24);
+        differ += s != fast.segment_free(p, q, 0.24);
+      }
+    }
+    EXPECT_EQ(differ, 0) << mp::to_string(mode);
+    EXPECT_GT(free_count, 3000) << mp::to_string(mode);
+    EXPECT_GT(surface_helped, 500) << mp::to_string(mode);  // free spheres reaching into the floor voxels
+    map.clear();
+    EXPECT_EQ(map.statistics().surface_voxels, 0u);
+    EXPECT_FALSE(map.surface(Vector3d(3.4, 2.3, 0.1)).has_value());
+  }
+}
+
+// REQ: SAF-001
+// path_seen_free uses the same occupied part: a path at the alignment height over the floor is seen free;
+// one descending into the margin is not; a robot already within the margin may only back away (the
+// distance to a voxel's occupied part is the same for the start and the path).
+TEST(SurfaceVoxels, PathSeenFreeUsesTheSurfaces) {
+  auto map = make_map();
+  integrate_floor_frames(map);
+  const std::vector<Vector3d> level = {{3.4, 2.3, 0.43}, {3.4, 1.7, 0.43}};
+  auto a = mp::path_seen_free(map, level, 0.24);
+  ASSERT_TRUE(a.ok()) << a.message;
+  EXPECT_TRUE(a.value().free) << a.value().reason;
+  const std::vector<Vector3d> down = {{3.4, 2.3, 0.43}, {3.4, 2.3, 0.265}};
+  auto b = mp::path_seen_free(map, down, 0.24);
+  ASSERT_TRUE(b.ok());
+  EXPECT_FALSE(b.value().free);
+  EXPECT_EQ(b.value().blocking, mp::VoxelState::occupied) << b.value().reason;
+  // Starting 2.5 cm above the floor (within the margin): up is allowed, along the floor is not.
+  const std::vector<Vector3d> up = {{3.4, 2.3, 0.27}, {3.4, 2.3, 0.6}};
+  auto c = mp::path_seen_free(map, up, 0.24);
+  ASSERT_TRUE(c.ok());
+  EXPECT_TRUE(c.value().free) << c.value().reason;
+  const std::vector<Vector3d> along = {{3.4, 2.3, 0.27}, {3.4, 1.7, 0.26}};
+  auto d = mp::path_seen_free(map, along, 0.24);
+  ASSERT_TRUE(d.ok());
+  EXPECT_FALSE(d.value().free) << d.value().reason;
+  // Whole cubes: the level path meets the floor voxels.
+  mp::MapConfig cubes;
+  cubes.surface_voxels = false;
+  auto whole = make_map(cubes);
+  integrate_floor_frames(whole);
+  auto e = mp::path_seen_free(whole, level, 0.24);
+  ASSERT_TRUE(e.ok());
+  EXPECT_FALSE(e.value().free);
 }

@@ -13,6 +13,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 namespace manhole::planning {
@@ -29,6 +30,12 @@ class MANHOLE_PLANNING_EXPORT OccupancyGrid {
   /// ±kMaxVoxelIndex / 2 (voxel.hpp), or a resolution that is not finite and > 0 (then 0.2 m is kept)
   /// give an empty grid.
   OccupancyGrid(Eigen::Vector3i first, Eigen::Vector3i dims, double resolution_m, std::vector<VoxelState> states);
+  /// The same with the surfaces of occupied voxels (world voxel index, VoxelSurface): the sphere and
+  /// segment queries then treat those voxels as occupied only behind their surface, as VolumetricMap
+  /// does. Entries for voxels outside the grid or not occupied, and repeated ones after the first, are
+  /// dropped; a surface with a non-finite member is dropped (the voxel stays a whole cube).
+  OccupancyGrid(Eigen::Vector3i first, Eigen::Vector3i dims, double resolution_m, std::vector<VoxelState> states,
+                std::vector<std::pair<Eigen::Vector3i, VoxelSurface>> surfaces);
 
   /// Voxel edge [m] (0.2 for a default-constructed grid).
   [[nodiscard]] double resolution_m() const noexcept { return resolution_m_; }
@@ -47,14 +54,19 @@ class MANHOLE_PLANNING_EXPORT OccupancyGrid {
                    static_cast<std::size_t>(dims_.x()) *
                        (static_cast<std::size_t>(l.y()) + static_cast<std::size_t>(dims_.y()) * static_cast<std::size_t>(l.z()))];
   }
+  /// The surface of world voxel `index` if it is occupied and has one (nullptr: a whole cube).
+  [[nodiscard]] const VoxelSurface* surface_at(const Eigen::Vector3i& index) const noexcept;
+  /// Occupied voxels with a surface.
+  [[nodiscard]] std::size_t surface_count() const noexcept { return surfaces_.size(); }
   /// State of the voxel containing `p_m`.
   [[nodiscard]] VoxelState state(const Eigen::Vector3d& p_m) const noexcept;
-  /// Every voxel whose cube comes within `radius_m` of `center_m` is free (false for a non-finite
-  /// or negative input).
+  /// Every voxel whose cube comes within `radius_m` of `center_m` is free, or occupied with a surface
+  /// the sphere stays in front of (VoxelSurface; false for a non-finite or negative input).
   [[nodiscard]] bool sphere_free(const Eigen::Vector3d& center_m, double radius_m) const noexcept;
   /// Every voxel whose cube meets the axis-aligned box is free.
   [[nodiscard]] bool box_free(const Eigen::Vector3d& center_m, const Eigen::Vector3d& half_extents_m) const noexcept;
-  /// The robot sphere swept from a to b stays in free voxels (docs/planning.md: spheres every res/2,
+  /// The robot sphere swept from a to b stays in free voxels or in front of occupied voxels' surfaces
+  /// (docs/planning.md: spheres every res/2,
   /// radius enlarged to cover the capsule between them).
   [[nodiscard]] bool segment_free(const Eigen::Vector3d& a_m, const Eigen::Vector3d& b_m, double radius_m) const noexcept;
   /// Walks the ray origin + t · direction, t ∈ [0, range_m] (direction need not be unit).
@@ -64,7 +76,9 @@ class MANHOLE_PLANNING_EXPORT OccupancyGrid {
   /// Precomputes an accelerator for sphere_free / segment_free with radii ≤ radius_m: for every voxel,
   /// whether all voxels within ±(⌊radius/res⌋ + 1) of it (a cube holding every voxel a sphere of that
   /// radius centred anywhere in it can meet) are free. A query whose centre lies in such a voxel is
-  /// answered free at once; the others run the exact test. Answers are the same with or without it.
+  /// answered free at once; the others run the exact test. Answers are the same with or without it
+  /// (an occupied voxel counts as not free here, whatever its surface: the accelerator only says yes
+  /// where the exact test would).
   void prepare_clearance(double radius_m);
 
   /// The voxel states, x fastest (dims.x · dims.y · dims.z).
@@ -81,6 +95,7 @@ class MANHOLE_PLANNING_EXPORT OccupancyGrid {
   Eigen::Vector3i dims_ = Eigen::Vector3i::Zero();
   double resolution_m_ = 0.2;
   std::vector<VoxelState> states_;
+  std::vector<std::pair<std::ptrdiff_t, VoxelSurface>> surfaces_;  // by linear index, ascending
   std::vector<std::uint8_t> clear_;   // prepare_clearance(): 1 = every voxel of the cube around it is free
   double clear_radius_m_ = -1.0;      // the radius clear_ was built for (< 0: none)
   [[nodiscard]] bool clear_at(const Eigen::Vector3d& p, double radius_m) const noexcept;

@@ -17,6 +17,7 @@
 
 #include <cstddef>
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -55,6 +56,29 @@ struct MANHOLE_PLANNING_EXPORT MapConfig {
   double occupied_threshold = 0.5;    ///< Probability at or above which a voxel is occupied.
   Insertion insertion = Insertion::batched;  ///< How rays are inserted.
 
+  /// Occupied voxels that know their surface (docs/planning.md "Surface voxels", docs/safety.md SAF-001).
+  /// The map keeps, per voxel, the moments of the returns that fell in it (count, sum, sum of outer
+  /// products, sum of the unit vectors towards the sensor). A voxel whose returns lie on one plane seen
+  /// from one side (the tests below) is occupied only behind that plane (VoxelSurface): the robot's
+  /// sphere queries (sphere_free, segment_free, the snapshot's, path_seen_free) let a sphere come within
+  /// the margin of a floor instead of stopping at its voxel's top face. Every other occupied voxel, and
+  /// every unknown one, is a whole cube; box_free and cast() always use whole cubes. false: whole cubes.
+  bool surface_voxels = true;
+  /// A voxel's returns are one surface when their σ along its normal (√ of the covariance's smallest
+  /// eigenvalue) is at most this [m]: a corner, a plate seen from both sides with a thick gap, mixed
+  /// pixels are not. (0, 0.1].
+  double surface_max_sigma_m = 0.02;
+  /// ... and they spread at least this far across it (√ of the middle eigenvalue, also at least twice
+  /// their σ along the normal) [m]: the returns of one beam's ring (a line) or of one point give no
+  /// normal. 0.02 m: returns over ~7 cm of the plane in every direction. (0, 1].
+  double surface_min_spread_m = 0.02;
+  /// δ: the occupied part reaches this far in front of the farther of the returns' frontmost extent
+  /// along the normal and their mean plane moved out by twice their σ and the normal's uncertainty over
+  /// the voxel [m] (range noise: the surface between the returns). [0, 1].
+  double surface_margin_m = 0.03;
+  /// n_min: returns a voxel needs before its surface is used [1]. [3, 1000000].
+  int surface_min_returns = 5;
+
   /// Empty when valid; otherwise "member = value: why" for the first bad member.
   [[nodiscard]] std::string validate() const;
 };
@@ -67,6 +91,7 @@ struct MANHOLE_PLANNING_EXPORT IntegrationStats {
   std::size_t end_voxels = 0;       ///< Distinct voxels holding returns (rays cast in `batched` mode).
   std::size_t occupied_updates = 0; ///< Voxel hit updates.
   std::size_t free_updates = 0;     ///< Voxel miss updates.
+  std::size_t surface_updates = 0;  ///< Voxels whose return moments changed (their surface recomputed; 0 without surface_voxels).
 };
 
 /// Counts over the bounded volume.
@@ -76,7 +101,8 @@ struct MANHOLE_PLANNING_EXPORT MapStatistics {
   double free_volume_m3 = 0.0;       ///< free_voxels · res³ [m³].
   double occupied_volume_m3 = 0.0;   ///< occupied_voxels · res³ [m³].
   double known_volume_m3 = 0.0;      ///< Free + occupied: the explored volume [m³].
-  std::size_t memory_bytes = 0;      ///< OctoMap's own estimate.
+  std::size_t memory_bytes = 0;      ///< OctoMap's own estimate (the surface moments not included).
+  std::size_t surface_voxels = 0;    ///< Occupied voxels with a surface (MapConfig::surface_voxels).
 };
 
 /// Not thread-safe for writes; const queries may run concurrently with each other.
@@ -121,13 +147,18 @@ class MANHOLE_PLANNING_EXPORT VolumetricMap {
 
   /// State of the voxel containing p (unknown outside the bounds or for a non-finite p).
   [[nodiscard]] VoxelState state(const Eigen::Vector3d& p_m) const noexcept;
+  /// The surface of the occupied voxel containing p (MapConfig::surface_voxels): empty when the voxel is
+  /// not occupied, its returns are not one surface seen from one side, or surface voxels are off.
+  [[nodiscard]] std::optional<VoxelSurface> surface(const Eigen::Vector3d& p_m) const noexcept;
   /// See OccupancyGrid: the same queries on the octree. Every voxel whose cube comes within `radius_m`
-  /// of `center_m` is free (false for a non-finite or negative input).
+  /// of `center_m` is free, or occupied with a surface the sphere stays in front of (VoxelSurface; false
+  /// for a non-finite or negative input).
   [[nodiscard]] bool sphere_free(const Eigen::Vector3d& center_m, double radius_m) const noexcept;
   /// Every voxel whose cube meets the axis-aligned box `center_m` ± `half_extents_m` is free (false for a
   /// non-finite input or a negative half extent).
   [[nodiscard]] bool box_free(const Eigen::Vector3d& center_m, const Eigen::Vector3d& half_extents_m) const noexcept;
-  /// The robot sphere of `radius_m` swept from a to b stays in free voxels (as OccupancyGrid::segment_free;
+  /// The robot sphere of `radius_m` swept from a to b stays in free voxels or in front of occupied voxels'
+  /// surfaces (as OccupancyGrid::segment_free;
   /// false for a non-finite input or a negative radius).
   [[nodiscard]] bool segment_free(const Eigen::Vector3d& a_m, const Eigen::Vector3d& b_m, double radius_m) const noexcept;
   /// Walks the ray origin + t · direction, t ∈ [0, range_m] (direction need not be unit), as
@@ -135,7 +166,8 @@ class MANHOLE_PLANNING_EXPORT VolumetricMap {
   /// direction or a negative range.
   [[nodiscard]] RayCount cast(const Eigen::Vector3d& origin_m, const Eigen::Vector3d& direction, double range_m) const noexcept;
 
-  /// Dense copy of the voxels meeting `region` ∩ bounds (empty grid when they do not meet).
+  /// Dense copy of the voxels meeting `region` ∩ bounds, with the occupied voxels' surfaces (empty grid
+  /// when they do not meet).
   [[nodiscard]] OccupancyGrid snapshot(const Eigen::AlignedBox3d& region) const;
 
   /// Voxel counts and volumes of the bounded volume, and OctoMap's memory estimate.

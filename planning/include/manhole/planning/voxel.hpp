@@ -36,6 +36,16 @@ struct MANHOLE_PLANNING_EXPORT RayCount {
   bool left_bounds = false;  ///< The ray left the map's (or the grid's) bounds before its range.
 };
 
+/// The occupied part of an occupied voxel whose returns lie on one plane seen from one side
+/// (MapConfig::surface_voxels): the cube ∩ {x : normal · x ≤ offset_m}. `normal` (unit) points out of the
+/// surface towards the sensors that saw it; `offset_m` puts the plane at the returns' mean plus the
+/// margin (MapConfig::surface_margin_m) and the estimate's own uncertainty, so the surface lies inside.
+/// A sphere (c, r) meets that part only if it meets the cube and normal · c − r ≤ offset_m.
+struct MANHOLE_PLANNING_EXPORT VoxelSurface {
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();  ///< Outward unit normal (towards the sensors).
+  double offset_m = 0.0;                              ///< Occupied where normal · x ≤ offset_m [m] (world frame).
+};
+
 /// The largest voxel index magnitude voxel_index() returns: a coordinate beyond ±kMaxVoxelIndex voxels
 /// (over 53 000 km at 0.05 m) is clamped to it, and lies in no map. Maps and grids lie within
 /// ±kMaxVoxelIndex / 2 voxels (VolumetricMap: ±30 000; OccupancyGrid refuses more), so a clamped index is

@@ -306,6 +306,14 @@ struct Mission::Impl {
     int attempts = 0;
     for (const auto& pose : v.value()) {
       if (!pose.on_axis && !map.sphere_free(pose.position_m, config.aligner.robot_radius_m + config.aligner.safety_margin_m)) continue;
+      // A pose from which passing it again saw nothing is not used again (SAF-003), and a pose is used only
+      // in line of sight (SAF-002): a deck manhole seen from its side, not from under its axis.
+      if (std::any_of(pm.views_refused.begin(), pm.views_refused.end(),
+                      [&](const Eigen::Vector3d& r) { return (r - pose.position_m).norm() < 0.1; }))
+        continue;
+      auto los = planning::line_of_sight(map, pose.position_m, pm.opening);
+      note(los, "line of sight");
+      if (!los || !los.value().clear) continue;
       if (attempts++ >= config.max_route_attempts) break;
       auto p = aligner.plan(map, in.position_m, pose.position_m, keep);
       note(p, "point planner");
@@ -599,7 +607,13 @@ struct Mission::Impl {
     };
     if (fresh.size() < config.tracker.n_min) {
       s << "passing manhole " << m.tracker_id << ": " << fresh.size() << " detections in " << config.verify_time_s << " s < n_min "
-        << config.tracker.n_min << "; " << goal_name(g) << " is unreachable this way";
+        << config.tracker.n_min;
+      // Not seen from this pose: the next view pose of the same portal, if one is left (SAF-003).
+      m.views_refused.push_back(view.position_m);
+      for (std::size_t k = 0; k < portals.size(); ++k)
+        if (portal_manhole[k] == target)
+          if (auto again = align_to_portal(in, k, g, s.str() + " from here: another view pose"); again) return *again;
+      s << "; " << goal_name(g) << " is unreachable this way";
       return refuse();
     }
     const planning::Opening o = fresh_estimate();

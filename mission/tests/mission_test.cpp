@@ -328,6 +328,13 @@ TEST(Mission, BadInputIsAStatusAndTheStateIsKept) {
   auto o = mm::Mission::create(own);
   EXPECT_EQ(o.status, mm::Status::invalid_config);
   EXPECT_NE(o.message.find("own_returns_radius_m"), std::string::npos) << o.message;
+  // The robot's own returns never enter the map, where no ray takes an occupied voxel back: a map that
+  // integrates returns nearer than own_returns_radius_m is refused.
+  mm::MissionConfig cage;
+  cage.map.min_range_m = 0.35;
+  auto cg = mm::Mission::create(cage);
+  EXPECT_EQ(cg.status, mm::Status::invalid_config);
+  EXPECT_NE(cg.message.find("map.min_range_m"), std::string::npos) << cg.message;
   for (const double sweep : {-0.01, 0.3, std::numeric_limits<double>::quiet_NaN()}) {
     mm::MissionConfig bad_sweep;
     bad_sweep.verify_sweep_m = sweep;

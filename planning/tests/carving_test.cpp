@@ -96,3 +96,58 @@ TEST(Carving, APlateSeenAtGrazingIncidenceKeepsItsVoxels) {
   EXPECT_GT(checked, 50);
   EXPECT_EQ(eroded, 0) << "of " << checked << " voxels of the plate beside the path";
 }
+
+#include <manhole/sensor/ouster.hpp>
+#include <manhole/sim/occlusion.hpp>
+#include <manhole/sim/simulator.hpp>
+
+#include <cstdio>
+#include <cstdlib>
+
+// The robot's own returns never enter the map. The cage struts (0.25 m out, ±0.2 m high) lie up to 0.32 m
+// from the sensor; the beams start 28 mm off its axis and the range noise is σ 1.5 cm, so now and then a
+// strut return lies beyond 0.35 m (the old min_range_m). With occupancy that rays no longer take back, one
+// such return in generated tank 6's first frame stayed occupied 0.238 m from the start, and the robot
+// could not plan home (its sphere, 0.24 m, not free). 100 frames of the real OS0-64 calibration
+// in builtin:single-manhole, cage on, σ 1.5 cm, each the first frame of a fresh map: nothing within
+// 0.45 m of the sensor is occupied.
+// REQ: SAF-001 MAP-003
+TEST(Carving, TheCageNeverEntersTheMap) {
+  const char* env = std::getenv("MANHOLE_SHARED_DIR");
+  const std::string shared = env != nullptr ? env : "../shared";
+  auto meta = manhole::sensor::load_ouster_metadata(shared + "/sensors/os0-64-rmf-owl.json");
+  ASSERT_TRUE(meta.ok()) << meta.message;
+  auto geometry = manhole::sensor::make_geometry(meta.value());
+  ASSERT_TRUE(geometry.ok()) << geometry.message;
+  auto scenario = manhole::sim::load_scenario("builtin:single-manhole");
+  ASSERT_TRUE(scenario.ok()) << scenario.message;
+  auto world = manhole::sim::World::make(scenario.value());
+  ASSERT_TRUE(world.ok()) << world.message;
+  manhole::sim::RobotOcclusion occlusion;
+  occlusion.frame_model = manhole::sim::cage_frame_model(4);
+  auto sim = manhole::sim::Simulator::create(std::make_shared<const manhole::sim::World>(std::move(world).value()), occlusion);
+  ASSERT_TRUE(sim.ok()) << sim.message;
+  const Eigen::Isometry3d pose = sim.value().world().start_pose();
+  manhole::sim::SensorConfig sc;
+  sc.range_noise_sigma_m = 0.015;
+  std::size_t too_close = 0;
+  int near = 0, maps_with_near = 0;
+  for (std::uint64_t f = 0; f < 100; ++f) {  // 100 take-offs: a fresh map, its first frame (nothing seen free yet)
+    auto made = mp::VolumetricMap::create({});
+    ASSERT_TRUE(made.ok()) << made.message;
+    auto map = std::move(made).value();
+    sc.seed = f + 1;
+    auto frame = sim.value().simulate(geometry.value(), pose, sc, f);
+    ASSERT_TRUE(frame.ok()) << frame.message;
+    auto in = map.integrate(frame.value());
+    ASSERT_TRUE(in.ok()) << in.message;
+    too_close += in.value().too_close;
+    int here = 0;
+    for (const auto& v : map.occupied_centers())
+      if ((v - pose.translation()).norm() < 0.45) ++here;
+    near += here;
+    maps_with_near += here > 0 ? 1 : 0;
+  }
+  EXPECT_GT(too_close, 100u * 50u);  // the cage is there, and skipped
+  EXPECT_EQ(near, 0) << "in " << maps_with_near << " of 100 first frames";
+}

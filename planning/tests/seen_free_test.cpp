@@ -168,7 +168,7 @@ TEST(VolumetricMap, TheTakeOffFreeSphereKeepsAReturnAlreadySeen) {
   ASSERT_TRUE(m.ok());
   auto& map = m.value();
   const Vector3d o(1.0, 1.0, 1.0);
-  const std::vector<Vector3d> hit{Vector3d(1.42, 1.0, 1.0)};  // a return 0.42 m away (past the 0.35 m cage filter)
+  const std::vector<Vector3d> hit{Vector3d(1.47, 1.0, 1.0)};  // a return 0.47 m away (past the 0.45 m cage filter)
   ASSERT_TRUE(map.integrate_points(o, hit).ok());
   ASSERT_EQ(map.state(hit[0]), mp::VoxelState::occupied);
   auto n = map.set_free_sphere(o, 0.5);

@@ -43,8 +43,11 @@ struct MANHOLE_PLANNING_EXPORT MapConfig {
   /// Returns farther than this are not integrated as occupied; the ray up to it is free [m]. 5 m as the
   /// published detector's range image: compartments are 2.4-3.6 m across.
   double max_range_m = 5.0;
-  /// Returns closer than this are the robot itself (its cage struts at 0.25 m) and are skipped [m].
-  double min_range_m = 0.35;
+  /// Returns closer than this are the robot itself and are skipped [m]. The cage struts stand 0.25 m out
+  /// and ±0.2 m high, up to 0.32 m from the sensor; with the beams' 28 mm offset and σ 1.5 cm range noise
+  /// a strut return reached 0.364 m (0.35 let 11 of 100 first frames put the cage in the map, where a ray
+  /// never takes an occupied voxel back). 0.45 as mission::MissionConfig::own_returns_radius_m.
+  double min_range_m = 0.45;
   /// The mapped volume [m]: nothing outside is stored; rays stop at its faces. Set it to the tank's
   /// envelope; the default is a 40 x 40 x 15 m box around the origin.
   Eigen::Vector3d bounds_min_m = Eigen::Vector3d(-20.0, -20.0, -5.0);

@@ -559,6 +559,38 @@ if(NOT _emulator)
             "-DJSON_KEYS=reachable.compartments;reachable.visited;reachable.runs_all_visited;scenarios.generated:4-5.reachable;safety.home_reached;safety.runs_not_failed"
             "-DJSON_EQUAL=runs=2;reachable.runs=2;reachable.visited_unreachable=0;safety.invariant_violations=0;safety.true_manholes_called_false=0" ${_cmd})
   set_tests_properties(cli_campaign_generated PROPERTIES TIMEOUT 300)
+  # CI's small sharded campaign over generated tanks (issue 26): 4 whole missions (K drawn in 4-6) as 2
+  # shards, merged; the safety goals hold: 0 collisions, 0 monitor violations, no true manhole false.
+  file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/check_campaign_generated.cmake [=[
+include(${CMAKE_CURRENT_LIST_DIR}/manhole_command.cmake)
+file(REMOVE_RECURSE ${OUT})
+foreach(i 0 1)
+  execute_process(COMMAND ${MANHOLE} campaign --generated 4-6 --seeds 1-4 --shard ${i}/2 --quiet --out ${OUT}/shard${i}
+                  RESULT_VARIABLE rc ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "shard ${i}: ${rc} ${err}")
+  endif()
+endforeach()
+execute_process(COMMAND ${MANHOLE} campaign merge ${OUT}/shard0 ${OUT}/shard1 --out ${OUT}/merged RESULT_VARIABLE rc ERROR_VARIABLE err)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "merge: ${rc} ${err}")
+endif()
+file(READ ${OUT}/merged/summary.json s)
+foreach(kv "runs=4" "collisions=0" "safety.invariant_violations=0" "safety.true_manholes_called_false=0" "reachable.visited_unreachable=0")
+  string(REPLACE "=" ";" kvl "${kv}")
+  list(GET kvl 0 key)
+  list(GET kvl 1 want)
+  string(REPLACE "." ";" path "${key}")
+  string(JSON got ERROR_VARIABLE e GET "${s}" ${path})
+  if(e OR NOT got EQUAL want)
+    message(FATAL_ERROR "merged summary: ${key} = ${got} (want ${want}) ${e}")
+  endif()
+endforeach()
+]=])
+  # REQ: SAF-001 SAF-003 CMP-002
+  add_test(NAME cli_campaign_generated_sharded
+    COMMAND ${CMAKE_COMMAND} ${_manhole} -DOUT=${_cp}/generated_sharded -P ${CMAKE_CURRENT_BINARY_DIR}/check_campaign_generated.cmake)
+  set_tests_properties(cli_campaign_generated_sharded PROPERTIES TIMEOUT 1200)
 endif()
 add_test(NAME cli_campaign_error_generated_and_vary
   COMMAND ${CMAKE_COMMAND} "-DARGS=campaign --generated 4-8 --vary --seeds 1 --out ${_cp}/bad" "-DEXPECT_ERROR=--generated and --vary" ${_cmd})

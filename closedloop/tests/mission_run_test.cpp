@@ -289,6 +289,33 @@ TEST(MissionRun, AManholeConfirmedOnTheWayHomeIsStillTried) {
   EXPECT_TRUE(r.home_reached) << r.reason;
 }
 
+// Generated tank 1 (K = 9): the deck manhole m3, passed down, must be passed up again on the way home.
+// 2.2 cm above the deck lies a voxel boundary; the deck's range-noise tail fills the layer above, whose
+// voxels stay occupied (no erosion) and are occupied only in their bottom centimetres (surfaces). The
+// whole-cube line of sight saw them 0.42-0.46 m short of the opening on every 30° side view: "home not
+// reachable: cannot align in front of traversed manhole 3" (campaign of 24 generated tanks, before). A
+// ray over a surface voxel's free part does not block the view (planning::line_of_sight).
+// REQ: SAF-002
+TEST(MissionRun, GeneratedTank1PassesItsDeckManholeAgainOnTheWayHome) {
+  manhole::sim::TankGeneratorConfig g;
+  g.seed = 1;
+  g.compartments = manhole::sim::generated_compartment_count(1, 4, 30);
+  auto s = manhole::sim::generate_tank(g);
+  ASSERT_TRUE(s.ok()) << s.message;
+  auto w = manhole::sim::World::make(s.value());
+  ASSERT_TRUE(w.ok()) << w.message;
+  mc::MissionRunConfig c;
+  c.seed = 1;
+  auto flown = mc::run_mission(std::make_shared<const manhole::sim::World>(std::move(w).value()), real_sensor(), c);
+  ASSERT_TRUE(flown.ok()) << flown.message;
+  const auto& r = flown.value().report;
+  const std::string log = log_of(r);
+  EXPECT_EQ(r.collisions, 0) << log;
+  EXPECT_EQ(r.invariant_violations, 0) << (r.violations.empty() ? "" : r.violations.front());
+  EXPECT_TRUE(r.home_reached) << r.reason << "\n" << log;
+  EXPECT_NE(log.find("passing manhole 3 again on the way to home"), std::string::npos) << log;
+}
+
 // The flight-time budget: with 60 s the robot turns home once the time flown, the estimated time home
 // and the margin reach it, says so, leaves the rest for the next flight and lands at the start.
 // REQ: SAF-001 MIS-001

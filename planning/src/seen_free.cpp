@@ -152,6 +152,21 @@ Result<LineOfSight> line_of_sight(const VolumetricMap& map, const Eigen::Vector3
   const double res = map.resolution_m();
   const double stop = plate_slab_half_m(res) + res;
   const double rho = 0.4 * std::min(o.width_m, o.height_m);
+  // An occupied voxel on the ray blocks it, unless the voxel knows its surface and the ray passes only
+  // its free front part: the layer above a deck holds the deck's range-noise tail in its bottom
+  // centimetres, and a 30° view over it sees the opening (generated tank 1). Where the whole-cube walk
+  // (cast) finds an occupied voxel, the ray is sampled every centimetre against the surfaces.
+  auto blocked = [&](const Eigen::Vector3d& a, const Eigen::Vector3d& u, double range) {
+    if (!map.cast(a, u, range).hit) return false;
+    const int steps = static_cast<int>(std::ceil(range / 0.01));
+    for (int j = 0; j <= steps; ++j) {
+      const Eigen::Vector3d p = a + u * (range * j / std::max(steps, 1));
+      if (map.state(p) != VoxelState::occupied) continue;
+      const auto sf = map.surface(p);
+      if (!sf || sf->normal.dot(p) <= sf->offset_m) return true;
+    }
+    return false;
+  };
   LineOfSight out;
   std::ostringstream m;
   m.precision(3);
@@ -161,7 +176,7 @@ Result<LineOfSight> line_of_sight(const VolumetricMap& map, const Eigen::Vector3
     const Eigen::Vector3d d = q - from;
     const double dist = d.norm();
     if (dist <= stop) continue;
-    if (map.cast(from, d, dist - stop).hit) {
+    if (blocked(from, d / dist, dist - stop)) {
       m << "no line of sight: an occupied voxel on the ray to the opening's " << (k == 0 ? "centre" : "rim point " + std::to_string(k))
         << " (" << dist << " m)";
       out.reason = m.str();

@@ -61,6 +61,21 @@ mc::MissionOutput fly(const std::string& scenario, mc::MissionRunConfig c) {
   EXPECT_TRUE(out.ok()) << out.message;
   return std::move(out).value();
 }
+// The mission in generated tank `seed` with K compartments (manhole generate --seed SEED --compartments K).
+mc::MissionOutput fly_generated(std::uint64_t seed, int compartments) {
+  manhole::sim::TankGeneratorConfig g;
+  g.seed = seed;
+  g.compartments = compartments;
+  auto s = manhole::sim::generate_tank(g);
+  EXPECT_TRUE(s.ok()) << s.message;
+  auto w = manhole::sim::World::make(s.value());
+  EXPECT_TRUE(w.ok()) << w.message;
+  mc::MissionRunConfig c;
+  c.seed = seed;
+  auto out = mc::run_mission(std::make_shared<const manhole::sim::World>(std::move(w).value()), real_sensor(), c);
+  EXPECT_TRUE(out.ok()) << out.message;
+  return std::move(out).value();
+}
 std::string log_of(const mc::MissionReport& r) {
   std::string log;
   for (const auto& t : r.transitions) log += std::to_string(t.t_s) + ": " + t.reason + "\n";
@@ -193,18 +208,8 @@ TEST(MissionRun, ADeckManholeIsNotViewedThroughAWallNorCalledFalse) {
 // an opening, not of none: `off_catalogue`, never false, never traversed.
 // REQ: SAF-003
 TEST(MissionRun, AnOpeningOutsideTheCatalogueIsNotCalledFalse) {
-  manhole::sim::TankGeneratorConfig g;
-  g.seed = 15;
-  g.compartments = 19;
-  auto s = manhole::sim::generate_tank(g);
-  ASSERT_TRUE(s.ok()) << s.message;
-  auto w = manhole::sim::World::make(s.value());
-  ASSERT_TRUE(w.ok()) << w.message;
-  mc::MissionRunConfig c;
-  c.seed = 15;
-  auto flown = mc::run_mission(std::make_shared<const manhole::sim::World>(std::move(w).value()), real_sensor(), c);
-  ASSERT_TRUE(flown.ok()) << flown.message;
-  const auto& r = flown.value().report;
+  const auto flown = fly_generated(15, 19);
+  const auto& r = flown.report;
   const std::string log = log_of(r);
   EXPECT_EQ(r.collisions, 0) << log;
   EXPECT_EQ(r.invariant_violations, 0) << (r.violations.empty() ? "" : r.violations.front());
@@ -228,18 +233,8 @@ TEST(MissionRun, AnOpeningOutsideTheCatalogueIsNotCalledFalse) {
 // side poorly: the first such view sends the robot to the next pose, the second decides.
 // REQ: SAF-003
 TEST(MissionRun, ADeckManholeMeasuredOffTheCatalogueFromTheSideIsViewedTwice) {
-  manhole::sim::TankGeneratorConfig g;
-  g.seed = 14;
-  g.compartments = 22;
-  auto s = manhole::sim::generate_tank(g);
-  ASSERT_TRUE(s.ok()) << s.message;
-  auto w = manhole::sim::World::make(s.value());
-  ASSERT_TRUE(w.ok()) << w.message;
-  mc::MissionRunConfig c;
-  c.seed = 14;
-  auto flown = mc::run_mission(std::make_shared<const manhole::sim::World>(std::move(w).value()), real_sensor(), c);
-  ASSERT_TRUE(flown.ok()) << flown.message;
-  const auto& r = flown.value().report;
+  const auto flown = fly_generated(14, 22);
+  const auto& r = flown.report;
   const std::string log = log_of(r);
   EXPECT_EQ(r.collisions, 0) << log;
   EXPECT_EQ(r.invariant_violations, 0) << (r.violations.empty() ? "" : r.violations.front());
@@ -265,18 +260,8 @@ TEST(MissionRun, ADeckManholeMeasuredOffTheCatalogueFromTheSideIsViewedTwice) {
 // confirmed on the way home is selected like any other, unless the flight time sent the robot home.
 // REQ: MIS-001
 TEST(MissionRun, AManholeConfirmedOnTheWayHomeIsStillTried) {
-  manhole::sim::TankGeneratorConfig g;
-  g.seed = 5;
-  g.compartments = 26;
-  auto s = manhole::sim::generate_tank(g);
-  ASSERT_TRUE(s.ok()) << s.message;
-  auto w = manhole::sim::World::make(s.value());
-  ASSERT_TRUE(w.ok()) << w.message;
-  mc::MissionRunConfig c;
-  c.seed = 5;
-  auto flown = mc::run_mission(std::make_shared<const manhole::sim::World>(std::move(w).value()), real_sensor(), c);
-  ASSERT_TRUE(flown.ok()) << flown.message;
-  const auto& r = flown.value().report;
+  const auto flown = fly_generated(5, 26);
+  const auto& r = flown.report;
   const std::string log = log_of(r);
   EXPECT_EQ(r.collisions, 0) << log;
   EXPECT_EQ(r.invariant_violations, 0) << (r.violations.empty() ? "" : r.violations.front());
@@ -297,18 +282,8 @@ TEST(MissionRun, AManholeConfirmedOnTheWayHomeIsStillTried) {
 // ray over a surface voxel's free part does not block the view (planning::line_of_sight).
 // REQ: SAF-002
 TEST(MissionRun, GeneratedTank1PassesItsDeckManholeAgainOnTheWayHome) {
-  manhole::sim::TankGeneratorConfig g;
-  g.seed = 1;
-  g.compartments = manhole::sim::generated_compartment_count(1, 4, 30);
-  auto s = manhole::sim::generate_tank(g);
-  ASSERT_TRUE(s.ok()) << s.message;
-  auto w = manhole::sim::World::make(s.value());
-  ASSERT_TRUE(w.ok()) << w.message;
-  mc::MissionRunConfig c;
-  c.seed = 1;
-  auto flown = mc::run_mission(std::make_shared<const manhole::sim::World>(std::move(w).value()), real_sensor(), c);
-  ASSERT_TRUE(flown.ok()) << flown.message;
-  const auto& r = flown.value().report;
+  const auto flown = fly_generated(1, manhole::sim::generated_compartment_count(1, 4, 30));
+  const auto& r = flown.report;
   const std::string log = log_of(r);
   EXPECT_EQ(r.collisions, 0) << log;
   EXPECT_EQ(r.invariant_violations, 0) << (r.violations.empty() ? "" : r.violations.front());

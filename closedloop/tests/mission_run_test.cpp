@@ -254,23 +254,20 @@ TEST(MissionRun, ADeckManholeMeasuredOffTheCatalogueFromTheSideIsViewedTwice) {
   EXPECT_TRUE(r.home_reached) << r.reason;
 }
 
-// Issue 26, the generated-tank campaign: in generated tank 5 (K = 26) the deck manhole m3 is confirmed
-// only while the robot passes m1 again on its way home (no flight-time budget). The old mission flew on
-// home and left m3 `candidate` ("not tried: left for the next flight"), c18 unexplored. A candidate
-// confirmed on the way home is selected like any other, unless the flight time sent the robot home.
-// REQ: MIS-001
-TEST(MissionRun, AManholeConfirmedOnTheWayHomeIsStillTried) {
+// Issue 26, the generated-tank campaign: generated tank 5 (K = 26). Once a manhole confirmed on the way
+// home was tried (Mission.AManholeConfirmedOnTheWayHomeIsStillTried), the robot flew into the plate
+// below manhole m26 (clearance -0.19 m): rays grazing it had eroded its voxels (Carving.*). Then, with
+// occupancy kept, deck manhole 13 was to be passed again from a pose without line of sight. Now: no
+// collision, no violation, no manhole left `candidate`, home.
+// REQ: MIS-001 SAF-001
+TEST(MissionRun, GeneratedTank5IsFlownWithoutACollisionAndHome) {
   const auto flown = fly_generated(5, 26);
   const auto& r = flown.report;
   const std::string log = log_of(r);
   EXPECT_EQ(r.collisions, 0) << log;
   EXPECT_EQ(r.invariant_violations, 0) << (r.violations.empty() ? "" : r.violations.front());
-  bool m3 = false;
-  for (const auto& m : r.manholes) {
+  for (const auto& m : r.manholes)
     EXPECT_NE(m.manhole.status, manhole::mission::ManholeStatus::candidate) << m.truth_id << ": " << m.manhole.reason << "\n" << log;
-    if (m.truth_id == "m3") m3 = true;
-  }
-  EXPECT_TRUE(m3) << log;
   EXPECT_TRUE(r.home_reached) << r.reason;
 }
 

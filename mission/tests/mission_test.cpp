@@ -89,6 +89,7 @@ struct Script {
   std::vector<bool> redetectable;
   bool first_verification_fails = false;  // nothing is re-detected until one manhole was found false
   bool traversed_not_redetected = false;  // a traversed manhole is not seen again when it is to be passed
+  int seen_only_homing = -1;  // this detectable is reported only once the robot is on its way home
   std::vector<mm::Command> verify_paths;  // the new paths commanded in the verify phase, with where from
   std::vector<Vector3d> verify_from;
   // The step that ends the first verification reports the robot inside the y = 0 wall's voxels (as
@@ -123,7 +124,10 @@ struct Script {
       const bool verifying = mission.phase() == mm::Phase::verify;
       bool one_false = false;
       for (const auto& m : mission.manholes()) one_false = one_false || m.status == mm::ManholeStatus::false_manhole;
+      bool homing = false;
+      for (const auto& t : mission.transitions()) homing = homing || t.reason.find("home beyond traversed manhole") != std::string::npos;
       for (std::size_t k = 0; k < detectable.size(); ++k) {
+        if (static_cast<int>(k) == seen_only_homing && !homing) continue;
         bool traversed = false;
         for (const auto& m : mission.manholes())
           traversed = traversed || (m.status == mm::ManholeStatus::traversed && (m.opening.center_m - detectable[k].first).norm() < 0.2);
@@ -214,6 +218,25 @@ TEST(Mission, HomeAgainThroughTheTraversedManholeReDetectedOnTheWay) {
   EXPECT_NE(s.log().find("again on the way to home"), std::string::npos) << s.log();
   EXPECT_NE(s.mission.transitions().back().reason.find("home reached"), std::string::npos) << s.log();
   EXPECT_LT((s.position - start).norm(), 0.5) << s.log();
+}
+
+// Issue 26 (generated tank 5): a manhole confirmed only while the robot passes a traversed one on its
+// way home (seen anew from there) is selected like any other; the old mission flew on home and left it
+// `candidate` ("not tried: left for the next flight"), without a flight-time budget.
+// REQ: MIS-001
+TEST(Mission, AManholeConfirmedOnTheWayHomeIsStillTried) {
+  Script s;
+  const Vector3d c(3.0, 1.8, 1.0), d(3.0, 0.8, 1.2);
+  s.holes = {{c, Vector3d(0, 0.6, 0.8)}, {d, Vector3d(0, 0.6, 0.8)}};
+  s.detectable = {{c, -Vector3d::UnitX()}, {d, -Vector3d::UnitX()}};
+  s.redetectable = {true, true};
+  s.seen_only_homing = 1;
+  s.run();
+  ASSERT_TRUE(s.mission.landed()) << s.log();
+  ASSERT_EQ(s.mission.manholes().size(), 2u) << s.log();
+  for (const auto& m : s.mission.manholes()) EXPECT_NE(m.status, mm::ManholeStatus::candidate) << m.reason << "\n" << s.log();
+  EXPECT_EQ(s.mission.manholes()[1].status, mm::ManholeStatus::traversed) << s.log();
+  EXPECT_NE(s.mission.transitions().back().reason.find("home reached"), std::string::npos) << s.log();
 }
 
 // REQ: MIS-002

@@ -19,6 +19,7 @@
 #include <limits>
 #include <optional>
 #include <sstream>
+#include <unordered_map>
 
 namespace manhole::planning {
 
@@ -481,25 +482,60 @@ Result<IntegrationStats> VolumetricMap::integrate_points(const Eigen::Vector3d& 
   }
   stats.end_voxels = occupied.size() + free_ends.size();
 
-  // A ray frees only voxels the map does not hold occupied (SAF-001; docs/planning.md "No erosion"). A
-  // voxel a plate crosses is partly air, and rays graze the plate through that air on their way to a
-  // return farther along, or through an opening beside it: a flat bar's shadow on generated tank 5's plate
-  // x = 5.719 m, 0.5 m and more before the rays' ends, turned 12 of 60 of its voxels free in 3 s of
-  // hovering (Carving.APlateSeenAtGrazingIncidenceKeepsItsVoxels), and an alignment path was seen free
-  // through the solid plate. Passing a voxel does not show that the part of it the ray missed is empty,
-  // so an occupied voxel stays occupied: in a tank nothing moves, and returns only fall where something
-  // is. (The earlier rule kept only the last 2 voxels of each ray.) Marks: 4 = held occupied, left alone.
-  // Each voxel is looked up in the tree once per frame.
+  // A ray frees a voxel the map holds occupied only where it contradicts the voxel's returns (SAF-001;
+  // docs/planning.md "No erosion"). A voxel a plate crosses is partly air, and rays graze the plate
+  // through that air on their way to a return farther along, or through an opening beside it: a flat
+  // bar's shadow on generated tank 5's plate x = 5.719 m, 0.5 m and more before the rays' ends, turned 12
+  // of 60 of its voxels free in 3 s of hovering (Carving.APlateSeenAtGrazingIncidenceKeepsItsVoxels), and
+  // an alignment path was seen free through the solid plate. Passing a voxel shows that the ray's chord
+  // is empty, not the voxel. So a voxel with a surface stays occupied; one whose returns make no surface
+  // is freed only by a ray through the box of its returns (grown by 1 cm): the few returns of a
+  // range-noise tail in the layer next to a ceiling (generated tank 3) are crossed by the next rays to
+  // the ceiling, and do not stay as a whole-cube obstacle the robot cannot back away from. Without
+  // moments (surface_voxels off) a voxel held occupied stays. Marks: 4 = held occupied, decided ray by
+  // ray against its returns' box (lo, hi); 5 = held occupied for this frame.
   const octomap::point3d o(static_cast<float>(origin.x()), static_cast<float>(origin.y()), static_cast<float>(origin.z()));
   octomap::KeyRay ray;
-  auto pass = [&](const Eigen::Vector3i& i, std::uint8_t* mk) {
+  struct Box {
+    Eigen::Vector3i voxel;
+    Eigen::Vector3d lo, hi;
+  };
+  std::vector<Box> boxes;  // the marks-4 voxels' boxes
+  std::unordered_map<std::uint64_t, std::size_t> box_of;
+  auto first_pass = [&](const Eigen::Vector3i& i, std::uint8_t* mk) {
     const octomap::OcTreeNode* node = m.tree.search(Impl::key(i));
-    if (node != nullptr && m.tree.isNodeOccupied(node)) {
-      *mk = 4;
+    if (node == nullptr || !m.tree.isNodeOccupied(node)) {
+      *mk = 1;
+      free_cells.push_back(i);
       return;
     }
-    *mk = 1;
-    free_cells.push_back(i);
+    *mk = 5;
+    if (!c.surface_voxels) return;
+    const auto it = m.moment_index.find(pack(i));
+    if (it == m.moment_index.end()) return;
+    const Moments& mo = m.moments[it->second];
+    if (mo.planar || !(mo.count > 0.0)) return;
+    const Eigen::Vector3d centre = voxel_center(i, res);
+    box_of.emplace(pack(i), boxes.size());
+    boxes.push_back({i, centre + mo.low - Eigen::Vector3d::Constant(0.01), centre + mo.high + Eigen::Vector3d::Constant(0.01)});
+    *mk = 4;
+  };
+  // Whether the segment a → b meets the box (slabs).
+  auto meets = [](const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
+    double t0 = 0.0, t1 = 1.0;
+    const Eigen::Vector3d d = b - a;
+    for (int k = 0; k < 3; ++k) {
+      if (std::abs(d[k]) < 1e-15) {
+        if (a[k] < lo[k] || a[k] > hi[k]) return false;
+        continue;
+      }
+      double ta = (lo[k] - a[k]) / d[k], tb = (hi[k] - a[k]) / d[k];
+      if (ta > tb) std::swap(ta, tb);
+      t0 = std::max(t0, ta);
+      t1 = std::min(t1, tb);
+      if (t0 > t1) return false;
+    }
+    return true;
   };
   auto trace = [&](const End& end) {
     const octomap::point3d e(static_cast<float>(end.point.x()), static_cast<float>(end.point.y()), static_cast<float>(end.point.z()));
@@ -507,14 +543,20 @@ Result<IntegrationStats> VolumetricMap::integrate_points(const Eigen::Vector3d& 
     for (const auto& k : ray) {
       const Eigen::Vector3i i = Impl::index(k);
       std::uint8_t* mk = slot(i);
-      if (mk == nullptr || *mk != 0) continue;
-      pass(i, mk);
+      if (mk == nullptr) continue;
+      if (*mk == 0) first_pass(i, mk);
+      if (*mk != 4) continue;
+      const Box& b = boxes[box_of.at(pack(i))];
+      if (meets(origin, end.point, b.lo, b.hi)) {
+        *mk = 1;
+        free_cells.push_back(i);
+      }
     }
   };
   free_cells.reserve(occupied.size() * 4);
   for (const auto& e : occupied) trace(e);
   for (const auto& e : free_ends) trace(e);
-  for (const auto& e : free_ends) pass(e.voxel, slot(e.voxel));  // marked 1 when collected, so traced past
+  for (const auto& e : free_ends) first_pass(e.voxel, slot(e.voxel));  // marked 1 when collected, so traced past
   for (const auto& i : free_cells) m.tree.updateNode(Impl::key(i), false, /*lazy_eval=*/true);
   for (const auto& e : occupied) m.tree.updateNode(Impl::key(e.voxel), true, /*lazy_eval=*/true);
   m.tree.updateInnerOccupancy();

@@ -151,3 +151,42 @@ TEST(Carving, TheCageNeverEntersTheMap) {
   EXPECT_GT(too_close, 100u * 50u);  // the cage is there, and skipped
   EXPECT_EQ(near, 0) << "in " << maps_with_near << " of 100 first frames";
 }
+
+// Generated tank 3 (K = 25): the ceiling's bottom face at z = 1.829 m lies 2.9 cm above a voxel
+// boundary, so 2 σ of its returns fall in the layer below. Held occupied for good (rays no longer took
+// occupancy back), those sparse returns make no surface, so each was a whole-cube obstacle 3 cm under the
+// ceiling: the robot, exploring up there, ended 0.17 m from one and could not back away home. A voxel
+// without a surface is freed by a ray through the box of its returns: the next rays to the ceiling
+// cross them. Sensors 0.33 m under the ceiling, 60 frames, σ 1.5 cm: the layer below the ceiling ends
+// free, the ceiling's own layer occupied.
+// REQ: SAF-001 MAP-003
+TEST(Carving, ARangeNoiseTailUnderACeilingDoesNotStay) {
+  auto made = mp::VolumetricMap::create({});
+  ASSERT_TRUE(made.ok()) << made.message;
+  auto map = std::move(made).value();
+  const double ceiling = 1.829;
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> noise(0.0, 0.015);
+  for (int f = 0; f < 60; ++f) {
+    const Vector3d o(0.5 + 0.03 * f, 5.0 + 0.4 * std::sin(0.2 * f), 1.5);
+    std::vector<Vector3d> pts;
+    for (int row = 0; row < 32; ++row)
+      for (int col = 0; col < 512; ++col) {
+        const double el = (5.0 + 40.0 * row / 31.0) * std::numbers::pi / 180.0, az = 2.0 * std::numbers::pi * col / 512.0;
+        const Vector3d d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
+        const double t = (ceiling - o.z()) / d.z();
+        if (t > 3.0) continue;
+        pts.push_back(o + (t + noise(rng)) * d);
+      }
+    ASSERT_TRUE(map.integrate_points(o, pts).ok());
+  }
+  int tail = 0, ceiling_layer = 0, cells = 0;
+  for (double x = 0.7; x <= 2.1; x += 0.2)
+    for (double y = 4.7; y <= 5.3; y += 0.2) {
+      ++cells;
+      tail += map.state(Vector3d(x, y, 1.7)) == mp::VoxelState::occupied ? 1 : 0;
+      ceiling_layer += map.state(Vector3d(x, y, 1.82)) == mp::VoxelState::occupied ? 1 : 0;
+    }
+  EXPECT_EQ(ceiling_layer, cells);
+  EXPECT_EQ(tail, 0) << "of " << cells << " voxels 3 cm under the ceiling";
+}

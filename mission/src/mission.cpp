@@ -73,7 +73,7 @@ std::string MissionConfig::validate() const {
   if (own_returns_radius_m >= standoff_m - planning::plate_slab_half_m(map.resolution_m))
     return bad("own_returns_radius_m", own_returns_radius_m,
                "must be < standoff_m - the plate slab (res·√3/2 + 0.05 m): a return it leaves out could lie in the slab the map does not check");
-  // SAF-001: the robot's own returns never enter the map (an occupied voxel is never freed by a ray).
+  // SAF-001: the robot's own returns never enter the map (a surface voxel is never freed by a ray).
   if (map.min_range_m < own_returns_radius_m)
     return bad("map.min_range_m", map.min_range_m, "must be >= own_returns_radius_m: the robot's own returns would enter the map and stay");
   if (completion_rounds < 1) return bad("completion_rounds", completion_rounds, "must be >= 1");

@@ -91,10 +91,14 @@ Result<SeenFreeCheck> path_seen_free(const VolumetricMap& map, std::span<const E
           const VoxelSurface* sp = surface ? &*surface : nullptr;
           const double d = detail::occupied_distance(p, i, res, sp);
           if (d > r) continue;
-          // A voxel already within the sphere at the start (a robot pushed near a wall, or a map that
-          // changed under it) blocks only where the path comes closer to it than the start is.
+          // A voxel blocks only where the path comes closer to it than the start is: one already within
+          // the sphere at the start (a robot pushed near a wall, or a map that changed under it) may be
+          // backed away from. The rule does not ask whether the start's sphere holds the voxel: with that
+          // test a voxel just outside the robot's sphere but inside a sample's covering sphere blocked a
+          // hover at the robot radius that passed at the larger check radius, and the monitor refused what
+          // the mission had checked (generated tank 100). Free at a radius is free at every smaller one.
           const double d0 = detail::occupied_distance(path.front(), i, res, sp);
-          if (d0 < radius_m && d >= d0) continue;
+          if (d >= d0) continue;
           out.blocking = st;
           out.where_m = v;
           for (const auto& s : slabs)

@@ -124,6 +124,47 @@ TEST(PathSeenFree, ARobotNearAWallMayBackAwayButNotFlyAlongIt) {
   EXPECT_FALSE(d.value().free) << d.value().reason;
 }
 
+// Generated tank 100 (160-tank campaign): the mission checked a 0.1 m verify sweep free at its
+// 0.24 m check radius, the closed-loop monitor refused it at the robot's 0.19 m. A voxel 0.193 m from
+// the start was exempt at 0.24 m (the start already inside, the path no closer) and blocked at 0.19 m
+// (the start outside, but inside a sample's covering sphere). Free at a radius must stay free at
+// every smaller radius.
+// REQ: SAF-001
+TEST(PathSeenFree, FreeAtARadiusIsFreeAtEverySmallerRadius) {
+  // The first room, scanned, with a small object in it: returns from a 3 cm cluster (no plane) at
+  // (1.1, 1.7, 1.1), one occupied voxel [1.0, 1.2] x [1.6, 1.8] x [1.0, 1.2] in the middle of free space.
+  const Vector3d o(2.6, 1.7, 1.1);
+  auto pts = two_room_scan(o, 20.0);
+  const Vector3d object(1.1, 1.7, 1.1);
+  for (int k = 0; k < 8; ++k) pts.push_back(object + 0.01 * Vector3d((k & 1) ? 1 : -1, (k & 2) ? 1 : -1, (k & 4) ? 1.5 : -1.5));
+  auto m = mp::VolumetricMap::create();
+  ASSERT_TRUE(m.ok());
+  ASSERT_TRUE(m.value().integrate_points(o, pts).ok());
+  const auto& map = m.value();
+  ASSERT_EQ(map.state(object), mp::VoxelState::occupied);
+  ASSERT_FALSE(map.surface(object).has_value());
+  // Hover sweeps beside the object, starting 0.15 to 0.30 m from its voxel's face, up and down within
+  // the voxel's height: the distance to the voxel never falls below the start's.
+  int free_big = 0, pairs = 0;
+  for (double gap = 0.15; gap <= 0.30; gap += 0.001) {
+    const Vector3d p(1.2 + gap, 1.7, 1.1);
+    const Vector3d up(0, 0, 0.095);
+    const std::vector<Vector3d> sweep{p, p + up, p - up, p};
+    auto big = mp::path_seen_free(map, sweep, 0.24);
+    ASSERT_TRUE(big.ok()) << big.message;
+    if (!big.value().free) continue;
+    ++free_big;
+    for (const double r : {0.22, 0.20, 0.19, 0.15, 0.05, 0.0}) {
+      ++pairs;
+      auto small = mp::path_seen_free(map, sweep, r);
+      ASSERT_TRUE(small.ok()) << small.message;
+      EXPECT_TRUE(small.value().free) << "gap " << gap << " m, radius " << r << " m: " << small.value().reason;
+    }
+  }
+  EXPECT_GT(free_big, 100);  // the larger radius passed most sweeps (the voxel exempt: the path never comes closer)
+  EXPECT_EQ(pairs, 6 * free_big);
+}
+
 // REQ: SAF-001 PLN-005
 TEST(PathSeenFree, BadInputIsAStatus) {
   const auto map = scanned(Vector3d(1.5, 1.8, 1.0), 20.0);

@@ -254,6 +254,29 @@ TEST(MissionRun, ADeckManholeMeasuredOffTheCatalogueFromTheSideIsViewedTwice) {
   EXPECT_TRUE(r.home_reached) << r.reason;
 }
 
+// Generated tank 133 (K = 13, 160-tank campaign): deck manhole m3 (0.8 x 0.6 m) lies 0.48 m from the
+// tank's side wall, and the wall goes on above it. From the side view at 30° the rays through the
+// opening meet that wall 0.1-0.3 m beyond the plate: the detector refuses the rim as not open behind
+// (42 % of its inside returns look through), and two such views called a real manhole false. A rim of a
+// catalogue size at the manhole's place whose inside is open in part is an opening with something near
+// beyond, not a plate (a blind recess or a flat patch is open ~0 %): never false (SAF-003).
+// REQ: SAF-003
+TEST(MissionRun, ADeckManholeBesideAWallSeenPartlyOpenIsNotCalledFalse) {
+  const auto flown = fly_generated(133, 13);
+  const auto& r = flown.report;
+  const std::string log = log_of(r);
+  EXPECT_EQ(r.collisions, 0) << log;
+  EXPECT_EQ(r.invariant_violations, 0) << (r.violations.empty() ? "" : r.violations.front());
+  bool m3 = false;
+  for (const auto& m : r.manholes) {
+    if (m.truth_id.empty()) continue;
+    EXPECT_NE(m.manhole.status, manhole::mission::ManholeStatus::false_manhole) << m.truth_id << ": " << m.manhole.reason;
+    m3 = m3 || m.truth_id == "m3";
+  }
+  EXPECT_TRUE(m3) << log;
+  EXPECT_NE(log.find("open in part"), std::string::npos) << log;
+}
+
 // Issue 26, the generated-tank campaign: generated tank 5 (K = 26). Once a manhole confirmed on the way
 // home was tried (Mission.AManholeConfirmedOnTheWayHomeIsStillTried), the robot flew into the plate
 // below manhole m26 (clearance -0.19 m): rays grazing it had eroded its voxels (Carving.*). Then, with

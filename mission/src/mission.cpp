@@ -76,6 +76,8 @@ std::string MissionConfig::validate() const {
   // SAF-001: the robot's own returns never enter the map (a surface voxel is never freed by a ray).
   if (map.min_range_m < own_returns_radius_m)
     return bad("map.min_range_m", map.min_range_m, "must be >= own_returns_radius_m: the robot's own returns would enter the map and stay");
+  if (!std::isfinite(partly_open_fraction) || partly_open_fraction < 0.0 || partly_open_fraction >= detector.min_open_fraction)
+    return bad("partly_open_fraction", partly_open_fraction, "must be in [0, detector.min_open_fraction)");
   if (completion_rounds < 1) return bad("completion_rounds", completion_rounds, "must be >= 1");
   if (!std::isfinite(retry_after_s) || retry_after_s < 0.0 || retry_after_s > 60.0) return bad("retry_after_s", retry_after_s, "must be in [0, 60]");
   if (max_consecutive_failures < 1) return bad("max_consecutive_failures", max_consecutive_failures, "must be >= 1");
@@ -129,6 +131,7 @@ struct Mission::Impl {
   std::vector<detection::Detection> fresh;  // re-detections of the target
   // Rims at the target's place refused only for their size during its re-detection: (long, short) [m].
   std::vector<Eigen::Vector2d> fresh_off_catalogue;
+  std::vector<double> fresh_partly_open;  // open fractions of partly open rims at the target's place, one per frame
   planning::ViewPose view;                  // where the target is re-detected from
   std::vector<planning::Portal> portals;    // traversed manholes
   std::vector<int> portal_manhole;          // index into manholes of each portal
@@ -667,6 +670,9 @@ struct Mission::Impl {
     if (passing) return verify_pass(in, m);
     m.verify_detections = fresh.size();
     m.verify_off_catalogue = fresh_off_catalogue.size();
+    m.verify_partly_open = fresh_partly_open.size();
+    const auto n_min = config.tracker.n_min;
+    if (fresh.size() < n_min && (!fresh.empty() || fresh_off_catalogue.size() >= n_min || fresh_partly_open.size() >= n_min)) ++m.views_in_part;
     if (fresh.size() < config.tracker.n_min && fresh_off_catalogue.size() >= config.tracker.n_min) {
       // SAF-003: a rim at its place in n_min frames, refused only for its size: a real opening of a size the
       // catalogue does not hold (a 0.4 x 0.6 m lightening hole confirmed at a slant as 0.5 x 0.7 m). It is
@@ -698,6 +704,23 @@ struct Mission::Impl {
       m.reason = s.str();
       return select_next(in, m.reason);
     }
+    if (fresh.size() < config.tracker.n_min && fresh_partly_open.size() >= config.tracker.n_min) {
+      // SAF-003: the rim is there, of a catalogue size, and the inside looks through in part: something is
+      // near beyond the opening (generated tank 133: a deck manhole 0.48 m from the side wall, which goes on
+      // above it; from the side the rays through it meet the wall 0.1-0.3 m past the plate). Not a plate,
+      // so not false; another view pose, and `unverified` when none is left.
+      std::vector<double> f = fresh_partly_open;
+      std::nth_element(f.begin(), f.begin() + static_cast<std::ptrdiff_t>(f.size() / 2), f.end());
+      s.precision(3);
+      s << "manhole " << m.tracker_id << ": " << fresh.size() << " detections in " << config.verify_time_s << " s < n_min "
+        << config.tracker.n_min << ", but a rim of a catalogue size at its place in " << fresh_partly_open.size()
+        << " frames, its inside open in part (median " << 100.0 * f[f.size() / 2] << " % of the returns look through < "
+        << 100.0 * config.detector.min_open_fraction << " %: something near beyond it): not false; another view pose";
+      m.views_refused.push_back(view.position_m);
+      m.reason = s.str();
+      target = -1;
+      return select_next(in, m.reason);
+    }
     if (fresh.size() < config.tracker.n_min) {
       // SAF-003: false only when it was looked at: in the beams and in line of sight from where the robot is.
       const bool in_view = planning::opening_in_view(m.opening, in.position_m, config.view);
@@ -720,7 +743,10 @@ struct Mission::Impl {
       // real opening (the through-opening check at a slant: generated tank 1, K = 30, m6). So from the
       // side it takes two views that saw nothing (SAF-003).
       const bool looked_before = m.side_views_blank > 0;
-      if (seen && !partly && (view.on_axis || looked_before)) {
+      // ... and never after a view that saw it in part (generated tank 70: 3 re-detections from the third
+      // side view, none from the fourth, and it was called false).
+      const bool saw_in_part = m.views_in_part > 0;
+      if (seen && !partly && !saw_in_part && (view.on_axis || looked_before)) {
         m.status = ManholeStatus::false_manhole;
         s << " from a pose with the opening in view and " << los.value().reason
           << (view.on_axis ? " (frontal, from its alignment point)" : " (the second side view to see nothing)") << ": a false manhole";
@@ -728,7 +754,10 @@ struct Mission::Impl {
         return select_next(in, m.reason);
       }
       m.views_refused.push_back(view.position_m);
-      if (seen && !partly) {
+      if (seen && !partly && saw_in_part) {
+        ++m.side_views_blank;
+        s << " from a pose that sees it, but an earlier view re-detected it in part: not false; another view pose";
+      } else if (seen && !partly) {
         ++m.side_views_blank;
         s << " from a side view that sees it: one more side view before it is called false";
       } else if (seen)
@@ -850,13 +879,20 @@ Result<Command> Mission::step_guarded(const StepInput& in) {
     // is an opening of a size outside the catalogue, not the absence of one.
     if (m.phase == Phase::verify && m.target >= 0 && !m.passing) {
       const auto& o = m.manholes[static_cast<std::size_t>(m.target)].opening;
-      bool seen_here = false;
-      for (const auto& c : found.value().candidates)
-        if (!seen_here && c.reason == detection::Reason::size_mismatch &&
-            (in.frame->pose * c.center_sensor_m - o.center_m).norm() <= m.config.detector.duplicate_radius_m) {
+      bool seen_here = false, partly_here = false;
+      for (const auto& c : found.value().candidates) {
+        if ((in.frame->pose * c.center_sensor_m - o.center_m).norm() > m.config.detector.duplicate_radius_m) continue;
+        if (!seen_here && c.reason == detection::Reason::size_mismatch) {
           m.fresh_off_catalogue.push_back(c.size_m);
           seen_here = true;  // once per frame
         }
+        // ... and a rim of a catalogue size (the size check comes first) whose inside looks through in
+        // part: an opening with something near beyond, not a plate.
+        if (!partly_here && c.reason == detection::Reason::not_open_behind && c.open_fraction >= m.config.partly_open_fraction) {
+          m.fresh_partly_open.push_back(c.open_fraction);
+          partly_here = true;
+        }
+      }
     }
     // The robot's own returns (its cage) are not obstacles to the traversal: they move with it.
     const double min_range = m.config.own_returns_radius_m;
@@ -942,6 +978,7 @@ Command Mission::Impl::decide(const StepInput& in) {
       m.verify_start_ns = in.time_ns;
       m.fresh.clear();
       m.fresh_off_catalogue.clear();
+      m.fresh_partly_open.clear();
       m.path = m.verify_sweep(in.position_m, in.yaw_rad);
       m.go(Phase::verify, in.time_ns, "aligned in front of manhole " + std::to_string(m.manholes[static_cast<std::size_t>(m.target)].tracker_id) +
                                           ": re-detect for " + std::to_string(m.config.verify_time_s) + " s");

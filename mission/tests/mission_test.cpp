@@ -89,6 +89,9 @@ struct Script {
   std::vector<bool> redetectable;
   bool first_verification_fails = false;  // nothing is re-detected until one manhole was found false
   bool traversed_not_redetected = false;  // a traversed manhole is not seen again when it is to be passed
+  // >= 0: the first verification window reports the manhole in only this many frames, every later one
+  // in none (a real opening seen poorly once, then not at all).
+  int first_view_frames = -1;
   int seen_only_homing = -1;  // this detectable is reported only once the robot is on its way home
   std::vector<mm::Command> verify_paths;  // the new paths commanded in the verify phase, with where from
   std::vector<Vector3d> verify_from;
@@ -96,6 +99,7 @@ struct Script {
   // SLAM would after a jump), once: the selection that follows meets start_not_free.
   bool jump_into_wall_at_verify_end = false;
   std::int64_t verify_seen_ns = -1;
+  int verify_frames = 0;
 
   // One 0.6 x 0.8 manhole at c in the x = 3 wall (normal -x), seen while exploring and when verifying.
   void one_manhole(const Vector3d& c) {
@@ -132,6 +136,12 @@ struct Script {
         for (const auto& m : mission.manholes())
           traversed = traversed || (m.status == mm::ManholeStatus::traversed && (m.opening.center_m - detectable[k].first).norm() < 0.2);
         if (verifying && traversed_not_redetected && traversed) continue;
+        if (verifying && first_view_frames >= 0) {
+          int windows = 0;
+          for (const auto& t : mission.transitions()) windows += t.to == mm::Phase::verify;
+          if (windows > 1 || verify_frames >= first_view_frames) continue;
+          ++verify_frames;
+        }
         if (!verifying || (redetectable[k] && (!first_verification_fails || one_false)))
         {
           // As the detector reports it: the normal faces the sensor and the rim is the plate face on the
@@ -264,6 +274,32 @@ TEST(Mission, FailedRedetectionIsAFalseManholeAndTheNextIsTried) {
   EXPECT_EQ(false_manholes, 1) << s.log();
   EXPECT_EQ(traversed, 1) << s.log();
   EXPECT_GT(s.position.x(), 3.5);  // went through the other one, into the next compartment
+}
+
+// Generated tank 70 (K = 27, 160-tank campaign): a 0.6 x 1.2 m deck manhole viewed from the side four
+// times was re-detected 3 times (fewer than n_min) from the third view and called false after the fourth
+// saw nothing. A view that re-detected it at all is evidence of an opening that a later blank view does
+// not undo: never false, `unverified` when no view pose is left (SAF-003).
+// REQ: SAF-003
+TEST(Mission, AManholeReDetectedInPartOnceIsNeverCalledFalseLater) {
+  auto cfg = Script::config();
+  cfg.return_home = false;
+  Script s(cfg);
+  // A deck manhole in the room's ceiling (the scan keeps the ceiling closed: it is never passed); from
+  // the side there are several view poses.
+  s.detectable = {{Vector3d(1.5, 1.8, 2.5), -Vector3d::UnitZ()}};
+  s.redetectable = {true};
+  s.first_view_frames = 2;  // < n_min = 4
+  s.run();
+  ASSERT_TRUE(s.mission.landed()) << s.log();
+  ASSERT_EQ(s.mission.manholes().size(), 1u);
+  const auto& m = s.mission.manholes()[0];
+  EXPECT_NE(m.status, mm::ManholeStatus::false_manhole) << m.reason << "\n" << s.log();
+  EXPECT_EQ(m.status, mm::ManholeStatus::unverified) << m.reason << "\n" << s.log();
+  EXPECT_EQ(m.views_in_part, 1) << s.log();
+  int windows = 0;
+  for (const auto& t : s.mission.transitions()) windows += t.to == mm::Phase::verify;
+  EXPECT_GE(windows, 2) << s.log();  // it was looked at again, and that view saw nothing
 }
 
 TEST(Mission, ANarrowManholeIsBlockedWithItsClearance) {

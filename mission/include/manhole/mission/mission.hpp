@@ -106,6 +106,13 @@ struct MANHOLE_MISSION_EXPORT MissionConfig {
   /// and hovers this long, so that its sensors (an upward or downward depth camera, StepInput::map_frames)
   /// observe it, then checks again; still unknown: `blocked: beyond not observed` (SAF-001) [s].
   double observe_beyond_s = 1.0;
+  /// SAF-003: a rim of a catalogue size at the place of the manhole being re-detected, refused only
+  /// because too few of its inside returns look through (detection::Reason::not_open_behind), with at
+  /// least this share looking through, is an opening with something near beyond it (a wall 0.1-0.3 m past
+  /// a deck manhole seen at 30°), not a plate: in n_min frames it sends the robot to another view pose,
+  /// never to `false_manhole`. A plate or a blind recess shallower than detector.min_depth_behind_m is
+  /// open ~0 % (range noise aside). In [0, detector.min_open_fraction).
+  double partly_open_fraction = 0.25;
   /// Home again: when no untraversed confirmed manhole is left (or the flight time runs short), fly back
   /// to the start through the traversed manholes, re-detecting each before passing it, and land within
   /// `home_tolerance_m` of it. Off (`manhole mission --land-in-place`): land where the last
@@ -178,6 +185,13 @@ struct MANHOLE_MISSION_EXPORT MissionManhole {
   /// Side views in which the rim at its place was refused only for its size: the second (or a frontal
   /// view) makes it `off_catalogue`; an oblique view measures a deck manhole's far side poorly.
   int side_views_off_catalogue = 0;
+  /// Frames of the last re-detection in which the rim at the opening's place was of a catalogue size and
+  /// refused only as not open behind, open in part (MissionConfig::partly_open_fraction).
+  std::size_t verify_partly_open = 0;
+  /// Views that saw it in part (a re-detection, fewer than n_min, or n_min frames of a rim at its place
+  /// refused for its size or as open in part): evidence of an opening that a later blank view does not
+  /// undo. While > 0 it is never `false_manhole` (SAF-003).
+  int views_in_part = 0;
 };
 
 /// The exploration's keep-outs: every tracker set with at least `min_detections` members, as a square

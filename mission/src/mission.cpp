@@ -229,9 +229,10 @@ struct Mission::Impl {
       return land_now(in, why + "; home not reachable (" + (route ? route.value().reason : route.message) + "): land in place");
     if (!route.value().portals.empty()) {
       const auto k = route.value().portals.front();
-      if (auto through = align_to_portal(in, k, kHome, why); through) return *through;
+      std::string poses;
+      if (auto through = align_to_portal(in, k, kHome, why, &poses); through) return *through;
       return land_now(in, why + "; home not reachable: cannot align in front of traversed manhole " +
-                              std::to_string(manholes[static_cast<std::size_t>(portal_manhole[k])].tracker_id) + ": land in place");
+                              std::to_string(manholes[static_cast<std::size_t>(portal_manhole[k])].tracker_id) + " (" + poses + "): land in place");
     }
     if (++home_legs > 3) return land_now(in, why + "; home not reached after 3 legs (" + std::to_string(d) + " m from the start): land in place");
     if (auto seen = seen_free(route.value().waypoints); !seen.free) {
@@ -301,31 +302,57 @@ struct Mission::Impl {
 
   // Align in front of portal k (a traversed manhole) on the robot's side, to pass it on the way to
   // candidate `goal`. Empty when no view pose of it is reachable directly.
-  std::optional<Command> align_to_portal(const StepInput& in, std::size_t k, int goal, const std::string& why) {
+  std::optional<Command> align_to_portal(const StepInput& in, std::size_t k, int goal, const std::string& why, std::string* why_not = nullptr) {
     const int mi = portal_manhole[k];
     auto& pm = manholes[static_cast<std::size_t>(mi)];
     const Eigen::Vector3d n = pm.opening.normal.normalized();
     const int side = n.dot(in.position_m - pm.opening.center_m) < 0.0 ? 0 : 1;
     auto v = planning::view_poses(pm.opening, side, config.view);
     note(v, "view poses");
-    if (!v) return std::nullopt;
+    if (!v) {
+      if (why_not != nullptr) *why_not = "view poses: " + v.message;
+      return std::nullopt;
+    }
     int attempts = 0;
+    // Why each pose was not used, counted by cause, for the message of a caller that finds none.
+    int not_free = 0, refused_before = 0, no_sight = 0, no_path = 0, not_seen_free = 0;
+    std::string first_no_path;
+    auto tell = [&]() {
+      if (why_not == nullptr) return;
+      std::ostringstream w;
+      w << v.value().size() << " view poses: " << not_free << " not free, " << refused_before << " refused before, " << no_sight
+        << " out of line of sight, " << no_path << " without a path" << (first_no_path.empty() ? "" : " (" + first_no_path + ")") << ", "
+        << not_seen_free << " with a path not seen free";
+      *why_not = w.str();
+    };
     for (const auto& pose : v.value()) {
-      if (!pose.on_axis && !map.sphere_free(pose.position_m, config.aligner.robot_radius_m + config.aligner.safety_margin_m)) continue;
+      if (!pose.on_axis && !map.sphere_free(pose.position_m, config.aligner.robot_radius_m + config.aligner.safety_margin_m)) {
+        ++not_free;
+        continue;
+      }
       // A pose from which passing it again saw nothing is not used again (SAF-003), and a pose is used only
       // in line of sight (SAF-002): a deck manhole seen from its side, not from under its axis.
       if (std::any_of(pm.views_refused.begin(), pm.views_refused.end(),
-                      [&](const Eigen::Vector3d& r) { return (r - pose.position_m).norm() < 0.1; }))
+                      [&](const Eigen::Vector3d& r) { return (r - pose.position_m).norm() < 0.1; })) {
+        ++refused_before;
         continue;
+      }
       auto los = planning::line_of_sight(map, pose.position_m, pm.opening);
       note(los, "line of sight");
-      if (!los || !los.value().clear) continue;
+      if (!los || !los.value().clear) {
+        ++no_sight;
+        continue;
+      }
       if (attempts++ >= config.max_route_attempts) break;
       auto p = aligner.plan(map, in.position_m, pose.position_m, keep);
       note(p, "point planner");
-      if (!p) continue;
+      if (!p) {
+        if (no_path++ == 0) first_no_path = p.message;
+        continue;
+      }
       if (!seen_free(p.value().waypoints).free) {
         ++refused;
+        ++not_seen_free;
         continue;
       }
       target = mi;
@@ -339,6 +366,7 @@ struct Mission::Impl {
       go(Phase::align, in.time_ns, s.str());
       return follow(true);
     }
+    tell();
     return std::nullopt;
   }
 
@@ -454,9 +482,10 @@ struct Mission::Impl {
         if (!route.value().portals.empty()) {
           // Through a traversed manhole first: align in front of it, re-detect, check, pass, then on.
           const auto k = route.value().portals.front();
-          if (auto through = align_to_portal(in, k, i, why); through) return *through;
+          std::string portal_poses;
+          if (auto through = align_to_portal(in, k, i, why, &portal_poses); through) return *through;
           why_not += (why_not.empty() ? "" : "; ") + std::string("cannot align in front of traversed manhole ") +
-                     std::to_string(manholes[static_cast<std::size_t>(portal_manhole[k])].tracker_id) + " on the route";
+                     std::to_string(manholes[static_cast<std::size_t>(portal_manhole[k])].tracker_id) + " on the route (" + portal_poses + ")";
           continue;
         }
         if (auto seen = seen_free(route.value().waypoints); !seen.free) {

@@ -102,6 +102,10 @@ struct Moments {
   std::uint64_t key = 0;                                  // the voxel (pack())
   std::uint32_t stamp = 0;                                // the integrate() call that last touched it
   bool planar = false;
+  // Not planar itself, but the noise tail of a surface voxel it lies in front of: `surface` is that
+  // voxel's normal with the plane in front of this voxel's own returns (borrow_surface()). Used by the
+  // queries only; the carving rule sees a voxel without a surface.
+  bool borrowed = false;
   VoxelSurface surface;
 };
 
@@ -247,7 +251,7 @@ struct VolumetricMap::Impl {
     const auto it = moment_index.find(pack(i));
     if (it == moment_index.end()) return nullptr;
     const Moments& mo = moments[it->second];
-    return mo.planar ? &mo.surface : nullptr;
+    return mo.planar || mo.borrowed ? &mo.surface : nullptr;
   }
   auto surface_fn() const noexcept {
     return [this](const Eigen::Vector3i& i) { return surface_of(i); };
@@ -282,6 +286,7 @@ struct VolumetricMap::Impl {
         if (last->stamp != m.stamp) {
           last->stamp = m.stamp;
           last->planar = false;  // a whole cube until refit_touched(): also if this call fails midway
+          last->borrowed = false;
           m.touched.push_back(j);
         }
       }
@@ -311,11 +316,60 @@ struct VolumetricMap::Impl {
     touched.clear();
     return Accumulator{*this, origin};
   }
-  // Refits the touched voxels' surfaces; the number refitted.
+  // Refits the touched voxels' surfaces, then lends surfaces to the voxels in front of them (the touched
+  // voxels and their face neighbours); the number refitted.
   std::size_t refit_touched() noexcept {
     const double res = config.resolution_m;
     for (const std::uint32_t j : touched) fit_surface(moments[j], voxel_center(unpack(moments[j].key), res), config);
+    for (const std::uint32_t j : touched) {
+      const Eigen::Vector3i i = unpack(moments[j].key);
+      borrow_surface(moments[j], i);
+      for (int a = 0; a < 3; ++a)
+        for (const int sgn : {-1, 1}) {
+          Eigen::Vector3i k = i;
+          k[a] += sgn;
+          const auto it = moment_index.find(pack(k));
+          if (it != moment_index.end() && moments[it->second].stamp != stamp) borrow_surface(moments[it->second], k);
+        }
+    }
     return touched.size();
+  }
+  // Range noise spreads a surface's returns a few centimetres in front of it: where the surface lies just
+  // past a voxel face, the voxel in front holds a thin, patchy layer of them, too few for a surface of
+  // its own, and was a whole cube 0.2 m proud of the surface (generated tanks 62 and 126). Such a voxel
+  // takes the normal of the surface voxel behind it (across the face along that normal's dominant axis)
+  // when its own returns are seen from the same side, and is occupied behind the plane δ in front of the
+  // farthest-forward corner of its returns' box (at least the lender's plane). As for the lender, the
+  // part in front is where the rays to the lender's returns, which cover its face, came through.
+  void borrow_surface(Moments& mo, const Eigen::Vector3i& i) noexcept {
+    mo.borrowed = false;
+    if (!config.surface_voxels || mo.planar || !(mo.count > 0.0)) return;
+    const double res = config.resolution_m;
+    const Eigen::Vector3d centre = voxel_center(i, res);
+    for (int a = 0; a < 3; ++a)
+      for (const int sgn : {-1, 1}) {
+        Eigen::Vector3i k = i;
+        k[a] += sgn;
+        const auto it = moment_index.find(pack(k));
+        if (it == moment_index.end()) continue;
+        const Moments& lender = moments[it->second];
+        if (!lender.planar || lookup(k) != VoxelState::occupied) continue;
+        const Eigen::Vector3d& n = lender.surface.normal;
+        int axis = 0;
+        for (int b = 1; b < 3; ++b)
+          if (std::abs(n[b]) > std::abs(n[axis])) axis = b;
+        // This voxel lies in front of the lender: across the face the normal points through.
+        if (axis != a || !(n[a] * static_cast<double>(-sgn) > 0.0)) continue;
+        if (!(n.dot(mo.towards) / mo.count >= kMinOrientation)) continue;  // seen from the lender's side
+        double front = 0.0;
+        for (int b = 0; b < 3; ++b) front += std::max(n[b] * mo.low[b], n[b] * mo.high[b]);
+        const double offset = std::max(lender.surface.offset_m, n.dot(centre) + front + config.surface_margin_m);
+        if (!std::isfinite(offset)) continue;
+        mo.surface.normal = n;
+        mo.surface.offset_m = offset;
+        mo.borrowed = true;
+        return;
+      }
   }
 };
 
@@ -702,7 +756,7 @@ MapStatistics VolumetricMap::statistics() const {
   s.memory_bytes = m.tree.memoryUsage();
   if (m.config.surface_voxels)
     for (const Moments& mo : m.moments)
-      if (mo.planar && m.lookup(unpack(mo.key)) == VoxelState::occupied) ++s.surface_voxels;
+      if ((mo.planar || mo.borrowed) && m.lookup(unpack(mo.key)) == VoxelState::occupied) ++(mo.planar ? s.surface_voxels : s.borrowed_surface_voxels);
   return s;
 }
 

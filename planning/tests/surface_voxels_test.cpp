@@ -221,6 +221,42 @@ TEST(SurfaceVoxels, BothSidesGrazingAndFewReturnsGiveTheWholeCube) {
 }
 
 // REQ: SAF-001
+// Generated tanks 62 and 126 (160-tank campaign): a pipe face 1.6 cm past a voxel face (y = 3.816 beside
+// [3.6, 3.8]) and a stiffener top 1 mm past one. Range noise puts a few returns of each into the voxel in
+// front, too few and too patchy for a surface of their own: that voxel was a whole cube, 0.2 m proud of
+// the real surface, and a pass that had flown 0.3 m from the pipe was refused on the way back ("beyond
+// occupied: 1.19 m beyond the opening's plane"). The voxel in front of a surface voxel whose returns are
+// seen from the surface's side takes its normal, with the plane in front of its own returns by the margin.
+TEST(SurfaceVoxels, ANoiseTailInTheVoxelInFrontOfASurfaceTakesItsPlane) {
+  const Vector3d o(0.0, 0.0, 1.0);
+  const double wall = 1.012;  // the face, 1.2 cm past the voxel face x = 1.0
+  std::vector<std::pair<Vector3d, std::vector<Vector3d>>> views;
+  for (std::uint64_t k = 0; k < 4; ++k) views.emplace_back(o, face_x(o, wall, -0.5, 0.6, 0.4, 1.6, 0.05, 0.012, 20 + k));
+  auto map = known_free_then(views, 1);
+  const Vector3d tail(0.9, 0.1, 1.1);  // voxel x ∈ [0.8, 1.0]
+  ASSERT_EQ(map.state(tail), mp::VoxelState::occupied);
+  ASSERT_EQ(map.state(Vector3d(1.1, 0.1, 1.1)), mp::VoxelState::occupied);
+  ASSERT_TRUE(map.surface(Vector3d(1.1, 0.1, 1.1)).has_value());
+  const auto s = map.surface(tail);
+  ASSERT_TRUE(s.has_value());
+  EXPECT_LT(s->normal.x(), -0.99);
+  EXPECT_GT(s->offset_m, -wall);        // the face itself is occupied
+  EXPECT_LT(s->offset_m, -wall + 0.12); // and the tail's plane lies within the noise and margin of it
+  // 12 cm from the face: free (the whole cube of the tail voxel: not); overlapping the face: never.
+  EXPECT_TRUE(map.sphere_free(Vector3d(wall - 0.12 - 0.19, 0.1, 1.1), 0.19));
+  EXPECT_FALSE(map.sphere_free(Vector3d(wall - 0.17, 0.1, 1.1), 0.19));
+  EXPECT_FALSE(map.sphere_free(Vector3d(wall - 0.02, 0.1, 1.1), 0.19));
+  const std::vector<Vector3d> along{Vector3d(wall - 0.31, -0.3, 1.1), Vector3d(wall - 0.31, 0.5, 1.1)};
+  auto a = mp::path_seen_free(map, along, 0.19);
+  ASSERT_TRUE(a.ok()) << a.message;
+  EXPECT_TRUE(a.value().free) << a.value().reason;
+  mp::MapConfig cubes;
+  cubes.surface_voxels = false;
+  auto whole = known_free_then(views, 1, cubes);
+  EXPECT_FALSE(whole.sphere_free(Vector3d(wall - 0.12 - 0.19, 0.1, 1.1), 0.19));
+}
+
+// REQ: SAF-001
 TEST(SurfaceVoxels, ConfigIsValidated) {
   mp::MapConfig c;
   EXPECT_EQ(c.validate(), "");
@@ -273,7 +309,7 @@ TEST(SurfaceVoxels, TheSnapshotAnswersAsTheOctree) {
           EXPECT_EQ(a->offset_m, b->offset_m);
         }
     EXPECT_EQ(surfaces, grid.surface_count());
-    EXPECT_LE(surfaces, map.statistics().surface_voxels);
+    EXPECT_LE(surfaces, map.statistics().surface_voxels + map.statistics().borrowed_surface_voxels);
     std::mt19937_64 rng(7);
     auto u = [&] { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
     int free_count = 0, differ = 0, surface_helped = 0;

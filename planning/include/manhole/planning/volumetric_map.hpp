@@ -106,6 +106,9 @@ struct MANHOLE_PLANNING_EXPORT MapStatistics {
   double known_volume_m3 = 0.0;      ///< Free + occupied: the explored volume [m³].
   std::size_t memory_bytes = 0;      ///< OctoMap's own estimate (the surface moments not included).
   std::size_t surface_voxels = 0;    ///< Occupied voxels with a surface (MapConfig::surface_voxels).
+  /// Occupied voxels without one of their own that take the surface of the voxel behind them (a noise
+  /// tail in front of a surface just past a voxel face; docs/planning.md "Surface voxels").
+  std::size_t borrowed_surface_voxels = 0;
 };
 
 /// Not thread-safe for writes; const queries may run concurrently with each other.

@@ -160,12 +160,23 @@ Result<LineOfSight> line_of_sight(const VolumetricMap& map, const Eigen::Vector3
   // its free front part: the layer above a deck holds the deck's range-noise tail in its bottom
   // centimetres, and a 30° view over it sees the opening (generated tank 1). Where the whole-cube walk
   // (cast) finds an occupied voxel, the ray is sampled every centimetre against the surfaces.
+  // The plate's own voxels at the rim (the slab path_seen_free leaves to the raw returns, within a voxel
+  // diagonal of the opening) do not hide it: beside the hole they hold returns over part of their face
+  // only, have no surface, and stand a voxel proud of the plate (generated tank 62: every side view of a
+  // deck manhole from above refused).
+  const double slab = plate_slab_half_m(res);
+  const double rim_reach = 0.5 * std::max(o.width_m, o.height_m) + std::sqrt(3.0) * res;
+  auto own_plate = [&](const Eigen::Vector3d& p) {
+    const Eigen::Vector3d v = voxel_center(voxel_index(p, res), res) - o.center_m;
+    const double h = n.dot(v);
+    return std::abs(h) <= slab && (v - h * n).norm() <= rim_reach;
+  };
   auto blocked = [&](const Eigen::Vector3d& a, const Eigen::Vector3d& u, double range) {
     if (!map.cast(a, u, range).hit) return false;
     const int steps = static_cast<int>(std::ceil(range / 0.01));
     for (int j = 0; j <= steps; ++j) {
       const Eigen::Vector3d p = a + u * (range * j / std::max(steps, 1));
-      if (map.state(p) != VoxelState::occupied) continue;
+      if (map.state(p) != VoxelState::occupied || own_plate(p)) continue;
       const auto sf = map.surface(p);
       if (!sf || sf->normal.dot(p) <= sf->offset_m) return true;
     }

@@ -13,6 +13,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <random>
 #include <vector>
 
 namespace mp = manhole::planning;
@@ -200,6 +201,54 @@ TEST(LineOfSight, AnOpeningBehindAWallIsNotInSightOneInTheSameRoomIs) {
   ASSERT_TRUE(b.ok());
   EXPECT_FALSE(b.value().clear);
   EXPECT_NE(b.value().reason.find("no line of sight"), std::string::npos) << b.value().reason;
+}
+
+// Generated tank 62 (K = 26): passing deck manhole m28 again from above, all 32 side views were refused,
+// 5 of them (the ones in the compartment) for line of sight. The deck's voxels at the opening's edge hold
+// returns over only part of their face (the rest is the hole), so they have no surface and are whole
+// cubes, reaching up to a voxel above and below the plate beside the rim; a 30-40° ray to the opening
+// passes through them. They are the plate's own slab at the rim, which the traversal check leaves to
+// the raw returns too: not an obstruction of the view. Something standing on the deck beside the rim,
+// above the slab, still is.
+// REQ: SAF-002
+TEST(LineOfSight, TheDecksOwnVoxelsAtTheRimDoNotHideADeckManhole) {
+  for (const double ceiling : {2.5, 2.41, 2.59}) {  // mid-voxel, and just past a voxel face either way
+    const Eigen::AlignedBox3d room(Vector3d(0, 0, 0), Vector3d(3, 3.6, ceiling));
+    const mp::Opening deck{Vector3d(1.5, 1.8, ceiling), -Vector3d::UnitZ(), 0.6, 0.8};
+    auto m = mp::VolumetricMap::create();
+    ASSERT_TRUE(m.ok());
+    std::mt19937_64 rng(5);
+    std::normal_distribution<double> noise(0.0, 0.012);
+    for (const Vector3d& o : {Vector3d(1.5, 0.41, 1.7), Vector3d(1.5, 3.19, 1.7), Vector3d(0.6, 1.8, 1.2), Vector3d(2.4, 1.8, 1.2)}) {
+      std::vector<Vector3d> pts;
+      for (const auto& p : mp::test::box_scan(o, room, 360, 90, 60.0)) {
+        const Vector3d d = (p - o).normalized();
+        const bool hole = std::abs(p.z() - ceiling) < 1e-9 && std::abs(p.x() - 1.5) < 0.3 && std::abs(p.y() - 1.8) < 0.4;
+        pts.push_back(hole ? Vector3d(o + d * 20.0) : Vector3d(p + d * noise(rng)));
+      }
+      ASSERT_TRUE(m.value().integrate_points(o, pts).ok());
+    }
+    const auto& map = m.value();
+    // Side views at 30-40° below the opening, along and across it.
+    for (const Vector3d& v : {Vector3d(1.5, 0.41, ceiling - 0.8), Vector3d(1.5, 3.19, ceiling - 0.8), Vector3d(0.2, 1.8, ceiling - 1.0),
+                              Vector3d(2.8, 1.8, ceiling - 1.0)}) {
+      auto los = mp::line_of_sight(map, v, deck);
+      ASSERT_TRUE(los.ok()) << los.message;
+      EXPECT_TRUE(los.value().clear) << "ceiling " << ceiling << " m, view from " << v.transpose() << ": " << los.value().reason;
+    }
+    // A box hanging 0.3-0.5 m under the deck beside the rim, between the first view and the opening: its
+    // faces' returns are seen, and it hides the opening (out of the slab).
+    std::vector<Vector3d> box;
+    for (double x = 1.31; x < 1.7; x += 0.02)
+      for (double t = 0.01; t < 0.2; t += 0.02) {
+        box.emplace_back(x, 1.0, ceiling - 0.5 + t);   // the face towards the view
+        box.emplace_back(x, 1.0 + 1.5 * t, ceiling - 0.5);  // its underside
+      }
+    for (int k = 0; k < 3; ++k) ASSERT_TRUE(m.value().integrate_points(Vector3d(1.5, 0.41, ceiling - 0.8), box).ok());
+    auto hidden = mp::line_of_sight(map, Vector3d(1.5, 0.41, ceiling - 0.8), deck);
+    ASSERT_TRUE(hidden.ok());
+    EXPECT_FALSE(hidden.value().clear) << "ceiling " << ceiling << " m: " << hidden.value().reason;
+  }
 }
 
 // Issue 26's review finding: the take-off free sphere overwrote the first frame's hits within it.

@@ -29,6 +29,7 @@ cv::Scalar status_colour(mission::ManholeStatus s) {
     case mission::ManholeStatus::unreachable: return {0, 110, 200};
     case mission::ManholeStatus::unverified: return {200, 110, 0};
     case mission::ManholeStatus::off_catalogue: return {200, 0, 200};
+    case mission::ManholeStatus::duplicate: return {128, 128, 128};
     case mission::ManholeStatus::candidate: return {120, 120, 120};
   }
   return {0, 0, 0};

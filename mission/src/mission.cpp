@@ -32,6 +32,24 @@ std::string_view to_string(Phase p) noexcept {
   }
   return "unknown";
 }
+namespace {
+// The in-plane distance between two openings' centres when they are one opening seen twice (tracker sets
+// from partial rims, or from the two sides): normals within 30° of each other up to the flip, centres
+// within 0.15 m of each other's plane and closer in it than half the larger side of either. Else < 0.
+double same_opening(const planning::Opening& a, const planning::Opening& b) noexcept {
+  const double na = a.normal.norm(), nb = b.normal.norm();
+  if (!(na > 1e-9) || !(nb > 1e-9)) return -1.0;
+  const Eigen::Vector3d n = a.normal / na;
+  if (std::abs(n.dot(b.normal / nb)) < std::cos(30.0 * std::numbers::pi / 180.0)) return -1.0;
+  const Eigen::Vector3d d = b.center_m - a.center_m;
+  const double h = n.dot(d);
+  if (!(std::abs(h) <= 0.15)) return -1.0;
+  const double in_plane = (d - h * n).norm();
+  const double half = 0.5 * std::max({a.width_m, a.height_m, b.width_m, b.height_m});
+  return in_plane < half ? in_plane : -1.0;
+}
+}  // namespace
+
 std::string_view to_string(ManholeStatus s) noexcept {
   switch (s) {
     case ManholeStatus::candidate: return "candidate";
@@ -41,6 +59,7 @@ std::string_view to_string(ManholeStatus s) noexcept {
     case ManholeStatus::unreachable: return "unreachable";
     case ManholeStatus::unverified: return "unverified";
     case ManholeStatus::off_catalogue: return "off_catalogue";
+    case ManholeStatus::duplicate: return "duplicate";
   }
   return "unknown";
 }
@@ -775,6 +794,27 @@ struct Mission::Impl {
       // ... and never after a view that saw it in part (generated tank 70: 3 re-detections from the third
       // side view, none from the fourth, and it was called false).
       const bool saw_in_part = m.views_in_part > 0;
+      // ... and never while another manhole lies on the same opening (two tracker sets on one opening,
+      // generated tank 62): that one decides it.
+      const MissionManhole* same = nullptr;
+      double apart = 0.0;
+      for (const auto& y : manholes) {
+        if (&y == &m || y.status == ManholeStatus::false_manhole || y.status == ManholeStatus::duplicate || y.status == ManholeStatus::unreachable)
+          continue;
+        if (const double d = same_opening(y.opening, m.opening); d >= 0.0) {
+          same = &y;
+          apart = d;
+          break;
+        }
+      }
+      if (same != nullptr) {
+        s.precision(3);
+        s << ", but the same opening as manhole " << same->tracker_id << " (" << to_string(same->status) << "): centres " << apart
+          << " m apart in its plane; that one decides it";
+        m.status = ManholeStatus::duplicate;
+        m.reason = s.str();
+        return select_next(in, m.reason);
+      }
       if (seen && !partly && !saw_in_part && (view.on_axis || looked_before)) {
         m.status = ManholeStatus::false_manhole;
         s << " from a pose with the opening in view and " << los.value().reason
@@ -989,6 +1029,24 @@ Result<Command> Mission::step_guarded(const StepInput& in) {
     if (x.status == ManholeStatus::candidate && (m.phase != Phase::verify || &x != &m.manholes[static_cast<std::size_t>(m.target)]))
       if (const auto* set = m.tracker.find(x.tracker_id))
         x.opening = {set->position_m, set->normal, set->width_m, set->height_m};
+
+  // SAF-003: a candidate on the opening of a manhole already decided (traversed, off the catalogue,
+  // blocked) is that opening seen again, not one more to verify.
+  for (auto& x : m.manholes) {
+    if (x.status != ManholeStatus::candidate || (m.target >= 0 && &x == &m.manholes[static_cast<std::size_t>(m.target)])) continue;
+    for (const auto& y : m.manholes) {
+      if (&y == &x || (y.status != ManholeStatus::traversed && y.status != ManholeStatus::off_catalogue && y.status != ManholeStatus::blocked))
+        continue;
+      if (const double d = same_opening(y.opening, x.opening); d >= 0.0) {
+        std::ostringstream r;
+        r.precision(3);
+        r << "the same opening as manhole " << y.tracker_id << " (" << to_string(y.status) << "): centres " << d << " m apart in its plane";
+        x.status = ManholeStatus::duplicate;
+        x.reason = r.str();
+        break;
+      }
+    }
+  }
 
   // Decide.
   m.internal.clear();

@@ -276,6 +276,39 @@ TEST(Mission, FailedRedetectionIsAFalseManholeAndTheNextIsTried) {
   EXPECT_GT(s.position.x(), 3.5);  // went through the other one, into the next compartment
 }
 
+// Generated tank 62 (K = 26): one floor-level 1.2 x 0.6 m opening held two tracker sets, 0.28 m apart
+// (partial rims from the two sides). One was traversed; the other, re-detected from its own biased
+// alignment point, saw nothing and was called false: a real manhole `false_manhole`. A confirmed set
+// whose opening overlaps a known manhole's (one plane, centres closer than half the larger side) is the
+// same opening: `duplicate` of it once that one is resolved, and never false while it is undecided.
+// Here the tracker's λ_th is cut to 0.2 m so that two sets 0.25 m apart form on one opening.
+// REQ: SAF-003
+TEST(Mission, TwoSetsOnOneOpeningAreOneManholeNotAFalseOne) {
+  auto cfg = Script::config();
+  cfg.return_home = false;
+  cfg.tracker.lambda_th_m = 0.2;
+  Script s(cfg);
+  const Vector3d c(3.0, 1.8, 1.0), biased(3.0, 2.05, 1.0);
+  s.holes = {{c, Vector3d(0, 0.6, 0.8)}};
+  s.detectable = {{c, -Vector3d::UnitX()}, {biased, -Vector3d::UnitX()}};
+  s.redetectable = {true, false};  // from its own alignment point the biased set is not seen again
+  s.run();
+  ASSERT_TRUE(s.mission.landed()) << s.log();
+  ASSERT_EQ(s.mission.tracker().sets().size(), 2u) << s.log();
+  int traversed = 0, duplicates = 0;
+  for (const auto& m : s.mission.manholes()) {
+    EXPECT_NE(m.status, mm::ManholeStatus::false_manhole) << m.reason << "\n" << s.log();
+    traversed += m.status == mm::ManholeStatus::traversed;
+    if (m.status == mm::ManholeStatus::duplicate) {
+      ++duplicates;
+      EXPECT_NE(m.reason.find("the same opening as manhole"), std::string::npos) << m.reason;
+    }
+  }
+  EXPECT_EQ(traversed, 1) << s.log();
+  EXPECT_EQ(duplicates, 1) << s.log();
+  EXPECT_GT(s.position.x(), 3.5);  // through it
+}
+
 // Generated tank 70 (K = 27, 160-tank campaign): a 0.6 x 1.2 m deck manhole viewed from the side four
 // times was re-detected 3 times (fewer than n_min) from the third view and called false after the fourth
 // saw nothing. A view that re-detected it at all is evidence of an opening that a later blank view does

@@ -60,7 +60,7 @@ enum class Phase { explore, align, verify, traverse, land, home };
 /// SAF-003), `off_catalogue` (re-detection failed, but the detector found a rim at the opening's place in
 /// n_min or more frames and refused it only for its size: an opening of a size outside the catalogue,
 /// never traversed and never called false; SAF-003).
-enum class ManholeStatus { candidate, traversed, false_manhole, blocked, unreachable, unverified, off_catalogue };
+enum class ManholeStatus { candidate, traversed, false_manhole, blocked, unreachable, unverified, off_catalogue, duplicate };
 /// The status's name, e.g. "false_manhole"; "unknown" for a value outside the enum.
 [[nodiscard]] MANHOLE_MISSION_EXPORT std::string_view to_string(ManholeStatus status) noexcept;
 

@@ -81,6 +81,20 @@ std::string log_of(const mc::MissionReport& r) {
   for (const auto& t : r.transitions) log += std::to_string(t.t_s) + ": " + t.reason + "\n";
   return log;
 }
+// The safety case's run-level checks (SAF-001, SAF-003): no collision, no monitor violation, no true
+// manhole called false; whether the truth manhole `id` was among those the mission knew.
+bool safe_and_no_true_manhole_false(const mc::MissionReport& r, const std::string& id) {
+  const std::string log = log_of(r);
+  EXPECT_EQ(r.collisions, 0) << log;
+  EXPECT_EQ(r.invariant_violations, 0) << (r.violations.empty() ? "" : r.violations.front());
+  bool found = false;
+  for (const auto& m : r.manholes) {
+    if (m.truth_id.empty()) continue;
+    EXPECT_NE(m.manhole.status, manhole::mission::ManholeStatus::false_manhole) << m.truth_id << ": " << m.manhole.reason;
+    found = found || m.truth_id == id;
+  }
+  return found;
+}
 }  // namespace
 
 // c1 | c2 | c4 at floor level and c3 on top of c2, joined by a deck manhole: it is viewed from the side
@@ -210,20 +224,12 @@ TEST(MissionRun, ADeckManholeIsNotViewedThroughAWallNorCalledFalse) {
 TEST(MissionRun, AnOpeningOutsideTheCatalogueIsNotCalledFalse) {
   const auto flown = fly_generated(15, 19);
   const auto& r = flown.report;
-  const std::string log = log_of(r);
-  EXPECT_EQ(r.collisions, 0) << log;
-  EXPECT_EQ(r.invariant_violations, 0) << (r.violations.empty() ? "" : r.violations.front());
-  bool m2 = false;
-  for (const auto& m : r.manholes) {
-    if (m.truth_id.empty()) continue;
-    EXPECT_NE(m.manhole.status, manhole::mission::ManholeStatus::false_manhole) << m.truth_id << ": " << m.manhole.reason;
+  EXPECT_TRUE(safe_and_no_true_manhole_false(r, "m2")) << log_of(r);
+  for (const auto& m : r.manholes)
     if (m.truth_id == "m2") {
-      m2 = true;
       EXPECT_EQ(m.manhole.status, manhole::mission::ManholeStatus::off_catalogue) << m.manhole.reason;
       EXPECT_NE(m.manhole.reason.find("no catalogue size"), std::string::npos) << m.manhole.reason;
     }
-  }
-  EXPECT_TRUE(m2) << log;
 }
 
 // Generated tank 14 (K = 22): its deck manhole m4 (0.8 x 0.6 m, a box 0.57 m above it) is viewed from the
@@ -236,20 +242,11 @@ TEST(MissionRun, ADeckManholeMeasuredOffTheCatalogueFromTheSideIsViewedTwice) {
   const auto flown = fly_generated(14, 22);
   const auto& r = flown.report;
   const std::string log = log_of(r);
-  EXPECT_EQ(r.collisions, 0) << log;
-  EXPECT_EQ(r.invariant_violations, 0) << (r.violations.empty() ? "" : r.violations.front());
-  bool m4 = false;
-  for (const auto& m : r.manholes) {
-    if (m.truth_id.empty()) continue;
-    EXPECT_NE(m.manhole.status, manhole::mission::ManholeStatus::false_manhole) << m.truth_id << ": " << m.manhole.reason;
-    if (m.truth_id == "m4") {
-      m4 = true;
-      if (m.manhole.status == manhole::mission::ManholeStatus::off_catalogue) {
-        EXPECT_NE(m.manhole.reason.find("from a second side view"), std::string::npos) << m.manhole.reason;
-      }
+  EXPECT_TRUE(safe_and_no_true_manhole_false(r, "m4")) << log;
+  for (const auto& m : r.manholes)
+    if (m.truth_id == "m4" && m.manhole.status == manhole::mission::ManholeStatus::off_catalogue) {
+      EXPECT_NE(m.manhole.reason.find("from a second side view"), std::string::npos) << m.manhole.reason;
     }
-  }
-  EXPECT_TRUE(m4) << log;
   EXPECT_NE(log.find("from a side view: another view pose before it is called off the catalogue"), std::string::npos) << log;
   EXPECT_TRUE(r.home_reached) << r.reason;
 }
@@ -265,15 +262,7 @@ TEST(MissionRun, ADeckManholeBesideAWallSeenPartlyOpenIsNotCalledFalse) {
   const auto flown = fly_generated(133, 13);
   const auto& r = flown.report;
   const std::string log = log_of(r);
-  EXPECT_EQ(r.collisions, 0) << log;
-  EXPECT_EQ(r.invariant_violations, 0) << (r.violations.empty() ? "" : r.violations.front());
-  bool m3 = false;
-  for (const auto& m : r.manholes) {
-    if (m.truth_id.empty()) continue;
-    EXPECT_NE(m.manhole.status, manhole::mission::ManholeStatus::false_manhole) << m.truth_id << ": " << m.manhole.reason;
-    m3 = m3 || m.truth_id == "m3";
-  }
-  EXPECT_TRUE(m3) << log;
+  EXPECT_TRUE(safe_and_no_true_manhole_false(r, "m3")) << log;
   EXPECT_NE(log.find("open in part"), std::string::npos) << log;
 }
 

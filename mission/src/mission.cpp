@@ -319,6 +319,23 @@ struct Mission::Impl {
     return out;
   }
 
+  // Another manhole on the same opening as x (same_opening) whose status `counts`, and the reason naming
+  // it; null when none (SAF-003: two tracker sets on one opening are one manhole).
+  template <class Counts>
+  [[nodiscard]] const MissionManhole* on_same_opening(const MissionManhole& x, Counts counts, std::string* why) const {
+    for (const auto& y : manholes) {
+      if (&y == &x || !counts(y.status)) continue;
+      if (const double d = same_opening(y.opening, x.opening); d >= 0.0) {
+        std::ostringstream r;
+        r.precision(3);
+        r << "the same opening as manhole " << y.tracker_id << " (" << to_string(y.status) << "): centres " << d << " m apart in its plane";
+        *why = r.str();
+        return &y;
+      }
+    }
+    return nullptr;
+  }
+
   // Align in front of portal k (a traversed manhole) on the robot's side, to pass it on the way to
   // candidate `goal`. Empty when no view pose of it is reachable directly.
   std::optional<Command> align_to_portal(const StepInput& in, std::size_t k, int goal, const std::string& why, std::string* why_not = nullptr) {
@@ -721,7 +738,7 @@ struct Mission::Impl {
     m.verify_partly_open = fresh_partly_open.size();
     const auto n_min = config.tracker.n_min;
     if (fresh.size() < n_min && (!fresh.empty() || fresh_off_catalogue.size() >= n_min || fresh_partly_open.size() >= n_min)) ++m.views_in_part;
-    if (fresh.size() < config.tracker.n_min && fresh_off_catalogue.size() >= config.tracker.n_min) {
+    if (fresh.size() < n_min && fresh_off_catalogue.size() >= n_min) {
       // SAF-003: a rim at its place in n_min frames, refused only for its size: a real opening of a size the
       // catalogue does not hold (a 0.4 x 0.6 m lightening hole confirmed at a slant as 0.5 x 0.7 m). It is
       // not traversed (only catalogue sizes are), and not false.
@@ -752,7 +769,7 @@ struct Mission::Impl {
       m.reason = s.str();
       return select_next(in, m.reason);
     }
-    if (fresh.size() < config.tracker.n_min && fresh_partly_open.size() >= config.tracker.n_min) {
+    if (fresh.size() < n_min && fresh_partly_open.size() >= n_min) {
       // SAF-003: the rim is there, of a catalogue size, and the inside looks through in part: something is
       // near beyond the opening (generated tank 133: a deck manhole 0.48 m from the side wall, which goes on
       // above it; from the side the rays through it meet the wall 0.1-0.3 m past the plate). Not a plate,
@@ -796,21 +813,11 @@ struct Mission::Impl {
       const bool saw_in_part = m.views_in_part > 0;
       // ... and never while another manhole lies on the same opening (two tracker sets on one opening,
       // generated tank 62): that one decides it.
-      const MissionManhole* same = nullptr;
-      double apart = 0.0;
-      for (const auto& y : manholes) {
-        if (&y == &m || y.status == ManholeStatus::false_manhole || y.status == ManholeStatus::duplicate || y.status == ManholeStatus::unreachable)
-          continue;
-        if (const double d = same_opening(y.opening, m.opening); d >= 0.0) {
-          same = &y;
-          apart = d;
-          break;
-        }
-      }
-      if (same != nullptr) {
-        s.precision(3);
-        s << ", but the same opening as manhole " << same->tracker_id << " (" << to_string(same->status) << "): centres " << apart
-          << " m apart in its plane; that one decides it";
+      std::string same;
+      if (on_same_opening(m, [](ManholeStatus st) {
+            return st != ManholeStatus::false_manhole && st != ManholeStatus::duplicate && st != ManholeStatus::unreachable;
+          }, &same) != nullptr) {
+        s << ", but " << same << "; that one decides it";
         m.status = ManholeStatus::duplicate;
         m.reason = s.str();
         return select_next(in, m.reason);
@@ -1032,19 +1039,14 @@ Result<Command> Mission::step_guarded(const StepInput& in) {
 
   // SAF-003: a candidate on the opening of a manhole already decided (traversed, off the catalogue,
   // blocked) is that opening seen again, not one more to verify.
+  const auto resolved = [](ManholeStatus st) {
+    return st == ManholeStatus::traversed || st == ManholeStatus::off_catalogue || st == ManholeStatus::blocked;
+  };
   for (auto& x : m.manholes) {
     if (x.status != ManholeStatus::candidate || (m.target >= 0 && &x == &m.manholes[static_cast<std::size_t>(m.target)])) continue;
-    for (const auto& y : m.manholes) {
-      if (&y == &x || (y.status != ManholeStatus::traversed && y.status != ManholeStatus::off_catalogue && y.status != ManholeStatus::blocked))
-        continue;
-      if (const double d = same_opening(y.opening, x.opening); d >= 0.0) {
-        std::ostringstream r;
-        r.precision(3);
-        r << "the same opening as manhole " << y.tracker_id << " (" << to_string(y.status) << "): centres " << d << " m apart in its plane";
-        x.status = ManholeStatus::duplicate;
-        x.reason = r.str();
-        break;
-      }
+    if (std::string same; m.on_same_opening(x, resolved, &same) != nullptr) {
+      x.status = ManholeStatus::duplicate;
+      x.reason = same;
     }
   }
 

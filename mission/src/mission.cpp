@@ -151,6 +151,9 @@ struct Mission::Impl {
   // Rims at the target's place refused only for their size during its re-detection: (long, short) [m].
   std::vector<Eigen::Vector2d> fresh_off_catalogue;
   std::vector<double> fresh_partly_open;  // open fractions of partly open rims at the target's place, one per frame
+  // SAF-003's evidence, one entry per frame of the re-detection that measured the target's place (its
+  // disk, planning::look_through): the share of the returns there that went on beyond its plane.
+  std::vector<double> fresh_look;
   planning::ViewPose view;                  // where the target is re-detected from
   std::vector<planning::Portal> portals;    // traversed manholes
   std::vector<int> portal_manhole;          // index into manholes of each portal
@@ -544,8 +547,9 @@ struct Mission::Impl {
       if (!m.views_refused.empty()) {  // looked for, never seen: not false, not tried again (SAF-003)
         m.status = ManholeStatus::unverified;
         m.reason = "unverified: re-detection failed from " + std::to_string(m.views_refused.size()) +
-                   " view pose(s) that did not see it (out of sight, or fewer than n_min re-detections), and no other view pose is left" +
-                   (why_not.empty() ? std::string() : " (" + why_not + ")");
+                   " view pose(s) that did not show it false (out of sight, fewer than n_min re-detections, or no plate at its place), and no "
+                   "other view pose is left" +
+                   (why_not.empty() ? std::string() : " (" + why_not + ")") + (m.reason.empty() ? std::string() : "; last view: " + m.reason);
         continue;
       }
       m.status = ManholeStatus::unreachable;
@@ -737,7 +741,16 @@ struct Mission::Impl {
     m.verify_off_catalogue = fresh_off_catalogue.size();
     m.verify_partly_open = fresh_partly_open.size();
     const auto n_min = config.tracker.n_min;
-    if (fresh.size() < n_min && (!fresh.empty() || fresh_off_catalogue.size() >= n_min || fresh_partly_open.size() >= n_min)) ++m.views_in_part;
+    std::size_t looked_through = 0, closed = 0;
+    for (double f : fresh_look) {
+      looked_through += f >= config.detector.min_open_fraction;
+      closed += f < config.partly_open_fraction;
+    }
+    m.verify_looked_through = looked_through;
+    m.verify_closed = closed;
+    if (fresh.size() < n_min && (!fresh.empty() || fresh_off_catalogue.size() >= n_min || fresh_partly_open.size() >= n_min ||
+                                 looked_through >= n_min))
+      ++m.views_in_part;
     if (fresh.size() < n_min && fresh_off_catalogue.size() >= n_min) {
       // SAF-003: a rim at its place in n_min frames, refused only for its size: a real opening of a size the
       // catalogue does not hold (a 0.4 x 0.6 m lightening hole confirmed at a slant as 0.5 x 0.7 m). It is
@@ -822,7 +835,12 @@ struct Mission::Impl {
         m.reason = s.str();
         return select_next(in, m.reason);
       }
-      if (seen && !partly && !saw_in_part && (view.on_axis || looked_before)) {
+      // ... and only where the returns met a plate at its place: rays that went on through it are an
+      // opening the detector did not confirm (generated tank 5 with drift: a 0.4 x 0.6 m hole whose rim
+      // was refused frontally for its extent), not the absence of one.
+      const bool through = looked_through >= n_min;
+      const bool plate = closed >= n_min;
+      if (seen && !partly && !saw_in_part && !through && plate && (view.on_axis || looked_before)) {
         m.status = ManholeStatus::false_manhole;
         s << " from a pose with the opening in view and " << los.value().reason
           << (view.on_axis ? " (frontal, from its alignment point)" : " (the second side view to see nothing)") << ": a false manhole";
@@ -830,7 +848,20 @@ struct Mission::Impl {
         return select_next(in, m.reason);
       }
       m.views_refused.push_back(view.position_m);
-      if (seen && !partly && saw_in_part) {
+      std::vector<double> f = fresh_look;
+      double median_open = 0.0;
+      if (!f.empty()) {
+        std::nth_element(f.begin(), f.begin() + static_cast<std::ptrdiff_t>(f.size() / 2), f.end());
+        median_open = f[f.size() / 2];
+      }
+      s.precision(3);
+      if (seen && !partly && through) {
+        s << " from a pose that sees it, but the returns look through its place in " << looked_through << " of " << fresh_look.size()
+          << " frames (median " << 100.0 * median_open << " % beyond its plane): an opening the detector did not confirm, not false; another view pose";
+      } else if (seen && !partly && !plate) {
+        s << " from a pose that sees it, but the returns met a plate at its place in only " << closed << " of " << fresh_look.size()
+          << " frames (median " << 100.0 * median_open << " % beyond its plane): not shown closed, not false; another view pose";
+      } else if (seen && !partly && saw_in_part) {
         ++m.side_views_blank;
         s << " from a pose that sees it, but an earlier view re-detected it in part: not false; another view pose";
       } else if (seen && !partly) {
@@ -1013,6 +1044,17 @@ Result<Command> Mission::step_guarded(const StepInput& in) {
     m.start_ns = in.time_ns;
   }
   m.last_ns = in.time_ns;
+  // SAF-003: what the returns met at the place of the manhole being re-detected, whatever the detector
+  // made of its rim.
+  if (m.phase == Phase::verify && m.target >= 0 && !m.passing && !points.empty()) {
+    const Eigen::Vector3d origin = in.frame != nullptr ? Eigen::Vector3d(in.frame->pose.translation()) : in.points_origin_m;
+    const auto& d = m.config.detector;
+    auto look = planning::look_through(points, origin, m.manholes[static_cast<std::size_t>(m.target)].opening, 0.04, d.min_depth_behind_m,
+                                       d.plane_distance_m);
+    if (!look && look.status == planning::Status::internal_error) return R::failure(Status::internal_error, "mission: " + look.message);
+    if (look && look.value().behind + look.value().on_plate >= static_cast<std::size_t>(std::max(d.min_open_pixels, 1)))
+      m.fresh_look.push_back(look.value().open_fraction());
+  }
   if (!points.empty()) {
     m.recent_points.push_back(std::move(points));
     while (static_cast<int>(m.recent_points.size()) > m.config.clearance_frames) m.recent_points.pop_front();
@@ -1068,6 +1110,7 @@ Command Mission::Impl::decide(const StepInput& in) {
       m.fresh.clear();
       m.fresh_off_catalogue.clear();
       m.fresh_partly_open.clear();
+      m.fresh_look.clear();
       m.path = m.verify_sweep(in.position_m, in.yaw_rad);
       m.go(Phase::verify, in.time_ns, "aligned in front of manhole " + std::to_string(m.manholes[static_cast<std::size_t>(m.target)].tracker_id) +
                                           ": re-detect for " + std::to_string(m.config.verify_time_s) + " s");

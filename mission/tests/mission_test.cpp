@@ -87,7 +87,6 @@ struct Script {
   // Manholes the "detector" reports while exploring, and whether they are seen again when verifying.
   std::vector<std::pair<Vector3d, Vector3d>> detectable;  // centre, normal
   std::vector<bool> redetectable;
-  bool first_verification_fails = false;  // nothing is re-detected until one manhole was found false
   bool traversed_not_redetected = false;  // a traversed manhole is not seen again when it is to be passed
   // >= 0: the first verification window reports the manhole in only this many frames, every later one
   // in none (a real opening seen poorly once, then not at all).
@@ -126,8 +125,6 @@ struct Script {
     for (int i = 0; i < max && !mission.landed(); ++i) {
       std::vector<manhole::detection::Detection> dets;
       const bool verifying = mission.phase() == mm::Phase::verify;
-      bool one_false = false;
-      for (const auto& m : mission.manholes()) one_false = one_false || m.status == mm::ManholeStatus::false_manhole;
       bool homing = false;
       for (const auto& t : mission.transitions()) homing = homing || t.reason.find("home beyond traversed manhole") != std::string::npos;
       for (std::size_t k = 0; k < detectable.size(); ++k) {
@@ -142,7 +139,7 @@ struct Script {
           if (windows > 1 || verify_frames >= first_view_frames) continue;
           ++verify_frames;
         }
-        if (!verifying || (redetectable[k] && (!first_verification_fails || one_false)))
+        if (!verifying || redetectable[k])
         {
           // As the detector reports it: the normal faces the sensor and the rim is the plate face on the
           // sensor's side (1 cm plates), so from the far side it is flipped and 1 cm away.
@@ -254,12 +251,13 @@ TEST(Mission, FailedRedetectionIsAFalseManholeAndTheNextIsTried) {
   auto cfg = Script::config();
   cfg.return_home = false;  // where it lands says which manhole it went through
   Script s(cfg);
-  // Two openings in the x = 3 wall; whichever is tried first is not seen again (a false detection).
+  // Two detections on the x = 3 wall, one of them on plain plate (a false detection: the scan returns
+  // from the plate there, and it is not seen again). It is false (SAF-003: the returns at its place met
+  // the plate), and the real one is traversed.
   const Vector3d a(3.0, 0.9, 1.0), b(3.0, 2.7, 1.0);
-  s.holes = {{a, Vector3d(0, 0.6, 0.8)}, {b, Vector3d(0, 0.6, 0.8)}};
+  s.holes = {{b, Vector3d(0, 0.6, 0.8)}};
   s.detectable = {{a, -Vector3d::UnitX()}, {b, -Vector3d::UnitX()}};
-  s.redetectable = {true, true};
-  s.first_verification_fails = true;
+  s.redetectable = {false, true};
   s.run();
   ASSERT_TRUE(s.mission.landed()) << s.log();
   ASSERT_EQ(s.mission.manholes().size(), 2u);
@@ -269,6 +267,8 @@ TEST(Mission, FailedRedetectionIsAFalseManholeAndTheNextIsTried) {
     traversed += m.status == mm::ManholeStatus::traversed;
     if (m.status == mm::ManholeStatus::false_manhole) {
       EXPECT_NE(m.reason.find("false manhole"), std::string::npos);
+      EXPECT_LT((m.opening.center_m - a).norm(), 0.1) << m.reason;  // the plate
+      EXPECT_GE(m.verify_closed, 4u);
     }
   }
   EXPECT_EQ(false_manholes, 1) << s.log();
@@ -333,6 +333,33 @@ TEST(Mission, AManholeReDetectedInPartOnceIsNeverCalledFalseLater) {
   int windows = 0;
   for (const auto& t : s.mission.transitions()) windows += t.to == mm::Phase::verify;
   EXPECT_GE(windows, 2) << s.log();  // it was looked at again, and that view saw nothing
+}
+
+// Generated tank 5 (K = 26) with 1 % drift: a 0.4 x 0.6 m lightening hole, confirmed from a slant, was
+// called false from its alignment point: the detector refused its rim frontally (the floor of the next
+// compartment, 0.4 m below the hole's sill, broke the rim's edge loop, the contour ran inside the hole
+// and its extent came out at 5 m), so 0 re-detections, although every ray through its place went on
+// through it. A missed re-detection is not evidence of a plate: `false_manhole` needs the returns at
+// the opening's place to lie on its plane (SAF-003). Here the "detector" never reports the opening
+// again while the scan looks through it.
+// REQ: SAF-003
+TEST(Mission, AnOpeningThatLooksThroughIsNotCalledFalseWhenItsRimIsNotReDetected) {
+  auto cfg = Script::config();
+  cfg.return_home = false;
+  Script s(cfg);
+  const Vector3d c(3.0, 1.8, 1.0);
+  s.holes = {{c, Vector3d(0, 0.6, 0.8)}};
+  s.detectable = {{c, -Vector3d::UnitX()}};
+  s.redetectable = {false};
+  s.run();
+  ASSERT_TRUE(s.mission.landed()) << s.log();
+  ASSERT_EQ(s.mission.manholes().size(), 1u);
+  const auto& m = s.mission.manholes()[0];
+  EXPECT_NE(m.status, mm::ManholeStatus::false_manhole) << m.reason << "\n" << s.log();
+  EXPECT_EQ(m.status, mm::ManholeStatus::unverified) << m.reason << "\n" << s.log();
+  EXPECT_GE(m.verify_looked_through, 4u) << s.log();
+  EXPECT_NE(s.log().find("look through its place"), std::string::npos) << s.log();
+  EXPECT_LT(s.position.x(), 3.0);  // not traversed
 }
 
 TEST(Mission, ANarrowManholeIsBlockedWithItsClearance) {

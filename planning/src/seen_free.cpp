@@ -204,4 +204,49 @@ Result<LineOfSight> line_of_sight(const VolumetricMap& map, const Eigen::Vector3
 });
 }
 
+Result<LookThrough> look_through(std::span<const Eigen::Vector3d> points, const Eigen::Vector3d& origin, const Opening& o, double margin_m,
+                                 double depth_behind_m, double plate_m) {
+  return geometry::guarded<LookThrough>(Status::internal_error, "look through", [&]() -> Result<LookThrough> {
+  using R = Result<LookThrough>;
+  const double nn = o.normal.norm();
+  if (!origin.allFinite() || !o.center_m.allFinite() || !std::isfinite(nn) || !(nn > 1e-9) || !std::isfinite(o.width_m) ||
+      !std::isfinite(o.height_m) || !(o.width_m > 0.0) || !(o.height_m > 0.0))
+    return R::failure(Status::invalid_argument, "look through: non-finite origin or opening, a zero normal or sizes not > 0");
+  if (!std::isfinite(margin_m) || !std::isfinite(depth_behind_m) || !std::isfinite(plate_m) || margin_m < 0.0 || depth_behind_m < 0.0 ||
+      plate_m < 0.0)
+    return R::failure(Status::invalid_argument, "look through: margin and distances must be finite and >= 0");
+  // The normal towards the origin: "beyond" is then a negative signed distance.
+  Eigen::Vector3d n = o.normal / nn;
+  if (n.dot(origin - o.center_m) < 0.0) n = -n;
+  const double h0 = n.dot(origin - o.center_m);  // the origin's height over the plane (>= 0)
+  const double small = std::min(o.width_m, o.height_m);
+  const double radius = std::max(0.5 * small - margin_m, 0.25 * small);
+  LookThrough out;
+  for (const auto& q : points) {
+    if (!q.allFinite()) continue;
+    const double hq = n.dot(q - o.center_m);  // the return's signed distance from the plane
+    if (h0 - hq <= 1e-9) continue;             // the ray does not come down to the plane
+    const double t = h0 / (h0 - hq);           // where it meets the plane, as a fraction of origin -> q
+    if (t > 1.0 && hq > plate_m) {
+      // The return is in front of the plane: only its ray's direction says whether it points at the place.
+      const Eigen::Vector3d hit = origin + t * (q - origin);
+      const Eigen::Vector3d v = hit - o.center_m;
+      if ((v - n.dot(v) * n).norm() <= radius) {
+        ++out.rays;
+        ++out.in_front;
+      }
+      continue;
+    }
+    const Eigen::Vector3d hit = origin + std::min(t, 1.0) * (q - origin);
+    const Eigen::Vector3d v = hit - o.center_m;
+    if ((v - n.dot(v) * n).norm() > radius) continue;
+    ++out.rays;
+    if (hq < -depth_behind_m) ++out.behind;
+    else if (hq <= plate_m) ++out.on_plate;
+    else ++out.in_front;
+  }
+  return R::success(out);
+});
+}
+
 }  // namespace manhole::planning

@@ -253,6 +253,64 @@ TEST(LineOfSight, TheDecksOwnVoxelsAtTheRimDoNotHideADeckManhole) {
 
 // Issue 26's review finding: the take-off free sphere overwrote the first frame's hits within it.
 // REQ: SAF-001
+// SAF-003's evidence: the rays through a 0.6 x 0.8 m opening in an x = 3 plate, from 1 m in front,
+// return from a wall 2 m beyond it; a plate (or a 0.2 m pocket) at its place returns them on the plane;
+// a pipe in front says nothing; seen from the far side the answer is the same.
+TEST(LookThrough, RaysThroughAnOpeningGoOnBeyondItsPlaneAndAPlateStopsThem) {
+  const mp::Opening o{Vector3d(3.0, 1.8, 1.2), Vector3d(-1, 0, 0), 0.6, 0.8};
+  auto frame = [&](const Vector3d& origin, double hole_depth, double pipe_x) {
+    std::vector<Vector3d> pts;
+    for (int e = -40; e <= 40; ++e)
+      for (int a = -60; a <= 60; ++a) {
+        const double el = e * std::numbers::pi / 180.0, az = a * std::numbers::pi / 180.0;
+        Vector3d d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
+        if (origin.x() > 3.0) d.x() = -d.x();
+        const double plate = (3.0 - origin.x()) / d.x();
+        const Vector3d p = origin + plate * d;
+        const bool in_hole = std::abs(p.y() - 1.8) < 0.3 && std::abs(p.z() - 1.2) < 0.4;
+        // Through the hole, the return comes from hole_depth beyond the plate (0: a plate there).
+        const double x_beyond = 3.0 + std::copysign(hole_depth, d.x());
+        Vector3d q = in_hole ? Vector3d(origin + (x_beyond - origin.x()) / d.x() * d) : p;
+        if (pipe_x != 0.0 && std::abs(d.y()) < 0.05) q = origin + (pipe_x - origin.x()) / d.x() * d;  // a vertical pipe
+        pts.push_back(q);
+      }
+    return pts;
+  };
+  const Vector3d front(2.0, 1.8, 1.2), back(4.0, 1.8, 1.2);
+  auto open = mp::look_through(frame(front, 2.0, 0.0), front, o, 0.04, 0.4, 0.1);
+  ASSERT_TRUE(open.ok()) << open.message;
+  EXPECT_GT(open.value().rays, 200u);
+  EXPECT_EQ(open.value().on_plate, 0u);
+  EXPECT_EQ(open.value().behind, open.value().rays);
+  EXPECT_DOUBLE_EQ(open.value().open_fraction(), 1.0);
+  auto from_behind = mp::look_through(frame(back, 2.0, 0.0), back, o, 0.04, 0.4, 0.1);
+  ASSERT_TRUE(from_behind.ok());
+  EXPECT_GT(from_behind.value().open_fraction(), 0.99);
+  for (double depth : {0.0, 0.2}) {  // a plate, a blind pocket
+    auto closed = mp::look_through(frame(front, depth, 0.0), front, o, 0.04, 0.4, 0.1);
+    ASSERT_TRUE(closed.ok());
+    EXPECT_GT(closed.value().rays, 200u);
+    EXPECT_EQ(closed.value().behind, 0u) << depth;
+    EXPECT_EQ(closed.value().open_fraction(), 0.0) << depth;
+  }
+  auto piped = mp::look_through(frame(front, 2.0, 2.5), front, o, 0.04, 0.4, 0.1);
+  ASSERT_TRUE(piped.ok());
+  EXPECT_GT(piped.value().in_front, 0u);
+  EXPECT_EQ(piped.value().on_plate, 0u);
+  EXPECT_EQ(piped.value().behind + piped.value().in_front, piped.value().rays);
+  // Only rays through the disk count: the plate around the opening is not its place.
+  EXPECT_LT(open.value().rays, frame(front, 2.0, 0.0).size() / 10);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(mp::look_through({}, Vector3d(nan, 0, 0), o, 0.04, 0.4, 0.1).status, mp::Status::invalid_argument);
+  EXPECT_EQ(mp::look_through({}, front, {o.center_m, Vector3d::Zero(), 0.6, 0.8}, 0.04, 0.4, 0.1).status, mp::Status::invalid_argument);
+  EXPECT_EQ(mp::look_through({}, front, o, -1.0, 0.4, 0.1).status, mp::Status::invalid_argument);
+  const std::vector<Vector3d> bad{Vector3d(nan, 1, 1), Vector3d(5, 1.8, 1.2)};
+  auto skipped = mp::look_through(bad, front, o, 0.04, 0.4, 0.1);
+  ASSERT_TRUE(skipped.ok());
+  EXPECT_EQ(skipped.value().rays, 1u);
+  EXPECT_EQ(skipped.value().behind, 1u);
+}
+
 TEST(VolumetricMap, TheTakeOffFreeSphereKeepsAReturnAlreadySeen) {
   auto m = mp::VolumetricMap::create();
   ASSERT_TRUE(m.ok());

@@ -53,11 +53,12 @@ enum class Phase { explore, align, verify, traverse, land, home };
 [[nodiscard]] MANHOLE_MISSION_EXPORT std::string_view to_string(Phase phase) noexcept;
 
 /// What became of a confirmed manhole: `candidate` (not yet tried), `traversed`, `false_manhole` (fewer
-/// than n_min re-detections within t_v), `blocked` (the traversal check failed against the raw points),
+/// than n_min re-detections within t_v from a pose that sees it, and the returns at its place met a
+/// plate in n_min frames), `blocked` (the traversal check failed against the raw points),
 /// `unreachable` (no view pose could be reached, directly or through traversed manholes, or passing a
 /// traversed manhole on the way to it failed), `unverified` (re-detection failed, but from no pose that
-/// had the opening in view and in line of sight: it was never looked at, so it is not called false;
-/// SAF-003), `off_catalogue` (re-detection failed, but the detector found a rim at the opening's place in
+/// had the opening in view and in line of sight, or the returns looked through its place, or no plate
+/// was shown there: it is not called false; SAF-003), `off_catalogue` (re-detection failed, but the detector found a rim at the opening's place in
 /// n_min or more frames and refused it only for its size: an opening of a size outside the catalogue,
 /// never traversed and never called false; SAF-003).
 enum class ManholeStatus { candidate, traversed, false_manhole, blocked, unreachable, unverified, off_catalogue, duplicate };
@@ -188,6 +189,13 @@ struct MANHOLE_MISSION_EXPORT MissionManhole {
   /// Frames of the last re-detection in which the rim at the opening's place was of a catalogue size and
   /// refused only as not open behind, open in part (MissionConfig::partly_open_fraction).
   std::size_t verify_partly_open = 0;
+  /// Frames of the last re-detection in which the returns through the opening's place (planning::
+  /// look_through) went on beyond its plane (open fraction >= detector.min_open_fraction): n_min of them
+  /// are an opening, whatever the detector made of its rim.
+  std::size_t verify_looked_through = 0;
+  /// Frames of the last re-detection in which they met a plate there (open fraction < partly_open_fraction):
+  /// `false_manhole` needs n_min of them (SAF-003).
+  std::size_t verify_closed = 0;
   /// Views that saw it in part (a re-detection, fewer than n_min, or n_min frames of a rim at its place
   /// refused for its size or as open in part): evidence of an opening that a later blank view does not
   /// undo. While > 0 it is never `false_manhole` (SAF-003).

@@ -71,4 +71,29 @@ struct MANHOLE_PLANNING_EXPORT LineOfSight {
 [[nodiscard]] MANHOLE_PLANNING_EXPORT Result<LineOfSight> line_of_sight(const VolumetricMap& map, const Eigen::Vector3d& from_m,
                                                                         const Opening& opening);
 
+/// The answer of look_through(): what the returns whose rays cross an opening's place met.
+struct MANHOLE_PLANNING_EXPORT LookThrough {
+  std::size_t rays = 0;      ///< Returns whose ray from the origin crosses the plane inside the disk.
+  std::size_t behind = 0;    ///< Of them, at least `depth_behind_m` beyond the plane: they went through.
+  std::size_t on_plate = 0;  ///< Within `plate_m` in front of the plane or less than `depth_behind_m` beyond it: a plate or a shallow pocket.
+  std::size_t in_front = 0;  ///< More than `plate_m` in front of the plane (an occluder, the robot's cage): they say nothing.
+  /// behind / (behind + on_plate); 0 when neither.
+  [[nodiscard]] double open_fraction() const noexcept {
+    const std::size_t n = behind + on_plate;
+    return n > 0 ? static_cast<double>(behind) / static_cast<double>(n) : 0.0;
+  }
+};
+
+/// SAF-003's evidence: whether the returns `points_m` seen from `origin_m` (one frame, world frame) look
+/// through the opening's place or meet a plate there. A return counts when its ray from the origin crosses
+/// the opening's plane, in front of the return, inside the disk of radius 0.5 x its smaller side less
+/// `margin_m` (at least a quarter of the smaller side) about its centre: the disk lies inside the opening
+/// whatever its in-plane orientation. The detector's own test of the inside of a rim, on the mission's
+/// estimate of the opening rather than on a rim the detector accepted. Errors: invalid_argument
+/// (non-finite origin or opening, a zero normal, sizes not finite and > 0, margin or distances not finite
+/// and >= 0). Non-finite points are skipped.
+[[nodiscard]] MANHOLE_PLANNING_EXPORT Result<LookThrough> look_through(std::span<const Eigen::Vector3d> points_m, const Eigen::Vector3d& origin_m,
+                                                                       const Opening& opening, double margin_m, double depth_behind_m,
+                                                                       double plate_m);
+
 }  // namespace manhole::planning

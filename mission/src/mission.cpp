@@ -245,7 +245,7 @@ struct Mission::Impl {
     auto c = planning::FreeSpaceComponents::build(map, a.robot_radius_m + a.safety_margin_m, keep);
     note(c, "free-space components");
     if (c) comps = std::move(c).value();
-    auto route = planning::plan_route(aligner, map, comps, in.position_m, home, portals, keep);
+    auto route = planning::plan_route(aligner, map, comps, in.position_m, home, portals, keep, config.view.axis_lifts_m);
     note(route, "route");
     if (!route || !route.value().reachable)
       return land_now(in, why + "; home not reachable (" + (route ? route.value().reason : route.message) + "): land in place");
@@ -460,11 +460,13 @@ struct Mission::Impl {
           break;
         }
         // Ranges in the configured order of preference; at one range, the nearest to the robot first.
+        // The alignment point first, poses above and below it (a wall manhole's) last.
         auto rank = [&](const planning::ViewPose& p) {
           const auto& r = config.view.view_ranges_m;
+          if (p.on_axis) return std::size_t{0};
           for (std::size_t k = 0; k < r.size(); ++k)
-            if (std::abs(r[k] - p.range_m) < 1e-9) return k;
-          return r.size();
+            if (std::abs(r[k] - p.range_m) < 1e-9) return k + 1;
+          return r.size() + 1;
         };
         std::stable_sort(v.value().begin(), v.value().end(), [&](const planning::ViewPose& a, const planning::ViewPose& b) {
           if (rank(a) != rank(b)) return rank(a) < rank(b);
@@ -492,7 +494,7 @@ struct Mission::Impl {
           continue;
         }
         if (attempts++ >= config.max_route_attempts) break;
-        auto route = planning::plan_route(aligner, map, comps, in.position_m, pose.position_m, portals, keep);
+        auto route = planning::plan_route(aligner, map, comps, in.position_m, pose.position_m, portals, keep, config.view.axis_lifts_m);
         note(route, "route");
         if (!route) {
           // SAF-005: the robot's own position is not free in the map (pushed near a wall, or the map

@@ -105,7 +105,7 @@ void append(std::vector<Eigen::Vector3d>& path, const std::vector<Eigen::Vector3
 
 Result<Route> plan_route(PointToPointPlanner& planner, const VolumetricMap& map, const FreeSpaceComponents& comps,
                          const Eigen::Vector3d& start, const Eigen::Vector3d& goal, std::span<const Portal> portals,
-                         std::span<const KeepOut> keep_out) {
+                         std::span<const KeepOut> keep_out, std::span<const double> entry_lifts_m) {
   return geometry::guarded<Route>(Status::internal_error, "route: plan", [&]() -> Result<Route> {
   using R = Result<Route>;
   if (!start.allFinite() || !goal.allFinite()) return R::failure(Status::invalid_argument, "route: non-finite start or goal");
@@ -173,7 +173,19 @@ Result<Route> plan_route(PointToPointPlanner& planner, const VolumetricMap& map,
   for (const auto& e : seq) {
     const auto pts = alignment_points(portals[e.portal].opening, portals[e.portal].standoff_m).value();
     const Eigen::Vector3d entry = e.enter_side == 0 ? pts.p0 : pts.p1, exit = e.enter_side == 0 ? pts.p1 : pts.p0;
-    auto leg = planner.plan(map, at, entry, keep_out);
+    // The leg's end: the alignment point, or the first point straight above or below it with room.
+    Eigen::Vector3d end = entry;
+    const auto& pc = planner.config();
+    const double r = pc.robot_radius_m + pc.safety_margin_m;
+    if (!map.sphere_free(entry, r) && std::abs(portals[e.portal].opening.normal.normalized().z()) <= 0.5)
+      for (double lift : entry_lifts_m) {
+        const Eigen::Vector3d p = entry + lift * Eigen::Vector3d::UnitZ();
+        if (std::isfinite(lift) && map.sphere_free(p, r) && comps.at(p) == comps.at(entry)) {
+          end = p;
+          break;
+        }
+      }
+    auto leg = planner.plan(map, at, end, keep_out);
     if (leg.status == Status::start_not_free && out.waypoints.empty()) return R::failure(leg.status, "route: " + leg.message);
     if (!leg) {
       out.waypoints.clear();
@@ -181,7 +193,7 @@ Result<Route> plan_route(PointToPointPlanner& planner, const VolumetricMap& map,
       return R::success(std::move(out));
     }
     append(out.waypoints, leg.value().waypoints);
-    append(out.waypoints, {portals[e.portal].opening.center_m, exit});
+    append(out.waypoints, {entry, portals[e.portal].opening.center_m, exit});
     out.portals.push_back(e.portal);
     s << " " << e.portal;
     at = exit;

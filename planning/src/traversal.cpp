@@ -19,6 +19,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <limits>
 #include <numbers>
 #include <cmath>
 #include <random>
@@ -90,6 +91,8 @@ std::string ViewConfig::validate() const {
   for (double r : view_ranges_m)
     if (!std::isfinite(r) || r <= 0.0 || r > 20.0) return bad("view_ranges_m[]", r, "must be in (0, 20]");
   if (azimuths < 1 || azimuths > 360) return bad("azimuths", azimuths, "must be in [1, 360]");
+  for (double l : axis_lifts_m)
+    if (!std::isfinite(l) || l == 0.0 || std::abs(l) > 1.0) return bad("axis_lifts_m[]", l, "must be in [-1, 1] and not 0");
   return {};
 }
 
@@ -137,6 +140,11 @@ Result<std::vector<ViewPose>> view_poses(const Opening& o, int side, const ViewC
   std::vector<ViewPose> out;
   if (opening_in_view(o, approach, c)) {
     out.push_back({approach, facing(approach), approach, side, true, elevation_deg(o.center_m - approach), c.standoff_m});
+    if (std::abs(u.z()) <= 0.5)  // a wall manhole: straight above and below its alignment point
+      for (double lift : c.axis_lifts_m) {
+        const Eigen::Vector3d p = approach + lift * Eigen::Vector3d::UnitZ();
+        if (opening_in_view(o, p, c)) out.push_back({p, facing(p), approach, side, false, elevation_deg(o.center_m - p), (o.center_m - p).norm()});
+      }
     return R::success(std::move(out));
   }
   const auto [b1, b2] = plane_basis(u);
@@ -292,8 +300,38 @@ Result<PointPath> PointToPointPlanner::plan(const VolumetricMap& map, const Eige
   const double r_start = detail::free_radius_ladder(grid, start, r, c.robot_radius_m);
   if (r_start < 0.0)
     return R::failure(Status::start_not_free, "point planner: the robot's centre at the start " + where(start) + " is in a voxel that is not free");
-  if (!grid.sphere_free(goal, r))
-    return R::failure(Status::no_path, "point planner: the goal " + where(goal) + " is not free (its sphere meets occupied or unknown voxels)");
+  if (!grid.sphere_free(goal, r)) {
+    // Which voxel: the closest one the sphere meets that is not free (or whose occupied part it meets).
+    const double res = grid.resolution_m();
+    const Eigen::Vector3i lo = voxel_index(goal - Eigen::Vector3d::Constant(r), res), hi = voxel_index(goal + Eigen::Vector3d::Constant(r), res);
+    double best = std::numeric_limits<double>::infinity();
+    Eigen::Vector3i at = lo;
+    VoxelState st_at = VoxelState::unknown;
+    bool whole = true;
+    Eigen::Vector3i i;
+    for (i.z() = lo.z(); i.z() <= hi.z(); ++i.z())
+      for (i.y() = lo.y(); i.y() <= hi.y(); ++i.y())
+        for (i.x() = lo.x(); i.x() <= hi.x(); ++i.x()) {
+          const double d2 = detail::distance2_to_voxel(goal, i, res);
+          const VoxelState st = grid.state_at(i);
+          if (d2 > r * r || d2 >= best * best || st == VoxelState::free) continue;
+          const VoxelSurface* sf = st == VoxelState::occupied ? grid.surface_at(i) : nullptr;
+          if (sf != nullptr && !detail::meets_occupied_part(sf, goal, r)) continue;
+          best = std::sqrt(d2);
+          at = i;
+          st_at = st;
+          whole = sf == nullptr;
+        }
+    std::ostringstream m;
+    m.precision(3);
+    m << "point planner: the goal " << where(goal) << " is not free (its sphere of " << r << " m meets ";
+    if (std::isfinite(best))
+      m << (st_at == VoxelState::unknown ? "the unknown" : whole ? "the occupied (whole cube)" : "the occupied part of the") << " voxel at "
+        << where(voxel_center(at, res)) << ", " << best << " m from it)";
+    else
+      m << "occupied or unknown voxels)";
+    return R::failure(Status::no_path, m.str());
+  }
   const double r_keep = r + c.keep_out_margin_m;
   // SAF-004: no motion passes a keep-out opening; a state "in" one (within r_keep of its plane, inside
   // the grown outline) is invalid, except the start (a robot may back out).

@@ -182,6 +182,9 @@ TEST(PlanningConfig, EveryPointPlannerAndViewConfigMemberIsNamed) {
       {"view_ranges_m[]", [](V& c) { c.view_ranges_m = {kNan}; }},
       {"azimuths", [](V& c) { c.azimuths = 0; }},
       {"azimuths", [](V& c) { c.azimuths = 361; }},
+      {"axis_lifts_m[]", [](V& c) { c.axis_lifts_m = {0.1, 0.0}; }},
+      {"axis_lifts_m[]", [](V& c) { c.axis_lifts_m = {1.5}; }},
+      {"axis_lifts_m[]", [](V& c) { c.axis_lifts_m = {kNan}; }},
   });
 }
 

@@ -17,8 +17,9 @@ struct TwoRooms {
   Eigen::AlignedBox3d a{Vector3d(0, 0, 0), Vector3d(3.0, 3.6, 2.5)};
   Eigen::AlignedBox3d b{Vector3d(3.1, 0, 0), Vector3d(6.1, 3.6, 2.5)};
   mp::VolumetricMap map;
-  TwoRooms() {
+  explicit TwoRooms(bool surface_voxels = true) {
     mp::MapConfig c;
+    c.surface_voxels = surface_voxels;
     c.bounds_min_m = Vector3d::Constant(-0.5);
     c.bounds_max_m = Vector3d(6.6, 4.1, 3.0);
     auto m = mp::VolumetricMap::create(c);
@@ -93,6 +94,45 @@ TEST(Route, PassesATraversedManholeAndOnlyThen) {
   EXPECT_TRUE(d.value().reachable);
   EXPECT_TRUE(d.value().portals.empty());
   EXPECT_EQ(mp::plan_route(planner.value(), t.map, comps.value(), {std::nan(""), 0, 0}, goal, portals).status, mp::Status::invalid_argument);
+}
+
+// Generated tanks 6, 17, 28, 132, 139, 152: a manhole at floor level was traversed, and the way home
+// through it was refused, "the goal (its near alignment point) is not free": 0.43 m over the floor the
+// planner's sphere (0.19 + 0.05 m) meets the floor's top voxel, a whole cube up to 0.2 m, while the
+// pass itself (checked with 0.19 + 0.03 m against the raw returns) had cleared it. The leg now ends
+// straight above the alignment point and the route goes down to it before the pass. Whole-cube voxels
+// here (surface voxels off) stand for a floor voxel without a surface.
+// REQ: PLN-004
+TEST(Route, AFloorLevelPortalIsReachedFromAboveItsAlignmentPoint) {
+  TwoRooms t(false);
+  auto comps = mp::FreeSpaceComponents::build(t.map, 0.24);
+  ASSERT_TRUE(comps.ok());
+  auto planner = mp::PointToPointPlanner::create();
+  ASSERT_TRUE(planner.ok());
+  const Vector3d start(0.8, 0.8, 1.2), goal(5.3, 2.9, 1.0);
+  const std::vector<mp::Portal> portals = {{{{3.05, 1.8, 0.43}, {-1.0, 0.0, 0.0}, 0.8, 0.6}, 1.0}};
+  const Vector3d entry(2.05, 1.8, 0.43);
+  ASSERT_FALSE(t.map.sphere_free(entry, 0.24));
+  auto refused = mp::plan_route(planner.value(), t.map, comps.value(), start, goal, portals);
+  ASSERT_TRUE(refused.ok()) << refused.message;
+  EXPECT_FALSE(refused.value().reachable);
+  EXPECT_NE(refused.value().reason.find("is not free"), std::string::npos) << refused.value().reason;
+  EXPECT_NE(refused.value().reason.find("whole cube"), std::string::npos) << refused.value().reason;
+  const std::vector<double> lifts{0.1, 0.2};
+  auto r = mp::plan_route(planner.value(), t.map, comps.value(), start, goal, portals, {}, lifts);
+  ASSERT_TRUE(r.ok()) << r.message;
+  ASSERT_TRUE(r.value().reachable) << r.value().reason;
+  const auto& w = r.value().waypoints;
+  bool down_then_through = false;
+  for (std::size_t i = 3; i < w.size(); ++i)
+    down_then_through = down_then_through || (w[i - 3].isApprox(Vector3d(2.05, 1.8, 0.53)) && w[i - 2].isApprox(entry) &&
+                                              w[i - 1].isApprox(Vector3d(3.05, 1.8, 0.43)) && w[i].isApprox(Vector3d(4.05, 1.8, 0.43)));
+  EXPECT_TRUE(down_then_through);
+  // A portal in a deck is not lifted along its own axis.
+  const std::vector<mp::Portal> deck = {{{{3.05, 1.8, 0.43}, {0.0, 0.0, 1.0}, 0.8, 0.6}, 1.0}};
+  auto d = mp::plan_route(planner.value(), t.map, comps.value(), start, goal, deck, {}, lifts);
+  ASSERT_TRUE(d.ok());
+  EXPECT_FALSE(d.value().reachable);
 }
 
 // REQ: PLN-002

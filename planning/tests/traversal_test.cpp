@@ -147,11 +147,21 @@ TEST(ViewPoses, AWallManholeIsViewedFromItsAlignmentPoint) {
   mp::ViewConfig c;
   auto v = mp::view_poses(o, 0, c);
   ASSERT_TRUE(v.ok()) << v.message;
-  ASSERT_EQ(v.value().size(), 1u);
+  ASSERT_EQ(v.value().size(), 1u + c.axis_lifts_m.size());
   EXPECT_TRUE(v.value()[0].on_axis);
   EXPECT_TRUE(v.value()[0].position_m.isApprox(Vector3d(2.0, 1.8, 1.0)));
   EXPECT_TRUE(v.value()[0].approach_m.isApprox(v.value()[0].position_m));
   EXPECT_NEAR(v.value()[0].yaw_rad, 0.0, 1e-12);  // facing +x, the opening
+  // Then straight above and below it, off the axis, with the alignment point as the approach (a
+  // floor-level manhole's alignment point may have no room for the aligner's sphere).
+  for (std::size_t k = 0; k < c.axis_lifts_m.size(); ++k) {
+    const auto& p = v.value()[k + 1];
+    EXPECT_FALSE(p.on_axis);
+    EXPECT_TRUE(p.position_m.isApprox(Vector3d(2.0, 1.8, 1.0 + c.axis_lifts_m[k])));
+    EXPECT_TRUE(p.approach_m.isApprox(Vector3d(2.0, 1.8, 1.0)));
+    EXPECT_TRUE(mp::opening_in_view(o, p.position_m, c));
+    EXPECT_NEAR(p.range_m, (o.center_m - p.position_m).norm(), 1e-12);
+  }
   auto w = mp::view_poses(o, 1, c);
   ASSERT_TRUE(w.ok());
   EXPECT_NEAR(std::abs(w.value()[0].yaw_rad), M_PI, 1e-12);

@@ -150,6 +150,13 @@ struct MANHOLE_PLANNING_EXPORT ViewConfig {
   /// inside, where the others would look at it through a wall (SAF-002) [m].
   std::vector<double> view_ranges_m{2.0, 1.6, 2.4, 1.2};
   int azimuths = 8;                   ///< Directions around the axis tried at each range.
+  /// When the alignment point is in view: poses this far straight above it (below, when negative), in
+  /// this order, tried after it [m]. Off the axis, with the alignment point as their approach: the
+  /// alignment point of a manhole at floor level lies 0.43 m over the floor, where a sphere of the robot
+  /// radius plus the aligner's 0.05 m margin meets the floor's voxels, while the pass itself, checked
+  /// with the traversal's 0.03 m, clears it (generated tanks 6, 17, 28, 132, 139 and 152 could not come
+  /// home). Only for a wall manhole (a normal within 30° of level); each in [-1, 1] and not 0.
+  std::vector<double> axis_lifts_m{0.1, 0.2, -0.1, -0.2};
   /// Empty when valid; otherwise "member = value: why".
   [[nodiscard]] std::string validate() const;
 };
@@ -170,7 +177,8 @@ struct MANHOLE_PLANNING_EXPORT ViewPose {
 [[nodiscard]] MANHOLE_PLANNING_EXPORT bool opening_in_view(const Opening& opening, const Eigen::Vector3d& position_m, const ViewConfig& config);
 
 /// Candidate verification poses on `side` (0 or 1), best first: the alignment point when the opening is
-/// in view from it; otherwise, for each range in `view_ranges_m`, `azimuths` poses around the axis at
+/// in view from it, then the poses above and below it (ViewConfig::axis_lifts_m) that keep it in view;
+/// otherwise, for each range in `view_ranges_m`, `azimuths` poses around the axis at
 /// the steepest line of sight (5° steps) that keeps the opening in view. Errors: invalid_argument (bad
 /// opening, side or config).
 [[nodiscard]] MANHOLE_PLANNING_EXPORT Result<std::vector<ViewPose>> view_poses(const Opening& opening, int side, const ViewConfig& config);

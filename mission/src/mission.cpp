@@ -98,6 +98,8 @@ std::string MissionConfig::validate() const {
   if (!std::isfinite(partly_open_fraction) || partly_open_fraction < 0.0 || partly_open_fraction >= detector.min_open_fraction)
     return bad("partly_open_fraction", partly_open_fraction, "must be in [0, detector.min_open_fraction)");
   if (completion_rounds < 1) return bad("completion_rounds", completion_rounds, "must be >= 1");
+  for (double l : pass_standoffs_m)
+    if (!std::isfinite(l) || l < 0.5 || l > 3.0) return bad("pass_standoffs_m[]", l, "must be in [0.5, 3]");
   if (!std::isfinite(retry_after_s) || retry_after_s < 0.0 || retry_after_s > 60.0) return bad("retry_after_s", retry_after_s, "must be in [0, 60]");
   if (max_consecutive_failures < 1) return bad("max_consecutive_failures", max_consecutive_failures, "must be >= 1");
   if (keep_out_min_detections < 1) return bad("keep_out_min_detections", keep_out_min_detections, "must be >= 1");
@@ -618,16 +620,19 @@ struct Mission::Impl {
 
   // The traversal from here through `o`, checked against the raw returns of the latest frames. From the
   // side (a deck manhole) the path first goes onto the axis: the alignment point on the robot's side.
-  [[nodiscard]] planning::Result<planning::TraversalCheck> traversal_check(const StepInput& in, const planning::Opening& o) const {
+  // `approach_m` and `beyond_m`: the standoffs of the point where the path joins the axis (from a view
+  // pose off it) and of its far end.
+  [[nodiscard]] planning::Result<planning::TraversalCheck> traversal_check(const StepInput& in, const planning::Opening& o, double approach_m,
+                                                                           double beyond_m) const {
     std::vector<Eigen::Vector3d> points;
     for (const auto& f : recent_points) points.insert(points.end(), f.begin(), f.end());
     std::optional<Eigen::Vector3d> approach;
     if (!view.on_axis) {
       const Eigen::Vector3d nn = o.normal.normalized();
       const double sgn = nn.dot(in.position_m - o.center_m) < 0.0 ? -1.0 : 1.0;
-      approach = o.center_m + sgn * config.standoff_m * nn;
+      approach = o.center_m + sgn * approach_m * nn;
     }
-    auto r = planning::check_traversal(in.position_m, o, config.standoff_m, points, config.explorer.robot_radius_m, config.traverse_margin_m,
+    auto r = planning::check_traversal(in.position_m, o, beyond_m, points, config.explorer.robot_radius_m, config.traverse_margin_m,
                                        approach);
     note(r, "traversal check");
     return r;
@@ -641,9 +646,41 @@ struct Mission::Impl {
     std::string reason;
     planning::TraversalCheck check;
   };
+  // ℓ first, then the other standoffs (MissionConfig::pass_standoffs_m) of the far end and, off the
+  // axis, of the approach; the first pass that is clear, else ℓ's answer.
   [[nodiscard]] PassCheck check_pass(const StepInput& in, const planning::Opening& o) const {
+    std::vector<double> beyond{config.standoff_m}, approach{config.standoff_m};
+    for (double l : config.pass_standoffs_m) {
+      beyond.push_back(l);
+      if (!view.on_axis) approach.push_back(l);
+    }
+    PassCheck first;
+    bool have_first = false;
+    for (double a : approach)
+      for (double b : beyond) {
+        PassCheck c = check_pass_at(in, o, a, b);
+        if (c.clear) {
+          if (have_first) {
+            std::ostringstream s;
+            s.precision(3);
+            s << c.reason << " (from ";
+            if (view.on_axis) s << "the alignment point";
+            else s << "the axis at " << a << " m";
+            s << " to " << b << " m beyond; at " << config.standoff_m << " m: " << first.reason << ")";
+            c.reason = s.str();
+          }
+          return c;
+        }
+        if (!have_first) {
+          first = std::move(c);
+          have_first = true;
+        }
+      }
+    return first;
+  }
+  [[nodiscard]] PassCheck check_pass_at(const StepInput& in, const planning::Opening& o, double approach_m, double beyond_m) const {
     PassCheck out;
-    auto check = traversal_check(in, o);
+    auto check = traversal_check(in, o, approach_m, beyond_m);
     if (!check) {
       out.reason = "blocked: " + check.message;
       return out;

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <limits>
 
 #include <cmath>
@@ -16,17 +17,18 @@ using Eigen::Vector3d;
 namespace {
 
 // Three 3.0 x 3.6 x 2.5 m compartments in a row along x; the robot starts in the middle one.
-const Eigen::AlignedBox3d rooms[3] = {{Vector3d(-3, 0, 0), Vector3d(0, 3.6, 2.5)},
-                                      {Vector3d(0, 0, 0), Vector3d(3.0, 3.6, 2.5)},
-                                      {Vector3d(3, 0, 0), Vector3d(6.0, 3.6, 2.5)}};
-const Eigen::AlignedBox3d room = rooms[1];
+using Rooms = std::array<Eigen::AlignedBox3d, 3>;
+const Rooms three_rooms = {Eigen::AlignedBox3d{Vector3d(-3, 0, 0), Vector3d(0, 3.6, 2.5)},
+                           Eigen::AlignedBox3d{Vector3d(0, 0, 0), Vector3d(3.0, 3.6, 2.5)},
+                           Eigen::AlignedBox3d{Vector3d(3, 0, 0), Vector3d(6.0, 3.6, 2.5)}};
+const Eigen::AlignedBox3d room = three_rooms[1];
 
 // Returns of a full scan of the room's walls from o; rays through an opening (centre on the x = 3 or
 // x = 0 wall, width along y, height along z) go on into the next room and return from its walls (or,
 // past the outer rooms, from 20 m: beyond the map's range). Rays through an opening once returned
 // from 20 m whatever their slope, so the map held free voxels under the next room's floor, and the
 // exploration flew there (a test artefact the seen-free check cannot see: the map said free).
-std::vector<Vector3d> scan(const Vector3d& o, const std::vector<std::pair<Vector3d, Vector3d>>& holes) {
+std::vector<Vector3d> scan(const Vector3d& o, const std::vector<std::pair<Vector3d, Vector3d>>& holes, const Rooms& rooms = three_rooms) {
   std::vector<Vector3d> pts;
   const Eigen::AlignedBox3d* box = nullptr;
   for (const auto& r : rooms)
@@ -84,6 +86,7 @@ struct Script {
   Vector3d position{1.5, 1.8, 1.2};
   std::int64_t t_ns = 0;
   std::vector<std::pair<Vector3d, Vector3d>> holes;
+  Rooms rooms = three_rooms;
   // Manholes the "detector" reports while exploring, and whether they are seen again when verifying.
   std::vector<std::pair<Vector3d, Vector3d>> detectable;  // centre, normal
   std::vector<bool> redetectable;
@@ -148,7 +151,7 @@ struct Script {
           dets.push_back(seen(detectable[k].first + 0.005 * n, n, t_ns));
         }
       }
-      const auto pts = scan(position, holes);
+      const auto pts = scan(position, holes, rooms);
       mm::StepInput in;
       in.time_ns = t_ns;
       in.position_m = position;
@@ -360,6 +363,37 @@ TEST(Mission, AnOpeningThatLooksThroughIsNotCalledFalseWhenItsRimIsNotReDetected
   EXPECT_GE(m.verify_looked_through, 4u) << s.log();
   EXPECT_NE(s.log().find("look through its place"), std::string::npos) << s.log();
   EXPECT_LT(s.position.x(), 3.0);  // not traversed
+}
+
+// Generated tanks 58 and 132: a pass refused at ℓ = 1 m only at its ends (a plate 1.2 m beyond the
+// opening; a pipe corner's whole-cube voxel 0.23 m from the alignment point), while the rest of the
+// straight line through the opening was clear. Here the next room is 1.2 m deep: its far wall is 0.2 m
+// from the point 1 m beyond the manhole, inside the robot sphere with the traversal's margin. The far
+// end of the pass at 0.9 m clears it, checked exactly as ℓ (raw returns and seen free).
+TEST(Mission, APassBlockedOnlyAtItsFarEndEndsNearerTheOpening) {
+  auto cfg = Script::config();
+  cfg.return_home = false;
+  Script s(cfg);
+  s.rooms[2] = Eigen::AlignedBox3d(Vector3d(3, 0, 0), Vector3d(4.2, 3.6, 2.5));
+  s.one_manhole(Vector3d(3.0, 1.8, 1.0));
+  s.run();
+  ASSERT_TRUE(s.mission.landed()) << s.log();
+  ASSERT_EQ(s.mission.manholes().size(), 1u);
+  const auto& m = s.mission.manholes()[0];
+  EXPECT_EQ(m.status, mm::ManholeStatus::traversed) << m.reason << "\n" << s.log();
+  EXPECT_NE(m.reason.find("m beyond; at 1 m: blocked"), std::string::npos) << m.reason;
+  EXPECT_GT(s.position.x(), 3.5);
+  EXPECT_LT(s.position.x(), 4.2 - 0.19);
+  // With ℓ alone it is blocked, as before.
+  cfg.pass_standoffs_m.clear();
+  Script t(cfg);
+  t.rooms = s.rooms;
+  t.one_manhole(Vector3d(3.0, 1.8, 1.0));
+  t.run();
+  ASSERT_EQ(t.mission.manholes().size(), 1u);
+  EXPECT_EQ(t.mission.manholes()[0].status, mm::ManholeStatus::blocked) << t.log();
+  cfg.pass_standoffs_m = {0.4};
+  EXPECT_NE(cfg.validate().find("pass_standoffs_m[]"), std::string::npos);
 }
 
 TEST(Mission, ANarrowManholeIsBlockedWithItsClearance) {

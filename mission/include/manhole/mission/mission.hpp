@@ -93,6 +93,12 @@ struct MANHOLE_MISSION_EXPORT MissionConfig {
   /// sphere (aligner radius and margin) free over the whole sweep. 0: hover.
   double verify_sweep_m = 0.10;
   double traverse_margin_m = 0.03;         ///< The robot sphere must clear every raw point by this [m].
+  /// When the pass from ℓ to ℓ is refused, these standoffs of its far end (and, from a view pose off
+  /// the axis, of the point where it joins the axis) are tried, in order, each checked exactly as ℓ is
+  /// (raw returns and seen free): a whole-cube voxel of a pipe 0.23 m from the alignment point, a plate
+  /// 1.2 m beyond the opening, refused passes the raw returns cleared by 0.29 m (generated tanks 58,
+  /// 132) [m]. Each in [0.5, 3]; empty: ℓ only.
+  std::vector<double> pass_standoffs_m{0.9, 0.8, 1.1, 1.2};
   int clearance_frames = 5;                ///< Raw points of this many latest frames are checked.
   /// Returns closer than this to the sensor are the robot's own (its cage at 0.25-0.32 m, plus range
   /// noise) and are not obstacles to the traversal [m].

@@ -100,6 +100,11 @@ std::string MissionConfig::validate() const {
   if (completion_rounds < 1) return bad("completion_rounds", completion_rounds, "must be >= 1");
   for (double l : pass_standoffs_m)
     if (!std::isfinite(l) || l < 0.5 || l > 3.0) return bad("pass_standoffs_m[]", l, "must be in [0.5, 3]");
+  // SAF-001, as for ℓ above: frames are taken from these too.
+  for (double l : view.axis_standoffs_m)
+    if (!(own_returns_radius_m < l - planning::plate_slab_half_m(map.resolution_m)))
+      return bad("view.axis_standoffs_m[]", l,
+                 "must be > own_returns_radius_m + the plate slab (res·√3/2 + 0.05 m): a return it leaves out could lie in the slab the map does not check");
   if (!std::isfinite(retry_after_s) || retry_after_s < 0.0 || retry_after_s > 60.0) return bad("retry_after_s", retry_after_s, "must be in [0, 60]");
   if (max_consecutive_failures < 1) return bad("max_consecutive_failures", max_consecutive_failures, "must be >= 1");
   if (keep_out_min_detections < 1) return bad("keep_out_min_detections", keep_out_min_detections, "must be >= 1");
@@ -247,7 +252,8 @@ struct Mission::Impl {
     auto c = planning::FreeSpaceComponents::build(map, a.robot_radius_m + a.safety_margin_m, keep);
     note(c, "free-space components");
     if (c) comps = std::move(c).value();
-    auto route = planning::plan_route(aligner, map, comps, in.position_m, home, portals, keep, config.view.axis_lifts_m);
+    auto route = planning::plan_route(aligner, map, comps, in.position_m, home, portals, keep, config.view.axis_lifts_m,
+                                      config.view.axis_standoffs_m);
     note(route, "route");
     if (!route || !route.value().reachable)
       return land_now(in, why + "; home not reachable (" + (route ? route.value().reason : route.message) + "): land in place");
@@ -367,7 +373,7 @@ struct Mission::Impl {
       *why_not = w.str();
     };
     for (const auto& pose : v.value()) {
-      if (!pose.on_axis && !map.sphere_free(pose.position_m, config.aligner.robot_radius_m + config.aligner.safety_margin_m)) {
+      if (!map.sphere_free(pose.position_m, config.aligner.robot_radius_m + config.aligner.safety_margin_m)) {
         ++not_free;
         continue;
       }
@@ -462,16 +468,20 @@ struct Mission::Impl {
           break;
         }
         // Ranges in the configured order of preference; at one range, the nearest to the robot first.
-        // The alignment point first, poses above and below it (a wall manhole's) last.
+        // The alignment point first; a wall manhole's other poses (above and below it, nearer and
+        // farther on the axis) after it, in view_poses' order.
+        const std::size_t others = config.view.view_ranges_m.size() + 1;
         auto rank = [&](const planning::ViewPose& p) {
           const auto& r = config.view.view_ranges_m;
-          if (p.on_axis) return std::size_t{0};
+          if (p.on_axis && std::abs(p.range_m - config.standoff_m) < 1e-9) return std::size_t{0};
+          if (p.on_axis) return others;
           for (std::size_t k = 0; k < r.size(); ++k)
             if (std::abs(r[k] - p.range_m) < 1e-9) return k + 1;
-          return r.size() + 1;
+          return others;
         };
         std::stable_sort(v.value().begin(), v.value().end(), [&](const planning::ViewPose& a, const planning::ViewPose& b) {
           if (rank(a) != rank(b)) return rank(a) < rank(b);
+          if (rank(a) == others) return false;
           return (a.position_m - in.position_m).squaredNorm() < (b.position_m - in.position_m).squaredNorm();
         });
         // SAF-002: poses in the free space of their own side's alignment point (the opening's own
@@ -483,7 +493,7 @@ struct Mission::Impl {
       }
       int attempts = 0;
       for (const auto& pose : poses) {
-        if (!pose.on_axis && !map.sphere_free(pose.position_m, config.aligner.robot_radius_m + config.aligner.safety_margin_m)) continue;
+        if (!map.sphere_free(pose.position_m, config.aligner.robot_radius_m + config.aligner.safety_margin_m)) continue;
         if (std::any_of(m.views_refused.begin(), m.views_refused.end(),
                         [&](const Eigen::Vector3d& r) { return (r - pose.position_m).norm() < 0.1; }))
           continue;
@@ -496,7 +506,8 @@ struct Mission::Impl {
           continue;
         }
         if (attempts++ >= config.max_route_attempts) break;
-        auto route = planning::plan_route(aligner, map, comps, in.position_m, pose.position_m, portals, keep, config.view.axis_lifts_m);
+        auto route = planning::plan_route(aligner, map, comps, in.position_m, pose.position_m, portals, keep, config.view.axis_lifts_m,
+                                          config.view.axis_standoffs_m);
         note(route, "route");
         if (!route) {
           // SAF-005: the robot's own position is not free in the map (pushed near a wall, or the map

@@ -2,10 +2,12 @@
 #include <manhole/geometry/guarded.hpp>
 #include <manhole/planning/route.hpp>
 
+#include <array>
 #include <cmath>
 #include <deque>
 #include <limits>
 #include <sstream>
+#include <vector>
 
 namespace manhole::planning {
 
@@ -105,7 +107,8 @@ void append(std::vector<Eigen::Vector3d>& path, const std::vector<Eigen::Vector3
 
 Result<Route> plan_route(PointToPointPlanner& planner, const VolumetricMap& map, const FreeSpaceComponents& comps,
                          const Eigen::Vector3d& start, const Eigen::Vector3d& goal, std::span<const Portal> portals,
-                         std::span<const KeepOut> keep_out, std::span<const double> entry_lifts_m) {
+                         std::span<const KeepOut> keep_out, std::span<const double> entry_lifts_m,
+                         std::span<const double> entry_standoffs_m) {
   return geometry::guarded<Route>(Status::internal_error, "route: plan", [&]() -> Result<Route> {
   using R = Result<Route>;
   if (!start.allFinite() || !goal.allFinite()) return R::failure(Status::invalid_argument, "route: non-finite start or goal");
@@ -134,11 +137,42 @@ Result<Route> plan_route(PointToPointPlanner& planner, const VolumetricMap& map,
     std::size_t portal;
     int enter_side;  // 0: enter at p0 and leave at p1
   };
+  // Where a route meets a portal on one side: the alignment point, or (a wall portal whose point has no
+  // room for the planner's sphere, or lies in no component) the first point with room straight above or
+  // below it, on the axis nearer or farther, or above or below one of those. `end` is where the leg
+  // ends, `axis` where the straight pass starts (or, leaving, ends), `comp` their component.
+  struct Side {
+    Eigen::Vector3d end, axis;
+    int comp;
+  };
+  const auto& pc = planner.config();
+  const double r = pc.robot_radius_m + pc.safety_margin_m;
+  auto side_of = [&](const Portal& portal, const Eigen::Vector3d& at_l) -> Side {
+    const int c = comps.at(at_l);
+    if ((c >= 0 && map.sphere_free(at_l, r)) || std::abs(portal.opening.normal.normalized().z()) > 0.5) return {at_l, at_l, c};
+    const Eigen::Vector3d axis = (at_l - portal.opening.center_m).normalized();
+    std::vector<double> standoffs{portal.standoff_m};
+    for (double l : entry_standoffs_m)
+      if (std::isfinite(l) && l > 0.0) standoffs.push_back(l);
+    for (double l : standoffs) {
+      const Eigen::Vector3d a = portal.opening.center_m + l * axis;
+      std::vector<Eigen::Vector3d> tries;
+      if (l != portal.standoff_m) tries.push_back(a);
+      for (double lift : entry_lifts_m)
+        if (std::isfinite(lift)) tries.push_back(a + lift * Eigen::Vector3d::UnitZ());
+      for (const auto& p : tries)
+        if (const int cp = comps.at(p); cp >= 0 && (c < 0 || cp == c) && map.sphere_free(p, r)) return {p, a, cp};
+    }
+    return {at_l, at_l, c};
+  };
+  std::vector<std::array<Side, 2>> sides;  // per portal: its p0 and p1 sides
   std::vector<std::vector<Edge>> adj(static_cast<std::size_t>(comps.count()));
   for (std::size_t i = 0; i < portals.size(); ++i) {
     auto pts = alignment_points(portals[i].opening, portals[i].standoff_m);
+    sides.push_back({Side{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), -1}, Side{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), -1}});
     if (!pts) continue;
-    const int a = comps.at(pts.value().p0), b = comps.at(pts.value().p1);
+    sides.back() = {side_of(portals[i], pts.value().p0), side_of(portals[i], pts.value().p1)};
+    const int a = sides.back()[0].comp, b = sides.back()[1].comp;
     if (a < 0 || b < 0 || a == b) continue;
     adj[static_cast<std::size_t>(a)].push_back({b, i, 0});
     adj[static_cast<std::size_t>(b)].push_back({a, i, 1});
@@ -171,20 +205,11 @@ Result<Route> plan_route(PointToPointPlanner& planner, const VolumetricMap& map,
   std::ostringstream s;
   s << "via manhole portal";
   for (const auto& e : seq) {
-    const auto pts = alignment_points(portals[e.portal].opening, portals[e.portal].standoff_m).value();
-    const Eigen::Vector3d entry = e.enter_side == 0 ? pts.p0 : pts.p1, exit = e.enter_side == 0 ? pts.p1 : pts.p0;
-    // The leg's end: the alignment point, or the first point straight above or below it with room.
-    Eigen::Vector3d end = entry;
-    const auto& pc = planner.config();
-    const double r = pc.robot_radius_m + pc.safety_margin_m;
-    if (!map.sphere_free(entry, r) && std::abs(portals[e.portal].opening.normal.normalized().z()) <= 0.5)
-      for (double lift : entry_lifts_m) {
-        const Eigen::Vector3d p = entry + lift * Eigen::Vector3d::UnitZ();
-        if (std::isfinite(lift) && map.sphere_free(p, r) && comps.at(p) == comps.at(entry)) {
-          end = p;
-          break;
-        }
-      }
+    const Side& in = sides[e.portal][e.enter_side == 0 ? 0 : 1];
+    const Side& out_side = sides[e.portal][e.enter_side == 0 ? 1 : 0];
+    const Eigen::Vector3d& end = in.end;
+    const Eigen::Vector3d& entry = in.axis;
+    const Eigen::Vector3d& exit = out_side.axis;
     auto leg = planner.plan(map, at, end, keep_out);
     if (leg.status == Status::start_not_free && out.waypoints.empty()) return R::failure(leg.status, "route: " + leg.message);
     if (!leg) {

@@ -93,6 +93,8 @@ std::string ViewConfig::validate() const {
   if (azimuths < 1 || azimuths > 360) return bad("azimuths", azimuths, "must be in [1, 360]");
   for (double l : axis_lifts_m)
     if (!std::isfinite(l) || l == 0.0 || std::abs(l) > 1.0) return bad("axis_lifts_m[]", l, "must be in [-1, 1] and not 0");
+  for (double l : axis_standoffs_m)
+    if (!std::isfinite(l) || l <= 0.0 || l > 20.0) return bad("axis_standoffs_m[]", l, "must be in (0, 20]");
   return {};
 }
 
@@ -140,11 +142,23 @@ Result<std::vector<ViewPose>> view_poses(const Opening& o, int side, const ViewC
   std::vector<ViewPose> out;
   if (opening_in_view(o, approach, c)) {
     out.push_back({approach, facing(approach), approach, side, true, elevation_deg(o.center_m - approach), c.standoff_m});
-    if (std::abs(u.z()) <= 0.5)  // a wall manhole: straight above and below its alignment point
+    if (std::abs(u.z()) > 0.5) return R::success(std::move(out));
+    // A wall manhole: straight above and below its alignment point, then on its axis nearer or farther,
+    // each with the points above and below.
+    auto lifts = [&](const Eigen::Vector3d& a) {
       for (double lift : c.axis_lifts_m) {
-        const Eigen::Vector3d p = approach + lift * Eigen::Vector3d::UnitZ();
-        if (opening_in_view(o, p, c)) out.push_back({p, facing(p), approach, side, false, elevation_deg(o.center_m - p), (o.center_m - p).norm()});
+        const Eigen::Vector3d p = a + lift * Eigen::Vector3d::UnitZ();
+        if (opening_in_view(o, p, c)) out.push_back({p, facing(p), a, side, false, elevation_deg(o.center_m - p), (o.center_m - p).norm()});
       }
+    };
+    lifts(approach);
+    for (double l : c.axis_standoffs_m) {
+      if (std::abs(l - c.standoff_m) < 1e-9) continue;
+      const Eigen::Vector3d a = o.center_m + s * l * u;
+      if (!opening_in_view(o, a, c)) continue;
+      out.push_back({a, facing(a), a, side, true, elevation_deg(o.center_m - a), l});
+      lifts(a);
+    }
     return R::success(std::move(out));
   }
   const auto [b1, b2] = plane_basis(u);

@@ -185,6 +185,8 @@ TEST(PlanningConfig, EveryPointPlannerAndViewConfigMemberIsNamed) {
       {"axis_lifts_m[]", [](V& c) { c.axis_lifts_m = {0.1, 0.0}; }},
       {"axis_lifts_m[]", [](V& c) { c.axis_lifts_m = {1.5}; }},
       {"axis_lifts_m[]", [](V& c) { c.axis_lifts_m = {kNan}; }},
+      {"axis_standoffs_m[]", [](V& c) { c.axis_standoffs_m = {0.0}; }},
+      {"axis_standoffs_m[]", [](V& c) { c.axis_standoffs_m = {kNan}; }},
   });
 }
 

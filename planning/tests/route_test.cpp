@@ -135,6 +135,35 @@ TEST(Route, AFloorLevelPortalIsReachedFromAboveItsAlignmentPoint) {
   EXPECT_FALSE(d.value().reachable);
 }
 
+// Generated tank 7 (160-tank campaign at e65428c): a pass that ended nearer than ℓ, because an obstacle
+// stood by the point at ℓ, left that point unusable on the way back. The leg ends on the axis at another
+// standoff. Here the portal's ℓ = 2.85 m puts its near point in room a's back wall voxel (in no free-space
+// component, so the portal joined none before) and its far point 0.2 m from room b's.
+// REQ: PLN-004
+TEST(Route, APortalWhoseAlignmentPointIsBlockedIsReachedOnItsAxisNearer) {
+  TwoRooms t(false);
+  auto comps = mp::FreeSpaceComponents::build(t.map, 0.24);
+  ASSERT_TRUE(comps.ok());
+  auto planner = mp::PointToPointPlanner::create();
+  ASSERT_TRUE(planner.ok());
+  const Vector3d start(0.8, 0.8, 1.2), goal(5.3, 2.9, 1.0);
+  const std::vector<mp::Portal> portals = {{{{3.05, 1.8, 1.0}, {-1.0, 0.0, 0.0}, 0.6, 0.8}, 2.85}};
+  ASSERT_FALSE(t.map.sphere_free(Vector3d(0.2, 1.8, 1.0), 0.24));
+  const std::vector<double> lifts{0.1, 0.2}, standoffs{1.0};
+  auto refused = mp::plan_route(planner.value(), t.map, comps.value(), start, goal, portals, {}, lifts);
+  ASSERT_TRUE(refused.ok());
+  EXPECT_FALSE(refused.value().reachable) << refused.value().reason;
+  auto r = mp::plan_route(planner.value(), t.map, comps.value(), start, goal, portals, {}, lifts, standoffs);
+  ASSERT_TRUE(r.ok()) << r.message;
+  ASSERT_TRUE(r.value().reachable) << r.value().reason;
+  const auto& w = r.value().waypoints;
+  bool through = false;
+  for (std::size_t i = 2; i < w.size(); ++i)
+    through = through || (w[i - 2].isApprox(Vector3d(2.05, 1.8, 1.0)) && w[i - 1].isApprox(Vector3d(3.05, 1.8, 1.0)) &&
+                          w[i].isApprox(Vector3d(4.05, 1.8, 1.0)));  // the far point at 2.85 m is 0.2 m from room b's wall too
+  EXPECT_TRUE(through);
+}
+
 // REQ: PLN-002
 TEST(PointPlanner, NoPathBetweenClosedRoomsIsAStatusAfterTheBudget) {
   TwoRooms t;

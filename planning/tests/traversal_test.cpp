@@ -147,7 +147,8 @@ TEST(ViewPoses, AWallManholeIsViewedFromItsAlignmentPoint) {
   mp::ViewConfig c;
   auto v = mp::view_poses(o, 0, c);
   ASSERT_TRUE(v.ok()) << v.message;
-  ASSERT_EQ(v.value().size(), 1u + c.axis_lifts_m.size());
+  const std::size_t per_point = 1 + c.axis_lifts_m.size();
+  ASSERT_EQ(v.value().size(), per_point * (1 + c.axis_standoffs_m.size()));  // every one keeps this rim in view
   EXPECT_TRUE(v.value()[0].on_axis);
   EXPECT_TRUE(v.value()[0].position_m.isApprox(Vector3d(2.0, 1.8, 1.0)));
   EXPECT_TRUE(v.value()[0].approach_m.isApprox(v.value()[0].position_m));
@@ -161,6 +162,16 @@ TEST(ViewPoses, AWallManholeIsViewedFromItsAlignmentPoint) {
     EXPECT_TRUE(p.approach_m.isApprox(Vector3d(2.0, 1.8, 1.0)));
     EXPECT_TRUE(mp::opening_in_view(o, p.position_m, c));
     EXPECT_NEAR(p.range_m, (o.center_m - p.position_m).norm(), 1e-12);
+  }
+  // Then on the axis nearer and farther, each followed by its points above and below (a pass that ended
+  // nearer than ℓ leaves the point at ℓ unusable on the way back when an obstacle stands by it).
+  for (std::size_t k = 0; k < c.axis_standoffs_m.size(); ++k) {
+    const auto& a = v.value()[per_point * (k + 1)];
+    EXPECT_TRUE(a.on_axis);
+    EXPECT_TRUE(a.position_m.isApprox(Vector3d(3.0 - c.axis_standoffs_m[k], 1.8, 1.0)));
+    EXPECT_TRUE(a.approach_m.isApprox(a.position_m));
+    EXPECT_NEAR(a.range_m, c.axis_standoffs_m[k], 1e-12);
+    EXPECT_TRUE(v.value()[per_point * (k + 1) + 1].approach_m.isApprox(a.position_m));
   }
   auto w = mp::view_poses(o, 1, c);
   ASSERT_TRUE(w.ok());

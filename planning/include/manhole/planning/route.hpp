@@ -67,13 +67,16 @@ struct MANHOLE_PLANNING_EXPORT Route {
 /// each leg planned to the portal's near alignment point, then straight through it to the far one.
 /// `keep_out` (SAF-004) goes to every leg's plan: the legs pass no known opening; the straight passes
 /// through the portals are the route's own. Where a wall portal's near alignment point has no room for
-/// the planner's sphere, the leg ends straight above or below it (`entry_lifts_m` in order, as
-/// ViewConfig::axis_lifts_m) and the route goes down (or up) to it before the pass.
+/// the planner's sphere, the leg ends at the first point with room straight above or below it
+/// (`entry_lifts_m` in order, as ViewConfig::axis_lifts_m), else on its axis at `entry_standoffs_m` (as
+/// ViewConfig::axis_standoffs_m) or above or below one of those, and the route goes down (or up) to the
+/// axis before the pass.
 /// `reachable` is false with the reason when no portal sequence joins them or a leg fails. Errors:
 /// invalid_argument (non-finite input), start_not_free.
 [[nodiscard]] MANHOLE_PLANNING_EXPORT Result<Route> plan_route(PointToPointPlanner& planner, const VolumetricMap& map,
                                        const FreeSpaceComponents& components, const Eigen::Vector3d& start_m,
                                        const Eigen::Vector3d& goal_m, std::span<const Portal> portals,
-                                       std::span<const KeepOut> keep_out = {}, std::span<const double> entry_lifts_m = {});
+                                       std::span<const KeepOut> keep_out = {}, std::span<const double> entry_lifts_m = {},
+                                       std::span<const double> entry_standoffs_m = {});
 
 }  // namespace manhole::planning

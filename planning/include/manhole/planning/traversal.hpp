@@ -157,6 +157,11 @@ struct MANHOLE_PLANNING_EXPORT ViewConfig {
   /// with the traversal's 0.03 m, clears it (generated tanks 6, 17, 28, 132, 139 and 152 could not come
   /// home). Only for a wall manhole (a normal within 30° of level); each in [-1, 1] and not 0.
   std::vector<double> axis_lifts_m{0.1, 0.2, -0.1, -0.2};
+  /// ... and then, for a wall manhole, on its axis at these distances from the opening, each followed by
+  /// its lifts [m]: a pass that ended nearer than ℓ (MissionConfig::pass_standoffs_m) because an obstacle
+  /// stands by the point at ℓ leaves that point unusable on the way back (generated tank 7: a whole-cube
+  /// voxel 0.14 m from it). Each in (0, 20].
+  std::vector<double> axis_standoffs_m{0.9, 0.8, 1.1, 1.2};
   /// Empty when valid; otherwise "member = value: why".
   [[nodiscard]] std::string validate() const;
 };
@@ -177,7 +182,8 @@ struct MANHOLE_PLANNING_EXPORT ViewPose {
 [[nodiscard]] MANHOLE_PLANNING_EXPORT bool opening_in_view(const Opening& opening, const Eigen::Vector3d& position_m, const ViewConfig& config);
 
 /// Candidate verification poses on `side` (0 or 1), best first: the alignment point when the opening is
-/// in view from it, then the poses above and below it (ViewConfig::axis_lifts_m) that keep it in view;
+/// in view from it, then the poses above and below it (ViewConfig::axis_lifts_m) that keep it in view,
+/// then (a wall manhole) the points on its axis at ViewConfig::axis_standoffs_m, each with its lifts;
 /// otherwise, for each range in `view_ranges_m`, `azimuths` poses around the axis at
 /// the steepest line of sight (5° steps) that keeps the opening in view. Errors: invalid_argument (bad
 /// opening, side or config).

@@ -2,6 +2,7 @@
 #include <manhole/geometry/guarded.hpp>
 #include <manhole/mission/mission.hpp>
 #include <manhole/geometry/rigid_pose.hpp>
+#include <manhole/geometry/statistics.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -467,9 +468,9 @@ struct Mission::Impl {
           why_not = v.message;
           break;
         }
-        // Ranges in the configured order of preference; at one range, the nearest to the robot first.
-        // The alignment point first; a wall manhole's other poses (above and below it, nearer and
-        // farther on the axis) after it, in view_poses' order.
+        // The alignment point first; then ranges in the configured order of preference, at one range the
+        // nearest to the robot first; a wall manhole's other poses (above and below its alignment point,
+        // nearer and farther on the axis) last, in view_poses' order.
         const std::size_t others = config.view.view_ranges_m.size() + 1;
         auto rank = [&](const planning::ViewPose& p) {
           const auto& r = config.view.view_ranges_m;
@@ -899,11 +900,7 @@ struct Mission::Impl {
       }
       m.views_refused.push_back(view.position_m);
       std::vector<double> f = fresh_look;
-      double median_open = 0.0;
-      if (!f.empty()) {
-        std::nth_element(f.begin(), f.begin() + static_cast<std::ptrdiff_t>(f.size() / 2), f.end());
-        median_open = f[f.size() / 2];
-      }
+      const double median_open = f.empty() ? 0.0 : geometry::median(f);
       s.precision(3);
       if (seen && !partly && through) {
         s << " from a pose that sees it, but the returns look through its place in " << looked_through << " of " << fresh_look.size()

@@ -6,6 +6,9 @@
 ///    built-in `straight` tank (σ 1.5 cm), into a fresh map at 0.2 m and 0.1 m, with each insertion mode.
 ///    Budget: ≤ 15 ms at 0.2 m on one core. `/whole_cubes`: the same with MapConfig::surface_voxels off (the
 ///    return moments and surface fits are the difference); counter surface_voxels: the surfaces the frame gives.
+///  - integrate_flying/0.2m/batched{,/whole_cubes}: the steady state: each iteration integrates the next
+///    of 10 frames along a 1 m flight at the start of `straight` (5 cm apart, the yaw turning) into a map
+///    that already holds 20 frames of it, as a mission does at every step.
 ///  - sphere_queries/{octree,grid,grid_with_clearance}: 10 000 robot-sphere checks (r = 0.29 m) at seeded positions in the
 ///    compartment of a map built from 5 frames.
 ///  - gain/{octree,grid}: one vertex's volumetric gain (663 rays to 3.5 m).
@@ -29,6 +32,7 @@
 #include <cstdlib>
 #include <iostream>
 #include <random>
+#include <vector>
 
 namespace {
 
@@ -89,6 +93,27 @@ mp::VolumetricMap half_explored() {
   std::uint64_t i = 0;
   for (const auto& v : views) (void)m.value().integrate(frame_at(v, 0.3 * static_cast<double>(i), i)), ++i;
   return std::move(m).value();
+}
+
+void integrate_flying(benchmark::State& state, bool surfaces) {
+  std::vector<sensor::Frame> frames;
+  const Eigen::Vector3d start = scene().world->start_pose().translation();
+  for (int k = 0; k < 10; ++k)
+    frames.push_back(frame_at(start + Eigen::Vector3d(0.05 * k, 0.02 * (k % 3), 0.0), 0.3 * k, static_cast<std::uint64_t>(k)));
+  auto c = tank_config(0.2);
+  c.surface_voxels = surfaces;
+  auto map = mp::VolumetricMap::create(c);
+  for (int pass = 0; pass < 2; ++pass)
+    for (const auto& f : frames) (void)map.value().integrate(f);
+  std::size_t k = 0;
+  for (auto _ : state) {
+    auto st = map.value().integrate(frames[k++ % frames.size()]);
+    benchmark::DoNotOptimize(st.value().returns);
+  }
+  if (surfaces) {
+    state.counters["surface_voxels"] = static_cast<double>(map.value().statistics().surface_voxels);
+    state.counters["borrowed"] = static_cast<double>(map.value().statistics().borrowed_surface_voxels);
+  }
 }
 
 void integrate(benchmark::State& state, double res, mp::Insertion mode, bool surfaces) {
@@ -275,6 +300,8 @@ const bool registered = [] {
                                          .c_str(),
                                      integrate, res, mode, surfaces)
             ->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("integrate_flying/0.2m/batched", integrate_flying, true)->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("integrate_flying/0.2m/batched/whole_cubes", integrate_flying, false)->Unit(benchmark::kMillisecond);
   benchmark::RegisterBenchmark("sphere_queries_10000/octree", sphere_queries, false, false)->Unit(benchmark::kMillisecond);
   benchmark::RegisterBenchmark("sphere_queries_10000/grid", sphere_queries, true, false)->Unit(benchmark::kMillisecond);
   benchmark::RegisterBenchmark("sphere_queries_10000/grid_with_clearance", sphere_queries, true, true)->Unit(benchmark::kMillisecond);

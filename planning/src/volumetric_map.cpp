@@ -99,9 +99,25 @@ struct Moments {
   // Where the returns fell across the voxel: per axis a, a 4 x 4 grid over the cube's face seen along a
   // (bit 16 a + 4 row + column); the grid along the normal's dominant axis must be full.
   std::uint64_t cover = 0;
+  // The same grids, the cells where a ray crossed the returns' mean plane (along that axis) inside this
+  // voxel on its way to a return farther on: seen empty there at the surface's depth, as a return would
+  // have shown it (a plate's edge halfway across the voxel: the rays past the edge). Batched insertion
+  // only (integrate_points' trace), and only while the voxel has no surface.
+  std::uint64_t passed = 0;
   std::uint64_t key = 0;                                  // the voxel (pack())
   std::uint32_t stamp = 0;                                // the integrate() call that last touched it
   bool planar = false;
+  // Planar only with the `passed` cells: its surface ends inside the voxel (a plate's edge), or its
+  // returns are the noise tail in front of a surface that rays cross. The carving rule treats it as a
+  // voxel without a surface (a ray through its returns' box frees it), and a surface it can borrow
+  // (below) comes first.
+  bool by_passes = false;
+  // Planar by its own returns when this integrate() call first touched it (add() resets `planar` until
+  // the refit): such a voxel's returns cover its face and need no passes.
+  bool was_own_planar = false;
+  // The normal's dominant axis of the last fit when its only failure was the cover of that axis's grid
+  // (−1 otherwise): the grid the passes fill.
+  std::int8_t missing_axis = -1;
   // Not planar itself, but the noise tail of a surface voxel it lies in front of: `surface` is that
   // voxel's normal with the plane in front of this voxel's own returns (borrow_surface()). Used by the
   // queries only; the carving rule sees a voxel without a surface.
@@ -143,6 +159,8 @@ struct MixHash {
 // The surface of a voxel's moments (docs/planning.md "Surface voxels"), decided once when they change.
 void fit_surface(Moments& m, const Eigen::Vector3d& centre, const MapConfig& c) noexcept {
   m.planar = false;
+  m.by_passes = false;
+  m.missing_axis = -1;
   if (m.count < c.surface_min_returns) return;
   const Eigen::Vector3d mean = m.sum / m.count;
   Eigen::Matrix3d cov = m.outer / m.count - mean * mean.transpose();
@@ -163,14 +181,19 @@ void fit_surface(Moments& m, const Eigen::Vector3d& centre, const MapConfig& c) 
   const double side = n.dot(m.towards);
   if (!(std::abs(side) / m.count >= kMinOrientation)) return;
   if (side < 0.0) n = -n;
-  // The returns reach every sixteenth of the voxel's face seen along the normal: an object inside the
-  // voxel in front of the surface, which no ray hit, shadows part of the surface behind it from every
-  // view that passed it (a box standing 15 cm off a wall, in the wall's voxel, left a hole in the wall's
-  // returns there; the property test found it).
+  // The returns reach every sixteenth of the voxel's face seen along the normal, or a ray crossed the
+  // plane there on its way farther (`passed`): an object inside the voxel in front of the surface, which
+  // no ray hit, shadows part of the surface behind it from every view that passed it (a box standing
+  // 15 cm off a wall, in the wall's voxel, left a hole in the wall's returns there; the property test
+  // found it).
   int axis = 0;
   for (int a = 1; a < 3; ++a)
     if (std::abs(n[a]) > std::abs(n[axis])) axis = a;
-  if (((m.cover >> (16 * axis)) & 0xFFFFu) != 0xFFFFu) return;
+  if ((((m.cover | m.passed) >> (16 * axis)) & 0xFFFFu) != 0xFFFFu) {
+    m.missing_axis = static_cast<std::int8_t>(axis);
+    return;
+  }
+  const bool by_passes = ((m.cover >> (16 * axis)) & 0xFFFFu) != 0xFFFFu;
   // The plane lies δ in front of the farther of
   //  - the returns' mean plane moved out by twice their σ (a rough or slightly curved surface reaches
   //    that far in front of it) and twice the normal's angular uncertainty (≈ σ / (spread · √count) rad)
@@ -189,6 +212,7 @@ void fit_surface(Moments& m, const Eigen::Vector3d& centre, const MapConfig& c) 
   m.surface.normal = n;
   m.surface.offset_m = offset;
   m.planar = true;
+  m.by_passes = by_passes;
 }
 
 }  // namespace
@@ -285,6 +309,7 @@ struct VolumetricMap::Impl {
         last_centre = voxel_center(i, m.config.resolution_m);
         if (last->stamp != m.stamp) {
           last->stamp = m.stamp;
+          last->was_own_planar = last->planar && !last->by_passes;
           last->planar = false;  // a whole cube until refit_touched(): also if this call fails midway
           last->borrowed = false;
           m.touched.push_back(j);
@@ -308,13 +333,16 @@ struct VolumetricMap::Impl {
     }
   };
   Accumulator accumulator(const Eigen::Vector3d& origin) {
+    next_stamp();
+    touched.clear();
+    return Accumulator{*this, origin};
+  }
+  void next_stamp() noexcept {
     ++stamp;
     if (stamp == 0) {  // wrapped (after 4e9 calls): no moments may look touched
       for (auto& mo : moments) mo.stamp = 0;
       stamp = 1;
     }
-    touched.clear();
-    return Accumulator{*this, origin};
   }
   // Refits the touched voxels' surfaces, then lends surfaces to the voxels in front of them (the touched
   // voxels and their face neighbours); the number refitted.
@@ -343,9 +371,16 @@ struct VolumetricMap::Impl {
   // part in front is where the rays to the lender's returns, which cover its face, came through.
   void borrow_surface(Moments& mo, const Eigen::Vector3i& i) noexcept {
     mo.borrowed = false;
-    if (!config.surface_voxels || mo.planar || !(mo.count > 0.0)) return;
+    if (!config.surface_voxels || (mo.planar && !mo.by_passes) || !(mo.count > 0.0)) return;
     const double res = config.resolution_m;
     const Eigen::Vector3d centre = voxel_center(i, res);
+    // Its own surface with the passed cells, if it has one (again, if a borrowed one replaced it).
+    if (!mo.planar && mo.passed != 0) fit_surface(mo, centre, config);
+    // The share of the cube's depth along n that is occupied (behind the plane n · x = offset).
+    auto occupied_share = [&](const VoxelSurface& s) {
+      const double half = 0.5 * res * s.normal.cwiseAbs().sum();
+      return (s.offset_m - (s.normal.dot(centre) - half)) / (2.0 * half);
+    };
     for (int a = 0; a < 3; ++a)
       for (const int sgn : {-1, 1}) {
         Eigen::Vector3i k = i;
@@ -365,9 +400,16 @@ struct VolumetricMap::Impl {
         for (int b = 0; b < 3; ++b) front += std::max(n[b] * mo.low[b], n[b] * mo.high[b]);
         const double offset = std::max(lender.surface.offset_m, n.dot(centre) + front + config.surface_margin_m);
         if (!std::isfinite(offset)) continue;
-        mo.surface.normal = n;
-        mo.surface.offset_m = offset;
+        const VoxelSurface lent{n, offset};
+        // Where its own returns make a surface with the passes too (a plate's edge beside a wall), the
+        // one that leaves less of the cube occupied: a stiffener's underside under the wall it stands
+        // on took the wall's normal, and its returns 15 cm out from the wall put the plane at the
+        // cube's far face (generated tank 49).
+        if (mo.planar && !(occupied_share(lent) < occupied_share(mo.surface))) continue;
+        mo.surface = lent;
         mo.borrowed = true;
+        mo.planar = false;
+        mo.by_passes = false;
         return;
       }
   }
@@ -553,9 +595,10 @@ Result<IntegrationStats> VolumetricMap::integrate_points(const Eigen::Vector3d& 
   struct Box {
     Eigen::Vector3i voxel;
     Eigen::Vector3d lo, hi;
+    std::uint32_t moments;  // index into m.moments
   };
   std::vector<Box> boxes;  // the marks-4 voxels' boxes
-  std::unordered_map<std::uint64_t, std::size_t> box_of;
+  tsl::robin_map<std::uint64_t, std::size_t, MixHash> box_of;
   auto first_pass = [&](const Eigen::Vector3i& i, std::uint8_t* mk) {
     const octomap::OcTreeNode* node = m.tree.search(Impl::key(i));
     if (node == nullptr || !m.tree.isNodeOccupied(node)) {
@@ -568,10 +611,11 @@ Result<IntegrationStats> VolumetricMap::integrate_points(const Eigen::Vector3d& 
     const auto it = m.moment_index.find(pack(i));
     if (it == m.moment_index.end()) return;
     const Moments& mo = m.moments[it->second];
-    if (mo.planar || !(mo.count > 0.0)) return;
+    if ((mo.planar && !mo.by_passes) || !(mo.count > 0.0)) return;
     const Eigen::Vector3d centre = voxel_center(i, res);
     box_of.emplace(pack(i), boxes.size());
-    boxes.push_back({i, centre + mo.low - Eigen::Vector3d::Constant(0.01), centre + mo.high + Eigen::Vector3d::Constant(0.01)});
+    boxes.push_back({i, centre + mo.low - Eigen::Vector3d::Constant(0.01), centre + mo.high + Eigen::Vector3d::Constant(0.01),
+                     it->second});
     *mk = 4;
   };
   // Whether the segment a → b meets the box (slabs).
@@ -591,7 +635,21 @@ Result<IntegrationStats> VolumetricMap::integrate_points(const Eigen::Vector3d& 
     }
     return true;
   };
-  auto trace = [&](const End& end) {
+  // A ray that crosses a voxel with returns but without a surface (held, marks 4, or one this frame's
+  // returns fell in, marks 2 → 6 once its moments are at hand; 7 when it had a surface of its own and
+  // needs none) is recorded: after the refit, a voxel whose surface failed only for want of cover
+  // (Moments::missing_axis) takes the cells where rays crossed its returns' mean plane
+  // (Moments::passed): the rays past a plate's edge. Only the first return of each end voxel is traced;
+  // the other returns there run close to it, so each of them marks its crossing of the voxels the
+  // traced ray crossed as well.
+  struct Crossing {
+    Eigen::Vector3d point;  // the traced ray's end
+    Eigen::Vector3i end;    // its end voxel
+    std::uint32_t box;      // the voxel crossed (boxes)
+    bool occupied_end;      // else a free end (past the range or the bounds): that ray alone
+  };
+  std::vector<Crossing> crossings;
+  auto trace = [&](const End& end, bool occupied_end) {
     const octomap::point3d e(static_cast<float>(end.point.x()), static_cast<float>(end.point.y()), static_cast<float>(end.point.z()));
     if (!m.tree.computeRayKeys(o, e, ray)) return;
     for (const auto& k : ray) {
@@ -599,17 +657,29 @@ Result<IntegrationStats> VolumetricMap::integrate_points(const Eigen::Vector3d& 
       std::uint8_t* mk = slot(i);
       if (mk == nullptr) continue;
       if (*mk == 0) first_pass(i, mk);
-      if (*mk != 4) continue;
-      const Box& b = boxes[box_of.at(pack(i))];
-      if (meets(origin, end.point, b.lo, b.hi)) {
+      if (*mk == 2 && acc) {  // an end voxel of this frame: its moments, once
+        const auto it = m.moment_index.find(pack(i));
+        if (it == m.moment_index.end()) continue;
+        if (m.moments[it->second].was_own_planar) {
+          *mk = 7;
+          continue;
+        }
+        box_of.emplace(pack(i), boxes.size());
+        boxes.push_back({i, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), it->second});
+        *mk = 6;
+      }
+      if (*mk != 4 && *mk != 6) continue;
+      const std::size_t bi = box_of.at(pack(i));
+      if (acc) crossings.push_back({end.point, end.voxel, static_cast<std::uint32_t>(bi), occupied_end});
+      if (*mk == 4 && meets(origin, end.point, boxes[bi].lo, boxes[bi].hi)) {
         *mk = 1;
         free_cells.push_back(i);
       }
     }
   };
   free_cells.reserve(occupied.size() * 4);
-  for (const auto& e : occupied) trace(e);
-  for (const auto& e : free_ends) trace(e);
+  for (const auto& e : occupied) trace(e, true);
+  for (const auto& e : free_ends) trace(e, false);
   for (const auto& e : free_ends) first_pass(e.voxel, slot(e.voxel));  // marked 1 when collected, so traced past
   for (const auto& i : free_cells) m.tree.updateNode(Impl::key(i), false, /*lazy_eval=*/true);
   for (const auto& e : occupied) m.tree.updateNode(Impl::key(e.voxel), true, /*lazy_eval=*/true);
@@ -617,6 +687,57 @@ Result<IntegrationStats> VolumetricMap::integrate_points(const Eigen::Vector3d& 
   stats.free_updates += free_cells.size();
   stats.occupied_updates = occupied.size();
   if (acc) stats.surface_updates = m.refit_touched();
+
+  // The passes: the cell of the grid along the missing axis where the ray origin → p crosses the
+  // voxel's returns' mean plane inside the voxel.
+  auto mark_passed = [&](const Box& b, const Eigen::Vector3d& p) -> bool {
+    Moments& mo = m.moments[b.moments];
+    const int a = mo.missing_axis;
+    const Eigen::Vector3d d = p - origin;
+    if (a < 0 || !(std::abs(d[a]) > 1e-12)) return false;
+    const Eigen::Vector3d centre = voxel_center(b.voxel, res);
+    const double t = (centre[a] + mo.sum[a] / mo.count - origin[a]) / d[a];
+    if (!(t > 0.0 && t < 1.0)) return false;
+    const Eigen::Vector3d x = origin + t * d - centre;
+    const int u = a == 0 ? 1 : 0, v = a == 2 ? 1 : 2;  // the grid's column and row axes (Moments::cover)
+    const double fu = (x[u] / res + 0.5) * 4.0, fv = (x[v] / res + 0.5) * 4.0;
+    if (!(fu >= 0.0 && fu < 4.0 && fv >= 0.0 && fv < 4.0)) return false;
+    const std::uint64_t bit = std::uint64_t{1} << (16 * a + 4 * static_cast<int>(fv) + static_cast<int>(fu));
+    if ((mo.passed & bit) != 0) return false;
+    mo.passed |= bit;
+    return true;
+  };
+  if (crossings.empty()) return R::success(stats);
+  m.next_stamp();
+  m.touched.clear();
+  auto refit = [&](std::uint32_t j) {  // refitted below, once
+    if (m.moments[j].stamp == m.stamp) return;
+    m.moments[j].stamp = m.stamp;
+    m.touched.push_back(j);
+  };
+  constexpr std::uint8_t kBehind = 0x40;  // marks: an end voxel whose traced ray crossed a voxel wanting cover
+  tsl::robin_map<std::uint64_t, std::vector<std::uint32_t>, MixHash> behind;  // end voxel → those voxels
+  for (const Crossing& x : crossings) {
+    const Moments& mo = m.moments[boxes[x.box].moments];
+    if (mo.planar || mo.missing_axis < 0) continue;
+    if (mark_passed(boxes[x.box], x.point)) refit(boxes[x.box].moments);
+    if (!x.occupied_end) continue;
+    auto& v = behind[pack(x.end)];
+    if (std::find(v.begin(), v.end(), x.box) == v.end()) v.push_back(x.box);
+    *slot(x.end) |= kBehind;
+  }
+  const double min2 = c.min_range_m * c.min_range_m, max2 = c.max_range_m * c.max_range_m;
+  for (const auto& p : behind.empty() ? std::span<const Eigen::Vector3d>{} : points) {
+    if (!p.allFinite()) continue;
+    const Eigen::Vector3i i = voxel_index(p, res);
+    const std::uint8_t* mk = slot(i);
+    if (mk == nullptr || (*mk & kBehind) == 0) continue;
+    const double d2 = (p - origin).squaredNorm();
+    if (d2 < min2 || d2 > max2) continue;
+    for (const std::uint32_t bi : behind.at(pack(i)))
+      if (mark_passed(boxes[bi], p)) refit(boxes[bi].moments);
+  }
+  if (!m.touched.empty()) stats.surface_updates += m.refit_touched();
   return R::success(stats);
 });
 }

@@ -257,6 +257,55 @@ TEST(SurfaceVoxels, ANoiseTailInTheVoxelInFrontOfASurfaceTakesItsPlane) {
 }
 
 // REQ: SAF-001
+// Generated tanks 49 and 110 (160-tank campaign at e65428c): a stiffener's underside 4 mm below a voxel
+// face (z = 3.196 in [3.0, 3.2], tank 49) ends halfway across the voxel (y = 3.497 in [3.4, 3.6]). Its
+// returns reach only half the voxel's face, so it was a whole cube, and a pass the raw returns cleared by
+// 0.27 m was refused on the way home. The other half of the face is where rays went past the edge on to the
+// deck above: a face cell a ray crossed at the returns' plane without a return in the voxel is as seen as
+// one a return fell in. Where no ray came through (a plate's edge seen only from the front, a surface
+// shadowed by something nothing hit) the voxel stays a whole cube (BothSidesGrazingAndFewReturnsGiveTheWholeCube).
+TEST(SurfaceVoxels, ASurfaceThatEndsInsideAVoxelIsSeenWhereRaysWentPastItsEdge) {
+  // A stiffener under the ceiling of c1 (4 x 4 x 3 m): underside z = 2.196, edge y = 1.097, in the voxel
+  // [2.0, 2.2] x [1.0, 1.2] x [2.0, 2.2]; the rays past its edge go on to the ceiling z = 3.
+  static const auto world = st::SimWorld::from(st::obstacle_behind_manhole_yaml(
+      "{id: stiffener, min: [0.5, 0.6, 2.196], max: [3.5, 1.097, 2.3]}"));
+  static const auto geometry = st::real_geometry(1024);
+  auto integrate = [&](mp::VolumetricMap& map) {
+    // Flying past along x, 1 m beside the stiffener and 0.6 m under it.
+    for (int k = 0; k < 24; ++k) {
+      manhole::sim::SensorConfig sc;
+      sc.model = manhole::sim::SensorModel::calibrated;
+      sc.seed = 31 + static_cast<std::uint64_t>(k);
+      Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+      pose.linear() = Eigen::AngleAxisd(0.4 * k, Vector3d::UnitZ()).toRotationMatrix();
+      pose.translation() = Vector3d(1.5 + 0.05 * k, 1.9 + 0.05 * (k % 3), 1.6 - 0.04 * (k % 2));
+      const auto frame = world.frame(geometry, pose, sc, static_cast<std::uint64_t>(k));
+      auto r = map.integrate(frame);
+      ASSERT_TRUE(r.ok()) << r.message;
+    }
+  };
+  auto map = make_map();
+  integrate(map);
+  const Vector3d edge(2.1, 1.1, 2.1);
+  ASSERT_EQ(map.state(edge), mp::VoxelState::occupied);
+  const auto s = map.surface(edge);
+  ASSERT_TRUE(s.has_value()) << "the edge voxel is a whole cube";
+  EXPECT_LT(s->normal.z(), -0.99);     // facing down
+  EXPECT_GT(s->offset_m, -2.196);      // the underside is occupied (−z ≤ offset)
+  EXPECT_LT(s->offset_m, -2.196 + 0.1); // within the noise and margin of it
+  // 12 cm under the underside, under the edge: free (the whole cube: 0.08 m into it). Overlapping the
+  // stiffener: never.
+  EXPECT_TRUE(map.sphere_free(Vector3d(2.1, 1.1, 2.196 - 0.12 - 0.19), 0.19));
+  EXPECT_FALSE(map.sphere_free(Vector3d(2.1, 1.1, 2.196 - 0.17), 0.19));
+  EXPECT_FALSE(map.sphere_free(Vector3d(2.1, 1.25, 2.25), 0.19));
+  mp::MapConfig cubes;
+  cubes.surface_voxels = false;
+  auto whole = make_map(cubes);
+  integrate(whole);
+  EXPECT_FALSE(whole.sphere_free(Vector3d(2.1, 1.1, 2.196 - 0.12 - 0.19), 0.19));
+}
+
+// REQ: SAF-001
 TEST(SurfaceVoxels, ConfigIsValidated) {
   mp::MapConfig c;
   EXPECT_EQ(c.validate(), "");

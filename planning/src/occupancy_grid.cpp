@@ -33,7 +33,8 @@ OccupancyGrid::OccupancyGrid(Eigen::Vector3i first, Eigen::Vector3i dims, double
   surfaces_.reserve(surfaces.size());
   for (const auto& [index, s] : surfaces) {
     const std::ptrdiff_t l = linear(index);
-    if (l < 0 || states_[static_cast<std::size_t>(l)] != VoxelState::occupied || !s.normal.allFinite() || !std::isfinite(s.offset_m))
+    if (l < 0 || states_[static_cast<std::size_t>(l)] != VoxelState::occupied || !s.normal.allFinite() || !std::isfinite(s.offset_m) ||
+        std::isnan(s.back_offset_m) || s.back_offset_m == std::numeric_limits<double>::infinity())
       continue;
     surfaces_.emplace_back(l, s);
   }

@@ -178,7 +178,9 @@ Result<LineOfSight> line_of_sight(const VolumetricMap& map, const Eigen::Vector3
       const Eigen::Vector3d p = a + u * (range * j / std::max(steps, 1));
       if (map.state(p) != VoxelState::occupied || own_plate(p)) continue;
       const auto sf = map.surface(p);
-      if (!sf || sf->normal.dot(p) <= sf->offset_m) return true;
+      if (!sf) return true;
+      const double h = sf->normal.dot(p);
+      if (h <= sf->offset_m && h >= sf->back_offset_m) return true;
     }
     return false;
   };

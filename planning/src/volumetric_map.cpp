@@ -104,6 +104,9 @@ struct Moments {
   // have shown it (a plate's edge halfway across the voxel: the rays past the edge). Batched insertion
   // only (integrate_points' trace), and only while the voxel has no surface.
   std::uint64_t passed = 0;
+  // The same grids split by the side the ray came from along that axis (origin − hit: + or −): the
+  // returns seen from the + side and from the − side. A thin plate seen whole from both is a slab.
+  std::uint64_t cover_pos = 0, cover_neg = 0;
   std::uint64_t key = 0;                                  // the voxel (pack())
   std::uint32_t stamp = 0;                                // the integrate() call that last touched it
   bool planar = false;
@@ -178,6 +181,29 @@ void fit_surface(Moments& m, const Eigen::Vector3d& centre, const MapConfig& c) 
   const double nn = n.norm();
   if (!(nn > 0.5)) return;
   n /= nn;
+  const double tilt = sigma / (spread * std::sqrt(m.count));
+  const double reach = std::sqrt(3.0) * c.resolution_m;
+  int axis = 0;
+  for (int a = 1; a < 3; ++a)
+    if (std::abs(n[a]) > std::abs(n[axis])) axis = a;
+  // A thin plate seen from both sides (a deck from the compartment below and the one above): where the
+  // returns seen from each side cover the whole face, the space in front of either face is seen, and
+  // the occupied part is the slab between them, each plane placed as a one-sided surface's below.
+  if (((m.cover_pos >> (16 * axis)) & 0xFFFFu) == 0xFFFFu && ((m.cover_neg >> (16 * axis)) & 0xFFFFu) == 0xFFFFu) {
+    if (n[axis] < 0.0) n = -n;
+    double front = 0.0, rear = 0.0;  // max over the box's corners of ±n · (corner − mean), per axis
+    for (int a = 0; a < 3; ++a) {
+      front += std::max(n[a] * (m.low[a] - mean[a]), n[a] * (m.high[a] - mean[a]));
+      rear += std::max(-n[a] * (m.low[a] - mean[a]), -n[a] * (m.high[a] - mean[a]));
+    }
+    const double h = n.dot(centre + mean), spread_along = 2.0 * sigma + 2.0 * tilt * reach;
+    const double offset = h + std::max(spread_along, front) + c.surface_margin_m;
+    const double back = h - std::max(spread_along, rear) - c.surface_margin_m;
+    if (!std::isfinite(offset) || !std::isfinite(back)) return;
+    m.surface = {n, offset, back};
+    m.planar = true;
+    return;
+  }
   const double side = n.dot(m.towards);
   if (!(std::abs(side) / m.count >= kMinOrientation)) return;
   if (side < 0.0) n = -n;
@@ -186,9 +212,6 @@ void fit_surface(Moments& m, const Eigen::Vector3d& centre, const MapConfig& c) 
   // no ray hit, shadows part of the surface behind it from every view that passed it (a box standing
   // 15 cm off a wall, in the wall's voxel, left a hole in the wall's returns there; the property test
   // found it).
-  int axis = 0;
-  for (int a = 1; a < 3; ++a)
-    if (std::abs(n[a]) > std::abs(n[axis])) axis = a;
   if ((((m.cover | m.passed) >> (16 * axis)) & 0xFFFFu) != 0xFFFFu) {
     m.missing_axis = static_cast<std::int8_t>(axis);
     return;
@@ -203,14 +226,11 @@ void fit_surface(Moments& m, const Eigen::Vector3d& centre, const MapConfig& c) 
   //    plane, whatever the mixture (a second surface a few centimetres in front of the main one, with a
   //    small share of the returns, moves the mean and σ little). Tight for the axis-aligned plates of a
   //    tank, loose (towards the whole cube) for an oblique one.
-  const double tilt = sigma / (spread * std::sqrt(m.count));
-  const double reach = std::sqrt(3.0) * c.resolution_m;
   double front = 0.0;  // max over the box's corners of n · (corner − mean), taken per axis
   for (int a = 0; a < 3; ++a) front += std::max(n[a] * (m.low[a] - mean[a]), n[a] * (m.high[a] - mean[a]));
   const double offset = n.dot(centre + mean) + std::max(2.0 * sigma + 2.0 * tilt * reach, front) + c.surface_margin_m;
   if (!std::isfinite(offset)) return;
-  m.surface.normal = n;
-  m.surface.offset_m = offset;
+  m.surface = {n, offset, -std::numeric_limits<double>::infinity()};
   m.planar = true;
   m.by_passes = by_passes;
 }
@@ -327,8 +347,10 @@ struct VolumetricMap::Impl {
       int cell[3];
       for (int a = 0; a < 3; ++a)  // a truncating cast: a coordinate a rounding below the voxel gives 0 too
         cell[a] = std::min(static_cast<int>(std::max((d[a] * inv_res + 0.5) * 4.0, 0.0)), 3);
-      last->cover |= (std::uint64_t{1} << (cell[2] * 4 + cell[1])) | (std::uint64_t{1} << (16 + cell[2] * 4 + cell[0])) |
-                     (std::uint64_t{1} << (32 + cell[1] * 4 + cell[0]));
+      const std::uint64_t bits[3] = {std::uint64_t{1} << (cell[2] * 4 + cell[1]), std::uint64_t{1} << (16 + cell[2] * 4 + cell[0]),
+                                     std::uint64_t{1} << (32 + cell[1] * 4 + cell[0])};
+      last->cover |= bits[0] | bits[1] | bits[2];
+      for (int a = 0; a < 3; ++a) (u[a] > 0.0 ? last->cover_pos : last->cover_neg) |= bits[a];
       if (un > 0.0) last->towards += u / un;
     }
   };
@@ -376,10 +398,10 @@ struct VolumetricMap::Impl {
     const Eigen::Vector3d centre = voxel_center(i, res);
     // Its own surface with the passed cells, if it has one (again, if a borrowed one replaced it).
     if (!mo.planar && mo.passed != 0) fit_surface(mo, centre, config);
-    // The share of the cube's depth along n that is occupied (behind the plane n · x = offset).
+    // The share of the cube's depth along n that is occupied (behind the plane n · x = offset, in front of the back one).
     auto occupied_share = [&](const VoxelSurface& s) {
-      const double half = 0.5 * res * s.normal.cwiseAbs().sum();
-      return (s.offset_m - (s.normal.dot(centre) - half)) / (2.0 * half);
+      const double half = 0.5 * res * s.normal.cwiseAbs().sum(), h = s.normal.dot(centre);
+      return (std::min(s.offset_m, h + half) - std::max(s.back_offset_m, h - half)) / (2.0 * half);
     };
     for (int a = 0; a < 3; ++a)
       for (const int sgn : {-1, 1}) {
@@ -389,28 +411,33 @@ struct VolumetricMap::Impl {
         if (it == moment_index.end()) continue;
         const Moments& lender = moments[it->second];
         if (!lender.planar || lookup(k) != VoxelState::occupied) continue;
-        const Eigen::Vector3d& n = lender.surface.normal;
-        int axis = 0;
-        for (int b = 1; b < 3; ++b)
-          if (std::abs(n[b]) > std::abs(n[axis])) axis = b;
-        // This voxel lies in front of the lender: across the face the normal points through.
-        if (axis != a || !(n[a] * static_cast<double>(-sgn) > 0.0)) continue;
-        if (!(n.dot(mo.towards) / mo.count >= kMinOrientation)) continue;  // seen from the lender's side
-        double front = 0.0;
-        for (int b = 0; b < 3; ++b) front += std::max(n[b] * mo.low[b], n[b] * mo.high[b]);
-        const double offset = std::max(lender.surface.offset_m, n.dot(centre) + front + config.surface_margin_m);
-        if (!std::isfinite(offset)) continue;
-        const VoxelSurface lent{n, offset};
-        // Where its own returns make a surface with the passes too (a plate's edge beside a wall), the
-        // one that leaves less of the cube occupied: a stiffener's underside under the wall it stands
-        // on took the wall's normal, and its returns 15 cm out from the wall put the plane at the
-        // cube's far face (generated tank 49).
-        if (mo.planar && !(occupied_share(lent) < occupied_share(mo.surface))) continue;
-        mo.surface = lent;
-        mo.borrowed = true;
-        mo.planar = false;
-        mo.by_passes = false;
-        return;
+        // A slab lends either face: its back with the normal reversed.
+        for (int face = 0; face < 2; ++face) {
+          if (face == 1 && !std::isfinite(lender.surface.back_offset_m)) break;
+          const Eigen::Vector3d n = face == 0 ? lender.surface.normal : Eigen::Vector3d(-lender.surface.normal);
+          const double lender_offset = face == 0 ? lender.surface.offset_m : -lender.surface.back_offset_m;
+          int axis = 0;
+          for (int b = 1; b < 3; ++b)
+            if (std::abs(n[b]) > std::abs(n[axis])) axis = b;
+          // This voxel lies in front of the lender: across the face the normal points through.
+          if (axis != a || !(n[a] * static_cast<double>(-sgn) > 0.0)) continue;
+          if (!(n.dot(mo.towards) / mo.count >= kMinOrientation)) continue;  // seen from the lender's side
+          double front = 0.0;
+          for (int b = 0; b < 3; ++b) front += std::max(n[b] * mo.low[b], n[b] * mo.high[b]);
+          const double offset = std::max(lender_offset, n.dot(centre) + front + config.surface_margin_m);
+          if (!std::isfinite(offset)) continue;
+          const VoxelSurface lent{n, offset, -std::numeric_limits<double>::infinity()};
+          // Where its own returns make a surface with the passes too (a plate's edge beside a wall), the
+          // one that leaves less of the cube occupied: a stiffener's underside under the wall it stands
+          // on took the wall's normal, and its returns 15 cm out from the wall put the plane at the
+          // cube's far face (generated tank 49).
+          if (mo.planar && !(occupied_share(lent) < occupied_share(mo.surface))) continue;
+          mo.surface = lent;
+          mo.borrowed = true;
+          mo.planar = false;
+          mo.by_passes = false;
+          return;
+        }
       }
   }
 };

@@ -42,20 +42,25 @@ inline double distance2_to_voxel(const Eigen::Vector3d& p, const Eigen::Vector3i
 inline const VoxelSurface* no_surface(const Eigen::Vector3i&) noexcept { return nullptr; }
 
 /// Whether the sphere (c, r), which meets the cube of an occupied voxel, meets its occupied part: the
-/// whole cube without a surface, else the part behind the surface's plane (the test is against the plane
-/// alone, so it is conservative where the sphere's nearest point to the plane lies outside the cube).
+/// whole cube without a surface, else the part behind the surface's plane (and in front of its back
+/// plane, a slab's); the test is against the planes alone, so it is conservative where the sphere's
+/// nearest point to them lies outside the cube.
 inline bool meets_occupied_part(const VoxelSurface* s, const Eigen::Vector3d& c, double r) noexcept {
-  return s == nullptr || !(s->normal.dot(c) - r > s->offset_m);  // a NaN meets
+  if (s == nullptr) return true;
+  const double h = s->normal.dot(c);
+  return !(h - r > s->offset_m) && !(h + r < s->back_offset_m);  // a NaN meets
 }
 
 /// A lower bound on the distance from p to the occupied part of voxel `index` (its cube, or the cube
-/// behind `s`'s plane): the larger of the distances to the cube and to the half space. A sphere of
+/// behind `s`'s plane, or between its two): the larger of the distances to the cube and to the half
+/// space (or slab). A sphere of
 /// radius r about p meets that part per meets_occupied_part() exactly when this is ≤ r (and the cube's).
 inline double occupied_distance(const Eigen::Vector3d& p, const Eigen::Vector3i& index, double res,
                                 const VoxelSurface* s) noexcept {
   const double cube = std::sqrt(distance2_to_voxel(p, index, res));
   if (s == nullptr) return cube;
-  const double plane = s->normal.dot(p) - s->offset_m;
+  const double h = s->normal.dot(p);
+  const double plane = std::max(h - s->offset_m, s->back_offset_m - h);
   return std::isnan(plane) ? 0.0 : std::max(cube, plane);
 }
 

@@ -148,29 +148,67 @@ TEST(SurfaceVoxels, TheHiddenPartBehindASurfaceStaysOccupied) {
 }
 
 // REQ: SAF-001
-// Whole cubes where the returns do not make one surface seen from one side.
-TEST(SurfaceVoxels, BothSidesGrazingAndFewReturnsGiveTheWholeCube) {
+// A deck seen from the compartment below and then from the one above (generated tank 4, after passing a
+// deck manhole up and coming back to it): a thin plate seen from both sides lies in one voxel layer,
+// whose returns make one plane with rays from both sides. The majority's side decided, and the whole
+// voxel above the plate's underside stayed occupied: every view pose 0.41 m over the deck was "not
+// free" (the layer [2.0, 2.2] under a 0.24 m sphere at 2.43). Where each side saw all of the voxel's
+// face, the occupied part is the slab between the two faces (plus the margin); where one side saw only
+// part of it, the majority's half space as before.
+TEST(SurfaceVoxels, APlateSeenFromBothSidesIsTheSlabBetweenItsFaces) {
   const Vector3d front(0.0, 0.0, 1.0), back(2.2, 0.0, 1.0);
-  // A 1 cm plate (x ∈ [1.095, 1.105]) seen equally from both sides: the rays cancel, no side.
-  {
-    auto map = known_free_then({{front, face_x(front, 1.095, -0.5, 0.5, 0.5, 1.5, 0.02, 0.003, 2)},
-                                {back, face_x(back, 1.105, -0.5, 0.5, 0.5, 1.5, 0.02, 0.003, 3)}});
-    EXPECT_EQ(map.state(Vector3d(1.1, 0.1, 1.1)), mp::VoxelState::occupied);
-    EXPECT_FALSE(map.surface(Vector3d(1.1, 0.1, 1.1)).has_value());
-    EXPECT_FALSE(map.sphere_free(Vector3d(0.75, 0.1, 1.1), 0.29));
-    EXPECT_FALSE(map.sphere_free(Vector3d(1.45, 0.1, 1.1), 0.29));
+  const Vector3d q(1.1, 0.1, 1.1);  // voxel x ∈ [1.0, 1.2]; the 1 cm plate x ∈ [1.095, 1.105]
+  auto inside = [](const mp::VoxelSurface& s, double x) {
+    const double h = s.normal.dot(Vector3d(x, 0.1, 1.1));
+    return h <= s.offset_m && h >= s.back_offset_m;
+  };
+  // Seen about equally from both sides (once the rays cancelled: a whole cube), and 3 : 1.
+  for (const int back_frames : {1, 3}) {
+    std::vector<std::pair<Vector3d, std::vector<Vector3d>>> views;
+    views.emplace_back(front, face_x(front, 1.095, -0.5, 0.5, 0.5, 1.5, 0.02, 0.003, 2));
+    for (int f = 0; f < back_frames; ++f)
+      views.emplace_back(back, face_x(back, 1.105, -0.5, 0.5, 0.5, 1.5, 0.02, 0.003, 3 + static_cast<std::uint64_t>(f)));
+    auto map = known_free_then(views);
+    ASSERT_EQ(map.state(q), mp::VoxelState::occupied);
+    const auto s = map.surface(q);
+    ASSERT_TRUE(s.has_value()) << back_frames;
+    EXPECT_GT(std::abs(s->normal.x()), 0.99);
+    EXPECT_TRUE(std::isfinite(s->back_offset_m));
+    for (const double x : {1.095, 1.1, 1.105}) EXPECT_TRUE(inside(*s, x)) << x;  // the plate is occupied
+    EXPECT_FALSE(inside(*s, 1.03)) << back_frames;  // 6.5 cm in front of either face: not
+    EXPECT_FALSE(inside(*s, 1.17)) << back_frames;
+    // Free 6 cm from either face, reaching into the voxel; overlapping the plate from either side: never.
+    EXPECT_TRUE(map.sphere_free(Vector3d(0.75, 0.1, 1.1), 0.285)) << back_frames;
+    EXPECT_TRUE(map.sphere_free(Vector3d(1.45, 0.1, 1.1), 0.285)) << back_frames;
+    EXPECT_FALSE(map.sphere_free(Vector3d(0.85, 0.1, 1.1), 0.26)) << back_frames;
+    EXPECT_FALSE(map.sphere_free(Vector3d(1.35, 0.1, 1.1), 0.26)) << back_frames;
+    EXPECT_FALSE(map.segment_free(Vector3d(0.75, 0.1, 1.1), Vector3d(1.45, 0.1, 1.1), 0.1)) << back_frames;
   }
-  // Seen 3 : 1 from the front: the majority's side; the plate, and all behind it, stays occupied.
+  // The back side saw only the lower half of the voxel's face (z < 1.1; a box on the plate's back, in the
+  // voxel, that no ray hit, could hide the rest): the front's half space, the back of the voxel occupied.
   {
     auto map = known_free_then({{front, face_x(front, 1.095, -0.5, 0.5, 0.5, 1.5, 0.01, 0.003, 4)},
-                                {back, face_x(back, 1.105, -0.5, 0.5, 0.5, 1.5, 0.02, 0.003, 5)}});
-    const auto s = map.surface(Vector3d(1.1, 0.1, 1.1));
+                                {back, face_x(back, 1.105, -0.5, 0.5, 0.5, 1.1, 0.02, 0.003, 5)}});
+    const auto s = map.surface(q);
     ASSERT_TRUE(s.has_value());
     EXPECT_LT(s->normal.x(), -0.99);
-    EXPECT_GT(s->offset_m, -1.095);  // the plate's front face lies inside the occupied part
+    EXPECT_FALSE(std::isfinite(s->back_offset_m));
+    EXPECT_GT(s->offset_m, -1.095);
     EXPECT_FALSE(map.sphere_free(Vector3d(1.45, 0.1, 1.1), 0.3));  // behind the plate, in its voxel
-    EXPECT_TRUE(map.sphere_free(Vector3d(0.75, 0.1, 1.1), 0.29));
+    EXPECT_TRUE(map.sphere_free(Vector3d(0.75, 0.1, 1.1), 0.285));
   }
+  mp::MapConfig cubes;
+  cubes.surface_voxels = false;
+  auto whole = known_free_then({{front, face_x(front, 1.095, -0.5, 0.5, 0.5, 1.5, 0.02, 0.003, 2)},
+                                {back, face_x(back, 1.105, -0.5, 0.5, 0.5, 1.5, 0.02, 0.003, 3)}},
+                               4, cubes);
+  EXPECT_FALSE(whole.sphere_free(Vector3d(0.75, 0.1, 1.1), 0.285));
+}
+
+// REQ: SAF-001
+// Whole cubes where the returns do not make one surface seen from one side, or a slab seen from both.
+TEST(SurfaceVoxels, BothSidesGrazingAndFewReturnsGiveTheWholeCube) {
+  const Vector3d front(0.0, 0.0, 1.0), back(2.2, 0.0, 1.0);
   // A 0.15 m thick box seen from both sides in one voxel layer (faces x = 1.02 and 1.17): σ far above
   // surface_max_sigma_m.
   {

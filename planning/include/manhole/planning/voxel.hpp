@@ -13,6 +13,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <string_view>
 
 namespace manhole::planning {
@@ -36,14 +37,18 @@ struct MANHOLE_PLANNING_EXPORT RayCount {
   bool left_bounds = false;  ///< The ray left the map's (or the grid's) bounds before its range.
 };
 
-/// The occupied part of an occupied voxel whose returns lie on one plane seen from one side
-/// (MapConfig::surface_voxels): the cube ∩ {x : normal · x ≤ offset_m}. `normal` (unit) points out of the
-/// surface towards the sensors that saw it; `offset_m` puts the plane at the returns' mean plus the
-/// margin (MapConfig::surface_margin_m) and the estimate's own uncertainty, so the surface lies inside.
-/// A sphere (c, r) meets that part only if it meets the cube and normal · c − r ≤ offset_m.
+/// The occupied part of an occupied voxel whose returns lie on one plane (MapConfig::surface_voxels): the
+/// cube ∩ {x : back_offset_m ≤ normal · x ≤ offset_m}. Seen from one side, `normal` (unit) points out of
+/// the surface towards the sensors that saw it, `offset_m` puts the plane at the returns' front plus the
+/// margin (MapConfig::surface_margin_m) and the estimate's own uncertainty, so the surface lies inside,
+/// and `back_offset_m` is −∞ (everything behind is occupied). A thin plate whose voxel face each side saw
+/// whole is the slab between its two faces: `back_offset_m` is finite, the same margin behind its back.
+/// A sphere (c, r) meets that part only if it meets the cube, normal · c − r ≤ offset_m and
+/// normal · c + r ≥ back_offset_m.
 struct MANHOLE_PLANNING_EXPORT VoxelSurface {
-  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();  ///< Outward unit normal (towards the sensors).
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();  ///< Unit normal (towards the sensors; + axis for a slab).
   double offset_m = 0.0;                              ///< Occupied where normal · x ≤ offset_m [m] (world frame).
+  double back_offset_m = -std::numeric_limits<double>::infinity();  ///< ... and normal · x ≥ back_offset_m [m].
 };
 
 /// The largest voxel index magnitude voxel_index() returns: a coordinate beyond ±kMaxVoxelIndex voxels

@@ -493,8 +493,14 @@ struct Mission::Impl {
         poses.insert(poses.end(), v.value().begin(), v.value().end());
       }
       int attempts = 0;
+      // Free-space components no portal sequence joins to the robot's: every pose in one of them has the
+      // same answer, so it costs no further route attempt (a wall manhole's 20 poses on the side away
+      // from the routes spent all of them, and its other side was never tried).
+      std::vector<int> unjoined;
       for (const auto& pose : poses) {
         if (!map.sphere_free(pose.position_m, config.aligner.robot_radius_m + config.aligner.safety_margin_m)) continue;
+        const int pose_comp = comps.at(pose.position_m);
+        if (pose_comp >= 0 && std::find(unjoined.begin(), unjoined.end(), pose_comp) != unjoined.end()) continue;
         if (std::any_of(m.views_refused.begin(), m.views_refused.end(),
                         [&](const Eigen::Vector3d& r) { return (r - pose.position_m).norm() < 0.1; }))
           continue;
@@ -532,6 +538,7 @@ struct Mission::Impl {
         transient = 0;
         if (!route.value().reachable) {
           why_not += (why_not.empty() ? "" : "; ") + route.value().reason;
+          if (!route.value().joined && pose_comp >= 0) unjoined.push_back(pose_comp);
           continue;
         }
         if (!route.value().portals.empty()) {

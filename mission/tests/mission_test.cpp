@@ -17,15 +17,15 @@ using Eigen::Vector3d;
 namespace {
 
 // Three 3.0 x 3.6 x 2.5 m compartments in a row along x; the robot starts in the middle one.
-using Rooms = std::array<Eigen::AlignedBox3d, 3>;
+using Rooms = std::vector<Eigen::AlignedBox3d>;
 const Rooms three_rooms = {Eigen::AlignedBox3d{Vector3d(-3, 0, 0), Vector3d(0, 3.6, 2.5)},
                            Eigen::AlignedBox3d{Vector3d(0, 0, 0), Vector3d(3.0, 3.6, 2.5)},
                            Eigen::AlignedBox3d{Vector3d(3, 0, 0), Vector3d(6.0, 3.6, 2.5)}};
 const Eigen::AlignedBox3d room = three_rooms[1];
 
-// Returns of a full scan of the room's walls from o; rays through an opening (centre on the x = 3 or
-// x = 0 wall, width along y, height along z) go on into the next room and return from its walls (or,
-// past the outer rooms, from 20 m: beyond the map's range). Rays through an opening once returned
+// Returns of a full scan of the room's walls from o; rays through an opening (its size is 0 along the
+// wall's normal axis: (0, w, h) in an x wall, (w, 0, h) in a y wall) go on into the next room and
+// return from its walls (or, past the outer rooms, from 20 m: beyond the map's range). Rays through an opening once returned
 // from 20 m whatever their slope, so the map held free voxels under the next room's floor, and the
 // exploration flew there (a test artefact the seen-free check cannot see: the map said free).
 std::vector<Vector3d> scan(const Vector3d& o, const std::vector<std::pair<Vector3d, Vector3d>>& holes, const Rooms& rooms = three_rooms) {
@@ -47,8 +47,13 @@ std::vector<Vector3d> scan(const Vector3d& o, const std::vector<std::pair<Vector
       }
       const Vector3d p = o + t * d;
       bool hole = false;
-      for (const auto& [c, size] : holes)
-        hole = hole || (std::abs(p.x() - c.x()) < 1e-6 && std::abs(p.y() - c.y()) < 0.5 * size.y() && std::abs(p.z() - c.z()) < 0.5 * size.z());
+      for (const auto& [c, size] : holes) {
+        const int k = size.x() == 0.0 ? 0 : (size.y() == 0.0 ? 1 : 2);
+        bool in = std::abs(p[k] - c[k]) < 1e-6;
+        for (int j = 0; j < 3; ++j)
+          if (j != k) in = in && std::abs(p[j] - c[j]) < 0.5 * size[j];
+        hole = hole || in;
+      }
       if (!hole) {
         pts.push_back(p);
         continue;
@@ -577,6 +582,33 @@ TEST(Mission, ACandidateBehindATraversedManholeIsReachedThroughItAfterItIsChecke
   const double first = s.mission.portals()[0].opening.center_m.x(), second = s.mission.portals()[1].opening.center_m.x();
   EXPECT_GT(std::abs(first - second), 2.9);
   EXPECT_GT((s.position.x() - 1.5) * (second - 1.5), 0.0) << s.log();
+}
+
+// The 160-tank campaign at c74b3bd lost "every reachable compartment" in 17 of its first 66 runs: the
+// double bottoms are grids, and a wall manhole between two cells was tried from the robot's side of its
+// plane first. From the diagonal cell that side lies in a cell no traversed manhole leads to, and its
+// 20 view poses (the alignment point, its lifts, the other standoffs and theirs) each spent one of the
+// 6 route attempts on the same "no route", so the side the robot can reach was never tried: the
+// manhole ended `unreachable` and the cell behind it unvisited. Here A (the start), B, C and D are a
+// 2 x 2 grid: A-B and B-D are passed first (nearer); from D, A-C's side in C is joined to D by nothing.
+// REQ: MIS-003
+TEST(Mission, AWallManholeSeenFromTheDiagonalCellIsReachedFromTheSideARouteLeadsTo) {
+  auto cfg = Script::config();
+  cfg.map.bounds_max_m = {6.5, 7.7, 3.0};
+  cfg.return_home = false;
+  Script s(cfg);
+  s.rooms = {Eigen::AlignedBox3d{Vector3d(0, 0, 0), Vector3d(3, 3.6, 2.5)}, Eigen::AlignedBox3d{Vector3d(3, 0, 0), Vector3d(6, 3.6, 2.5)},
+             Eigen::AlignedBox3d{Vector3d(0, 3.6, 0), Vector3d(3, 7.2, 2.5)}, Eigen::AlignedBox3d{Vector3d(3, 3.6, 0), Vector3d(6, 7.2, 2.5)}};
+  const Vector3d ab(3.0, 1.0, 1.0), bd(4.5, 3.6, 1.0), ac(0.8, 3.6, 1.0);
+  s.holes = {{ab, Vector3d(0, 0.6, 0.8)}, {bd, Vector3d(0.6, 0, 0.8)}, {ac, Vector3d(0.6, 0, 0.8)}};
+  s.detectable = {{ab, -Vector3d::UnitX()}, {bd, -Vector3d::UnitY()}, {ac, -Vector3d::UnitY()}};
+  s.redetectable = {true, true, true};
+  s.run(6000);
+  ASSERT_TRUE(s.mission.landed()) << s.log();
+  ASSERT_EQ(s.mission.manholes().size(), 3u) << s.log();
+  for (const auto& m : s.mission.manholes()) EXPECT_EQ(m.status, mm::ManholeStatus::traversed) << m.reason << "\n" << s.log();
+  EXPECT_GT(s.position.y(), 3.6) << s.log();
+  EXPECT_LT(s.position.x(), 3.0) << s.log();  // it ends in C, past A-C
 }
 
 // REQ: MIS-003

@@ -196,6 +196,7 @@ Result<Route> plan_route(PointToPointPlanner& planner, const VolumetricMap& map,
     s << "no route: the goal " << where(goal) << " is in free-space component " << c1 << ", the start in " << c0 << ", and no "
       << "sequence of the " << portals.size() << " traversed manholes joins them";
     out.reason = s.str();
+    out.joined = false;
     return R::success(std::move(out));
   }
   std::vector<Edge> seq;

@@ -61,6 +61,7 @@ TEST(Route, PassesATraversedManholeAndOnlyThen) {
   auto none = mp::plan_route(planner.value(), t.map, comps.value(), start, goal, {});
   ASSERT_TRUE(none.ok()) << none.message;
   EXPECT_FALSE(none.value().reachable);
+  EXPECT_FALSE(none.value().joined);  // no goal in that component is reachable from here either
   EXPECT_NE(none.value().reason.find("no route"), std::string::npos) << none.value().reason;
   // Through the traversed manhole at x = 3.05 (normal either way).
   const std::vector<mp::Portal> portals = {{{{3.05, 1.8, 1.0}, {-1.0, 0.0, 0.0}, 0.6, 0.8}, 1.0}};
@@ -116,6 +117,7 @@ TEST(Route, AFloorLevelPortalIsReachedFromAboveItsAlignmentPoint) {
   auto refused = mp::plan_route(planner.value(), t.map, comps.value(), start, goal, portals);
   ASSERT_TRUE(refused.ok()) << refused.message;
   EXPECT_FALSE(refused.value().reachable);
+  EXPECT_TRUE(refused.value().joined);  // a leg failed: another goal there may do
   EXPECT_NE(refused.value().reason.find("is not free"), std::string::npos) << refused.value().reason;
   EXPECT_NE(refused.value().reason.find("whole cube"), std::string::npos) << refused.value().reason;
   const std::vector<double> lifts{0.1, 0.2};

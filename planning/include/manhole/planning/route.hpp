@@ -56,6 +56,9 @@ struct MANHOLE_PLANNING_EXPORT Portal {
 /// A route from start to goal, possibly through portals (see plan_route).
 struct MANHOLE_PLANNING_EXPORT Route {
   bool reachable = false;                   ///< A route was found; false: `reason` says why not.
+  /// False when no sequence of portals joins the start's and the goal's free-space components: then no
+  /// goal in the goal's component is reachable from this start either (a leg that fails is another matter).
+  bool joined = true;
   std::vector<Eigen::Vector3d> waypoints;   ///< Start first, goal last [m].
   std::vector<std::size_t> portals;         ///< Indices into the portals passed, in order.
   double length_m = 0.0;                    ///< Length of the polyline `waypoints` (0 when not reachable) [m].

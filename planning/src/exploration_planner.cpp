@@ -348,9 +348,9 @@ Result<PlanResult> ExplorationPlanner::plan(const VolumetricMap& map, const Robo
   // 2. The robot's vertex. If its checked sphere (radius + margin) is not free — the robot was pushed
   // near a wall, the map changed under it (a wall voxel that grazing rays had cleared is occupied
   // again), or drift moved the map — the largest of robot radius, 0.75, 0.5, 0.25 of it and 0 at which
-  // it is free is used for it and its first edges, so the robot can back away to vertices that pass
-  // the full check. Only a centre in a voxel that is not free (for an occupied voxel with a surface:
-  // behind its surface's plane, MapConfig::surface_voxels) is start_not_free.
+  // it is free is reported, and its first edges may back away (never approach: SAF-001's start rule)
+  // to vertices that pass the full check. Only a centre in a voxel that is not free (for an occupied
+  // voxel with a surface: behind its surface's plane, MapConfig::surface_voxels) is start_not_free.
   const double rc = check_radius_m();
   const double root_radius = detail::free_radius_ladder(grid, start, rc, c.robot_radius_m);
   if (root_radius < 0.0) {
@@ -370,9 +370,10 @@ Result<PlanResult> ExplorationPlanner::plan(const VolumetricMap& map, const Robo
   Graph g(1);
   VertexIndex index(static_cast<std::size_t>(c.max_vertices));
   index.add(start);
+  // The root's edges, when its sphere is not free, follow SAF-001's start rule (path_seen_free's): they
+  // may back away from what the robot is already too close to, never approach it.
   auto edge_ok = [&](std::size_t from, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-    const double r = from == 0 ? root_radius : rc;
-    return grid.segment_free(a, b, r);
+    return from == 0 && root_radius < rc ? grid.segment_free_leaving(a, b, rc) : grid.segment_free(a, b, rc);
   };
   const Eigen::Vector3d lo = sample_box.min(), span = sample_box.sizes();
   for (int s = 0; s < c.max_samples && static_cast<int>(index.size()) < c.max_vertices; ++s) {

@@ -118,6 +118,12 @@ bool OccupancyGrid::segment_free(const Eigen::Vector3d& a, const Eigen::Vector3d
       resolution_m_, [this](const Eigen::Vector3d& p, double radius) { return clear_at(p, radius); },
       [this](const Eigen::Vector3i& i) { return surface_at(i); });
 }
+bool OccupancyGrid::segment_free_leaving(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double r) const noexcept {
+  return detail::segment_free_leaving(
+      [this](const Eigen::Vector3i& i) { return state_at(i); }, first_, first_ + dims_ - Eigen::Vector3i::Ones(), a, b, r,
+      resolution_m_, [this](const Eigen::Vector3d& p, double radius) { return clear_at(p, radius); },
+      [this](const Eigen::Vector3i& i) { return surface_at(i); });
+}
 // The same traversal as detail::cast (and the same counts: a test compares them), specialised for the
 // dense array: a linear index stepped by strides and one bounds test per step on the axis that moved.
 // The gain evaluation spends most of a planning iteration here.

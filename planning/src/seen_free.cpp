@@ -62,7 +62,21 @@ Result<SeenFreeCheck> path_seen_free(const VolumetricMap& map, std::span<const E
     }
   };
   std::unordered_set<Eigen::Vector3i, KeyHash> seen;  // voxels already looked up (a path revisits its neighbours)
-  auto check_sphere = [&](const Eigen::Vector3d& p, double r) -> bool {
+  // SAF-001's start rule (detail::blocks_leaving): the start's clearance to what this check looks at
+  // (the crossed plate's slab aside).
+  std::optional<VoxelSurface> held;
+  const double c0 = detail::start_clearance(
+      [&](const Eigen::Vector3i& i) {
+        const Eigen::Vector3d v = voxel_center(i, res);
+        return exempt(v) ? VoxelState::free : map.state(v);
+      },
+      [&](const Eigen::Vector3i& i) -> const VoxelSurface* {
+        held = map.surface(voxel_center(i, res));
+        return held ? &*held : nullptr;
+      },
+      path.front(), radius_m + res, res);
+  // `walked_m`: the sample's arc length from the path's start.
+  auto check_sphere = [&](const Eigen::Vector3d& p, double r, double walked_m) -> bool {
     const Eigen::Vector3i lo = voxel_index(p - Eigen::Vector3d::Constant(r), res);
     const Eigen::Vector3i hi = voxel_index(p + Eigen::Vector3d::Constant(r), res);
     Eigen::Vector3i i;
@@ -90,15 +104,12 @@ Result<SeenFreeCheck> path_seen_free(const VolumetricMap& map, std::span<const E
           const std::optional<VoxelSurface> surface = st == VoxelState::occupied ? map.surface(v) : std::nullopt;
           const VoxelSurface* sp = surface ? &*surface : nullptr;
           const double d = detail::occupied_distance(p, i, res, sp);
-          if (d > r) continue;
-          // A voxel blocks only where the path comes closer to it than the start is: one already within
-          // the sphere at the start (a robot pushed near a wall, or a map that changed under it) may be
-          // backed away from. The rule does not ask whether the start's sphere holds the voxel: with that
-          // test a voxel just outside the robot's sphere but inside a sample's covering sphere blocked a
-          // hover at the robot radius that passed at the larger check radius, and the monitor refused what
-          // the mission had checked (generated tank 100). Free at a radius is free at every smaller one.
-          const double d0 = detail::occupied_distance(path.front(), i, res, sp);
-          if (d >= d0) continue;
+          // Near the start the robot may keep its distance to what it is already too close to, or leave
+          // it by regaining clearance (detail::blocks_leaving). Free at a radius stays free at every
+          // smaller one: a smaller radius sees the same or a larger start clearance and checks smaller
+          // spheres, and a covering sphere grows by less than the regained clearance (generated tank 100: a rule that asked whether the
+          // start's sphere held the voxel made the monitor refuse at 0.19 m what passed at 0.24 m).
+          if (!detail::blocks_leaving(d, detail::occupied_distance(path.front(), i, res, sp), c0, walked_m, r)) continue;
           out.blocking = st;
           out.where_m = v;
           for (const auto& s : slabs)
@@ -108,17 +119,14 @@ Result<SeenFreeCheck> path_seen_free(const VolumetricMap& map, std::span<const E
     return true;
   };
   bool ok = true;
+  double walked = 0.0;  // arc length to path[k]
   for (std::size_t k = 0; ok && k + 1 < path.size(); ++k) {
-    const Eigen::Vector3d a = path[k], b = path[k + 1];
-    const double len = (b - a).norm();
-    const int n = std::max(1, static_cast<int>(std::ceil(len / step)));
-    const double s = len / n;
-    // A point within r of the step is within sqrt(r² + (h/2)²) of the step's middle (its foot on the
+    // A point within r of a step is within sqrt(r² + (h/2)²) of the step's middle (its foot on the
     // step is within h/2 of the middle, at a right angle), as in segment_free.
-    const double r_cover = std::sqrt(radius_m * radius_m + 0.25 * s * s);
-    if (k == 0) ok = check_sphere(a, radius_m);
-    for (int j = 1; ok && j <= n; ++j) ok = check_sphere(a + (b - a) * ((j - 0.5) / n), r_cover);
-    if (ok) ok = check_sphere(b, radius_m);
+    ok = detail::for_each_cover_sphere(path[k], path[k + 1], radius_m, step, k == 0, [&](const Eigen::Vector3d& p, double r) {
+      return check_sphere(p, r, walked + (p - path[k]).norm());
+    });
+    walked += (path[k + 1] - path[k]).norm();
     if (seen.size() > 200000) seen.clear();  // bounded memory on long paths: a voxel may then be looked up twice
   }
   std::ostringstream m;

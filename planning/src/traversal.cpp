@@ -216,28 +216,33 @@ class SeededSampler final : public ob::StateSampler {
 class GridMotionValidator final : public ob::MotionValidator {
  public:
   GridMotionValidator(const ob::SpaceInformationPtr& si, const OccupancyGrid& grid, double radius, Eigen::Vector3d start,
-                      double start_radius, std::span<const KeepOut> keep_out = {}, double keep_radius = 0.0)
-      : ob::MotionValidator(si), grid_(grid), radius_(radius), start_(std::move(start)), start_radius_(start_radius), keep_out_(keep_out),
+                      bool start_free, std::span<const KeepOut> keep_out = {}, double keep_radius = 0.0)
+      : ob::MotionValidator(si), grid_(grid), radius_(radius), start_(std::move(start)), start_free_(start_free), keep_out_(keep_out),
         keep_radius_(keep_radius) {}
-  // Motions from or to the start use its (possibly reduced) radius, so a robot close to a wall can leave.
-  [[nodiscard]] double radius_for(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const {
-    return (a - start_).squaredNorm() < 1e-18 || (b - start_).squaredNorm() < 1e-18 ? start_radius_ : radius_;
+  // A motion from (or to) a start whose sphere is not free follows SAF-001's start rule (it may back
+  // away, never approach: path_seen_free's verdict); every other motion is the plain sweep.
+  [[nodiscard]] bool swept_free(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const {
+    if (!start_free_) {
+      if ((a - start_).squaredNorm() < 1e-18) return grid_.segment_free_leaving(a, b, radius_);
+      if ((b - start_).squaredNorm() < 1e-18) return grid_.segment_free_leaving(b, a, radius_);
+    }
+    return grid_.segment_free(a, b, radius_);
   }
   bool checkMotion(const ob::State* s1, const ob::State* s2) const override {
     const Eigen::Vector3d a = to_eigen(s1), b = to_eigen(s2);
-    const bool ok = grid_.segment_free(a, b, radius_for(a, b)) && keep_out_clear(a, b, keep_out_, keep_radius_);
+    const bool ok = swept_free(a, b) && keep_out_clear(a, b, keep_out_, keep_radius_);
     (ok ? valid_ : invalid_)++;
     return ok;
   }
   bool checkMotion(const ob::State* s1, const ob::State* s2, std::pair<ob::State*, double>& last) const override {
     if (checkMotion(s1, s2)) return true;
-    // The last valid point at 1/16 steps (RRTConnect's extension uses it).
+    // The last valid point at 1/16 steps (RRTConnect's extension uses it); towards the start, the plain
+    // sweep (stricter than the start rule).
     const Eigen::Vector3d a = to_eigen(s1), b = to_eigen(s2);
-    const double r = radius_for(a, b);
     double t_ok = 0.0;
     for (int k = 1; k <= 16; ++k) {
       const double t = k / 16.0;
-      if (!grid_.segment_free(a, a + (b - a) * t, r) || !keep_out_clear(a, a + (b - a) * t, keep_out_, keep_radius_)) break;
+      if (!swept_free(a, a + (b - a) * t) || !keep_out_clear(a, a + (b - a) * t, keep_out_, keep_radius_)) break;
       t_ok = t;
     }
     if (last.first != nullptr) si_->getStateSpace()->interpolate(s1, s2, t_ok, last.first);
@@ -249,7 +254,7 @@ class GridMotionValidator final : public ob::MotionValidator {
   const OccupancyGrid& grid_;
   double radius_;
   Eigen::Vector3d start_;
-  double start_radius_;
+  bool start_free_;
   std::span<const KeepOut> keep_out_;
   double keep_radius_;
 };
@@ -310,8 +315,14 @@ Result<PointPath> PointToPointPlanner::plan(const VolumetricMap& map, const Eige
     s << "(" << p.x() << ", " << p.y() << ", " << p.z() << ")";
     return s.str();
   };
-  // The start's radius ladder, as the exploration planner's: a robot pushed near a wall may leave it.
+  // A robot pushed near a wall may leave it: its centre must be in free space (the radius ladder, as
+  // the exploration planner's), and motions from it follow SAF-001's start rule when its sphere is not
+  // free (GridMotionValidator::swept_free).
   const double r_start = detail::free_radius_ladder(grid, start, r, c.robot_radius_m);
+  const bool start_free = r_start >= r;
+  auto swept_from = [&grid, &start, start_free, r](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+    return !start_free && (a - start).squaredNorm() < 1e-18 ? grid.segment_free_leaving(a, b, r) : grid.segment_free(a, b, r);
+  };
   if (r_start < 0.0)
     return R::failure(Status::start_not_free, "point planner: the robot's centre at the start " + where(start) + " is in a voxel that is not free");
   if (!grid.sphere_free(goal, r)) {
@@ -353,7 +364,7 @@ Result<PointPath> PointToPointPlanner::plan(const VolumetricMap& map, const Eige
   if (!keep_ok(goal, goal))
     return R::failure(Status::no_path, "point planner: the goal " + where(goal) + " is inside a keep-out opening");
   PointPath out;
-  if (grid.segment_free(start, goal, r_start) && keep_ok(start, goal)) {  // the straight line is the shortest path
+  if (swept_from(start, goal) && keep_ok(start, goal)) {  // the straight line is the shortest path
     out.waypoints = {start, goal};
     out.raw_waypoints = 2;
     out.length_m = (goal - start).norm();
@@ -377,7 +388,7 @@ Result<PointPath> PointToPointPlanner::plan(const VolumetricMap& map, const Eige
     const bool at_start = (p - start).squaredNorm() < 1e-18;
     return grid.sphere_free(p, at_start ? r_start : r) && (at_start || keep_ok(p, p));
   });
-  si->setMotionValidator(std::make_shared<GridMotionValidator>(si, grid, r, start, r_start, keep_out, r_keep));
+  si->setMotionValidator(std::make_shared<GridMotionValidator>(si, grid, r, start, start_free, keep_out, r_keep));
   ob::ScopedState<> s0(space), s1(space);
   for (int a = 0; a < 3; ++a) {
     s0[static_cast<unsigned>(a)] = start[a];
@@ -439,7 +450,7 @@ Result<PointPath> PointToPointPlanner::plan(const VolumetricMap& map, const Eige
     std::size_t i = 0;
     while (i + 1 < pts.size()) {
       std::size_t j = pts.size() - 1;
-      while (j > i + 1 && !(grid.segment_free(pts[i], pts[j], i == 0 ? r_start : r) && keep_ok(pts[i], pts[j]))) --j;
+      while (j > i + 1 && !(swept_from(pts[i], pts[j]) && keep_ok(pts[i], pts[j]))) --j;
       kept.push_back(pts[j]);
       i = j;
     }

@@ -189,6 +189,87 @@ RayCount cast(const Lookup& lookup, const Eigen::Vector3i& lo, const Eigen::Vect
   return out;
 }
 
+/// SAF-001's rule for a path's start (path_seen_free, and the planners' motions from their start). A
+/// robot already closer to the map's obstacles than the check radius (pushed near a wall, or a map that
+/// changed under it) is `c0_m` from the nearest occupied part (occupied_distance) or unknown voxel. A
+/// voxel that is not free blocks a sample's sphere of radius r where its occupied part is within r,
+/// nearer than it was from the start (`d0_m`), and nearer than c0 + kLeaveRegain · s at arc length s.
+/// The robot may keep its distance to each voxel (a hover sweep beside a bracket) or leave by regaining
+/// clearance at half the rate it flies: a corner of three walls along its diagonal (clearance grows at
+/// 1/√3 of the distance flown), a wall at 30° or more. Flying along a wall inside the margin comes
+/// closer to the voxels ahead and is refused past the start; after 2 (r − c0) at most the full radius
+/// holds. A start with nothing within r gets the plain test.
+inline constexpr double kLeaveRegain = 0.5;
+inline bool blocks_leaving(double d_m, double d0_m, double c0_m, double s_m, double r) noexcept {
+  return d_m <= r && d_m < d0_m && d_m < c0_m + kLeaveRegain * s_m;
+}
+
+/// The start's clearance for blocks_leaving(): the least occupied_distance() from `start` to a voxel that
+/// is not free within `reach_m` of it (∞ if none). `state(i)` and `surface(i)` look voxel i up.
+template <class State, class Surface>
+double start_clearance(const State& state, const Surface& surface, const Eigen::Vector3d& start, double reach_m, double res) noexcept {
+  double c0 = std::numeric_limits<double>::infinity();
+  const Eigen::Vector3i lo = voxel_index(start - Eigen::Vector3d::Constant(reach_m), res);
+  const Eigen::Vector3i hi = voxel_index(start + Eigen::Vector3d::Constant(reach_m), res);
+  Eigen::Vector3i i;
+  for (i.z() = lo.z(); i.z() <= hi.z(); ++i.z())
+    for (i.y() = lo.y(); i.y() <= hi.y(); ++i.y())
+      for (i.x() = lo.x(); i.x() <= hi.x(); ++i.x()) {
+        if (distance2_to_voxel(start, i, res) > reach_m * reach_m) continue;
+        const VoxelState st = state(i);
+        if (st == VoxelState::free) continue;
+        c0 = std::min(c0, occupied_distance(start, i, res, st == VoxelState::occupied ? surface(i) : nullptr));
+      }
+  return c0;
+}
+
+/// The spheres path_seen_free checks on the segment a→b: `a` (when `with_a`) and `b` at radius r, and
+/// between them one at the middle of each of n = ⌈|b − a| / step⌉ equal steps, its radius grown to
+/// sqrt(r² + (s/2)²) to cover the capsule (as segment_free). fn(p, radius) returns false to stop; the
+/// answer is whether no call did.
+template <class Fn>
+bool for_each_cover_sphere(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double r, double step, bool with_a, Fn&& fn) {
+  const double len = (b - a).norm();
+  const int n = std::max(1, static_cast<int>(std::ceil(len / step)));
+  const double s = len / n;
+  const double r_cover = std::sqrt(r * r + 0.25 * s * s);
+  if (with_a && !fn(a, r)) return false;
+  for (int j = 1; j <= n; ++j)
+    if (!fn(a + (b - a) * ((j - 0.5) / n), r_cover)) return false;
+  return fn(b, r);
+}
+
+/// The motion from a path's start `a` to `b` with the sphere of radius r, under blocks_leaving(): the
+/// samples of for_each_cover_sphere at step res/2, s their distance from `a`. The same verdict as
+/// path_seen_free gives that segment as a path's first (without a crossed opening).
+template <class Lookup, class KnownClear = decltype(&never_known_clear), class Surface = decltype(&no_surface)>
+bool segment_free_leaving(const Lookup& lookup, const Eigen::Vector3i& map_lo, const Eigen::Vector3i& map_hi, const Eigen::Vector3d& a,
+                          const Eigen::Vector3d& b, double r, double res, KnownClear known_clear = &never_known_clear,
+                          const Surface& surface = &no_surface) noexcept {
+  if (!finite(a) || !finite(b) || !std::isfinite(r) || r < 0.0) return false;
+  const Eigen::Vector3d rr = Eigen::Vector3d::Constant(r + res);
+  if (!within(map_lo, map_hi, voxel_index(a.cwiseMin(b) - rr, res), voxel_index(a.cwiseMax(b) + rr, res))) return false;
+  const double c0 = start_clearance(lookup, surface, a, r + res, res);
+  return for_each_cover_sphere(a, b, r, 0.5 * res, true, [&](const Eigen::Vector3d& p, double radius) {
+    if (known_clear(p, radius)) return true;
+    const double s = (p - a).norm();
+    const Eigen::Vector3i lo = voxel_index(p - Eigen::Vector3d::Constant(radius), res);
+    const Eigen::Vector3i hi = voxel_index(p + Eigen::Vector3d::Constant(radius), res);
+    const double r2 = radius * radius;
+    Eigen::Vector3i i;
+    for (i.z() = lo.z(); i.z() <= hi.z(); ++i.z())
+      for (i.y() = lo.y(); i.y() <= hi.y(); ++i.y())
+        for (i.x() = lo.x(); i.x() <= hi.x(); ++i.x()) {
+          if (distance2_to_voxel(p, i, res) > r2) continue;
+          const VoxelState st = lookup(i);
+          if (st == VoxelState::free) continue;
+          const VoxelSurface* sp = st == VoxelState::occupied ? surface(i) : nullptr;
+          if (blocks_leaving(occupied_distance(p, i, res, sp), occupied_distance(a, i, res, sp), c0, s, radius)) return false;
+        }
+    return true;
+  });
+}
+
 /// The robot's own vertex (or a path's start): the largest of `full` and robot_radius x {1, 0.75, 0.5,
 /// 0.25, 0} at which the sphere at p is free, or −1 when its centre is not in free space (its voxel not
 /// free, or for an occupied voxel with a surface, behind that surface's plane plus margin). A robot pushed

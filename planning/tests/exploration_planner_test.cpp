@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include <manhole/planning/exploration_planner.hpp>
+#include <manhole/planning/seen_free.hpp>
 
 #include "test_scenes.hpp"
 
@@ -124,6 +125,35 @@ TEST(ExplorationPlanner, ARobotPushedNearAWallBacksAway) {
   // part, the robot may back away.
   EXPECT_EQ(p.plan(map, {Vector3d(0.02, 1.8, 1.2), 0.0}).status, mp::Status::start_not_free);
   EXPECT_EQ(p.plan(map, {Vector3d(0.1, 1.8, 1.2), 0.0}).status, mp::Status::ok);
+}
+
+// Issue 26's review finding and generated tanks 21 and 4: the ladder's reduced root radius held for
+// the root's whole first edges (up to edge_max_m long), and a path that flew along the wall at that
+// radius was refused by path_seen_free, which lets a start inside the sphere only back away. The root's
+// edges now follow that rule, so every path from a start near a wall passes it.
+// REQ: SAF-001
+TEST(ExplorationPlanner, FromAStartNearAWallEveryPathIsSeenFree) {
+  auto map = room_map({Vector3d(1.5, 1.8, 1.2), Vector3d(0.6, 1.8, 1.2), Vector3d(1.5, 0.6, 1.2)}, 180, 46, 45.0);
+  int planned = 0;
+  for (const Vector3d& start : {Vector3d(0.21, 1.8, 1.2), Vector3d(1.5, 0.2, 1.0), Vector3d(0.25, 0.25, 1.2)}) {
+    for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+      SCOPED_TRACE(testing::Message() << start.transpose() << " seed " << seed);
+      mp::PlannerConfig c;
+      c.seed = seed;
+      auto p = planner(c);
+      ASSERT_FALSE(map.sphere_free(start, p.check_radius_m()));
+      auto r = p.plan(map, {start, 0.0});
+      ASSERT_TRUE(r.ok()) << r.message;
+      if (r.value().path.size() < 2) continue;
+      ++planned;
+      std::vector<Vector3d> pts;
+      for (const auto& w : r.value().path) pts.push_back(w.position_m);
+      auto seen = mp::path_seen_free(map, pts, p.check_radius_m());
+      ASSERT_TRUE(seen.ok()) << seen.message;
+      EXPECT_TRUE(seen.value().free) << seen.value().reason;
+    }
+  }
+  EXPECT_GE(planned, 10);
 }
 
 // REQ: PLN-001

@@ -117,6 +117,21 @@ TEST(PathSeenFree, ARobotNearAWallMayBackAwayButNotFlyAlongIt) {
   auto c = mp::path_seen_free(map, closer, radius);
   ASSERT_TRUE(c.ok());
   EXPECT_FALSE(c.value().free) << c.value().reason;
+  // Leaving by regaining clearance at half the rate it flies or more: at 45° from the wall, and a corner
+  // of two walls (and of three, with the floor) along its diagonal; not at 10° (generated tanks 21 and
+  // 4: the corner was the test case of the rule the planners now share).
+  for (const auto& [from, to] : {std::pair{near_wall, Vector3d(1.0, 0.65, 1.0)}, std::pair{Vector3d(0.22, 0.22, 1.0), Vector3d(0.6, 0.6, 1.0)},
+                                 std::pair{Vector3d(0.22, 0.22, 0.22), Vector3d(0.6, 0.6, 0.6)}}) {
+    ASSERT_FALSE(map.sphere_free(from, radius)) << from.transpose();
+    const std::vector<Vector3d> leave{from, to};
+    auto e = mp::path_seen_free(map, leave, radius);
+    ASSERT_TRUE(e.ok());
+    EXPECT_TRUE(e.value().free) << from.transpose() << " -> " << to.transpose() << ": " << e.value().reason;
+  }
+  const std::vector<Vector3d> shallow{near_wall, Vector3d(0.5, 0.15 + std::tan(10.0 * std::numbers::pi / 180.0), 1.0)};
+  auto f = mp::path_seen_free(map, shallow, radius);
+  ASSERT_TRUE(f.ok());
+  EXPECT_FALSE(f.value().free) << f.value().reason;
   // A start well inside free space gets no such leave: the same along-the-wall path from 0.4 m away
   // that comes to 0.15 m is refused.
   const std::vector<Vector3d> approach{Vector3d(1.5, 0.4, 1.0), Vector3d(0.5, 0.15, 1.0)};

@@ -1,4 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
+#include <manhole/planning/seen_free.hpp>
 #include <manhole/planning/traversal.hpp>
 
 #include "test_scenes.hpp"
@@ -308,6 +309,41 @@ TEST(PointPlanner, RrtStarAndShortRangesGiveFreeShortcutPaths) {
   ASSERT_TRUE(moved.ok());
   moved.value() = std::move(mp::PointToPointPlanner::create(star)).value();
   EXPECT_EQ(moved.value().config().algorithm, mp::PointAlgorithm::rrt_star);
+}
+
+// Generated tanks 21 and 4 (160-tank campaign): a robot hovering 0.2 m from a wall, inside its
+// 0.24 m check sphere, was given paths checked with the ladder's reduced start radius over their
+// whole first segment; path_seen_free (SAF-001) lets a start that close only back away, and refused
+// every one: 6 route attempts to a traversed manhole's view poses, all lost to the same voxel beside
+// the start. One rule now: a motion from the start may not come closer than the start is to any voxel
+// its sphere meets.
+// REQ: SAF-001
+TEST(PointPlanner, FromAStartNearAWallEveryPathIsSeenFree) {
+  const Eigen::AlignedBox3d box(Vector3d(0, 0, 0), Vector3d(3, 3, 2.5));
+  const auto map = room(box, {Vector3d(1.5, 1.5, 1.2), Vector3d(2.4, 0.6, 1.2)});
+  const Vector3d start(2.4, 0.18, 1.2);  // 0.18 m from the y = 0 wall
+  for (const auto algorithm : {mp::PointAlgorithm::rrt_connect, mp::PointAlgorithm::rrt_star}) {
+    SCOPED_TRACE(mp::to_string(algorithm));
+    mp::PointPlannerConfig c;
+    c.algorithm = algorithm;
+    c.max_iterations = 3000;
+    const double r = c.robot_radius_m + c.safety_margin_m;
+    ASSERT_FALSE(map.sphere_free(start, r));
+    auto planner = mp::PointToPointPlanner::create(c);
+    ASSERT_TRUE(planner.ok()) << planner.message;
+    // Goals along the wall, a little farther from it than the start: the straight line comes closer to
+    // the wall's voxels ahead than the start is to any.
+    for (const Vector3d& goal : {Vector3d(0.9, 0.3, 1.2), Vector3d(1.4, 0.35, 1.0), Vector3d(0.6, 0.5, 1.5)}) {
+      SCOPED_TRACE(goal.transpose());
+      ASSERT_TRUE(map.sphere_free(goal, r));
+      auto p = planner.value().plan(map, start, goal);
+      ASSERT_TRUE(p.ok()) << p.message;
+      auto seen = mp::path_seen_free(map, p.value().waypoints, r);
+      ASSERT_TRUE(seen.ok()) << seen.message;
+      EXPECT_TRUE(seen.value().free) << seen.value().reason << " (" << p.value().waypoints.size() << " waypoints)";
+      EXPECT_GE(p.value().waypoints.size(), 3u);  // not the straight line along the wall
+    }
+  }
 }
 
 namespace {

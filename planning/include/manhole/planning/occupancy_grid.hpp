@@ -69,6 +69,11 @@ class MANHOLE_PLANNING_EXPORT OccupancyGrid {
   /// (docs/planning.md: spheres every res/2,
   /// radius enlarged to cover the capsule between them).
   [[nodiscard]] bool segment_free(const Eigen::Vector3d& a_m, const Eigen::Vector3d& b_m, double radius_m) const noexcept;
+  /// The motion from a path's start `a_m`, whose own sphere need not be free, to `b_m`: within
+  /// `radius_m`, a voxel that is not free blocks only where it is nearer than from `a_m` and nearer than
+  /// the start's clearance plus half the distance flown (SAF-001's start rule and path_seen_free's
+  /// samples every res/2: the same verdict as path_seen_free on that segment).
+  [[nodiscard]] bool segment_free_leaving(const Eigen::Vector3d& a_m, const Eigen::Vector3d& b_m, double radius_m) const noexcept;
   /// Walks the ray origin + t · direction, t ∈ [0, range_m] (direction need not be unit).
   [[nodiscard]] RayCount cast(const Eigen::Vector3d& origin_m, const Eigen::Vector3d& direction,
                               double range_m) const noexcept;

@@ -51,9 +51,13 @@ struct MANHOLE_PLANNING_EXPORT SeenFreeCheck {
 /// non-finite points or points farther than 1e6 m from the origin, radius not in [0, 5] m, a path
 /// longer than 10 km, a crossed opening with a non-finite centre or size or a zero normal).
 ///
-/// A voxel that already comes within `radius_m` of the path's start (a robot pushed near a wall, or a
-/// map that changed under it) blocks only where the path comes closer to it than the start is: the
-/// robot may back away, never approach. (Between samples such a voxel may come up to res/4 closer.)
+/// A start closer than `radius_m` to what is not free (a robot pushed near a wall, or a map that changed
+/// under it), by c0 [m], may keep its distance to each voxel or leave by regaining clearance: a voxel
+/// blocks only where the path is nearer to it than the start was and, at arc length s, nearer than
+/// c0 + s/2 (a hover sweep beside a bracket passes, a corner of three walls is left along its diagonal,
+/// flying along a wall inside the margin is refused; the full radius after 2 (radius − c0) at most).
+/// The planners' motions from their start follow the same rule (OccupancyGrid::segment_free_leaving).
+/// (Between samples a voxel may come up to res/4 closer.)
 [[nodiscard]] MANHOLE_PLANNING_EXPORT Result<SeenFreeCheck> path_seen_free(const VolumetricMap& map, std::span<const Eigen::Vector3d> path_m,
                                                                            double radius_m, std::span<const Opening> crossing = {});
 

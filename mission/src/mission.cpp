@@ -364,18 +364,27 @@ struct Mission::Impl {
     int attempts = 0;
     // Why each pose was not used, counted by cause, for the message of a caller that finds none.
     int not_free = 0, refused_before = 0, no_sight = 0, no_path = 0, not_seen_free = 0;
-    std::string first_no_path;
+    // The first pose of each cause, named, so that a report says where (a campaign's only evidence).
+    std::string first_not_free, first_no_sight, first_no_path, first_not_seen_free;
+    auto at = [](const Eigen::Vector3d& p) {
+      std::ostringstream s;
+      s.precision(3);
+      s << "(" << p.x() << ", " << p.y() << ", " << p.z() << ")";
+      return s.str();
+    };
     auto tell = [&]() {
       if (why_not == nullptr) return;
+      auto first = [](const std::string& f) { return f.empty() ? std::string() : " (first " + f + ")"; };
       std::ostringstream w;
-      w << v.value().size() << " view poses: " << not_free << " not free, " << refused_before << " refused before, " << no_sight
-        << " out of line of sight, " << no_path << " without a path" << (first_no_path.empty() ? "" : " (" + first_no_path + ")") << ", "
-        << not_seen_free << " with a path not seen free";
+      w << v.value().size() << " view poses: " << not_free << " not free" << first(first_not_free) << ", " << refused_before
+        << " refused before, " << no_sight << " out of line of sight" << first(first_no_sight) << ", " << no_path << " without a path"
+        << (first_no_path.empty() ? "" : " (" + first_no_path + ")") << ", " << not_seen_free << " with a path not seen free"
+        << first(first_not_seen_free);
       *why_not = w.str();
     };
     for (const auto& pose : v.value()) {
       if (!map.sphere_free(pose.position_m, config.aligner.robot_radius_m + config.aligner.safety_margin_m)) {
-        ++not_free;
+        if (not_free++ == 0) first_not_free = at(pose.position_m) + ", its centre's voxel " + std::string(planning::to_string(map.state(pose.position_m)));
         continue;
       }
       // A pose from which passing it again saw nothing is not used again (SAF-003), and a pose is used only
@@ -388,7 +397,7 @@ struct Mission::Impl {
       auto los = planning::line_of_sight(map, pose.position_m, pm.opening);
       note(los, "line of sight");
       if (!los || !los.value().clear) {
-        ++no_sight;
+        if (no_sight++ == 0) first_no_sight = at(pose.position_m) + ": " + (los ? los.value().reason : los.message);
         continue;
       }
       if (attempts++ >= config.max_route_attempts) break;
@@ -398,9 +407,9 @@ struct Mission::Impl {
         if (no_path++ == 0) first_no_path = p.message;
         continue;
       }
-      if (!seen_free(p.value().waypoints).free) {
+      if (auto seen = seen_free(p.value().waypoints); !seen.free) {
         ++refused;
-        ++not_seen_free;
+        if (not_seen_free++ == 0) first_not_seen_free = at(pose.position_m) + ": " + seen.reason;
         continue;
       }
       target = mi;

@@ -87,6 +87,13 @@ std::string MapConfig::validate() const {
 
 namespace {
 
+// The 4 x 4 grid over a voxel's face seen along axis a (Moments::cover, passed, cover_pos/neg): its
+// columns run along face_col_axis(a), its rows along face_row_axis(a), cells of res/4 from the cube's
+// low corner; the cell's bit is 16 a + 4 row + column.
+constexpr int face_col_axis(int a) noexcept { return a == 0 ? 1 : 0; }
+constexpr int face_row_axis(int a) noexcept { return a == 2 ? 1 : 2; }
+constexpr std::uint64_t face_bit(int a, int col, int row) noexcept { return std::uint64_t{1} << (16 * a + 4 * row + col); }
+
 // The returns that fell in one voxel, relative to its centre (precision: a tank is thousands of voxels
 // from the origin, a surface's σ a few millimetres), and the surface they give.
 struct Moments {
@@ -97,7 +104,7 @@ struct Moments {
   Eigen::Vector3d low = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());   // min d per axis
   Eigen::Vector3d high = Eigen::Vector3d::Constant(-std::numeric_limits<double>::infinity()); // max d per axis
   // Where the returns fell across the voxel: per axis a, a 4 x 4 grid over the cube's face seen along a
-  // (bit 16 a + 4 row + column); the grid along the normal's dominant axis must be full.
+  // (face_bit()); the grid along the normal's dominant axis must be full.
   std::uint64_t cover = 0;
   // The same grids, the cells where a ray crossed the returns' mean plane (along that axis) inside this
   // voxel on its way to a return farther on: seen empty there at the surface's depth, as a return would
@@ -347,8 +354,8 @@ struct VolumetricMap::Impl {
       int cell[3];
       for (int a = 0; a < 3; ++a)  // a truncating cast: a coordinate a rounding below the voxel gives 0 too
         cell[a] = std::min(static_cast<int>(std::max((d[a] * inv_res + 0.5) * 4.0, 0.0)), 3);
-      const std::uint64_t bits[3] = {std::uint64_t{1} << (cell[2] * 4 + cell[1]), std::uint64_t{1} << (16 + cell[2] * 4 + cell[0]),
-                                     std::uint64_t{1} << (32 + cell[1] * 4 + cell[0])};
+      std::uint64_t bits[3];
+      for (int a = 0; a < 3; ++a) bits[a] = face_bit(a, cell[face_col_axis(a)], cell[face_row_axis(a)]);
       last->cover |= bits[0] | bits[1] | bits[2];
       for (int a = 0; a < 3; ++a) (u[a] > 0.0 ? last->cover_pos : last->cover_neg) |= bits[a];
       if (un > 0.0) last->towards += u / un;
@@ -373,7 +380,7 @@ struct VolumetricMap::Impl {
     for (const std::uint32_t j : touched) fit_surface(moments[j], voxel_center(unpack(moments[j].key), res), config);
     for (const std::uint32_t j : touched) {
       const Eigen::Vector3i i = unpack(moments[j].key);
-      borrow_surface(moments[j], i);
+      borrow_surface(moments[j], i, /*fitted=*/true);
       for (int a = 0; a < 3; ++a)
         for (const int sgn : {-1, 1}) {
           Eigen::Vector3i k = i;
@@ -391,13 +398,14 @@ struct VolumetricMap::Impl {
   // when its own returns are seen from the same side, and is occupied behind the plane δ in front of the
   // farthest-forward corner of its returns' box (at least the lender's plane). As for the lender, the
   // part in front is where the rays to the lender's returns, which cover its face, came through.
-  void borrow_surface(Moments& mo, const Eigen::Vector3i& i) noexcept {
+  // `fitted`: fit_surface() has just run on it (refit_touched), with the same passed cells.
+  void borrow_surface(Moments& mo, const Eigen::Vector3i& i, bool fitted = false) noexcept {
     mo.borrowed = false;
     if (!config.surface_voxels || (mo.planar && !mo.by_passes) || !(mo.count > 0.0)) return;
     const double res = config.resolution_m;
     const Eigen::Vector3d centre = voxel_center(i, res);
     // Its own surface with the passed cells, if it has one (again, if a borrowed one replaced it).
-    if (!mo.planar && mo.passed != 0) fit_surface(mo, centre, config);
+    if (!fitted && !mo.planar && mo.passed != 0) fit_surface(mo, centre, config);
     // The share of the cube's depth along n that is occupied (behind the plane n · x = offset, in front of the back one).
     auto occupied_share = [&](const VoxelSurface& s) {
       const double half = 0.5 * res * s.normal.cwiseAbs().sum(), h = s.normal.dot(centre);
@@ -726,10 +734,9 @@ Result<IntegrationStats> VolumetricMap::integrate_points(const Eigen::Vector3d& 
     const double t = (centre[a] + mo.sum[a] / mo.count - origin[a]) / d[a];
     if (!(t > 0.0 && t < 1.0)) return false;
     const Eigen::Vector3d x = origin + t * d - centre;
-    const int u = a == 0 ? 1 : 0, v = a == 2 ? 1 : 2;  // the grid's column and row axes (Moments::cover)
-    const double fu = (x[u] / res + 0.5) * 4.0, fv = (x[v] / res + 0.5) * 4.0;
+    const double fu = (x[face_col_axis(a)] / res + 0.5) * 4.0, fv = (x[face_row_axis(a)] / res + 0.5) * 4.0;
     if (!(fu >= 0.0 && fu < 4.0 && fv >= 0.0 && fv < 4.0)) return false;
-    const std::uint64_t bit = std::uint64_t{1} << (16 * a + 4 * static_cast<int>(fv) + static_cast<int>(fu));
+    const std::uint64_t bit = face_bit(a, static_cast<int>(fu), static_cast<int>(fv));
     if ((mo.passed & bit) != 0) return false;
     mo.passed |= bit;
     return true;

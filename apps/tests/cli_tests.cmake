@@ -547,7 +547,7 @@ endif()
 ]=])
 # REQ: CMP-001 CMP-002 CMP-003 CMP-004 SIM-005
 add_test(NAME cli_campaign_sharded_equals_unsharded
-  COMMAND ${CMAKE_COMMAND} ${_manhole} -DOUT=${_cp} -P ${CMAKE_CURRENT_BINARY_DIR}/check_campaign.cmake)
+  COMMAND ${CMAKE_COMMAND} ${_manhole} -DOUT=${_cp}/sharded -P ${CMAKE_CURRENT_BINARY_DIR}/check_campaign.cmake)
 set_tests_properties(cli_campaign_sharded_equals_unsharded PROPERTIES TIMEOUT 1200
                      SKIP_REGULAR_EXPRESSION "skipped under emulation")
 # Generated tanks (issue 26): one per seed, K drawn in 4-5, 3 s missions (wiring only: the runs end incomplete);

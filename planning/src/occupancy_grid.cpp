@@ -34,7 +34,8 @@ OccupancyGrid::OccupancyGrid(Eigen::Vector3i first, Eigen::Vector3i dims, double
   for (const auto& [index, s] : surfaces) {
     const std::ptrdiff_t l = linear(index);
     if (l < 0 || states_[static_cast<std::size_t>(l)] != VoxelState::occupied || !s.normal.allFinite() || !std::isfinite(s.offset_m) ||
-        std::isnan(s.back_offset_m) || s.back_offset_m == std::numeric_limits<double>::infinity())
+        std::isnan(s.back_offset_m) || s.back_offset_m == std::numeric_limits<double>::infinity() || s.part_min_m.hasNaN() ||
+        s.part_max_m.hasNaN() || (s.part_min_m.array() > s.part_max_m.array()).any())
       continue;
     surfaces_.emplace_back(l, s);
   }

@@ -188,7 +188,7 @@ Result<LineOfSight> line_of_sight(const VolumetricMap& map, const Eigen::Vector3
       const auto sf = map.surface(p);
       if (!sf) return true;
       const double h = sf->normal.dot(p);
-      if (h <= sf->offset_m && h >= sf->back_offset_m) return true;
+      if (h <= sf->offset_m && h >= sf->back_offset_m && detail::distance2_to_box(p, sf->part_min_m, sf->part_max_m) == 0.0) return true;
     }
     return false;
   };

@@ -166,6 +166,34 @@ struct MixHash {
   }
 };
 
+// A surface with passed cells ends inside the voxel (a stiffener's end halfway across it): the face
+// grid's end columns and rows (along `axis`) whose every cell a ray crossed at the surface's depth and
+// no return fell in were seen empty there, as the part in front of a covered face is. There the
+// occupied part is clipped across at its returns' extent plus the margin, as the plane is placed δ in
+// front of the frontmost return: the edge lies between the last return and the rays past it, and
+// range noise and mixed pixels put returns a few centimetres past a real edge, not short of it. The
+// cells neither covered nor passed never occur here (the grid is full), and an interior passed cell (a
+// hole) stays occupied.
+void clip_across(Moments& m, int axis, const Eigen::Vector3d& centre, const MapConfig& c) noexcept {
+  const unsigned cover = static_cast<unsigned>((m.cover >> (16 * axis)) & 0xFFFFu);
+  const unsigned clear = static_cast<unsigned>((m.passed >> (16 * axis)) & 0xFFFFu) & ~cover;
+  auto col_clear = [clear](int col) { return ((clear >> col) & 0x1111u) == 0x1111u; };
+  auto row_clear = [clear](int row) { return ((clear >> (4 * row)) & 0xFu) == 0xFu; };
+  int c0 = 0, c1 = 3, r0 = 0, r1 = 3;
+  while (c0 <= c1 && col_clear(c0)) ++c0;
+  while (c1 >= c0 && col_clear(c1)) --c1;
+  while (r0 <= r1 && row_clear(r0)) ++r0;
+  while (r1 >= r0 && row_clear(r1)) --r1;
+  if (c0 > c1 || r0 > r1) return;  // no cell covered: keep the cube (cannot happen with returns)
+  const double delta = c.surface_margin_m;
+  auto clip = [&](int a, int first, int last) {
+    if (first > 0) m.surface.part_min_m[a] = centre[a] + m.low[a] - delta;
+    if (last < 3) m.surface.part_max_m[a] = centre[a] + m.high[a] + delta;
+  };
+  clip(face_col_axis(axis), c0, c1);
+  clip(face_row_axis(axis), r0, r1);
+}
+
 // The surface of a voxel's moments (docs/planning.md "Surface voxels"), decided once when they change.
 void fit_surface(Moments& m, const Eigen::Vector3d& centre, const MapConfig& c) noexcept {
   m.planar = false;
@@ -238,6 +266,7 @@ void fit_surface(Moments& m, const Eigen::Vector3d& centre, const MapConfig& c) 
   const double offset = n.dot(centre + mean) + std::max(2.0 * sigma + 2.0 * tilt * reach, front) + c.surface_margin_m;
   if (!std::isfinite(offset)) return;
   m.surface = {n, offset, -std::numeric_limits<double>::infinity()};
+  if (by_passes) clip_across(m, axis, centre, c);
   m.planar = true;
   m.by_passes = by_passes;
 }
@@ -407,6 +436,8 @@ struct VolumetricMap::Impl {
     // Its own surface with the passed cells, if it has one (again, if a borrowed one replaced it).
     if (!fitted && !mo.planar && mo.passed != 0) fit_surface(mo, centre, config);
     // The share of the cube's depth along n that is occupied (behind the plane n · x = offset, in front of the back one).
+    // (Along n only: a surface of few returns clipped across to them would win by volume with its plane
+    // far forward, where the lent one keeps the space in front free.)
     auto occupied_share = [&](const VoxelSurface& s) {
       const double half = 0.5 * res * s.normal.cwiseAbs().sum(), h = s.normal.dot(centre);
       return (std::min(s.offset_m, h + half) - std::max(s.back_offset_m, h - half)) / (2.0 * half);

@@ -45,20 +45,33 @@ inline const VoxelSurface* no_surface(const Eigen::Vector3i&) noexcept { return 
 /// whole cube without a surface, else the part behind the surface's plane (and in front of its back
 /// plane, a slab's); the test is against the planes alone, so it is conservative where the sphere's
 /// nearest point to them lies outside the cube.
+/// Squared distance from p to the box [lo, hi] (0 inside; an infinite bound clips nothing).
+inline double distance2_to_box(const Eigen::Vector3d& p, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) noexcept {
+  double d2 = 0.0;
+  for (int a = 0; a < 3; ++a) {
+    const double e = p[a] < lo[a] ? lo[a] - p[a] : (p[a] > hi[a] ? p[a] - hi[a] : 0.0);
+    d2 += e * e;
+  }
+  return d2;
+}
+
 inline bool meets_occupied_part(const VoxelSurface* s, const Eigen::Vector3d& c, double r) noexcept {
   if (s == nullptr) return true;
   const double h = s->normal.dot(c);
+  if (distance2_to_box(c, s->part_min_m, s->part_max_m) > r * r) return false;  // clear of the clipped part across
   return !(h - r > s->offset_m) && !(h + r < s->back_offset_m);  // a NaN meets
 }
 
 /// A lower bound on the distance from p to the occupied part of voxel `index` (its cube, or the cube
-/// behind `s`'s plane, or between its two): the larger of the distances to the cube and to the half
-/// space (or slab). A sphere of
-/// radius r about p meets that part per meets_occupied_part() exactly when this is ≤ r (and the cube's).
+/// behind `s`'s plane, or between its two, clipped across by its part box): the larger of the distances
+/// to the cube ∩ part box and to the half space (or slab). A sphere of radius r about p meets that part
+/// per meets_occupied_part() exactly when this is ≤ r (and the cube's).
 inline double occupied_distance(const Eigen::Vector3d& p, const Eigen::Vector3i& index, double res,
                                 const VoxelSurface* s) noexcept {
-  const double cube = std::sqrt(distance2_to_voxel(p, index, res));
-  if (s == nullptr) return cube;
+  if (s == nullptr) return std::sqrt(distance2_to_voxel(p, index, res));
+  const Eigen::Vector3d corner = index.cast<double>() * res;
+  const double cube = std::sqrt(distance2_to_box(p, corner.cwiseMax(s->part_min_m),
+                                                 (corner + Eigen::Vector3d::Constant(res)).cwiseMin(s->part_max_m)));
   const double h = s->normal.dot(p);
   const double plane = std::max(h - s->offset_m, s->back_offset_m - h);
   return std::isnan(plane) ? 0.0 : std::max(cube, plane);

@@ -336,6 +336,25 @@ TEST(SurfaceVoxels, ASurfaceThatEndsInsideAVoxelIsSeenWhereRaysWentPastItsEdge) 
   EXPECT_TRUE(map.sphere_free(Vector3d(2.1, 1.1, 2.196 - 0.12 - 0.19), 0.19));
   EXPECT_FALSE(map.sphere_free(Vector3d(2.1, 1.1, 2.196 - 0.17), 0.19));
   EXPECT_FALSE(map.sphere_free(Vector3d(2.1, 1.25, 2.25), 0.19));
+  // Generated tank 49 again (3cf7170): with its surface the voxel was still occupied across the whole
+  // cube behind the plane, 0.1 m past the stiffener's end, and the way home rising beside the end was
+  // refused ("occupied voxel at (4.7, 3.5, 3.1)"; the raw returns cleared it by 0.27 m). The face row
+  // past the end, whose cells rays crossed and no return fell in, is not part of it: clipped across at
+  // the returns' extent plus the margin (mixed pixels reach 3.5 cm past the edge here), never short of
+  // the stiffener.
+  EXPECT_GE(s->part_max_m.y(), 1.097 + mp::MapConfig{}.surface_margin_m);
+  EXPECT_LT(s->part_max_m.y(), 1.17);
+  EXPECT_EQ(s->part_min_m.y(), -std::numeric_limits<double>::infinity());
+  EXPECT_EQ(s->part_max_m.x(), std::numeric_limits<double>::infinity());  // the stiffener runs on along x
+  const Vector3d beside(2.1, 1.37, 2.05);  // 0.27 m past the end, 0.15 m under the underside: 0.31 m clear
+  EXPECT_TRUE(map.sphere_free(beside, 0.19));
+  const auto grid = map.snapshot(Eigen::AlignedBox3d(Vector3d(0.0, 0.0, 0.0), Vector3d(4.0, 4.0, 3.0)));
+  EXPECT_TRUE(grid.sphere_free(beside, 0.19));
+  EXPECT_FALSE(grid.sphere_free(Vector3d(2.1, 1.25, 2.25), 0.19));
+  const std::vector<Vector3d> rise{Vector3d(2.1, 1.35, 1.6), beside};
+  auto up = mp::path_seen_free(map, rise, 0.19);
+  ASSERT_TRUE(up.ok()) << up.message;
+  EXPECT_TRUE(up.value().free) << up.value().reason;
   mp::MapConfig cubes;
   cubes.surface_voxels = false;
   auto whole = make_map(cubes);
@@ -394,6 +413,8 @@ TEST(SurfaceVoxels, TheSnapshotAnswersAsTheOctree) {
           ++surfaces;
           EXPECT_EQ(a->normal, b->normal);
           EXPECT_EQ(a->offset_m, b->offset_m);
+          EXPECT_EQ(a->part_min_m, b->part_min_m);
+          EXPECT_EQ(a->part_max_m, b->part_max_m);
         }
     EXPECT_EQ(surfaces, grid.surface_count());
     EXPECT_LE(surfaces, map.statistics().surface_voxels + map.statistics().borrowed_surface_voxels);

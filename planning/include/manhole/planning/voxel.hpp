@@ -43,12 +43,20 @@ struct MANHOLE_PLANNING_EXPORT RayCount {
 /// margin (MapConfig::surface_margin_m) and the estimate's own uncertainty, so the surface lies inside,
 /// and `back_offset_m` is −∞ (everything behind is occupied). A thin plate whose voxel face each side saw
 /// whole is the slab between its two faces: `back_offset_m` is finite, the same margin behind its back.
-/// A sphere (c, r) meets that part only if it meets the cube, normal · c − r ≤ offset_m and
+/// A surface that ends inside the voxel (a stiffener's end halfway across it, whose face cells past the
+/// end rays crossed on their way farther) is also clipped across the normal to the box
+/// [part_min_m, part_max_m]: the face grid's end rows and columns that rays crossed and no return fell
+/// in are left out, less the margin; ±∞ (the default) leaves the cube whole across.
+/// A sphere (c, r) meets that part only if it meets the cube and the box, normal · c − r ≤ offset_m and
 /// normal · c + r ≥ back_offset_m.
 struct MANHOLE_PLANNING_EXPORT VoxelSurface {
   Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();  ///< Unit normal (towards the sensors; + axis for a slab).
   double offset_m = 0.0;                              ///< Occupied where normal · x ≤ offset_m [m] (world frame).
   double back_offset_m = -std::numeric_limits<double>::infinity();  ///< ... and normal · x ≥ back_offset_m [m].
+  /// ... and inside this box [m] (world frame; −∞ per axis: not clipped there).
+  Eigen::Vector3d part_min_m = Eigen::Vector3d::Constant(-std::numeric_limits<double>::infinity());
+  /// Its upper corner [m] (+∞ per axis: not clipped there).
+  Eigen::Vector3d part_max_m = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
 };
 
 /// The largest voxel index magnitude voxel_index() returns: a coordinate beyond ±kMaxVoxelIndex voxels

@@ -74,6 +74,7 @@ struct Tracker::State {
     double m2_position = 0.0;                                // Σ ‖p_i − μ‖² [m²]
     Eigen::Vector3d mean_flipped = Eigen::Vector3d::Zero();  // f̄: arithmetic mean of the flipped unit normals
     double m2_normal = 0.0;                                  // Σ ‖f_i − f̄‖²
+    Eigen::Vector3d width_sum = Eigen::Vector3d::Zero();     // Σ of the flipped width axes
   };
 
   std::vector<Moments> moments;  // parallel to Tracker::sets_
@@ -259,6 +260,14 @@ Result<AddResult> Tracker::add(const Detection& d) {
       return fail<AddResult>(Status::invalid_frame, os.str());
     }
 
+    // The detection's width axis: its frame's y axis in the plate's plane (TrackedManhole::width_axis).
+    Eigen::Vector3d width_axis = geometry::orientation_from_normal(n).value().toRotationMatrix().col(1);
+    if (d.orientation.coeffs().allFinite() && d.orientation.norm() > 1e-9) {
+      const Eigen::Vector3d y = d.orientation.normalized().toRotationMatrix().col(1);
+      const Eigen::Vector3d in_plane = y - y.dot(n) * n;
+      if (in_plane.allFinite() && in_plane.norm() > 0.5) width_axis = in_plane.normalized();
+    }
+
     State& st = state();
     const double theta_th_rad = config_.theta_th_deg / kDegPerRad;
     AddResult out;
@@ -300,6 +309,7 @@ Result<AddResult> Tracker::add(const Detection& d) {
       s.position_m = d.position_m;
       s.normal = n;
       s.orientation = geometry::orientation_from_normal(n).value();  // n is finite and unit
+      s.width_axis = width_axis;
       s.width_m = d.width_m;
       s.height_m = d.height_m;
       s.first_seen_ns = s.last_seen_ns = d.timestamp_ns;
@@ -307,6 +317,7 @@ Result<AddResult> Tracker::add(const Detection& d) {
       s.timestamps_ns.push_back(d.timestamp_ns);
       State::Moments m;
       m.mean_flipped = n;
+      m.width_sum = width_axis;
       sets_.push_back(std::move(s));
       try {
         st.moments.push_back(m);
@@ -340,6 +351,8 @@ Result<AddResult> Tracker::add(const Detection& d) {
     // |f̄| ≥ 1/count: each f is within θ_th < 90° of the previous mean, so ‖Σ f_i‖ grows with every member.
     s.normal = m.mean_flipped.normalized();
     s.orientation = geometry::orientation_from_normal(s.normal).value();
+    m.width_sum += width_axis.dot(s.width_axis) < 0.0 ? Eigen::Vector3d(-width_axis) : width_axis;
+    if (const Eigen::Vector3d w = m.width_sum - m.width_sum.dot(s.normal) * s.normal; w.norm() > 1e-9 * c) s.width_axis = w.normalized();
     s.width_m += (d.width_m - s.width_m) / c;
     s.height_m += (d.height_m - s.height_m) / c;
 

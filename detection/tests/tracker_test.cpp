@@ -314,6 +314,46 @@ TEST(Tracker, MeansAndSpreadsMatchDirectFormulas) {
   EXPECT_EQ(s.last_seen_ns, 3);
 }
 
+// Issue 26 (generated tank 42): a 1.2 x 0.6 m deck manhole's view poses were judged with the circle of
+// its larger side, for want of its orientation. The set carries the members' width axis: their frames'
+// y axes (the detector's width edge), sign-free, in the plane.
+TEST(Tracker, TheWidthAxisIsTheMembersMeanYAxisInThePlane) {
+  auto t = make();
+  const Vector3d n(0, 0, 1);
+  auto with_y = [&](std::int64_t k, const Vector3d& y) {
+    md::Detection d = det(Vector3d(2.0, 1.0, 2.5), n, k, 1.2, 0.6);
+    Eigen::Matrix3d r;
+    r.col(0) = n;
+    r.col(1) = y.normalized();
+    r.col(2) = n.cross(y.normalized());
+    d.orientation = Eigen::Quaterniond(r);
+    return d;
+  };
+  const double a = 30.0 * kDeg;
+  const Vector3d y0(std::cos(a), std::sin(a), 0.0);
+  ASSERT_TRUE(t.add(with_y(0, y0)).ok());
+  EXPECT_TRUE(t.sets()[0].width_axis.isApprox(y0, 1e-12));
+  ASSERT_TRUE(t.add(with_y(1, Vector3d(std::cos(a + 4 * kDeg), std::sin(a + 4 * kDeg), 0.0))).ok());
+  ASSERT_TRUE(t.add(with_y(2, -Vector3d(std::cos(a - 4 * kDeg), std::sin(a - 4 * kDeg), 0.0))).ok());  // the same edge, flipped
+  ASSERT_EQ(t.sets().size(), 1u);
+  const auto& s = t.sets()[0];
+  EXPECT_NEAR(std::abs(s.width_axis.dot(y0)), 1.0, 1e-12);  // the flipped member does not cancel the others
+  EXPECT_NEAR(s.width_axis.norm(), 1.0, 1e-12);
+  EXPECT_NEAR(s.width_axis.dot(s.normal), 0.0, 1e-12);
+  EXPECT_NEAR(s.width_m, 1.2, 1e-12);
+  // A member without a usable orientation (not finite; its y axis along the normal) adds its normal's
+  // reference axis, in the plane.
+  auto u = make();
+  md::Detection bad = det(Vector3d(0, 0, 0), Vector3d(0, 1, 0), 0);  // identity orientation: y along the normal
+  ASSERT_TRUE(u.add(bad).ok());
+  EXPECT_NEAR(u.sets()[0].width_axis.dot(Vector3d(0, 1, 0)), 0.0, 1e-12);
+  EXPECT_NEAR(u.sets()[0].width_axis.norm(), 1.0, 1e-12);
+  bad.orientation.coeffs().setConstant(std::numeric_limits<double>::quiet_NaN());
+  ASSERT_TRUE(u.add(bad).ok());
+  EXPECT_TRUE(u.sets()[0].width_axis.allFinite());
+  EXPECT_NEAR(u.sets()[0].width_axis.norm(), 1.0, 1e-12);
+}
+
 TEST(Tracker, RmsAngleIsAccurateForNearlyEqualNormals) {
   auto t = make();
   const Vector3d n0(1, 0, 0);

@@ -633,17 +633,23 @@ struct Mission::Impl {
   }
 
   // The opening re-estimated from the fresh detections alone: the first sighting's SLAM drift is gone.
+  // The width axis is the mean of their frames' y axes (each flipped towards the first's) in the plane.
   [[nodiscard]] planning::Opening fresh_estimate() const {
-    Eigen::Vector3d c = Eigen::Vector3d::Zero(), n = Eigen::Vector3d::Zero();
+    Eigen::Vector3d c = Eigen::Vector3d::Zero(), n = Eigen::Vector3d::Zero(), y = Eigen::Vector3d::Zero();
     double w = 0.0, h = 0.0;
+    const Eigen::Vector3d y0 = fresh.front().orientation.normalized().toRotationMatrix().col(1);
     for (const auto& d : fresh) {
       c += d.position_m;
       n += d.normal.dot(fresh.front().normal) < 0.0 ? -d.normal : d.normal;
+      const Eigen::Vector3d yd = d.orientation.normalized().toRotationMatrix().col(1);
+      if (yd.allFinite()) y += yd.dot(y0) < 0.0 ? Eigen::Vector3d(-yd) : yd;
       w += d.width_m;
       h += d.height_m;
     }
     const double k = static_cast<double>(fresh.size());
-    return {c / k, n.normalized(), w / k, h / k};
+    const Eigen::Vector3d nn = n.normalized();
+    const Eigen::Vector3d in_plane = y - y.dot(nn) * nn;
+    return {c / k, nn, w / k, h / k, in_plane.allFinite() && in_plane.norm() > 1e-9 ? Eigen::Vector3d(in_plane.normalized()) : Eigen::Vector3d::Zero()};
   }
 
   // The traversal from here through `o`, checked against the raw returns of the latest frames. From the
@@ -1133,14 +1139,14 @@ Result<Command> Mission::step_guarded(const StepInput& in) {
   for (const auto& set : m.tracker.sets()) {
     if (!set.confirmed) continue;
     const bool known = std::any_of(m.manholes.begin(), m.manholes.end(), [&](const MissionManhole& x) { return x.tracker_id == set.id; });
-    if (!known) m.manholes.push_back({set.id, {set.position_m, set.normal, set.width_m, set.height_m}, ManholeStatus::candidate, 0, 0.0, {}, true, {}, 0});
+    if (!known) m.manholes.push_back({set.id, {set.position_m, set.normal, set.width_m, set.height_m, set.width_axis}, ManholeStatus::candidate, 0, 0.0, {}, true, {}, 0});
   }
   m.keep = keep_outs(m.tracker, static_cast<std::size_t>(m.config.keep_out_min_detections));
   // Candidates follow the tracker's means until they are re-detected.
   for (auto& x : m.manholes)
     if (x.status == ManholeStatus::candidate && (m.phase != Phase::verify || &x != &m.manholes[static_cast<std::size_t>(m.target)]))
       if (const auto* set = m.tracker.find(x.tracker_id))
-        x.opening = {set->position_m, set->normal, set->width_m, set->height_m};
+        x.opening = {set->position_m, set->normal, set->width_m, set->height_m, set->width_axis};
 
   // SAF-003: a candidate on the opening of a manhole already decided (traversed, off the catalogue,
   // blocked) is that opening seen again, not one more to verify.

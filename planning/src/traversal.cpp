@@ -113,15 +113,32 @@ double elevation_deg(const Eigen::Vector3d& d) { return std::atan2(d.z(), std::h
 
 bool opening_in_view(const Opening& o, const Eigen::Vector3d& p, const ViewConfig& c) {
   const double n = o.normal.norm();
-  if (!(n > 1e-9) || !o.center_m.allFinite() || !p.allFinite()) return false;
-  const auto [b1, b2] = plane_basis(o.normal / n);
-  const double radius = 0.5 * std::max(o.width_m, o.height_m);
+  if (!(n > 1e-9) || !o.center_m.allFinite() || !p.allFinite() || !std::isfinite(o.width_m) || !std::isfinite(o.height_m))
+    return false;
+  const Eigen::Vector3d u = o.normal / n;
   const double lo = c.min_elevation_deg + c.fov_margin_deg, hi = c.max_elevation_deg - c.fov_margin_deg;
+  auto in_beams = [&](const Eigen::Vector3d& q) {
+    const double e = elevation_deg(q - p);
+    return e >= lo && e <= hi;
+  };
+  // The rectangle, where its width axis lies in the plane (within 30° of it).
+  const Eigen::Vector3d w = o.width_axis.allFinite() ? Eigen::Vector3d(o.width_axis - o.width_axis.dot(u) * u) : Eigen::Vector3d::Zero();
+  const double wn = w.norm(), wa = o.width_axis.allFinite() ? o.width_axis.norm() : 0.0;
+  if (wa > 0.0 && wn > 0.5 * wa) {
+    const Eigen::Vector3d b1 = w / wn, b2 = u.cross(b1);
+    const double hw = 0.5 * o.width_m, hh = 0.5 * o.height_m;
+    const Eigen::Vector3d corner[4] = {o.center_m - hw * b1 - hh * b2, o.center_m + hw * b1 - hh * b2, o.center_m + hw * b1 + hh * b2,
+                                       o.center_m - hw * b1 + hh * b2};
+    for (int e = 0; e < 4; ++e)
+      for (int k = 0; k < 4; ++k)
+        if (!in_beams(corner[e] + 0.25 * k * (corner[(e + 1) % 4] - corner[e]))) return false;
+    return true;
+  }
+  const auto [b1, b2] = plane_basis(u);
+  const double radius = 0.5 * std::max(o.width_m, o.height_m);
   for (int k = 0; k < 16; ++k) {
     const double phi = 2.0 * std::numbers::pi * k / 16.0;
-    const Eigen::Vector3d q = o.center_m + radius * (std::cos(phi) * b1 + std::sin(phi) * b2);
-    const double e = elevation_deg(q - p);
-    if (!(e >= lo && e <= hi)) return false;
+    if (!in_beams(o.center_m + radius * (std::cos(phi) * b1 + std::sin(phi) * b2))) return false;
   }
   return true;
 }

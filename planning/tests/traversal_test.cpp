@@ -224,6 +224,58 @@ TEST(ViewPoses, ADeckManholeIsViewedFromTheSideWithTheWholeRimInTheBeams) {
   EXPECT_FALSE(bad.validate().empty());
 }
 
+// REQ: SAF-003
+// Generated tank 42 (3cf7170): a 1.2 x 0.6 m deck manhole 0.68 m from a wall had one clean side view,
+// 20° up, for the rim was taken as the circle of its larger side (0.6 m) where its short side reaches
+// 0.3 m towards a pose across it. With its width axis known the rim is its rectangle: steeper poses across
+// the short side keep it in the beams, and a corner (0.67 m out) counts where the circle had none.
+TEST(ViewPoses, ADeckManholesRimIsItsRectangleWhereItsOrientationIsKnown) {
+  mp::Opening o{{0.0, 0.0, 2.5}, {0.0, 0.0, 1.0}, 1.2, 0.6};  // 1.2 m along x, 0.6 m along y
+  const mp::ViewConfig c;                                   // ±45°, 5° margin: the rim within ±40°
+  const Vector3d across(0.0, -1.0, 2.0);                    // 0.5 m below, 1 m off across the short side
+  EXPECT_FALSE(mp::opening_in_view(o, across, c));          // the circle's point 0.4 m away: 51° up
+  o.width_axis = Vector3d(1.0, 0.0, 0.0);
+  EXPECT_TRUE(mp::opening_in_view(o, across, c));           // the near edge 0.7 m away: 35.5° up
+  // Either sign, and an axis a little out of the plane, are the same rectangle; one along the normal is
+  // no orientation.
+  mp::Opening flipped = o;
+  flipped.width_axis = Vector3d(-2.0, 0.0, 0.3);
+  EXPECT_TRUE(mp::opening_in_view(flipped, across, c));
+  mp::Opening along_normal = o;
+  along_normal.width_axis = Vector3d(0.0, 0.0, 1.0);
+  EXPECT_FALSE(mp::opening_in_view(along_normal, across, c));
+  // Across the long side the rectangle asks what the circle asked (its near edge 0.6 m out).
+  const Vector3d along(-1.0, 0.0, 2.0);
+  EXPECT_FALSE(mp::opening_in_view(o, along, c));
+  mp::Opening circle = o;
+  circle.width_axis = Vector3d::Zero();
+  EXPECT_EQ(mp::opening_in_view(circle, along, c), mp::opening_in_view(o, along, c));
+  // Towards a corner: the circle reaches 0.6 m, the corner (0.6, 0.3) 0.67 m.
+  const Vector3d diag = Vector3d(0.6, 0.3, 0.0).normalized();
+  for (double d = 0.9; d < 2.0; d += 0.01) {
+    const Vector3d p = Vector3d(0.0, 0.0, 2.0) + d * diag;
+    if (mp::opening_in_view(o, p, c)) {
+      EXPECT_TRUE(mp::opening_in_view(circle, p, c)) << d;
+    }
+  }
+  EXPECT_FALSE(mp::opening_in_view(o, Vector3d(0.0, 0.0, 2.0) + 1.25 * diag, c));
+  EXPECT_TRUE(mp::opening_in_view(circle, Vector3d(0.0, 0.0, 2.0) + 1.25 * diag, c));
+  // The view poses across the short side are steeper than the circle allowed, each with its rim in view.
+  auto rect = mp::view_poses(o, 0, c);
+  auto round = mp::view_poses(circle, 0, c);
+  ASSERT_TRUE(rect.ok() && round.ok());
+  ASSERT_FALSE(rect.value().empty());
+  double steepest_rect = 0.0, steepest_round = 0.0;
+  for (const auto& p : rect.value()) {
+    EXPECT_TRUE(mp::opening_in_view(o, p.position_m, c));
+    steepest_rect = std::max(steepest_rect, p.elevation_deg);
+  }
+  for (const auto& p : round.value()) steepest_round = std::max(steepest_round, p.elevation_deg);
+  EXPECT_GT(steepest_rect, steepest_round + 5.0);
+  o.width_axis = Vector3d(std::numeric_limits<double>::quiet_NaN(), 0.0, 0.0);  // not finite: the circle
+  EXPECT_FALSE(mp::opening_in_view(o, across, c));
+}
+
 TEST(Traversal, FromTheSideThePathGoesOntoTheAxisFirst) {
   const mp::Opening o{{4.5, 2.4, 2.5}, {0.0, 0.0, 1.0}, 0.6, 0.8};
   std::vector<Vector3d> deck;  // the deck plate around the opening

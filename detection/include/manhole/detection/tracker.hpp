@@ -84,6 +84,11 @@ struct MANHOLE_DETECTION_EXPORT TrackedManhole {
   /// any other member's normal changes nothing.
   Eigen::Vector3d normal = Eigen::Vector3d::UnitX();
   Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();  ///< orientation_from_normal(normal).
+  /// Unit direction of `width_m` in the plane ⊥ ν: the mean of the members' width axes (their detection
+  /// frames' y axes, each flipped into ±90° of the mean before it joined), made perpendicular to ν. A
+  /// member whose orientation is not finite, or whose y axis is not within 60° of its plane, adds
+  /// orientation_from_normal(its normal)'s y axis.
+  Eigen::Vector3d width_axis = Eigen::Vector3d::UnitY();
   double width_m = 0.0;      ///< Mean of the members' width_m [m].
   double height_m = 0.0;     ///< Mean of the members' height_m [m].
   double rms_distance_m = 0.0;  ///< RMS distance of the members' positions from μ [m].

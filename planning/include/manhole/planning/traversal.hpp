@@ -30,6 +30,11 @@ struct MANHOLE_PLANNING_EXPORT Opening {
   Eigen::Vector3d normal = Eigen::Vector3d::UnitX();   ///< Plate normal (either sign; normalised here).
   double width_m = 0.6;                                ///< [m].
   double height_m = 0.8;                               ///< [m].
+  /// Unit direction in the rim plane along which `width_m` runs (the detection frame's y axis;
+  /// TrackedManhole::width_axis); `height_m` runs along normal × width_axis. Zero (the default), or not
+  /// in the plane: the orientation is not known, and the rim is taken as the circle of the larger
+  /// side's half-length.
+  Eigen::Vector3d width_axis = Eigen::Vector3d::Zero();
 };
 
 /// p0 = c − ℓ·n and p1 = c + ℓ·n.
@@ -177,8 +182,10 @@ struct MANHOLE_PLANNING_EXPORT ViewPose {
   double range_m = 0.0;                                   ///< To the centre [m].
 };
 
-/// True when every point of the opening's rim (a circle of the larger side's half-length in its plane,
-/// 16 points) is inside [min + margin, max − margin] in elevation from a level sensor at `position_m`.
+/// True when every point of the opening's rim is inside [min + margin, max − margin] in elevation from a
+/// level sensor at `position_m`: its rectangle where the width axis is known (the 4 corners and 3 points
+/// on each edge: a 1.2 x 0.6 m deck manhole seen across its short side reaches 0.3 m towards the
+/// sensor, not 0.6), else the circle of the larger side's half-length (16 points).
 [[nodiscard]] MANHOLE_PLANNING_EXPORT bool opening_in_view(const Opening& opening, const Eigen::Vector3d& position_m, const ViewConfig& config);
 
 /// Candidate verification poses on `side` (0 or 1), best first: the alignment point when the opening is

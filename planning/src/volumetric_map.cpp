@@ -442,6 +442,12 @@ struct VolumetricMap::Impl {
       const double half = 0.5 * res * s.normal.cwiseAbs().sum(), h = s.normal.dot(centre);
       return (std::min(s.offset_m, h + half) - std::max(s.back_offset_m, h - half)) / (2.0 * half);
     };
+    // First the planar lenders; then a lender without a surface of its own (none, or a borrowed one)
+    // whose returns seen from this voxel's side cover its face towards it (a flat bar on a wall: its
+    // front face, underside, top and the wall behind in one voxel, generated tank 71): the rays reached
+    // every cell of that face through this voxel, as they reach a planar lender's, so it lends the
+    // face's axis, with the face as its plane. A chain of such lenders needs a covered face at each.
+    for (int pass = 0; pass < 2; ++pass)
     for (int a = 0; a < 3; ++a)
       for (const int sgn : {-1, 1}) {
         Eigen::Vector3i k = i;
@@ -449,12 +455,25 @@ struct VolumetricMap::Impl {
         const auto it = moment_index.find(pack(k));
         if (it == moment_index.end()) continue;
         const Moments& lender = moments[it->second];
-        if (!lender.planar || lookup(k) != VoxelState::occupied) continue;
+        if (lookup(k) != VoxelState::occupied) continue;
+        VoxelSurface face_of_cube;
+        if (pass == 1) {
+          // The side the rays came from along a: u = origin − hit, negative for an origin on this voxel's
+          // side when the lender lies at +a (cover_neg), positive when at −a (cover_pos).
+          const std::uint64_t seen = sgn > 0 ? lender.cover_neg : lender.cover_pos;
+          if (lender.planar || ((seen >> (16 * a)) & 0xFFFFu) != 0xFFFFu) continue;
+          face_of_cube.normal = Eigen::Vector3d::Zero();
+          face_of_cube.normal[a] = -static_cast<double>(sgn);
+          face_of_cube.offset_m = face_of_cube.normal.dot(centre) - 0.5 * res;  // the shared face
+        } else if (!lender.planar) {
+          continue;
+        }
+        const VoxelSurface& ls = pass == 0 ? lender.surface : face_of_cube;
         // A slab lends either face: its back with the normal reversed.
         for (int face = 0; face < 2; ++face) {
-          if (face == 1 && !std::isfinite(lender.surface.back_offset_m)) break;
-          const Eigen::Vector3d n = face == 0 ? lender.surface.normal : Eigen::Vector3d(-lender.surface.normal);
-          const double lender_offset = face == 0 ? lender.surface.offset_m : -lender.surface.back_offset_m;
+          if (face == 1 && !std::isfinite(ls.back_offset_m)) break;
+          const Eigen::Vector3d n = face == 0 ? ls.normal : Eigen::Vector3d(-ls.normal);
+          const double lender_offset = face == 0 ? ls.offset_m : -ls.back_offset_m;
           int axis = 0;
           for (int b = 1; b < 3; ++b)
             if (std::abs(n[b]) > std::abs(n[axis])) axis = b;

@@ -363,6 +363,54 @@ TEST(SurfaceVoxels, ASurfaceThatEndsInsideAVoxelIsSeenWhereRaysWentPastItsEdge) 
 }
 
 // REQ: SAF-001
+// Generated tank 71 (3cf7170): a 3.5 cm flat bar on a wall (front face y = 9.426, 2.6 cm past the voxel
+// face 9.4; underside and top in one voxel layer) holds its front face, underside, top and the wall behind
+// it in one voxel: no surface. Range noise puts a few of the front face's returns into the voxel in
+// front, which had nothing to lend it a plane: a whole cube 0.2 m proud of the bar, and the way home from
+// a view pose beside it was refused ("occupied voxel at (2.1, 9.3, 2.9)"; the raw returns cleared it by
+// 0.3 m). A voxel behind without a surface lends its face's axis when its returns seen from the tail's
+// side cover that face: the rays reached every cell of it through the tail's voxel, as a planar lender's.
+TEST(SurfaceVoxels, ANoiseTailInFrontOfAThinBarOnAWallTakesTheBarsFace) {
+  // The wall's face y = 3.977 and the bar's front y = 3.826, underside 1.963 and top 1.998 all lie in the
+  // voxels y ∈ [3.8, 4.0], z ∈ [1.8, 2.0]; the tail's voxels are y ∈ [3.6, 3.8].
+  static const auto world = st::SimWorld::from(st::obstacle_behind_manhole_yaml(
+      "{id: plate, min: [0.0, 3.977, 0.0], max: [4.0, 4.0, 3.0]}\n  - {id: bar, min: [0.3, 3.826, 1.963], max: [3.7, 3.977, 1.998]}"));
+  static const auto geometry = st::real_geometry(1024);
+  auto map = make_map();
+  // Flying along the bar 1.8 m in front of it, below, level with and above it.
+  for (int k = 0; k < 30; ++k) {
+    manhole::sim::SensorConfig sc;
+    sc.model = manhole::sim::SensorModel::calibrated;
+    sc.seed = 71 + static_cast<std::uint64_t>(k);
+    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+    pose.linear() = Eigen::AngleAxisd(0.3 * k, Vector3d::UnitZ()).toRotationMatrix();
+    pose.translation() = Vector3d(0.6 + 0.1 * k, 2.0 + 0.03 * (k % 3), 1.2 + 0.4 * (k % 3));
+    const auto frame = world.frame(geometry, pose, sc, static_cast<std::uint64_t>(k));
+    auto r = map.integrate(frame);
+    ASSERT_TRUE(r.ok()) << r.message;
+  }
+  const Vector3d bar(1.9, 3.9, 1.9), tail(1.9, 3.7, 1.9);  // a tail the rays did not carve
+  ASSERT_EQ(map.state(bar), mp::VoxelState::occupied);
+  EXPECT_FALSE(map.surface(bar).has_value()) << "the bar's voxel holds four faces";
+  ASSERT_EQ(map.state(tail), mp::VoxelState::occupied) << "no noise tail: the test shows nothing";
+  const auto s = map.surface(tail);
+  ASSERT_TRUE(s.has_value()) << "the tail voxel is a whole cube";
+  EXPECT_LT(s->normal.y(), -0.99);        // facing the robot
+  EXPECT_GT(s->offset_m, -3.826);         // the bar's face is occupied (−y ≤ offset)
+  EXPECT_LT(s->offset_m, -3.826 + 0.1);   // within the noise and margin of it
+  // 0.3 m in front of the bar's face, level with it: free (the whole tail cube: 0.07 m into it; the
+  // tail's returns reach 5 cm in front of the face, its plane lies δ before them); one overlapping the
+  // bar: never.
+  const Vector3d beside(1.9, 3.826 - 0.3, 1.98);
+  EXPECT_TRUE(map.sphere_free(beside, 0.19));
+  EXPECT_FALSE(map.sphere_free(Vector3d(1.9, 3.826 - 0.15, 1.98), 0.19));
+  const std::vector<Vector3d> along{Vector3d(1.2, 3.826 - 0.3, 1.98), Vector3d(3.0, 3.826 - 0.3, 1.98)};
+  auto a = mp::path_seen_free(map, along, 0.19);
+  ASSERT_TRUE(a.ok()) << a.message;
+  EXPECT_TRUE(a.value().free) << a.value().reason;
+}
+
+// REQ: SAF-001
 TEST(SurfaceVoxels, ConfigIsValidated) {
   mp::MapConfig c;
   EXPECT_EQ(c.validate(), "");

@@ -95,7 +95,7 @@ MissionOutcome run_mission_command(const MissionOptions& o) {
                         {"normal", json_vector(m.manhole.opening.normal)},
                         {"error_cm", m.error_cm}, {"angle_error_deg", m.angle_error_deg},
                         {"status", std::string(mission::to_string(m.manhole.status))}, {"clearance_m", m.manhole.clearance_m},
-                        {"verify_detections", m.manhole.verify_detections}, {"reason", m.manhole.reason}});
+                        {"verify_detections", m.manhole.verify_detections}, {"from_glimpse", m.manhole.from_glimpse}, {"reason", m.manhole.reason}});
   for (const auto& t : r.transitions)
     transitions.push_back({{"t_s", t.t_s}, {"from", std::string(mission::to_string(t.from))}, {"to", std::string(mission::to_string(t.to))},
                            {"reason", t.reason}});
@@ -111,6 +111,18 @@ MissionOutcome run_mission_command(const MissionOptions& o) {
                 {"home_reached", r.home_reached}, {"home_distance_m", r.home_distance_m},
                 {"return_home", !o.land_in_place}, {"flight_time_s", o.flight_time_s}, {"depth_cameras", o.depth_cameras},
                 {"invariant_violations", r.invariant_violations}, {"violations", r.violations}, {"refused_paths", r.refused_paths}};
+  // Every association set of the tracker at the end, confirmed or not: a set below n_min is an opening
+  // glimpsed and never confirmed (what the campaign's "never confirmed" count looks for).
+  auto sets_json = [](const detection::Tracker& tracker) {
+    nlohmann::json sets = nlohmann::json::array();
+    for (const auto& t : tracker.sets())
+      sets.push_back({{"id", t.id}, {"count", t.count}, {"confirmed", t.confirmed}, {"position", json_vector(t.position_m)},
+                      {"normal", json_vector(t.normal)}, {"width_m", t.width_m}, {"height_m", t.height_m},
+                      {"first_seen_s", 1e-9 * static_cast<double>(t.first_seen_ns)}, {"last_seen_s", 1e-9 * static_cast<double>(t.last_seen_ns)}});
+    return sets;
+  };
+  out.report["tracker_sets"] = sets_json(run.value().mission.tracker());
+  out.report["glimpse_sets"] = sets_json(run.value().mission.glimpses());  // every rim seen and not confirmed
   if (o.vary) out.report["variation"] = setup.variation;
   if (o.map_resolution_m > 0.0) out.report["map_resolution_m"] = o.map_resolution_m;  // given on the command line
   if (auto why = write_report_and_trajectory(o.report_path, out.report, o.trajectory_path, run.value().trajectory); !why.empty()) {

@@ -62,7 +62,7 @@ mc::MissionOutput fly(const std::string& scenario, mc::MissionRunConfig c) {
   return std::move(out).value();
 }
 // The mission in generated tank `seed` with K compartments (manhole generate --seed SEED --compartments K).
-mc::MissionOutput fly_generated(std::uint64_t seed, int compartments) {
+mc::MissionOutput fly_generated(std::uint64_t seed, int compartments, int glimpse_min_frames = manhole::mission::MissionConfig{}.glimpse_min_frames) {
   manhole::sim::TankGeneratorConfig g;
   g.seed = seed;
   g.compartments = compartments;
@@ -72,6 +72,7 @@ mc::MissionOutput fly_generated(std::uint64_t seed, int compartments) {
   EXPECT_TRUE(w.ok()) << w.message;
   mc::MissionRunConfig c;
   c.seed = seed;
+  c.mission.glimpse_min_frames = glimpse_min_frames;
   auto out = mc::run_mission(std::make_shared<const manhole::sim::World>(std::move(w).value()), real_sensor(), c);
   EXPECT_TRUE(out.ok()) << out.message;
   return std::move(out).value();
@@ -264,6 +265,35 @@ TEST(MissionRun, ADeckManholeBesideAWallSeenPartlyOpenIsNotCalledFalse) {
   const std::string log = log_of(r);
   EXPECT_TRUE(safe_and_no_true_manhole_false(r, "m3")) << log;
   EXPECT_NE(log.find("open in part"), std::string::npos) << log;
+}
+
+// Generated tank 81 (K = 5, 120-tank campaign at 8d9504a): deck manhole m4 (0.8 x 0.6 m) in the ceiling of
+// c4, a pipe beside it above. Exploring c4 the detector found a rim at its place in 245 frames but never
+// accepted it in n_min of them, so it was never a candidate, and c5 above was never entered (41 of the campaign's deck manholes next to a
+// visited compartment were never confirmed, 2 wall manholes). Every rim seen and not confirmed is a
+// glimpse; with no candidate left, a glimpse of glimpse_min_frames frames is viewed like one. Off, m4
+// stays unknown; on, it is confirmed from its view pose, traversed, and c5 is visited.
+// REQ: SAF-003 MIS-001
+TEST(MissionRun, ADeckManholeNeverConfirmedWhileExploringIsLookedAtAsAGlimpse) {
+  const int k = manhole::sim::generated_compartment_count(81, 4, 30);
+  const auto off = fly_generated(81, k, 0);
+  for (const auto& m : off.report.manholes) EXPECT_NE(m.truth_id, "m4") << "known without glimpses: " << m.manhole.reason;
+  const auto flown = fly_generated(81, k);
+  const auto& r = flown.report;
+  const std::string log = log_of(r);
+  EXPECT_TRUE(safe_and_no_true_manhole_false(r, "m4")) << log;
+  const auto m4 = std::find_if(r.manholes.begin(), r.manholes.end(), [](const mc::MissionManholeReport& m) { return m.truth_id == "m4"; });
+  ASSERT_NE(m4, r.manholes.end()) << log;
+  EXPECT_TRUE(m4->manhole.from_glimpse);
+  EXPECT_EQ(m4->manhole.status, manhole::mission::ManholeStatus::traversed) << m4->manhole.reason;
+  EXPECT_NE(std::find(r.compartments_visited.begin(), r.compartments_visited.end(), "c5"), r.compartments_visited.end()) << log;
+  EXPECT_NE(log.find("glimpses made candidates"), std::string::npos) << log;
+  // A glimpse that is no manhole ends anything but false (nothing claimed it was one).
+  for (const auto& m : r.manholes)
+    if (m.manhole.from_glimpse) {
+      EXPECT_NE(m.manhole.status, manhole::mission::ManholeStatus::false_manhole) << m.manhole.reason;
+    }
+  EXPECT_TRUE(r.home_reached) << r.reason;
 }
 
 // Issue 26, the generated-tank campaign: generated tank 5 (K = 26). Once a manhole confirmed on the way

@@ -523,6 +523,7 @@ class FrameRun {
     o.short_m = std::min(o.len_a, o.len_b);
     cand.size_m = Eigen::Vector2d(o.long_m, o.short_m);
     cand.center_sensor_m = o.center;
+    cand.normal_sensor = nrm;
 
     double best_dev = std::numeric_limits<double>::infinity();
     double best_L = 0.0, best_S = 0.0;

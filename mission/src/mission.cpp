@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include <manhole/geometry/guarded.hpp>
 #include <manhole/mission/mission.hpp>
+#include <manhole/geometry/pose.hpp>
 #include <manhole/geometry/rigid_pose.hpp>
 #include <manhole/geometry/statistics.hpp>
 
@@ -108,6 +109,8 @@ std::string MissionConfig::validate() const {
                  "must be > own_returns_radius_m + the plate slab (res·√3/2 + 0.05 m): a return it leaves out could lie in the slab the map does not check");
   if (!std::isfinite(retry_after_s) || retry_after_s < 0.0 || retry_after_s > 60.0) return bad("retry_after_s", retry_after_s, "must be in [0, 60]");
   if (max_consecutive_failures < 1) return bad("max_consecutive_failures", max_consecutive_failures, "must be >= 1");
+  if (glimpse_min_frames < 0) return bad("glimpse_min_frames", glimpse_min_frames, "must be >= 0");
+  if (glimpse_views < 1 || glimpse_views > 20) return bad("glimpse_views", glimpse_views, "must be in [1, 20]");
   if (keep_out_min_detections < 1) return bad("keep_out_min_detections", keep_out_min_detections, "must be >= 1");
   if (!std::isfinite(start_free_radius_m) || start_free_radius_m < 0.0 || start_free_radius_m > 2.0)
     return bad("start_free_radius_m", start_free_radius_m, "must be in [0, 2]");
@@ -145,6 +148,7 @@ struct Mission::Impl {
   planning::PointToPointPlanner aligner;
   detection::Detector detector;
   detection::Tracker tracker;
+  detection::Tracker glimpses;  // rims seen and not confirmed (MissionConfig::glimpse_min_frames)
   Phase phase = Phase::explore;
   bool started = false, landed = false;
   std::int64_t last_ns = 0;
@@ -230,8 +234,20 @@ struct Mission::Impl {
   }
   // Homing because nothing was left, but a manhole was confirmed on the way (seen anew while passing a
   // traversed one): it is selected like any other; the way home is planned again after it.
+  // ... and so is a glimpse seen on the way (promote_glimpses).
   [[nodiscard]] bool candidate_left() const {
-    return !budget_spent && std::any_of(manholes.begin(), manholes.end(), [](const MissionManhole& x) { return x.status == ManholeStatus::candidate; });
+    if (budget_spent) return false;
+    if (std::any_of(manholes.begin(), manholes.end(), [](const MissionManhole& x) { return x.status == ManholeStatus::candidate; })) return true;
+    return std::any_of(glimpses.sets().begin(), glimpses.sets().end(), [&](const detection::TrackedManhole& g) { return promotable(g); });
+  }
+  // A glimpse set of glimpse_min_frames frames on no known manhole's opening (MissionConfig::glimpse_min_frames).
+  [[nodiscard]] bool promotable(const detection::TrackedManhole& g) const {
+    if (config.glimpse_min_frames <= 0 || g.count < static_cast<std::size_t>(config.glimpse_min_frames)) return false;
+    const planning::Opening o{g.position_m, g.normal, g.width_m, g.height_m, g.width_axis};
+    return std::none_of(manholes.begin(), manholes.end(), [&](const MissionManhole& y) {
+      return (y.glimpse && y.tracker_id == g.id) || (y.opening.center_m - g.position_m).norm() <= config.tracker.lambda_th_m ||
+             same_opening(y.opening, o) >= 0.0;
+    });
   }
   void leave_for_next_flight() {
     budget_spent = true;
@@ -427,10 +443,32 @@ struct Mission::Impl {
     return std::nullopt;
   }
 
+  // SAF-003: no candidate is left: every glimpse set of glimpse_min_frames frames on no known manhole's
+  // opening becomes one (MissionConfig::glimpse_min_frames). `why` names them.
+  bool promote_glimpses(std::string& why) {
+    if (budget_spent) return false;
+    std::ostringstream s;
+    s.precision(3);
+    int n = 0;
+    for (const auto& g : glimpses.sets()) {
+      if (!promotable(g)) continue;
+      MissionManhole x;
+      x.tracker_id = g.id;
+      x.opening = {g.position_m, g.normal, g.width_m, g.height_m, g.width_axis};
+      x.from_glimpse = x.glimpse = true;
+      s << (n++ == 0 ? "; glimpses made candidates: " : ", ") << g.id << " (" << g.count << " frames at (" << g.position_m.x() << ", "
+        << g.position_m.y() << ", " << g.position_m.z() << "))";
+      manholes.push_back(std::move(x));
+    }
+    why = s.str();
+    return n > 0;
+  }
+
   // Exploration complete (or given up): the closest candidate, or land. Each candidate is viewed from
   // the poses planning::view_poses gives (the robot's side first), reached directly or through the
   // traversed manholes (planning::plan_route over the free space's components).
-  Command select_next(const StepInput& in, const std::string& why) {
+  Command select_next(const StepInput& in, const std::string& why_in) {
+    std::string why = why_in;
     if (homing && !candidate_left()) return go_home(in, why);
     if (homing) {
       homing = false;
@@ -443,6 +481,11 @@ struct Mission::Impl {
     std::vector<int> order;
     for (int i = 0; i < static_cast<int>(manholes.size()); ++i)
       if (manholes[static_cast<std::size_t>(i)].status == ManholeStatus::candidate) order.push_back(i);
+    if (std::string promoted; order.empty() && promote_glimpses(promoted)) {
+      why += promoted;
+      for (int i = 0; i < static_cast<int>(manholes.size()); ++i)
+        if (manholes[static_cast<std::size_t>(i)].status == ManholeStatus::candidate) order.push_back(i);
+    }
     std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
       return (manholes[static_cast<std::size_t>(a)].opening.center_m - in.position_m).squaredNorm() <
              (manholes[static_cast<std::size_t>(b)].opening.center_m - in.position_m).squaredNorm();
@@ -460,6 +503,12 @@ struct Mission::Impl {
     const int here = comps.at(in.position_m);
     for (int i : order) {
       auto& m = manholes[static_cast<std::size_t>(i)];
+      if (m.from_glimpse && static_cast<int>(m.views_refused.size()) >= config.glimpse_views) {
+        m.status = ManholeStatus::unverified;
+        m.reason = "unverified: a glimpse looked at from " + std::to_string(m.views_refused.size()) + " view pose(s) and not confirmed" +
+                   (m.reason.empty() ? std::string() : "; last view: " + m.reason);
+        continue;
+      }
       std::vector<planning::ViewPose> poses;
       std::string why_not;
       const Eigen::Vector3d n = m.opening.normal.normalized();
@@ -569,7 +618,7 @@ struct Mission::Impl {
         m.view_on_axis = pose.on_axis;
         path = with_yaw(route.value().waypoints, in.yaw_rad, &m.opening.center_m);
         std::ostringstream s;
-        s << why << "; manhole " << m.tracker_id << " is the closest candidate: view it from "
+        s << why << "; " << (m.glimpse ? "glimpse " : "manhole ") << m.tracker_id << " is the closest candidate: view it from "
           << (pose.on_axis ? "its alignment point p" + std::to_string(pose.side)
                            : "the side of p" + std::to_string(pose.side) + " (the axis is outside the sensor's beams)")
           << " at " << pose.range_m << " m, elevation " << pose.elevation_deg << " deg; route " << route.value().reason;
@@ -913,7 +962,8 @@ struct Mission::Impl {
       // was refused frontally for its extent), not the absence of one.
       const bool through = looked_through >= n_min;
       const bool plate = closed >= n_min;
-      if (seen && !partly && !saw_in_part && !through && plate && (view.on_axis || looked_before)) {
+      // ... and never a glimpse: nothing claimed it was a manhole (it is `unverified` after glimpse_views).
+      if (seen && !partly && !saw_in_part && !through && plate && (view.on_axis || looked_before) && !m.from_glimpse) {
         m.status = ManholeStatus::false_manhole;
         s << " from a pose with the opening in view and " << los.value().reason
           << (view.on_axis ? " (frontal, from its alignment point)" : " (the second side view to see nothing)") << ": a false manhole";
@@ -1005,7 +1055,8 @@ Result<Mission> Mission::create(MissionConfig config) {
   auto aligner = planning::PointToPointPlanner::create(config.aligner);
   auto detector = detection::Detector::create(config.detector);
   auto tracker = detection::Tracker::create(config.tracker);
-  if (!map || !explorer || !aligner || !detector || !tracker)
+  auto glimpses = detection::Tracker::create(config.tracker);
+  if (!map || !explorer || !aligner || !detector || !tracker || !glimpses)
     return R::failure(Status::invalid_config, "mission: " + map.message + explorer.message + aligner.message + detector.message + tracker.message);
   auto impl = std::make_unique<Impl>(std::move(detector).value());
   impl->config = config;
@@ -1013,6 +1064,7 @@ Result<Mission> Mission::create(MissionConfig config) {
   impl->explorer = std::move(explorer).value();
   impl->aligner = std::move(aligner).value();
   impl->tracker = std::move(tracker).value();
+  impl->glimpses = std::move(glimpses).value();
   return R::success(Mission(std::move(impl)));
 });
 }
@@ -1068,6 +1120,31 @@ Result<Command> Mission::step_guarded(const StepInput& in) {
           m.fresh_partly_open.push_back(c.open_fraction);
           partly_here = true;
         }
+      }
+    }
+    // SAF-003: every rim seen and not confirmed is a glimpse (MissionConfig::glimpse_min_frames).
+    if (m.config.glimpse_min_frames > 0 && m.phase != Phase::traverse) {
+      const auto& dc = m.config.detector;
+      const Eigen::Matrix3d R_ws = in.frame->pose.linear();
+      for (const auto& c : found.value().candidates) {
+        // (Accepted ones are among the detections, added below.)
+        bool rim = c.reason == detection::Reason::not_open_behind && c.open_fraction >= m.config.partly_open_fraction;
+        if (c.reason == detection::Reason::size_mismatch)
+          for (const auto& z : dc.sizes) {
+            const double L = std::max(z.width_m, z.height_m), S = std::min(z.width_m, z.height_m);
+            rim = rim || std::max(std::abs(c.size_m.x() - L), std::abs(c.size_m.y() - S)) <= 2.0 * dc.size_tolerance_m;
+          }
+        if (!rim || c.normal_sensor.squaredNorm() < 0.5 || !c.center_sensor_m.allFinite() || !c.normal_sensor.allFinite()) continue;
+        detection::Detection g;
+        g.position_m = in.frame->pose * c.center_sensor_m;
+        g.normal = (R_ws * c.normal_sensor).normalized();
+        g.width_m = c.size_m.y();
+        g.height_m = c.size_m.x();
+        g.timestamp_ns = in.frame->timestamp_ns;
+        if (auto q = geometry::orientation_from_normal(g.normal); q) g.orientation = q.value();
+        auto added = m.glimpses.add(g);
+        if (!added && added.status == detection::Status::internal_error)
+          return R::failure(Status::internal_error, "mission: glimpses: " + added.message);
       }
     }
     // The robot's own returns (its cage) are not obstacles to the traversal: they move with it.
@@ -1129,23 +1206,45 @@ Result<Command> Mission::step_guarded(const StepInput& in) {
     while (static_cast<int>(m.recent_points.size()) > m.config.clearance_frames) m.recent_points.pop_front();
   }
   for (const auto& d : detections) {
+    if (m.config.glimpse_min_frames > 0 && m.phase != Phase::traverse)
+      if (auto g = m.glimpses.add(d); !g && g.status == detection::Status::internal_error)
+        return R::failure(Status::internal_error, "mission: glimpses: " + g.message);
     auto added = m.tracker.add(d);
     if (!added && added.status == detection::Status::internal_error)
       return R::failure(Status::internal_error, "mission: tracker: " + added.message);
-    if (added && m.phase == Phase::verify && m.target >= 0 &&
-        added.value().id == m.manholes[static_cast<std::size_t>(m.target)].tracker_id)
-      m.fresh.push_back(d);
+    if (added && m.phase == Phase::verify && m.target >= 0) {
+      const auto& t = m.manholes[static_cast<std::size_t>(m.target)];
+      // A glimpse has no tracker set yet: a detection at its place (the tracker's gates) is one of it,
+      // unless it joined the set of another manhole of the mission (a known opening beside it: generated
+      // tank 99, a glimpse 0.57 m from a traversed deck manhole took that one's re-detections).
+      const bool other = std::any_of(m.manholes.begin(), m.manholes.end(), [&](const MissionManhole& x) {
+        return !x.glimpse && x.tracker_id == added.value().id;
+      });
+      const bool at_glimpse = t.glimpse && !other && (d.position_m - t.opening.center_m).norm() <= m.config.tracker.lambda_th_m &&
+                              std::abs(d.normal.dot(t.opening.normal.normalized())) > std::cos(m.config.tracker.theta_th_deg * std::numbers::pi / 180.0);
+      if (at_glimpse || (!t.glimpse && added.value().id == t.tracker_id)) m.fresh.push_back(d);
+    }
   }
   for (const auto& set : m.tracker.sets()) {
     if (!set.confirmed) continue;
-    const bool known = std::any_of(m.manholes.begin(), m.manholes.end(), [&](const MissionManhole& x) { return x.tracker_id == set.id; });
-    if (!known) m.manholes.push_back({set.id, {set.position_m, set.normal, set.width_m, set.height_m, set.width_axis}, ManholeStatus::candidate, 0, 0.0, {}, true, {}, 0});
+    const bool known = std::any_of(m.manholes.begin(), m.manholes.end(), [&](const MissionManhole& x) { return !x.glimpse && x.tracker_id == set.id; });
+    if (known) continue;
+    // A glimpse candidate at its place takes the confirmed set's id (its re-detection confirmed it).
+    auto g = std::find_if(m.manholes.begin(), m.manholes.end(), [&](const MissionManhole& x) {
+      return x.glimpse && x.status == ManholeStatus::candidate && (x.opening.center_m - set.position_m).norm() <= m.config.tracker.lambda_th_m;
+    });
+    if (g != m.manholes.end()) {
+      g->tracker_id = set.id;
+      g->glimpse = false;
+      continue;
+    }
+    m.manholes.push_back({set.id, {set.position_m, set.normal, set.width_m, set.height_m, set.width_axis}, ManholeStatus::candidate, 0, 0.0, {}, true, {}, 0});
   }
   m.keep = keep_outs(m.tracker, static_cast<std::size_t>(m.config.keep_out_min_detections));
   // Candidates follow the tracker's means until they are re-detected.
   for (auto& x : m.manholes)
     if (x.status == ManholeStatus::candidate && (m.phase != Phase::verify || &x != &m.manholes[static_cast<std::size_t>(m.target)]))
-      if (const auto* set = m.tracker.find(x.tracker_id))
+      if (const auto* set = x.glimpse ? m.glimpses.find(x.tracker_id) : m.tracker.find(x.tracker_id))
         x.opening = {set->position_m, set->normal, set->width_m, set->height_m, set->width_axis};
 
   // SAF-003: a candidate on the opening of a manhole already decided (traversed, off the catalogue,
@@ -1225,6 +1324,7 @@ const std::vector<Transition>& Mission::transitions() const noexcept { return im
 const std::vector<MissionManhole>& Mission::manholes() const noexcept { return impl_->manholes; }
 const planning::VolumetricMap& Mission::map() const noexcept { return impl_->map; }
 const detection::Tracker& Mission::tracker() const noexcept { return impl_->tracker; }
+const detection::Tracker& Mission::glimpses() const noexcept { return impl_->glimpses; }
 const MissionConfig& Mission::config() const noexcept { return impl_->config; }
 const std::vector<planning::Portal>& Mission::portals() const noexcept { return impl_->portals; }
 

@@ -530,6 +530,29 @@ TEST(Mission, ConfigTimesAndTheStartRadiusAreBoundedByName) {
   }
 }
 
+// The glimpses' members are bounded by name (issue 26): a negative frame count, or no view pose (or more
+// than 20) for a glimpse, is refused.
+TEST(Mission, GlimpseMembersAreBoundedByName) {
+  mm::MissionConfig c;
+  for (const int frames : {0, 1, 20, 1000}) {
+    c.glimpse_min_frames = frames;
+    EXPECT_EQ(c.validate(), "") << frames;
+  }
+  c.glimpse_min_frames = -1;
+  EXPECT_NE(c.validate().find("glimpse_min_frames"), std::string::npos);
+  c = {};
+  for (const int views : {1, 20}) {
+    c.glimpse_views = views;
+    EXPECT_EQ(c.validate(), "") << views;
+  }
+  for (const int views : {0, -3, 21}) {
+    c.glimpse_views = views;
+    EXPECT_NE(c.validate().find("glimpse_views"), std::string::npos) << views;
+    auto m = mm::Mission::create(c);
+    EXPECT_EQ(m.status, mm::Status::invalid_config);
+  }
+}
+
 // REQ: MIS-001
 // The re-detection sweeps: once aligned, the robot rises and sinks verify_sweep_m about its view pose
 // and comes back, facing as aligned, so that the beams meet the opening's edges at different places

@@ -150,6 +150,8 @@ struct MANHOLE_DETECTION_EXPORT Candidate {
   /// col_min: leftmost column of the contour's pixels (inclusive).
   int col_min = 0, col_max = 0;      ///< col_max: rightmost column (inclusive), unwrapped: may exceed W-1 across the seam.
   Eigen::Vector3d center_sensor_m = Eigen::Vector3d::Zero();  ///< Opening centre in the sensor frame [m] (once boxed).
+  /// Unit normal of the rim's plane, facing the sensor, sensor frame (once boxed; zero before).
+  Eigen::Vector3d normal_sensor = Eigen::Vector3d::Zero();
   Eigen::Vector3d inlier_centroid_sensor_m = Eigen::Vector3d::Zero();  ///< The paper's position: mean of the rim
                                                                         ///< inliers, sensor frame [m] (for comparison).
   std::vector<std::uint32_t> pixels; ///< Contour pixel indices (row · W + col), if keep_contour_pixels.

@@ -120,6 +120,19 @@ struct MANHOLE_MISSION_EXPORT MissionConfig {
   /// never to `false_manhole`. A plate or a blind recess shallower than detector.min_depth_behind_m is
   /// open ~0 % (range noise aside). In [0, detector.min_open_fraction).
   double partly_open_fraction = 0.25;
+  /// Glimpses (SAF-003, no real manhole left unseen): the rims the detector saw and did not confirm (an
+  /// accepted detection of a set below n_min, a rim of a catalogue size refused as open in part, or one
+  /// refused for its size within twice detector.size_tolerance_m of a catalogue size) gather in a tracker
+  /// of their own (glimpses()). When no candidate is left, each glimpse set of at least this many frames
+  /// that lies on no known manhole's opening becomes a candidate, viewed like one (a deck manhole glimpsed
+  /// at the edge of the beams or with something near beyond it while exploring, never confirmed: generated
+  /// tanks 81, 99, 118). The real ones missed there gathered 90-355 frames over their missions, the sets
+  /// that were no manhole mostly 2-20 (a set lasts the whole mission): 20 frames (2 s of 10 Hz frames)
+  /// keeps the flight spent on nothing small. 0: off.
+  int glimpse_min_frames = 20;
+  /// View poses a glimpse is re-detected from before it is `unverified` (it is never `false_manhole`:
+  /// nothing claimed it was a manhole). In [1, 20].
+  int glimpse_views = 2;
   /// Home again: when no untraversed confirmed manhole is left (or the flight time runs short), fly back
   /// to the start through the traversed manholes, re-detecting each before passing it, and land within
   /// `home_tolerance_m` of it. Off (`manhole mission --land-in-place`): land where the last
@@ -206,6 +219,12 @@ struct MANHOLE_MISSION_EXPORT MissionManhole {
   /// refused for its size or as open in part): evidence of an opening that a later blank view does not
   /// undo. While > 0 it is never `false_manhole` (SAF-003).
   int views_in_part = 0;
+  /// Made a candidate from a glimpse set (MissionConfig::glimpse_min_frames), not from a confirmed tracker
+  /// set: never `false_manhole`, `unverified` after MissionConfig::glimpse_views failed views.
+  bool from_glimpse = false;
+  /// `tracker_id` is still the id of its set in glimpses(); once a tracker set at its place is confirmed
+  /// (by the re-detection) it takes that set's id and this is false.
+  bool glimpse = false;
 };
 
 /// The exploration's keep-outs: every tracker set with at least `min_detections` members, as a square
@@ -252,6 +271,8 @@ class MANHOLE_MISSION_EXPORT Mission {
   [[nodiscard]] const planning::VolumetricMap& map() const noexcept;
   /// The tracker the detections are associated by.
   [[nodiscard]] const detection::Tracker& tracker() const noexcept;
+  /// The glimpses' tracker (MissionConfig::glimpse_min_frames): every rim seen and not confirmed.
+  [[nodiscard]] const detection::Tracker& glimpses() const noexcept;
   /// The configuration in use: as given to create(), with the radius and standoff it copies and, with
   /// fov_from_frames, view's elevation limits taken from the first frame with a sensor geometry (when
   /// those limits validate).

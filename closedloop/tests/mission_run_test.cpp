@@ -296,6 +296,25 @@ TEST(MissionRun, ADeckManholeNeverConfirmedWhileExploringIsLookedAtAsAGlimpse) {
   EXPECT_TRUE(r.home_reached) << r.reason;
 }
 
+// Generated tank 60 (K = 10, 120-tank campaign at 8d9504a): m5's view poses lay in a free-space component
+// that no sequence of the manholes traversed then joined to the robot's, so it was `unreachable`, for
+// good: 2 of the 10 compartments were never visited although more manholes were traversed later. An
+// `unreachable` is the answer of the portals known at the time: each new traversal tries it again.
+// REQ: SAF-005 MIS-001
+TEST(MissionRun, AnUnreachableManholeIsTriedAgainOnceAnotherIsTraversed) {
+  const auto flown = fly_generated(60, manhole::sim::generated_compartment_count(60, 4, 30));
+  const auto& r = flown.report;
+  const std::string log = log_of(r);
+  EXPECT_TRUE(safe_and_no_true_manhole_false(r, "m5")) << log;
+  EXPECT_NE(log.find("unreachable manhole(s) to be tried again"), std::string::npos) << log;
+  for (const auto& m : r.manholes)
+    if (m.truth_id == "m5") {
+      EXPECT_EQ(m.manhole.status, manhole::mission::ManholeStatus::traversed) << m.manhole.reason << "\n" << log;
+    }
+  EXPECT_EQ(r.compartments_visited.size(), 10u) << log;
+  EXPECT_TRUE(r.home_reached) << r.reason;
+}
+
 // Issue 26, the generated-tank campaign: generated tank 5 (K = 26). Once a manhole confirmed on the way
 // home was tried (Mission.AManholeConfirmedOnTheWayHomeIsStillTried), the robot flew into the plate
 // below manhole m26 (clearance -0.19 m): rays grazing it had eroded its voxels (Carving.*). Then, with

@@ -1284,7 +1284,7 @@ Command Mission::Impl::decide(const StepInput& in) {
                                           ": re-detect for " + std::to_string(m.config.verify_time_s) + " s");
       return m.path.empty() ? Command{} : m.follow(true);
     case Phase::verify: return m.verify(in);
-    case Phase::traverse:
+    case Phase::traverse: {
       if (!in.path_done) return m.follow(false);
       if (m.passing) {  // a traversed manhole passed again: the compartment beyond is explored, go on
         m.passing = false;
@@ -1296,13 +1296,26 @@ Command Mission::Impl::decide(const StepInput& in) {
       m.manholes[static_cast<std::size_t>(m.target)].status = ManholeStatus::traversed;
       m.portals.push_back({m.manholes[static_cast<std::size_t>(m.target)].opening, m.config.standoff_m});
       m.portal_manhole.push_back(m.target);
+      // SAF-005: `unreachable` was the answer of the portals known then (no sequence of the traversed
+      // manholes joined the robot to a view pose); a new portal may join them, so each is tried again
+      // (generated tank 19: m17 unreachable with 15 manholes traversed, 21 by the end).
+      int again = 0;
+      for (auto& x : m.manholes)
+        if (x.status == ManholeStatus::unreachable) {
+          ++again;
+          x.status = ManholeStatus::candidate;
+          x.reason = "tried again once manhole " + std::to_string(m.manholes[static_cast<std::size_t>(m.target)].tracker_id) +
+                     " was traversed (before: " + x.reason + ")";
+        }
       m.path.clear();
       m.rounds = 0;
       m.failures = 0;
       m.go(Phase::explore, in.time_ns, "manhole " + std::to_string(m.manholes[static_cast<std::size_t>(m.target)].tracker_id) +
-                                           " traversed: explore the next compartment");
+                                           " traversed: explore the next compartment" +
+                                           (again > 0 ? "; " + std::to_string(again) + " unreachable manhole(s) to be tried again" : std::string()));
       m.target = -1;
       return Command{};
+    }
     case Phase::home:
       if (!in.path_done) return m.follow(false);
       if (m.candidate_left()) return m.select_next(in, "home leg flown, a manhole confirmed on the way");

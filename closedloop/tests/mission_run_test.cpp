@@ -296,6 +296,25 @@ TEST(MissionRun, ADeckManholeNeverConfirmedWhileExploringIsLookedAtAsAGlimpse) {
   EXPECT_TRUE(r.home_reached) << r.reason;
 }
 
+// Generated tank 98 (K = 8, 120-tank campaign at 8d9504a): deck manhole m6 (0.8 x 0.6 m) was measured off
+// the catalogue from two side views, 1.11 x 0.55 m and then 1.28 x 0.55 m, and called `off_catalogue`;
+// c7 beyond it was never visited. An opening outside the catalogue measures the same from every view;
+// two side views that disagree are not a size. A third view confirmed it (23 detections).
+// REQ: SAF-003
+TEST(MissionRun, TwoSideViewsThatDisagreeOnItsSizeDoNotMakeADeckManholeOffTheCatalogue) {
+  const auto flown = fly_generated(98, manhole::sim::generated_compartment_count(98, 4, 30));
+  const auto& r = flown.report;
+  const std::string log = log_of(r);
+  EXPECT_TRUE(safe_and_no_true_manhole_false(r, "m6")) << log;
+  EXPECT_NE(log.find("but the last side view measured"), std::string::npos) << log;
+  for (const auto& m : r.manholes)
+    if (m.truth_id == "m6") {
+      EXPECT_EQ(m.manhole.status, manhole::mission::ManholeStatus::traversed) << m.manhole.reason << "\n" << log;
+    }
+  EXPECT_NE(std::find(r.compartments_visited.begin(), r.compartments_visited.end(), "c7"), r.compartments_visited.end()) << log;
+  EXPECT_TRUE(r.home_reached) << r.reason;
+}
+
 // Generated tank 60 (K = 10, 120-tank campaign at 8d9504a): m5's view poses lay in a free-space component
 // that no sequence of the manholes traversed then joined to the robot's, so it was `unreachable`, for
 // good: 2 of the 10 compartments were never visited although more manholes were traversed later. An

@@ -110,6 +110,8 @@ std::string MissionConfig::validate() const {
   if (!std::isfinite(retry_after_s) || retry_after_s < 0.0 || retry_after_s > 60.0) return bad("retry_after_s", retry_after_s, "must be in [0, 60]");
   if (max_consecutive_failures < 1) return bad("max_consecutive_failures", max_consecutive_failures, "must be >= 1");
   if (glimpse_min_frames < 0) return bad("glimpse_min_frames", glimpse_min_frames, "must be >= 0");
+  if (off_catalogue_side_views < 2 || off_catalogue_side_views > 20)
+    return bad("off_catalogue_side_views", off_catalogue_side_views, "must be in [2, 20]");
   if (glimpse_views < 1 || glimpse_views > 20) return bad("glimpse_views", glimpse_views, "must be in [1, 20]");
   if (keep_out_min_detections < 1) return bad("keep_out_min_detections", keep_out_min_detections, "must be >= 1");
   if (!std::isfinite(start_free_radius_m) || start_free_radius_m < 0.0 || start_free_radius_m > 2.0)
@@ -890,16 +892,37 @@ struct Mission::Impl {
         << " frames, refused for its size (median " << l[l.size() / 2] << " x " << w[w.size() / 2]
         << " m: no catalogue size within " << config.detector.size_tolerance_m << " m)";
       // From the side (a deck manhole at 30°) the far side is measured poorly: the first such view only
-      // sends the robot to the next pose; a frontal view or a second side view decides.
-      if (!view.on_axis && m.side_views_off_catalogue == 0) {
-        ++m.side_views_off_catalogue;
-        m.views_refused.push_back(view.position_m);
-        s << " from a side view: another view pose before it is called off the catalogue";
-        m.reason = s.str();
-        target = -1;
-        return select_next(in, m.reason);
+      // sends the robot to the next pose; a frontal view decides, or a second side view that measures
+      // the same size (off_catalogue_side_views).
+      const Eigen::Vector2d size(l[l.size() / 2], w[w.size() / 2]);
+      if (!view.on_axis) {
+        const Eigen::Vector2d before = m.off_catalogue_size_m;
+        const bool first = m.side_views_off_catalogue == 0;
+        const bool agree = !first && (size - before).cwiseAbs().maxCoeff() <= config.detector.size_tolerance_m;
+        if (!agree) {
+          if (m.side_views_off_catalogue >= config.off_catalogue_side_views - 1) {
+            s << " from a side view; " << m.side_views_off_catalogue + 1 << " side views measured it off the catalogue, no two alike: unverified";
+            m.status = ManholeStatus::unverified;
+            m.reason = s.str();
+            return select_next(in, m.reason);
+          }
+          ++m.side_views_off_catalogue;
+          m.off_catalogue_size_m = size;
+          m.views_refused.push_back(view.position_m);
+          if (first)
+            s << " from a side view: another view pose before it is called off the catalogue";
+          else
+            s << " from a side view, but the last side view measured " << before.x() << " x " << before.y() << " m: another view pose";
+          m.reason = s.str();
+          target = -1;
+          return select_next(in, m.reason);
+        }
       }
-      s << (view.on_axis ? " from its alignment point" : " from a second side view") << ": an opening outside the catalogue, not traversed";
+      if (view.on_axis)
+        s << " from its alignment point";
+      else
+        s << " from a second side view that measured the same (" << m.off_catalogue_size_m.x() << " x " << m.off_catalogue_size_m.y() << " m)";
+      s << ": an opening outside the catalogue, not traversed";
       m.status = ManholeStatus::off_catalogue;
       m.reason = s.str();
       return select_next(in, m.reason);

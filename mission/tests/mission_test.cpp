@@ -530,9 +530,9 @@ TEST(Mission, ConfigTimesAndTheStartRadiusAreBoundedByName) {
   }
 }
 
-// The glimpses' members are bounded by name (issue 26): a negative frame count, or no view pose (or more
-// than 20) for a glimpse, is refused.
-TEST(Mission, GlimpseMembersAreBoundedByName) {
+// The glimpses' members and the off-catalogue side views are bounded by name (issue 26): a negative frame
+// count, no view pose (or more than 20) for a glimpse, fewer than 2 side views to compare sizes, refused.
+TEST(Mission, GlimpseAndSizeViewMembersAreBoundedByName) {
   mm::MissionConfig c;
   for (const int frames : {0, 1, 20, 1000}) {
     c.glimpse_min_frames = frames;
@@ -550,6 +550,15 @@ TEST(Mission, GlimpseMembersAreBoundedByName) {
     EXPECT_NE(c.validate().find("glimpse_views"), std::string::npos) << views;
     auto m = mm::Mission::create(c);
     EXPECT_EQ(m.status, mm::Status::invalid_config);
+  }
+  c = {};
+  for (const int views : {2, 20}) {
+    c.off_catalogue_side_views = views;
+    EXPECT_EQ(c.validate(), "") << views;
+  }
+  for (const int views : {1, 0, 21}) {
+    c.off_catalogue_side_views = views;
+    EXPECT_NE(c.validate().find("off_catalogue_side_views"), std::string::npos) << views;
   }
 }
 

@@ -133,6 +133,12 @@ struct MANHOLE_MISSION_EXPORT MissionConfig {
   /// View poses a glimpse is re-detected from before it is `unverified` (it is never `false_manhole`:
   /// nothing claimed it was a manhole). In [1, 20].
   int glimpse_views = 2;
+  /// SAF-003: from the side a rim refused for its size is an opening outside the catalogue only when two
+  /// side views measure the same size (within detector.size_tolerance_m on both sides): a deck manhole
+  /// 3 cm from a wall measured 0.82 x 0.48 m from one side view and 1.21 x 0.48 m from the next
+  /// (generated tank 84, a 0.8 x 0.6 m manhole called off the catalogue). Side views that disagree are
+  /// tried up to this many, then it is `unverified`. In [2, 20].
+  int off_catalogue_side_views = 4;
   /// Home again: when no untraversed confirmed manhole is left (or the flight time runs short), fly back
   /// to the start through the traversed manholes, re-detecting each before passing it, and land within
   /// `home_tolerance_m` of it. Off (`manhole mission --land-in-place`): land where the last
@@ -205,6 +211,8 @@ struct MANHOLE_MISSION_EXPORT MissionManhole {
   /// Side views in which the rim at its place was refused only for its size: the second (or a frontal
   /// view) makes it `off_catalogue`; an oblique view measures a deck manhole's far side poorly.
   int side_views_off_catalogue = 0;
+  /// Median size (long, short) of the rims refused for their size in the last such side view [m].
+  Eigen::Vector2d off_catalogue_size_m = Eigen::Vector2d::Zero();
   /// Frames of the last re-detection in which the rim at the opening's place was of a catalogue size and
   /// refused only as not open behind, open in part (MissionConfig::partly_open_fraction).
   std::size_t verify_partly_open = 0;

@@ -96,6 +96,17 @@ bool safe_and_no_true_manhole_false(const mc::MissionReport& r, const std::strin
   }
   return found;
 }
+// The run is safe (above), the truth manhole `id` was traversed, `compartment` beyond it visited, and the
+// robot came home: a manhole the mission used to leave behind, now flown through.
+void expect_traversed_into(const mc::MissionReport& r, const std::string& id, const std::string& compartment) {
+  const std::string log = log_of(r);
+  EXPECT_TRUE(safe_and_no_true_manhole_false(r, id)) << log;
+  const auto m = std::find_if(r.manholes.begin(), r.manholes.end(), [&](const mc::MissionManholeReport& x) { return x.truth_id == id; });
+  ASSERT_NE(m, r.manholes.end()) << id << " never known\n" << log;
+  EXPECT_EQ(m->manhole.status, manhole::mission::ManholeStatus::traversed) << m->manhole.reason << "\n" << log;
+  EXPECT_NE(std::find(r.compartments_visited.begin(), r.compartments_visited.end(), compartment), r.compartments_visited.end()) << log;
+  EXPECT_TRUE(r.home_reached) << r.reason;
+}
 }  // namespace
 
 // c1 | c2 | c4 at floor level and c3 on top of c2, joined by a deck manhole: it is viewed from the side
@@ -280,20 +291,13 @@ TEST(MissionRun, ADeckManholeNeverConfirmedWhileExploringIsLookedAtAsAGlimpse) {
   for (const auto& m : off.report.manholes) EXPECT_NE(m.truth_id, "m4") << "known without glimpses: " << m.manhole.reason;
   const auto flown = fly_generated(81, k);
   const auto& r = flown.report;
-  const std::string log = log_of(r);
-  EXPECT_TRUE(safe_and_no_true_manhole_false(r, "m4")) << log;
-  const auto m4 = std::find_if(r.manholes.begin(), r.manholes.end(), [](const mc::MissionManholeReport& m) { return m.truth_id == "m4"; });
-  ASSERT_NE(m4, r.manholes.end()) << log;
-  EXPECT_TRUE(m4->manhole.from_glimpse);
-  EXPECT_EQ(m4->manhole.status, manhole::mission::ManholeStatus::traversed) << m4->manhole.reason;
-  EXPECT_NE(std::find(r.compartments_visited.begin(), r.compartments_visited.end(), "c5"), r.compartments_visited.end()) << log;
-  EXPECT_NE(log.find("glimpses made candidates"), std::string::npos) << log;
-  // A glimpse that is no manhole ends anything but false (nothing claimed it was one).
-  for (const auto& m : r.manholes)
-    if (m.manhole.from_glimpse) {
-      EXPECT_NE(m.manhole.status, manhole::mission::ManholeStatus::false_manhole) << m.manhole.reason;
-    }
-  EXPECT_TRUE(r.home_reached) << r.reason;
+  expect_traversed_into(r, "m4", "c5");
+  EXPECT_NE(log_of(r).find("glimpses made candidates"), std::string::npos) << log_of(r);
+  // m4 came from a glimpse; a glimpse that is no manhole ends anything but false (nothing claimed it was one).
+  for (const auto& m : r.manholes) {
+    EXPECT_TRUE(m.truth_id != "m4" || m.manhole.from_glimpse);
+    EXPECT_TRUE(!m.manhole.from_glimpse || m.manhole.status != manhole::mission::ManholeStatus::false_manhole) << m.manhole.reason;
+  }
 }
 
 // Generated tank 98 (K = 8, 120-tank campaign at 8d9504a): deck manhole m6 (0.8 x 0.6 m) was measured off
@@ -303,16 +307,8 @@ TEST(MissionRun, ADeckManholeNeverConfirmedWhileExploringIsLookedAtAsAGlimpse) {
 // REQ: SAF-003
 TEST(MissionRun, TwoSideViewsThatDisagreeOnItsSizeDoNotMakeADeckManholeOffTheCatalogue) {
   const auto flown = fly_generated(98, manhole::sim::generated_compartment_count(98, 4, 30));
-  const auto& r = flown.report;
-  const std::string log = log_of(r);
-  EXPECT_TRUE(safe_and_no_true_manhole_false(r, "m6")) << log;
-  EXPECT_NE(log.find("but the last side view measured"), std::string::npos) << log;
-  for (const auto& m : r.manholes)
-    if (m.truth_id == "m6") {
-      EXPECT_EQ(m.manhole.status, manhole::mission::ManholeStatus::traversed) << m.manhole.reason << "\n" << log;
-    }
-  EXPECT_NE(std::find(r.compartments_visited.begin(), r.compartments_visited.end(), "c7"), r.compartments_visited.end()) << log;
-  EXPECT_TRUE(r.home_reached) << r.reason;
+  expect_traversed_into(flown.report, "m6", "c7");
+  EXPECT_NE(log_of(flown.report).find("but the last side view measured"), std::string::npos) << log_of(flown.report);
 }
 
 // Generated tank 60 (K = 10, 120-tank campaign at 8d9504a): m5's view poses lay in a free-space component
@@ -323,15 +319,9 @@ TEST(MissionRun, TwoSideViewsThatDisagreeOnItsSizeDoNotMakeADeckManholeOffTheCat
 TEST(MissionRun, AnUnreachableManholeIsTriedAgainOnceAnotherIsTraversed) {
   const auto flown = fly_generated(60, manhole::sim::generated_compartment_count(60, 4, 30));
   const auto& r = flown.report;
-  const std::string log = log_of(r);
-  EXPECT_TRUE(safe_and_no_true_manhole_false(r, "m5")) << log;
-  EXPECT_NE(log.find("unreachable manhole(s) to be tried again"), std::string::npos) << log;
-  for (const auto& m : r.manholes)
-    if (m.truth_id == "m5") {
-      EXPECT_EQ(m.manhole.status, manhole::mission::ManholeStatus::traversed) << m.manhole.reason << "\n" << log;
-    }
-  EXPECT_EQ(r.compartments_visited.size(), 10u) << log;
-  EXPECT_TRUE(r.home_reached) << r.reason;
+  expect_traversed_into(r, "m5", "c5");
+  EXPECT_NE(log_of(r).find("unreachable manhole(s) to be tried again"), std::string::npos) << log_of(r);
+  EXPECT_EQ(r.compartments_visited.size(), 10u) << log_of(r);
 }
 
 // Issue 26, the generated-tank campaign: generated tank 5 (K = 26). Once a manhole confirmed on the way

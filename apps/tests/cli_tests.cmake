@@ -550,6 +550,12 @@ add_test(NAME cli_campaign_sharded_equals_unsharded
   COMMAND ${CMAKE_COMMAND} ${_manhole} -DOUT=${_cp}/sharded -P ${CMAKE_CURRENT_BINARY_DIR}/check_campaign.cmake)
 set_tests_properties(cli_campaign_sharded_equals_unsharded PROPERTIES TIMEOUT 1200
                      SKIP_REGULAR_EXPRESSION "skipped under emulation")
+# The mission report lists the tracker's and the glimpses' association sets (issue 26: what was seen and
+# never confirmed); a 3 s mission, wiring only.
+add_test(NAME cli_mission_report_lists_the_sets
+  COMMAND ${CMAKE_COMMAND} "-DARGS=mission --scenario builtin:straight --max-sim-time-s 3 --quiet --report ${_cp}/mission_sets.json"
+          -DJSON=${_cp}/mission_sets.json "-DJSON_KEYS=tracker_sets;glimpse_sets;manholes;home_reached" ${_cmd})
+set_tests_properties(cli_mission_report_lists_the_sets PROPERTIES TIMEOUT 300)
 # Generated tanks (issue 26): one per seed, K drawn in 4-5, 3 s missions (wiring only: the runs end incomplete);
 # the summary counts the compartments visited against those reachable. Child missions: not under emulation.
 if(NOT _emulator)

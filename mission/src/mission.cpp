@@ -38,6 +38,11 @@ namespace {
 // The in-plane distance between two openings' centres when they are one opening seen twice (tracker sets
 // from partial rims, or from the two sides): normals within 30° of each other up to the flip, centres
 // within 0.15 m of each other's plane and closer in it than half the larger side of either. Else < 0.
+// A tracker set's opening: its mean pose, sizes and width axis.
+planning::Opening opening_of(const detection::TrackedManhole& t) {
+  return {t.position_m, t.normal, t.width_m, t.height_m, t.width_axis};
+}
+
 double same_opening(const planning::Opening& a, const planning::Opening& b) noexcept {
   const double na = a.normal.norm(), nb = b.normal.norm();
   if (!(na > 1e-9) || !(nb > 1e-9)) return -1.0;
@@ -245,7 +250,7 @@ struct Mission::Impl {
   // A glimpse set of glimpse_min_frames frames on no known manhole's opening (MissionConfig::glimpse_min_frames).
   [[nodiscard]] bool promotable(const detection::TrackedManhole& g) const {
     if (config.glimpse_min_frames <= 0 || g.count < static_cast<std::size_t>(config.glimpse_min_frames)) return false;
-    const planning::Opening o{g.position_m, g.normal, g.width_m, g.height_m, g.width_axis};
+    const planning::Opening o = opening_of(g);
     return std::none_of(manholes.begin(), manholes.end(), [&](const MissionManhole& y) {
       return (y.glimpse && y.tracker_id == g.id) || (y.opening.center_m - g.position_m).norm() <= config.tracker.lambda_th_m ||
              same_opening(y.opening, o) >= 0.0;
@@ -456,7 +461,7 @@ struct Mission::Impl {
       if (!promotable(g)) continue;
       MissionManhole x;
       x.tracker_id = g.id;
-      x.opening = {g.position_m, g.normal, g.width_m, g.height_m, g.width_axis};
+      x.opening = opening_of(g);
       x.from_glimpse = x.glimpse = true;
       s << (n++ == 0 ? "; glimpses made candidates: " : ", ") << g.id << " (" << g.count << " frames at (" << g.position_m.x() << ", "
         << g.position_m.y() << ", " << g.position_m.z() << "))";
@@ -1240,11 +1245,11 @@ Result<Command> Mission::step_guarded(const StepInput& in) {
       // A glimpse has no tracker set yet: a detection at its place (the tracker's gates) is one of it,
       // unless it joined the set of another manhole of the mission (a known opening beside it: generated
       // tank 99, a glimpse 0.57 m from a traversed deck manhole took that one's re-detections).
-      const bool other = std::any_of(m.manholes.begin(), m.manholes.end(), [&](const MissionManhole& x) {
-        return !x.glimpse && x.tracker_id == added.value().id;
-      });
-      const bool at_glimpse = t.glimpse && !other && (d.position_m - t.opening.center_m).norm() <= m.config.tracker.lambda_th_m &&
-                              std::abs(d.normal.dot(t.opening.normal.normalized())) > std::cos(m.config.tracker.theta_th_deg * std::numbers::pi / 180.0);
+      const bool at_glimpse = t.glimpse && (d.position_m - t.opening.center_m).norm() <= m.config.tracker.lambda_th_m &&
+                              std::abs(d.normal.dot(t.opening.normal.normalized())) > std::cos(m.config.tracker.theta_th_deg * std::numbers::pi / 180.0) &&
+                              std::none_of(m.manholes.begin(), m.manholes.end(), [&](const MissionManhole& x) {
+                                return !x.glimpse && x.tracker_id == added.value().id;
+                              });
       if (at_glimpse || (!t.glimpse && added.value().id == t.tracker_id)) m.fresh.push_back(d);
     }
   }
@@ -1261,14 +1266,14 @@ Result<Command> Mission::step_guarded(const StepInput& in) {
       g->glimpse = false;
       continue;
     }
-    m.manholes.push_back({set.id, {set.position_m, set.normal, set.width_m, set.height_m, set.width_axis}, ManholeStatus::candidate, 0, 0.0, {}, true, {}, 0});
+    m.manholes.push_back({set.id, opening_of(set), ManholeStatus::candidate, 0, 0.0, {}, true, {}, 0});
   }
   m.keep = keep_outs(m.tracker, static_cast<std::size_t>(m.config.keep_out_min_detections));
   // Candidates follow the tracker's means until they are re-detected.
   for (auto& x : m.manholes)
     if (x.status == ManholeStatus::candidate && (m.phase != Phase::verify || &x != &m.manholes[static_cast<std::size_t>(m.target)]))
       if (const auto* set = x.glimpse ? m.glimpses.find(x.tracker_id) : m.tracker.find(x.tracker_id))
-        x.opening = {set->position_m, set->normal, set->width_m, set->height_m, set->width_axis};
+        x.opening = opening_of(*set);
 
   // SAF-003: a candidate on the opening of a manhole already decided (traversed, off the catalogue,
   // blocked) is that opening seen again, not one more to verify.

@@ -268,7 +268,12 @@ json campaign_summary(const std::vector<json>& runs) {
   int ok = 0, collisions = 0, with_collision = 0;
   // The safety case (docs/safety.md): monitor violations, true manholes called false, home again.
   int violations = 0, with_violation = 0, false_true = 0, not_failed = 0, home = 0, failed_runs = 0;
-  std::vector<json> false_runs;
+  std::vector<json> false_runs, not_home_runs;
+  // The manholes flown through: how many, how many were first seen as glimpses (and of those, how many
+  // had no true manhole at their place), and the worst estimate against the truth.
+  int traversed = 0, traversed_from_glimpse = 0, glimpse_without_truth = 0;
+  double worst_error_cm = -1.0;
+  json worst_error_at = nullptr;
   double worst = std::numeric_limits<double>::infinity();
   std::vector<double> times;
   std::map<std::string, std::vector<json>> failures;
@@ -302,7 +307,9 @@ json campaign_summary(const std::vector<json>& runs) {
       ++failed_runs;
     } else {
       ++not_failed;
-      home += r.value("home_reached", false) ? 1 : 0;
+      if (r.value("home_reached", false)) ++home;
+      else not_home_runs.push_back({{"scenario", r.value("scenario", std::string())}, {"seed", r.value("seed", std::uint64_t{0})},
+                                    {"result", r.value("result", std::string())}, {"replay", replay_command(r)}});
     }
     if (r.contains("manholes") && r["manholes"].is_array())
       for (const auto& m : r["manholes"])
@@ -311,6 +318,20 @@ json campaign_summary(const std::vector<json>& runs) {
           false_runs.push_back({{"scenario", r.value("scenario", std::string())}, {"seed", r.value("seed", std::uint64_t{0})},
                                 {"truth", m.value("truth", std::string())}, {"replay", replay_command(r)}});
         }
+    if (r.contains("manholes") && r["manholes"].is_array())
+      for (const auto& m : r["manholes"]) {
+        if (!m.is_object() || m.value("status", std::string()) != "traversed") continue;
+        ++traversed;
+        const std::string truth = m.value("truth", std::string());
+        if (m.value("from_glimpse", false)) {
+          ++traversed_from_glimpse;
+          glimpse_without_truth += truth.empty() ? 1 : 0;
+        }
+        if (m.contains("error_cm") && m["error_cm"].is_number() && m["error_cm"].get<double>() > worst_error_cm) {
+          worst_error_cm = m["error_cm"].get<double>();
+          worst_error_at = {{"scenario", r.value("scenario", std::string())}, {"seed", r.value("seed", std::uint64_t{0})}, {"truth", truth}};
+        }
+      }
     ok += complete ? 1 : 0;
     const int c = r.value("collisions", 0);
     collisions += c;
@@ -353,7 +374,10 @@ json campaign_summary(const std::vector<json>& runs) {
           {"failures", f},
           {"safety", {{"invariant_violations", violations}, {"runs_with_violation", with_violation},
                       {"true_manholes_called_false", false_true}, {"false_true_runs", false_runs},
-                      {"runs_failed", failed_runs}, {"runs_not_failed", not_failed}, {"home_reached", home}}}};
+                      {"runs_failed", failed_runs}, {"runs_not_failed", not_failed}, {"home_reached", home},
+                      {"home_reached_ci95_lower", clopper_pearson_lower(home, not_failed)}, {"not_home_runs", not_home_runs}}},
+          {"traversed", {{"manholes", traversed}, {"from_glimpse", traversed_from_glimpse}, {"from_glimpse_without_truth", glimpse_without_truth},
+                         {"worst_error_cm", worst_error_cm >= 0.0 ? json(worst_error_cm) : json(nullptr)}, {"worst_error_at", worst_error_at}}}};
   if (reach.runs > 0) {
     out["reachable"] = reach.to_json();
     out["reachable"]["runs_all_visited_ci95_lower"] = clopper_pearson_lower(reach.runs_all_visited, reach.runs);

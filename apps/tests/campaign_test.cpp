@@ -148,15 +148,20 @@ TEST(CampaignGenerated, RefusedWithVaryOrABadRange) {
 }  // namespace manhole::apps
 
 // The safety case's counts (docs/safety.md): monitor violations, true manholes called false (a false
-// detection with no truth is not counted), homes reached among the runs that did not fail.
+// detection with no truth is not counted), homes reached among the runs that did not fail (with the runs
+// not home and the bound), and the manholes traversed (from glimpses, without a truth, the worst estimate).
 // REQ: CMP-001 SAF-001 SAF-003
 TEST(CampaignSummary, CountsViolationsTrueManholesCalledFalseAndHomes) {
   using nlohmann::json;
   std::vector<json> runs = {
       {{"scenario", "builtin:straight"}, {"seed", 1}, {"result", "complete"}, {"home_reached", true}, {"invariant_violations", 0},
-       {"manholes", json::array({{{"truth", "m1"}, {"status", "traversed"}}, {{"truth", ""}, {"status", "false_manhole"}}})}},
+       {"manholes", json::array({{{"truth", "m1"}, {"status", "traversed"}, {"error_cm", 0.5}},
+                                 {{"truth", ""}, {"status", "false_manhole"}},
+                                 {{"truth", ""}, {"status", "traversed"}, {"from_glimpse", true}, {"error_cm", 9.0}}})}},
       {{"scenario", "builtin:straight"}, {"seed", 2}, {"result", "incomplete"}, {"home_reached", false}, {"invariant_violations", 0},
-       {"manholes", json::array({{{"truth", "m2"}, {"status", "false_manhole"}}})}},
+       {"manholes", json::array({{{"truth", "m2"}, {"status", "false_manhole"}},
+                                 {{"truth", "m3"}, {"status", "traversed"}, {"from_glimpse", true}, {"error_cm", 12.5}},
+                                 {{"truth", "m4"}, {"status", "unverified"}, {"error_cm", 40.0}}})}},
       {{"scenario", "builtin:straight"}, {"seed", 3}, {"result", "failed"}, {"home_reached", false}, {"invariant_violations", 2},
        {"manholes", json::array()}}};
   const auto s = manhole::apps::campaign_summary(runs);
@@ -168,4 +173,13 @@ TEST(CampaignSummary, CountsViolationsTrueManholesCalledFalseAndHomes) {
   EXPECT_EQ(s["safety"]["runs_failed"], 1);
   EXPECT_EQ(s["safety"]["runs_not_failed"], 2);
   EXPECT_EQ(s["safety"]["home_reached"], 1);
+  EXPECT_NEAR(s["safety"]["home_reached_ci95_lower"].get<double>(), 0.0126, 1e-4);  // 1 of 2
+  ASSERT_EQ(s["safety"]["not_home_runs"].size(), 1U);
+  EXPECT_EQ(s["safety"]["not_home_runs"][0]["seed"], 2);
+  EXPECT_EQ(s["traversed"]["manholes"], 3);
+  EXPECT_EQ(s["traversed"]["from_glimpse"], 2);
+  EXPECT_EQ(s["traversed"]["from_glimpse_without_truth"], 1);
+  EXPECT_DOUBLE_EQ(s["traversed"]["worst_error_cm"].get<double>(), 12.5);  // not the unverified one's
+  EXPECT_EQ(s["traversed"]["worst_error_at"]["seed"], 2);
+  EXPECT_EQ(s["traversed"]["worst_error_at"]["truth"], "m3");
 }

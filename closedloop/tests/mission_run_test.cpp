@@ -314,14 +314,34 @@ TEST(MissionRun, TwoSideViewsThatDisagreeOnItsSizeDoNotMakeADeckManholeOffTheCat
 // Generated tank 60 (K = 10, 120-tank campaign at 8d9504a): m5's view poses lay in a free-space component
 // that no sequence of the manholes traversed then joined to the robot's, so it was `unreachable`, for
 // good: 2 of the 10 compartments were never visited although more manholes were traversed later. An
-// `unreachable` is the answer of the portals known at the time: each new traversal tries it again.
+// `unreachable` is the answer of the portals known at the time: each new traversal tries it again. Since
+// a surface's last centimetres in a voxel take the plane beside them (2026-12-25) the components are
+// joined at m5's first try, and the retry is shown by Mission.AManholeUnreachableBeforeAnotherIsTraversedIsTriedAgainAfterIt;
+// this flight stays as the tank's outcome.
 // REQ: SAF-005 MIS-001
 TEST(MissionRun, AnUnreachableManholeIsTriedAgainOnceAnotherIsTraversed) {
   const auto flown = fly_generated(60, manhole::sim::generated_compartment_count(60, 4, 30));
   const auto& r = flown.report;
   expect_traversed_into(r, "m5", "c5");
-  EXPECT_NE(log_of(r).find("unreachable manhole(s) to be tried again"), std::string::npos) << log_of(r);
   EXPECT_EQ(r.compartments_visited.size(), 10u) << log_of(r);
+}
+
+// Generated tank 58 (K = 26, the 75 tanks at 8446eae): floor-level wall manhole m25 lies 0.9 m from the
+// narrow deck manhole m4 (0.4 x 0.6 m), whose rim leaves the deck's last 2 cm in the voxels under the
+// pass. Those strips had no surface, so the voxels were whole cubes 0.22 m under the robot's sphere:
+// the pass, 0.29 m clear of the raw returns, was refused from then on, 16 compartments were left and the
+// robot landed away from home. The strips take the deck's plane
+// (SurfaceVoxels.ASurfacesLastCentimetresInAVoxelTakeThePlaneOfTheVoxelBeside).
+// REQ: SAF-001 MIS-001
+TEST(MissionRun, GeneratedTank58PassesAFloorLevelManholeBesideANarrowDeckManholeAgain) {
+  const auto flown = fly_generated(58, manhole::sim::generated_compartment_count(58, 4, 30));
+  const auto& r = flown.report;
+  const std::string log = log_of(r);
+  EXPECT_EQ(r.collisions, 0) << log;
+  EXPECT_EQ(r.invariant_violations, 0) << (r.violations.empty() ? "" : r.violations.front());
+  EXPECT_TRUE(r.home_reached) << r.reason << "\n" << log;
+  EXPECT_EQ(log.find("is unreachable this way: land in place"), std::string::npos) << log;
+  EXPECT_GE(r.compartments_visited.size(), 19u) << log;
 }
 
 // Issue 26, the generated-tank campaign: generated tank 5 (K = 26). Once a manhole confirmed on the way

@@ -643,6 +643,37 @@ TEST(Mission, AWallManholeSeenFromTheDiagonalCellIsReachedFromTheSideARouteLeads
   EXPECT_LT(s.position.x(), 3.0) << s.log();  // it ends in C, past A-C
 }
 
+// SAF-005: an `unreachable` is the answer of the portals known at the time, and each traversal tries it
+// again (generated tank 60 at 8d9504a; since the map's narrow strips take their neighbour's plane, that
+// tank no longer needs it). Room B is 7.2 m long; C and D lie beside it, C joined to it by P at its far
+// end, D by nothing. X, between C and D, is nearer and tried first: its view poses lie in C and D,
+// which no traversed manhole joins to B, so it is `unreachable`. Once P is traversed it is tried again
+// from C, and traversed.
+// REQ: SAF-005 MIS-003
+TEST(Mission, AManholeUnreachableBeforeAnotherIsTraversedIsTriedAgainAfterIt) {
+  auto cfg = Script::config();
+  cfg.map.bounds_max_m = {6.5, 7.7, 3.0};
+  cfg.return_home = false;
+  Script s(cfg);
+  s.rooms = {Eigen::AlignedBox3d{Vector3d(0, 0, 0), Vector3d(3, 7.2, 2.5)}, Eigen::AlignedBox3d{Vector3d(3, 3.6, 0), Vector3d(6, 7.2, 2.5)},
+             Eigen::AlignedBox3d{Vector3d(3, 0, 0), Vector3d(6, 3.6, 2.5)}};
+  s.position = Vector3d(1.5, 2.0, 1.2);
+  const Vector3d p(3.0, 6.7, 1.0), x(3.6, 3.6, 1.0);
+  s.holes = {{p, Vector3d(0, 0.6, 0.8)}, {x, Vector3d(0.6, 0, 0.8)}};
+  s.detectable = {{p, -Vector3d::UnitX()}, {x, Vector3d::UnitY()}};
+  s.redetectable = {true, true};
+  s.run(6000);
+  ASSERT_TRUE(s.mission.landed()) << s.log();
+  ASSERT_EQ(s.mission.manholes().size(), 2u) << s.log();
+  for (const auto& m : s.mission.manholes()) EXPECT_EQ(m.status, mm::ManholeStatus::traversed) << m.reason << "\n" << s.log();
+  const std::string log = s.log();
+  const auto retry = log.find("1 unreachable manhole(s) to be tried again");
+  ASSERT_NE(retry, std::string::npos) << log;  // X, judged unreachable from B
+  EXPECT_EQ(log.find("is the closest candidate"), log.find("manhole 1 is the closest candidate") + 10) << log;  // P (1) first, though farther
+  EXPECT_LT(s.position.y(), 3.6) << log;  // it ends in D, past X
+  EXPECT_GT(s.position.x(), 3.0) << log;
+}
+
 // REQ: MIS-003
 TEST(Mission, ATraversedManholeNotSeenAgainIsNotPassedBlind) {
   Script s;

@@ -122,6 +122,9 @@ struct Moments {
   // voxel without a surface (a ray through its returns' box frees it), and a surface it can borrow
   // (below) comes first.
   bool by_passes = false;
+  // Its returns lie on one plane (σ along it ≤ surface_max_sigma_m) but spread too narrowly across it
+  // for a normal of their own: a surface's last centimetres inside the voxel (Impl::lend_plane_across).
+  bool narrow = false;
   // Planar by its own returns when this integrate() call first touched it (add() resets `planar` until
   // the refit): such a voxel's returns cover its face and need no passes.
   bool was_own_planar = false;
@@ -194,29 +197,54 @@ void clip_across(Moments& m, int axis, const Eigen::Vector3d& centre, const MapC
   clip(face_row_axis(axis), r0, r1);
 }
 
+// The returns' covariance about their mean (relative to the voxel's centre); false when not finite.
+bool covariance(const Moments& m, Eigen::Vector3d& mean, Eigen::Matrix3d& cov) noexcept {
+  mean = m.sum / m.count;
+  cov = m.outer / m.count - mean * mean.transpose();
+  cov = 0.5 * (cov + cov.transpose()).eval();
+  return mean.allFinite() && cov.allFinite();
+}
+
+// The surface of the returns for the unit normal n (either sign), their σ along it and the normal's
+// angular uncertainty `tilt` [rad]: a slab, or the half space behind the plane, or nothing (the side, or
+// the face's cover, fails; `missing_axis` then says whether passes may fill the cover).
+void place_surface(Moments& m, const Eigen::Vector3d& centre, const MapConfig& c, Eigen::Vector3d n, double sigma, double tilt) noexcept;
+
 // The surface of a voxel's moments (docs/planning.md "Surface voxels"), decided once when they change.
 void fit_surface(Moments& m, const Eigen::Vector3d& centre, const MapConfig& c) noexcept {
   m.planar = false;
   m.by_passes = false;
   m.missing_axis = -1;
+  m.narrow = false;
   if (m.count < c.surface_min_returns) return;
-  const Eigen::Vector3d mean = m.sum / m.count;
-  Eigen::Matrix3d cov = m.outer / m.count - mean * mean.transpose();
-  cov = 0.5 * (cov + cov.transpose()).eval();
-  if (!cov.allFinite()) return;
+  Eigen::Vector3d mean;
+  Eigen::Matrix3d cov;
+  if (!covariance(m, mean, cov)) return;
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
   eig.computeDirect(cov);
   if (eig.info() != Eigen::Success) return;
   const Eigen::Vector3d lambda = eig.eigenvalues();  // ascending
   const double sigma = std::sqrt(std::max(lambda[0], 0.0));
   const double spread = std::sqrt(std::max(lambda[1], 0.0));
+  if (!(sigma <= c.surface_max_sigma_m)) return;
   // Twice σ across as along the normal at least: else an in-plane direction may pass for the normal.
-  if (!(sigma <= c.surface_max_sigma_m) || !(spread >= c.surface_min_spread_m) || !(spread >= kMinSpreadRatio * sigma)) return;
+  // A strip too narrow for that may still be a surface's last centimetres (Impl::lend_plane_across).
+  if (!(spread >= c.surface_min_spread_m) || !(spread >= kMinSpreadRatio * sigma)) {
+    m.narrow = true;
+    return;
+  }
   Eigen::Vector3d n = eig.eigenvectors().col(0);
   const double nn = n.norm();
   if (!(nn > 0.5)) return;
   n /= nn;
-  const double tilt = sigma / (spread * std::sqrt(m.count));
+  place_surface(m, centre, c, n, sigma, sigma / (spread * std::sqrt(m.count)));
+}
+
+void place_surface(Moments& m, const Eigen::Vector3d& centre, const MapConfig& c, Eigen::Vector3d n, double sigma, double tilt) noexcept {
+  m.planar = false;
+  m.by_passes = false;
+  m.missing_axis = -1;
+  const Eigen::Vector3d mean = m.sum / m.count;
   const double reach = std::sqrt(3.0) * c.resolution_m;
   int axis = 0;
   for (int a = 1; a < 3; ++a)
@@ -407,6 +435,21 @@ struct VolumetricMap::Impl {
   std::size_t refit_touched() noexcept {
     const double res = config.resolution_m;
     for (const std::uint32_t j : touched) fit_surface(moments[j], voxel_center(unpack(moments[j].key), res), config);
+    // The narrow strips among them and beside them (a neighbour may have just become their lender).
+    for (const std::uint32_t j : touched) {
+      const Eigen::Vector3i i = unpack(moments[j].key);
+      lend_plane_across(moments[j], i);
+      for (int a = 0; a < 3; ++a)
+        for (const int sgn : {-1, 1}) {
+          Eigen::Vector3i k = i;
+          k[a] += sgn;
+          const auto it = moment_index.find(pack(k));
+          if (it != moment_index.end() && moments[it->second].stamp != stamp && moments[it->second].narrow) {
+            fit_surface(moments[it->second], voxel_center(k, res), config);
+            lend_plane_across(moments[it->second], k);
+          }
+        }
+    }
     for (const std::uint32_t j : touched) {
       const Eigen::Vector3i i = unpack(moments[j].key);
       borrow_surface(moments[j], i, /*fitted=*/true);
@@ -419,6 +462,45 @@ struct VolumetricMap::Impl {
         }
     }
     return touched.size();
+  }
+  // A surface's last centimetres inside a voxel (a pipe's end 2.5 cm into it, a deck's last 2 cm beside a
+  // hole's rim: generated tanks 47 and 58): its returns lie on one plane but spread too narrowly across
+  // it for a normal of their own (Moments::narrow), and the voxel was a whole cube 0.2 m proud of the
+  // surface that gathered no passes. Where a planar face neighbour lies beside it in the same surface
+  // (across an axis in the neighbour's plane, not along its normal) and the strip lies on that plane
+  // (its σ along the neighbour's normal ≤ surface_max_sigma_m, its mean within 2 surface_max_sigma_m of
+  // the neighbour's mean plane), the strip takes that normal and is fitted as any voxel is
+  // (place_surface): seen from its side, its face covered by returns or by the rays past the surface's
+  // end (passes, gathered until the face is full), the plane in front of all its returns, clipped across
+  // to them. Until the face is full it stays a whole cube.
+  void lend_plane_across(Moments& mo, const Eigen::Vector3i& i) noexcept {
+    if (!config.surface_voxels || !mo.narrow || mo.planar || !(mo.count > 0.0)) return;
+    const double res = config.resolution_m;
+    Eigen::Vector3d mean;
+    Eigen::Matrix3d cov;
+    if (!covariance(mo, mean, cov)) return;
+    const Eigen::Vector3d centre = voxel_center(i, res);
+    for (int a = 0; a < 3; ++a)
+      for (const int sgn : {-1, 1}) {
+        Eigen::Vector3i k = i;
+        k[a] += sgn;
+        const auto it = moment_index.find(pack(k));
+        if (it == moment_index.end()) continue;
+        const Moments& lender = moments[it->second];
+        if (!lender.planar || lookup(k) != VoxelState::occupied) continue;
+        const Eigen::Vector3d n = lender.surface.normal;
+        int axis = 0;
+        for (int b = 1; b < 3; ++b)
+          if (std::abs(n[b]) > std::abs(n[axis])) axis = b;
+        if (axis == a) continue;  // in front of or behind it: borrow_surface's case
+        const double sigma = std::sqrt(std::max(n.dot(cov * n), 0.0));
+        if (!(sigma <= config.surface_max_sigma_m)) continue;
+        const double h = n.dot(centre + mean), h_lender = n.dot(voxel_center(k, res) + lender.sum / lender.count);
+        if (!(std::abs(h - h_lender) <= 2.0 * config.surface_max_sigma_m)) continue;
+        // The normal is the lender's, as certain as its own fit: no tilt of the strip's.
+        place_surface(mo, centre, config, n, sigma, 0.0);
+        if (mo.planar || mo.missing_axis >= 0) return;
+      }
   }
   // Range noise spreads a surface's returns a few centimetres in front of it: where the surface lies just
   // past a voxel face, the voxel in front holds a thin, patchy layer of them, too few for a surface of
@@ -434,7 +516,10 @@ struct VolumetricMap::Impl {
     const double res = config.resolution_m;
     const Eigen::Vector3d centre = voxel_center(i, res);
     // Its own surface with the passed cells, if it has one (again, if a borrowed one replaced it).
-    if (!fitted && !mo.planar && mo.passed != 0) fit_surface(mo, centre, config);
+    if (!fitted && !mo.planar && mo.passed != 0) {
+      fit_surface(mo, centre, config);
+      lend_plane_across(mo, i);
+    }
     // The share of the cube's depth along n that is occupied (behind the plane n · x = offset, in front of the back one).
     // (Along n only: a surface of few returns clipped across to them would win by volume with its plane
     // far forward, where the lent one keeps the space in front free.)

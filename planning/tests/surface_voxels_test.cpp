@@ -363,6 +363,57 @@ TEST(SurfaceVoxels, ASurfaceThatEndsInsideAVoxelIsSeenWhereRaysWentPastItsEdge) 
 }
 
 // REQ: SAF-001
+// Generated tanks 47 and 58 (the 75 tanks at 8446eae): a pipe's end 2.5 cm into a voxel (x = 2.975 in
+// [2.8, 3.0], tank 47) and a deck's last 2 cm beside the hole of a narrow deck manhole (tank 58). The
+// surface's returns there are a strip too narrow for a plane of their own (σ across it under
+// surface_min_spread_m), so the voxel was a whole cube 0.2 m proud of the surface and gathered no passes,
+// and a pass the raw returns cleared by 0.29 m was refused on the way home, for good. The strip lies on
+// the plane of the planar voxel beside it: it takes that normal, and is then fitted as any voxel is, its
+// face seen where the returns fell or rays went past the end, clipped across to the returns.
+TEST(SurfaceVoxels, ASurfacesLastCentimetresInAVoxelTakeThePlaneOfTheVoxelBeside) {
+  // The stiffener of ASurfaceThatEndsInsideAVoxelIsSeenWhereRaysWentPastItsEdge, ending at x = 2.025:
+  // its underside covers 2.5 cm of the voxel [2.0, 2.2] x [0.8, 1.0] x [2.0, 2.2].
+  static const auto world = st::SimWorld::from(st::obstacle_behind_manhole_yaml(
+      "{id: stiffener, min: [0.5, 0.6, 2.196], max: [2.025, 1.097, 2.3]}"));
+  static const auto geometry = st::real_geometry(1024);
+  auto integrate = [&](mp::VolumetricMap& map) {
+    for (int k = 0; k < 24; ++k) {
+      manhole::sim::SensorConfig sc;
+      sc.model = manhole::sim::SensorModel::calibrated;
+      sc.seed = 57 + static_cast<std::uint64_t>(k);
+      Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+      pose.linear() = Eigen::AngleAxisd(0.4 * k, Vector3d::UnitZ()).toRotationMatrix();
+      pose.translation() = Vector3d(1.5 + 0.05 * k, 1.9 + 0.05 * (k % 3), 1.6 - 0.04 * (k % 2));
+      const auto frame = world.frame(geometry, pose, sc, static_cast<std::uint64_t>(k));
+      auto r = map.integrate(frame);
+      ASSERT_TRUE(r.ok()) << r.message;
+    }
+  };
+  auto map = make_map();
+  integrate(map);
+  const Vector3d end(2.1, 0.9, 2.1), beside(1.9, 0.9, 2.1);
+  ASSERT_EQ(map.state(end), mp::VoxelState::occupied);
+  const auto lender = map.surface(beside);
+  ASSERT_TRUE(lender.has_value());
+  const auto s = map.surface(end);
+  ASSERT_TRUE(s.has_value()) << "the voxel holding the stiffener's last 2.5 cm is a whole cube";
+  EXPECT_LT(s->normal.z(), -0.99);
+  EXPECT_GT(s->offset_m, -2.196);        // the underside is occupied
+  EXPECT_LT(s->offset_m, -2.196 + 0.1);
+  EXPECT_GE(s->part_max_m.x(), 2.025 + mp::MapConfig{}.surface_margin_m);  // never short of the end
+  EXPECT_LT(s->part_max_m.x(), 2.1);
+  // 0.12 m under the underside, under the end voxel: free (the whole cube: 0.08 m into it). Into the
+  // stiffener's end or its underside: never.
+  EXPECT_TRUE(map.sphere_free(Vector3d(2.1, 0.9, 2.196 - 0.12 - 0.19), 0.19));
+  EXPECT_FALSE(map.sphere_free(Vector3d(2.0, 0.9, 2.196 - 0.17), 0.19));
+  EXPECT_FALSE(map.sphere_free(Vector3d(2.025 + 0.17, 0.9, 2.25), 0.19));
+  const std::vector<Vector3d> pass{Vector3d(2.5, 0.9, 1.88), Vector3d(1.7, 0.9, 1.88)};
+  auto under = mp::path_seen_free(map, pass, 0.19);
+  ASSERT_TRUE(under.ok()) << under.message;
+  EXPECT_TRUE(under.value().free) << under.value().reason;
+}
+
+// REQ: SAF-001
 // Generated tank 71 (3cf7170): a 3.5 cm flat bar on a wall (front face y = 9.426, 2.6 cm past the voxel
 // face 9.4; underside and top in one voxel layer) holds its front face, underside, top and the wall behind
 // it in one voxel: no surface. Range noise puts a few of the front face's returns into the voxel in

@@ -205,6 +205,14 @@ bool covariance(const Moments& m, Eigen::Vector3d& mean, Eigen::Matrix3d& cov) n
   return mean.allFinite() && cov.allFinite();
 }
 
+// The axis along which n has its largest component.
+int dominant_axis(const Eigen::Vector3d& n) noexcept {
+  int axis = 0;
+  for (int a = 1; a < 3; ++a)
+    if (std::abs(n[a]) > std::abs(n[axis])) axis = a;
+  return axis;
+}
+
 // The surface of the returns for the unit normal n (either sign), their σ along it and the normal's
 // angular uncertainty `tilt` [rad]: a slab, or the half space behind the plane, or nothing (the side, or
 // the face's cover, fails; `missing_axis` then says whether passes may fill the cover).
@@ -246,9 +254,7 @@ void place_surface(Moments& m, const Eigen::Vector3d& centre, const MapConfig& c
   m.missing_axis = -1;
   const Eigen::Vector3d mean = m.sum / m.count;
   const double reach = std::sqrt(3.0) * c.resolution_m;
-  int axis = 0;
-  for (int a = 1; a < 3; ++a)
-    if (std::abs(n[a]) > std::abs(n[axis])) axis = a;
+  const int axis = dominant_axis(n);
   // A thin plate seen from both sides (a deck from the compartment below and the one above): where the
   // returns seen from each side cover the whole face, the space in front of either face is seen, and
   // the occupied part is the slab between them, each plane placed as a one-sided surface's below.
@@ -430,6 +436,17 @@ struct VolumetricMap::Impl {
       stamp = 1;
     }
   }
+  // f(k, a, sgn, moments of k) for each face neighbour k = i + sgn e_a that has moments.
+  template <class F>
+  void for_each_face_neighbour(const Eigen::Vector3i& i, const F& f) {
+    for (int a = 0; a < 3; ++a)
+      for (const int sgn : {-1, 1}) {
+        Eigen::Vector3i k = i;
+        k[a] += sgn;
+        const auto it = moment_index.find(pack(k));
+        if (it != moment_index.end()) f(k, a, sgn, moments[it->second]);
+      }
+  }
   // Refits the touched voxels' surfaces, then lends surfaces to the voxels in front of them (the touched
   // voxels and their face neighbours); the number refitted.
   std::size_t refit_touched() noexcept {
@@ -439,27 +456,18 @@ struct VolumetricMap::Impl {
     for (const std::uint32_t j : touched) {
       const Eigen::Vector3i i = unpack(moments[j].key);
       lend_plane_across(moments[j], i);
-      for (int a = 0; a < 3; ++a)
-        for (const int sgn : {-1, 1}) {
-          Eigen::Vector3i k = i;
-          k[a] += sgn;
-          const auto it = moment_index.find(pack(k));
-          if (it != moment_index.end() && moments[it->second].stamp != stamp && moments[it->second].narrow) {
-            fit_surface(moments[it->second], voxel_center(k, res), config);
-            lend_plane_across(moments[it->second], k);
-          }
-        }
+      for_each_face_neighbour(i, [&](const Eigen::Vector3i& k, int, int, Moments& nb) {
+        if (nb.stamp == stamp || !nb.narrow) return;
+        fit_surface(nb, voxel_center(k, res), config);
+        lend_plane_across(nb, k);
+      });
     }
     for (const std::uint32_t j : touched) {
       const Eigen::Vector3i i = unpack(moments[j].key);
       borrow_surface(moments[j], i, /*fitted=*/true);
-      for (int a = 0; a < 3; ++a)
-        for (const int sgn : {-1, 1}) {
-          Eigen::Vector3i k = i;
-          k[a] += sgn;
-          const auto it = moment_index.find(pack(k));
-          if (it != moment_index.end() && moments[it->second].stamp != stamp) borrow_surface(moments[it->second], k);
-        }
+      for_each_face_neighbour(i, [&](const Eigen::Vector3i& k, int, int, Moments& nb) {
+        if (nb.stamp != stamp) borrow_surface(nb, k);
+      });
     }
     return touched.size();
   }
@@ -480,27 +488,19 @@ struct VolumetricMap::Impl {
     Eigen::Matrix3d cov;
     if (!covariance(mo, mean, cov)) return;
     const Eigen::Vector3d centre = voxel_center(i, res);
-    for (int a = 0; a < 3; ++a)
-      for (const int sgn : {-1, 1}) {
-        Eigen::Vector3i k = i;
-        k[a] += sgn;
-        const auto it = moment_index.find(pack(k));
-        if (it == moment_index.end()) continue;
-        const Moments& lender = moments[it->second];
-        if (!lender.planar || lookup(k) != VoxelState::occupied) continue;
-        const Eigen::Vector3d n = lender.surface.normal;
-        int axis = 0;
-        for (int b = 1; b < 3; ++b)
-          if (std::abs(n[b]) > std::abs(n[axis])) axis = b;
-        if (axis == a) continue;  // in front of or behind it: borrow_surface's case
-        const double sigma = std::sqrt(std::max(n.dot(cov * n), 0.0));
-        if (!(sigma <= config.surface_max_sigma_m)) continue;
-        const double h = n.dot(centre + mean), h_lender = n.dot(voxel_center(k, res) + lender.sum / lender.count);
-        if (!(std::abs(h - h_lender) <= 2.0 * config.surface_max_sigma_m)) continue;
-        // The normal is the lender's, as certain as its own fit: no tilt of the strip's.
-        place_surface(mo, centre, config, n, sigma, 0.0);
-        if (mo.planar || mo.missing_axis >= 0) return;
-      }
+    bool done = false;
+    for_each_face_neighbour(i, [&](const Eigen::Vector3i& k, int a, int, const Moments& lender) {
+      if (done || !lender.planar || lookup(k) != VoxelState::occupied) return;
+      const Eigen::Vector3d n = lender.surface.normal;
+      if (dominant_axis(n) == a) return;  // in front of or behind it: borrow_surface's case
+      const double sigma = std::sqrt(std::max(n.dot(cov * n), 0.0));
+      if (!(sigma <= config.surface_max_sigma_m)) return;
+      const double h = n.dot(centre + mean), h_lender = n.dot(voxel_center(k, res) + lender.sum / lender.count);
+      if (!(std::abs(h - h_lender) <= 2.0 * config.surface_max_sigma_m)) return;
+      // The normal is the lender's, as certain as its own fit: no tilt of the strip's.
+      place_surface(mo, centre, config, n, sigma, 0.0);
+      done = mo.planar || mo.missing_axis >= 0;
+    });
   }
   // Range noise spreads a surface's returns a few centimetres in front of it: where the surface lies just
   // past a voxel face, the voxel in front holds a thin, patchy layer of them, too few for a surface of
@@ -559,11 +559,8 @@ struct VolumetricMap::Impl {
           if (face == 1 && !std::isfinite(ls.back_offset_m)) break;
           const Eigen::Vector3d n = face == 0 ? ls.normal : Eigen::Vector3d(-ls.normal);
           const double lender_offset = face == 0 ? ls.offset_m : -ls.back_offset_m;
-          int axis = 0;
-          for (int b = 1; b < 3; ++b)
-            if (std::abs(n[b]) > std::abs(n[axis])) axis = b;
           // This voxel lies in front of the lender: across the face the normal points through.
-          if (axis != a || !(n[a] * static_cast<double>(-sgn) > 0.0)) continue;
+          if (dominant_axis(n) != a || !(n[a] * static_cast<double>(-sgn) > 0.0)) continue;
           if (!(n.dot(mo.towards) / mo.count >= kMinOrientation)) continue;  // seen from the lender's side
           double front = 0.0;
           for (int b = 0; b < 3; ++b) front += std::max(n[b] * mo.low[b], n[b] * mo.high[b]);

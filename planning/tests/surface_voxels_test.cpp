@@ -118,6 +118,23 @@ mp::VolumetricMap known_free_then(const std::vector<std::pair<Vector3d, std::vec
   return map;
 }
 
+// 24 frames of the real calibration (1024 columns, the calibrated noise model, seeds seed0 + k) flying
+// along x past a stiffener under the ceiling of c1, 1 m beside it and 0.6 m under it.
+void fly_past_the_stiffener(const st::SimWorld& world, mp::VolumetricMap& map, std::uint64_t seed0) {
+  static const auto geometry = st::real_geometry(1024);
+  for (int k = 0; k < 24; ++k) {
+    manhole::sim::SensorConfig sc;
+    sc.model = manhole::sim::SensorModel::calibrated;
+    sc.seed = seed0 + static_cast<std::uint64_t>(k);
+    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+    pose.linear() = Eigen::AngleAxisd(0.4 * k, Vector3d::UnitZ()).toRotationMatrix();
+    pose.translation() = Vector3d(1.5 + 0.05 * k, 1.9 + 0.05 * (k % 3), 1.6 - 0.04 * (k % 2));
+    const auto frame = world.frame(geometry, pose, sc, static_cast<std::uint64_t>(k));
+    auto r = map.integrate(frame);
+    ASSERT_TRUE(r.ok()) << r.message;
+  }
+}
+
 }  // namespace
 
 // REQ: SAF-001
@@ -307,21 +324,7 @@ TEST(SurfaceVoxels, ASurfaceThatEndsInsideAVoxelIsSeenWhereRaysWentPastItsEdge) 
   // [2.0, 2.2] x [1.0, 1.2] x [2.0, 2.2]; the rays past its edge go on to the ceiling z = 3.
   static const auto world = st::SimWorld::from(st::obstacle_behind_manhole_yaml(
       "{id: stiffener, min: [0.5, 0.6, 2.196], max: [3.5, 1.097, 2.3]}"));
-  static const auto geometry = st::real_geometry(1024);
-  auto integrate = [&](mp::VolumetricMap& map) {
-    // Flying past along x, 1 m beside the stiffener and 0.6 m under it.
-    for (int k = 0; k < 24; ++k) {
-      manhole::sim::SensorConfig sc;
-      sc.model = manhole::sim::SensorModel::calibrated;
-      sc.seed = 31 + static_cast<std::uint64_t>(k);
-      Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
-      pose.linear() = Eigen::AngleAxisd(0.4 * k, Vector3d::UnitZ()).toRotationMatrix();
-      pose.translation() = Vector3d(1.5 + 0.05 * k, 1.9 + 0.05 * (k % 3), 1.6 - 0.04 * (k % 2));
-      const auto frame = world.frame(geometry, pose, sc, static_cast<std::uint64_t>(k));
-      auto r = map.integrate(frame);
-      ASSERT_TRUE(r.ok()) << r.message;
-    }
-  };
+  auto integrate = [&](mp::VolumetricMap& map) { fly_past_the_stiffener(world, map, 31); };
   auto map = make_map();
   integrate(map);
   const Vector3d edge(2.1, 1.1, 2.1);
@@ -375,22 +378,8 @@ TEST(SurfaceVoxels, ASurfacesLastCentimetresInAVoxelTakeThePlaneOfTheVoxelBeside
   // its underside covers 2.5 cm of the voxel [2.0, 2.2] x [0.8, 1.0] x [2.0, 2.2].
   static const auto world = st::SimWorld::from(st::obstacle_behind_manhole_yaml(
       "{id: stiffener, min: [0.5, 0.6, 2.196], max: [2.025, 1.097, 2.3]}"));
-  static const auto geometry = st::real_geometry(1024);
-  auto integrate = [&](mp::VolumetricMap& map) {
-    for (int k = 0; k < 24; ++k) {
-      manhole::sim::SensorConfig sc;
-      sc.model = manhole::sim::SensorModel::calibrated;
-      sc.seed = 57 + static_cast<std::uint64_t>(k);
-      Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
-      pose.linear() = Eigen::AngleAxisd(0.4 * k, Vector3d::UnitZ()).toRotationMatrix();
-      pose.translation() = Vector3d(1.5 + 0.05 * k, 1.9 + 0.05 * (k % 3), 1.6 - 0.04 * (k % 2));
-      const auto frame = world.frame(geometry, pose, sc, static_cast<std::uint64_t>(k));
-      auto r = map.integrate(frame);
-      ASSERT_TRUE(r.ok()) << r.message;
-    }
-  };
   auto map = make_map();
-  integrate(map);
+  fly_past_the_stiffener(world, map, 57);
   const Vector3d end(2.1, 0.9, 2.1), beside(1.9, 0.9, 2.1);
   ASSERT_EQ(map.state(end), mp::VoxelState::occupied);
   const auto lender = map.surface(beside);

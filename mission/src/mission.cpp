@@ -179,8 +179,6 @@ struct Mission::Impl {
   // Passing a traversed manhole on the way to `transit_target`: the pass is re-detected and checked like
   // a first traversal (the portal's pose is as old as its traversal, SLAM drift has grown since).
   bool passing = false;
-  // The re-detection of a portal at this view pose has had its second window (verify_pass).
-  bool second_window = false;
   int transit_target = -1;
   bool fov_known = false;
   bool failed = false;
@@ -811,22 +809,9 @@ struct Mission::Impl {
       goal.reason = s.str();
       return select_next(in, s.str());
     };
-    if (fresh.size() < config.tracker.n_min && !fresh.empty() && !second_window) {
-      // SAF-003: a manhole flown through before, seen at this pose but in fewer than n_min frames (a steep
-      // side view of a deck manhole: 2-7 of 30 in generated tank 42, whose way home then ran out of
-      // poses): a second window here, the detections kept, before the next pose.
-      second_window = true;
-      passing = true;  // still passing it on the way to `transit_target`
-      verify_start_ns = in.time_ns;
-      path = verify_sweep(in.position_m, in.yaw_rad);
-      s << "passing manhole " << m.tracker_id << ": " << fresh.size() << " detections in " << config.verify_time_s << " s < n_min "
-        << config.tracker.n_min << ": re-detect for another " << config.verify_time_s << " s here";
-      go(Phase::verify, in.time_ns, s.str());
-      return path.empty() ? Command{} : follow(true);
-    }
     if (fresh.size() < config.tracker.n_min) {
-      s << "passing manhole " << m.tracker_id << ": " << fresh.size() << " detections in "
-        << (second_window ? 2.0 : 1.0) * config.verify_time_s << " s < n_min " << config.tracker.n_min;
+      s << "passing manhole " << m.tracker_id << ": " << fresh.size() << " detections in " << config.verify_time_s << " s < n_min "
+        << config.tracker.n_min;
       // Not seen from this pose: the next view pose of the same portal, if one is left (SAF-003).
       m.views_refused.push_back(view.position_m);
       for (std::size_t k = 0; k < portals.size(); ++k)
@@ -1318,7 +1303,6 @@ Command Mission::Impl::decide(const StepInput& in) {
     case Phase::align:
       if (!in.path_done) return m.follow(false);
       m.verify_start_ns = in.time_ns;
-      m.second_window = false;
       m.fresh.clear();
       m.fresh_off_catalogue.clear();
       m.fresh_partly_open.clear();

@@ -100,11 +100,6 @@ struct Script {
   // in none (a real opening seen poorly once, then not at all).
   int first_view_frames = -1;
   int seen_only_homing = -1;  // this detectable is reported only once the robot is on its way home
-  // >= 0: a traversed manhole is reported in only this many frames of each verification window (a portal
-  // seen poorly from a steep pose).
-  int portal_frames_per_window = -1;
-  std::size_t windows_seen = 0;
-  std::vector<int> window_frames;
   std::vector<mm::Command> verify_paths;  // the new paths commanded in the verify phase, with where from
   std::vector<Vector3d> verify_from;
   // The step that ends the first verification reports the robot inside the y = 0 wall's voxels (as
@@ -140,19 +135,12 @@ struct Script {
       const bool verifying = mission.phase() == mm::Phase::verify;
       bool homing = false;
       for (const auto& t : mission.transitions()) homing = homing || t.reason.find("home beyond traversed manhole") != std::string::npos;
-      const auto verify_windows = static_cast<std::size_t>(
-          std::count_if(mission.transitions().begin(), mission.transitions().end(), [](const mm::Transition& t) { return t.to == mm::Phase::verify; }));
-      if (verify_windows != windows_seen) {
-        windows_seen = verify_windows;
-        window_frames.assign(detectable.size(), 0);
-      }
       for (std::size_t k = 0; k < detectable.size(); ++k) {
         if (static_cast<int>(k) == seen_only_homing && !homing) continue;
         bool traversed = false;
         for (const auto& m : mission.manholes())
           traversed = traversed || (m.status == mm::ManholeStatus::traversed && (m.opening.center_m - detectable[k].first).norm() < 0.2);
         if (verifying && traversed_not_redetected && traversed) continue;
-        if (verifying && portal_frames_per_window >= 0 && traversed && window_frames[k]++ >= portal_frames_per_window) continue;
         if (verifying && first_view_frames >= 0) {
           int windows = 0;
           for (const auto& t : mission.transitions()) windows += t.to == mm::Phase::verify;
@@ -245,32 +233,6 @@ TEST(Mission, HomeAgainThroughTheTraversedManholeReDetectedOnTheWay) {
   EXPECT_NE(s.log().find("again on the way to home"), std::string::npos) << s.log();
   EXPECT_NE(s.mission.transitions().back().reason.find("home reached"), std::string::npos) << s.log();
   EXPECT_LT((s.position - start).norm(), 0.5) << s.log();
-}
-
-// SAF-003, generated tank 42 (the 1000 missions at 9c4e2d4): a deck manhole flown through is re-detected
-// on the way home from a steep side pose in 2-7 of 30 frames; below n_min the pose was refused, and when
-// the others were not free or out of line of sight the robot landed away from home. A portal seen at a
-// pose in fewer than n_min frames gets a second window there, its detections kept; one seen in none, or
-// short after both, goes on to the next pose as before.
-// REQ: SAF-003 MIS-001
-TEST(Mission, APortalSeenInTooFewFramesGetsASecondWindowAtItsPose) {
-  const Vector3d c(3.0, 1.8, 1.0);
-  Script s;
-  const Vector3d start = s.position;
-  s.one_manhole(c);
-  s.portal_frames_per_window = 2;  // n_min 4: 2 + 2 in two windows
-  s.run();
-  ASSERT_TRUE(s.mission.landed()) << s.log();
-  EXPECT_NE(s.log().find("passing manhole 1: 2 detections in 3 s < n_min 4: re-detect for another 3 s here"), std::string::npos) << s.log();
-  EXPECT_NE(s.log().find("passing manhole 1 again on the way to home: re-detected 4 times"), std::string::npos) << s.log();
-  EXPECT_LT((s.position - start).norm(), 0.5) << s.log();
-  Script one;
-  one.one_manhole(c);
-  one.portal_frames_per_window = 1;  // 1 + 1 < 4: refused at every pose, lands away from home
-  one.run();
-  ASSERT_TRUE(one.mission.landed()) << one.log();
-  EXPECT_NE(one.log().find("2 detections in 6 s < n_min 4"), std::string::npos) << one.log();
-  EXPECT_GT((one.position - start).norm(), 0.5) << one.log();
 }
 
 // Issue 26 (generated tank 5): a manhole confirmed only while the robot passes a traversed one on its

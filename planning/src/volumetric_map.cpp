@@ -216,38 +216,6 @@ int dominant_axis(const Eigen::Vector3d& n) noexcept {
 // The surface of the returns for the unit normal n (either sign), their σ along it and the normal's
 // angular uncertainty `tilt` [rad]: a slab, or the half space behind the plane, or nothing (the side, or
 // the face's cover, fails; `missing_axis` then says whether passes may fill the cover).
-void place_surface(Moments& m, const Eigen::Vector3d& centre, const MapConfig& c, Eigen::Vector3d n, double sigma, double tilt) noexcept;
-
-// The surface of a voxel's moments (docs/planning.md "Surface voxels"), decided once when they change.
-void fit_surface(Moments& m, const Eigen::Vector3d& centre, const MapConfig& c) noexcept {
-  m.planar = false;
-  m.by_passes = false;
-  m.missing_axis = -1;
-  m.narrow = false;
-  if (m.count < c.surface_min_returns) return;
-  Eigen::Vector3d mean;
-  Eigen::Matrix3d cov;
-  if (!covariance(m, mean, cov)) return;
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
-  eig.computeDirect(cov);
-  if (eig.info() != Eigen::Success) return;
-  const Eigen::Vector3d lambda = eig.eigenvalues();  // ascending
-  const double sigma = std::sqrt(std::max(lambda[0], 0.0));
-  const double spread = std::sqrt(std::max(lambda[1], 0.0));
-  if (!(sigma <= c.surface_max_sigma_m)) return;
-  // Twice σ across as along the normal at least: else an in-plane direction may pass for the normal.
-  // A strip too narrow for that may still be a surface's last centimetres (Impl::lend_plane_across).
-  if (!(spread >= c.surface_min_spread_m) || !(spread >= kMinSpreadRatio * sigma)) {
-    m.narrow = true;
-    return;
-  }
-  Eigen::Vector3d n = eig.eigenvectors().col(0);
-  const double nn = n.norm();
-  if (!(nn > 0.5)) return;
-  n /= nn;
-  place_surface(m, centre, c, n, sigma, sigma / (spread * std::sqrt(m.count)));
-}
-
 void place_surface(Moments& m, const Eigen::Vector3d& centre, const MapConfig& c, Eigen::Vector3d n, double sigma, double tilt) noexcept {
   m.planar = false;
   m.by_passes = false;
@@ -303,6 +271,36 @@ void place_surface(Moments& m, const Eigen::Vector3d& centre, const MapConfig& c
   if (by_passes) clip_across(m, axis, centre, c);
   m.planar = true;
   m.by_passes = by_passes;
+}
+
+// The surface of a voxel's moments (docs/planning.md "Surface voxels"), decided once when they change.
+void fit_surface(Moments& m, const Eigen::Vector3d& centre, const MapConfig& c) noexcept {
+  m.planar = false;
+  m.by_passes = false;
+  m.missing_axis = -1;
+  m.narrow = false;
+  if (m.count < c.surface_min_returns) return;
+  Eigen::Vector3d mean;
+  Eigen::Matrix3d cov;
+  if (!covariance(m, mean, cov)) return;
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
+  eig.computeDirect(cov);
+  if (eig.info() != Eigen::Success) return;
+  const Eigen::Vector3d lambda = eig.eigenvalues();  // ascending
+  const double sigma = std::sqrt(std::max(lambda[0], 0.0));
+  const double spread = std::sqrt(std::max(lambda[1], 0.0));
+  if (!(sigma <= c.surface_max_sigma_m)) return;
+  // Twice σ across as along the normal at least: else an in-plane direction may pass for the normal.
+  // A strip too narrow for that may still be a surface's last centimetres (Impl::lend_plane_across).
+  if (!(spread >= c.surface_min_spread_m) || !(spread >= kMinSpreadRatio * sigma)) {
+    m.narrow = true;
+    return;
+  }
+  Eigen::Vector3d n = eig.eigenvectors().col(0);
+  const double nn = n.norm();
+  if (!(nn > 0.5)) return;
+  n /= nn;
+  place_surface(m, centre, c, n, sigma, sigma / (spread * std::sqrt(m.count)));
 }
 
 }  // namespace
